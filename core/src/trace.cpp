@@ -18,4 +18,23 @@ std::vector<double> Trace::column_values(const std::string& name) const {
   return out;
 }
 
+std::string Trace::csv_header() const {
+  std::string out;
+  for (std::size_t c = 0; c < columns_.size(); ++c) {
+    if (c) out += ',';
+    out += csv_field(columns_[c]);
+  }
+  return out + '\n';
+}
+
+std::string csv_field(std::string_view text) {
+  if (text.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(text);
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + '"';
+}
+
 }  // namespace syntune

@@ -1,12 +1,17 @@
 #include "syntune/experiment/report.hpp"
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -22,10 +27,24 @@ nlohmann::json number_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
 
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
+// Text for the terminal: control characters (line breaks, escape sequences) become '?'.
+std::string printable(const std::string& s) {
+  std::string out = s;
+  for (char& c : out) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  }
+  return out;
+}
+
+// A name that can stand in a file name as it is: 1 to 64 of [A-Za-z0-9_.+-].
+bool is_file_token(const std::string& s) {
+  if (s.empty() || s.size() > 64) return false;
+  for (char c : s) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '.' || c == '+' || c == '-';
+    if (!ok) return false;
+  }
+  return true;
 }
 
 // The FINTSC design checks of a channel law, if it is one.
@@ -52,12 +71,33 @@ nlohmann::json polynomial_json(const std::vector<double>& coefficients) {
 }  // namespace
 
 std::string gnuplot_string(const std::string& s) {
-  std::string out = "\"";
+  std::string out = "'";
   for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
+    if (c == '\'') {
+      out += "''";
+    } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      out += ' ';  // a line break would end the command
+    } else {
+      out += c;
+    }
   }
-  return out + "\"";
+  return out + "'";
+}
+
+std::vector<std::string> plot_file_names(const std::string& prefix,
+                                         const std::vector<std::string>& names,
+                                         const std::string& suffix) {
+  std::vector<std::string> out;
+  std::set<std::string> seen;
+  bool distinct = true;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    out.push_back(prefix + (is_file_token(names[k]) ? names[k] : std::to_string(k + 1)) + suffix);
+    distinct = seen.insert(out.back()).second && distinct;
+  }
+  if (!distinct) {
+    for (std::size_t k = 0; k < names.size(); ++k) out[k] = prefix + std::to_string(k + 1) + suffix;
+  }
+  return out;
 }
 
 nlohmann::json result_to_json(const Experiment& ex, const SimulationResult& r) {
@@ -117,8 +157,8 @@ nlohmann::json result_to_json(const Experiment& ex, const SimulationResult& r) {
 
 std::string metrics_table(const Experiment& ex, const SimulationResult& r) {
   std::ostringstream os;
-  os << ex.name << ": " << to_string(r.status) << " at t = " << r.end_time << " s";
-  if (!r.reason.empty()) os << " (" << r.reason << ")";
+  os << printable(ex.name) << ": " << to_string(r.status) << " at t = " << r.end_time << " s";
+  if (!r.reason.empty()) os << " (" << printable(r.reason) << ")";
   os << "\n";
   const char* headers[] = {"RMSE e", "RMSE de", "NMSE%",  "IAE",    "effort",
                            "TV(u)",  "HF%",     "max|u|", "t_conv", "guard"};
@@ -129,7 +169,7 @@ std::string metrics_table(const Experiment& ex, const SimulationResult& r) {
   auto cell = [&](double v) { os << " " << std::setw(10) << std::setprecision(4) << v; };
   for (std::size_t c = 0; c < r.channels.size(); ++c) {
     const ChannelMetrics& m = r.channels[c];
-    os << std::left << std::setw(10) << shape.output_names[c] << std::right;
+    os << std::left << std::setw(10) << printable(shape.output_names[c]) << std::right;
     for (double v : {m.rmse_e, m.rmse_de, m.nmse_percent, m.iae, m.effort, m.total_variation,
                      100.0 * m.hf_power_share, m.max_abs_u}) {
       cell(v);
@@ -144,10 +184,10 @@ std::string metrics_table(const Experiment& ex, const SimulationResult& r) {
     if (auto poly = fintsc_polynomials(*ex.controller->laws[c])) {
       const PolynomialCheck man = check_polynomial(poly->manifold);
       const PolynomialCheck pap = check_polynomial(poly->paper);
-      os << "design " << shape.output_names[c] << ": sliding manifold (linearised S' = 0) "
-         << (man.hurwitz ? "Hurwitz" : "NOT Hurwitz") << ", slowest pole " << std::setprecision(4)
-         << man.slowest_real_part << " 1/s; paper's polynomial "
-         << (pap.hurwitz ? "Hurwitz" : "NOT Hurwitz") << "\n";
+      os << "design " << printable(shape.output_names[c])
+         << ": sliding manifold (linearised S' = 0) " << (man.hurwitz ? "Hurwitz" : "NOT Hurwitz")
+         << ", slowest pole " << std::setprecision(4) << man.slowest_real_part
+         << " 1/s; paper's polynomial " << (pap.hurwitz ? "Hurwitz" : "NOT Hurwitz") << "\n";
     }
   }
   const auto names = ex.plant->event_names();
@@ -157,21 +197,16 @@ std::string metrics_table(const Experiment& ex, const SimulationResult& r) {
   }
   for (std::size_t j = 0; j < r.saturated_samples.size(); ++j) {
     if (r.saturated_samples[j] > 0) {
-      os << "input " << shape.input_names[j] << " saturated in " << r.saturated_samples[j]
-         << " samples\n";
+      os << "input " << printable(shape.input_names[j]) << " saturated in "
+         << r.saturated_samples[j] << " samples\n";
     }
   }
   return os.str();
 }
 
 std::string trace_to_csv(const Trace& trace) {
-  std::string out;
-  out.reserve(trace.row_count() * trace.column_count() * 12 + 256);
-  for (std::size_t c = 0; c < trace.column_count(); ++c) {
-    if (c) out += ',';
-    out += trace.columns()[c];
-  }
-  out += '\n';
+  std::string out = trace.csv_header();
+  out.reserve(out.size() + trace.row_count() * trace.column_count() * 12 + 256);
   char buf[32];
   for (std::size_t r = 0; r < trace.row_count(); ++r) {
     for (std::size_t c = 0; c < trace.column_count(); ++c) {
@@ -182,6 +217,54 @@ std::string trace_to_csv(const Trace& trace) {
     out += '\n';
   }
   return out;
+}
+
+CsvHeader read_csv_header(const std::filesystem::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw std::runtime_error(path.string() + ": cannot read");
+  const auto malformed = [&](const char* why) {
+    return std::runtime_error(path.string() + ": header row is not valid CSV (" + why + ")");
+  };
+  CsvHeader h;
+  std::string field;
+  bool quoted = false;  // inside a quoted field
+  bool closed = false;  // just after a quoted field's closing quote
+  char c;
+  while (f.get(c)) {
+    if (quoted) {
+      if (c == '"' && f.peek() == '"') {
+        f.get();
+        field += '"';
+      } else if (c == '"') {
+        quoted = false;
+        closed = true;
+      } else {
+        if (c == '\n') ++h.lines;
+        field += c;
+      }
+    } else if (c == ',' || c == '\n') {
+      if (c == '\n' && !field.empty() && field.back() == '\r' && !closed) field.pop_back();
+      h.fields.push_back(std::move(field));
+      field.clear();
+      closed = false;
+      if (c == '\n') {
+        ++h.lines;
+        return h;
+      }
+    } else if (closed) {
+      if (c != '\r' || f.peek() != '\n') throw malformed("text after a closing quote");
+    } else if (c == '"') {
+      if (!field.empty()) throw malformed("a quote inside an unquoted field");
+      quoted = true;
+    } else {
+      field += c;
+    }
+  }
+  if (quoted) throw malformed("unterminated quoted field");
+  if (h.fields.empty() && field.empty() && !closed) throw malformed("empty file");
+  h.fields.push_back(std::move(field));
+  ++h.lines;
+  return h;
 }
 
 void write_file_atomically(const std::filesystem::path& path, const std::string& content) {
@@ -203,14 +286,49 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
 
 void run_gnuplot(const std::filesystem::path& script_path, const std::string& script) {
   write_file_atomically(script_path, script);
-  const std::string cmd = "gnuplot " + shell_quote(script_path.string()) + " 2>&1";
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (!pipe) throw std::runtime_error("cannot start gnuplot");
+  const std::filesystem::path folder =
+      script_path.has_parent_path() ? script_path.parent_path() : std::filesystem::path(".");
+  // "./name": a file name that starts with '-' is not taken for an option
+  const std::string script_arg = "./" + script_path.filename().string();
+
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("cannot start gnuplot: no pipe");
+  // in the child: cd to the script's folder, stdin from /dev/null, stdout and stderr to us
+  posix_spawn_file_actions_t actions;
+  int spawned = ::posix_spawn_file_actions_init(&actions);
+  if (spawned == 0) spawned = ::posix_spawn_file_actions_addchdir_np(&actions, folder.c_str());
+  if (spawned == 0)
+    spawned = ::posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  if (spawned == 0) spawned = ::posix_spawn_file_actions_adddup2(&actions, fds[1], 1);
+  if (spawned == 0) spawned = ::posix_spawn_file_actions_adddup2(&actions, fds[1], 2);
+  std::string arg0 = "gnuplot", arg1 = "-d";  // -d: read no initialisation file
+  std::string arg2 = script_arg;
+  char* argv[] = {arg0.data(), arg1.data(), arg2.data(), nullptr};
+  pid_t pid = 0;
+  if (spawned == 0) spawned = ::posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
+  ::posix_spawn_file_actions_destroy(&actions);
+  ::close(fds[1]);
+  if (spawned != 0) {
+    ::close(fds[0]);
+    throw std::runtime_error(std::string("cannot start gnuplot (is gnuplot-nox installed?): ") +
+                             std::strerror(spawned));
+  }
   std::string output;
   char buf[512];
-  while (std::fgets(buf, sizeof buf, pipe)) output += buf;
-  const int status = ::pclose(pipe);
-  if (status != 0) {
+  for (;;) {
+    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n > 0) {
+      output.append(buf, static_cast<std::size_t>(n));
+    } else if (n == 0 || errno != EINTR) {
+      break;
+    }
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) throw std::runtime_error("gnuplot: lost the child process");
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     throw std::runtime_error("gnuplot failed (is gnuplot-nox installed?): " + output);
   }
 }
@@ -218,39 +336,72 @@ void run_gnuplot(const std::filesystem::path& script_path, const std::string& sc
 std::vector<std::filesystem::path> plot_run(const Experiment& ex,
                                             const std::filesystem::path& trace_csv,
                                             const std::filesystem::path& out_dir) {
+  namespace fs = std::filesystem;
+  const fs::path folder = out_dir.empty() ? fs::path(".") : out_dir;
+  const fs::path data_folder = trace_csv.has_parent_path() ? trace_csv.parent_path() : ".";
+  const std::string data_name = trace_csv.filename().string();
+  if (!is_file_token(data_name) || !fs::equivalent(data_folder, folder)) {
+    throw std::invalid_argument("plot_run: the trace must be a plainly named file in " +
+                                folder.string());
+  }
+  // Columns by number, found in the header as written: no name reaches the script as a
+  // column reference, and `skip` passes over the header however many lines it spans.
+  const CsvHeader header = read_csv_header(trace_csv);
+  const auto column = [&](const std::string& name, std::size_t from) {
+    for (std::size_t k = from; k < header.fields.size(); ++k) {
+      if (header.fields[k] == name) return k;
+    }
+    throw std::runtime_error(trace_csv.string() + ": no column '" + printable(name) + "'");
+  };
   const PlantShape& shape = ex.plant->shape();
+  const std::string data = gnuplot_string(data_name) + " skip " + std::to_string(header.lines);
+  const auto col = [](std::size_t k) { return std::to_string(k + 1); };  // gnuplot's are 1-based
+  const std::string title = ex.name + " (" + ex.controller->name + ")";
+
   std::ostringstream gp;
-  std::vector<std::filesystem::path> pngs;
   gp << "set datafile separator ','\n"
      << "set terminal pngcairo size 1000,700 noenhanced font 'Sans,10'\n"
-     << "set grid\nset key outside top center horizontal\nset xlabel 't [s]'\n";
-  const std::string data = gnuplot_string(trace_csv.string());
-  const std::string title = ex.name + " (" + ex.controller->name + ")";
+     << "set grid\nset key outside top center horizontal noenhanced\nset xlabel 't [s]'\n";
+  const std::vector<std::string> png_names =
+      plot_file_names("tracking_", shape.output_names, ".png");
+  std::vector<std::size_t> input_columns;
+  std::size_t next = 1 + shape.state_names.size();  // the channel blocks follow the states
   for (std::size_t j = 0; j < shape.output_names.size(); ++j) {
     const std::string& y = shape.output_names[j];
-    const auto png = out_dir / ("tracking_" + y + ".png");
-    pngs.push_back(png);
-    gp << "set output " << gnuplot_string(png.string()) << "\n"
-       << "set multiplot layout 2,1 title " << gnuplot_string(title) << "\n"
-       << "set ylabel " << gnuplot_string(y) << "\n"
-       << "plot " << data << " using 't':'" << y << "_ref' with lines lw 2 dt 2 title 'reference', "
-       << data << " using 't':'" << y << "' with lines lw 1.5 title '" << y << "'\n"
-       << "set ylabel " << gnuplot_string("error " + y) << "\n"
-       << "plot " << data << " using 't':'" << y << "_e' with lines title 'e = " << y << " - ref'\n"
+    const std::size_t ref = column(y + "_ref", next), e = column(y + "_e", ref + 1);
+    input_columns.push_back(column(shape.input_names[j], e + 1));
+    next = input_columns.back() + 1;
+    // y itself: its state column, or the measured output ref + e when no state bears its name
+    std::string y_using = "($" + col(ref) + "+$" + col(e) + ")";
+    for (std::size_t k = 0; k < shape.state_names.size(); ++k) {
+      if (shape.state_names[k] == y && header.fields[k + 1] == y) y_using = col(k + 1);
+    }
+    gp << "set output " << gnuplot_string(png_names[j]) << "\n"
+       << "set multiplot layout 2,1 title " << gnuplot_string(title) << " noenhanced\n"
+       << "set ylabel " << gnuplot_string(y) << " noenhanced\n"
+       << "plot " << data << " using 1:" << col(ref) << " with lines lw 2 dt 2 title 'reference', "
+       << data << " using 1:" << y_using << " with lines lw 1.5 title " << gnuplot_string(y)
+       << " noenhanced\n"
+       << "set ylabel " << gnuplot_string("error " + y) << " noenhanced\n"
+       << "plot " << data << " using 1:" << col(e) << " with lines title "
+       << gnuplot_string("e = " + y + " - ref") << " noenhanced\n"
        << "unset multiplot\n";
   }
-  const auto control_png = out_dir / "control.png";
-  pngs.push_back(control_png);
-  gp << "set output " << gnuplot_string(control_png.string()) << "\n"
+  gp << "set output 'control.png'\n"
      << "set multiplot layout " << shape.input_names.size() << ",1 title "
-     << gnuplot_string(title + ": control signals") << "\n";
-  for (const std::string& u : shape.input_names) {
-    gp << "set ylabel " << gnuplot_string(u) << "\n"
-       << "plot " << data << " using 't':'" << u << "' with lines title '" << u << "'\n";
+     << gnuplot_string(title + ": control signals") << " noenhanced\n";
+  for (std::size_t j = 0; j < shape.input_names.size(); ++j) {
+    const std::string& u = shape.input_names[j];
+    gp << "set ylabel " << gnuplot_string(u) << " noenhanced\n"
+       << "plot " << data << " using 1:" << col(input_columns[j]) << " with lines title "
+       << gnuplot_string(u) << " noenhanced\n";
   }
   gp << "unset multiplot\nset output\n";
 
-  run_gnuplot(out_dir / "plot.gnuplot", gp.str());
+  run_gnuplot(folder / "plot.gnuplot", gp.str());
+  std::vector<fs::path> pngs;
+  for (const std::string& name : png_names) pngs.push_back(out_dir / name);
+  pngs.push_back(out_dir / "control.png");
   return pngs;
 }
 

@@ -2,6 +2,7 @@
 // A time trace: named columns, one row per logged sample, stored row-major.
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace syntune {
@@ -24,10 +25,18 @@ class Trace {
   /// Index of a column. @throws std::out_of_range if absent.
   std::size_t column(const std::string& name) const;
   std::vector<double> column_values(const std::string& name) const;
+  /// The header record of a CSV export: every column name through csv_field, joined by
+  /// commas, ending in "\n". Names are free text (a plant's channel may be called "a,b"
+  /// or carry a newline), so a CSV parser reads back exactly column_count() fields.
+  std::string csv_header() const;
 
  private:
   std::vector<std::string> columns_;
   std::vector<double> values_;
 };
+
+/// One CSV field per RFC 4180: `text` as it is, or, if it holds a comma, a double quote,
+/// CR or LF, in double quotes with each double quote doubled ("a,b" -> "\"a,b\"").
+std::string csv_field(std::string_view text);
 
 }  // namespace syntune

@@ -4,6 +4,7 @@
 // interrupted or failed run never leaves a half-written file in place of a user's.
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -19,23 +20,52 @@ nlohmann::json result_to_json(const Experiment& experiment, const SimulationResu
 /// A fixed-width table of the per-channel metrics, for the terminal.
 std::string metrics_table(const Experiment& experiment, const SimulationResult& result);
 
-/// CSV with a header row; numbers with 17 significant digits (round-trip exact).
+/// CSV with a header row (Trace::csv_header: names quoted per RFC 4180 where needed);
+/// numbers with 17 significant digits (round-trip exact).
 std::string trace_to_csv(const Trace& trace);
+
+/// The first record of a CSV file, parsed per RFC 4180 (quoted fields may hold commas,
+/// doubled quotes and line breaks), and the physical lines it spans.
+/// @throws std::runtime_error if the file cannot be read or the record is malformed.
+struct CsvHeader {
+  std::vector<std::string> fields;
+  int lines = 0;
+};
+CsvHeader read_csv_header(const std::filesystem::path& path);
 
 /// Writes `content` to `path` through a temporary file in the same folder.
 /// @throws std::runtime_error if the folder is not writable.
 void write_file_atomically(const std::filesystem::path& path, const std::string& content);
 
-/// A gnuplot string literal (quoted, escaped).
+// --- gnuplot -------------------------------------------------------------------------
+// No user text is ever part of gnuplot's command language. A script refers to files only
+// by fixed or plot_file_names() names relative to its own folder, gnuplot runs with that
+// folder as working directory, and every title and label goes through gnuplot_string.
+
+/// A gnuplot single-quoted string literal holding `s` as plain text. Inside single quotes
+/// gnuplot expands no backslash escapes, no `backquote` commands and no @macros, and ''
+/// is the only escape; so each ' is doubled, and line breaks and other control characters
+/// (which would end the command) become spaces. Use it with noenhanced text.
 std::string gnuplot_string(const std::string& s);
 
-/// Writes `script` to `script_path` and runs gnuplot on it.
+/// File names prefix + name + suffix for `names` (one per channel or input) when a name
+/// is 1 to 64 characters from [A-Za-z0-9_.+-]; prefix + number (1-based) + suffix for any
+/// other name, and for all of them if two names would coincide. Never a path separator.
+std::vector<std::string> plot_file_names(const std::string& prefix,
+                                         const std::vector<std::string>& names,
+                                         const std::string& suffix);
+
+/// Writes `script` to `script_path` and runs `gnuplot -d <file name>` (no init files) in
+/// the script's folder, as a child process with an argument vector (no shell). The script
+/// must name its data and output files relative to that folder.
 /// @throws std::runtime_error if gnuplot is missing or fails.
 void run_gnuplot(const std::filesystem::path& script_path, const std::string& script);
 
 /// Renders tracking_<output>.png per channel and control.png from `trace_csv` into
-/// `out_dir` with gnuplot. Returns the PNG paths. @throws std::runtime_error if gnuplot
-/// is missing or fails.
+/// `out_dir` with gnuplot (script kept as out_dir/plot.gnuplot); file names follow
+/// plot_file_names. Returns the PNG paths. `trace_csv` must lie in `out_dir`.
+/// @throws std::invalid_argument if it does not; std::runtime_error if gnuplot is missing
+/// or fails.
 std::vector<std::filesystem::path> plot_run(const Experiment& experiment,
                                             const std::filesystem::path& trace_csv,
                                             const std::filesystem::path& out_dir);

@@ -1,0 +1,340 @@
+// User text never reaches a command language and never breaks a CSV. Experiment names,
+// channel names, fuzzy set names and the -o folder carry backticks, both quote kinds, line
+// breaks, system(...), !-commands, $(...) and commas: nothing runs, the plots appear, and
+// trace.csv reads back through a real CSV parser (python3's csv) with one field per column.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "syntune/core/trace.hpp"
+#include "syntune/experiment/report.hpp"
+#include "test_support.hpp"
+
+using namespace syntune;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("syntune_sec_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+bool on_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::istringstream dirs(path ? path : "");
+  for (std::string dir; std::getline(dirs, dir, ':');) {
+    const fs::path p = fs::path(dir.empty() ? "." : dir) / program;
+    if (::access(p.c_str(), X_OK) == 0) return true;
+  }
+  return false;
+}
+
+// Runs `args` (argv[0] searched in PATH) with no shell; stdout and stderr go to `log`.
+int run(const std::vector<std::string>& args, const fs::path& log) {
+  posix_spawn_file_actions_t actions;
+  ::posix_spawn_file_actions_init(&actions);
+  ::posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  ::posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  std::vector<std::string> copy = args;
+  std::vector<char*> argv;
+  for (std::string& a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = ::posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  ::posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return -1;
+  int status = 0;
+  if (::waitpid(pid, &status, 0) < 0) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// Hostile strings. Each would create its own marker file in `dir` if any of it ran.
+struct Hostile {
+  fs::path dir;
+  std::vector<fs::path> markers;
+
+  explicit Hostile(fs::path d) : dir(std::move(d)) {}
+
+  std::string touch(const std::string& tag) {
+    markers.push_back(dir / ("PWNED_" + tag));
+    return "touch " + markers.back().string();
+  }
+  std::string name() {
+    return "exp `" + touch("name_backtick") + "` 'q' \"q\" ' . system('" + touch("name_sq") +
+           "') . '\n!" + touch("name_bang") + "\n$(" + touch("name_dollar") + "), @x {a_b^c}";
+  }
+  std::string output() {
+    return "y,\" . system(\"" + touch("output_dq") + "\") . \"\n!" + touch("output_bang") +
+           "\r\neval system('" + touch("output_eval") + "') \\";
+  }
+  std::string input() { return "u `" + touch("input_backtick") + "`,\"tau\"'"; }
+  std::string set(int k) {
+    const std::string tag = "set" + std::to_string(k);
+    return "S" + std::to_string(k) + " system(\"" + touch(tag + "_sys") + "\") `" +
+           touch(tag + "_bt") + "`\n!" + touch(tag + "_bang") + "\n' , \"";
+  }
+  // The -o folder: a quote, a backtick and $(...) in its name. Its markers are relative
+  // (a folder name holds no '/'): they would appear in our working folder or in the
+  // output folder, gnuplot's working folder.
+  fs::path out_dir(const std::string& tag) {
+    const fs::path out = dir / ("out '" + tag + "\" `touch PWNED_" + tag + "_bt` $(touch PWNED_" +
+                                tag + "_dollar) !touch PWNED_" + tag + "_bang");
+    for (const char* kind : {"_bt", "_dollar", "_bang"}) {
+      markers.push_back(fs::current_path() / ("PWNED_" + tag + kind));
+      markers.push_back(out / ("PWNED_" + tag + kind));
+    }
+    return out;
+  }
+};
+
+// An expression plant (Duffing, explicit state names, so the output and input names are
+// free text) under AFINTSC with an IT2 µ whose sets carry hostile names.
+nlohmann::json hostile_document(Hostile& h, bool plot) {
+  nlohmann::json sets = nlohmann::json::array();
+  for (int k = 0; k < 3; ++k) sets.push_back({{"name", h.set(k + 1)}, {"mean", 0.5 * k}});
+  return {{"syntune_experiment", 1},
+          {"name", h.name()},
+          {"plant",
+           {{"type", "expression"},
+            {"parameters", {{"delta", 0.3}, {"alpha", -1.0}, {"beta", 1.0}}},
+            {"channels",
+             {{{"output", h.output()},
+               {"input", h.input()},
+               {"order", 2},
+               {"states", {"x", "x_d1"}},
+               {"f", "-delta*x_d1 - alpha*x - beta*x^3"},
+               {"b", "1"}}}},
+            {"initial_state", {1.0, 0.0}}}},
+          {"controller",
+           {{"type", "fintsc"},
+            {"c1", 4.0},
+            {"c2", 8.0},
+            {"alpha1", 1.1},
+            {"nu_over_rho", 1.2},
+            {"mu", {{"type", "it2"}, {"gamma", 0.01}, {"inputs", {{"e", {{"sets", sets}}}}}}}}},
+          {"scenario",
+           {{"horizon", 1.0},
+            {"Ts", 0.001},
+            {"reference", {{"sines", {{{"amplitude", 0.5}, {"frequency", 1.0}}}}}}}},
+          {"outputs", {{"plot", plot}}}};
+}
+
+void expect_nothing_ran(const Hostile& h) {
+  for (const fs::path& m : h.markers) EXPECT_FALSE(fs::exists(m)) << m << " was created";
+  const auto not_a_marker = [](const fs::directory_entry& entry) {
+    EXPECT_NE(entry.path().filename().string().rfind("PWNED", 0), 0u) << entry.path();
+  };
+  for (const auto& entry : fs::recursive_directory_iterator(h.dir)) not_a_marker(entry);
+  for (const auto& entry : fs::directory_iterator(fs::current_path())) not_a_marker(entry);
+}
+
+void expect_png(const fs::path& p) {
+  ASSERT_TRUE(fs::exists(p)) << p;
+  EXPECT_GT(fs::file_size(p), 1000u) << p;
+  EXPECT_EQ(read_text(p).substr(1, 3), "PNG") << p;
+}
+
+// Every line of a script is one of our commands: no user text started a line of its own.
+void expect_only_our_commands(const std::string& script) {
+  std::istringstream lines(script);
+  for (std::string line; std::getline(lines, line);) {
+    const bool ours = line.rfind("set ", 0) == 0 || line.rfind("unset ", 0) == 0 ||
+                      line.rfind("plot ", 0) == 0 || line.rfind("splot ", 0) == 0 ||
+                      line == "set output";
+    EXPECT_TRUE(ours) << "unexpected script line: " << line;
+  }
+}
+
+}  // namespace
+
+// ---- the escaping functions themselves
+
+TEST(GnuplotString, SingleQuotedWithQuotesDoubledAndLineBreaksAsSpaces) {
+  EXPECT_EQ(gnuplot_string("plain"), "'plain'");
+  EXPECT_EQ(gnuplot_string("a'b"), "'a''b'");
+  EXPECT_EQ(gnuplot_string("a\nb\r\nc\td"), "'a b  c d'");
+  EXPECT_EQ(gnuplot_string("`x` \"y\" \\ @m system(\"z\")"), "'`x` \"y\" \\ @m system(\"z\")'");
+  // whatever the input, the literal is one line whose only lone quotes are its delimiters
+  Hostile h(fs::temp_directory_path());
+  for (const std::string& s : {h.name(), h.output(), h.input(), h.set(1)}) {
+    const std::string g = gnuplot_string(s);
+    ASSERT_GE(g.size(), 2u);
+    EXPECT_EQ(g.front(), '\'');
+    EXPECT_EQ(g.back(), '\'');
+    const std::string inner = g.substr(1, g.size() - 2);
+    for (std::size_t k = 0; k < inner.size(); ++k) {
+      EXPECT_GE(static_cast<unsigned char>(inner[k]), 0x20u);
+      if (inner[k] == '\'') {
+        ASSERT_LT(k + 1, inner.size());
+        EXPECT_EQ(inner[++k], '\'');
+      }
+    }
+  }
+}
+
+TEST(PlotFileNames, PlainNamesKeptOthersNumbered) {
+  EXPECT_EQ(plot_file_names("tracking_", {"theta1", "theta2"}, ".png"),
+            (std::vector<std::string>{"tracking_theta1.png", "tracking_theta2.png"}));
+  EXPECT_EQ(plot_file_names("tracking_", {"x", "../../etc/passwd"}, ".png"),
+            (std::vector<std::string>{"tracking_x.png", "tracking_2.png"}));
+  // "1" and an unsafe first name would both give tracking_1.png: all are numbered
+  EXPECT_EQ(plot_file_names("tracking_", {"a b", "1"}, ".png"),
+            (std::vector<std::string>{"tracking_1.png", "tracking_2.png"}));
+  Hostile h(fs::temp_directory_path());
+  for (const std::string& name : plot_file_names("p_", {h.name(), h.output(), "", "a/b"}, ".png"))
+    EXPECT_EQ(name.find_first_not_of(
+                  "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.+-"),
+              std::string::npos)
+        << name;
+}
+
+TEST(CsvHeader, QuotedPerRfc4180AndReadBack) {
+  Hostile h(fs::temp_directory_path());
+  const std::vector<std::string> names{"t", h.name(), h.output(), h.input(), "", "a\"b", "x\r"};
+  const Trace trace(names);
+  EXPECT_EQ(csv_field("plain"), "plain");
+  EXPECT_EQ(csv_field("a,b"), "\"a,b\"");
+  EXPECT_EQ(csv_field("say \"hi\""), "\"say \"\"hi\"\"\"");
+  EXPECT_EQ(csv_field("a\nb"), "\"a\nb\"");
+  const fs::path dir = fresh_dir("header");
+  write_file_atomically(dir / "h.csv", trace.csv_header() + "1,2,3,4,5,6,7\n");
+  const CsvHeader back = read_csv_header(dir / "h.csv");
+  EXPECT_EQ(back.fields, names);
+  int newlines = 1;
+  for (const std::string& n : names)
+    newlines += static_cast<int>(std::count(n.begin(), n.end(), '\n'));
+  EXPECT_EQ(back.lines, newlines);
+  fs::remove_all(dir);
+}
+
+// ---- through the command line
+
+TEST(Injection, SimulatePlotRunsNothingAndStillPlots) {
+  if (!on_path("gnuplot")) GTEST_SKIP() << "gnuplot is not installed (apt-get install gnuplot-nox)";
+  const fs::path dir = fresh_dir("simulate");
+  Hostile h(dir);
+  const nlohmann::json doc = hostile_document(h, true);
+  const fs::path file = dir / "hostile.json";
+  std::ofstream(file) << doc.dump(2);
+  const fs::path out = h.out_dir("sim");
+  const int rc = run({SYNTUNE_BINARY, "simulate", file.string(), "--plot", "-o", out.string()},
+                     dir / "log.txt");
+  ASSERT_EQ(rc, 0) << read_text(dir / "log.txt");
+  expect_nothing_ran(h);
+
+  const Experiment ex = load_experiment(doc, "hostile.json");
+  const PlantShape& shape = ex.plant->shape();
+  const std::vector<std::string> pngs = plot_file_names("tracking_", shape.output_names, ".png");
+  EXPECT_EQ(pngs, std::vector<std::string>{"tracking_1.png"});
+  for (const std::string& png : pngs) expect_png(out / png);
+  expect_png(out / "control.png");
+
+  // the script names no folder and no user file, and shows the title as plain text
+  const std::string script = read_text(out / "plot.gnuplot");
+  expect_only_our_commands(script);
+  EXPECT_EQ(script.find(out.string()), std::string::npos);
+  EXPECT_NE(script.find("title " + gnuplot_string(ex.name + " (" + ex.controller->name + ")") +
+                        " noenhanced"),
+            std::string::npos)
+      << script;
+  EXPECT_NE(script.find("set ylabel " + gnuplot_string(shape.output_names[0])), std::string::npos);
+  EXPECT_NE(script.find("title " + gnuplot_string(shape.input_names[0])), std::string::npos);
+  const std::string log = read_text(dir / "log.txt");
+  EXPECT_NE(log.find("plot " + (out / "tracking_1.png").string()), std::string::npos) << log;
+  fs::remove_all(dir);
+}
+
+TEST(Injection, FuzzySurfacePlotRunsNothingAndStillPlots) {
+  if (!on_path("gnuplot")) GTEST_SKIP() << "gnuplot is not installed (apt-get install gnuplot-nox)";
+  const fs::path dir = fresh_dir("fuzzy");
+  Hostile h(dir);
+  const nlohmann::json doc = hostile_document(h, true);
+  const fs::path file = dir / "hostile.json";
+  std::ofstream(file) << doc.dump(2);
+  const fs::path out = h.out_dir("fuzzy");
+  const int rc = run({SYNTUNE_BINARY, "fuzzy", "surface", file.string(), "--grid", "11", "--plot",
+                      "-o", out.string()},
+                     dir / "log.txt");
+  ASSERT_EQ(rc, 0) << read_text(dir / "log.txt");
+  expect_nothing_ran(h);
+  for (const char* png :
+       {"surface_it2.png", "surface_type1.png", "membership_e.png", "membership_de.png"}) {
+    expect_png(out / png);
+  }
+  const std::string script = read_text(out / "fuzzy.gnuplot");
+  expect_only_our_commands(script);
+  EXPECT_EQ(script.find(out.string()), std::string::npos);
+  for (int k = 1; k <= 3; ++k) {
+    const std::string set_name = doc["controller"]["mu"]["inputs"]["e"]["sets"][k - 1]["name"];
+    EXPECT_NE(script.find("title " + gnuplot_string(set_name + " FOU") + " noenhanced"),
+              std::string::npos)
+        << set_name;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(TraceCsv, HostileNamesReadBackByPythonCsv) {
+  if (!on_path("python3")) GTEST_SKIP() << "python3 is not installed: no reference CSV parser";
+  const fs::path dir = fresh_dir("csv");
+  Hostile h(dir);
+  const nlohmann::json doc = hostile_document(h, false);
+  const fs::path file = dir / "hostile.json";
+  std::ofstream(file) << doc.dump(2);
+  const fs::path out = h.out_dir("csv");
+  ASSERT_EQ(run({SYNTUNE_BINARY, "simulate", file.string(), "-o", out.string()}, dir / "log.txt"),
+            0)
+      << read_text(dir / "log.txt");
+  expect_nothing_ran(h);
+
+  // python's csv module, strict: the header and every row as JSON
+  std::ofstream(dir / "check_csv.py")
+      << "import csv, json, sys\n"
+         "with open(sys.argv[1], newline='') as f:\n"
+         "    rows = list(csv.reader(f, strict=True))\n"
+         "widths = sorted(set(len(r) for r in rows[1:]))\n"
+         "first = [float(v) for v in rows[1]]\n"
+         "with open(sys.argv[2], 'w') as f:\n"
+         "    json.dump({'header': rows[0], 'rows': len(rows) - 1, 'widths': widths,\n"
+         "               'first': first}, f)\n";
+  ASSERT_EQ(run({"python3", (dir / "check_csv.py").string(), (out / "trace.csv").string(),
+                 (dir / "csv.json").string()},
+                dir / "py.txt"),
+            0)
+      << read_text(dir / "py.txt");
+  const nlohmann::json parsed = nlohmann::json::parse(read_text(dir / "csv.json"));
+
+  const Experiment ex = load_experiment(doc, "hostile.json");
+  const SimulationResult r = syntune::testing::run(ex);
+  EXPECT_EQ(parsed["header"].get<std::vector<std::string>>(), r.trace.columns());
+  EXPECT_EQ(parsed["rows"].get<std::size_t>(), r.trace.row_count());
+  EXPECT_EQ(parsed["widths"].get<std::vector<std::size_t>>(),
+            std::vector<std::size_t>{r.trace.column_count()});
+  EXPECT_EQ(parsed["first"].size(), r.trace.column_count());
+  // the names really are hostile: a comma, a quote and a line break in the header
+  const std::string& y = ex.plant->shape().output_names[0];
+  EXPECT_NE(y.find(','), std::string::npos);
+  EXPECT_NE(y.find('"'), std::string::npos);
+  EXPECT_NE(y.find('\n'), std::string::npos);
+  fs::remove_all(dir);
+}
