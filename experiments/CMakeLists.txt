@@ -2,7 +2,7 @@
 add_subdirectory(loader)
 
 add_executable(syntune cli/main.cpp cli/fuzzy_commands.cpp)
-target_link_libraries(syntune PRIVATE syntune::experiment CLI11::CLI11)
+target_link_libraries(syntune PRIVATE syntune::experiment syntune::tuner CLI11::CLI11)
 syntune_set_warnings(syntune)
 set_target_properties(syntune PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 install(TARGETS syntune EXPORT syntuneTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

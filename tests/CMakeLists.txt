@@ -25,6 +25,8 @@ syntune_add_test(test_afintsc test_afintsc.cpp)
 syntune_add_test(test_hydraulic test_hydraulic.cpp)
 syntune_add_test(test_nth_order test_nth_order.cpp)
 syntune_add_test(test_expression_plant test_expression_plant.cpp)
+syntune_add_test(test_security test_security.cpp)
+add_dependencies(test_security syntune)
 
 # The code follows the checked-in .clang-format (skipped where clang-format is absent).
 find_program(CLANG_FORMAT NAMES clang-format clang-format-14)
@@ -33,6 +35,7 @@ if(CLANG_FORMAT)
        ${PROJECT_SOURCE_DIR}/core/*.hpp ${PROJECT_SOURCE_DIR}/core/*.cpp
        ${PROJECT_SOURCE_DIR}/plants/*.hpp ${PROJECT_SOURCE_DIR}/plants/*.cpp
        ${PROJECT_SOURCE_DIR}/experiments/*.hpp ${PROJECT_SOURCE_DIR}/experiments/*.cpp
+       ${PROJECT_SOURCE_DIR}/tuner/*.hpp ${PROJECT_SOURCE_DIR}/tuner/*.cpp
        ${PROJECT_SOURCE_DIR}/tests/*.hpp ${PROJECT_SOURCE_DIR}/tests/*.cpp)
   add_test(NAME clang_format_check
            COMMAND ${CLANG_FORMAT} --dry-run --Werror ${SYNTUNE_FORMATTED_SOURCES})

@@ -229,12 +229,15 @@ TEST(CommandLine, InformationCommandsSucceed) {
 }
 
 TEST(CommandLine, EveryShippedExperimentRuns) {
-  // each experiment file in the repository loads and completes (exit 0)
+  // each experiment file in the repository loads and completes (exit 0); tuning,
+  // gains, comparison files and schemas are other formats, tested elsewhere
   const fs::path dir = fresh_dir("shipped");
   int count = 0;
   for (const auto& entry :
        fs::recursive_directory_iterator(std::string(SYNTUNE_SOURCE_DIR) + "/experiments")) {
     if (entry.path().extension() != ".json") continue;
+    std::ifstream in(entry.path());
+    if (!nlohmann::json::parse(in, nullptr, false).contains("syntune_experiment")) continue;
     ++count;
     EXPECT_EQ(run_cli("simulate " + entry.path().string() + " --no-trace -q -o " + dir.string()), 0)
         << entry.path();

@@ -13,7 +13,15 @@
 namespace syntune {
 
 const char* to_string(RunStatus status) {
-  return status == RunStatus::completed ? "completed" : "diverged";
+  switch (status) {
+    case RunStatus::completed:
+      return "completed";
+    case RunStatus::diverged:
+      return "diverged";
+    case RunStatus::stopped:
+      return "stopped";
+  }
+  return "?";
 }
 
 void Scenario::validate(const Plant& plant, const std::string& context) const {
@@ -280,6 +288,28 @@ SimulationResult Run::execute() {
   result.saturated_samples.assign(m_, 0);
   result.plant_events.assign(plant_.event_names().size(), 0);
   std::array<LawEvents, kMaxChannels> events{}, scratch_events{};
+  result.horizon_samples = N;
+  // residual entries per sample: (weight, channel, kind) with kind 0 e, 1 ė, 2 u, 3 Δu
+  struct ResidualTerm {
+    double weight;
+    int channel, kind;
+  };
+  std::vector<ResidualTerm> residual_terms;
+  if (opt_.residuals.enabled()) {
+    const std::vector<double>* w[4] = {&opt_.residuals.e, &opt_.residuals.de, &opt_.residuals.u,
+                                       &opt_.residuals.du};
+    for (int q = 0; q < 4; ++q) {
+      if (!w[q]->empty() && static_cast<int>(w[q]->size()) != m_) {
+        throw InputError("RunOptions::residuals: a weight vector needs one weight per channel");
+      }
+    }
+    for (int j = 0; j < m_; ++j)
+      for (int q = 0; q < 4; ++q)
+        if (!w[q]->empty() && (*w[q])[j] != 0.0) residual_terms.push_back({(*w[q])[j], j, q});
+    result.residuals.reserve(static_cast<std::size_t>(N) * residual_terms.size());
+  }
+  std::array<double, kMaxChannels> u_previous{};
+  std::vector<PartialSums> partial(opt_.stop_when ? m_ : 0);
   if (opt_.record_trace) {
     result.trace = Trace(trace_columns());
     result.trace.reserve_rows(static_cast<std::size_t>(N / opt_.trace_every + 1));
@@ -323,6 +353,29 @@ SimulationResult Run::execute() {
       result.saturated_samples[j] += out.saturated[j];
     }
     if (opt_.record_trace && k % opt_.trace_every == 0) log_sample(t, x, out, result.trace);
+    if (!residual_terms.empty()) {
+      if (k == 0)
+        for (int j = 0; j < m_; ++j) u_previous[j] = out.u[j];
+      for (const ResidualTerm& r : residual_terms) {
+        const int j = r.channel;
+        const double v = r.kind == 0   ? out.e[j][0]
+                         : r.kind == 1 ? out.e[j][1]
+                         : r.kind == 2 ? out.u[j]
+                                       : out.u[j] - u_previous[j];
+        result.residuals.push_back(r.weight * v);
+      }
+      for (int j = 0; j < m_; ++j) u_previous[j] = out.u[j];
+    }
+    result.samples = k + 1;
+    if (opt_.stop_when && (k + 1) % opt_.stop_check_every == 0 && k + 1 < N) {
+      for (int j = 0; j < m_; ++j) partial[j] = metrics[j].partial();
+      if (opt_.stop_when(std::span<const PartialSums>(partial))) {
+        result.status = RunStatus::stopped;
+        result.end_time = t_next;
+        result.reason = "stopped early by RunOptions::stop_when";
+        break;
+      }
+    }
 
     bool advanced = false;
     if (continuous) {
@@ -369,6 +422,10 @@ SimulationResult Run::execute() {
     result.events[j] = events[j];
   }
   result.final_state = X.head(nx_);
+  if (!residual_terms.empty()) {
+    result.residuals.resize(static_cast<std::size_t>(N) * residual_terms.size(),
+                            opt_.residuals.fill);
+  }
   return result;
 }
 

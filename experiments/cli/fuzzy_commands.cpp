@@ -5,8 +5,11 @@
 #include <iomanip>
 #include <iostream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "syntune/core/errors.hpp"
+#include "syntune/experiment/json_reader.hpp"
 #include "syntune/core/fuzzy/fuzzy_system.hpp"
 #include "syntune/core/fuzzy/wu_mendel.hpp"
 #include "syntune/core/validation.hpp"
@@ -27,14 +30,7 @@ struct LoadedFuzzy {
 
 // The mu section of FILE: controller.mu (or its [channel − 1] entry), or the root itself.
 LoadedFuzzy load(const FuzzyArgs& a) {
-  std::ifstream in(a.file);
-  if (!in) throw InputError(a.file + ": cannot open the file");
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(a.file + ": not valid JSON: " + e.what());
-  }
+  const nlohmann::json doc = read_json_file(a.file);
   const std::string source = fs::path(a.file).filename().string();
   const nlohmann::json* mu = &doc;
   std::string path;
@@ -155,7 +151,10 @@ int fuzzy_surface(const FuzzyArgs& a) {
 
   write_file_atomically(out / "surface_it2.dat", grid_it2.str());
   write_file_atomically(out / "surface_type1.dat", grid_t1.str());
-  // membership functions: x, then (lower, upper) per set, for each input
+  // The script runs in `out` and names only files there; text goes through gnuplot_string.
+  const std::vector<std::string> input_names{rb.inputs[0].name, rb.inputs[1].name};
+  const std::vector<std::string> mf_dat = plot_file_names("membership_", input_names, ".dat");
+  const std::vector<std::string> mf_png = plot_file_names("membership_", input_names, ".png");
   std::ostringstream gp;
   gp << "set terminal pngcairo size 900,700 noenhanced font 'Sans,10'\n"
      << "set xlabel '|e|'\nset ylabel '|de|'\nset zlabel 'mu' rotate\nset pm3d\nset hidden3d\n"
@@ -163,15 +162,15 @@ int fuzzy_surface(const FuzzyArgs& a) {
   const std::pair<const char*, const char*> surfaces[] = {{"it2", "surface_it2"},
                                                           {"type1", "surface_type1"}};
   for (const auto& [kind, name] : surfaces) {
-    gp << "set output " << gnuplot_string((out / (std::string(name) + ".png")).string()) << "\n"
+    gp << "set output " << gnuplot_string(std::string(name) + ".png") << "\n"
        << "set title "
        << gnuplot_string(std::string("mu(|e|, |de|), ") + kind +
                          (std::string(kind) == "it2" ? " (" + f.reducer + ")" : ""))
-       << "\n"
-       << "splot " << gnuplot_string((out / (std::string(name) + ".dat")).string())
+       << " noenhanced\n"
+       << "splot " << gnuplot_string(std::string(name) + ".dat")
        << " using 1:2:3 with pm3d notitle\n";
   }
-  gp << "unset pm3d\nunset hidden3d\nset key outside right\nset yrange [0:1.05]\n";
+  gp << "unset pm3d\nunset hidden3d\nset key outside right noenhanced\nset yrange [0:1.05]\n";
   for (int k = 0; k < 2; ++k) {
     const FuzzyInput& in = rb.inputs[k];
     std::ostringstream mf;
@@ -185,21 +184,21 @@ int fuzzy_surface(const FuzzyArgs& a) {
       }
       mf << "\n";
     }
-    const fs::path dat = out / ("membership_" + in.name + ".dat");
-    write_file_atomically(dat, mf.str());
-    gp << "set output " << gnuplot_string((out / ("membership_" + in.name + ".png")).string())
-       << "\n"
+    write_file_atomically(out / mf_dat[k], mf.str());
+    const std::string dat = gnuplot_string(mf_dat[k]);
+    gp << "set output " << gnuplot_string(mf_png[k]) << "\n"
        << "set title " << gnuplot_string("input |" + in.name + "|: footprints of uncertainty")
-       << "\n"
-       << "set xlabel " << gnuplot_string("|" + in.name + "|") << "\nset ylabel 'membership'\n"
+       << " noenhanced\n"
+       << "set xlabel " << gnuplot_string("|" + in.name + "|")
+       << " noenhanced\nset ylabel 'membership'\n"
        << "plot ";
     for (std::size_t s = 0; s < in.sets.size(); ++s) {
       const int c = 2 + 3 * static_cast<int>(s);
-      gp << (s ? ", " : "") << gnuplot_string(dat.string()) << " using 1:" << c << ":" << c + 1
+      gp << (s ? ", " : "") << dat << " using 1:" << c << ":" << c + 1
          << " with filledcurves fs transparent solid 0.3 lc " << s + 1 << " title "
-         << gnuplot_string(in.set_names[s] + " FOU") << ", " << gnuplot_string(dat.string())
+         << gnuplot_string(in.set_names[s] + " FOU") << " noenhanced, " << dat
          << " using 1:" << c + 2 << " with lines lw 1.5 dt 2 lc " << s + 1 << " title "
-         << gnuplot_string(in.set_names[s] + " principal");
+         << gnuplot_string(in.set_names[s] + " principal") << " noenhanced";
     }
     gp << "\n";
   }
@@ -207,8 +206,7 @@ int fuzzy_surface(const FuzzyArgs& a) {
   run_gnuplot(out / "fuzzy.gnuplot", gp.str());
   for (const char* png : {"surface_it2.png", "surface_type1.png"})
     std::cout << "plot " << (out / png).string() << "\n";
-  for (const FuzzyInput& in : rb.inputs)
-    std::cout << "plot " << (out / ("membership_" + in.name + ".png")).string() << "\n";
+  for (const std::string& png : mf_png) std::cout << "plot " << (out / png).string() << "\n";
   return 0;
 }
 

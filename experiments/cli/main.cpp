@@ -3,6 +3,7 @@
 //   syntune simulate [FILE.json | --default] [-o DIR] [--plot]
 //   syntune fuzzy eval FILE.json --e 0.1 --de 0.2    firing intervals, yl, yr, µ per reducer
 //   syntune fuzzy surface FILE.json [--plot]         µ(|e|, |ė|) for IT2 and type-1, MFs
+//   syntune resolve FILE.json       the experiment with every default written out
 //   syntune plants                  list the built-in plants and their parameters
 //   syntune default-experiment      print the embedded default experiment
 //
@@ -39,10 +40,7 @@ struct SimulateArgs {
 };
 
 int run_simulate(const SimulateArgs& a) {
-  Experiment ex = a.file.empty()
-                      ? load_experiment(nlohmann::json::parse(default_experiment_json()),
-                                        "default experiment (experiments/robot2dof/fintsc.json)")
-                      : load_experiment_file(a.file);
+  Experiment ex = a.file.empty() ? load_default_experiment() : load_experiment_file(a.file);
   const bool want_trace = !a.no_trace && (ex.outputs.trace || a.plot || ex.outputs.plot);
   const bool want_plot = a.plot || ex.outputs.plot;
   const fs::path out(a.out_dir);
@@ -116,6 +114,13 @@ int main(int argc, char** argv) {
   surface_cmd->add_option("--grid", fz.grid, "points per axis")->capture_default_str();
   surface_cmd->add_flag("--plot", fz.plot, "render PNGs with gnuplot");
 
+  std::string resolve_file;
+  bool resolve_default = false;
+  CLI::App* resolve_cmd = app.add_subcommand(
+      "resolve", "print the experiment with every default written out (each value's path)");
+  resolve_cmd->add_option("file", resolve_file, "experiment file (JSON)");
+  resolve_cmd->add_flag("--default", resolve_default, "the embedded default experiment");
+
   app.add_subcommand("plants", "list the built-in plants and their parameters");
   app.add_subcommand("default-experiment", "print the embedded default experiment (JSON)");
 
@@ -134,6 +139,15 @@ int main(int argc, char** argv) {
     }
     if (app.got_subcommand("fuzzy")) {
       return eval_cmd->parsed() ? cli::fuzzy_eval(fz) : cli::fuzzy_surface(fz);
+    }
+    if (app.got_subcommand("resolve")) {
+      if (resolve_default == !resolve_file.empty()) {
+        throw InputError("resolve: give either an experiment FILE or --default");
+      }
+      const Experiment ex =
+          resolve_file.empty() ? load_default_experiment() : load_experiment_file(resolve_file);
+      std::cout << ex.resolved.dump(2) << "\n";
+      return 0;
     }
     if (app.got_subcommand("plants")) return run_plants();
     if (app.got_subcommand("default-experiment")) {

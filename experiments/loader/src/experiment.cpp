@@ -43,11 +43,8 @@ auto for_each_channel(int channels, Build&& build) {
 // "mu": one object for every channel, or an array of one per channel.
 std::vector<std::shared_ptr<const MuSchedule>> load_mu(JsonObject& controller, int channels) {
   const nlohmann::json* v = controller.get("mu");
-  if (!v)
-    return std::vector<std::shared_ptr<const MuSchedule>>(channels,
-                                                          std::make_shared<ManualMu>(0.002));
-  if (v->is_object()) {
-    JsonObject mu(*v, controller.source(), controller.child_path("mu"));
+  if (!v || v->is_object()) {  // absent: the defaults of load_mu_schedule (a manual µ)
+    JsonObject mu = controller.section("mu");
     return std::vector<std::shared_ptr<const MuSchedule>>(channels, load_mu_schedule(mu));
   }
   if (!v->is_array() || static_cast<int>(v->size()) != channels) {
@@ -56,8 +53,10 @@ std::vector<std::shared_ptr<const MuSchedule>> load_mu(JsonObject& controller, i
   }
   std::vector<std::shared_ptr<const MuSchedule>> out;
   for (int j = 0; j < channels; ++j) {
-    JsonObject mu((*v)[j], controller.source(),
-                  controller.child_path("mu[" + std::to_string(j) + "]"));
+    nlohmann::json* slot = controller.resolved_slot("mu");
+    JsonObject mu =
+        controller.child((*v)[j], controller.child_path("mu[" + std::to_string(j) + "]"),
+                         slot ? &(*slot)[j] : nullptr);
     out.push_back(load_mu_schedule(mu));
   }
   return out;
@@ -92,19 +91,29 @@ std::shared_ptr<const Controller> load_controller(JsonObject& c, const std::vect
         }
       }
     } else {
-      // paper defaults: arm (11, 10.1), hydraulic (2.72, 0.24, 0.10)
-      const std::vector<std::vector<double>> paper = {{}, {}, {11.0, 10.1}, {2.72, 0.24, 0.10}};
+      // absent: the paper's coefficients for the arm (n = 2) and the actuator (n = 3)
       for (int i = 1; i <= max_order; ++i) {
         const std::string key = "c" + std::to_string(i);
         const bool has = c.has(key);
-        const auto v = c.numbers(key, n, 0.0);
+        const auto v = c.optional_numbers(key, n);
+        json resolved = json::array();
         for (int j = 0; j < m; ++j) {
-          if (i > orders[j]) continue;
-          if (!has && (orders[j] > 3)) {
+          if (i > orders[j]) {
+            resolved.push_back(0.0);
+            continue;
+          }
+          const std::vector<double> paper = FintscNGains::paper_coefficients(orders[j]);
+          if (!has && paper.empty()) {
             throw InputError(c.where() + ": give c (or c1..c" + std::to_string(orders[j]) +
                              ") for relative degree " + std::to_string(orders[j]));
           }
-          cs[j].push_back(has ? v[j] : paper[orders[j]][i - 1]);
+          cs[j].push_back(has ? (*v)[j] : paper[i - 1]);
+          resolved.push_back(cs[j].back());
+        }
+        if (!has) {
+          const bool uniform = std::all_of(resolved.begin(), resolved.end(),
+                                           [&](const json& x) { return x == resolved[0]; });
+          c.record(key, uniform ? resolved[0] : resolved);
         }
       }
     }
@@ -141,8 +150,8 @@ std::shared_ptr<const Controller> load_controller(JsonObject& c, const std::vect
     }
     std::vector<double> beta2 = beta, pq2 = pq;
     if (any_third) {
-      beta2 = c.numbers("beta2", n, 0.21);
-      pq2 = c.numbers("p2_over_q2", n, 1.25);
+      beta2 = c.numbers("beta2", n, NtsmcGains::default_beta2);
+      pq2 = c.numbers("p2_over_q2", n, NtsmcGains::default_p2_over_q2);
       beta3 = c.numbers("beta3", n, d.beta3);
       pq3 = c.numbers("p3_over_q3", n, d.p3_over_q3);
       eps = c.numbers("epsilon", n, d.epsilon);
@@ -192,7 +201,9 @@ Reference load_reference(JsonObject r) {
   if (const json* list = r.get("sines")) {
     if (!list->is_array()) throw InputError(r.where("sines") + ": expected an array");
     for (std::size_t i = 0; i < list->size(); ++i) {
-      JsonObject s((*list)[i], r.source(), r.child_path("sines[" + std::to_string(i) + "]"));
+      json* slot = r.resolved_slot("sines");
+      JsonObject s = r.child((*list)[i], r.child_path("sines[" + std::to_string(i) + "]"),
+                             slot ? &(*slot)[i] : nullptr);
       Reference::Sine sine{s.number("amplitude", 1.0), s.number("frequency", 1.0),
                            s.number("phase", 0.0)};
       s.finish();
@@ -205,7 +216,9 @@ Reference load_reference(JsonObject r) {
   if (const json* list = r.get("steps")) {
     if (!list->is_array()) throw InputError(r.where("steps") + ": expected an array");
     for (std::size_t i = 0; i < list->size(); ++i) {
-      JsonObject s((*list)[i], r.source(), r.child_path("steps[" + std::to_string(i) + "]"));
+      json* slot = r.resolved_slot("steps");
+      JsonObject s = r.child((*list)[i], r.child_path("steps[" + std::to_string(i) + "]"),
+                             slot ? &(*slot)[i] : nullptr);
       Reference::SmoothStep step{s.number("t_start", 0.0), s.number("t_end", 1.0),
                                  s.number("height", 1.0)};
       s.finish();
@@ -252,10 +265,11 @@ void load_disturbance_term(JsonObject d, std::vector<Disturbance::Sine>& sines,
   } else {
     const json& terms = d.require("terms");
     if (!terms.is_array()) throw InputError(d.where("terms") + ": expected an array");
+    json* slot = d.resolved_slot("terms");
     for (std::size_t i = 0; i < terms.size(); ++i) {
-      load_disturbance_term(
-          JsonObject(terms[i], d.source(), d.child_path("terms[" + std::to_string(i) + "]")), sines,
-          noises);
+      load_disturbance_term(d.child(terms[i], d.child_path("terms[" + std::to_string(i) + "]"),
+                                    slot ? &(*slot)[i] : nullptr),
+                            sines, noises);
     }
   }
   d.finish();
@@ -268,14 +282,18 @@ Disturbance load_disturbance(JsonObject d) {
   return Disturbance(std::move(sines), std::move(noises));
 }
 
-// An object (same for every channel) or an array of one object per channel.
+// An object (same for every channel) or an array of one object per channel; when
+// absent, `fallback` (a document) is read as if the file had it.
 template <class T, class Load>
 std::vector<T> per_channel(JsonObject& parent, const std::string& key, int m, Load&& load,
-                           const T& fallback) {
+                           const json& fallback) {
   const json* v = parent.get(key);
-  if (!v) return std::vector<T>(m, fallback);
+  if (!v) {
+    T one = load(parent.child(fallback, parent.child_path(key), parent.resolved_slot(key)));
+    return std::vector<T>(m, one);
+  }
   if (v->is_object()) {
-    T one = load(JsonObject(*v, parent.source(), parent.child_path(key)));
+    T one = load(parent.child(*v, parent.child_path(key), parent.resolved_slot(key)));
     return std::vector<T>(m, one);
   }
   if (!v->is_array() || static_cast<int>(v->size()) != m) {
@@ -283,9 +301,10 @@ std::vector<T> per_channel(JsonObject& parent, const std::string& key, int m, Lo
                      std::to_string(m) + " objects (one per channel)");
   }
   std::vector<T> out;
+  json* slot = parent.resolved_slot(key);
   for (int j = 0; j < m; ++j) {
-    out.push_back(load(JsonObject((*v)[j], parent.source(),
-                                  parent.child_path(key) + "[" + std::to_string(j) + "]")));
+    out.push_back(load(parent.child((*v)[j], parent.child_path(key) + "[" + std::to_string(j) + "]",
+                                    slot ? &(*slot)[j] : nullptr)));
   }
   return out;
 }
@@ -305,14 +324,14 @@ std::vector<ExpressionChannel> load_expression_channels(
   }
   std::vector<ExpressionChannel> out;
   for (std::size_t j = 0; j < list.size(); ++j) {
-    JsonObject c(list[j], section.source(),
-                 section.child_path("channels[" + std::to_string(j) + "]"));
+    json* slot = section.resolved_slot("channels");
+    JsonObject c = section.child(list[j], section.child_path("channels[" + std::to_string(j) + "]"),
+                                 slot ? &(*slot)[j] : nullptr);
     ExpressionChannel ch = model ? (*model)[j] : ExpressionChannel{};
     if (!model) {
       ch.output = c.string("output", list.size() == 1 ? "y" : "y" + std::to_string(j + 1));
       ch.input = c.string("input", list.size() == 1 ? "u" : "u" + std::to_string(j + 1));
-      const long order = c.integer("order", 2);
-      require_in(static_cast<double>(order), Range::closed(1, kMaxOrder), c.where(), "order");
+      const long order = c.integer("order", 2, 1, kMaxOrder);
       ch.order = static_cast<int>(order);
       if (const json* names = c.get("states")) {
         if (!names->is_array())
@@ -343,12 +362,6 @@ std::vector<ExpressionChannel> load_expression_channels(
   return out;
 }
 
-// The stand-in for an absent section: JsonObject keeps a reference, so it must outlive it.
-const json& empty_object() {
-  static const json empty = json::object();
-  return empty;
-}
-
 StateVector to_state(const std::vector<double>& v) {
   StateVector s(static_cast<Eigen::Index>(v.size()));
   for (std::size_t i = 0; i < v.size(); ++i) s[static_cast<Eigen::Index>(i)] = v[i];
@@ -361,8 +374,9 @@ Experiment load_experiment(const json& document, const std::string& source) {
   Experiment ex;
   ex.source = source;
   ex.document = document;
-  JsonObject root(document, source, "");
-  const long version = root.integer("syntune_experiment", 1);
+  ex.resolved = json::object();
+  JsonObject root(document, source, "", &ex.resolved);
+  const long version = root.integer("syntune_experiment", 1, 1, 1);
   if (version != 1) {
     throw InputError(root.where("syntune_experiment") + " = " + std::to_string(version) +
                      ": this syntune reads experiment format 1");
@@ -371,8 +385,8 @@ Experiment load_experiment(const json& document, const std::string& source) {
   ex.description = root.string("description", "");
 
   // ---- plant (the scenario's mismatch builds the true plant)
-  JsonObject plant = root.object("plant").value_or(JsonObject(empty_object(), source, "plant"));
-  JsonObject sc = root.object("scenario").value_or(JsonObject(empty_object(), source, "scenario"));
+  JsonObject plant = root.section("plant");
+  JsonObject sc = root.section("scenario");
   const std::string plant_type = plant.string("type", "robot2dof");
   const bool expression = plant_type == "expression";
   const PlantFactory* factory = expression ? nullptr : &PlantRegistry::builtin().find(plant_type);
@@ -397,6 +411,9 @@ Experiment load_experiment(const json& document, const std::string& source) {
       }
       params->finish();
     }
+    json resolved_parameters = json::object();
+    for (const Parameter& p : nominal.entries()) resolved_parameters[p.name] = p.value;
+    plant.record("parameters", resolved_parameters);
   }
   ParameterTable truth = nominal;
   if (auto mismatch = sc.object("mismatch")) {
@@ -465,6 +482,7 @@ Experiment load_experiment(const json& document, const std::string& source) {
   for (int i = 0; i < nx; ++i) {
     require_in(x0[i], Range{}, plant.where(), "initial_state[" + std::to_string(i) + "]");
   }
+  if (!has_outputs) plant.record("initial_state", x0);
   if (expression) {
     const StateVector xs = to_state(x0);
     static_cast<const ExpressionPlant&>(*ex.model).check_finite(0.0, xs);
@@ -510,26 +528,27 @@ Experiment load_experiment(const json& document, const std::string& source) {
   s.mode = sc.choice("mode", "sampled", {"sampled", "continuous"}) == "sampled"
                ? ControlMode::sampled
                : ControlMode::continuous;
-  if (auto in = sc.object("integrator")) {
+  {
+    std::optional<JsonObject> in = sc.section("integrator");
     s.integrator.kind = in->choice("type", "rk4", {"rk4", "dormand_prince"}) == "rk4"
                             ? IntegratorKind::rk4
                             : IntegratorKind::dormand_prince;
-    const long k = in->integer("substeps", 1);
-    require_in(static_cast<double>(k), Range::closed(1, 1e6), in->where(), "substeps");
+    const long k = in->integer("substeps", 1, 1, 1000000);
     s.integrator.substeps = static_cast<int>(k);
     s.integrator.dormand_prince.rtol = in->number("rtol", s.integrator.dormand_prince.rtol);
     s.integrator.dormand_prince.atol = in->number("atol", s.integrator.dormand_prince.atol);
     s.integrator.dormand_prince.max_steps =
-        in->integer("max_steps", s.integrator.dormand_prince.max_steps);
+        in->integer("max_steps", s.integrator.dormand_prince.max_steps, 1, 1000000000);
     require_in(s.integrator.dormand_prince.rtol, Range::positive(), in->where(), "rtol");
     require_in(s.integrator.dormand_prince.atol, Range::positive(), in->where(), "atol");
     require_in(static_cast<double>(s.integrator.dormand_prince.max_steps), Range::closed(1, 1e9),
                in->where(), "max_steps");
     in->finish();
   }
-  Reference default_ref(0.0, {{1.0, 1.0, 0.0}});  // sin t
-  s.references = per_channel<Reference>(sc, "reference", m, load_reference, default_ref);
-  s.disturbances = per_channel<Disturbance>(sc, "disturbance", m, load_disturbance, Disturbance());
+  static const json default_reference = json::parse(R"({"sines": [{}]})");  // sin t
+  static const json no_disturbance = json::parse(R"({"type": "none"})");
+  s.references = per_channel<Reference>(sc, "reference", m, load_reference, default_reference);
+  s.disturbances = per_channel<Disturbance>(sc, "disturbance", m, load_disturbance, no_disturbance);
   if (auto noise = sc.object("measurement_noise")) {
     const auto a = noise->numbers("amplitude", static_cast<std::size_t>(nx), 0.0);
     noise->finish();
@@ -544,14 +563,12 @@ Experiment load_experiment(const json& document, const std::string& source) {
       require_in(a[k], Range::non_negative(), noise->where(), "amplitude");
     s.mu_input_noise = {a[0], a[1]};
   }
-  const long seed = sc.integer("seed", 1);
-  require_in(static_cast<double>(seed), Range::closed(0, 9.0e15), sc.where(), "seed");
+  const long seed = sc.integer("seed", 1, 0, 9000000000000000L);
   s.seed = static_cast<std::uint64_t>(seed);
   sc.finish();
 
   // ---- controller
-  JsonObject c =
-      root.object("controller").value_or(JsonObject(empty_object(), source, "controller"));
+  JsonObject c = root.section("controller");
   ex.controller = load_controller(c, ex.plant->shape().channel_orders);
   for (int j = 0; j < m; ++j) {
     try {
@@ -562,11 +579,10 @@ Experiment load_experiment(const json& document, const std::string& source) {
   }
 
   // ---- outputs
-  JsonObject out = root.object("outputs").value_or(JsonObject(empty_object(), source, "outputs"));
+  JsonObject out = root.section("outputs");
   ex.outputs.trace = out.boolean("trace", true);
   ex.outputs.plot = out.boolean("plot", false);
-  const long every = out.integer("trace_every", 1);
-  require_in(static_cast<double>(every), Range::closed(1, 1e9), out.where(), "trace_every");
+  const long every = out.integer("trace_every", 1, 1, 1000000000);
   ex.run_options.trace_every = static_cast<int>(every);
   ex.run_options.metrics.convergence_band = out.number("convergence_band", 0.01);
   ex.run_options.metrics.chatter_cutoff_hz = out.number("chatter_cutoff_hz", 10.0);
@@ -584,16 +600,13 @@ Experiment load_experiment(const json& document, const std::string& source) {
   return ex;
 }
 
+Experiment load_default_experiment() {
+  return load_experiment(json::parse(default_experiment_json()),
+                         "default experiment (experiments/robot2dof/fintsc.json)");
+}
+
 Experiment load_experiment_file(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path.string() + ": cannot open the file");
-  json document;
-  try {
-    document = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(path.string() + ": not valid JSON: " + e.what());
-  }
-  return load_experiment(document, path.filename().string());
+  return load_experiment(read_json_file(path), path.filename().string());
 }
 
 }  // namespace syntune

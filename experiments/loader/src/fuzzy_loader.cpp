@@ -11,9 +11,9 @@ namespace {
 using nlohmann::json;
 
 std::pair<double, double> pair_of(JsonObject& o, const std::string& key, double a, double b) {
-  const auto v = o.numbers(key, 2, 0.0);
-  if (!o.has(key)) return {a, b};
-  return {v[0], v[1]};
+  if (auto v = o.optional_numbers(key, 2)) return {(*v)[0], (*v)[1]};
+  o.record(key, json::array({a, b}));
+  return {a, b};
 }
 
 IntervalMembership load_set(JsonObject s) {
@@ -45,6 +45,39 @@ IntervalMembership load_set(JsonObject s) {
   return m;
 }
 
+// The sets in effect as a document (the defaults of FuzzyRuleBase::paper_default).
+json describe_sets(const FuzzyInput& input) {
+  json sets = json::array();
+  for (std::size_t i = 0; i < input.sets.size(); ++i) {
+    const IntervalMembership::Description d = input.sets[i].describe();
+    json s = {{"name", input.set_names[i]}, {"height", d.height}};
+    switch (d.shape) {
+      case IntervalShape::gaussian_uncertain_sigma:
+        s["shape"] = "gaussian_uncertain_sigma";
+        s["mean"] = d.points[0];
+        s["sigma"] = {d.sigma_lo, d.sigma_hi};
+        break;
+      case IntervalShape::gaussian_uncertain_mean:
+        s["shape"] = "gaussian_uncertain_mean";
+        s["mean"] = {d.points[0], d.points[1]};
+        s["sigma"] = d.sigma_lo;
+        break;
+      case IntervalShape::triangular:
+      case IntervalShape::trapezoidal: {
+        const bool tri = d.shape == IntervalShape::triangular;
+        s["shape"] = tri ? "triangular" : "trapezoidal";
+        s["points"] = tri ? json{d.points[0], d.points[1], d.points[2]}
+                          : json{d.points[0], d.points[1], d.points[2], d.points[3]};
+        s["lower_scale"] = d.lower_scale;
+        s["lower_lag"] = {d.lag_left, d.lag_right};
+        break;
+      }
+    }
+    sets.push_back(s);
+  }
+  return sets;
+}
+
 void load_input(JsonObject in, FuzzyInput& input) {
   input.scale = in.number("scale", input.scale);
   input.universe_max = in.number("universe_max", input.universe_max);
@@ -57,10 +90,14 @@ void load_input(JsonObject in, FuzzyInput& input) {
     input.sets.clear();
     input.set_names.clear();
     for (std::size_t i = 0; i < sets->size(); ++i) {
-      JsonObject s((*sets)[i], in.source(), in.child_path("sets[" + std::to_string(i) + "]"));
+      json* slot = in.resolved_slot("sets");
+      JsonObject s = in.child((*sets)[i], in.child_path("sets[" + std::to_string(i) + "]"),
+                              slot ? &(*slot)[i] : nullptr);
       input.set_names.push_back(s.string("name", "set" + std::to_string(i + 1)));
       input.sets.push_back(load_set(std::move(s)));
     }
+  } else {
+    in.record("sets", describe_sets(input));
   }
   in.finish();
 }
@@ -83,10 +120,11 @@ FuzzyRuleBase load_rule_base(JsonObject& mu) {
   FuzzyRuleBase rb = FuzzyRuleBase::paper_default(gamma);
   rb.t_norm = mu.choice("t_norm", "product", {"product", "minimum"}) == "product" ? TNorm::product
                                                                                   : TNorm::minimum;
-  if (auto inputs = mu.object("inputs")) {
-    if (auto e = inputs->object("e")) load_input(std::move(*e), rb.inputs[0]);
-    if (auto de = inputs->object("de")) load_input(std::move(*de), rb.inputs[1]);
-    inputs->finish();
+  {
+    JsonObject inputs = mu.section("inputs");
+    load_input(inputs.section("e"), rb.inputs[0]);
+    load_input(inputs.section("de"), rb.inputs[1]);
+    inputs.finish();
   }
   if (const json* cons = mu.get("consequents")) {
     if (!cons->is_array() || cons->empty()) {
@@ -94,8 +132,9 @@ FuzzyRuleBase load_rule_base(JsonObject& mu) {
     }
     rb.consequents.clear();
     for (std::size_t i = 0; i < cons->size(); ++i) {
-      JsonObject c((*cons)[i], mu.source(),
-                   mu.child_path("consequents[" + std::to_string(i) + "]"));
+      json* slot = mu.resolved_slot("consequents");
+      JsonObject c = mu.child((*cons)[i], mu.child_path("consequents[" + std::to_string(i) + "]"),
+                              slot ? &(*slot)[i] : nullptr);
       ConsequentSet set;
       set.name = c.string("name", "y" + std::to_string(i + 1));
       const auto iv = c.optional_numbers("interval", 2);
@@ -107,6 +146,12 @@ FuzzyRuleBase load_rule_base(JsonObject& mu) {
       set.upper = gamma * (*iv)[1];
       rb.consequents.push_back(set);
     }
+  } else {
+    json list = json::array();
+    for (const ConsequentSet& set : rb.consequents) {
+      list.push_back({{"name", set.name}, {"interval", {set.lower / gamma, set.upper / gamma}}});
+    }
+    mu.record("consequents", list);
   }
   std::vector<std::string> names;
   for (const auto& c : rb.consequents) names.push_back(c.name);
@@ -131,6 +176,14 @@ FuzzyRuleBase load_rule_base(JsonObject& mu) {
   } else if (rb.table.size() != rb.inputs[0].sets.size() ||
              rb.table[0].size() != rb.inputs[1].sets.size()) {
     throw InputError(mu.where() + ": the sets differ from Table 1's 3 x 3; give 'rules'");
+  } else {
+    json table = json::array();
+    for (const auto& row : rb.table) {
+      json r = json::array();
+      for (int k : row) r.push_back(names[static_cast<std::size_t>(k)]);
+      table.push_back(r);
+    }
+    mu.record("rules", table);
   }
   rb.fallback = gamma * mu.number("fallback", 0.5);
   require_in(rb.fallback, Range::positive(), mu.where(), "fallback");

@@ -46,6 +46,19 @@ struct ChannelMetrics {
   long samples = 0;
 };
 
+/// The running sums of one channel after k samples. Each is non-decreasing in k, so a
+/// cost built from them with non-negative weights is bounded below by its value at any
+/// k (what a tuner's early stop relies on).
+struct PartialSums {
+  long samples = 0;
+  double sum_e2 = 0.0;       ///< Σ e²
+  double sum_de2 = 0.0;      ///< Σ ė²
+  double sum_abs_e = 0.0;    ///< Σ |e|        (IAE = Ts·Σ|e|)
+  double sum_t_abs_e = 0.0;  ///< Σ t·|e|      (ITAE = Ts·Σ t|e|)
+  double sum_u2 = 0.0;       ///< Σ u²         (effort = Ts·Σu²)
+  double total_variation = 0.0;
+};
+
 class ChannelMetricsAccumulator {
  public:
   /// @throws InputError if the cut-off is not below the Nyquist frequency 1/(2·Ts).
@@ -53,6 +66,9 @@ class ChannelMetricsAccumulator {
 
   void add(double t, double e, double de, double yd, double u, bool saturated);
   ChannelMetrics finish() const;
+  PartialSums partial() const {
+    return {n_, sum_e2_, sum_de2_, sum_abs_e_, sum_t_abs_e_, sum_u2_, tv_};
+  }
 
  private:
   MetricsOptions options_;

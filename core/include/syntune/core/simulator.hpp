@@ -21,6 +21,8 @@
 // from Scenario::seed. So any number of runs may execute on parallel threads.
 #include <array>
 #include <cstdint>
+#include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -70,13 +72,34 @@ struct ClosedLoop {
   PlantLimits limits;
 };
 
+/// Least-squares residuals recorded sample by sample without a trace, for Gauss–Newton
+/// tuners. Per sample k and channel j, in this order, each entry whose weight is not 0:
+///   e[j]·e_j,k,   de[j]·ė_j,k,   u[j]·u_j,k,   du[j]·(u_j,k − u_j,k−1)   (u_j,−1 = u_j,0)
+/// With e[j] = √(w/N), Σ r² = w·RMSE(e)²; with u[j] = √(λ·Ts), Σ r² = λ·effort. A weight
+/// vector is empty (no entries) or has one weight per channel. The vector always has
+/// N·(entries per sample) values: when a run diverges or stops early, the samples it did
+/// not reach are filled with `fill` (a large error: a cut-short run never looks better).
+struct ResidualOptions {
+  std::vector<double> e, de, u, du;
+  double fill = 1e3;
+  bool enabled() const { return !e.empty() || !de.empty() || !u.empty() || !du.empty(); }
+};
+
 struct RunOptions {
   bool record_trace = false;
   int trace_every = 1;  ///< log every k-th sample, ≥ 1
   MetricsOptions metrics;
+  ResidualOptions residuals;
+  /// Early stop (a tuner's pruning): called every `stop_check_every` samples with the
+  /// partial sums of every channel; returning true ends the run with status `stopped`.
+  /// Must be cheap and must not throw.
+  std::function<bool(std::span<const PartialSums>)> stop_when;
+  int stop_check_every = 64;
 };
 
-enum class RunStatus { completed, diverged };
+/// completed: ran to the horizon; diverged: see SimulationResult::reason; stopped: ended
+/// early by RunOptions::stop_when (the metrics cover the samples run).
+enum class RunStatus { completed, diverged, stopped };
 
 struct SimulationResult {
   RunStatus status = RunStatus::completed;
@@ -88,7 +111,10 @@ struct SimulationResult {
   std::vector<long> plant_events;       ///< per Plant::event_names() entry: samples active
   DormandPrinceStats integrator_steps;  ///< adaptive integrator only
   StateVector final_state;
-  Trace trace;  ///< empty unless RunOptions::record_trace
+  Trace trace;                    ///< empty unless RunOptions::record_trace
+  std::vector<double> residuals;  ///< empty unless RunOptions::residuals is enabled
+  long samples = 0;               ///< samples run (N when completed)
+  long horizon_samples = 0;       ///< N = ⌈horizon/Ts⌉
 
   bool diverged() const { return status == RunStatus::diverged; }
 };

@@ -39,6 +39,14 @@ namespace syntune {
 enum class SurfaceForm { exact, paper, nonsingular };
 
 struct FintscNGains {
+  /// The paper's printed c1..cn: the arm (n = 2: 11, 10.1, §3.1) and the hydraulic
+  /// actuator (n = 3: 2.72, 0.24, 0.10, §3.2); empty for other orders.
+  static std::vector<double> paper_coefficients(int order) {
+    if (order == 2) return {11.0, 10.1};
+    if (order == 3) return {2.72, 0.24, 0.10};
+    return {};
+  }
+
   std::vector<double> c;     ///< c1..cn, n = c.size() ≥ 2
   double alpha1 = 1.021;     ///< in (1, 2), and the whole αi chain must stay in (1, 2)
   double nu_over_rho = 1.2;  ///< in (1, 2)

@@ -24,6 +24,11 @@ namespace syntune {
 enum class SwitchFunction { sign, sat, tanh };
 
 struct NtsmcGains {
+  /// Third order: β2 and p2/q2 of the first (e, ė) surface, the paper's §3.2 values; for
+  /// n = 3 they replace beta and p_over_q.
+  static constexpr double default_beta2 = 0.21;
+  static constexpr double default_p2_over_q2 = 1.25;
+
   double beta = 4.0;      ///< > 0
   double p_over_q = 1.5;  ///< in (1, 2)
   double eta = 1.0;       ///< switching gain, ≥ 0

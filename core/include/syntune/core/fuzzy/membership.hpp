@@ -82,6 +82,22 @@ class IntervalMembership {
   Type1Membership principal() const;
   IntervalShape shape() const { return shape_; }
 
+  /// The parameters it was built from (for writing them back out).
+  struct Description {
+    IntervalShape shape;
+    std::array<double, 4> points;  ///< gaussian σ: mean; gaussian mean: [m1, m2]; tri/trap
+    double sigma_lo, sigma_hi;     ///< gaussian σ: [lo, hi]; gaussian mean: σ (both)
+    double height, lower_scale, lag_left, lag_right;
+  };
+  Description describe() const {
+    const bool piecewise =
+        shape_ == IntervalShape::triangular || shape_ == IntervalShape::trapezoidal;
+    return {shape_,    piecewise ? upper_.points() : p_,
+            sigma_lo_, sigma_hi_,
+            height_,   scale_,
+            lag_left_, lag_right_};
+  }
+
  private:
   IntervalShape shape_ = IntervalShape::gaussian_uncertain_sigma;
   std::array<double, 4> p_{};

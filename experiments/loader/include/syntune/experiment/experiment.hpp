@@ -49,6 +49,9 @@ struct Experiment {
   RunOptions run_options;
   OutputOptions outputs;
   nlohmann::json document;  ///< the parsed file, echoed into metrics.json
+  /// The document with every default written out (`syntune resolve`): each value in
+  /// effect has a path here. Loading it gives the same experiment.
+  nlohmann::json resolved;
 
   ClosedLoop closed_loop() const { return {plant.get(), model.get(), controller.get(), limits}; }
 };
@@ -61,6 +64,7 @@ Experiment load_experiment_file(const std::filesystem::path& path);
 /// The embedded default experiment: the paper's arm under FINTSC with a manual µ
 /// (the content of experiments/robot2dof/fintsc.json, compiled in).
 const char* default_experiment_json();
+Experiment load_default_experiment();
 
 /// The controller section alone, for channels of the given relative degrees.
 std::shared_ptr<const Controller> load_controller(class JsonObject& section,

@@ -6,6 +6,14 @@
 //   JsonObject plant(json, "fintsc.json", "plant");
 //   std::string type = plant.string("type", "robot2dof");
 //   plant.finish();   // throws on any key not read
+//
+// Resolution: a JsonObject given a `resolved` sink writes into it every key it reads,
+// with the value in effect: the file's value, or the default the caller passed. So the
+// loader, where each default is written once, also produces the resolved document
+// (`syntune resolve`), in which every tunable value has a visible path.
+#include <filesystem>
+#include <istream>
+#include <limits>
 #include <optional>
 #include <set>
 #include <string>
@@ -17,8 +25,10 @@ namespace syntune {
 
 class JsonObject {
  public:
-  /// @throws InputError if `value` is not an object.
-  JsonObject(const nlohmann::json& value, std::string source, std::string path);
+  /// @throws InputError if `value` is not an object. `resolved`, if given, receives
+  /// every key read with its value in effect (see above); it must outlive this object.
+  JsonObject(const nlohmann::json& value, std::string source, std::string path,
+             nlohmann::json* resolved = nullptr);
 
   bool has(const std::string& key) const;
   /// Marks `key` as known; returns it or nullptr when absent.
@@ -27,7 +37,10 @@ class JsonObject {
 
   double number(const std::string& key, double fallback);
   std::optional<double> optional_number(const std::string& key);
-  long integer(const std::string& key, long fallback);
+  /// An integer in [min, max], checked before any conversion (a huge or fractional
+  /// value is an error naming the key, never undefined behaviour).
+  long integer(const std::string& key, long fallback, long min = std::numeric_limits<long>::min(),
+               long max = std::numeric_limits<long>::max());
   bool boolean(const std::string& key, bool fallback);
   std::string string(const std::string& key, const std::string& fallback);
   /// A string that must be one of `allowed`.
@@ -37,6 +50,17 @@ class JsonObject {
   std::vector<double> numbers(const std::string& key, std::size_t n, double fallback);
   std::optional<std::vector<double>> optional_numbers(const std::string& key, std::size_t n);
   std::optional<JsonObject> object(const std::string& key);
+  /// The object at `key`, or an empty one when absent (so its defaults are resolved too).
+  JsonObject section(const std::string& key);
+  /// A child object read from `value` (an array element or a stand-in default) at
+  /// `path`, resolving into `slot` (from resolved_slot) when this object resolves.
+  JsonObject child(const nlohmann::json& value, const std::string& path,
+                   nlohmann::json* slot) const;
+
+  /// The sink's entry for `key` (created), or nullptr when this object does not resolve.
+  nlohmann::json* resolved_slot(const std::string& key);
+  /// Writes a derived value in effect (e.g. a default table) to the sink, if any.
+  void record(const std::string& key, const nlohmann::json& value);
 
   /// @throws InputError for any key that no accessor asked for.
   void finish() const;
@@ -55,7 +79,21 @@ class JsonObject {
   std::string source_;
   std::string path_;
   std::set<std::string> known_;
+  nlohmann::json* resolved_ = nullptr;
 };
+
+/// Documents nested deeper than this are refused while parsing.
+constexpr int kMaxJsonDepth = 64;
+
+/// Reads and parses a JSON file: a folder, an unreadable file, invalid JSON, a number
+/// beyond a double's range or nesting deeper than kMaxJsonDepth is an InputError naming
+/// the file.
+nlohmann::json read_json_file(const std::filesystem::path& path);
+nlohmann::json parse_json(std::istream& in, const std::string& source);
+nlohmann::json parse_json(const std::string& text, const std::string& source);
+
+/// At most `max_chars` of `text`, with its length when cut (for messages).
+std::string excerpt(const std::string& text, std::size_t max_chars = 80);
 
 /// "number", "string", … for messages.
 const char* json_type_name(const nlohmann::json& value);

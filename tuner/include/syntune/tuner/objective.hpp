@@ -1,0 +1,65 @@
+#pragma once
+// The evaluator interface: all that an optimiser sees of a tuning problem.
+//
+// An Objective maps a point z of its box (internal coordinates: a log-scaled parameter
+// appears as log10 of its value, so every optimiser works on a plain box) to a finite
+// cost. One call of evaluate() runs simulations_per_evaluation() closed-loop
+// simulations (one per training scenario); budgets are counted in simulations.
+//
+// Contract, for every implementation:
+//  - evaluate() and residuals() are const and may be called concurrently from any
+//    number of threads; they never throw and never return NaN or ±inf. A candidate
+//    whose evaluation throws or gives NaN is contained: status `failed` and a finite
+//    penalty cost above any completed run's cost.
+//  - The result is a pure function of (z, prune_above): no hidden state, so a search
+//    that asks again for the same point gets the same bits.
+//  - prune_above is the asking search's best cost so far (+inf for none). The objective
+//    may stop early once it can prove that the cost is ≥ prune_above; it then returns
+//    status `pruned` with a cost that is a valid lower bound and ≥ prune_above, so the
+//    candidate is still "worse" than the best and never mistaken for an improvement.
+//  - residuals() fills r (size residual_count()) such that Σ r² is a least-squares
+//    surrogate of the cost (the sampled errors scaled by √(w/N), ...), for Gauss–Newton
+//    methods; residual_count() == 0 means the objective has no residual form.
+#include <cmath>
+#include <cstddef>
+#include <span>
+#include <vector>
+
+namespace syntune::tuner {
+
+/// Lower and upper bounds per coordinate, lower[i] ≤ upper[i], all finite.
+struct Box {
+  std::vector<double> lower;
+  std::vector<double> upper;
+  std::size_t size() const { return lower.size(); }
+};
+
+enum class EvaluationStatus {
+  ok,        ///< every simulation completed
+  diverged,  ///< at least one simulation diverged: penalised cost (bounded, finite)
+  pruned,    ///< stopped early: cost is a lower bound ≥ prune_above
+  failed     ///< threw or gave NaN: penalised cost, counted and reported
+};
+
+struct Evaluation {
+  double cost = INFINITY;
+  EvaluationStatus status = EvaluationStatus::ok;
+  int simulations = 0;  ///< closed-loop simulations run (what the budget counts)
+};
+
+class Objective {
+ public:
+  virtual ~Objective() = default;
+  virtual std::size_t dimension() const = 0;
+  virtual const Box& box() const = 0;
+  /// Simulations one evaluate() or residuals() call costs (≥ 1).
+  virtual int simulations_per_evaluation() const = 0;
+  virtual Evaluation evaluate(std::span<const double> z, double prune_above) const = 0;
+  virtual std::size_t residual_count() const { return 0; }
+  /// The default has no residual form: status failed.
+  virtual Evaluation residuals(std::span<const double> z, std::span<double> r) const;
+};
+
+const char* to_string(EvaluationStatus status);
+
+}  // namespace syntune::tuner

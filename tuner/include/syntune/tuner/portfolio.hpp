@@ -1,0 +1,134 @@
+#pragma once
+// Portfolio: the default tuning pipeline, global searches then local polishing.
+//
+//  Stage 0  (warm start only) the given start is evaluated once and becomes a candidate.
+//  Stage 1  every global search (each algorithm × seeds_per_algorithm) runs CONCURRENTLY
+//           on TBB, each with a FIXED, equal share of global_share × budget decided in
+//           advance. Searches share nothing: no bound, no best, no budget pool; search i
+//           is seeded with search_seed(seed, i). Pruning, when on, uses each search's
+//           own best.
+//  Stage 2  the polish_count best DISTINCT candidates are polished concurrently with
+//           the rest of the budget (what stage 0 and 1 did not use), split evenly.
+//           Candidates are all exactly evaluated points of stage 1 (status ok or
+//           diverged; pruned costs are only bounds, failed ones are penalties) and the
+//           warm start, sorted by (cost, search index, sequence), the warm start first on
+//           ties; a candidate is taken if its Euclidean distance in the box scaled to
+//           [0, 1]^p from every candidate already taken exceeds distinct_distance.
+//           Polish: Ceres Levenberg–Marquardt on the residuals (least_squares_polish.hpp)
+//           when the objective has a residual form, else local_algorithm (LN_BOBYQA) by
+//           NLopt from the candidate.
+//  Best     the lowest cost over the warm start, every search's best and every polish's
+//           best; ties go to the lowest (stage, search index).
+//
+// The default global searches, and why:
+//   GN_DIRECT_L  deterministic space-covering; finds the basin in few dimensions;
+//   GN_CRS2_LM   population search that converges well on smooth valleys;
+//   GN_ISRES     evolution strategy, robust to penalised (failed, diverged) regions;
+//   G_MLSL_LDS   Sobol multistart with BOBYQA local searches: exploits smoothness.
+// GN_ESCH is accepted but not a default: on the test problems it converges slowest.
+//
+// Determinism: the result is BIT-IDENTICAL whatever the number of TBB threads (set by
+// the caller with tbb::global_control), given no deadline or stop fires: every search is
+// a pure function of its options and seed (NLopt's generator is thread-local and each
+// search seeds it on its own thread inside tbb::this_task_arena::isolate), results go to
+// fixed slots, budgets are fixed in advance, and every choice across searches (the
+// candidates, the overall best) is made after a stage ends, in index order.
+#include <atomic>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "syntune/tuner/evaluation_backend.hpp"
+#include "syntune/tuner/least_squares_polish.hpp"
+#include "syntune/tuner/nlopt_search.hpp"
+#include "syntune/tuner/objective.hpp"
+
+namespace syntune::tuner {
+
+struct PortfolioOptions {
+  /// Stage 1 searches, NLopt names (global ones; a local name runs from the start point).
+  std::vector<std::string> global_algorithms = {"GN_DIRECT_L", "GN_CRS2_LM", "GN_ISRES",
+                                                "G_MLSL_LDS"};
+  /// Independent runs of each algorithm (different seeds), ≥ 1.
+  int seeds_per_algorithm = 1;
+  /// Share of the budget for stage 1, in (0, 1].
+  double global_share = 0.7;
+  /// Distinct candidates to polish, ≥ 0.
+  int polish_count = 2;
+  /// Minimal distance between polished candidates in the box scaled to [0, 1]^p, ≥ 0.
+  double distinct_distance = 0.05;
+  /// Total, in simulations, ≥ 0.
+  std::int64_t budget = 20000;
+  /// The job seed; search i is seeded with search_seed(seed, i).
+  std::uint64_t seed = 0;
+  std::optional<Clock::time_point> deadline;
+  const std::atomic<bool>* stop = nullptr;
+  /// Each search prunes against its own best so far.
+  bool pruning = true;
+  /// Warm start: evaluated first, a candidate, and the start of the searches.
+  std::optional<std::vector<double>> start;
+  /// The polish when the objective has no residual form (an LN_ name).
+  std::string local_algorithm = "LN_BOBYQA";
+  /// Finite-difference step of the least-squares polish (see least_squares_polish.hpp).
+  double rel_step = 1e-3;
+  /// NLopt tolerances of every search (see nlopt_search.hpp).
+  double xtol_rel = 1e-8;
+  double ftol_rel = 0.0;
+  /// Sees every evaluation of every stage, from several threads at once: must be
+  /// thread-safe. The warm start has search index SIZE_MAX.
+  EvaluationObserver observer;
+
+  /// @throws std::invalid_argument naming the option and its allowed values.
+  void validate(const Objective& objective) const;
+};
+
+/// A point a polish may start from.
+struct Candidate {
+  static constexpr std::size_t warm_start = static_cast<std::size_t>(-1);
+  std::vector<double> z;
+  double cost = INFINITY;
+  std::size_t search_index = warm_start;  ///< the stage 1 search that found it
+  std::int64_t sequence = 0;              ///< its evaluation number in that search
+};
+
+/// One stage 2 run: Ceres on the residuals, or an NLopt local search.
+struct PolishRun {
+  Candidate candidate;
+  std::variant<LeastSquaresPolishResult, NloptSearchResult> result;
+  const SearchOutcome& outcome() const;
+};
+
+struct PortfolioResult {
+  std::optional<Evaluation> warm_start;  ///< stage 0
+  std::vector<NloptSearchResult> global;  ///< stage 1, by search index
+  std::vector<Candidate> candidates;      ///< chosen for stage 2, in order
+  std::vector<PolishRun> polish;          ///< stage 2; search index global.size() + j
+  std::vector<double> best_z;
+  double best_cost = INFINITY;
+  EvaluationStatus best_status = EvaluationStatus::ok;
+  int best_stage = 0;  ///< 0 warm start, 1 global, 2 polish
+  std::size_t best_search = Candidate::warm_start;
+  std::int64_t evaluations = 0;
+  std::int64_t simulations = 0;
+  bool interrupted = false;  ///< a stop flag or deadline ended a search
+
+  /// One line per search and the overall best.
+  std::string brief_report() const;
+};
+
+/// Runs the pipeline; searches and polishes run on the calling thread's task arena.
+/// @throws std::invalid_argument from options.validate().
+PortfolioResult run_portfolio(const Objective& objective, EvaluationBackend& backend,
+                              const PortfolioOptions& options);
+
+/// For benchmarks: ONE NLopt algorithm alone with the whole options.budget, from
+/// options.start (or the box centre), seeded as search 0 of options.seed, with the
+/// portfolio's pruning, tolerances, deadline, stop flag and observer.
+/// @throws std::invalid_argument for an unknown algorithm or invalid options.
+NloptSearchResult run_single_algorithm(const Objective& objective, EvaluationBackend& backend,
+                                       const std::string& algorithm,
+                                       const PortfolioOptions& options);
+
+}  // namespace syntune::tuner
