@@ -25,6 +25,7 @@ syntune_add_library(syntune_tuner tuner
     src/experiment_objective.cpp
     src/gains_file.cpp
     src/parameter_space.cpp
+    src/tuning_job.cpp
     src/tuning_spec.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/default_tuning.cpp
   DEPENDS syntune::experiment NLopt::nlopt Ceres::ceres TBB::tbb)

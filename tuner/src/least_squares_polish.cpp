@@ -75,51 +75,55 @@ class PolishState {
   }
   std::int64_t remaining() const { return ceres_budget_ - result_.simulations; }
 
+  /// The stop flag and the deadline.
+  void poll() {
+    if (stop_ != OwnStop::none) return;
+    if (options_.stop != nullptr && options_.stop->load(std::memory_order_relaxed))
+      set_stop(OwnStop::interrupted);
+    else if (options_.deadline && Clock::now() >= *options_.deadline)
+      set_stop(OwnStop::deadline);
+  }
+
   ceres::CallbackReturnType after_iteration() {
-    if (stop_ == OwnStop::none) {
-      if (options_.stop != nullptr && options_.stop->load(std::memory_order_relaxed))
-        set_stop(OwnStop::interrupted);
-      else if (options_.deadline && Clock::now() >= *options_.deadline)
-        set_stop(OwnStop::deadline);
-      else if (remaining() < iteration_cost())
-        set_stop(OwnStop::budget);
-    }
+    poll();
+    if (stop_ == OwnStop::none && remaining() < iteration_cost()) set_stop(OwnStop::budget);
     return stop_ == OwnStop::none ? ceres::SOLVER_CONTINUE : ceres::SOLVER_TERMINATE_SUCCESSFULLY;
   }
 
   /// Residuals at z into r (size m) and, if jacobian is not null, the row-major m × p
-  /// Jacobian, all from one backend batch. False when the centre failed or the budget
-  /// cannot pay for the batch.
+  /// Jacobian, all from one backend batch. False when the centre failed, or when the
+  /// budget cannot pay for a new centre.
   bool evaluate(const double* z, double* r, double* jacobian) {
+    const auto at = [&](const std::vector<double>& v) {
+      return std::equal(v.begin(), v.end(), z, z + p_);
+    };
+    // Ceres asks again for the Jacobian at a point (e.g. in its bounded line search)
+    if (jacobian != nullptr && jacobian_valid_ && at(jacobian_z_)) {
+      std::copy(jacobian_r_.begin(), jacobian_r_.end(), r);
+      std::copy(jacobian_.begin(), jacobian_.end(), jacobian);
+      return true;
+    }
     points_.clear();
-    const bool cached =
-        cache_valid_ && std::equal(cached_z_.begin(), cached_z_.end(), z, z + p_);
+    const bool cached = centre_valid_ && at(centre_z_);
     if (!cached) points_.emplace_back(z, z + p_);
     stencils_.assign(p_, Stencil{});
     probe_index_.assign(p_, 0);
-    if (jacobian != nullptr) {
-      const Box& box = objective_.box();
-      for (std::size_t i = 0; i < p_; ++i) {
-        stencils_[i] = stencil(z[i], box.lower[i], box.upper[i], options_.rel_step);
-        if (!stencils_[i].has_probes) continue;
-        probe_index_[i] = points_.size();
-        for (const double offset : {stencils_[i].a, stencils_[i].b}) {
-          std::vector<double> probe(z, z + p_);
-          probe[i] = std::clamp(z[i] + offset, box.lower[i], box.upper[i]);
-          points_.push_back(std::move(probe));
-        }
-        // the offsets actually taken, after rounding and clamping
-        stencils_[i].a = points_[probe_index_[i]][i] - z[i];
-        stencils_[i].b = points_[probe_index_[i] + 1][i] - z[i];
-        if (stencils_[i].a == 0.0 || stencils_[i].b == 0.0 || stencils_[i].a == stencils_[i].b)
-          stencils_[i].has_probes = false;  // no width left to difference over
-      }
-    }
+    if (jacobian != nullptr) add_probes(z);
     const auto batch_cost =
         static_cast<std::int64_t>(points_.size()) * static_cast<std::int64_t>(spe_);
-    if (batch_cost > remaining()) {
-      set_stop(OwnStop::budget);
-      return false;
+    poll();
+    if (stop_ == OwnStop::none && batch_cost > remaining()) set_stop(OwnStop::budget);
+    if (stop_ != OwnStop::none) {
+      if (!cached) return false;  // a trial point: Ceres rejects it, the callback stops
+      // the Jacobian at the point Ceres has just accepted: rather than fail the solve
+      // (Ceres would then discard its progress), hand back the last Jacobian; the
+      // callback ends the solve after this iteration
+      std::copy(centre_r_.begin(), centre_r_.end(), r);
+      if (jacobian_valid_)
+        std::copy(jacobian_.begin(), jacobian_.end(), jacobian);
+      else
+        std::fill(jacobian, jacobian + m_ * p_, 0.0);
+      return true;
     }
     if (!points_.empty()) {
       evaluations_.assign(points_.size(), Evaluation{});
@@ -133,24 +137,59 @@ class PolishState {
     }
     if (!cached) {
       if (!usable(evaluations_[0], residuals_[0])) {
-        cache_valid_ = false;
+        centre_valid_ = false;
         return false;
       }
-      cached_z_.assign(z, z + p_);
-      cached_r_ = residuals_[0];
-      cache_valid_ = true;
+      centre_z_.assign(z, z + p_);
+      centre_r_ = residuals_[0];
+      centre_valid_ = true;
+      double surrogate = 0.0;
+      for (const double v : centre_r_) surrogate += v * v;
+      if (surrogate < best_surrogate_) {
+        best_surrogate_ = surrogate;
+        best_surrogate_z_ = centre_z_;
+        result_.surrogate_history.push_back({result_.simulations, surrogate});
+      }
     }
-    const std::vector<double>& r0 = cached_r_;
-    std::copy(r0.begin(), r0.end(), r);
-
-    double surrogate = 0.0;
-    for (const double v : r0) surrogate += v * v;
-    if (surrogate < best_surrogate_) {
-      best_surrogate_ = surrogate;
-      result_.surrogate_history.push_back({result_.simulations, surrogate});
-    }
-
+    std::copy(centre_r_.begin(), centre_r_.end(), r);
     if (jacobian == nullptr) return true;
+    fill_jacobian(z, jacobian);
+    jacobian_z_ = centre_z_;
+    jacobian_r_ = centre_r_;
+    jacobian_.assign(jacobian, jacobian + m_ * p_);
+    jacobian_valid_ = true;
+    return true;
+  }
+
+  /// The centre with the lowest Σr² so far (empty if none): where Ceres stands.
+  const std::vector<double>& best_surrogate_point() const { return best_surrogate_z_; }
+
+ private:
+  void add_probes(const double* z) {
+    const Box& box = objective_.box();
+    for (std::size_t i = 0; i < p_; ++i) {
+      stencils_[i] = stencil(z[i], box.lower[i], box.upper[i], options_.rel_step);
+      if (!stencils_[i].has_probes) continue;
+      probe_index_[i] = points_.size();
+      for (const double offset : {stencils_[i].a, stencils_[i].b}) {
+        std::vector<double> probe(z, z + p_);
+        probe[i] = std::clamp(z[i] + offset, box.lower[i], box.upper[i]);
+        points_.push_back(std::move(probe));
+      }
+      // the offsets actually taken, after rounding and clamping
+      stencils_[i].a = points_[probe_index_[i]][i] - z[i];
+      stencils_[i].b = points_[probe_index_[i] + 1][i] - z[i];
+      if (stencils_[i].a == 0.0 || stencils_[i].b == 0.0 || stencils_[i].a == stencils_[i].b) {
+        stencils_[i].has_probes = false;  // no width left to difference over
+        points_.resize(probe_index_[i]);
+      }
+    }
+  }
+
+  void fill_jacobian(const double* z, double* jacobian) const {
+    const Box& box = objective_.box();
+    const std::vector<double>& r0 = centre_r_;
+    std::vector<double> column(m_);
     for (std::size_t i = 0; i < p_; ++i) {
       const Stencil& s = stencils_[i];
       double ca = 0.0, cb = 0.0, c0 = 0.0;  // d/dz_i r ≈ c0·r0 + ca·r(a) + cb·r(b)
@@ -174,17 +213,24 @@ class PolishState {
           ca = 1.0 / o;
         }
       }
+      double gradient = 0.0;  // ∂(½Σr²)/∂z_i
       for (std::size_t row = 0; row < m_; ++row) {
-        double d = c0 * r0[row];
-        if (ra != nullptr) d += ca * (*ra)[row];
-        if (rb != nullptr) d += cb * (*rb)[row];
-        jacobian[row * p_ + i] = ra != nullptr ? d : 0.0;
+        double d = 0.0;
+        if (ra != nullptr) {
+          d = c0 * r0[row] + ca * (*ra)[row];
+          if (rb != nullptr) d += cb * (*rb)[row];
+        }
+        column[row] = d;
+        gradient += d * r0[row];
       }
+      // active set: on a bound, with the cost falling outwards, the coordinate is held
+      const bool held = (z[i] <= box.lower[i] && gradient > 0.0) ||
+                        (z[i] >= box.upper[i] && gradient < 0.0);
+      for (std::size_t row = 0; row < m_; ++row)
+        jacobian[row * p_ + i] = held ? 0.0 : column[row];
     }
-    return true;
   }
 
- private:
   const Objective& objective_;
   EvaluationBackend& backend_;
   const LeastSquaresPolishOptions& options_;
@@ -195,11 +241,17 @@ class PolishState {
   std::int64_t ceres_budget_;
   OwnStop stop_ = OwnStop::none;
   std::string error_;
-  // the last centre Ceres evaluated alone, reused when it then asks for the Jacobian there
-  bool cache_valid_ = false;
-  std::vector<double> cached_z_;
-  std::vector<double> cached_r_;
+  // the last centre evaluated, reused when Ceres then asks for the Jacobian there
+  bool centre_valid_ = false;
+  std::vector<double> centre_z_;
+  std::vector<double> centre_r_;
+  // the last Jacobian, with its point and residuals
+  bool jacobian_valid_ = false;
+  std::vector<double> jacobian_z_;
+  std::vector<double> jacobian_r_;
+  std::vector<double> jacobian_;
   double best_surrogate_ = INFINITY;
+  std::vector<double> best_surrogate_z_;
   // scratch
   std::vector<std::vector<double>> points_;
   std::vector<std::vector<double>> residuals_;
@@ -358,6 +410,9 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
                         std::max(0, summary.num_unsuccessful_steps);
     result.stop_reason = state.stop() != OwnStop::none ? own_reason(state.stop(), state.error())
                                                        : ceres_reason(summary);
+    // after a failure Ceres hands back the start; its best point is still worth a look
+    if (!summary.IsSolutionUsable() && !state.best_surrogate_point().empty())
+      x = state.best_surrogate_point();
   } else {
     result.stop_reason = "budget";
     result.message = "the budget cannot pay for one Jacobian";
