@@ -11,5 +11,6 @@ syntune_add_library(syntune_experiment experiment
     src/fuzzy_loader.cpp
     src/json_reader.cpp
     src/report.cpp
+    src/tuning_plots.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/default_experiment.cpp
   DEPENDS syntune::core syntune::plants nlohmann_json::nlohmann_json)

@@ -1,5 +1,6 @@
 #include "syntune/tuner/tuning_spec.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "syntune/core/errors.hpp"
@@ -7,6 +8,7 @@
 #include "syntune/experiment/experiment.hpp"
 #include "syntune/experiment/json_reader.hpp"
 #include "syntune/tuner/gains_file.hpp"
+#include "syntune/tuner/nlopt_search.hpp"
 
 namespace syntune::tuner {
 
@@ -135,6 +137,15 @@ OptimiserSpec load_optimiser(JsonObject o) {
   s.threads = static_cast<int>(o.integer("threads", 0, 0, 1024));
   s.pruning = o.boolean("pruning", true);
   o.finish();
+  const std::vector<std::string>& names = nlopt_algorithm_names();
+  const auto check = [&](const std::string& name, const std::string& key) {
+    if (std::find(names.begin(), names.end(), name) != names.end()) return;
+    std::string list;
+    for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw InputError(o.where(key) + " = '" + excerpt(name) + "' is not one of " + list);
+  };
+  check(s.algorithm, "algorithm");
+  for (const std::string& g : s.global) check(g, "global");
   return s;
 }
 

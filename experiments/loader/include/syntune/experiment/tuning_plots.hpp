@@ -1,0 +1,36 @@
+#pragma once
+// The tuner's plots: the closed loop under the start and the tuned controller side by side,
+// and how the best cost fell with the simulations spent. Like plot_run (report.hpp), the
+// gnuplot scripts name only fixed files relative to the output folder, and every title and
+// label reaches them through gnuplot_string.
+#include <filesystem>
+#include <vector>
+
+#include "syntune/experiment/experiment.hpp"
+
+namespace syntune {
+
+/// Renders, from out_dir/trace_start.csv and out_dir/trace_tuned.csv (trace_to_csv of the
+/// same experiment under the start and the tuned controller), per channel
+/// tracking_<output>.png (top: reference and the output y = ref + e under both controllers;
+/// bottom: both errors e) and control.png (each channel's applied input, start against
+/// tuned, one panel per channel) into out_dir; file names follow plot_file_names. The script
+/// is kept as out_dir/tuning.gnuplot. Returns the PNG paths.
+/// @throws std::runtime_error if a trace cannot be read, the two headers differ or lack a
+/// channel's columns, or gnuplot is missing or fails.
+std::vector<std::filesystem::path> plot_tuned_against_start(const Experiment& experiment,
+                                                            const std::filesystem::path& out_dir);
+
+/// Renders out_dir/convergence.png from out_dir/convergence.csv (RFC 4180, header
+/// `search,label,simulations,best_cost`, in any column order): the best cost (log scale)
+/// against the simulations, one step line with points per search, its legend the search's
+/// label (that of its first row). Rows whose best cost is not positive and finite cannot be
+/// drawn on the log axis and are left out. The numbers are copied into the script
+/// (out_dir/convergence.gnuplot) as inline data, so gnuplot never parses the labels.
+/// Returns the PNG path.
+/// @throws std::runtime_error if the file cannot be read, is not valid CSV, lacks a column,
+/// holds a search that is not an integer, simulations that are not a count (finite, ≥ 0) or
+/// a best cost that is not a number, has no row to draw, or gnuplot is missing or fails.
+std::filesystem::path plot_convergence(const std::filesystem::path& out_dir);
+
+}  // namespace syntune

@@ -1,0 +1,401 @@
+// The tuner over experiment files: costs and penalties against their definitions,
+// pruning against the unpruned cost, residuals against the metrics, parameter paths,
+// whole jobs (cost falls, replay bit for bit, threads, interrupt and resume), and bad
+// tuning and gains files.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+#include "syntune/core/errors.hpp"
+#include "syntune/experiment/experiment.hpp"
+#include "syntune/experiment/json_reader.hpp"
+#include "syntune/tuner/cost.hpp"
+#include "syntune/tuner/experiment_objective.hpp"
+#include "syntune/tuner/gains_file.hpp"
+#include "syntune/tuner/tuning_job.hpp"
+#include "syntune/tuner/tuning_spec.hpp"
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace syntune;
+using namespace syntune::tuner;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("syntune_tuner_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+int run_cli(const std::string& args) {
+  const int status =
+      std::system((std::string(SYNTUNE_BINARY) + " " + args + " >/dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A short arm job (2 s horizon) with an inline base: fast enough for unit tests.
+json short_job(long budget) {
+  json base = syntune::testing::default_document();
+  base["scenario"]["horizon"] = 2.0;
+  base["plant"]["limits"] = {{"input_min", -50}, {"input_max", 50}};
+  return {{"syntune_tuning", 1},
+          {"name", "short-arm"},
+          {"experiment", base},
+          {"parameters",
+           {{{"path", "controller.c1"}, {"min", 0}, {"max", 50}},
+            {{"path", "controller.c2"}, {"min", 0.1}, {"max", 100}},
+            {{"path", "controller.mu.value"}, {"min", 1e-4}, {"max", 1}, {"scale", "log"}}}},
+          {"optimiser", {{"budget", budget}, {"seed", 3}}}};
+}
+
+TuningSpec spec_of(const json& doc) {
+  return load_tuning(doc, "test.json", fs::temp_directory_path());
+}
+
+}  // namespace
+
+TEST(Cost, DivergedRunsCostMoreThanAnyCompletedRunAndLessTheLongerTheySurvive) {
+  CostSpec c;
+  c.channels = {ChannelCostWeights{1.0}};
+  SimulationResult done;
+  done.channels.resize(1);
+  done.channels[0].rmse_e = 1e9;  // capped at P
+  EXPECT_EQ(c.scenario_cost(done, 10.0), c.divergence_penalty);
+  SimulationResult early, late;
+  early.status = late.status = RunStatus::diverged;
+  early.end_time = 1.0;
+  late.end_time = 9.0;
+  early.channels = late.channels = {ChannelMetrics{}};
+  EXPECT_GT(c.scenario_cost(late, 10.0), c.divergence_penalty);
+  EXPECT_GT(c.scenario_cost(early, 10.0), c.scenario_cost(late, 10.0));
+  EXPECT_LE(c.scenario_cost(early, 10.0), 2.0 * c.divergence_penalty);
+  EXPECT_TRUE(std::isfinite(c.scenario_cost(early, 10.0)));
+}
+
+TEST(Cost, CvarAgreesWithItsDefinitionByEnumeration) {
+  // equal weights: CVaR_α is the mean of the worst ceil-free α·S costs when α·S is whole
+  CostSpec c;
+  c.aggregation = Aggregation::cvar;
+  const std::vector<double> costs = {0.3, 2.0, 0.1, 5.0, 1.0};
+  const std::vector<double> w(5, 1.0);
+  for (int k = 1; k <= 5; ++k) {
+    c.cvar_alpha = k / 5.0;
+    std::vector<double> sorted = costs;
+    std::sort(sorted.rbegin(), sorted.rend());
+    const double expected = std::accumulate(sorted.begin(), sorted.begin() + k, 0.0) / k;
+    EXPECT_NEAR(c.aggregate(costs, w), expected, 1e-12) << k;
+  }
+  c.aggregation = Aggregation::max;
+  EXPECT_EQ(c.aggregate(costs, w), 5.0);
+  c.aggregation = Aggregation::mean;
+  EXPECT_NEAR(c.aggregate(costs, w), 8.4 / 5.0, 1e-12);
+}
+
+TEST(ExperimentObjective, PrunedCostIsALowerBoundAndNeverBelowTheBest) {
+  const TuningSpec spec = spec_of(short_job(10));
+  const ExperimentObjective objective(spec, spec.scenarios);
+  // a grid of candidates: pruning against each bound keeps the unpruned order
+  for (double c1 : {2.0, 11.0, 40.0}) {
+    for (double mu : {-3.0, -2.5}) {
+      const std::vector<double> z = {c1, 10.1, mu};
+      const Evaluation full = objective.evaluate(z, INFINITY);
+      ASSERT_NE(full.status, EvaluationStatus::pruned);
+      for (double bound : {0.5 * full.cost, 0.9 * full.cost, 1.1 * full.cost}) {
+        const Evaluation p = objective.evaluate(z, bound);
+        if (p.status == EvaluationStatus::pruned) {
+          EXPECT_LE(p.cost, full.cost + 1e-15) << c1 << " " << mu << " " << bound;
+          EXPECT_GE(p.cost, bound);
+        } else {
+          EXPECT_EQ(p.cost, full.cost);  // not pruned: the same bits
+        }
+      }
+      // a bound above the true cost can never prune
+      EXPECT_NE(objective.evaluate(z, 1.1 * full.cost).status, EvaluationStatus::pruned);
+    }
+  }
+}
+
+TEST(ExperimentObjective, ResidualsSumToTheWeightedMeanSquaredError) {
+  // Σ r² = Σ_j w_j·RMSE(e_j)² computed independently from the metrics
+  const TuningSpec spec = spec_of(short_job(10));
+  const ExperimentObjective objective(spec, spec.scenarios);
+  const std::vector<double> z = {11.0, 10.1, std::log10(0.002)};
+  std::vector<double> r(objective.residual_count());
+  ASSERT_GT(r.size(), 0u);
+  const Evaluation e = objective.residuals(z, r);
+  ASSERT_EQ(e.status, EvaluationStatus::ok);
+  double sum = 0.0;
+  for (double v : r) sum += v * v;
+  double aggregate = 0.0;
+  const auto runs = objective.report(spec.space.start_values(), &aggregate);
+  double expected = 0.0;
+  for (const ChannelMetrics& m : runs[0].result.channels) expected += m.rmse_e * m.rmse_e;
+  EXPECT_NEAR(sum, expected, 1e-12 * expected);
+  EXPECT_NEAR(e.cost, aggregate, 1e-15);
+}
+
+TEST(ExperimentObjective, DivergingAndRefusedCandidatesArePenalisedNotFatal) {
+  json doc = short_job(10);
+  // without torque limits, mu = 1 diverges on the arm (the notes: mu >= 0.01 diverges)
+  doc["experiment"]["plant"].erase("limits");
+  const TuningSpec spec = spec_of(doc);
+  const ExperimentObjective objective(spec, spec.scenarios);
+  const Evaluation d = objective.evaluate(std::vector<double>{11.0, 10.1, 0.0}, INFINITY);
+  EXPECT_EQ(d.status, EvaluationStatus::diverged);
+  EXPECT_GT(d.cost, spec.cost.divergence_penalty);
+  EXPECT_LE(d.cost, 2.0 * spec.cost.divergence_penalty);
+
+  // sigma_lo and sigma_hi each valid at its bounds, refused together (sigma_lo > sigma_hi)
+  json base = parse_json(read_file(std::string(SYNTUNE_SOURCE_DIR) +
+                                   "/experiments/robot2dof/afintsc.json"),
+                         "afintsc.json");
+  base["scenario"]["horizon"] = 0.5;
+  json fuzzy = {{"syntune_tuning", 1},
+                {"experiment", base},
+                {"parameters",
+                 {{{"path", "controller.mu.inputs.e.sets[0].sigma[0]"}, {"min", 0.1}, {"max", 0.24}},
+                  {{"path", "controller.mu.inputs.e.sets[0].sigma[1]"}, {"min", 0.16}, {"max", 0.3}}}},
+                {"optimiser", {{"budget", 30}}}};
+  const TuningSpec fs_spec = spec_of(fuzzy);
+  const ExperimentObjective fobj(fs_spec, fs_spec.scenarios);
+  const Evaluation refused = fobj.evaluate(std::vector<double>{0.24, 0.16}, INFINITY);
+  EXPECT_EQ(refused.status, EvaluationStatus::failed);
+  EXPECT_EQ(refused.cost, fs_spec.cost.failed_cost());
+  // and a whole job over that space completes, counting them
+  const fs::path dir = fresh_dir("refused");
+  TuningJobOptions options;
+  options.out_dir = dir;
+  options.plots = false;
+  const TuningJobResult r = run_tuning_job(fs_spec, options);
+  EXPECT_EQ(r.outcome, TuningOutcome::completed);
+  EXPECT_GT(r.summary["failed"].get<long>(), 0);
+  EXPECT_LT(r.summary["cost"]["training"].get<double>(), fs_spec.cost.divergence_penalty);
+  fs::remove_all(dir);
+}
+
+TEST(ParameterSpace, PerChannelIndexExpandsASharedGain) {
+  json doc = short_job(10);
+  doc["parameters"] = {{{"path", "controller.c2[1]"}, {"min", 1}, {"max", 30}}};
+  const TuningSpec spec = spec_of(doc);
+  EXPECT_TRUE(spec.resolved["controller"]["c2"].is_array());
+  const json tuned = spec.experiment_with({20.0});
+  EXPECT_EQ(tuned["controller"]["c2"][0], 10.1);  // channel 1 keeps the file's value
+  EXPECT_EQ(tuned["controller"]["c2"][1], 20.0);
+}
+
+TEST(ParameterSpace, DefaultSpacesExistForEveryLaw) {
+  for (const char* file : {"fintsc.json", "afintsc.json", "fintsc_type1.json", "ntsmc.json",
+                           "synergetic.json"}) {
+    json doc = {{"syntune_tuning", 1},
+                {"experiment", std::string(SYNTUNE_SOURCE_DIR) + "/experiments/robot2dof/" + file},
+                {"parameters", "default"}};
+    const TuningSpec spec = load_tuning(doc, "t.json", "/");
+    EXPECT_GE(spec.space.size(), 2u) << file;
+    for (const TunedParameter& p : spec.space.parameters()) {
+      EXPECT_LE(p.min, p.start) << file << " " << p.path;
+      EXPECT_GE(p.max, p.start) << file << " " << p.path;
+    }
+  }
+}
+
+TEST(TuningJob, LowersTheCostAndTheGainsReplayBitForBit) {
+  const fs::path dir = fresh_dir("replay");
+  // the shipped default job with a small budget
+  ASSERT_EQ(run_cli("tune --default --budget 120 --no-plot -o " + (dir / "out").string()), 0);
+  const json gains = parse_json(read_file(dir / "out/gains.json"), "gains.json");
+  const double start = gains["cost"]["start_training"], tuned = gains["cost"]["training"];
+  EXPECT_LT(tuned, 0.6 * start) << start << " -> " << tuned;
+  // both replay forms give the reported nominal metrics exactly
+  ASSERT_EQ(run_cli("simulate " + (dir / "out/tuned_experiment.json").string() +
+                    " --no-trace -q -o " + (dir / "a").string()),
+            0);
+  ASSERT_EQ(run_cli("simulate " + (dir / "out/base_experiment.json").string() + " --gains " +
+                    (dir / "out/gains.json").string() + " --no-trace -q -o " + (dir / "b").string()),
+            0);
+  for (const char* sub : {"a", "b"}) {
+    const json m = parse_json(read_file(dir / sub / "metrics.json"), "metrics.json");
+    EXPECT_EQ(m["channels"], gains["nominal"]["channels"]) << sub;
+  }
+  // the nominal cost is what the tuner reported for the nominal training scenario
+  const json m = parse_json(read_file(dir / "a/metrics.json"), "metrics.json");
+  const double replayed = m["channels"][0]["rmse_e"].get<double>() +
+                          m["channels"][1]["rmse_e"].get<double>();
+  EXPECT_EQ(replayed, tuned);
+  fs::remove_all(dir);
+}
+
+TEST(TuningJob, OneAndTwoThreadsGiveIdenticalResults) {
+  const fs::path dir = fresh_dir("threads");
+  TuningSpec spec = spec_of(short_job(90));
+  TuningJobOptions options;
+  options.plots = false;
+  spec.optimiser.threads = 1;
+  options.out_dir = dir / "one";
+  const TuningJobResult one = run_tuning_job(spec, options);
+  spec.optimiser.threads = 2;
+  options.out_dir = dir / "two";
+  const TuningJobResult two = run_tuning_job(spec, options);
+  EXPECT_EQ(one.summary["parameters"], two.summary["parameters"]);
+  EXPECT_EQ(one.summary["cost"], two.summary["cost"]);
+  EXPECT_EQ(read_file(dir / "one/evaluations.csv"), read_file(dir / "two/evaluations.csv"));
+  fs::remove_all(dir);
+}
+
+TEST(TuningJob, AnInterruptedAndResumedJobEndsWhereTheUninterruptedOneEnds) {
+  const fs::path dir = fresh_dir("resume");
+  const TuningSpec spec = spec_of(short_job(120));
+  TuningJobOptions options;
+  options.plots = false;
+  options.out_dir = dir / "full";
+  const TuningJobResult full = run_tuning_job(spec, options);
+
+  std::atomic<bool> stop{false};
+  options.out_dir = dir / "cut";
+  options.stop = &stop;
+  options.progress_interval = 0.0;
+  options.progress = [&](const TuningProgress& p) {
+    if (p.simulations >= 50) stop = true;
+  };
+  const TuningJobResult cut = run_tuning_job(spec, options);
+  EXPECT_EQ(cut.outcome, TuningOutcome::interrupted);
+  EXPECT_TRUE(fs::exists(dir / "cut/checkpoint.json"));
+  EXPECT_TRUE(fs::exists(dir / "cut/gains.json"));  // the best so far
+
+  stop = false;
+  options.progress = nullptr;
+  options.resume_dir = dir / "cut";
+  const TuningJobResult resumed = run_tuning_job(spec, options);
+  EXPECT_EQ(resumed.outcome, TuningOutcome::completed);
+  EXPECT_GE(resumed.resumed_evaluations, 40);
+  EXPECT_EQ(resumed.summary["parameters"], full.summary["parameters"]);
+  EXPECT_EQ(resumed.summary["cost"], full.summary["cost"]);
+  EXPECT_EQ(read_file(dir / "cut/evaluations.csv"), read_file(dir / "full/evaluations.csv"));
+  fs::remove_all(dir);
+}
+
+TEST(TuningFiles, BadFilesGiveClearErrorsNamingTheKey) {
+  struct Case {
+    std::string what, needle;
+    std::function<void(json&)> edit;
+  };
+  const std::vector<Case> cases = {
+      {"unknown path", "nearest valid paths",
+       [](json& d) { d["parameters"][0]["path"] = "controller.c11"; }},
+      {"not a controller path", "only controller values",
+       [](json& d) { d["parameters"][0]["path"] = "plant.parameters.m2"; }},
+      {"malformed path", "parameters[0].path",
+       [](json& d) { d["parameters"][0]["path"] = "controller..c1"; }},
+      {"min above max", "must be below max", [](json& d) { d["parameters"][0]["min"] = 60; }},
+      {"log over non-positive", "needs min > 0",
+       [](json& d) { d["parameters"][0]["scale"] = "log"; }},
+      {"start outside", "start", [](json& d) { d["parameters"][1]["start"] = 500; }},
+      {"index beyond the channels", "beyond the 2 channel",
+       [](json& d) { d["parameters"][0]["path"] = "controller.c1[5]"; }},
+      {"bound the loader refuses", "loader refuses",
+       [](json& d) {
+         d["parameters"][0] = {{"path", "controller.alpha1"}, {"min", 1.01}, {"max", 2.5}};
+       }},
+      {"wrong version", "syntune_tuning", [](json& d) { d["syntune_tuning"] = 2; }},
+      {"huge version", "syntune_tuning", [](json& d) { d["syntune_tuning"] = 1e30; }},
+      {"unknown key", "unknown key 'budgett'", [](json& d) { d["budgett"] = 1; }},
+      {"unknown algorithm", "GN_DIRECT_L", [](json& d) { d["optimiser"]["global"] = {"GN_MAGIC"}; }},
+      {"all-zero cost", "nothing to minimise",
+       [](json& d) { d["cost"] = {{"channels", {{"rmse_e", 0}}}}; }},
+      {"bad scenario patch", "scenario", [](json& d) { d["scenarios"] = {{{"horizon", -1}}}; }},
+      {"duplicate parameter", "already parameters[0]",
+       [](json& d) { d["parameters"][1]["path"] = "controller.c1"; }},
+      {"budget not an integer", "budget", [](json& d) { d["optimiser"]["budget"] = 10.5; }},
+  };
+  const fs::path dir = fresh_dir("bad");
+  for (const Case& c : cases) {
+    json doc = short_job(10);
+    c.edit(doc);
+    try {
+      (void)spec_of(doc);
+      ADD_FAILURE() << c.what << ": accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.needle), std::string::npos)
+          << c.what << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find("test.json"), std::string::npos) << e.what();
+    }
+    // through the CLI: exit 2, nothing written
+    std::ofstream(dir / "bad.json") << doc.dump();
+    EXPECT_EQ(run_cli("tune " + (dir / "bad.json").string() + " -o " + (dir / "out").string()), 2)
+        << c.what;
+    EXPECT_FALSE(fs::exists(dir / "out")) << c.what;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(GainsFiles, ForeignOrUnknownGainsAreRefused) {
+  const fs::path dir = fresh_dir("gains");
+  ASSERT_EQ(run_cli("tune --default --budget 20 --no-plot -o " + (dir / "out").string()), 0);
+  const json gains = parse_json(read_file(dir / "out/gains.json"), "gains.json");
+  const auto refused = [&](const json& g, const std::string& base, const std::string& needle) {
+    std::ofstream(dir / "g.json") << g.dump();
+    EXPECT_EQ(run_cli("simulate " + base + " --gains " + (dir / "g.json").string() + " -o " +
+                      (dir / "sim").string()),
+              2)
+        << needle;
+    EXPECT_FALSE(fs::exists(dir / "sim"));
+    try {
+      (void)apply_gains(parse_json(read_file(base), "base"), "base.json", g, "g.json");
+      ADD_FAILURE() << needle << ": accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  const std::string arm = std::string(SYNTUNE_SOURCE_DIR) + "/experiments/robot2dof/fintsc.json";
+  const std::string hyd = std::string(SYNTUNE_SOURCE_DIR) + "/experiments/hydraulic/afintsc.json";
+  const std::string ntsmc = std::string(SYNTUNE_SOURCE_DIR) + "/experiments/robot2dof/ntsmc.json";
+  refused(gains, hyd, "plant_type");
+  refused(gains, ntsmc, "controller_type");
+  json v2 = gains;
+  v2["syntune_gains"] = 2;
+  refused(v2, arm, "gains format 1");
+  json none = gains;
+  none.erase("syntune_gains");
+  refused(none, arm, "not a gains file");
+  json no_controller = gains;
+  no_controller.erase("controller");
+  refused(no_controller, arm, "controller");
+  // the right base is accepted
+  EXPECT_EQ(run_cli("simulate " + arm + " --gains " + (dir / "out/gains.json").string() +
+                    " --no-trace -q -o " + (dir / "ok").string()),
+            0);
+  fs::remove_all(dir);
+}
+
+TEST(Resolve, TheResolvedDocumentGivesTheSameRunAndIsAFixedPoint) {
+  for (const char* file : {"robot2dof/afintsc.json", "hydraulic/afintsc.json",
+                           "user_plants/duffing_afintsc.json", "robot2dof/ntsmc.json"}) {
+    const std::string path = std::string(SYNTUNE_SOURCE_DIR) + "/experiments/" + file;
+    json doc = read_json_file(path);
+    doc["scenario"]["horizon"] = 0.5;
+    const Experiment a = load_experiment(doc, file);
+    const Experiment b = load_experiment(a.resolved, file);
+    EXPECT_EQ(a.resolved, b.resolved) << file;
+    const SimulationResult ra = syntune::testing::run(a, false), rb = syntune::testing::run(b, false);
+    ASSERT_EQ(ra.channels.size(), rb.channels.size());
+    for (std::size_t j = 0; j < ra.channels.size(); ++j) {
+      EXPECT_EQ(ra.channels[j].rmse_e, rb.channels[j].rmse_e) << file;
+      EXPECT_EQ(ra.channels[j].effort, rb.channels[j].effort) << file;
+    }
+  }
+}
