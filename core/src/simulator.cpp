@@ -402,7 +402,15 @@ SimulationResult Run::execute() {
       for (int i = 0; i < nz_; ++i) z[i] += Ts * zdot[i];
     }
     if (!advanced) {
-      diverge(result, t_next, "the adaptive integrator could not advance (step size collapsed)");
+      const DormandPrinceFailure why = result.integrator_steps.failure;
+      diverge(result, t_next,
+              why == DormandPrinceFailure::max_steps
+                  ? "the adaptive integrator reached max_steps = " +
+                        std::to_string(sc_.integrator.dormand_prince.max_steps) +
+                        " in one sample interval (scenario.integrator.max_steps)"
+              : why == DormandPrinceFailure::non_finite_error
+                  ? std::string("the adaptive integrator's error estimate is not finite")
+                  : std::string("the adaptive integrator's step size collapsed below 1e-14 Ts"));
       break;
     }
     if (!result.plant_events.empty()) {

@@ -295,7 +295,9 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   }
   po.stop = options.stop;
   po.pruning = opt.pruning;
-  if (spec.warm_start) po.start = spec.space.to_internal(*spec.warm_start);
+  // the start (the experiment's values, or a warm start's) is always a candidate, so a
+  // job never returns gains worse than those it started from
+  po.start = spec.space.to_internal(spec.warm_start ? *spec.warm_start : spec.space.start_values());
   const std::size_t global_count =
       opt.pipeline == "single" ? 1 : po.global_algorithms.size() * po.seeds_per_algorithm;
   po.observer = [&](const EvaluationRecord& r) {

@@ -18,9 +18,13 @@ struct DormandPrinceOptions {
   long max_steps = 100000;  ///< per interval; more means the run is stuck
 };
 
+/// Why dormand_prince_advance could not reach t1 (for the divergence reason).
+enum class DormandPrinceFailure { none, max_steps, non_finite_error, step_collapsed };
+
 struct DormandPrinceStats {
   long accepted = 0;
   long rejected = 0;
+  DormandPrinceFailure failure = DormandPrinceFailure::none;
 };
 
 /// Advances x from t0 to t1. `h` is the first trial step (updated to the last good
@@ -50,7 +54,10 @@ bool dormand_prince_advance(F&& f, double t0, double t1, StateVector& x, double&
   f(t, x, k1);
   long steps = 0;
   while (t < t1) {
-    if (++steps > opt.max_steps) return false;
+    if (++steps > opt.max_steps) {
+      stats.failure = DormandPrinceFailure::max_steps;
+      return false;
+    }
     const bool last = t + h >= t1 - 1e-12 * span;
     const double hs = last ? t1 - t : h;
     xs = x + hs * a21 * k1;
@@ -73,7 +80,10 @@ bool dormand_prince_advance(F&& f, double t0, double t1, StateVector& x, double&
       err2 += (d / scale) * (d / scale);
     }
     const double err = std::sqrt(err2 / static_cast<double>(std::max<Eigen::Index>(n, 1)));
-    if (!std::isfinite(err)) return false;
+    if (!std::isfinite(err)) {
+      stats.failure = DormandPrinceFailure::non_finite_error;
+      return false;
+    }
     const double factor = std::clamp(0.9 * std::pow(std::max(err, 1e-10), -0.2), 0.2, 5.0);
     if (err <= 1.0) {
       t = last ? t1 : t + hs;
@@ -87,7 +97,10 @@ bool dormand_prince_advance(F&& f, double t0, double t1, StateVector& x, double&
     } else {
       ++stats.rejected;
       h = hs * factor;
-      if (h < 1e-14 * span) return false;
+      if (h < 1e-14 * span) {
+        stats.failure = DormandPrinceFailure::step_collapsed;
+        return false;
+      }
     }
   }
   return true;
