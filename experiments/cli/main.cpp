@@ -6,6 +6,7 @@
 //   syntune fuzzy eval FILE.json --e 0.1 --de 0.2    firing intervals, yl, yr, µ per reducer
 //   syntune fuzzy surface FILE.json [--plot]         µ(|e|, |ė|) for IT2 and type-1, MFs
 //   syntune resolve FILE.json       the experiment with every default written out
+//   syntune validate FILE.json      every problem of an experiment/tuning/gains file
 //   syntune plants                  list the built-in plants and their parameters
 //   syntune default-experiment      print the embedded default experiment
 //
@@ -36,6 +37,7 @@
 #include "syntune/tuner/gains_file.hpp"
 #include "syntune/tuner/tuning_job.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
+#include "validate_command.hpp"
 
 namespace fs = std::filesystem;
 using namespace syntune;
@@ -137,7 +139,9 @@ int run_tune(const TuneArgs& a) {
     if (p.stage != "report") line << ", ETA " << format_seconds(eta);
     if (tty) {
       const int width = 20;
-      const int done = p.budget > 0 ? static_cast<int>(width * std::min(1.0, double(p.simulations) / p.budget)) : 0;
+      const int done =
+          p.budget > 0 ? static_cast<int>(width * std::min(1.0, double(p.simulations) / p.budget))
+                       : 0;
       std::cerr << "\r\033[K[" << std::string(done, '#') << std::string(width - done, '.') << "] "
                 << line.str() << std::flush;
       if (p.stage == "report") std::cerr << "\n";
@@ -163,11 +167,12 @@ int run_tune(const TuneArgs& a) {
 int run_simulate(const SimulateArgs& a) {
   Experiment ex = a.file.empty() ? load_default_experiment() : load_experiment_file(a.file);
   if (!a.gains.empty()) {
-    const std::string base_source = a.file.empty() ? ex.source : fs::path(a.file).filename().string();
+    const std::string base_source =
+        a.file.empty() ? ex.source : fs::path(a.file).filename().string();
     const nlohmann::json gains = read_json_file(a.gains);
-    ex = load_experiment(tuner::apply_gains(ex.document, base_source, gains,
-                                            fs::path(a.gains).filename().string()),
-                         base_source + " with " + fs::path(a.gains).filename().string());
+    ex = load_experiment(
+        tuner::apply_gains(ex.document, base_source, gains, fs::path(a.gains).filename().string()),
+        base_source + " with " + fs::path(a.gains).filename().string());
   }
   const bool want_trace = !a.no_trace && (ex.outputs.trace || a.plot || ex.outputs.plot);
   const bool want_plot = a.plot || ex.outputs.plot;
@@ -265,6 +270,11 @@ int main(int argc, char** argv) {
   resolve_cmd->add_option("file", resolve_file, "experiment file (JSON)");
   resolve_cmd->add_flag("--default", resolve_default, "the embedded default experiment");
 
+  std::string validate_path;
+  CLI::App* validate_cmd = app.add_subcommand(
+      "validate", "check an experiment, tuning, gains or comparison file without running it");
+  validate_cmd->add_option("file", validate_path, "the file (JSON)")->required();
+
   app.add_subcommand("plants", "list the built-in plants and their parameters");
   app.add_subcommand("default-experiment", "print the embedded default experiment (JSON)");
 
@@ -299,6 +309,8 @@ int main(int argc, char** argv) {
       std::cout << ex.resolved.dump(2) << "\n";
       return 0;
     }
+    if (app.got_subcommand("validate"))
+      return cli::validate_file(validate_path, std::cout, std::cerr);
     if (app.got_subcommand("plants")) return run_plants();
     if (app.got_subcommand("default-experiment")) {
       std::cout << default_experiment_json();

@@ -119,6 +119,7 @@ class PolishState {
       // (Ceres would then discard its progress), hand back the last Jacobian; the
       // callback ends the solve after this iteration
       std::copy(centre_r_.begin(), centre_r_.end(), r);
+      if (jacobian == nullptr) return true;
       if (jacobian_valid_)
         std::copy(jacobian_.begin(), jacobian_.end(), jacobian);
       else
@@ -159,6 +160,13 @@ class PolishState {
     jacobian_.assign(jacobian, jacobian + m_ * p_);
     jacobian_valid_ = true;
     return true;
+  }
+
+  /// The first Jacobian, at the start, before Ceres asks for it (it then finds it
+  /// cached). False if the start's run failed.
+  bool prime(const std::vector<double>& z) {
+    std::vector<double> r(m_), jacobian(m_ * p_);
+    return evaluate(z.data(), r.data(), jacobian.data());
   }
 
   /// The centre with the lowest Σr² so far (empty if none): where Ceres stands.
@@ -224,10 +232,9 @@ class PolishState {
         gradient += d * r0[row];
       }
       // active set: on a bound, with the cost falling outwards, the coordinate is held
-      const bool held = (z[i] <= box.lower[i] && gradient > 0.0) ||
-                        (z[i] >= box.upper[i] && gradient < 0.0);
-      for (std::size_t row = 0; row < m_; ++row)
-        jacobian[row * p_ + i] = held ? 0.0 : column[row];
+      const bool held =
+          (z[i] <= box.lower[i] && gradient > 0.0) || (z[i] >= box.upper[i] && gradient < 0.0);
+      for (std::size_t row = 0; row < m_; ++row) jacobian[row * p_ + i] = held ? 0.0 : column[row];
     }
   }
 
@@ -297,22 +304,31 @@ class StopCallback final : public ceres::IterationCallback {
 
 std::string own_reason(OwnStop stop, const std::string& error) {
   switch (stop) {
-    case OwnStop::budget: return "budget";
-    case OwnStop::deadline: return "deadline";
-    case OwnStop::interrupted: return "interrupted";
-    case OwnStop::error: return "error: " + error;
-    case OwnStop::none: break;
+    case OwnStop::budget:
+      return "budget";
+    case OwnStop::deadline:
+      return "deadline";
+    case OwnStop::interrupted:
+      return "interrupted";
+    case OwnStop::error:
+      return "error: " + error;
+    case OwnStop::none:
+      break;
   }
   return {};
 }
 
 std::string ceres_reason(const ceres::Solver::Summary& summary) {
   switch (summary.termination_type) {
-    case ceres::CONVERGENCE: return "converged";
-    case ceres::NO_CONVERGENCE: return "iteration limit";
+    case ceres::CONVERGENCE:
+      return "converged";
+    case ceres::NO_CONVERGENCE:
+      return "iteration limit";
     case ceres::USER_SUCCESS:
-    case ceres::USER_FAILURE: return "user stop";
-    default: break;
+    case ceres::USER_FAILURE:
+      return "user stop";
+    default:
+      break;
   }
   return "Ceres failure: " + summary.message;
 }
@@ -334,8 +350,8 @@ void LeastSquaresPolishOptions::validate(const Objective& objective) const {
                                 " coordinates, the box " + std::to_string(box.size()));
   for (std::size_t i = 0; i < box.size(); ++i)
     if (!(start[i] >= box.lower[i] && start[i] <= box.upper[i]))
-      throw std::invalid_argument(where + "start[" + std::to_string(i) + "] = " +
-                                  std::to_string(start[i]) + " is outside the box");
+      throw std::invalid_argument(where + "start[" + std::to_string(i) +
+                                  "] = " + std::to_string(start[i]) + " is outside the box");
   if (start_cost && std::isnan(*start_cost))
     throw std::invalid_argument(where + "start_cost is NaN");
   if (budget < 0)
@@ -346,8 +362,7 @@ void LeastSquaresPolishOptions::validate(const Objective& objective) const {
   if (max_iterations < 1)
     throw std::invalid_argument(where + "max_iterations = " + std::to_string(max_iterations) +
                                 " must be ≥ 1");
-  if (!(function_tolerance >= 0.0) || !(gradient_tolerance >= 0.0) ||
-      !(parameter_tolerance >= 0.0))
+  if (!(function_tolerance >= 0.0) || !(gradient_tolerance >= 0.0) || !(parameter_tolerance >= 0.0))
     throw std::invalid_argument(where + "tolerances must be ≥ 0");
 }
 
@@ -374,10 +389,19 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
       (options.stop != nullptr && options.stop->load(std::memory_order_relaxed)) ||
       (options.deadline && Clock::now() >= *options.deadline);
   if (fired_before) {
-    result.stop_reason = options.stop != nullptr && options.stop->load() ? "interrupted"
-                                                                           : "deadline";
+    result.stop_reason =
+        options.stop != nullptr && options.stop->load() ? "interrupted" : "deadline";
     result.message = "stopped before the first iteration";
-  } else if (state.remaining() >= state.iteration_cost()) {
+  } else if (state.remaining() < state.iteration_cost()) {
+    result.stop_reason = "budget";
+    result.message = "the budget cannot pay for one Jacobian";
+  } else if (!state.prime(x)) {
+    // a start whose run fails gives Ceres nothing to work with (and Ceres would log
+    // the failure to stderr)
+    result.stop_reason =
+        state.stop() != OwnStop::none ? own_reason(state.stop(), state.error()) : "start failed";
+    result.message = "no residuals at the start";
+  } else {
     ProbeCostFunction cost(state);
     StopCallback callback(state);
     ceres::Problem::Options problem_options;
@@ -406,16 +430,13 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
     ceres::Solve(solver, &problem, &summary);
     result.termination_type = ceres::TerminationTypeToString(summary.termination_type);
     result.message = summary.message;
-    result.iterations = std::max(0, summary.num_successful_steps) +
-                        std::max(0, summary.num_unsuccessful_steps);
+    result.iterations =
+        std::max(0, summary.num_successful_steps) + std::max(0, summary.num_unsuccessful_steps);
     result.stop_reason = state.stop() != OwnStop::none ? own_reason(state.stop(), state.error())
                                                        : ceres_reason(summary);
     // after a failure Ceres hands back the start; its best point is still worth a look
     if (!summary.IsSolutionUsable() && !state.best_surrogate_point().empty())
       x = state.best_surrogate_point();
-  } else {
-    result.stop_reason = "budget";
-    result.message = "the budget cannot pay for one Jacobian";
   }
   result.final_z = x;
 
@@ -441,8 +462,8 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
       start_status = evaluations.back().status;
     }
   }
-  result.final_cost = moved ? (evaluations.empty() ? INFINITY : evaluations.front().cost)
-                            : result.start_cost;
+  result.final_cost =
+      moved ? (evaluations.empty() ? INFINITY : evaluations.front().cost) : result.start_cost;
   result.improved = moved && result.final_cost < result.start_cost;
 
   result.best_z = result.start_z;

@@ -57,7 +57,8 @@ void LocalBackend::residuals(const Objective& objective,
   residuals.resize(points.size());
   for (auto& r : residuals) r.assign(m, 0.0);
   for_each_point(points.size(), [&](std::size_t i) {
-    out[i] = objective.residuals(std::span<const double>(points[i]), std::span<double>(residuals[i]));
+    out[i] =
+        objective.residuals(std::span<const double>(points[i]), std::span<double>(residuals[i]));
   });
 }
 

@@ -16,19 +16,31 @@ namespace syntune::tuner {
 
 void StatusCounts::add(EvaluationStatus status) {
   switch (status) {
-    case EvaluationStatus::ok: ++ok; return;
-    case EvaluationStatus::diverged: ++diverged; return;
-    case EvaluationStatus::pruned: ++pruned; return;
-    case EvaluationStatus::failed: ++failed; return;
+    case EvaluationStatus::ok:
+      ++ok;
+      return;
+    case EvaluationStatus::diverged:
+      ++diverged;
+      return;
+    case EvaluationStatus::pruned:
+      ++pruned;
+      return;
+    case EvaluationStatus::failed:
+      ++failed;
+      return;
   }
 }
 
 std::int64_t StatusCounts::operator[](EvaluationStatus status) const {
   switch (status) {
-    case EvaluationStatus::ok: return ok;
-    case EvaluationStatus::diverged: return diverged;
-    case EvaluationStatus::pruned: return pruned;
-    case EvaluationStatus::failed: return failed;
+    case EvaluationStatus::ok:
+      return ok;
+    case EvaluationStatus::diverged:
+      return diverged;
+    case EvaluationStatus::pruned:
+      return pruned;
+    case EvaluationStatus::failed:
+      return failed;
   }
   return 0;
 }
@@ -64,10 +76,10 @@ struct AlgorithmEntry {
 };
 
 constexpr AlgorithmEntry kAlgorithms[] = {
-    {"GN_DIRECT_L", NLOPT_GN_DIRECT_L, true},     {"GN_CRS2_LM", NLOPT_GN_CRS2_LM, true},
-    {"GN_ISRES", NLOPT_GN_ISRES, true},           {"GN_ESCH", NLOPT_GN_ESCH, true},
-    {"G_MLSL_LDS", NLOPT_G_MLSL_LDS, true},       {"LN_BOBYQA", NLOPT_LN_BOBYQA, false},
-    {"LN_SBPLX", NLOPT_LN_SBPLX, false},          {"LN_NELDERMEAD", NLOPT_LN_NELDERMEAD, false},
+    {"GN_DIRECT_L", NLOPT_GN_DIRECT_L, true}, {"GN_CRS2_LM", NLOPT_GN_CRS2_LM, true},
+    {"GN_ISRES", NLOPT_GN_ISRES, true},       {"GN_ESCH", NLOPT_GN_ESCH, true},
+    {"G_MLSL_LDS", NLOPT_G_MLSL_LDS, true},   {"LN_BOBYQA", NLOPT_LN_BOBYQA, false},
+    {"LN_SBPLX", NLOPT_LN_SBPLX, false},      {"LN_NELDERMEAD", NLOPT_LN_NELDERMEAD, false},
     {"LN_COBYLA", NLOPT_LN_COBYLA, false},
 };
 
@@ -126,8 +138,7 @@ double stop_search(SearchState& state, OwnStop why) {
   return state.last_cost;
 }
 
-double objective_callback(unsigned n, const double* x, double* /*gradient*/,
-                          void* data) noexcept {
+double objective_callback(unsigned n, const double* x, double* /*gradient*/, void* data) noexcept {
   auto& state = *static_cast<SearchState*>(data);
   if (state.stop != OwnStop::none) return stop_search(state, state.stop);
   if (state.options.stop != nullptr && state.options.stop->load(std::memory_order_relaxed))
@@ -136,7 +147,12 @@ double objective_callback(unsigned n, const double* x, double* /*gradient*/,
     return stop_search(state, OwnStop::deadline);
   if (state.result.evaluations >= state.maxeval) return stop_search(state, OwnStop::budget);
   try {
+    // NLopt keeps its points in the box; clamp against rounding all the same, so the
+    // objective only ever sees box points
+    const Box& box = state.objective.box();
     state.point[0].assign(x, x + n);
+    for (unsigned i = 0; i < n; ++i)
+      state.point[0][i] = std::clamp(state.point[0][i], box.lower[i], box.upper[i]);
     const double prune_above = state.options.pruning ? state.result.best_cost : INFINITY;
     state.backend.evaluate(state.objective, state.point, prune_above,
                            std::span<Evaluation>(&state.evaluation, 1));
@@ -158,22 +174,36 @@ double objective_callback(unsigned n, const double* x, double* /*gradient*/,
 
 std::string reason_text(const SearchState& state, nlopt_result code) {
   switch (state.stop) {
-    case OwnStop::budget: return "budget";
-    case OwnStop::deadline: return "deadline";
-    case OwnStop::interrupted: return "interrupted";
-    case OwnStop::error: return "error: " + state.error;
-    case OwnStop::none: break;
+    case OwnStop::budget:
+      return "budget";
+    case OwnStop::deadline:
+      return "deadline";
+    case OwnStop::interrupted:
+      return "interrupted";
+    case OwnStop::error:
+      return "error: " + state.error;
+    case OwnStop::none:
+      break;
   }
   switch (code) {
-    case NLOPT_SUCCESS: return "success";
-    case NLOPT_STOPVAL_REACHED: return "stopval reached";
-    case NLOPT_FTOL_REACHED: return "ftol reached";
-    case NLOPT_XTOL_REACHED: return "xtol reached";
-    case NLOPT_MAXEVAL_REACHED: return "budget";
-    case NLOPT_MAXTIME_REACHED: return "deadline";
-    case NLOPT_ROUNDOFF_LIMITED: return "roundoff limited";
-    case NLOPT_FORCED_STOP: return "forced stop";
-    default: break;
+    case NLOPT_SUCCESS:
+      return "success";
+    case NLOPT_STOPVAL_REACHED:
+      return "stopval reached";
+    case NLOPT_FTOL_REACHED:
+      return "ftol reached";
+    case NLOPT_XTOL_REACHED:
+      return "xtol reached";
+    case NLOPT_MAXEVAL_REACHED:
+      return "budget";
+    case NLOPT_MAXTIME_REACHED:
+      return "deadline";
+    case NLOPT_ROUNDOFF_LIMITED:
+      return "roundoff limited";
+    case NLOPT_FORCED_STOP:
+      return "forced stop";
+    default:
+      break;
   }
   std::string text = std::string("NLopt failure: ") + nlopt_result_to_string(code);
   if (const char* message = nlopt_get_errmsg(state.opt)) text += std::string(" (") + message + ")";
@@ -225,9 +255,9 @@ void NloptSearchOptions::validate(const Objective& objective) const {
       throw std::invalid_argument(where + "local_algorithm = \"" + local_algorithm +
                                   "\" is not one of " + allowed_list(true));
     if (!(local_budget_fraction > 0.0 && local_budget_fraction <= 1.0))
-      throw std::invalid_argument(where + "local_budget_fraction = " +
-                                  std::to_string(local_budget_fraction) +
-                                  " is outside the allowed range (0, 1]");
+      throw std::invalid_argument(
+          where + "local_budget_fraction = " + std::to_string(local_budget_fraction) +
+          " is outside the allowed range (0, 1]");
   }
   if (budget < 0)
     throw std::invalid_argument(where + "budget = " + std::to_string(budget) + " must be ≥ 0");
@@ -248,8 +278,8 @@ void NloptSearchOptions::validate(const Objective& objective) const {
                                   " coordinates, the box " + std::to_string(box.size()));
     for (std::size_t i = 0; i < box.size(); ++i)
       if (!((*start)[i] >= box.lower[i] && (*start)[i] <= box.upper[i]))
-        throw std::invalid_argument(where + "start[" + std::to_string(i) + "] = " +
-                                    std::to_string((*start)[i]) + " is outside the box [" +
+        throw std::invalid_argument(where + "start[" + std::to_string(i) +
+                                    "] = " + std::to_string((*start)[i]) + " is outside the box [" +
                                     std::to_string(box.lower[i]) + ", " +
                                     std::to_string(box.upper[i]) + "]");
   }
@@ -308,8 +338,7 @@ NloptSearchResult run_nlopt_search(const Objective& objective, EvaluationBackend
   }  // nlopt_set_local_optimizer keeps its own copy: `local` is destroyed here
 
   SearchState state(objective, backend, options, opt.get(), maxeval, result);
-  check(nlopt_set_min_objective(opt.get(), &objective_callback, &state),
-        "nlopt_set_min_objective");
+  check(nlopt_set_min_objective(opt.get(), &objective_callback, &state), "nlopt_set_min_objective");
 
   double f = HUGE_VAL;
   nlopt_result code = NLOPT_FAILURE;

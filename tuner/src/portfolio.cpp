@@ -92,19 +92,18 @@ void PortfolioOptions::validate(const Objective& objective) const {
   const std::string where = "portfolio.";
   const auto& names = nlopt_algorithm_names();
   if (global_algorithms.empty())
-    throw std::invalid_argument(where + "global_algorithms is empty; allowed: " +
-                                join(names, false));
+    throw std::invalid_argument(where +
+                                "global_algorithms is empty; allowed: " + join(names, false));
   for (std::size_t i = 0; i < global_algorithms.size(); ++i)
     if (!known_algorithm(global_algorithms[i]))
       throw std::invalid_argument(where + "global_algorithms[" + std::to_string(i) + "] = \"" +
-                                  global_algorithms[i] + "\" is not one of " +
-                                  join(names, false));
+                                  global_algorithms[i] + "\" is not one of " + join(names, false));
   if (!known_algorithm(local_algorithm) || is_global_algorithm(local_algorithm))
     throw std::invalid_argument(where + "local_algorithm = \"" + local_algorithm +
                                 "\" is not one of " + join(names, true));
   if (seeds_per_algorithm < 1)
-    throw std::invalid_argument(where + "seeds_per_algorithm = " +
-                                std::to_string(seeds_per_algorithm) + " must be ≥ 1");
+    throw std::invalid_argument(
+        where + "seeds_per_algorithm = " + std::to_string(seeds_per_algorithm) + " must be ≥ 1");
   if (!(global_share > 0.0 && global_share <= 1.0))
     throw std::invalid_argument(where + "global_share = " + std::to_string(global_share) +
                                 " is outside the allowed range (0, 1]");
@@ -149,8 +148,8 @@ PortfolioResult run_portfolio(const Objective& objective, EvaluationBackend& bac
   const std::size_t seeds = static_cast<std::size_t>(options.seeds_per_algorithm);
   const std::size_t searches = options.global_algorithms.size() * seeds;
   const auto global_total = std::min<std::int64_t>(
-      static_cast<std::int64_t>(std::floor(options.global_share *
-                                           static_cast<double>(options.budget))),
+      static_cast<std::int64_t>(
+          std::floor(options.global_share * static_cast<double>(options.budget))),
       options.budget - used);
   const std::int64_t per_search = global_total / static_cast<std::int64_t>(searches);
   result.global.resize(searches);
@@ -189,7 +188,8 @@ PortfolioResult run_portfolio(const Objective& objective, EvaluationBackend& bac
   std::vector<Ranked> ranked;
   if (warm) ranked.push_back({warm->cost, 0, 0, &warm->z});
   for (std::size_t i = 0; i < searches; ++i)
-    for (const auto& entry : pools[i]) ranked.push_back({entry.cost, i + 1, entry.sequence, &entry.z});
+    for (const auto& entry : pools[i])
+      ranked.push_back({entry.cost, i + 1, entry.sequence, &entry.z});
   std::sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) {
     return std::tie(a.cost, a.order, a.sequence) < std::tie(b.cost, b.order, b.sequence);
   });
@@ -277,8 +277,8 @@ std::string PortfolioResult::brief_report() const {
   auto line = [&report](const std::string& stage, const SearchOutcome& o) {
     report += stage + " #" + std::to_string(o.search_index) + " " + o.algorithm + ": best " +
               format_cost(o.best_cost) + " after " + std::to_string(o.evaluations) +
-              " evaluations, " + std::to_string(o.simulations) + " simulations (" +
-              o.stop_reason + ")\n";
+              " evaluations, " + std::to_string(o.simulations) + " simulations (" + o.stop_reason +
+              ")\n";
   };
   if (warm_start)
     report += "warm start: cost " + format_cost(warm_start->cost) + " (" +

@@ -4,6 +4,8 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <tbb/global_control.h>
+#include <tbb/info.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -11,8 +13,6 @@
 #include <iomanip>
 #include <mutex>
 #include <sstream>
-#include <tbb/global_control.h>
-#include <tbb/info.h>
 #include <unordered_map>
 
 #include "syntune/core/errors.hpp"
@@ -132,8 +132,7 @@ std::vector<RecordingObjective::Entry> read_checkpoint(const fs::path& dir, cons
       entry.z.push_back(v.get<double>());
     }
     entry.prune_above = e[1].is_null() ? INFINITY : e[1].get<double>();
-    entry.evaluation = {e[2].get<double>(), status_from(e[3].get<std::string>()),
-                        e[4].get<int>()};
+    entry.evaluation = {e[2].get<double>(), status_from(e[3].get<std::string>()), e[4].get<int>()};
     out.push_back(std::move(entry));
   }
   return out;
@@ -185,18 +184,17 @@ std::string short_number(double v) {
 json metrics_json(const SimulationResult& r) {
   json channels = json::array();
   for (const ChannelMetrics& m : r.channels) {
-    channels.push_back({{"rmse_e", m.rmse_e},
-                        {"rmse_de", m.rmse_de},
-                        {"nmse_percent", std::isfinite(m.nmse_percent) ? json(m.nmse_percent)
-                                                                       : json(nullptr)},
-                        {"iae", m.iae},
-                        {"itae", m.itae},
-                        {"effort", m.effort},
-                        {"total_variation", m.total_variation},
-                        {"hf_power_share", m.hf_power_share},
-                        {"max_abs_u", m.max_abs_u},
-                        {"convergence_time", m.convergence_time ? json(*m.convergence_time)
-                                                                : json(nullptr)}});
+    channels.push_back(
+        {{"rmse_e", m.rmse_e},
+         {"rmse_de", m.rmse_de},
+         {"nmse_percent", std::isfinite(m.nmse_percent) ? json(m.nmse_percent) : json(nullptr)},
+         {"iae", m.iae},
+         {"itae", m.itae},
+         {"effort", m.effort},
+         {"total_variation", m.total_variation},
+         {"hf_power_share", m.hf_power_share},
+         {"max_abs_u", m.max_abs_u},
+         {"convergence_time", m.convergence_time ? json(*m.convergence_time) : json(nullptr)}});
   }
   return channels;
 }
@@ -243,8 +241,7 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   fs::create_directories(out);
   FolderLock lock(out);  // also proves the folder is writable, before any simulation
 
-  const int threads =
-      opt.threads > 0 ? opt.threads : std::max(1, tbb::info::default_concurrency());
+  const int threads = opt.threads > 0 ? opt.threads : std::max(1, tbb::info::default_concurrency());
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
                                   static_cast<std::size_t>(threads));
 
@@ -302,12 +299,11 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
       opt.pipeline == "single" ? 1 : po.global_algorithms.size() * po.seeds_per_algorithm;
   po.observer = [&](const EvaluationRecord& r) {
     std::lock_guard guard(mutex);
-    rows.push_back({r.search_index, r.sequence, std::vector<double>(r.z.begin(), r.z.end()),
-                    r.evaluation});
+    rows.push_back(
+        {r.search_index, r.sequence, std::vector<double>(r.z.begin(), r.z.end()), r.evaluation});
     simulations += r.evaluation.simulations;
     if (r.evaluation.status != EvaluationStatus::pruned) best = std::min(best, r.evaluation.cost);
-    if (r.search_index != Candidate::warm_start && r.search_index >= global_count)
-      stage = "polish";
+    if (r.search_index != Candidate::warm_start && r.search_index >= global_count) stage = "polish";
     report_progress(false);
     if (Seconds(Clock::now() - last_checkpoint).count() >= options.checkpoint_interval) {
       last_checkpoint = Clock::now();
@@ -399,9 +395,13 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
     for (const Row& r : rows) {
       const bool warm = r.search == Candidate::warm_start;
       const bool global = !warm && r.search < global_count;
-      csv << (warm ? "warm_start" : global ? "global" : "polish") << ","
-          << (warm ? std::string("-") : std::to_string(r.search)) << ","
-          << (global ? algorithm_of[r.search] : warm ? std::string("-") : std::string("polish"))
+      csv << (warm     ? "warm_start"
+              : global ? "global"
+                       : "polish")
+          << "," << (warm ? std::string("-") : std::to_string(r.search)) << ","
+          << (global ? algorithm_of[r.search]
+              : warm ? std::string("-")
+                     : std::string("polish"))
           << "," << r.sequence;
       for (double v : spec.space.to_physical(r.z)) csv << "," << number(v);
       csv << "," << number(r.evaluation.cost) << "," << to_string(r.evaluation.status) << "\n";
@@ -422,12 +422,12 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
       auto [it, fresh] = state.try_emplace(r.search, 0, INFINITY);
       if (fresh) order.push_back(r.search);
       it->second.first += r.evaluation.simulations;
-      if (r.evaluation.status != EvaluationStatus::pruned && r.evaluation.cost < it->second.second) {
+      if (r.evaluation.status != EvaluationStatus::pruned &&
+          r.evaluation.cost < it->second.second) {
         it->second.second = r.evaluation.cost;
         const bool global = r.search < global_count;
-        const std::string label =
-            global ? algorithm_of[r.search]
-                   : "polish " + std::to_string(r.search - global_count + 1);
+        const std::string label = global ? algorithm_of[r.search]
+                                         : "polish " + std::to_string(r.search - global_count + 1);
         csv << r.search << "," << csv_field(label) << "," << it->second.first << ","
             << number(r.evaluation.cost) << "\n";
       }
@@ -503,16 +503,16 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
       << " thread(s)\n";
   rep << std::left << std::setw(8) << "stage" << std::setw(7) << "search" << std::setw(16)
       << "algorithm" << std::right << std::setw(13) << "best cost" << std::setw(7) << "evals"
-      << std::setw(7) << "sims" << std::setw(8) << "pruned" << "  stop\n";
+      << std::setw(7) << "sims" << std::setw(8) << "pruned"
+      << "  stop\n";
   for (const json& s : stages) {
     rep << std::left << std::setw(8) << s["stage"].get<std::string>() << std::setw(7)
         << s["search"].get<std::size_t>() << std::setw(16) << s["algorithm"].get<std::string>()
         << std::right << std::setw(13)
         << (s["best_cost"].is_null() ? std::string("-") : short_number(s["best_cost"]))
         << std::setw(7) << s["evaluations"].get<long>() << std::setw(7)
-        << s["simulations"].get<long>() << std::setw(8)
-        << s["status_counts"]["pruned"].get<long>() << "  " << s["stop_reason"].get<std::string>()
-        << "\n";
+        << s["simulations"].get<long>() << std::setw(8) << s["status_counts"]["pruned"].get<long>()
+        << "  " << s["stop_reason"].get<std::string>() << "\n";
   }
   rep << "cost on the training scenarios: " << short_number(train_start) << " (start) -> "
       << short_number(train_tuned) << " (tuned)\n";
@@ -521,19 +521,19 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
         << short_number(hold_tuned) << " (tuned)\n";
   }
   rep << evaluations << " evaluations, " << simulations << " simulations in "
-      << short_number(search_seconds) << " s (" << short_number(static_cast<double>(simulations) / search_seconds)
-      << " simulations/s); pruned " << pruned << ", diverged " << diverged << ", failed "
-      << failed;
+      << short_number(search_seconds) << " s ("
+      << short_number(static_cast<double>(simulations) / search_seconds)
+      << " simulations/s); pruned " << pruned << ", diverged " << diverged << ", failed " << failed;
   if (objective.replayed() > 0) rep << "; " << objective.replayed() << " from the checkpoint";
   rep << (interrupted ? "; INTERRUPTED: best so far" : "") << "\n";
   rep << std::left << std::setw(44) << "parameter" << std::right << std::setw(13) << "start"
-      << std::setw(13) << "tuned" << "  range\n";
+      << std::setw(13) << "tuned"
+      << "  range\n";
   for (std::size_t i = 0; i < spec.space.size(); ++i) {
     const TunedParameter& p = spec.space.parameters()[i];
     rep << std::left << std::setw(44) << p.path << std::right << std::setw(13)
         << short_number(start_values[i]) << std::setw(13) << short_number(tuned_values[i]) << "  ["
-        << short_number(p.min) << ", " << short_number(p.max) << "] " << to_string(p.scale)
-        << "\n";
+        << short_number(p.min) << ", " << short_number(p.max) << "] " << to_string(p.scale) << "\n";
   }
   for (const std::string& m : plot_messages) rep << "plot " << m << "\n";
 

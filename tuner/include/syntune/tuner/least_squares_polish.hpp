@@ -5,7 +5,7 @@
 // Algorithmic choices:
 //  - Levenberg–Marquardt trust region, dense QR, ONE parameter block of size p bounded by
 //    the box (Problem::SetParameterLowerBound/UpperBound). Ceres runs single-threaded
-//    (num_threads = 1) and silent (logging_type SILENT, nothing on stdout or stderr); the
+//    (num_threads = 1) and silent (logging_type SILENT, nothing on stdout); the
 //    parallelism is in the Jacobian.
 //  - Our own ceres::CostFunction (residual count = objective.residual_count()). Its
 //    Jacobian is by finite differences with step h_i = rel_step·max(|z_i|, 1):
@@ -14,16 +14,25 @@
 //                   (mirrored near the upper one), second order like the central one;
 //      shrunk       the one-sided formula with h = (room on the wider side)/2 when the
 //                   box is narrower than that; a zero column when it has no width.
-//    The 2p probes (and the centre, unless Ceres has just evaluated it alone) go to the
-//    backend as ONE residuals() batch, so they run concurrently. A probe whose run
-//    failed drops its column to first order (secant to the centre); a failed centre makes
-//    Evaluate return false (Ceres then shrinks the trust region).
+//    (The coefficients are those of the parabola through the three points actually
+//    taken, after rounding.) The 2p probes, and the centre unless Ceres has just
+//    evaluated it, go to the backend as ONE residuals() batch, so they run concurrently;
+//    a Jacobian Ceres asks for twice at the same point is not recomputed. A probe whose
+//    run failed drops its column to first order (secant to the centre); a failed centre
+//    makes Evaluate return false (Ceres then shrinks the trust region).
+//  - Active set: a coordinate ON a bound whose gradient component points out of the box
+//    gets a zero Jacobian column, so the LM step is the reduced Gauss–Newton step in the
+//    free coordinates. Ceres alone projects the full step onto the box, which stalls
+//    short of the minimum when an active bound couples to free coordinates.
 //  - Budget in simulations, counting every residual call (centre and probes) and the
-//    final true-cost evaluation(s). A ceres::IterationCallback ends the solve
-//    (SOLVER_TERMINATE_SUCCESSFULLY: Ceres keeps its current point) when the rest of the
-//    budget cannot pay for another iteration (one trial point plus 2p probes), at the
-//    deadline, when the stop flag is set, or after an exception; Evaluate also returns
-//    false rather than overrun the budget.
+//    final true-cost evaluation(s), which are reserved first. A ceres::IterationCallback
+//    ends the solve (SOLVER_TERMINATE_SUCCESSFULLY: Ceres keeps its current point) when
+//    the rest cannot pay for another iteration (one trial point plus 2p probes), at the
+//    deadline, when the stop flag is set, or after an exception. Evaluate polls the same
+//    conditions: it then refuses a trial point (returns false) and, for the Jacobian at
+//    a point Ceres has just accepted, hands back the last Jacobian instead of failing
+//    (a failed Jacobian would make Ceres discard its progress); the callback stops the
+//    solve right after. Should Ceres still fail, its lowest-Σr² point is kept.
 //  - The least-squares surrogate is not the cost: after Ceres returns, the TRUE cost of
 //    its final point is evaluated (backend.evaluate, no pruning), and the result is that
 //    point only if its true cost is strictly lower than the start's true cost; otherwise
@@ -75,7 +84,8 @@ struct LeastSquaresPolishResult : SearchOutcome {
   // SearchOutcome: algorithm "ceres_lm"; best_z/best_cost are the start or the final
   // point, whichever has the lower TRUE cost; history holds the start's true cost at 0
   // simulations and the final point's if it is lower. stop_reason: "budget", "deadline",
-  // "interrupted", "error: …", "converged", "iteration limit" or "Ceres failure: …".
+  // "interrupted", "error: …", "start failed" (no residuals there), "converged",
+  // "iteration limit" or "Ceres failure: …".
   std::vector<double> start_z;
   double start_cost = INFINITY;  ///< true cost at the start
   std::vector<double> final_z;   ///< Ceres' final point

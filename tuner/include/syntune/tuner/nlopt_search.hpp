@@ -34,6 +34,8 @@
 //    run_nlopt_search never throws for those, it reports them in stop_reason. An
 //    exception from the backend or the observer is caught in the callback (it must not
 //    cross NLopt's C frames), stops the search, and is reported as "error: <what>".
+//  - Tolerances: local algorithms stop once converged (xtol_rel); global ones run to their
+//    budget unless asked otherwise (see global_tolerances for why).
 //  - Pruning: when on, each evaluation gets prune_above = the search's own best cost so
 //    far (a pruned evaluation's cost is ≥ that best, so it never becomes the best); when
 //    off, prune_above = +inf.

@@ -101,7 +101,7 @@ struct PolishRun {
 };
 
 struct PortfolioResult {
-  std::optional<Evaluation> warm_start;  ///< stage 0
+  std::optional<Evaluation> warm_start;   ///< stage 0
   std::vector<NloptSearchResult> global;  ///< stage 1, by search index
   std::vector<Candidate> candidates;      ///< chosen for stage 2, in order
   std::vector<PolishRun> polish;          ///< stage 2; search index global.size() + j

@@ -59,7 +59,7 @@ enum class TuningOutcome { completed, interrupted };
 struct TuningJobResult {
   TuningOutcome outcome = TuningOutcome::completed;
   nlohmann::json summary;
-  std::string report;  ///< the printed summary (BriefReport-like)
+  std::string report;            ///< the printed summary (BriefReport-like)
   long resumed_evaluations = 0;  ///< answered from the checkpoint
 };
 

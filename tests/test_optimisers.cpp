@@ -1,0 +1,798 @@
+// The optimiser layer of syntune::tuner on analytic objectives with known minima, all
+// through the Objective / EvaluationBackend interface: every NLopt algorithm, the Ceres
+// least-squares polish and the portfolio reach the minimum within a stated budget; the
+// budget holds; failed regions are survived and counted; a stop flag interrupts and keeps
+// the best; pruning keeps the minimiser; the portfolio gives the same bits on 1 and 2
+// threads.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include "syntune/tuner/least_squares_polish.hpp"
+#include "syntune/tuner/local_backend.hpp"
+#include "syntune/tuner/nlopt_search.hpp"
+#include "syntune/tuner/portfolio.hpp"
+
+using namespace syntune::tuner;
+
+namespace {
+
+using Point = std::span<const double>;
+
+// A few microseconds of arithmetic the compiler cannot drop.
+void busy_work() {
+  volatile double x = 1.0;
+  for (int i = 0; i < 4000; ++i) x = x * 1.0000001 + 1e-9;
+}
+
+/// An analytic objective. Each evaluation "runs" spe scenarios, each contributing cost/spe,
+/// so an honouring objective can prune after k < spe of them with the partial sum (a valid
+/// lower bound) once it reaches prune_above. In `fails` the run fails with a large finite
+/// penalty, as the contract asks.
+class Analytic final : public Objective {
+ public:
+  Analytic(Box box, std::function<double(Point)> cost)
+      : box_(std::move(box)), cost_(std::move(cost)) {}
+
+  std::function<void(Point, std::span<double>)> residual_form;  // empty: none
+  std::size_t residual_size = 0;
+  std::function<bool(Point)> fails;  // empty: never
+  int spe = 1;
+  bool honour_prune = false;
+  /// Runs its scenarios as nested TBB tasks, as a real objective may: a thread waiting on
+  /// them could pick up another search unless the optimisers isolate their waits.
+  bool nested_parallel = false;
+  static constexpr double penalty = 1e6;
+
+  std::size_t dimension() const override { return box_.size(); }
+  const Box& box() const override { return box_; }
+  int simulations_per_evaluation() const override { return spe; }
+
+  Evaluation evaluate(Point z, double prune_above) const override {
+    ++*calls;
+    if (fails && fails(z)) return {penalty, EvaluationStatus::failed, spe};
+    std::vector<double> terms(static_cast<std::size_t>(spe));
+    const auto scenario = [&](std::size_t k) {
+      if (nested_parallel) busy_work();  // long enough for another thread to steal
+      terms[k] = cost_(z) / spe;
+    };
+    if (nested_parallel)
+      tbb::parallel_for(std::size_t{0}, terms.size(), scenario);
+    else
+      for (std::size_t k = 0; k < terms.size(); ++k) scenario(k);
+    double sum = 0.0;
+    for (int k = 1; k <= spe; ++k) {
+      sum += terms[static_cast<std::size_t>(k - 1)];
+      if (honour_prune && k < spe && sum >= prune_above) return {sum, EvaluationStatus::pruned, k};
+    }
+    return {sum, EvaluationStatus::ok, spe};
+  }
+
+  std::size_t residual_count() const override { return residual_form ? residual_size : 0; }
+
+  Evaluation residuals(Point z, std::span<double> r) const override {
+    ++*calls;
+    if (!residual_form) return Objective::residuals(z, r);
+    if (fails && fails(z)) {
+      std::fill(r.begin(), r.end(), 0.0);
+      return {penalty, EvaluationStatus::failed, spe};
+    }
+    residual_form(z, r);
+    return {cost_(z), EvaluationStatus::ok, spe};
+  }
+
+  double exact(Point z) const { return cost_(z); }
+  /// Objective calls, shared by copies.
+  std::shared_ptr<std::atomic<long>> calls = std::make_shared<std::atomic<long>>(0);
+
+ private:
+  Box box_;
+  std::function<double(Point)> cost_;
+};
+
+double sq(double v) {
+  return v * v;
+}
+
+/// Rosenbrock on [-2, 2]², minimum 0 at (1, 1); residuals (10(y − x²), 1 − x).
+Analytic rosenbrock() {
+  Analytic f({{-2.0, -2.0}, {2.0, 2.0}},
+             [](Point z) { return 100.0 * sq(z[1] - z[0] * z[0]) + sq(1.0 - z[0]); });
+  f.residual_size = 2;
+  f.residual_form = [](Point z, std::span<double> r) {
+    r[0] = 10.0 * (z[1] - z[0] * z[0]);
+    r[1] = 1.0 - z[0];
+  };
+  return f;
+}
+
+/// Branin on [-5, 10] × [0, 15]: three global minima of value 0.397887.
+constexpr double kBraninMin = 0.39788735772973816;
+const std::vector<std::vector<double>> kBraninMinima = {
+    {-std::numbers::pi, 12.275}, {std::numbers::pi, 2.275}, {9.42477796076938, 2.475}};
+
+Analytic branin() {
+  return Analytic({{-5.0, 0.0}, {10.0, 15.0}}, [](Point z) {
+    const double pi = std::numbers::pi;
+    const double x = z[0], y = z[1];
+    return sq(y - 5.1 / (4 * pi * pi) * x * x + 5.0 / pi * x - 6.0) +
+           10.0 * (1.0 - 1.0 / (8.0 * pi)) * std::cos(x) + 10.0;
+  });
+}
+
+/// min (a − 3)² + (b − 1)² subject to a < b, a, b ∈ [0, 5]-ish, with the ordering by
+/// reparametrisation: z = (a, d), b = a + d, d ∈ [0.5, 5] (so b − a ≥ 0.5). The minimum
+/// sits on the bound d = 0.5: a = 1.75, b = 2.25, cost 3.125.
+Analytic ordered_quadratic() {
+  Analytic f({{0.0, 0.5}, {5.0, 5.0}},
+             [](Point z) { return sq(z[0] - 3.0) + sq(z[0] + z[1] - 1.0); });
+  f.residual_size = 2;
+  f.residual_form = [](Point z, std::span<double> r) {
+    r[0] = z[0] - 3.0;
+    r[1] = z[0] + z[1] - 1.0;
+  };
+  return f;
+}
+const std::vector<double> kOrderedMin = {1.75, 0.5};
+constexpr double kOrderedMinCost = 3.125;
+
+double distance(Point a, Point b) {
+  double s = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) s += sq(a[i] - b[i]);
+  return std::sqrt(s);
+}
+
+double distance_to_nearest(Point z, const std::vector<std::vector<double>>& minima) {
+  double d = INFINITY;
+  for (const auto& m : minima) d = std::min(d, distance(z, m));
+  return d;
+}
+
+/// A backend that counts the points it is given, over a LocalBackend.
+class CountingBackend final : public EvaluationBackend {
+ public:
+  void evaluate(const Objective& objective, std::span<const std::vector<double>> points,
+                double prune_above, std::span<Evaluation> out) override {
+    points_ += static_cast<long>(points.size());
+    max_batch_ = std::max<long>(max_batch_, static_cast<long>(points.size()));
+    local_.evaluate(objective, points, prune_above, out);
+  }
+  void residuals(const Objective& objective, std::span<const std::vector<double>> points,
+                 std::vector<std::vector<double>>& residuals, std::span<Evaluation> out) override {
+    points_ += static_cast<long>(points.size());
+    max_batch_ = std::max<long>(max_batch_, static_cast<long>(points.size()));
+    local_.residuals(objective, points, residuals, out);
+  }
+  long points() const { return points_; }
+  long max_batch() const { return max_batch_; }
+
+ private:
+  LocalBackend local_;
+  std::atomic<long> points_{0};
+  std::atomic<long> max_batch_{0};
+};
+
+NloptSearchResult search(const Objective& f, const std::string& algorithm, std::int64_t budget,
+                         std::uint64_t seed = 1) {
+  LocalBackend backend;
+  NloptSearchOptions options;
+  options.algorithm = algorithm;
+  options.budget = budget;
+  options.job_seed = seed;
+  return run_nlopt_search(f, backend, options);
+}
+
+void expect_same(const SearchOutcome& a, const SearchOutcome& b, const std::string& what) {
+  SCOPED_TRACE(what);
+  EXPECT_EQ(a.algorithm, b.algorithm);
+  EXPECT_EQ(a.best_z, b.best_z);  // exact: bit-identical doubles
+  EXPECT_EQ(a.best_cost, b.best_cost);
+  EXPECT_EQ(a.evaluations, b.evaluations);
+  EXPECT_EQ(a.simulations, b.simulations);
+  EXPECT_EQ(a.status_counts, b.status_counts);
+  EXPECT_EQ(a.stop_reason, b.stop_reason);
+  EXPECT_EQ(a.history, b.history);
+}
+
+}  // namespace
+
+// ---- every NLopt algorithm on its own, with a stated budget and a tolerance suited to it
+
+struct AlgorithmCase {
+  const char* algorithm;
+  std::int64_t budget;    // simulations (= evaluations here)
+  double z_tolerance;     // distance to the nearest minimiser
+  double cost_tolerance;  // above the minimum
+};
+
+class EachAlgorithm : public ::testing::TestWithParam<AlgorithmCase> {};
+
+TEST_P(EachAlgorithm, FindsAGlobalMinimumOfBranin) {
+  const AlgorithmCase c = GetParam();
+  const Analytic f = branin();
+  const NloptSearchResult r = search(f, c.algorithm, c.budget);
+  EXPECT_LE(r.simulations, c.budget);
+  EXPECT_LT(distance_to_nearest(r.best_z, kBraninMinima), c.z_tolerance);
+  EXPECT_LT(r.best_cost - kBraninMin, c.cost_tolerance);
+  EXPECT_GE(r.best_cost, kBraninMin - 1e-12);
+  EXPECT_EQ(r.best_cost, f.exact(r.best_z));
+}
+
+TEST_P(EachAlgorithm, FindsTheBoundMinimumOfTheOrderedQuadratic) {
+  const AlgorithmCase c = GetParam();
+  const Analytic f = ordered_quadratic();
+  const NloptSearchResult r = search(f, c.algorithm, c.budget);
+  EXPECT_LE(r.simulations, c.budget);
+  EXPECT_LT(distance(r.best_z, kOrderedMin), c.z_tolerance);
+  EXPECT_LT(r.best_cost - kOrderedMinCost, c.cost_tolerance);
+  EXPECT_GE(r.best_z[1], 0.5);  // the ordering a < b holds by construction: b − a = d ≥ 0.5
+}
+
+// ESCH converges slowest; ISRES needs more samples to close in on a minimiser
+INSTANTIATE_TEST_SUITE_P(Nlopt, EachAlgorithm,
+                         ::testing::Values(AlgorithmCase{"GN_DIRECT_L", 3000, 1e-4, 1e-8},
+                                           AlgorithmCase{"GN_CRS2_LM", 3000, 1e-4, 1e-8},
+                                           AlgorithmCase{"GN_ISRES", 5000, 5e-2, 5e-3},
+                                           AlgorithmCase{"GN_ESCH", 5000, 1e-1, 1e-2},
+                                           AlgorithmCase{"G_MLSL_LDS", 3000, 1e-4, 1e-8},
+                                           AlgorithmCase{"LN_BOBYQA", 1000, 1e-4, 1e-8},
+                                           AlgorithmCase{"LN_SBPLX", 1000, 1e-4, 1e-8},
+                                           AlgorithmCase{"LN_NELDERMEAD", 1000, 1e-4, 1e-8},
+                                           AlgorithmCase{"LN_COBYLA", 1000, 1e-4, 1e-8}),
+                         [](const auto& test_info) {
+                           return std::string(test_info.param.algorithm);
+                         });
+
+struct RosenbrockCase {
+  const char* algorithm;
+  std::int64_t budget;
+  double z_tolerance;
+};
+
+class EachAlgorithmOnRosenbrock : public ::testing::TestWithParam<RosenbrockCase> {};
+
+TEST_P(EachAlgorithmOnRosenbrock, ReachesOneOne) {
+  const RosenbrockCase c = GetParam();
+  const Analytic f = rosenbrock();
+  const NloptSearchResult r = search(f, c.algorithm, c.budget);
+  EXPECT_LE(r.simulations, c.budget);
+  EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), c.z_tolerance) << r.stop_reason;
+}
+
+// GN_ESCH is left out: with 10⁴ evaluations it stalls near cost 0.2 in the curved valley.
+INSTANTIATE_TEST_SUITE_P(Nlopt, EachAlgorithmOnRosenbrock,
+                         ::testing::Values(RosenbrockCase{"GN_DIRECT_L", 3000, 1e-4},
+                                           RosenbrockCase{"GN_CRS2_LM", 3000, 1e-4},
+                                           RosenbrockCase{"GN_ISRES", 10000, 5e-2},
+                                           RosenbrockCase{"G_MLSL_LDS", 3000, 1e-4},
+                                           RosenbrockCase{"LN_BOBYQA", 1000, 1e-4},
+                                           RosenbrockCase{"LN_SBPLX", 1000, 1e-4},
+                                           RosenbrockCase{"LN_NELDERMEAD", 1000, 1e-4},
+                                           RosenbrockCase{"LN_COBYLA", 10000, 2e-3}),
+                         [](const auto& test_info) {
+                           return std::string(test_info.param.algorithm);
+                         });
+
+// ---- NLopt search mechanics
+
+TEST(NloptSearch, UnknownAlgorithmListsTheAllowedNames) {
+  const Analytic f = branin();
+  try {
+    search(f, "GN_NOPE", 100);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("GN_NOPE"), std::string::npos);
+    for (const auto& name : nlopt_algorithm_names())
+      EXPECT_NE(message.find(name), std::string::npos) << name;
+  }
+}
+
+TEST(NloptSearch, BudgetCountsSimulationsAndOnlyTheBackendEvaluates) {
+  Analytic f = rosenbrock();
+  f.spe = 3;
+  for (const auto& name : nlopt_algorithm_names()) {
+    SCOPED_TRACE(name);
+    *f.calls = 0;
+    CountingBackend backend;
+    NloptSearchOptions options;
+    options.algorithm = name;
+    options.budget = 1000;  // 333 evaluations of 3 simulations
+    const NloptSearchResult r = run_nlopt_search(f, backend, options);
+    EXPECT_LE(r.simulations, 1000);
+    EXPECT_LE(r.evaluations, 333);
+    EXPECT_EQ(r.simulations, 3 * r.evaluations);
+    EXPECT_EQ(r.status_counts.total(), r.evaluations);
+    EXPECT_EQ(backend.points(), r.evaluations);
+    EXPECT_EQ(f.calls->load(), r.evaluations);
+    if (is_global_algorithm(name)) {
+      EXPECT_EQ(r.stop_reason, "budget");
+    }
+  }
+}
+
+TEST(NloptSearch, ZeroBudgetEvaluatesNothing) {
+  const Analytic f = rosenbrock();
+  const NloptSearchResult r = search(f, "LN_BOBYQA", 0);
+  EXPECT_EQ(r.evaluations, 0);
+  EXPECT_EQ(r.stop_reason, "budget");
+  EXPECT_EQ(r.best_z, (std::vector<double>{0.0, 0.0}));
+}
+
+TEST(NloptSearch, HistoryIsMonotoneAndEndsAtTheBest) {
+  const Analytic f = branin();
+  const NloptSearchResult r = search(f, "GN_CRS2_LM", 2000);
+  ASSERT_FALSE(r.history.empty());
+  for (std::size_t k = 1; k < r.history.size(); ++k) {
+    EXPECT_LT(r.history[k].best_cost, r.history[k - 1].best_cost);
+    EXPECT_GT(r.history[k].simulations, r.history[k - 1].simulations);
+  }
+  EXPECT_EQ(r.history.back().best_cost, r.best_cost);
+  EXPECT_LE(r.history.back().simulations, r.simulations);
+}
+
+TEST(NloptSearch, SameSeedSameRunOtherSeedOtherRun) {
+  const Analytic f = branin();
+  const NloptSearchResult a = search(f, "GN_ISRES", 1000, 7);
+  const NloptSearchResult b = search(f, "GN_ISRES", 1000, 7);
+  const NloptSearchResult c = search(f, "GN_ISRES", 1000, 8);
+  expect_same(a, b, "same seed");
+  EXPECT_NE(a.best_z, c.best_z);
+  EXPECT_NE(search_seed(7, 0), search_seed(7, 1));
+  EXPECT_NE(search_seed(7, 0), search_seed(8, 0));
+  EXPECT_LE(search_seed(7, 3), 0xFFFFFFFFULL);
+}
+
+TEST(NloptSearch, ObserverSeesEveryEvaluationInSequence) {
+  const Analytic f = rosenbrock();
+  LocalBackend backend;
+  NloptSearchOptions options;
+  options.algorithm = "LN_NELDERMEAD";
+  options.budget = 300;
+  options.search_index = 5;
+  std::vector<EvaluationRecord> seen;
+  std::vector<std::vector<double>> points;
+  options.observer = [&](const EvaluationRecord& record) {
+    seen.push_back(record);
+    points.emplace_back(record.z.begin(), record.z.end());
+  };
+  const NloptSearchResult r = run_nlopt_search(f, backend, options);
+  ASSERT_EQ(static_cast<std::int64_t>(seen.size()), r.evaluations);
+  double best = INFINITY;
+  std::vector<double> best_z;
+  for (std::size_t k = 0; k < seen.size(); ++k) {
+    EXPECT_EQ(seen[k].search_index, 5u);
+    EXPECT_EQ(seen[k].sequence, static_cast<std::int64_t>(k));
+    if (seen[k].evaluation.cost < best) {
+      best = seen[k].evaluation.cost;
+      best_z = points[k];
+    }
+  }
+  EXPECT_EQ(r.best_cost, best);
+  EXPECT_EQ(r.best_z, best_z);
+}
+
+// A failed region: the objective reports status failed with a large finite penalty there
+// (it never throws, per contract). The searches still find the minimum and count them.
+TEST(NloptSearch, SurvivesAndCountsAFailedRegion) {
+  Analytic f = rosenbrock();
+  f.fails = [](Point z) { return z[0] < -0.5 || z[1] > 1.6; };
+  for (const char* name : {"GN_DIRECT_L", "GN_CRS2_LM", "G_MLSL_LDS", "LN_BOBYQA", "LN_SBPLX"}) {
+    SCOPED_TRACE(name);
+    const NloptSearchResult r = search(f, name, 3000);
+    EXPECT_GT(r.status_counts.failed, 0);
+    EXPECT_EQ(r.status_counts.total(), r.evaluations);
+    EXPECT_EQ(r.best_status, EvaluationStatus::ok);
+    EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), 1e-3);
+  }
+}
+
+TEST(NloptSearch, StopFlagFromTheObserverInterruptsAndKeepsTheBest) {
+  const Analytic f = branin();
+  for (const char* name : {"GN_CRS2_LM", "G_MLSL_LDS", "LN_BOBYQA"}) {
+    SCOPED_TRACE(name);
+    std::atomic<bool> stop{false};
+    LocalBackend backend;
+    NloptSearchOptions options;
+    options.algorithm = name;
+    options.budget = 5000;
+    options.stop = &stop;
+    double best_seen = INFINITY;
+    int count = 0;
+    options.observer = [&](const EvaluationRecord& record) {
+      best_seen = std::min(best_seen, record.evaluation.cost);
+      if (++count == 40) stop = true;
+    };
+    const NloptSearchResult r = run_nlopt_search(f, backend, options);
+    EXPECT_EQ(r.stop_reason, "interrupted");
+    EXPECT_EQ(r.evaluations, 40);
+    EXPECT_EQ(r.best_cost, best_seen);
+    EXPECT_EQ(f.exact(r.best_z), r.best_cost);
+  }
+}
+
+TEST(NloptSearch, AnExceptionFromTheObserverStopsTheSearchAndKeepsTheBest) {
+  const Analytic f = branin();
+  LocalBackend backend;
+  NloptSearchOptions options;
+  options.algorithm = "GN_DIRECT_L";
+  options.budget = 1000;
+  int count = 0;
+  options.observer = [&](const EvaluationRecord&) {
+    if (++count == 25) throw std::runtime_error("observer broke");
+  };
+  NloptSearchResult r;
+  EXPECT_NO_THROW(r = run_nlopt_search(f, backend, options));
+  EXPECT_EQ(r.stop_reason, "error: observer broke");
+  EXPECT_EQ(r.evaluations, 25);
+  EXPECT_TRUE(std::isfinite(r.best_cost));
+}
+
+TEST(NloptSearch, DeadlineInThePastStopsBeforeAnyEvaluation) {
+  const Analytic f = branin();
+  LocalBackend backend;
+  NloptSearchOptions options;
+  options.algorithm = "GN_CRS2_LM";
+  options.deadline = Clock::now();
+  const NloptSearchResult r = run_nlopt_search(f, backend, options);
+  EXPECT_EQ(r.stop_reason, "deadline");
+  EXPECT_EQ(r.evaluations, 0);
+}
+
+// Pruning: an objective that honours prune_above stops a run once its partial cost
+// reaches the search's best. A pruned value is a lower bound ≥ the best, so it never
+// becomes the best; the search's path may still differ (the algorithm sees the bound
+// instead of the true cost), so the claim is the same minimiser, for less work.
+TEST(NloptSearch, PruningKeepsTheMinimiserForLessWork) {
+  for (const char* name : {"LN_BOBYQA", "LN_NELDERMEAD", "LN_SBPLX"}) {
+    SCOPED_TRACE(name);
+    Analytic f = rosenbrock();
+    f.spe = 4;
+    f.honour_prune = true;
+    LocalBackend backend;
+    NloptSearchOptions options;
+    options.algorithm = name;
+    options.budget = 4000;
+    options.start = std::vector<double>{-1.2, 1.0};
+    const NloptSearchResult plain = run_nlopt_search(f, backend, options);
+    options.pruning = true;
+    const NloptSearchResult pruned = run_nlopt_search(f, backend, options);
+    EXPECT_EQ(plain.status_counts.pruned, 0);
+    EXPECT_GT(pruned.status_counts.pruned, 0);
+    EXPECT_LT(pruned.simulations, 4 * pruned.evaluations);
+    EXPECT_LT(distance(plain.best_z, pruned.best_z), 1e-4);
+    EXPECT_LT(distance(pruned.best_z, std::vector<double>{1.0, 1.0}), 1e-4);
+    EXPECT_EQ(pruned.best_status, EvaluationStatus::ok);
+  }
+}
+
+// ---- the Ceres least-squares polish
+
+LeastSquaresPolishResult polish(const Objective& f, std::vector<double> start, std::int64_t budget,
+                                CountingBackend* counting = nullptr) {
+  LocalBackend local;
+  LeastSquaresPolishOptions options;
+  options.start = std::move(start);
+  options.budget = budget;
+  EvaluationBackend& backend = counting ? static_cast<EvaluationBackend&>(*counting) : local;
+  return run_least_squares_polish(f, backend, options);
+}
+
+TEST(LeastSquaresPolish, RosenbrockFromTheClassicStart) {
+  const Analytic f = rosenbrock();
+  CountingBackend backend;
+  const LeastSquaresPolishResult r = polish(f, {-1.2, 1.0}, 1000, &backend);
+  EXPECT_TRUE(r.improved);
+  EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), 1e-6) << r.message;
+  EXPECT_LT(r.best_cost, 1e-12);
+  EXPECT_EQ(r.start_cost, f.exact(std::vector<double>{-1.2, 1.0}));
+  EXPECT_LE(r.simulations, 1000);
+  EXPECT_EQ(backend.points(), r.evaluations);
+  EXPECT_EQ(backend.max_batch(), 5);  // centre + 2p probes in one batch
+  EXPECT_EQ(r.history.front().best_cost, r.start_cost);
+  EXPECT_EQ(r.history.back().best_cost, r.best_cost);
+}
+
+TEST(LeastSquaresPolish, MinimumOnABoundWithOneSidedDifferences) {
+  const Analytic f = ordered_quadratic();
+  const LeastSquaresPolishResult r = polish(f, {4.0, 3.0}, 500);
+  EXPECT_LT(distance(r.best_z, kOrderedMin), 1e-6) << r.message;
+  EXPECT_NEAR(r.best_cost, kOrderedMinCost, 1e-9);
+  EXPECT_GE(r.best_z[1], 0.5);
+}
+
+TEST(LeastSquaresPolish, StartingOnTheBoundaryOfAThinBox) {
+  // width 1e-3 < 2h in x: the shrunk one-sided stencil keeps every probe in the box
+  Analytic f({{0.999, -2.0}, {1.0, 2.0}},
+             [](Point z) { return 100.0 * sq(z[1] - z[0] * z[0]) + sq(1.0 - z[0]); });
+  f.residual_size = 2;
+  const Box box = f.box();
+  f.residual_form = [box](Point z, std::span<double> r) {
+    EXPECT_GE(z[0], box.lower[0]);
+    EXPECT_LE(z[0], box.upper[0]);
+    r[0] = 10.0 * (z[1] - z[0] * z[0]);
+    r[1] = 1.0 - z[0];
+  };
+  const LeastSquaresPolishResult r = polish(f, {1.0, -2.0}, 500);
+  EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), 1e-6) << r.message;
+}
+
+TEST(LeastSquaresPolish, TheBudgetEndsTheSolveAndTheResultIsNeverWorse) {
+  Analytic f = rosenbrock();
+  f.spe = 2;
+  for (const std::int64_t budget : {9, 24, 40, 61, 100, 150}) {
+    SCOPED_TRACE(budget);
+    const LeastSquaresPolishResult r = polish(f, {-1.2, 1.0}, budget);
+    EXPECT_EQ(r.stop_reason, "budget");
+    EXPECT_LE(r.simulations, budget);
+    EXPECT_LE(r.best_cost, r.start_cost);
+    EXPECT_EQ(r.best_cost, f.exact(r.best_z));
+    if (!r.improved) {
+      EXPECT_EQ(r.best_z, r.start_z);
+    }
+  }
+}
+
+TEST(LeastSquaresPolish, KeepsTheStartWhenTheSurrogateMisleads) {
+  // residuals pull to (1, 1) but the true cost is lowest at (−1, −1)
+  Analytic f({{-2.0, -2.0}, {2.0, 2.0}}, [](Point z) { return sq(z[0] + 1.0) + sq(z[1] + 1.0); });
+  f.residual_size = 2;
+  f.residual_form = [](Point z, std::span<double> r) {
+    r[0] = z[0] - 1.0;
+    r[1] = z[1] - 1.0;
+  };
+  const LeastSquaresPolishResult r = polish(f, {0.0, 0.0}, 500);
+  EXPECT_LT(distance(r.final_z, std::vector<double>{1.0, 1.0}), 1e-6);
+  EXPECT_FALSE(r.improved);
+  EXPECT_EQ(r.best_z, (std::vector<double>{0.0, 0.0}));
+  EXPECT_EQ(r.best_cost, 2.0);
+}
+
+TEST(LeastSquaresPolish, StopFlagFromTheObserverInterrupts) {
+  const Analytic f = rosenbrock();
+  std::atomic<bool> stop{false};
+  LocalBackend backend;
+  LeastSquaresPolishOptions options;
+  options.start = {-1.2, 1.0};
+  options.budget = 5000;
+  options.stop = &stop;
+  int count = 0;
+  options.observer = [&](const EvaluationRecord&) {
+    if (++count == 12) stop = true;
+  };
+  const LeastSquaresPolishResult r = run_least_squares_polish(f, backend, options);
+  EXPECT_EQ(r.stop_reason, "interrupted");
+  // the batch in flight (≤ 2p + 1 points) completes, then the start's true cost
+  EXPECT_LE(r.evaluations, 12 + 5 + 1);
+  EXPECT_LE(r.best_cost, r.start_cost);
+}
+
+TEST(LeastSquaresPolish, FailedRegionIsSteppedAround) {
+  Analytic f = rosenbrock();
+  f.fails = [](Point z) { return z[1] > 1.3; };
+  const LeastSquaresPolishResult r = polish(f, {-1.2, 1.0}, 2000);
+  EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), 1e-6) << r.message;
+}
+
+TEST(LeastSquaresPolish, AStartInTheFailedRegionIsKept) {
+  Analytic f = rosenbrock();
+  f.fails = [](Point z) { return z[0] < -1.0; };
+  const LeastSquaresPolishResult r = polish(f, {-1.2, 1.0}, 500);
+  EXPECT_EQ(r.stop_reason, "start failed");
+  EXPECT_EQ(r.best_z, r.start_z);
+  EXPECT_EQ(r.best_cost, Analytic::penalty);
+  EXPECT_EQ(r.best_status, EvaluationStatus::failed);
+  EXPECT_GE(r.status_counts.failed, 2);  // the probe batch's centre, then the true cost
+}
+
+TEST(LeastSquaresPolish, NeedsAResidualForm) {
+  const Analytic f = branin();
+  EXPECT_THROW(polish(f, {0.0, 0.0}, 100), std::invalid_argument);
+}
+
+// ---- the portfolio
+
+PortfolioResult portfolio(const Objective& f, std::int64_t budget, PortfolioOptions options = {}) {
+  LocalBackend backend;
+  options.budget = budget;
+  options.seed = 42;
+  return run_portfolio(f, backend, options);
+}
+
+TEST(Portfolio, RosenbrockWithCeresPolish) {
+  const Analytic f = rosenbrock();
+  const PortfolioResult r = portfolio(f, 4000);
+  EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), 1e-6) << r.brief_report();
+  EXPECT_LE(r.simulations, 4000);
+  ASSERT_EQ(r.global.size(), 4u);
+  ASSERT_EQ(r.candidates.size(), 2u);
+  EXPECT_GT(distance(r.candidates[0].z, r.candidates[1].z), 0.05 * 4.0 - 1e-12);
+  EXPECT_LE(r.candidates[0].cost, r.candidates[1].cost);
+  for (const auto& run : r.polish) {
+    EXPECT_EQ(run.outcome().algorithm, "ceres_lm");
+    EXPECT_LE(run.outcome().best_cost, run.candidate.cost);
+  }
+  for (const auto& g : r.global) EXPECT_EQ(g.simulations, 4000 * 7 / 10 / 4);
+}
+
+TEST(Portfolio, BraninWithoutResidualsPolishesWithBobyqa) {
+  const Analytic f = branin();
+  const PortfolioResult r = portfolio(f, 3000);
+  EXPECT_LT(distance_to_nearest(r.best_z, kBraninMinima), 1e-5) << r.brief_report();
+  EXPECT_NEAR(r.best_cost, kBraninMin, 1e-9);
+  EXPECT_LE(r.simulations, 3000);
+  ASSERT_FALSE(r.polish.empty());
+  for (const auto& run : r.polish) EXPECT_EQ(run.outcome().algorithm, "LN_BOBYQA");
+}
+
+TEST(Portfolio, OrderedQuadratic) {
+  const Analytic f = ordered_quadratic();
+  const PortfolioResult r = portfolio(f, 2000);
+  EXPECT_LT(distance(r.best_z, kOrderedMin), 1e-6) << r.brief_report();
+  EXPECT_NEAR(r.best_cost, kOrderedMinCost, 1e-9);
+}
+
+TEST(Portfolio, BudgetHoldsWithSeveralSimulationsPerEvaluation) {
+  Analytic f = rosenbrock();
+  f.spe = 3;
+  f.honour_prune = true;
+  CountingBackend backend;
+  PortfolioOptions options;
+  options.budget = 3001;
+  options.seeds_per_algorithm = 2;
+  const PortfolioResult r = run_portfolio(f, backend, options);
+  EXPECT_LE(r.simulations, 3001);
+  EXPECT_EQ(backend.points(), r.evaluations);
+  std::int64_t sum = 0;
+  for (const auto& g : r.global) sum += g.simulations;
+  for (const auto& p : r.polish) sum += p.outcome().simulations;
+  EXPECT_EQ(sum, r.simulations);
+  EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), 1e-5) << r.brief_report();
+}
+
+TEST(Portfolio, FailedRegionIsSurvived) {
+  Analytic f = branin();
+  f.fails = [](Point z) { return z[0] > 5.0; };  // one of the three minima is lost
+  const PortfolioResult r = portfolio(f, 3000);
+  std::int64_t failed = 0;
+  for (const auto& g : r.global) failed += g.status_counts.failed;
+  EXPECT_GT(failed, 0);
+  EXPECT_NEAR(r.best_cost, kBraninMin, 1e-9) << r.brief_report();
+  EXPECT_EQ(r.best_status, EvaluationStatus::ok);
+  EXPECT_LE(r.best_z[0], 5.0);
+}
+
+TEST(Portfolio, WarmStartAtTheMinimumWinsTies) {
+  const Analytic f = rosenbrock();
+  PortfolioOptions options;
+  options.start = std::vector<double>{1.0, 1.0};
+  const PortfolioResult r = portfolio(f, 2000, options);
+  ASSERT_TRUE(r.warm_start.has_value());
+  EXPECT_EQ(r.best_cost, 0.0);
+  EXPECT_EQ(r.best_stage, 0);
+  EXPECT_EQ(r.best_search, Candidate::warm_start);
+  ASSERT_FALSE(r.candidates.empty());
+  EXPECT_EQ(r.candidates[0].search_index, Candidate::warm_start);
+}
+
+TEST(Portfolio, StopFlagInterrupts) {
+  const Analytic f = branin();
+  std::atomic<bool> stop{false};
+  std::atomic<int> count{0};
+  PortfolioOptions options;
+  options.stop = &stop;
+  options.observer = [&](const EvaluationRecord&) {
+    if (++count == 100) stop = true;
+  };
+  const PortfolioResult r = portfolio(f, 20000, options);
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_LT(r.evaluations, 100 + 4 * 2);  // each search stops at its next evaluation
+  EXPECT_TRUE(r.polish.empty());
+  EXPECT_TRUE(std::isfinite(r.best_cost));
+}
+
+TEST(Portfolio, SameBitsOnOneAndTwoThreads) {
+  Analytic rosen = rosenbrock();
+  rosen.spe = 4;
+  rosen.honour_prune = true;
+  rosen.nested_parallel = true;
+  Analytic bran = branin();
+  bran.honour_prune = true;
+  bran.spe = 4;
+  bran.nested_parallel = true;
+  bran.fails = [](Point z) { return z[0] > 8.0 && z[1] < 5.0; };
+  for (const Analytic* f : {&rosen, &bran}) {
+    PortfolioOptions options;
+    options.global_algorithms = {"GN_DIRECT_L", "GN_CRS2_LM", "GN_ISRES", "GN_ESCH", "G_MLSL_LDS"};
+    options.seeds_per_algorithm = 2;
+    options.polish_count = 3;
+    std::vector<PortfolioResult> runs;
+    for (int threads : {1, 2, 1, 2}) {
+      tbb::global_control control(tbb::global_control::max_allowed_parallelism,
+                                  static_cast<std::size_t>(threads));
+      runs.push_back(portfolio(*f, 6000, options));
+    }
+    for (std::size_t k = 1; k < runs.size(); ++k) {
+      SCOPED_TRACE("run " + std::to_string(k));
+      const PortfolioResult& a = runs[0];
+      const PortfolioResult& b = runs[k];
+      EXPECT_EQ(a.best_z, b.best_z);
+      EXPECT_EQ(a.best_cost, b.best_cost);
+      EXPECT_EQ(a.best_stage, b.best_stage);
+      EXPECT_EQ(a.best_search, b.best_search);
+      EXPECT_EQ(a.simulations, b.simulations);
+      EXPECT_EQ(a.evaluations, b.evaluations);
+      ASSERT_EQ(a.global.size(), b.global.size());
+      for (std::size_t i = 0; i < a.global.size(); ++i)
+        expect_same(a.global[i], b.global[i], "global " + std::to_string(i));
+      ASSERT_EQ(a.candidates.size(), b.candidates.size());
+      for (std::size_t j = 0; j < a.candidates.size(); ++j) {
+        EXPECT_EQ(a.candidates[j].z, b.candidates[j].z);
+        EXPECT_EQ(a.candidates[j].search_index, b.candidates[j].search_index);
+      }
+      ASSERT_EQ(a.polish.size(), b.polish.size());
+      for (std::size_t j = 0; j < a.polish.size(); ++j)
+        expect_same(a.polish[j].outcome(), b.polish[j].outcome(), "polish " + std::to_string(j));
+    }
+  }
+}
+
+TEST(Portfolio, SingleAlgorithmAloneGetsTheWholeBudget) {
+  const Analytic f = branin();
+  PortfolioOptions options;
+  options.budget = 2500;
+  LocalBackend backend;
+  const NloptSearchResult r = run_single_algorithm(f, backend, "GN_DIRECT_L", options);
+  EXPECT_EQ(r.simulations, 2500);
+  EXPECT_NEAR(r.best_cost, kBraninMin, 1e-8);
+  EXPECT_THROW(run_single_algorithm(f, backend, "LN_NOPE", options), std::invalid_argument);
+}
+
+TEST(Portfolio, InvalidOptionsNameTheKey) {
+  const Analytic f = branin();
+  PortfolioOptions options;
+  options.global_algorithms = {"GN_DIRECT_L", "GN_BAD"};
+  try {
+    portfolio(f, 100, options);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("global_algorithms[1]"), std::string::npos) << e.what();
+  }
+  options = {};
+  options.global_share = 1.5;
+  EXPECT_THROW(portfolio(f, 100, options), std::invalid_argument);
+}
+
+// ---- the local backend
+
+TEST(LocalBackend, ResultsStayWithTheirPoints) {
+  const Analytic f = rosenbrock();
+  std::vector<std::vector<double>> points;
+  for (int i = 0; i < 64; ++i) points.push_back({-2.0 + 0.06 * i, 1.0 - 0.03 * i});
+  LocalBackend backend;
+  std::vector<Evaluation> out(points.size());
+  backend.evaluate(f, points, INFINITY, out);
+  std::vector<std::vector<double>> residuals;
+  std::vector<Evaluation> rout(points.size());
+  backend.residuals(f, points, residuals, rout);
+  ASSERT_EQ(residuals.size(), points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    EXPECT_EQ(out[i].cost, f.exact(points[i]));
+    ASSERT_EQ(residuals[i].size(), 2u);
+    EXPECT_EQ(residuals[i][1], 1.0 - points[i][0]);
+  }
+  std::vector<Evaluation> wrong(3);
+  EXPECT_THROW(backend.evaluate(f, points, INFINITY, wrong), std::invalid_argument);
+}
