@@ -162,16 +162,17 @@ TEST(ExperimentObjective, DivergingAndRefusedCandidatesArePenalisedNotFatal) {
   EXPECT_LE(d.cost, 2.0 * spec.cost.divergence_penalty);
 
   // sigma_lo and sigma_hi each valid at its bounds, refused together (sigma_lo > sigma_hi)
-  json base = parse_json(read_file(std::string(SYNTUNE_SOURCE_DIR) +
-                                   "/experiments/robot2dof/afintsc.json"),
-                         "afintsc.json");
+  json base =
+      parse_json(read_file(std::string(SYNTUNE_SOURCE_DIR) + "/experiments/robot2dof/afintsc.json"),
+                 "afintsc.json");
   base["scenario"]["horizon"] = 0.5;
-  json fuzzy = {{"syntune_tuning", 1},
-                {"experiment", base},
-                {"parameters",
-                 {{{"path", "controller.mu.inputs.e.sets[0].sigma[0]"}, {"min", 0.1}, {"max", 0.24}},
-                  {{"path", "controller.mu.inputs.e.sets[0].sigma[1]"}, {"min", 0.16}, {"max", 0.3}}}},
-                {"optimiser", {{"budget", 30}}}};
+  json fuzzy = {
+      {"syntune_tuning", 1},
+      {"experiment", base},
+      {"parameters",
+       {{{"path", "controller.mu.inputs.e.sets[0].sigma[0]"}, {"min", 0.1}, {"max", 0.24}},
+        {{"path", "controller.mu.inputs.e.sets[0].sigma[1]"}, {"min", 0.16}, {"max", 0.3}}}},
+      {"optimiser", {{"budget", 30}}}};
   const TuningSpec fs_spec = spec_of(fuzzy);
   const ExperimentObjective fobj(fs_spec, fs_spec.scenarios);
   const Evaluation refused = fobj.evaluate(std::vector<double>{0.24, 0.16}, INFINITY);
@@ -200,8 +201,8 @@ TEST(ParameterSpace, PerChannelIndexExpandsASharedGain) {
 }
 
 TEST(ParameterSpace, DefaultSpacesExistForEveryLaw) {
-  for (const char* file : {"fintsc.json", "afintsc.json", "fintsc_type1.json", "ntsmc.json",
-                           "synergetic.json"}) {
+  for (const char* file :
+       {"fintsc.json", "afintsc.json", "fintsc_type1.json", "ntsmc.json", "synergetic.json"}) {
     json doc = {{"syntune_tuning", 1},
                 {"experiment", std::string(SYNTUNE_SOURCE_DIR) + "/experiments/robot2dof/" + file},
                 {"parameters", "default"}};
@@ -225,17 +226,18 @@ TEST(TuningJob, LowersTheCostAndTheGainsReplayBitForBit) {
   ASSERT_EQ(run_cli("simulate " + (dir / "out/tuned_experiment.json").string() +
                     " --no-trace -q -o " + (dir / "a").string()),
             0);
-  ASSERT_EQ(run_cli("simulate " + (dir / "out/base_experiment.json").string() + " --gains " +
-                    (dir / "out/gains.json").string() + " --no-trace -q -o " + (dir / "b").string()),
-            0);
+  ASSERT_EQ(
+      run_cli("simulate " + (dir / "out/base_experiment.json").string() + " --gains " +
+              (dir / "out/gains.json").string() + " --no-trace -q -o " + (dir / "b").string()),
+      0);
   for (const char* sub : {"a", "b"}) {
     const json m = parse_json(read_file(dir / sub / "metrics.json"), "metrics.json");
     EXPECT_EQ(m["channels"], gains["nominal"]["channels"]) << sub;
   }
   // the nominal cost is what the tuner reported for the nominal training scenario
   const json m = parse_json(read_file(dir / "a/metrics.json"), "metrics.json");
-  const double replayed = m["channels"][0]["rmse_e"].get<double>() +
-                          m["channels"][1]["rmse_e"].get<double>();
+  const double replayed =
+      m["channels"][0]["rmse_e"].get<double>() + m["channels"][1]["rmse_e"].get<double>();
   EXPECT_EQ(replayed, tuned);
   fs::remove_all(dir);
 }
@@ -314,10 +316,16 @@ TEST(TuningFiles, BadFilesGiveClearErrorsNamingTheKey) {
       {"wrong version", "syntune_tuning", [](json& d) { d["syntune_tuning"] = 2; }},
       {"huge version", "syntune_tuning", [](json& d) { d["syntune_tuning"] = 1e30; }},
       {"unknown key", "unknown key 'budgett'", [](json& d) { d["budgett"] = 1; }},
-      {"unknown algorithm", "GN_DIRECT_L", [](json& d) { d["optimiser"]["global"] = {"GN_MAGIC"}; }},
+      {"unknown algorithm", "GN_DIRECT_L",
+       [](json& d) { d["optimiser"]["global"] = {"GN_MAGIC"}; }},
       {"all-zero cost", "nothing to minimise",
-       [](json& d) { d["cost"] = {{"channels", {{"rmse_e", 0}}}}; }},
-      {"bad scenario patch", "scenario", [](json& d) { d["scenarios"] = {{{"horizon", -1}}}; }},
+       [](json& d) {
+         d["cost"] = {{"channels", {{"rmse_e", 0}}}};
+       }},
+      {"bad scenario patch", "scenario",
+       [](json& d) {
+         d["scenarios"] = {{{"horizon", -1}}};
+       }},
       {"duplicate parameter", "already parameters[0]",
        [](json& d) { d["parameters"][1]["path"] = "controller.c1"; }},
       {"budget not an integer", "budget", [](json& d) { d["optimiser"]["budget"] = 10.5; }},
@@ -391,7 +399,8 @@ TEST(Resolve, TheResolvedDocumentGivesTheSameRunAndIsAFixedPoint) {
     const Experiment a = load_experiment(doc, file);
     const Experiment b = load_experiment(a.resolved, file);
     EXPECT_EQ(a.resolved, b.resolved) << file;
-    const SimulationResult ra = syntune::testing::run(a, false), rb = syntune::testing::run(b, false);
+    const SimulationResult ra = syntune::testing::run(a, false),
+                           rb = syntune::testing::run(b, false);
     ASSERT_EQ(ra.channels.size(), rb.channels.size());
     for (std::size_t j = 0; j < ra.channels.size(); ++j) {
       EXPECT_EQ(ra.channels[j].rmse_e, rb.channels[j].rmse_e) << file;
