@@ -181,8 +181,7 @@ std::optional<Located> locate(const std::string& message, const std::string& sou
   return std::nullopt;
 }
 
-// ---------------------------------------------------------------- every problem, one loader run
-// each
+// ---------------------------------------------------------------- one problem per loader run
 
 /// One loader over a document, and how to read and repair what it refuses.
 struct Pass {

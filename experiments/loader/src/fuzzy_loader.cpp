@@ -1,5 +1,8 @@
 #include "syntune/experiment/fuzzy_loader.hpp"
 
+#include <cmath>
+#include <sstream>
+
 #include "syntune/core/controllers/fuzzy_mu.hpp"
 #include "syntune/core/errors.hpp"
 #include "syntune/core/validation.hpp"
@@ -177,6 +180,14 @@ FuzzyRuleBase load_rule_base(JsonObject& mu) {
              rb.table[0].size() != rb.inputs[1].sets.size()) {
     throw InputError(mu.where() + ": the sets differ from Table 1's 3 x 3; give 'rules'");
   } else {
+    for (const auto& row : rb.table) {
+      for (int k : row) {
+        if (k >= static_cast<int>(names.size())) {
+          throw InputError(mu.where("consequents") + ": " + std::to_string(names.size()) +
+                           " consequents, but Table 1's rules use 3; give 'rules'");
+        }
+      }
+    }
     json table = json::array();
     for (const auto& row : rb.table) {
       json r = json::array();
@@ -185,8 +196,16 @@ FuzzyRuleBase load_rule_base(JsonObject& mu) {
     }
     mu.record("rules", table);
   }
-  rb.fallback = gamma * mu.number("fallback", 0.5);
-  require_in(rb.fallback, Range::positive(), mu.where(), "fallback");
+  const double fallback = mu.number("fallback", 0.5);
+  require_in(fallback, Range::positive(), mu.where(), "fallback");
+  rb.fallback = gamma * fallback;
+  if (!(rb.fallback > 0.0 && std::isfinite(rb.fallback))) {
+    std::ostringstream os;
+    os << mu.where("gamma") << " = " << gamma << " with fallback = " << fallback
+       << ": gamma * fallback (the mu used when no rule fires) is " << rb.fallback
+       << ", not a positive finite number; choose a gamma that keeps it so";
+    throw InputError(os.str());
+  }
   rb.validate(mu.where());
   return rb;
 }
