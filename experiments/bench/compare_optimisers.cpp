@@ -1,0 +1,300 @@
+// The default pipeline (run_portfolio, options built as tuning_job.cpp builds them) against
+// each NLopt algorithm alone (run_single_algorithm, same options), at several budgets and
+// seeds, on one tuning file.
+//
+//   syntune_compare_optimisers FILE [--budgets 100,400,1600] [--seeds 5] [--jobs 2] [-o DIR]
+//
+// Writes DIR/compare.csv (file, method, budget, seed, best_cost, simulations, seconds),
+// DIR/compare_medians.csv and DIR/compare.png (median best cost against budget, log-log,
+// one line per method), and prints the table of medians. Runs go concurrently on --jobs
+// threads; each run is confined to a TBB arena of ONE thread, so every result is a pure
+// function of (method, budget, seed) whatever the scheduling.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <tbb/task_arena.h>
+
+#include "syntune/experiment/report.hpp"
+#include "syntune/tuner/experiment_objective.hpp"
+#include "syntune/tuner/local_backend.hpp"
+#include "syntune/tuner/portfolio.hpp"
+#include "syntune/tuner/tuning_spec.hpp"
+
+namespace fs = std::filesystem;
+using namespace syntune;
+using namespace syntune::tuner;
+
+namespace {
+
+const std::vector<std::string> kMethods = {"portfolio",     "GN_DIRECT_L", "GN_CRS2_LM", "GN_ISRES",
+                                           "GN_ESCH",       "G_MLSL_LDS",  "LN_BOBYQA",  "LN_SBPLX",
+                                           "LN_NELDERMEAD", "LN_COBYLA"};
+
+struct Run {
+  std::size_t method = 0;
+  long budget = 0;
+  int seed = 0;
+  double best_cost = NAN;
+  long simulations = 0;
+  double seconds = 0.0;
+  std::string error;
+};
+
+std::vector<long> parse_budgets(const std::string& s) {
+  std::vector<long> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    std::size_t used = 0;
+    const long b = std::stol(item, &used);
+    if (used != item.size() || b <= 0) throw std::invalid_argument("--budgets: bad '" + item + "'");
+    out.push_back(b);
+  }
+  if (out.empty()) throw std::invalid_argument("--budgets: empty");
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+PortfolioOptions options_for(const TuningSpec& spec, long budget, int seed) {
+  const OptimiserSpec& opt = spec.optimiser;
+  PortfolioOptions po;  // as tuner/src/tuning_job.cpp builds it
+  if (!opt.global.empty()) po.global_algorithms = opt.global;
+  po.seeds_per_algorithm = opt.seeds_per_algorithm;
+  po.global_share = opt.global_share;
+  po.polish_count = opt.polish_candidates;
+  po.budget = budget;
+  po.seed = static_cast<std::uint64_t>(seed);
+  po.pruning = opt.pruning;
+  po.start = spec.space.to_internal(spec.warm_start ? *spec.warm_start : spec.space.start_values());
+  return po;
+}
+
+double median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return std::isnan(x); }), v.end());
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string number(double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.10g", x);
+  return buf;
+}
+
+int usage() {
+  std::cerr << "usage: syntune_compare_optimisers FILE [--budgets 100,400,1600] [--seeds 5] "
+               "[--jobs 2] [-o DIR]\n";
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  std::string file;
+  std::vector<long> budgets = {100, 400, 1600};
+  int seeds = 5, jobs = 2;
+  fs::path out = "compare_out";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::invalid_argument(a + ": needs a value");
+      return argv[++i];
+    };
+    if (a == "--budgets") {
+      budgets = parse_budgets(value());
+    } else if (a == "--seeds") {
+      seeds = std::stoi(value());
+    } else if (a == "--jobs") {
+      jobs = std::stoi(value());
+    } else if (a == "-o") {
+      out = value();
+    } else if (a == "-h" || a == "--help") {
+      return usage();
+    } else if (file.empty() && !a.starts_with("-")) {
+      file = a;
+    } else {
+      std::cerr << "unknown argument: " << a << "\n";
+      return usage();
+    }
+  }
+  if (file.empty() || seeds < 1 || jobs < 1) return usage();
+
+  const TuningSpec spec = load_tuning_file(file);
+  const ExperimentObjective objective(spec, spec.scenarios);
+  fs::create_directories(out);
+
+  std::vector<Run> runs;
+  for (std::size_t m = 0; m < kMethods.size(); ++m)
+    for (long b : budgets)
+      for (int s = 1; s <= seeds; ++s) {
+        Run r;
+        r.method = m;
+        r.budget = b;
+        r.seed = s;
+        runs.push_back(r);
+      }
+  // largest budgets first, so the last runs to finish are short ones
+  std::vector<std::size_t> order(runs.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return runs[a].budget > runs[b].budget; });
+
+  std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> done{0};
+  const auto t_all = std::chrono::steady_clock::now();
+  const auto worker = [&] {
+    tbb::task_arena arena(1);  // this run's searches, polishes and batches: one thread
+    LocalBackend backend;
+    for (std::size_t k; (k = next.fetch_add(1)) < order.size();) {
+      Run& r = runs[order[k]];
+      const PortfolioOptions po = options_for(spec, r.budget, r.seed);
+      const auto t0 = std::chrono::steady_clock::now();
+      try {
+        arena.execute([&] {
+          if (kMethods[r.method] == "portfolio") {
+            const PortfolioResult res = run_portfolio(objective, backend, po);
+            r.best_cost = res.best_cost;
+            r.simulations = static_cast<long>(res.simulations);
+          } else {
+            const NloptSearchResult res =
+                run_single_algorithm(objective, backend, kMethods[r.method], po);
+            r.best_cost = res.best_cost;
+            r.simulations = static_cast<long>(res.simulations);
+          }
+        });
+      } catch (const std::exception& e) {
+        r.error = e.what();
+      }
+      r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const std::size_t d = ++done;
+      if (d % 10 == 0 || d == runs.size())
+        std::cerr << "\r" << d << "/" << runs.size() << " runs" << std::flush;
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < jobs; ++t) threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_all).count();
+  std::cerr << "\n";
+
+  {
+    std::ofstream csv(out / "compare.csv");
+    csv << "file,method,budget,seed,best_cost,simulations,seconds\n";
+    for (const Run& r : runs) {
+      csv << csv_field(file) << "," << kMethods[r.method] << "," << r.budget << "," << r.seed << ","
+          << number(r.best_cost) << "," << r.simulations << "," << number(r.seconds) << "\n";
+      if (!r.error.empty())
+        std::cerr << kMethods[r.method] << " budget " << r.budget << " seed " << r.seed << ": "
+                  << r.error << "\n";
+    }
+  }
+
+  // medians: [method][budget]
+  std::map<std::pair<std::size_t, long>, std::vector<double>> costs, secs, sims;
+  for (const Run& r : runs) {
+    costs[{r.method, r.budget}].push_back(r.best_cost);
+    secs[{r.method, r.budget}].push_back(r.seconds);
+    sims[{r.method, r.budget}].push_back(static_cast<double>(r.simulations));
+  }
+  std::map<long, double> best_of_budget;
+  for (long b : budgets) {
+    best_of_budget[b] = INFINITY;
+    for (std::size_t m = 0; m < kMethods.size(); ++m)
+      best_of_budget[b] = std::min(best_of_budget[b], median(costs[{m, b}]));
+  }
+
+  std::cout << spec.name << " (" << file << "): " << spec.space.size() << " parameters, "
+            << spec.scenarios.size() << " training scenario(s); " << seeds << " seeds; "
+            << runs.size() << " runs in " << std::fixed << std::setprecision(1) << wall << " s on "
+            << jobs << " threads\n"
+            << std::defaultfloat;
+  std::cout << "median best cost (* = lowest median at that budget); [median seconds per run]\n";
+  std::cout << std::left << std::setw(15) << "method" << std::right;
+  for (long b : budgets) std::cout << std::setw(22) << ("budget " + std::to_string(b));
+  std::cout << "\n";
+  std::ofstream mcsv(out / "compare_medians.csv");
+  mcsv << "method,budget,median_best_cost,median_simulations,median_seconds\n";
+  for (std::size_t m = 0; m < kMethods.size(); ++m) {
+    std::cout << std::left << std::setw(15) << kMethods[m] << std::right;
+    for (long b : budgets) {
+      const double c = median(costs[{m, b}]);
+      const double t = median(secs[{m, b}]);
+      char cell[64];
+      std::snprintf(cell, sizeof cell, "%.5g%s [%.2f]", c, c == best_of_budget[b] ? "*" : " ", t);
+      std::cout << std::setw(22) << cell;
+      mcsv << kMethods[m] << "," << b << "," << number(c) << "," << number(median(sims[{m, b}]))
+           << "," << number(t) << "\n";
+    }
+    std::cout << "\n";
+  }
+  mcsv.close();
+
+  // the plot: fixed file names, one inline data block per method, titles via gnuplot_string
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1000,700 noenhanced font 'Sans,10'\n"
+     << "set output 'compare.png'\n"
+     << "set title "
+     << gnuplot_string(spec.name + ": median best cost over " + std::to_string(seeds) + " seeds")
+     << " noenhanced\n"
+     << "set grid\nset key outside right top noenhanced\n"
+     << "set xlabel 'budget (simulations)'\nset ylabel 'median best cost'\n"
+     << "set logscale xy\nset format y '%g'\nset format x '%g'\n";
+  std::string clauses;
+  int drawn = 0;
+  for (std::size_t m = 0; m < kMethods.size(); ++m) {
+    std::string block = "$m" + std::to_string(m);
+    std::string data;
+    for (long b : budgets) {
+      const double c = median(costs[{m, b}]);
+      if (std::isfinite(c) && c > 0) data += std::to_string(b) + " " + number(c) + "\n";
+    }
+    if (data.empty()) continue;
+    ++drawn;
+    gp << block << " << EOD\n" << data << "EOD\n";
+    const bool pipeline = kMethods[m] == "portfolio";
+    clauses += (clauses.empty() ? "" : ", ") + block + " using 1:2 with linespoints lt " +
+               std::to_string(drawn) + (pipeline ? " lw 3 pt 7" : " lw 1.5 pt 7 ps 0.8") +
+               " title " + gnuplot_string(pipeline ? "portfolio (default)" : kMethods[m]) +
+               " noenhanced";
+  }
+  if (drawn > 0) {
+    gp << "plot " << clauses << "\nset output\n";
+    try {
+      run_gnuplot(out / "compare.gnuplot", gp.str());
+      std::cout << "plot: " << (out / "compare.png").string() << "\n";
+    } catch (const std::exception& e) {
+      std::cerr << "plot: " << e.what() << "\n";
+    }
+  }
+  std::cout << "csv: " << (out / "compare.csv").string() << ", "
+            << (out / "compare_medians.csv").string() << "\n";
+  return 0;
+} catch (const std::exception& e) {
+  std::cerr << "syntune_compare_optimisers: " << e.what() << "\n";
+  return 1;
+}
