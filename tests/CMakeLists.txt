@@ -25,12 +25,31 @@ syntune_add_test(test_afintsc test_afintsc.cpp)
 syntune_add_test(test_hydraulic test_hydraulic.cpp)
 syntune_add_test(test_nth_order test_nth_order.cpp)
 syntune_add_test(test_expression_plant test_expression_plant.cpp)
+syntune_add_test(test_optimisers test_optimisers.cpp)
+target_link_libraries(test_optimisers PRIVATE syntune::tuner)
 syntune_add_test(test_security test_security.cpp)
+syntune_add_test(test_tuner test_tuner.cpp)
+target_link_libraries(test_tuner PRIVATE syntune::tuner)
+add_dependencies(test_tuner syntune)
 add_dependencies(test_security syntune)
+syntune_add_test(test_tuning_plots test_tuning_plots.cpp)
+# The JSON Schemas (experiments/schema/) against the loaders and `syntune validate`; the
+# schemas are checked by python3-jsonschema (skipped where it is missing).
+syntune_add_test(test_schemas test_schemas.cpp)
+add_dependencies(test_schemas syntune)
 
-# The code follows the checked-in .clang-format (skipped where clang-format is absent).
+# The code follows the checked-in .clang-format. CI (warnings as errors) must run this
+# check, so a missing clang-format stops the configuration there instead of silently
+# dropping the test; elsewhere it is a warning.
 find_program(CLANG_FORMAT NAMES clang-format clang-format-14)
-if(CLANG_FORMAT)
+if(NOT CLANG_FORMAT)
+  if(SYNTUNE_WARNINGS_AS_ERRORS)
+    message(FATAL_ERROR "clang-format not found: the clang_format_check test cannot run. "
+                        "Install it (bash .ci/install-deps) or configure with "
+                        "SYNTUNE_WARNINGS_AS_ERRORS=OFF.")
+  endif()
+  message(WARNING "clang-format not found: the clang_format_check test is not registered")
+else()
   file(GLOB_RECURSE SYNTUNE_FORMATTED_SOURCES CONFIGURE_DEPENDS
        ${PROJECT_SOURCE_DIR}/core/*.hpp ${PROJECT_SOURCE_DIR}/core/*.cpp
        ${PROJECT_SOURCE_DIR}/plants/*.hpp ${PROJECT_SOURCE_DIR}/plants/*.cpp
@@ -39,4 +58,17 @@ if(CLANG_FORMAT)
        ${PROJECT_SOURCE_DIR}/tests/*.hpp ${PROJECT_SOURCE_DIR}/tests/*.cpp)
   add_test(NAME clang_format_check
            COMMAND ${CLANG_FORMAT} --dry-run --Werror ${SYNTUNE_FORMATTED_SOURCES})
+endif()
+
+# Stress: random gains from each law's whole allowed range on every plant.
+syntune_add_test(test_stress test_stress.cpp)
+target_link_libraries(test_stress PRIVATE syntune::tuner)  # the tuner's cost of each run
+# Regression tests for what the fuzz targets found (tests/fuzz/).
+syntune_add_test(test_fuzz_regressions test_fuzz_regressions.cpp)
+target_link_libraries(test_fuzz_regressions PRIVATE syntune::tuner)
+
+# libFuzzer targets for the loaders and the expression-plant parser (clang only; .ci/fuzz).
+option(SYNTUNE_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+if(SYNTUNE_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -412,10 +412,10 @@ TEST(Resolve, TheResolvedDocumentGivesTheSameRunAndIsAFixedPoint) {
 TEST(Regression, FewerConsequentsThanTable1WithoutRulesIsAnInputError) {
   // found by the schema work: this used to index past the consequents (SIGSEGV)
   json doc = syntune::testing::default_document();
-  doc["controller"]["mu"] = {{"type", "it2"},
-                             {"consequents",
-                              {{{"name", "M"}, {"interval", {0.45, 0.55}}},
-                               {{"name", "B"}, {"interval", {0.85, 0.95}}}}}};
+  doc["controller"]["mu"] = {
+      {"type", "it2"},
+      {"consequents",
+       {{{"name", "M"}, {"interval", {0.45, 0.55}}}, {{"name", "B"}, {"interval", {0.85, 0.95}}}}}};
   try {
     (void)load_experiment(doc, "few.json");
     ADD_FAILURE() << "accepted";

@@ -9,11 +9,11 @@
 #include <vector>
 
 #include "syntune/core/errors.hpp"
-#include "syntune/experiment/json_reader.hpp"
 #include "syntune/core/fuzzy/fuzzy_system.hpp"
 #include "syntune/core/fuzzy/wu_mendel.hpp"
 #include "syntune/core/validation.hpp"
 #include "syntune/experiment/fuzzy_loader.hpp"
+#include "syntune/experiment/json_reader.hpp"
 #include "syntune/experiment/report.hpp"
 
 namespace fs = std::filesystem;

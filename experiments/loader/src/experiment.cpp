@@ -75,6 +75,7 @@ std::shared_ptr<const Controller> load_controller(JsonObject& c, const std::vect
     const FintscNGains d;
     // c: one array for every channel, an array of arrays per channel, or keys c1..cn
     std::vector<std::vector<double>> cs(n);
+    const bool c_keys = !c.has("c");  // c1..cn: errors name those keys, not c[i]
     if (const json* cv = c.get("c")) {
       const bool nested = cv->is_array() && !cv->empty() && (*cv)[0].is_array();
       for (int j = 0; j < m; ++j) {
@@ -130,6 +131,12 @@ std::shared_ptr<const Controller> load_controller(JsonObject& c, const std::vect
     c.finish();
     controller->laws = for_each_channel(m, [&](int j) -> std::shared_ptr<const ChannelLaw> {
       FintscNGains g{cs[j], a1[j], nr[j], eta_d[j], eps[j], eps_g[j], form};
+      if (c_keys) {  // the ranges of FintscNGains::validate: c1..c(n-1) >= 0, cn > 0
+        for (int i = 0; i < orders[j]; ++i) {
+          require_in(cs[j][i], i + 1 < orders[j] ? Range::non_negative() : Range::positive(),
+                     c.where(), "c" + std::to_string(i + 1));
+        }
+      }
       g.validate(c.where());
       // n = 2, exact or nonsingular: eq. (7) itself (fintsc.hpp), identical and cheaper
       if (orders[j] == 2 && form != SurfaceForm::paper) {
@@ -166,6 +173,10 @@ std::shared_ptr<const Controller> load_controller(JsonObject& c, const std::vect
                                            : SwitchFunction::tanh;
     controller->laws = for_each_channel(m, [&](int j) {
       const bool third = orders[j] == 3;
+      if (third) {  // they fill NtsmcGains' beta and p_over_q: errors name the file's keys
+        require_in(beta2[j], Range::positive(), c.where(), "beta2");
+        require_in(pq2[j], Range::open(1.0, 2.0), c.where(), "p2_over_q2");
+      }
       NtsmcGains g{third ? beta2[j] : beta[j],
                    third ? pq2[j] : pq[j],
                    eta[j],
