@@ -1,7 +1,8 @@
 # experiments/: experiment files, the loader library, the `syntune` CLI, benchmarks.
 add_subdirectory(loader)
 
-add_executable(syntune cli/main.cpp cli/fuzzy_commands.cpp cli/validate_command.cpp)
+add_executable(syntune cli/main.cpp cli/fuzzy_commands.cpp cli/validate_command.cpp
+               cli/compare_command.cpp)
 target_link_libraries(syntune PRIVATE syntune::experiment syntune::tuner CLI11::CLI11)
 syntune_set_warnings(syntune)
 set_target_properties(syntune PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -33,10 +33,19 @@ target_link_libraries(test_tuner PRIVATE syntune::tuner)
 add_dependencies(test_tuner syntune)
 add_dependencies(test_security syntune)
 syntune_add_test(test_tuning_plots test_tuning_plots.cpp)
+# syntune compare: the comparison library, the report writer (synthetic results) and the
+# shipped comparison files in smoke mode.
+syntune_add_test(test_compare test_compare.cpp)
+target_link_libraries(test_compare PRIVATE syntune::tuner)
+add_dependencies(test_compare syntune)
 # The JSON Schemas (experiments/schema/) against the loaders and `syntune validate`; the
 # schemas are checked by python3-jsonschema (skipped where it is missing).
 syntune_add_test(test_schemas test_schemas.cpp)
 add_dependencies(test_schemas syntune)
+# simulate's output folder (checked first, locked), metrics.json's trace hash, Ctrl-C,
+# the cost estimate, and the fuzzy commands' finite output and µ keys.
+syntune_add_test(test_reliability test_reliability.cpp)
+add_dependencies(test_reliability syntune)
 
 # The code follows the checked-in .clang-format. CI (warnings as errors) must run this
 # check, so a missing clang-format stops the configuration there instead of silently

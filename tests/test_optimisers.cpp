@@ -611,12 +611,42 @@ PortfolioResult portfolio(const Objective& f, std::int64_t budget, PortfolioOpti
   return run_portfolio(f, backend, options);
 }
 
+TEST(Portfolio, TheContinuedWinnerEqualsTheAlgorithmRunAloneWithItsWholeBudget) {
+  // the continuation replays the race from memory, so it follows the same path as one
+  // uninterrupted run of the winner with the race's and the continuation's budgets
+  const Analytic f = branin();
+  PortfolioOptions options;
+  options.global_algorithms = {"GN_DIRECT_L", "GN_CRS2_LM"};
+  options.global_share = 1.0;
+  options.race_share = 0.5;
+  options.polish_count = 0;
+  options.pruning = false;
+  const PortfolioResult r = portfolio(f, 400, options);
+  ASSERT_EQ(r.global.size(), 3u);
+  const NloptSearchResult& continued = r.global[2];
+  std::size_t winner = r.global[1].best_cost < r.global[0].best_cost ? 1 : 0;
+  EXPECT_EQ(continued.algorithm, r.global[winner].algorithm + " (continued)");
+  EXPECT_LE(continued.best_cost, r.global[winner].best_cost);
+  EXPECT_LE(r.simulations, 400);
+  // the same search alone, with the budget the continued run saw in all
+  LocalBackend backend;
+  NloptSearchOptions alone;
+  alone.algorithm = r.global[winner].algorithm;
+  alone.budget = r.global[winner].simulations + continued.simulations;
+  alone.job_seed = 42;
+  alone.search_index = winner;
+  const NloptSearchResult single = run_nlopt_search(f, backend, alone);
+  EXPECT_EQ(single.best_cost, continued.best_cost);
+  EXPECT_EQ(single.best_z, continued.best_z);
+  EXPECT_EQ(single.simulations, r.global[winner].simulations + continued.simulations);
+}
+
 TEST(Portfolio, RosenbrockWithCeresPolish) {
   const Analytic f = rosenbrock();
   const PortfolioResult r = portfolio(f, 4000);
   EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), 1e-6) << r.brief_report();
   EXPECT_LE(r.simulations, 4000);
-  ASSERT_EQ(r.global.size(), 4u);
+  ASSERT_EQ(r.global.size(), 5u);  // four racers and the continued winner
   ASSERT_EQ(r.candidates.size(), 2u);
   EXPECT_GT(distance(r.candidates[0].z, r.candidates[1].z), 0.05 * 4.0 - 1e-12);
   EXPECT_LE(r.candidates[0].cost, r.candidates[1].cost);
@@ -624,7 +654,16 @@ TEST(Portfolio, RosenbrockWithCeresPolish) {
     EXPECT_EQ(run.outcome().algorithm, "ceres_lm");
     EXPECT_LE(run.outcome().best_cost, run.candidate.cost);
   }
-  for (const auto& g : r.global) EXPECT_EQ(g.simulations, 4000 * 7 / 10 / 4);
+  // each racer gets race_share of the global stage's 70 %; the continuation gets what the
+  // racers left of it (nothing is pruned here, so exactly the rest)
+  // (a local racer, LN_NELDERMEAD, may converge and stop sooner)
+  for (std::size_t i = 0; i < 4; ++i) {
+    if (is_global_algorithm(r.global[i].algorithm))
+      EXPECT_EQ(r.global[i].simulations, 4000 * 7 / 10 / 2 / 4) << r.global[i].algorithm;
+    else
+      EXPECT_LE(r.global[i].simulations, 4000 * 7 / 10 / 2 / 4) << r.global[i].algorithm;
+  }
+  EXPECT_LE(r.global[4].simulations, 4000 * 7 / 10 - 4 * (4000 * 7 / 10 / 2 / 4));
 }
 
 TEST(Portfolio, BraninWithoutResidualsPolishesWithBobyqa) {

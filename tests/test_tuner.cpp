@@ -383,10 +383,11 @@ TEST(GainsFiles, ForeignOrUnknownGainsAreRefused) {
   json no_controller = gains;
   no_controller.erase("controller");
   refused(no_controller, arm, "controller");
-  // the right base is accepted
-  EXPECT_EQ(run_cli("simulate " + arm + " --gains " + (dir / "out/gains.json").string() +
-                    " --no-trace -q -o " + (dir / "ok").string()),
-            0);
+  // the right base is accepted (the job's own base: the arm with its torque limits)
+  EXPECT_EQ(
+      run_cli("simulate " + (dir / "out/base_experiment.json").string() + " --gains " +
+              (dir / "out/gains.json").string() + " --no-trace -q -o " + (dir / "ok").string()),
+      0);
   fs::remove_all(dir);
 }
 

@@ -12,12 +12,15 @@
 //
 // Exit status: 0 done; 2 bad input (the message names the file and the key);
 // 3 the run diverged (results are still written, status in metrics.json);
-// 4 a tuning job was interrupted (Ctrl-C, SIGTERM): the best so far is written;
-// 1 any other failure (e.g. an output folder that cannot be written).
+// 4 interrupted (Ctrl-C, SIGTERM): a tuning job writes the best so far, a simulation
+// writes nothing; 1 any other failure (e.g. an output folder that cannot be written,
+// checked before any simulation, or one that another syntune run is writing).
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -26,11 +29,14 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <span>
 #include <sstream>
+#include <vector>
 
 #include "fuzzy_commands.hpp"
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
+#include "syntune/experiment/folder_lock.hpp"
 #include "syntune/experiment/json_reader.hpp"
 #include "syntune/experiment/report.hpp"
 #include "syntune/plants/plant_registry.hpp"
@@ -164,7 +170,77 @@ int run_tune(const TuneArgs& a) {
   return 0;
 }
 
+// What an accepted experiment will cost, known before it runs: the integrator steps
+// (samples x RK4 substeps; at least one adaptive step per sample) and trace.csv's size.
+struct RunCost {
+  long samples = 0;
+  double steps = 0.0;
+  long trace_rows = 0;
+  std::size_t trace_columns = 0;
+  double trace_bytes = 0.0;  ///< about 20 bytes a value (up to 17 digits, a comma)
+};
+
+RunCost estimate_cost(const Experiment& ex, bool trace) {
+  const Scenario& sc = ex.scenario;
+  RunCost c;
+  c.samples = std::max<long>(1, std::lround(std::ceil(sc.horizon / sc.Ts - 1e-9)));
+  const bool rk4 = sc.integrator.kind == IntegratorKind::rk4;
+  c.steps = static_cast<double>(c.samples) * (rk4 ? sc.integrator.substeps : 1);
+  // One sample of the real run, stopped at once: simulate()'s own checks of the inputs (a
+  // trace too large for memory, ...) fail here, before the output folder is touched, and
+  // the trace's columns are those the simulator makes.
+  RunOptions probe = ex.run_options;
+  probe.record_trace = trace;
+  probe.stop_check_every = 1;
+  probe.stop_when = [](std::span<const PartialSums>) { return true; };
+  c.trace_columns = simulate(ex.closed_loop(), sc, probe).trace.column_count();
+  if (trace) {
+    const long every = std::max(1, ex.run_options.trace_every);
+    c.trace_rows = (c.samples - 1) / every + 1;
+    c.trace_bytes = 20.0 * static_cast<double>(c.trace_rows) * static_cast<double>(c.trace_columns);
+  }
+  return c;
+}
+
+std::string format_bytes(double b) {
+  std::ostringstream os;
+  os << std::setprecision(3);
+  if (b >= 1e9) {
+    os << b / 1e9 << " GB";
+  } else if (b >= 1e6) {
+    os << b / 1e6 << " MB";
+  } else {
+    os << b / 1e3 << " kB";
+  }
+  return os.str();
+}
+
+// A few seconds' worth of work, and a trace worth a warning.
+constexpr double kLongRunSteps = 2e7;
+constexpr double kLargeTraceBytes = 5e8;
+
+void warn_if_costly(const Experiment& ex, const RunCost& c) {
+  const Scenario& sc = ex.scenario;
+  if (c.steps > kLongRunSteps) {
+    const bool rk4 = sc.integrator.kind == IntegratorKind::rk4;
+    std::cerr << "syntune: a long run: " << c.samples << " samples (scenario.horizon " << sc.horizon
+              << " s / scenario.Ts " << sc.Ts << " s) x "
+              << (rk4 ? std::to_string(sc.integrator.substeps) + " RK4 substep(s) = "
+                      : std::string("adaptive steps: at least "))
+              << std::setprecision(3) << c.steps
+              << " integrator steps; shorten it with scenario.horizon, scenario.Ts"
+              << (rk4 ? " or scenario.integrator.substeps" : "") << " (Ctrl-C stops it)\n";
+  }
+  if (c.trace_bytes > kLargeTraceBytes) {
+    std::cerr << "syntune: a large trace: trace.csv about " << format_bytes(c.trace_bytes) << " ("
+              << c.trace_rows << " rows x " << c.trace_columns
+              << " columns), held in memory until written; thin it with outputs.trace_every or "
+                 "leave it out with --no-trace\n";
+  }
+}
+
 int run_simulate(const SimulateArgs& a) {
+  install_stop_handlers();  // Ctrl-C from here on: stop the run, write nothing, exit 4
   Experiment ex = a.file.empty() ? load_default_experiment() : load_experiment_file(a.file);
   if (!a.gains.empty()) {
     const std::string base_source =
@@ -180,21 +256,75 @@ int run_simulate(const SimulateArgs& a) {
   if (fs::exists(out) && !fs::is_directory(out)) {
     throw InputError("-o " + a.out_dir + ": exists and is not a folder");
   }
+  const RunCost cost = estimate_cost(ex, want_trace);
+  warn_if_costly(ex, cost);
+
+  // Before any simulation: the folder can be written, and this run alone writes it.
+  prepare_output_folder(out);
+  const FolderLock lock(out);
+
   RunOptions options = ex.run_options;
   options.record_trace = want_trace;
-  const SimulationResult result = simulate(ex.closed_loop(), ex.scenario, options);
+  // Polled during the run: Ctrl-C (g_stop) and, on a terminal, a progress line once the
+  // run has taken 2 s. A check about every 1e4 integrator steps keeps Ctrl-C prompt.
+  const int substeps =
+      ex.scenario.integrator.kind == IntegratorKind::rk4 ? ex.scenario.integrator.substeps : 16;
+  options.stop_check_every = std::clamp(10000 / std::max(1, substeps), 1, 64);
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const bool tty = ::isatty(STDERR_FILENO) != 0;
+  double last_progress = -1.0;
+  const double Ts = ex.scenario.Ts, horizon = ex.scenario.horizon;
+  options.stop_when = [&](std::span<const PartialSums> partial) {
+    if (g_stop.load()) return true;
+    if (!tty) return false;
+    const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (elapsed >= 2.0 && elapsed - last_progress >= 0.25) {
+      last_progress = elapsed;
+      const double t = partial.empty() ? 0.0 : static_cast<double>(partial[0].samples) * Ts;
+      std::cerr << "\r\033[Ksimulate: t = " << std::fixed << std::setprecision(1) << t << " / "
+                << std::defaultfloat << std::setprecision(6) << horizon << " s (" << std::fixed
+                << std::setprecision(0) << 100.0 * t / horizon << "%)" << std::defaultfloat
+                << std::flush;
+    }
+    return false;
+  };
+  SimulationResult result = simulate(ex.closed_loop(), ex.scenario, options);
+  if (last_progress >= 0) std::cerr << "\r\033[K" << std::flush;
+  if (result.status == RunStatus::stopped) {
+    std::cerr << "syntune: interrupted at t = " << result.end_time << " s of " << horizon
+              << " s; nothing written\n";
+    return kExitInterrupted;
+  }
 
-  fs::create_directories(out);
-  if (want_trace) write_file_atomically(out / "trace.csv", trace_to_csv(result.trace));
-  write_file_atomically(out / "metrics.json", result_to_json(ex, result).dump(2) + "\n");
+  // trace.csv, then the plots, then metrics.json LAST with the trace's size and hash: a
+  // folder whose metrics.json exists and matches its trace.csv holds one complete run.
+  nlohmann::json metrics = result_to_json(ex, result);
+  metrics["trace"] = nullptr;
+  if (want_trace) {
+    const std::string csv = trace_to_csv(result.trace);
+    result.trace = Trace();  // the text alone from here
+    write_file_atomically(out / "trace.csv", csv);
+    metrics["trace"] = file_fingerprint("trace.csv", csv);
+  }
+  std::vector<fs::path> pngs;
+  std::string plot_error;
+  if (want_plot) {
+    try {
+      pngs = plot_run(ex, out / "trace.csv", out);
+    } catch (const std::exception& e) {
+      plot_error = e.what();  // the results are still written; the exit status says it
+    }
+  }
+  write_file_atomically(out / "metrics.json", metrics.dump(2) + "\n");
   if (!a.quiet) std::cout << metrics_table(ex, result);
   std::cout << "wrote " << (out / "metrics.json").string();
   if (want_trace) std::cout << ", " << (out / "trace.csv").string();
   std::cout << "\n";
-  if (want_plot) {
-    for (const fs::path& png : plot_run(ex, out / "trace.csv", out)) {
-      std::cout << "plot " << png.string() << "\n";
-    }
+  for (const fs::path& png : pngs) std::cout << "plot " << png.string() << "\n";
+  if (!plot_error.empty()) {
+    std::cerr << "syntune: failure: " << plot_error << "\n";
+    return kExitFailure;
   }
   return result.diverged() ? kExitDiverged : 0;
 }

@@ -8,9 +8,11 @@ configure_file(src/default_experiment.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default
 syntune_add_library(syntune_experiment experiment
   SOURCES
     src/experiment.cpp
+    src/folder_lock.cpp
     src/fuzzy_loader.cpp
     src/json_reader.cpp
     src/report.cpp
     src/tuning_plots.cpp
+    src/html_report.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/default_experiment.cpp
   DEPENDS syntune::core syntune::plants nlohmann_json::nlohmann_json)

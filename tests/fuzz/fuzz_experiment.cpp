@@ -1,7 +1,8 @@
 // libFuzzer target: experiment files (parse_json, then load_experiment).
 //
-// Bad input must be an InputError. Anything else is a finding: another exception type
-// escaping (std::terminate), a crash, a sanitizer report or a hang. Two promises of the
+// Bad input must be an InputError whose message names the file. Anything else is a
+// finding: another exception type escaping (std::terminate), an InputError that does not
+// say where, a crash, a sanitizer report or a hang. Two promises of the
 // loader are checked on every accepted document:
 //  - its resolved form (`syntune resolve`) loads again;
 //  - the experiment simulates for a few samples without crashing (a diverged run is an
@@ -19,10 +20,17 @@
 
 namespace {
 
-// SYNTUNE_FUZZ_VERBOSE=1 prints each rejection (to check that seeds load).
+// A rejection must say where: its message names the input ("fuzz.json"), as every
+// InputError names its file (and key). SYNTUNE_FUZZ_VERBOSE=1 prints each rejection, to
+// check that the seeds load.
 void rejected(const syntune::InputError& e) {
   static const bool verbose = std::getenv("SYNTUNE_FUZZ_VERBOSE") != nullptr;
   if (verbose) std::fprintf(stderr, "rejected: %s\n", e.what());
+  if (std::string(e.what()).find("fuzz.json") == std::string::npos) {
+    std::fprintf(stderr, "fuzz_experiment: an InputError that does not name the input: %s\n",
+                 e.what());
+    std::abort();
+  }
 }
 
 [[noreturn]] void finding(const char* what, const std::string& detail) {

@@ -4,8 +4,8 @@
 // The base experiment is the one of experiments/ whose plant and controller types the
 // gains name, when there is one (so the gains' controller section reaches the loader),
 // else the embedded default (so the mismatch checks run). Bad input must be an
-// InputError; any other exception escaping, a crash, a sanitizer report or a hang is a
-// finding.
+// InputError naming the gains file; any other exception escaping, a crash, a sanitizer
+// report or a hang is a finding.
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -21,10 +21,16 @@
 
 namespace {
 
-// SYNTUNE_FUZZ_VERBOSE=1 prints each rejection (to check that seeds load).
+// A rejection must say where: its message names the input ("fuzz_gains.json"), as every
+// InputError names its file (and key). SYNTUNE_FUZZ_VERBOSE=1 prints each rejection, to
+// check that the seeds load.
 void rejected(const syntune::InputError& e) {
   static const bool verbose = std::getenv("SYNTUNE_FUZZ_VERBOSE") != nullptr;
   if (verbose) std::fprintf(stderr, "rejected: %s\n", e.what());
+  if (std::string(e.what()).find("fuzz_gains.json") == std::string::npos) {
+    std::fprintf(stderr, "fuzz_gains: an InputError that does not name the input: %s\n", e.what());
+    std::abort();
+  }
 }
 
 struct Base {

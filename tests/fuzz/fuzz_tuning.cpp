@@ -4,9 +4,9 @@
 // experiments/robot2dof/ (with its sibling folders) in the build folder, so the seed
 // tune_fintsc.json loads its real base experiment. Beside each experiment there,
 // gains_<name>.json holds its controller section as a gains file, so warm starts load too.
-// Bad input must be an InputError; any other exception escaping, a crash, a sanitizer
-// report or a hang is a finding. An accepted tuning file must also give loadable
-// experiments for its start values and for every scenario.
+// Bad input must be an InputError naming the tuning file; any other exception escaping,
+// a crash, a sanitizer report or a hang is a finding. An accepted tuning file must also give
+// loadable experiments for its start values and for every scenario.
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -22,10 +22,16 @@
 
 namespace {
 
-// SYNTUNE_FUZZ_VERBOSE=1 prints each rejection (to check that seeds load).
+// A rejection must say where: its message names the input ("fuzz_tuning.json"), as every
+// InputError names its file (and key). SYNTUNE_FUZZ_VERBOSE=1 prints each rejection, to
+// check that the seeds load.
 void rejected(const syntune::InputError& e) {
   static const bool verbose = std::getenv("SYNTUNE_FUZZ_VERBOSE") != nullptr;
   if (verbose) std::fprintf(stderr, "rejected: %s\n", e.what());
+  if (std::string(e.what()).find("fuzz_tuning.json") == std::string::npos) {
+    std::fprintf(stderr, "fuzz_tuning: an InputError that does not name the input: %s\n", e.what());
+    std::abort();
+  }
 }
 
 [[noreturn]] void finding(const char* what, const std::string& detail) {

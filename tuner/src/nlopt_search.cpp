@@ -145,7 +145,12 @@ double objective_callback(unsigned n, const double* x, double* /*gradient*/, voi
     return stop_search(state, OwnStop::interrupted);
   if (state.options.deadline && Clock::now() >= *state.options.deadline)
     return stop_search(state, OwnStop::deadline);
-  if (state.result.evaluations >= state.maxeval) return stop_search(state, OwnStop::budget);
+  // the budget counts simulations actually run: a pruned evaluation that stopped after
+  // its first scenario leaves the rest for later evaluations (and a replayed one costs 0)
+  if (state.result.simulations + state.objective.simulations_per_evaluation() >
+          state.options.budget ||
+      state.result.evaluations >= state.maxeval)
+    return stop_search(state, OwnStop::budget);
   try {
     // NLopt keeps its points in the box; clamp against rounding all the same, so the
     // objective only ever sees box points
@@ -295,7 +300,7 @@ NloptSearchResult run_nlopt_search(const Objective& objective, EvaluationBackend
   NloptSearchResult result;
   result.algorithm = options.algorithm;
   result.search_index = options.search_index;
-  result.seed = search_seed(options.job_seed, options.search_index);
+  result.seed = search_seed(options.job_seed, options.seed_index.value_or(options.search_index));
   std::vector<double> x = options.start ? *options.start : box_centre(box);
   result.best_z = x;
 
@@ -310,7 +315,11 @@ NloptSearchResult run_nlopt_search(const Objective& objective, EvaluationBackend
   if (!opt) throw std::runtime_error("run_nlopt_search: nlopt_create failed");
   check(nlopt_set_lower_bounds(opt.get(), box.lower.data()), "nlopt_set_lower_bounds");
   check(nlopt_set_upper_bounds(opt.get(), box.upper.data()), "nlopt_set_upper_bounds");
-  check(nlopt_set_maxeval(opt.get(), static_cast<int>(std::min<std::int64_t>(maxeval, 1 << 30))),
+  // NLopt's own limit only guards against a search of free (replayed or refused)
+  // evaluations; the budget in simulations is enforced in the callback
+  const std::int64_t evaluation_cap = 16 * std::max<std::int64_t>(options.budget, 1) + 1000;
+  check(nlopt_set_maxeval(opt.get(),
+                          static_cast<int>(std::min<std::int64_t>(evaluation_cap, 1 << 30))),
         "nlopt_set_maxeval");
   if (!algorithm.global || options.global_tolerances) {
     check(nlopt_set_xtol_rel(opt.get(), options.xtol_rel), "nlopt_set_xtol_rel");
@@ -337,7 +346,7 @@ NloptSearchResult run_nlopt_search(const Objective& objective, EvaluationBackend
     check(nlopt_set_local_optimizer(opt.get(), local.get()), "nlopt_set_local_optimizer");
   }  // nlopt_set_local_optimizer keeps its own copy: `local` is destroyed here
 
-  SearchState state(objective, backend, options, opt.get(), maxeval, result);
+  SearchState state(objective, backend, options, opt.get(), evaluation_cap, result);
   check(nlopt_set_min_objective(opt.get(), &objective_callback, &state), "nlopt_set_min_objective");
 
   double f = HUGE_VAL;

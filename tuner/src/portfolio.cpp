@@ -3,9 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <tuple>
+#include <unordered_map>
 
+#include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
 namespace syntune::tuner {
@@ -76,6 +81,45 @@ NloptSearchOptions search_options(const PortfolioOptions& options, const std::st
   return search;
 }
 
+// A search's memory of its own evaluations, keyed by (z, prune bound). While racing it
+// records; when the search is continued with a larger budget it is replayed from the
+// start with the same seed, and the calls it made before are answered from here at no
+// simulation (the objective is a pure function, so the replay follows the same path).
+class MemoObjective final : public Objective {
+ public:
+  explicit MemoObjective(const Objective& inner) : inner_(inner) {}
+  std::size_t dimension() const override { return inner_.dimension(); }
+  const Box& box() const override { return inner_.box(); }
+  int simulations_per_evaluation() const override { return inner_.simulations_per_evaluation(); }
+  std::size_t residual_count() const override { return inner_.residual_count(); }
+  Evaluation residuals(std::span<const double> z, std::span<double> r) const override {
+    return inner_.residuals(z, r);
+  }
+  Evaluation evaluate(std::span<const double> z, double prune_above) const override {
+    std::string key(sizeof(double) * (z.size() + 1), '\0');
+    std::memcpy(key.data(), z.data(), sizeof(double) * z.size());
+    std::memcpy(key.data() + sizeof(double) * z.size(), &prune_above, sizeof(double));
+    {
+      std::lock_guard lock(mutex_);
+      auto it = memo_.find(key);
+      if (it != memo_.end()) {
+        Evaluation replayed = it->second;
+        replayed.simulations = 0;
+        return replayed;
+      }
+    }
+    const Evaluation e = inner_.evaluate(z, prune_above);
+    std::lock_guard lock(mutex_);
+    memo_.emplace(std::move(key), e);
+    return e;
+  }
+
+ private:
+  const Objective& inner_;
+  mutable std::mutex mutex_;
+  mutable std::unordered_map<std::string, Evaluation> memo_;
+};
+
 std::string format_cost(double cost) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.6g", cost);
@@ -106,6 +150,9 @@ void PortfolioOptions::validate(const Objective& objective) const {
         where + "seeds_per_algorithm = " + std::to_string(seeds_per_algorithm) + " must be ≥ 1");
   if (!(global_share > 0.0 && global_share <= 1.0))
     throw std::invalid_argument(where + "global_share = " + std::to_string(global_share) +
+                                " is outside the allowed range (0, 1]");
+  if (!(race_share > 0.0 && race_share <= 1.0))
+    throw std::invalid_argument(where + "race_share = " + std::to_string(race_share) +
                                 " is outside the allowed range (0, 1]");
   if (polish_count < 0)
     throw std::invalid_argument(where + "polish_count = " + std::to_string(polish_count) +
@@ -144,39 +191,74 @@ PortfolioResult run_portfolio(const Objective& objective, EvaluationBackend& bac
     if (exact(e)) warm = Candidate{*options.start, e.cost, Candidate::warm_start, 0};
   }
 
-  // ---- stage 1: global searches, concurrently, fixed equal budgets ----
+  // ---- stage 1: global searches race concurrently with fixed equal budgets; then the
+  // winner continues with the rest of the stage's budget (replaying its race for free)
   const std::size_t seeds = static_cast<std::size_t>(options.seeds_per_algorithm);
-  const std::size_t searches = options.global_algorithms.size() * seeds;
+  const std::size_t racers = options.global_algorithms.size() * seeds;
+  const bool continues = options.race_share < 1.0;
+  const std::size_t searches = racers + (continues ? 1 : 0);
   const auto global_total = std::min<std::int64_t>(
       static_cast<std::int64_t>(
           std::floor(options.global_share * static_cast<double>(options.budget))),
       options.budget - used);
-  const std::int64_t per_search = global_total / static_cast<std::int64_t>(searches);
+  const std::int64_t per_search = static_cast<std::int64_t>(
+      std::floor((continues ? options.race_share : 1.0) * static_cast<double>(global_total) /
+                 static_cast<double>(racers)));
   result.global.resize(searches);
   std::vector<std::vector<PoolEntry>> pools(searches);
+  std::vector<std::unique_ptr<MemoObjective>> memos(racers);
+  for (auto& m : memos) m = std::make_unique<MemoObjective>(objective);
+  const auto run_search = [&](std::size_t i, const std::string& algorithm, std::size_t seed_index,
+                              std::int64_t budget, const Objective& target) {
+    NloptSearchOptions search = search_options(options, algorithm, i, budget);
+    search.seed_index = seed_index;
+    std::vector<PoolEntry>& pool = pools[i];
+    search.observer = [&pool, &options](const EvaluationRecord& record) {
+      if (exact(record.evaluation))
+        pool.push_back({record.evaluation.cost, record.sequence,
+                        std::vector<double>(record.z.begin(), record.z.end())});
+      if (options.observer) options.observer(record);
+    };
+    result.global[i] = run_nlopt_search(target, backend, search);
+  };
   {
     tbb::task_group group;
-    for (std::size_t i = 0; i < searches; ++i) {
+    for (std::size_t i = 0; i < racers; ++i) {
       group.run([&, i] {
-        NloptSearchOptions search =
-            search_options(options, options.global_algorithms[i / seeds], i, per_search);
-        std::vector<PoolEntry>& pool = pools[i];
-        search.observer = [&pool, &options](const EvaluationRecord& record) {
-          if (exact(record.evaluation))
-            pool.push_back({record.evaluation.cost, record.sequence,
-                            std::vector<double>(record.z.begin(), record.z.end())});
-          if (options.observer) options.observer(record);
-        };
-        result.global[i] = run_nlopt_search(objective, backend, search);
+        run_search(i, options.global_algorithms[i / seeds], i, per_search, *memos[i]);
       });
     }
     group.wait();
   }
-  for (const auto& search : result.global) {
-    used += search.simulations;
-    result.evaluations += search.evaluations;
-    result.interrupted = result.interrupted || stopped_early(search);
+  for (std::size_t i = 0; i < racers; ++i) {
+    used += result.global[i].simulations;
+    result.evaluations += result.global[i].evaluations;
+    result.interrupted = result.interrupted || stopped_early(result.global[i]);
   }
+  if (continues) {
+    // the winner: lowest best cost, ties to the lowest index (decided after the race)
+    std::size_t winner = 0;
+    for (std::size_t i = 1; i < racers; ++i)
+      if (result.global[i].best_cost < result.global[winner].best_cost) winner = i;
+    const std::int64_t race_used = used - (result.warm_start ? result.warm_start->simulations : 0);
+    const std::int64_t more = std::max<std::int64_t>(global_total - race_used, 0);
+    if (more > 0 && !fired(options)) {
+      tbb::this_task_arena::isolate([&] {
+        run_search(racers, options.global_algorithms[winner / seeds], winner, more, *memos[winner]);
+      });
+    } else {
+      result.global[racers] = result.global[winner];
+      result.global[racers].search_index = racers;
+      result.global[racers].simulations = 0;
+      result.global[racers].evaluations = 0;
+      result.global[racers].stop_reason = "nothing left to continue with";
+    }
+    result.global[racers].algorithm += " (continued)";
+    used += result.global[racers].simulations;
+    result.evaluations += result.global[racers].evaluations;
+    result.interrupted = result.interrupted || stopped_early(result.global[racers]);
+  }
+  memos.clear();
 
   // ---- candidates: best distinct exactly evaluated points, deterministic order ----
   struct Ranked {

@@ -1,9 +1,5 @@
 #include "syntune/tuner/tuning_job.hpp"
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <algorithm>
@@ -16,6 +12,7 @@
 #include <unordered_map>
 
 #include "syntune/core/errors.hpp"
+#include "syntune/experiment/folder_lock.hpp"
 #include "syntune/experiment/json_reader.hpp"
 #include "syntune/experiment/report.hpp"
 #include "syntune/experiment/tuning_plots.hpp"
@@ -138,30 +135,6 @@ std::vector<RecordingObjective::Entry> read_checkpoint(const fs::path& dir, cons
   return out;
 }
 
-// An exclusive lock on the output folder for the whole job: two jobs writing one folder
-// at once would mix their files.
-class FolderLock {
- public:
-  explicit FolderLock(const fs::path& dir) {
-    const fs::path p = dir / ".syntune.lock";
-    fd_ = ::open(p.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw std::runtime_error(dir.string() + ": cannot write in this folder");
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      ::close(fd_);
-      throw std::runtime_error(dir.string() +
-                               ": another syntune job is writing this folder; use another -o");
-    }
-  }
-  ~FolderLock() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  FolderLock(const FolderLock&) = delete;
-  FolderLock& operator=(const FolderLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
-
 struct Row {
   std::size_t search;
   std::int64_t sequence;
@@ -250,11 +223,17 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   if (!spec.holdout.empty()) holdout.emplace(spec, spec.holdout);
 
   // what must match for a checkpoint to be resumed
-  const json job = {{"tuning", spec.document},   {"base", spec.base},
-                    {"budget", opt.budget},      {"seed", opt.seed},
-                    {"pipeline", opt.pipeline},  {"algorithm", opt.algorithm},
-                    {"global", opt.global},      {"seeds", opt.seeds_per_algorithm},
-                    {"share", opt.global_share}, {"polish", opt.polish_candidates},
+  const json job = {{"tuning", spec.document},
+                    {"base", spec.base},
+                    {"budget", opt.budget},
+                    {"seed", opt.seed},
+                    {"pipeline", opt.pipeline},
+                    {"algorithm", opt.algorithm},
+                    {"global", opt.global},
+                    {"seeds", opt.seeds_per_algorithm},
+                    {"share", opt.global_share},
+                    {"race", opt.race_share},
+                    {"polish", opt.polish_candidates},
                     {"pruning", opt.pruning}};
   std::vector<RecordingObjective::Entry> cached;
   if (options.resume_dir) cached = read_checkpoint(*options.resume_dir, job, spec.space.size());
@@ -284,6 +263,7 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   if (!opt.global.empty()) po.global_algorithms = opt.global;
   po.seeds_per_algorithm = opt.seeds_per_algorithm;
   po.global_share = opt.global_share;
+  po.race_share = opt.race_share;
   po.polish_count = opt.polish_candidates;
   po.budget = opt.budget;
   po.seed = opt.seed;
@@ -296,8 +276,14 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   // job never returns gains worse than those it started from
   po.start = spec.space.to_internal(spec.warm_start ? *spec.warm_start : spec.space.start_values());
   const std::size_t global_count =
-      opt.pipeline == "single" ? 1 : po.global_algorithms.size() * po.seeds_per_algorithm;
+      opt.pipeline == "single"
+          ? 1
+          : po.global_algorithms.size() * static_cast<std::size_t>(po.seeds_per_algorithm) +
+                (po.race_share < 1.0 ? 1 : 0);
   po.observer = [&](const EvaluationRecord& r) {
+    // a continued search replays its race from memory: those calls ran no simulation
+    // and are already in the file under the race's search
+    if (r.evaluation.simulations == 0 && r.evaluation.status != EvaluationStatus::failed) return;
     std::lock_guard guard(mutex);
     rows.push_back(
         {r.search_index, r.sequence, std::vector<double>(r.z.begin(), r.z.end()), r.evaluation});

@@ -129,6 +129,8 @@ OptimiserSpec load_optimiser(JsonObject o) {
   s.seeds_per_algorithm = static_cast<int>(o.integer("seeds_per_algorithm", 1, 1, 64));
   s.global_share = o.number("global_share", s.global_share);
   require_in(s.global_share, Range{0.0, 1.0, false, true}, o.where(), "global_share");
+  s.race_share = o.number("race_share", s.race_share);
+  require_in(s.race_share, Range{0.0, 1.0, false, true}, o.where(), "race_share");
   s.polish_candidates = static_cast<int>(o.integer("polish_candidates", 2, 0, 64));
   s.budget = o.integer("budget", s.budget, 1, 100000000);
   s.time_limit = o.number("time_limit", 0.0);

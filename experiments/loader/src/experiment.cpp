@@ -400,7 +400,17 @@ Experiment load_experiment(const json& document, const std::string& source) {
   JsonObject sc = root.section("scenario");
   const std::string plant_type = plant.string("type", "robot2dof");
   const bool expression = plant_type == "expression";
-  const PlantFactory* factory = expression ? nullptr : &PlantRegistry::builtin().find(plant_type);
+  // The registry and the plants' constructors know neither the file nor the key: add them.
+  const auto in_context = [](const std::string& where, auto&& build) {
+    try {
+      return build();
+    } catch (const InputError& e) {
+      throw InputError(where + ": " + e.what());
+    }
+  };
+  const PlantFactory* factory = expression ? nullptr : in_context(plant.where("type"), [&] {
+    return &PlantRegistry::builtin().find(plant_type);
+  });
   ParameterTable nominal;
   if (expression) {
     std::vector<Parameter> declared;
@@ -448,8 +458,9 @@ Experiment load_experiment(const json& document, const std::string& source) {
     ex.plant =
         std::make_shared<ExpressionPlant>(name, true_channels, truth, plant.where("true_dynamics"));
   } else {
-    ex.model = factory->make(nominal);
-    ex.plant = factory->make(truth);
+    ex.model = in_context(plant.where("parameters"), [&] { return factory->make(nominal); });
+    ex.plant = in_context(sc.where("mismatch") + " (the true plant)",
+                          [&] { return factory->make(truth); });
   }
   const int nx = ex.plant->state_dim();
   const std::size_t nxs = static_cast<std::size_t>(nx);

@@ -25,8 +25,10 @@
 //    tbb::this_task_arena::isolate, so a thread that waits on nested parallel work (the
 //    backend's batch, an objective's scenarios) never runs another search's NLopt code
 //    between the seeding and the end of this search.
-//  - Budget in simulations: maxeval = budget / simulations_per_evaluation(). The callback
-//    also refuses (force-stops) any evaluation past maxeval, so simulations ≤ budget.
+//  - Budget in simulations actually run: the callback force-stops the search before an
+//    evaluation that could take it past the budget (simulations so far +
+//    simulations_per_evaluation() > budget), so simulations ≤ budget, and evaluations that
+//    ran fewer simulations (pruned after a scenario, replayed) leave budget for more.
 //  - The callback polls the stop flag and the deadline before each evaluation; when one
 //    fires it calls nlopt_force_stop and returns the last cost without evaluating.
 //  - The search keeps its own best (lowest cost; ties go to the first seen), so the best
@@ -154,6 +156,9 @@ struct NloptSearchOptions {
   int population = 0;
   std::uint64_t job_seed = 0;
   std::size_t search_index = 0;
+  /// The index the seed is derived from, when not search_index (a continued search
+  /// replays the search it continues, so it takes that search's seed).
+  std::optional<std::size_t> seed_index;
   EvaluationObserver observer;
 
   /// @throws std::invalid_argument naming the option and its allowed values (an unknown

@@ -2,11 +2,16 @@
 // Portfolio: the default tuning pipeline, global searches then local polishing.
 //
 //  Stage 0  (warm start only) the given start is evaluated once and becomes a candidate.
-//  Stage 1  every global search (each algorithm × seeds_per_algorithm) runs CONCURRENTLY
-//           on TBB, each with a FIXED, equal share of global_share × budget decided in
-//           advance. Searches share nothing: no bound, no best, no budget pool; search i
-//           is seeded with search_seed(seed, i). Pruning, when on, uses each search's
-//           own best.
+//  Stage 1  a race, then a continuation. Every search (each algorithm ×
+//           seeds_per_algorithm) runs CONCURRENTLY on TBB with a FIXED, equal share of
+//           race_share × global_share × budget decided in advance. Searches share
+//           nothing: no bound, no best, no budget pool; search i is seeded with
+//           search_seed(seed, i), and pruning uses each search's own best. Then the
+//           race's winner (lowest best cost, ties to the lowest index) is run again with
+//           its seed and the rest of the stage's budget: it replays its race from its
+//           own memory at no simulation (the objective is a pure function), then goes
+//           on. So small budgets are not split thin among searches that lose; with
+//           race_share = 1 there is no continuation.
 //  Stage 2  the polish_count best DISTINCT candidates are polished concurrently with
 //           the rest of the budget (what stage 0 and 1 did not use), split evenly.
 //           Candidates are all exactly evaluated points of stage 1 (status ok or
@@ -20,12 +25,14 @@
 //  Best     the lowest cost over the warm start, every search's best and every polish's
 //           best; ties go to the lowest (stage, search index).
 //
-// The default global searches, and why:
-//   GN_DIRECT_L  deterministic space-covering; finds the basin in few dimensions;
-//   GN_CRS2_LM   population search that converges well on smooth valleys;
-//   GN_ISRES     evolution strategy, robust to penalised (failed, diverged) regions;
-//   G_MLSL_LDS   Sobol multistart with BOBYQA local searches: exploits smoothness.
-// GN_ESCH is accepted but not a default: on the test problems it converges slowest.
+// The default searches, and why (experiments/bench/results: the comparison at equal
+// budgets on the arm's tuning files):
+//   GN_DIRECT_L    deterministic space-covering; the best alone at small budgets in 5-D;
+//   GN_CRS2_LM     population search; the best alone at large budgets in 5-D;
+//   G_MLSL_LDS     Sobol multistart with BOBYQA local searches: exploits smoothness;
+//   LN_NELDERMEAD  a local search from the start: the best alone in 13-D, where the
+//                  global searches are still sampling at these budgets.
+// GN_ISRES and GN_ESCH are accepted but not defaults: never the best in the comparison.
 //
 // Determinism: the result is BIT-IDENTICAL whatever the number of TBB threads (set by
 // the caller with tbb::global_control), given no deadline or stop fires: every search is
@@ -49,12 +56,15 @@ namespace syntune::tuner {
 
 struct PortfolioOptions {
   /// Stage 1 searches, NLopt names (global ones; a local name runs from the start point).
-  std::vector<std::string> global_algorithms = {"GN_DIRECT_L", "GN_CRS2_LM", "GN_ISRES",
-                                                "G_MLSL_LDS"};
+  std::vector<std::string> global_algorithms = {"GN_DIRECT_L", "GN_CRS2_LM", "G_MLSL_LDS",
+                                                "LN_NELDERMEAD"};
   /// Independent runs of each algorithm (different seeds), ≥ 1.
   int seeds_per_algorithm = 1;
   /// Share of the budget for stage 1, in (0, 1].
   double global_share = 0.7;
+  /// Share of stage 1 for the race, in (0, 1]; the rest continues the race's winner
+  /// (1: no continuation, every search gets an equal share of the whole stage).
+  double race_share = 0.5;
   /// Distinct candidates to polish, ≥ 0.
   int polish_count = 2;
   /// Minimal distance between polished candidates in the box scaled to [0, 1]^p, ≥ 0.

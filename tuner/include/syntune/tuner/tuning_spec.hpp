@@ -16,7 +16,7 @@
 //            "cvar_alpha": 0.2, "divergence_penalty": 1000},
 //   "optimiser": {"pipeline": "portfolio" | "single", "algorithm": "GN_DIRECT_L" (single),
 //                 "global": ["GN_DIRECT_L", ...], "seeds_per_algorithm": 1,
-//                 "global_share": 0.7, "polish_candidates": 2, "budget": 400,
+//                 "global_share": 0.7, "race_share": 0.5, "polish_candidates": 2, "budget": 400,
 //                 "time_limit": 0, "seed": 1, "threads": 0, "pruning": true},
 //   "warm_start": "gains.json"              // optional: start from a gains file's values
 // }
@@ -49,6 +49,7 @@ struct OptimiserSpec {
   std::vector<std::string> global;        ///< empty: the portfolio's default
   int seeds_per_algorithm = 1;
   double global_share = 0.7;
+  double race_share = 0.5;  ///< of the global stage; the rest continues the race's winner
   int polish_candidates = 2;
   long budget = 400;        ///< simulations
   double time_limit = 0.0;  ///< s of wall time, 0 for none

@@ -2,8 +2,10 @@
 // What a run leaves behind: trace.csv, metrics.json, a printed table, gnuplot PNGs.
 // Files are written atomically (a temporary file renamed over the target), so an
 // interrupted or failed run never leaves a half-written file in place of a user's.
+#include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -33,9 +35,22 @@ struct CsvHeader {
 };
 CsvHeader read_csv_header(const std::filesystem::path& path);
 
-/// Writes `content` to `path` through a temporary file in the same folder.
-/// @throws std::runtime_error if the folder is not writable.
+/// Writes `content` to `path` through a temporary file in the same folder (created
+/// exclusively, written, fsync'ed, renamed over `path`). On every failure the temporary
+/// file is removed and `path` keeps its old content.
+/// @throws std::runtime_error if the folder is not writable or a write, the sync or the
+/// rename fails.
 void write_file_atomically(const std::filesystem::path& path, const std::string& content);
+
+/// FNV-1a, 64 bits, of `bytes` (offset basis 0xcbf29ce484222325, prime 0x100000001b3).
+std::uint64_t fnv1a64(std::string_view bytes);
+/// The same as 16 lower-case hex digits, e.g. "af63dc4c8601ec8c" for "a".
+std::string fnv1a64_hex(std::string_view bytes);
+
+/// {"file": file_name, "bytes": size, "fnv1a64": hex} of a file's exact content: what
+/// metrics.json records of the trace.csv written with it, so that a reader can tell
+/// the two belong together (same size, same hash) and that both were written in full.
+nlohmann::json file_fingerprint(const std::string& file_name, std::string_view bytes);
 
 // --- gnuplot -------------------------------------------------------------------------
 // No user text is ever part of gnuplot's command language. A script refers to files only

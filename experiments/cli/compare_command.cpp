@@ -1,0 +1,58 @@
+#include "compare_command.hpp"
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "syntune/experiment/html_report.hpp"
+#include "syntune/tuner/comparison.hpp"
+
+namespace syntune::cli {
+
+CLI::App* add_compare_subcommand(CLI::App& app, CompareArgs& args) {
+  CLI::App* cmd = app.add_subcommand(
+      "compare", "tune several variants over seeds, compare them on held-out scenarios");
+  cmd->add_option("file", args.file, "comparison file (JSON, \"syntune_compare\": 1)")->required();
+  cmd->add_option("-o,--out", args.out_dir, "output folder")->capture_default_str();
+  cmd->add_option("--budget", args.budget, "simulations per variant and seed");
+  cmd->add_option("--seeds", args.seeds, "tuning runs per variant (seeds 1..K)");
+  cmd->add_option("--threads", args.threads, "worker threads per tuning job (0: every core)");
+  cmd->add_flag("--smoke", args.smoke,
+                "smoke mode: the file's \"smoke\" settings (horizon 1 s, budget 20, 2 seeds)");
+  cmd->add_flag("--no-plot", args.no_plot, "do not render PNGs");
+  return cmd;
+}
+
+int compare_command(const CompareArgs& args, const std::atomic<bool>* stop) {
+  using namespace syntune::tuner;
+  ComparisonOverrides overrides;
+  overrides.budget = args.budget;
+  overrides.seeds = args.seeds;
+  overrides.threads = args.threads;
+  overrides.smoke = args.smoke;
+  const ComparisonSpec spec = load_comparison_file(args.file, overrides);
+  std::cerr << "syntune compare: " << spec.name << ": " << spec.variants.size() << " variant(s) x "
+            << spec.seeds << " seed(s), budget " << spec.budget << " simulations each"
+            << (spec.smoke ? " (smoke mode)" : "") << "\n";
+  ComparisonOptions options;
+  options.out_dir = args.out_dir;
+  options.plots = !args.no_plot;
+  options.stop = stop;
+  options.progress = [](const std::string& variant, std::uint64_t seed, int done, int total) {
+    std::cerr << "compare: " << done << "/" << total << " tuning runs (" << variant << ", seed "
+              << seed << ")\n";
+  };
+  const ComparisonResult r = run_comparison(spec, options);
+  std::cout << comparison_headline(r.report) << "\n";
+  for (const std::string& line : comparison_verdict(r.report)) std::cout << "- " << line << "\n";
+  for (const std::string& n : r.report.notes) std::cout << "note: " << n << "\n";
+  std::cout << "wall time " << r.report.seconds << " s\n";
+  std::cout << "wrote " << (std::filesystem::path(args.out_dir) / "report.html").string()
+            << ", report.md, summary.csv, runs.csv, pairwise.csv\n";
+  if (r.interrupted) {
+    std::cerr << "syntune: interrupted; the report covers the runs that finished\n";
+    return 4;
+  }
+  return 0;
+}
+
+}  // namespace syntune::cli

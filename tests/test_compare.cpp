@@ -1,0 +1,454 @@
+// syntune compare: the statistics, the report writer on a synthetic result (a diverged
+// run, a variant that wins nothing, hostile names), the loader's errors, determinism
+// (the same tables twice, and with 1 and 2 threads), and every shipped comparison file
+// in smoke mode.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "syntune/core/errors.hpp"
+#include "syntune/experiment/html_report.hpp"
+#include "syntune/tuner/comparison.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace syntune;
+using namespace syntune::tuner;
+
+namespace {
+
+const fs::path kSource = SYNTUNE_SOURCE_DIR;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() /
+                     ("syntune_test_compare_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+struct Outcome {
+  int status;
+  std::string output;
+};
+
+Outcome run(const std::string& command, const fs::path& log) {
+  const int s = std::system((command + " >'" + log.string() + "' 2>&1").c_str());
+  return {WIFEXITED(s) ? WEXITSTATUS(s) : -1, read_text(log)};
+}
+
+bool have_python() {
+  return std::system("python3 -c 'import html.parser' >/dev/null 2>&1") == 0;
+}
+
+// Parses report.html with Python's html.parser: every non-void element closed in order,
+// every <img> a base64 PNG data: URI that decodes, and per table id the <tbody> row count.
+// Prints "table ID ROWS" lines, "images N", and exits 1 on any problem.
+constexpr const char* kHtmlCheck = R"PY(
+import base64, sys
+from html.parser import HTMLParser
+VOID = {"area","base","br","col","embed","hr","img","input","link","meta","source","track","wbr"}
+class P(HTMLParser):
+    def __init__(self):
+        super().__init__(convert_charrefs=True)
+        self.stack, self.errors, self.tables, self.table, self.body, self.images = [], [], {}, None, False, 0
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "img":
+            src = a.get("src", "")
+            if not src.startswith("data:image/png;base64,"):
+                self.errors.append("image not embedded: " + src[:60])
+            else:
+                try:
+                    base64.b64decode(src.split(",", 1)[1], validate=True)
+                except Exception as e:
+                    self.errors.append("bad base64: %s" % e)
+            self.images += 1
+        if tag in VOID:
+            return
+        self.stack.append(tag)
+        if tag == "table":
+            self.table = a.get("id", "?"); self.tables[self.table] = 0
+        if tag == "tbody":
+            self.body = True
+        if tag == "tr" and self.body and self.table:
+            self.tables[self.table] += 1
+    def handle_endtag(self, tag):
+        if tag in VOID:
+            return
+        if not self.stack or self.stack[-1] != tag:
+            self.errors.append("unbalanced </%s> (open: %s)" % (tag, self.stack[-3:]))
+            return
+        self.stack.pop()
+        if tag == "tbody": self.body = False
+        if tag == "table": self.table = None
+    def handle_data(self, data):
+        if self.stack and self.stack[-1] == "script":
+            self.errors.append("a script element")
+p = P()
+p.feed(open(sys.argv[1], encoding="utf-8").read())
+p.close()
+if p.stack: p.errors.append("unclosed: %s" % p.stack)
+for k, v in p.tables.items(): print("table", k, v)
+print("images", p.images)
+for e in p.errors: print("ERROR", e)
+sys.exit(1 if p.errors else 0)
+)PY";
+
+struct HtmlFacts {
+  bool ok = false;
+  std::map<std::string, int> rows;
+  int images = -1;
+  std::string output;
+};
+
+HtmlFacts check_html(const fs::path& html, const fs::path& dir) {
+  const fs::path script = dir / "check_html.py";
+  std::ofstream(script) << kHtmlCheck;
+  const Outcome r = run("python3 '" + script.string() + "' '" + html.string() + "'", dir / "log");
+  HtmlFacts f;
+  f.ok = r.status == 0;
+  f.output = r.output;
+  std::istringstream in(r.output);
+  std::string word;
+  while (in >> word) {
+    if (word == "table") {
+      std::string id;
+      int n = 0;
+      in >> id >> n;
+      f.rows[id] = n;
+    } else if (word == "images") {
+      in >> f.images;
+    }
+  }
+  return f;
+}
+
+// A synthetic comparison: one channel; "good" wins most figures, "noisy" wins one within
+// the noise, "nothing" (with a hostile name) wins nothing and has a diverged run; plus an
+// untuned row.
+ComparisonReport synthetic() {
+  ComparisonReport r;
+  r.name = "synthetic <b>&'\"";
+  r.description = "a line\nbreak and a | pipe";
+  r.budget = 20;
+  r.seeds = 2;
+  r.channels = {"x"};
+  r.holdout = {"h<1>"};
+  r.figures = {{"cost", "held-out cost", "", ""},
+               {"divergences", "held-out divergences", "", ""},
+               {"rmse_e", "RMSE e", "x", ""},
+               {"convergence_time", "convergence time", "x", "s"}};
+  r.rows = {{"good", true, {}, 0},
+            {"noisy", true, {}, 0},
+            {"<script>alert('nothing')</script>", true, {}, 0},
+            {"good", false, {}, 0}};
+  // values: cost, divergences, rmse, t_conv
+  r.runs = {{0, 1, {0.10, 0, 0.10, 1.0}, 0.09, 20, "runs/good/seed1"},
+            {0, 2, {0.12, 0, 0.12, 1.2}, 0.10, 20, "runs/good/seed2"},
+            {1, 1, {0.20, 0, 0.20, 0.5}, 0.15, 20, "runs/noisy/seed1"},
+            {1, 2, {0.40, 0, 0.40, 1.5}, 0.16, 20, "runs/noisy/seed2"},
+            {2, 1, {1500.0, 1, kNaN, kNaN}, 1500.0, 20, "runs/3/seed1"},
+            {2, 2, {0.90, 0, 0.90, kInf}, 0.8, 20, "runs/3/seed2"},
+            {3, 0, {0.50, 0, 0.50, 2.0}, kNaN, 0, ""}};
+  compute_statistics(r);
+  r.plots = {{"a plot <i>", "plot.png"}, {"not rendered", "missing.png"}};
+  r.notes = {"the cost settings of <x> differ"};
+  return r;
+}
+
+}  // namespace
+
+TEST(CompareStatistics, MedianAndSpreadLeaveOutNaNAndCountInfinity) {
+  const std::vector<double> odd{3, 1, 2}, even{4, 1, 3, 2}, gaps{kNaN, 5, kNaN, 1};
+  EXPECT_EQ(statistic(odd).median, 2);
+  EXPECT_EQ(statistic(even).median, 2.5);
+  const ComparisonStat g = statistic(gaps);
+  EXPECT_EQ(g.count, 2);
+  EXPECT_EQ(g.median, 3);
+  EXPECT_EQ(g.min, 1);
+  EXPECT_EQ(g.max, 5);
+  const std::vector<double> inf{1, kInf, kInf};
+  EXPECT_EQ(statistic(inf).median, kInf);
+  const std::vector<double> none{kNaN};
+  EXPECT_FALSE(statistic(none).available());
+}
+
+TEST(CompareStatistics, WinnersPairsAndTheVariantThatWinsNothing) {
+  const ComparisonReport r = synthetic();
+  // medians: cost good 0.11, noisy 0.30, nothing 750.45, untuned 0.5
+  EXPECT_DOUBLE_EQ(r.rows[0].stats[0].median, 0.11);
+  EXPECT_DOUBLE_EQ(r.rows[2].stats[0].median, 0.5 * (1500.0 + 0.9));
+  EXPECT_EQ(r.rows[2].stats[1].median, 0.5);  // one of two runs diverged
+  EXPECT_EQ(r.rows[2].stats[2].count, 1);     // the diverged run has no RMSE
+  EXPECT_EQ(r.rows[0].best_run, 0u);          // the lowest training cost
+  ASSERT_EQ(r.pairs.size(), 6u * r.figures.size());
+  ASSERT_EQ(r.winners.size(), r.figures.size());
+  // cost: good beats noisy (0.11 vs 0.30) by more than the spread (0.2): no, 0.19 < 0.2
+  EXPECT_EQ(r.winners[0].row, 0u);
+  EXPECT_EQ(r.winners[0].runner_up, 1u);
+  EXPECT_NEAR(r.winners[0].margin, 0.19, 1e-12);
+  EXPECT_NEAR(r.winners[0].spread, 0.2, 1e-12);
+  EXPECT_FALSE(r.winners[0].clear);
+  // divergences: good and noisy tie at 0
+  EXPECT_TRUE(r.winners[1].tie);
+  // convergence time: good 1.1 [1.0, 1.2] vs noisy 1.0 [0.5, 1.5]: noisy wins, in the noise
+  EXPECT_EQ(r.winners[3].row, 1u);
+  EXPECT_FALSE(r.winners[3].clear);
+  // a pair beyond the noise: good against the untuned row on RMSE (0.11 vs 0.5, spread 0.02)
+  bool found = false;
+  for (const ComparisonPair& p : r.pairs) {
+    if (p.a == 0 && p.b == 3 && p.figure == 2) {
+      found = true;
+      EXPECT_TRUE(p.exceeds);
+      EXPECT_NEAR(p.difference, -0.39, 1e-12);
+    }
+  }
+  EXPECT_TRUE(found);
+  const std::vector<std::string> verdict = comparison_verdict(r);
+  std::string all;
+  for (const std::string& v : verdict) all += v + "\n";
+  EXPECT_NE(all.find("held-out cost: good wins with a median of 0.11 against 0.3 for noisy"),
+            std::string::npos)
+      << all;
+  EXPECT_NE(all.find("within the noise"), std::string::npos) << all;
+  EXPECT_NE(all.find("tie at 0"), std::string::npos) << all;
+  EXPECT_NE(all.find("Win nothing: <script>alert('nothing')</script>."), std::string::npos) << all;
+}
+
+TEST(CompareReport, SyntheticResultGivesParsableHtmlWithEmbeddedImagesAndAllRows) {
+  const fs::path dir = fresh_dir("synthetic");
+  // a tiny stand-in PNG (the writer embeds bytes; it does not decode them)
+  std::ofstream(dir / "plot.png", std::ios::binary) << std::string("\x89PNG\r\n\x1a\nfake", 12);
+  const ComparisonReport r = synthetic();
+  write_comparison_report(r, dir);
+  for (const char* f : {"report.html", "report.md", "summary.csv", "runs.csv", "pairwise.csv"}) {
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  }
+  const std::string html = read_text(dir / "report.html");
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("<b>"), std::string::npos);
+  EXPECT_NE(html.find("&lt;script&gt;alert(&#39;nothing&#39;)&lt;/script&gt;"), std::string::npos);
+  EXPECT_EQ(html.find("missing.png"), std::string::npos);  // never referenced
+  const std::string md = read_text(dir / "report.md");
+  EXPECT_EQ(md.find("<script"), std::string::npos);
+  EXPECT_NE(md.find("a line break and a \\| pipe"), std::string::npos);
+  // CSV: a header and one row per (row, figure) / run / (pair, figure)
+  const auto lines = [&](const char* f) {
+    const std::string t = read_text(dir / f);
+    return static_cast<std::size_t>(std::count(t.begin(), t.end(), '\n'));
+  };
+  EXPECT_EQ(lines("summary.csv"), 1 + r.rows.size() * r.figures.size());
+  EXPECT_EQ(lines("runs.csv"), 1 + r.runs.size());
+  EXPECT_EQ(lines("pairwise.csv"), 1 + r.pairs.size());
+  if (!have_python()) GTEST_SKIP() << "python3 not found: the HTML parse check is skipped";
+  HtmlFacts f = check_html(dir / "report.html", dir);
+  EXPECT_TRUE(f.ok) << f.output;
+  EXPECT_EQ(f.images, 1) << f.output;
+  EXPECT_EQ(f.rows["headline"], 4) << f.output;
+  EXPECT_EQ(f.rows["channel-1"], 4) << f.output;
+  EXPECT_EQ(f.rows["runs"], 7) << f.output;
+  EXPECT_EQ(f.rows["pairwise"], 6) << f.output;
+  EXPECT_EQ(f.rows["winners"], 4) << f.output;
+  fs::remove_all(dir);
+}
+
+namespace {
+
+// Two variants on the arm, inline, with a 1 s horizon: cheap enough to run three times.
+json small_comparison() {
+  const json lim = {{"plant", {{"limits", {{"input_min", -50}, {"input_max", 50}}}}},
+                    {"scenario", {{"horizon", 1.0}}}};
+  const json scenarios = {{{"name", "nominal"}}, {{"name", "m2x1.2"}, {"mismatch", {{"m2", 1.2}}}}};
+  const json cost = {{"channels", {{"rmse_e", 1}}}};
+  const json fintsc = {
+      {"syntune_tuning", 1},
+      {"experiment", "../robot2dof/fintsc.json"},
+      {"experiment_patch", lim},
+      {"parameters",
+       {{{"path", "controller.c2"}, {"min", 0.1}, {"max", 100}},
+        {{"path", "controller.mu.value"}, {"min", 1e-4}, {"max", 1}, {"scale", "log"}}}},
+      {"scenarios", scenarios},
+      {"cost", cost}};
+  const json synergetic = {
+      {"syntune_tuning", 1},     {"experiment", "../robot2dof/synergetic.json"},
+      {"experiment_patch", lim}, {"parameters", "default"},
+      {"scenarios", scenarios},  {"cost", cost}};
+  return {{"syntune_compare", 1},
+          {"name", "small"},
+          {"variants",
+           {{{"name", "fintsc"}, {"tuning", fintsc}},
+            {{"name", "synergetic"}, {"tuning", synergetic}}}},
+          {"holdout",
+           {{{"name", "zeta5"},
+             {"disturbance", {{"type", "switched_sine"}, {"zeta", 5}, {"t_on", 0.5}}}}}},
+          {"budget", 20},
+          {"seeds", 2},
+          {"untuned", {"fintsc"}}};
+}
+
+ComparisonResult run_small(const fs::path& out, int threads, bool plots) {
+  ComparisonOverrides o;
+  o.threads = threads;
+  const ComparisonSpec spec =
+      load_comparison(small_comparison(), "small.json", kSource / "experiments" / "compare", o);
+  ComparisonOptions options;
+  options.out_dir = out;
+  options.plots = plots;
+  return run_comparison(spec, options);
+}
+
+}  // namespace
+
+TEST(CompareRun, SameTablesTwiceAndWithOneAndTwoThreads) {
+  const fs::path dir = fresh_dir("determinism");
+  const ComparisonResult a = run_small(dir / "a", 1, true);
+  run_small(dir / "b", 1, false);
+  run_small(dir / "c", 2, false);
+  ASSERT_EQ(a.report.rows.size(), 3u);  // two tuned, one untuned
+  EXPECT_EQ(a.report.runs.size(), 5u);
+  for (const char* f : {"summary.csv", "runs.csv", "pairwise.csv"}) {
+    const std::string ref = read_text(dir / "a" / f);
+    EXPECT_FALSE(ref.empty()) << f;
+    EXPECT_EQ(ref, read_text(dir / "b" / f)) << f << ": differs between two runs";
+    EXPECT_EQ(ref, read_text(dir / "c" / f)) << f << ": differs between 1 and 2 threads";
+  }
+  for (const char* run : {"runs/fintsc/seed1/summary.json", "runs/synergetic/seed2/summary.json"}) {
+    EXPECT_TRUE(fs::exists(dir / "a" / run)) << run;
+  }
+  // tracking (one channel each, 2 scenarios), control, µ (fintsc's is manual: none), convergence
+  EXPECT_TRUE(fs::exists(dir / "a" / "convergence.png"));
+  EXPECT_TRUE(fs::exists(dir / "a" / "tracking_holdout_2.png"));
+  EXPECT_FALSE(fs::exists(dir / "a" / "mu_nominal.png"));
+  if (have_python()) {
+    HtmlFacts f = check_html(dir / "a" / "report.html", dir);
+    EXPECT_TRUE(f.ok) << f.output;
+    EXPECT_EQ(f.images, static_cast<int>(a.report.plots.size())) << f.output;
+    EXPECT_EQ(f.rows["headline"], 3);
+    EXPECT_EQ(f.rows["runs"], 5);
+    EXPECT_EQ(f.rows["pairwise"], 3);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(CompareLoader, RefusesBadComparisons) {
+  const fs::path dir = kSource / "experiments" / "compare";
+  const auto refused = [&](json d, const std::string& needle) {
+    try {
+      load_comparison(d, "c.json", dir);
+      ADD_FAILURE() << "accepted; expected an error naming " << needle;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  json d = small_comparison();
+  d.erase("holdout");
+  refused(d, "holdout");
+  d = small_comparison();
+  d["untuned"] = {"nope"};
+  refused(d, "untuned[0]");
+  d = small_comparison();
+  d["variants"][1]["name"] = "fintsc";
+  refused(d, "variants[1].name");
+  d = small_comparison();
+  d["variants"][1]["tuning"]["experiment"] = "../hydraulic/ntsmc.json";
+  d["variants"][1]["tuning"]["experiment_patch"] = json::object();
+  d["variants"][1]["tuning"]["scenarios"] = {{{"name", "nominal"}}};
+  refused(d, "the same plant");
+  d = small_comparison();
+  d["budget"] = 0;
+  refused(d, "budget");
+  d = small_comparison();
+  d["colour"] = "red";
+  refused(d, "colour");
+  d = small_comparison();
+  d["variants"][0]["tuning"]["parameters"][0]["path"] = "controller.nope";
+  refused(d, "variants[0].tuning");
+}
+
+TEST(CompareRun, EveryShippedComparisonRunsInSmokeMode) {
+  const fs::path dir = fresh_dir("smoke");
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(kSource / "experiments" / "compare")) {
+    if (entry.path().extension() != ".json") continue;
+    ++files;
+    ComparisonOverrides o;
+    o.smoke = true;
+    const ComparisonSpec spec = load_comparison_file(entry.path(), o);
+    EXPECT_TRUE(spec.smoke);
+    EXPECT_EQ(spec.seeds, 2);
+    ComparisonOptions options;
+    options.out_dir = dir / entry.path().stem();
+    options.plots = false;
+    const ComparisonResult r = run_comparison(spec, options);
+    EXPECT_FALSE(r.interrupted);
+    EXPECT_EQ(r.report.runs.size(),
+              spec.variants.size() * 2 + static_cast<std::size_t>(std::count_if(
+                                             spec.variants.begin(), spec.variants.end(),
+                                             [](const ComparisonVariant& v) { return v.untuned; })))
+        << entry.path();
+    EXPECT_TRUE(fs::exists(options.out_dir / "report.html")) << entry.path();
+  }
+  EXPECT_GE(files, 2);
+  fs::remove_all(dir);
+}
+
+TEST(CompareCli, SmokeModeThroughTheCommandLine) {
+  const fs::path dir = fresh_dir("cli");
+  const Outcome help = run(std::string("'") + SYNTUNE_BINARY + "' compare --help", dir / "help");
+  if (help.status != 0 || help.output.find("--seeds") == std::string::npos)
+    GTEST_SKIP() << "syntune compare is not wired into the command line yet";
+  const fs::path file = kSource / "experiments" / "compare" / "arm_mu_variants.json";
+  const Outcome r = run(std::string("'") + SYNTUNE_BINARY + "' compare '" + file.string() +
+                            "' --smoke --no-plot -o '" + (dir / "out").string() + "'",
+                        dir / "log");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("held-out cost"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "out" / "report.html"));
+  const Outcome bad =
+      run(std::string("'") + SYNTUNE_BINARY + "' compare '" + (dir / "missing.json").string() +
+              "' -o '" + (dir / "out2").string() + "'",
+          dir / "log2");
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  fs::remove_all(dir);
+}
+
+// The full arm comparison with its default budget: SYNTUNE_COMPARE_FULL=DIR to run it.
+TEST(CompareRun, FullArmComparison) {
+  const char* out = std::getenv("SYNTUNE_COMPARE_FULL");
+  if (!out) GTEST_SKIP() << "set SYNTUNE_COMPARE_FULL=DIR to run the full arm comparison";
+  const ComparisonSpec spec =
+      load_comparison_file(kSource / "experiments" / "compare" / "arm_mu_variants.json");
+  ComparisonOptions options;
+  options.out_dir = out;
+  options.progress = [](const std::string& v, std::uint64_t seed, int done, int total) {
+    std::cerr << done << "/" << total << " " << v << " seed " << seed << "\n";
+  };
+  const ComparisonResult r = run_comparison(spec, options);
+  std::cout << comparison_headline(r.report);
+  for (const std::string& l : comparison_verdict(r.report)) std::cout << "- " << l << "\n";
+  std::cout << "wall time " << r.report.seconds << " s\n";
+}

@@ -1,0 +1,415 @@
+// `syntune simulate` never loses or mixes results, and says what a long run costs:
+//   - the output folder is checked before the simulation (a run that cannot write
+//     fails at once), and locked for the run (a second run on it fails);
+//   - metrics.json comes last and records trace.csv's size and FNV-1a 64 hash;
+//   - a failed write leaves no temporary file; Ctrl-C stops a run, writes nothing, exit 4;
+//   - `fuzzy eval` / `fuzzy surface` never print or write a non-finite value, show the
+//     type-1 firing they use, and accept the same µ keys as the experiment loader.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <pty.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "syntune/core/fuzzy/fuzzy_system.hpp"
+#include "syntune/experiment/folder_lock.hpp"
+#include "syntune/experiment/fuzzy_loader.hpp"
+#include "syntune/experiment/json_reader.hpp"
+#include "syntune/experiment/report.hpp"
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+using namespace syntune;
+using syntune::testing::default_document;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("syntune_rel_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+struct Cli {
+  int status = -1;
+  std::string output;  ///< stdout and stderr
+};
+
+Cli run_cli(const std::string& args) {
+  const fs::path log =
+      fs::temp_directory_path() / ("syntune_rel_log_" + std::to_string(::getpid()) + ".txt");
+  const int status = std::system(
+      (std::string(SYNTUNE_BINARY) + " " + args + " >" + log.string() + " 2>&1").c_str());
+  Cli r;
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.output = read_text(log);
+  fs::remove(log);
+  return r;
+}
+
+// An experiment that would run for hours: 1e6 s at Ts = 1 ms, no trace.
+fs::path write_long_experiment(const fs::path& dir) {
+  nlohmann::json doc = default_document();
+  doc["scenario"]["horizon"] = 1e6;
+  doc["outputs"] = {{"trace", false}};
+  const fs::path file = dir / "long.json";
+  std::ofstream(file) << doc.dump(2);
+  return file;
+}
+
+std::vector<std::string> temporary_files(const fs::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.find(".tmp") != std::string::npos) out.push_back(name);
+  }
+  return out;
+}
+
+// The reference FNV-1a 64, written here independently of report.cpp.
+std::string fnv1a64_reference(const std::string& bytes) {
+  std::uint64_t h = 14695981039346656037ULL;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  std::ostringstream os;
+  os << std::hex << std::setw(16) << std::setfill('0') << h;
+  return os.str();
+}
+
+// Waits up to `seconds` for `pid`; kills it (and fails) if it is still running.
+int wait_for(pid_t pid, double seconds) {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(seconds);
+  int status = 0;
+  while (Clock::now() < deadline) {
+    const pid_t r = ::waitpid(pid, &status, WNOHANG);
+    if (r == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  ADD_FAILURE() << "the process did not end within " << seconds << " s";
+  return -1;
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+}  // namespace
+
+// ---- (a) the folder is checked before the simulation
+
+TEST(OutputFolder, UnwritableFailsBeforeSimulating) {
+  const fs::path dir = fresh_dir("unwritable");
+  const fs::path file = write_long_experiment(dir);
+  std::ofstream(dir / "plain_file") << "not a folder";
+  const auto t0 = Clock::now();
+  const Cli r =
+      run_cli("simulate " + file.string() + " -o " + (dir / "plain_file" / "out").string());
+  const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+  EXPECT_EQ(r.status, 1) << r.output;
+  // the whole run would take hours: failing within seconds proves it never started
+  EXPECT_LT(elapsed, 20.0);
+  EXPECT_NE(r.output.find("cannot create the folder"), std::string::npos) << r.output;
+  // and the cost was announced, with the keys to change it
+  EXPECT_NE(r.output.find("a long run"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("scenario.horizon"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+TEST(OutputFolder, ShortRunsAnnounceNoCost) {
+  const fs::path dir = fresh_dir("short");
+  const Cli r = run_cli("simulate --default -q --no-trace -o " + dir.string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("a long run"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
+TEST(OutputFolder, PrepareCreatesAndProbesWithoutLeavingFiles) {
+  const fs::path dir = fresh_dir("prepare");
+  prepare_output_folder(dir / "a" / "b");
+  EXPECT_TRUE(fs::is_directory(dir / "a" / "b"));
+  EXPECT_TRUE(fs::is_empty(dir / "a" / "b"));
+  std::ofstream(dir / "f") << "x";
+  EXPECT_THROW(prepare_output_folder(dir / "f" / "sub"), std::runtime_error);
+  EXPECT_THROW(prepare_output_folder(dir / "f"), std::runtime_error);
+  fs::remove_all(dir);
+}
+
+// ---- (b) one run per folder
+
+TEST(OutputFolder, LockedFolderRefusesASecondRun) {
+  const fs::path dir = fresh_dir("locked");
+  {
+    // this process holds the lock, as a running `simulate` or `tune` would
+    const int fd = ::open((dir / ".syntune.lock").c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+    const Cli r = run_cli("simulate --default -q -o " + dir.string());
+    EXPECT_EQ(r.status, 1) << r.output;
+    EXPECT_NE(r.output.find("another syntune run is writing this folder"), std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(dir / "metrics.json"));
+    EXPECT_FALSE(fs::exists(dir / "trace.csv"));
+    ::close(fd);
+  }
+  // released: the same folder can be written again
+  const Cli r = run_cli("simulate --default -q -o " + dir.string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "metrics.json"));
+  fs::remove_all(dir);
+}
+
+TEST(OutputFolder, FolderLockIsExclusive) {
+  const fs::path dir = fresh_dir("lock_api");
+  {
+    const FolderLock first(dir);
+    EXPECT_THROW(FolderLock second(dir), std::runtime_error);
+  }
+  EXPECT_NO_THROW(FolderLock again(dir));
+  fs::remove_all(dir);
+}
+
+// ---- (c) metrics.json last, with the trace's size and hash
+
+TEST(Metrics, RecordTheTraceSizeAndHash) {
+  EXPECT_EQ(fnv1a64_hex(""), "cbf29ce484222325");
+  EXPECT_EQ(fnv1a64_hex("a"), "af63dc4c8601ec8c");
+  EXPECT_EQ(fnv1a64_hex("foobar"), "85944171f73967e8");
+
+  const fs::path dir = fresh_dir("hash");
+  const Cli r = run_cli("simulate --default -q -o " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string trace = read_text(dir / "trace.csv");
+  ASSERT_GT(trace.size(), 1000u);
+  const nlohmann::json metrics = nlohmann::json::parse(read_text(dir / "metrics.json"));
+  ASSERT_TRUE(metrics.contains("trace")) << metrics.dump();
+  EXPECT_EQ(metrics["trace"]["file"], "trace.csv");
+  EXPECT_EQ(metrics["trace"]["bytes"].get<std::uint64_t>(), trace.size());
+  EXPECT_EQ(metrics["trace"]["fnv1a64"], fnv1a64_reference(trace));
+  EXPECT_GE(fs::last_write_time(dir / "metrics.json"), fs::last_write_time(dir / "trace.csv"));
+
+  // without a trace the record says so
+  const fs::path bare = fresh_dir("hash_bare");
+  ASSERT_EQ(run_cli("simulate --default -q --no-trace -o " + bare.string()).status, 0);
+  const nlohmann::json m2 = nlohmann::json::parse(read_text(bare / "metrics.json"));
+  ASSERT_TRUE(m2.contains("trace"));
+  EXPECT_TRUE(m2["trace"].is_null());
+  EXPECT_FALSE(fs::exists(bare / "trace.csv"));
+  fs::remove_all(dir);
+  fs::remove_all(bare);
+}
+
+// ---- (d) no temporary file survives a failure
+
+TEST(AtomicWrite, FailedRenameLeavesNoTemporaryFile) {
+  const fs::path dir = fresh_dir("atomic");
+  // a non-empty folder where the file should go: the rename fails
+  fs::create_directories(dir / "target" / "inside");
+  EXPECT_THROW(write_file_atomically(dir / "target", "content"), std::runtime_error);
+  EXPECT_TRUE(temporary_files(dir).empty());
+  EXPECT_TRUE(fs::is_directory(dir / "target" / "inside"));
+  // a missing folder: nothing is created
+  EXPECT_THROW(write_file_atomically(dir / "missing" / "f", "content"), std::runtime_error);
+  EXPECT_FALSE(fs::exists(dir / "missing"));
+  // and a plain success replaces the old content
+  std::ofstream(dir / "f") << "old";
+  write_file_atomically(dir / "f", "new");
+  EXPECT_EQ(read_text(dir / "f"), "new");
+  EXPECT_TRUE(temporary_files(dir).empty());
+  fs::remove_all(dir);
+}
+
+TEST(AtomicWrite, FailedRunLeavesNoTemporaryFileAndKeepsOldMetrics) {
+  const fs::path dir = fresh_dir("failed_run");
+  std::ofstream(dir / "metrics.json") << "previous run";
+  fs::create_directories(dir / "trace.csv" / "blocker");  // trace.csv cannot be replaced
+  const Cli r = run_cli("simulate --default -q -o " + dir.string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_TRUE(temporary_files(dir).empty());
+  EXPECT_EQ(read_text(dir / "metrics.json"), "previous run");  // nothing mixed in
+  fs::remove_all(dir);
+}
+
+// ---- Ctrl-C and the progress line
+
+TEST(Interrupt, SigintStopsTheRunWritesNothingExitsFour) {
+  const fs::path dir = fresh_dir("sigint");
+  const fs::path file = write_long_experiment(dir);
+  const fs::path out = dir / "out";
+  const fs::path log = dir / "stderr.txt";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+    }
+    ::execl(SYNTUNE_BINARY, SYNTUNE_BINARY, "simulate", file.c_str(), "-o", out.c_str(),
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  const int status = wait_for(pid, 20.0);
+  const std::string text = read_text(log);
+  EXPECT_EQ(status, 4) << text;
+  EXPECT_NE(text.find("interrupted at t = "), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(out / "metrics.json"));
+  EXPECT_FALSE(fs::exists(out / "trace.csv"));
+  if (fs::exists(out)) {
+    EXPECT_TRUE(temporary_files(out).empty());
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Interrupt, ProgressLineOnATerminal) {
+  const fs::path dir = fresh_dir("progress");
+  const fs::path file = write_long_experiment(dir);
+  const fs::path out = dir / "out";
+  int master = -1;
+  const pid_t pid = ::forkpty(&master, nullptr, nullptr, nullptr);
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::execl(SYNTUNE_BINARY, SYNTUNE_BINARY, "simulate", file.c_str(), "-o", out.c_str(),
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // read the terminal until a progress line shows (after 2 s of running), at most 15 s
+  ::fcntl(master, F_SETFL, ::fcntl(master, F_GETFL) | O_NONBLOCK);
+  std::string text;
+  const auto deadline = Clock::now() + std::chrono::seconds(15);
+  while (Clock::now() < deadline && text.find(" / 1e+06 s") == std::string::npos) {
+    char buf[512];
+    const ssize_t n = ::read(master, buf, sizeof buf);
+    if (n > 0) {
+      text.append(buf, static_cast<std::size_t>(n));
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  }
+  ::kill(pid, SIGINT);
+  const int status = wait_for(pid, 20.0);
+  ::close(master);
+  EXPECT_NE(text.find("simulate: t = "), std::string::npos) << text;
+  EXPECT_NE(text.find(" / 1e+06 s"), std::string::npos) << text;
+  EXPECT_EQ(status, 4) << text;
+  fs::remove_all(dir);
+}
+
+// ---- fuzzy commands: finite values only, type-1 firing, the loader's keys
+
+TEST(FuzzyCommands, NoNonFiniteValueIsPrinted) {
+  const std::string file = std::string(SYNTUNE_SOURCE_DIR) + "/experiments/robot2dof/afintsc.json";
+  const Cli huge = run_cli("fuzzy eval " + file + " --e 1e308 --de 1.7e308");
+  EXPECT_EQ(huge.status, 0) << huge.output;
+  EXPECT_EQ(lower(huge.output).find("nan"), std::string::npos) << huge.output;
+  EXPECT_EQ(lower(huge.output).find("inf"), std::string::npos) << huge.output;
+  for (const char* bad : {"inf", "nan", "1e309"}) {
+    const Cli r = run_cli("fuzzy eval " + file + " --e " + bad);
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.output;
+  }
+}
+
+TEST(FuzzyCommands, OverflowingAxisIsAnErrorAndWritesNothing) {
+  const fs::path dir = fresh_dir("fuzzy_overflow");
+  // scale · universe_max = 1e310: the surface's |e| axis is not finite
+  std::ofstream(dir / "mu.json") << R"({"type": "it2", "inputs": {"e": {"scale": 1e300,
+                                       "universe_max": 1e10}}})";
+  const fs::path out = dir / "out";
+  const Cli r = run_cli("fuzzy surface " + (dir / "mu.json").string() + " -o " + out.string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("mu.json: inputs.e: scale * universe_max"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(out / "surface.csv"));
+  // a sound system: every value of the surface is finite
+  const std::string file = std::string(SYNTUNE_SOURCE_DIR) + "/experiments/robot2dof/afintsc.json";
+  ASSERT_EQ(run_cli("fuzzy surface " + file + " --grid 21 -o " + out.string()).status, 0);
+  const std::string csv = lower(read_text(out / "surface.csv"));
+  EXPECT_EQ(csv.find("nan"), std::string::npos);
+  EXPECT_EQ(csv.find("inf"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(FuzzyCommands, Type1EvalPrintsThePrincipalFiring) {
+  const std::string file =
+      std::string(SYNTUNE_SOURCE_DIR) + "/experiments/robot2dof/fintsc_type1.json";
+  const Cli r = run_cli("fuzzy eval " + file + " --e 0.1 --de 0.3");
+  ASSERT_EQ(r.status, 0) << r.output;
+  ASSERT_NE(r.output.find("f_type1"), std::string::npos) << r.output;
+
+  // the firing the type-1 system uses: each rule's t-norm of the principal MFs
+  const nlohmann::json doc = read_json_file(file);
+  JsonObject mu(doc["controller"]["mu"], "fintsc_type1.json", "controller.mu");
+  (void)mu.get("type");
+  const Type1FuzzySystem t1(load_rule_base(mu));
+  const FuzzyEvaluation ev = t1.evaluate_detail(0.1, 0.3);
+  std::istringstream lines(r.output);
+  std::string line;
+  int checked = 0;
+  while (std::getline(lines, line)) {
+    std::istringstream row(line);
+    int rule = 0;
+    std::string e, de, then;
+    double f = 0.0;
+    if (!(row >> rule >> e >> de >> then >> f) || rule < 1 || rule > ev.rules) continue;
+    EXPECT_NEAR(f, ev.lower[rule - 1], 1e-5 * ev.lower[rule - 1] + 1e-300) << line;
+    ++checked;
+  }
+  EXPECT_EQ(checked, ev.rules) << r.output;
+}
+
+TEST(FuzzyCommands, ReducerOnAType1MuIsRefusedEverywhereAlike) {
+  const fs::path dir = fresh_dir("reducer");
+  nlohmann::json doc =
+      read_json_file(std::string(SYNTUNE_SOURCE_DIR) + "/experiments/robot2dof/fintsc_type1.json");
+  doc["controller"]["mu"]["reducer"] = "km";
+  const fs::path file = dir / "t1.json";
+  std::ofstream(file) << doc.dump(2);
+  const std::string message = "unknown key 'controller.mu.reducer'";
+  for (const std::string& cmd :
+       {"simulate " + file.string() + " -o " + (dir / "o").string(), "fuzzy eval " + file.string(),
+        "fuzzy surface " + file.string() + " -o " + (dir / "f").string()}) {
+    const Cli r = run_cli(cmd);
+    EXPECT_EQ(r.status, 2) << cmd << ": " << r.output;
+    EXPECT_NE(r.output.find(message), std::string::npos) << cmd << ": " << r.output;
+  }
+  EXPECT_EQ(run_cli("validate " + file.string()).status, 2);
+  EXPECT_FALSE(fs::exists(dir / "o"));
+  EXPECT_FALSE(fs::exists(dir / "f"));
+
+  // on an it2 µ every command accepts it
+  const std::string it2 = std::string(SYNTUNE_SOURCE_DIR) + "/experiments/robot2dof/afintsc.json";
+  ASSERT_TRUE(read_json_file(it2)["controller"]["mu"].contains("reducer"));
+  EXPECT_EQ(run_cli("fuzzy eval " + it2).status, 0);
+  EXPECT_EQ(run_cli("validate " + it2).status, 0);
+  EXPECT_EQ(run_cli("simulate " + it2 + " -q --no-trace -o " + (dir / "o2").string()).status, 0);
+  fs::remove_all(dir);
+}
