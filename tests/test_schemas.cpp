@@ -270,11 +270,11 @@ TEST(Schemas, EveryShippedFileMatchesItsSchema) {
   const Outcome r = schema_check(files);  // also checks the schemas against the meta-schema
   EXPECT_EQ(r.status, 0) << r.output;
   for (const fs::path& f : files) {
-    const bool tuning = f.filename().string().rfind("tune_", 0) == 0;
-    EXPECT_TRUE(any_line_starts(lines_about(r.output, f),
-                                tuning ? "valid tuning file" : "valid experiment file"))
-        << f << "\n"
-        << r.output;
+    const json doc = read(f);
+    const char* expected = doc.contains("syntune_tuning")    ? "valid tuning file"
+                           : doc.contains("syntune_compare") ? "valid comparison file"
+                                                             : "valid experiment file";
+    EXPECT_TRUE(any_line_starts(lines_about(r.output, f), expected)) << f << "\n" << r.output;
   }
 }
 
@@ -284,7 +284,7 @@ TEST(Schemas, ResolvedExperimentsMatchTheSchema) {
   const fs::path dir = fresh_dir("resolved");
   std::vector<fs::path> resolved;
   for (const fs::path& f : shipped_files()) {
-    if (read(f).contains("syntune_tuning")) continue;
+    if (!read(f).contains("syntune_experiment")) continue;  // tuning, comparison files
     const fs::path out = dir / f.filename();
     const Outcome r = syntune("resolve " + quoted(f));
     ASSERT_EQ(r.status, 0) << f << ": " << r.output;

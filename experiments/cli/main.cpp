@@ -5,6 +5,8 @@
 //                [--seed S] [--resume DIR]     tune gains; writes gains.json and a report
 //   syntune fuzzy eval FILE.json --e 0.1 --de 0.2    firing intervals, yl, yr, µ per reducer
 //   syntune fuzzy surface FILE.json [--plot]         µ(|e|, |ė|) for IT2 and type-1, MFs
+//   syntune compare FILE.json [-o DIR] [--budget N] [--seeds K] [--threads N] [--smoke]
+//                                   tune every variant alike, report on held-out scenarios
 //   syntune resolve FILE.json       the experiment with every default written out
 //   syntune validate FILE.json      every problem of an experiment/tuning/gains file
 //   syntune plants                  list the built-in plants and their parameters
@@ -33,6 +35,7 @@
 #include <sstream>
 #include <vector>
 
+#include "compare_command.hpp"
 #include "fuzzy_commands.hpp"
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
@@ -405,6 +408,9 @@ int main(int argc, char** argv) {
       "validate", "check an experiment, tuning, gains or comparison file without running it");
   validate_cmd->add_option("file", validate_path, "the file (JSON)")->required();
 
+  cli::CompareArgs compare;
+  cli::add_compare_subcommand(app, compare);
+
   app.add_subcommand("plants", "list the built-in plants and their parameters");
   app.add_subcommand("default-experiment", "print the embedded default experiment (JSON)");
 
@@ -438,6 +444,10 @@ int main(int argc, char** argv) {
           resolve_file.empty() ? load_default_experiment() : load_experiment_file(resolve_file);
       std::cout << ex.resolved.dump(2) << "\n";
       return 0;
+    }
+    if (app.got_subcommand("compare")) {
+      install_stop_handlers();
+      return cli::compare_command(compare, &g_stop);
     }
     if (app.got_subcommand("validate"))
       return cli::validate_file(validate_path, std::cout, std::cerr);

@@ -675,8 +675,9 @@ void check_compare(const json& doc, const std::string& source, const fs::path& d
     report.add("", std::string("expected an object, got ") + json_type_name(doc));
     return;
   }
-  const std::vector<std::string> keys = {"budget", "description",     "holdout", "name",
-                                         "seeds",  "syntune_compare", "threads", "variants"};
+  const std::vector<std::string> keys = {"budget",  "description", "holdout",         "name",
+                                         "seeds",   "smoke",       "syntune_compare", "threads",
+                                         "untuned", "variants"};
   for (auto it = doc.begin(); it != doc.end(); ++it) {
     if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
       report.add(it.key(), "unknown key (allowed here: " + allowed_list(keys) + ")");
