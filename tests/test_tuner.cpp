@@ -172,7 +172,8 @@ TEST(ExperimentObjective, DivergingAndRefusedCandidatesArePenalisedNotFatal) {
       {"parameters",
        {{{"path", "controller.mu.inputs.e.sets[0].sigma[0]"}, {"min", 0.1}, {"max", 0.24}},
         {{"path", "controller.mu.inputs.e.sets[0].sigma[1]"}, {"min", 0.16}, {"max", 0.3}}}},
-      {"optimiser", {{"budget", 30}}}};
+      // DIRECT's trisection reaches the corner where sigma_lo > sigma_hi
+      {"optimiser", {{"pipeline", "single"}, {"algorithm", "GN_DIRECT_L"}, {"budget", 60}}}};
   const TuningSpec fs_spec = spec_of(fuzzy);
   const ExperimentObjective fobj(fs_spec, fs_spec.scenarios);
   const Evaluation refused = fobj.evaluate(std::vector<double>{0.24, 0.16}, INFINITY);

@@ -28,5 +28,6 @@ syntune_add_library(syntune_tuner tuner
     src/tuning_job.cpp
     src/tuning_spec.cpp
     src/comparison.cpp
+    src/reproduction.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/default_tuning.cpp
   DEPENDS syntune::experiment NLopt::nlopt Ceres::ceres TBB::tbb)

@@ -128,6 +128,38 @@ std::string format_cost(double cost) {
 
 }  // namespace
 
+PortfolioPlan plan_portfolio(const Objective& objective, const PortfolioOptions& options,
+                             std::int64_t used) {
+  PortfolioPlan plan;
+  const auto spe = static_cast<std::int64_t>(objective.simulations_per_evaluation());
+  const auto p = static_cast<std::int64_t>(objective.dimension());
+  const std::int64_t left = std::max<std::int64_t>(options.budget - used, 0);
+  plan.global_budget = std::min<std::int64_t>(
+      static_cast<std::int64_t>(
+          std::floor(options.global_share * static_cast<double>(options.budget))),
+      left);
+  // a polish needs at least one Jacobian (2p + 1 evaluations) and a step; the budget of
+  // polishes that cannot afford one goes to the global stage
+  const std::int64_t polish_left = left - plan.global_budget;
+  const std::int64_t per_polish_minimum = (2 * p + 2) * spe;
+  plan.polish_count = static_cast<int>(std::min<std::int64_t>(
+      options.polish_count, per_polish_minimum > 0 ? polish_left / per_polish_minimum : 0));
+  if (plan.polish_count == 0) plan.global_budget = left;
+  // a racer needs p + 1 evaluations to be judged; the racers that a small budget cannot
+  // afford are dropped from the end of the list
+  const std::size_t listed =
+      options.global_algorithms.size() * static_cast<std::size_t>(options.seeds_per_algorithm);
+  plan.continues = options.race_share < 1.0;
+  const double race_budget =
+      (plan.continues ? options.race_share : 1.0) * static_cast<double>(plan.global_budget);
+  const auto affordable = static_cast<std::size_t>(
+      std::floor(race_budget / static_cast<double>(std::max<std::int64_t>((p + 1) * spe, 1))));
+  plan.racers = std::clamp<std::size_t>(affordable, 1, listed);
+  plan.per_racer =
+      static_cast<std::int64_t>(std::floor(race_budget / static_cast<double>(plan.racers)));
+  return plan;
+}
+
 const SearchOutcome& PolishRun::outcome() const {
   return std::visit([](const auto& r) -> const SearchOutcome& { return r; }, result);
 }
@@ -194,16 +226,12 @@ PortfolioResult run_portfolio(const Objective& objective, EvaluationBackend& bac
   // ---- stage 1: global searches race concurrently with fixed equal budgets; then the
   // winner continues with the rest of the stage's budget (replaying its race for free)
   const std::size_t seeds = static_cast<std::size_t>(options.seeds_per_algorithm);
-  const std::size_t racers = options.global_algorithms.size() * seeds;
-  const bool continues = options.race_share < 1.0;
+  const PortfolioPlan plan = plan_portfolio(objective, options, used);
+  const std::size_t racers = plan.racers;
+  const bool continues = plan.continues;
   const std::size_t searches = racers + (continues ? 1 : 0);
-  const auto global_total = std::min<std::int64_t>(
-      static_cast<std::int64_t>(
-          std::floor(options.global_share * static_cast<double>(options.budget))),
-      options.budget - used);
-  const std::int64_t per_search = static_cast<std::int64_t>(
-      std::floor((continues ? options.race_share : 1.0) * static_cast<double>(global_total) /
-                 static_cast<double>(racers)));
+  const std::int64_t global_total = plan.global_budget;
+  const std::int64_t per_search = plan.per_racer;
   result.global.resize(searches);
   std::vector<std::vector<PoolEntry>> pools(searches);
   std::vector<std::unique_ptr<MemoObjective>> memos(racers);
@@ -275,7 +303,7 @@ PortfolioResult run_portfolio(const Objective& objective, EvaluationBackend& bac
   std::sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) {
     return std::tie(a.cost, a.order, a.sequence) < std::tie(b.cost, b.order, b.sequence);
   });
-  const auto wanted = static_cast<std::size_t>(options.polish_count);
+  const auto wanted = static_cast<std::size_t>(plan.polish_count);
   for (const auto& r : ranked) {
     if (result.candidates.size() >= wanted) break;
     const bool distinct =

@@ -275,11 +275,13 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   // the start (the experiment's values, or a warm start's) is always a candidate, so a
   // job never returns gains worse than those it started from
   po.start = spec.space.to_internal(spec.warm_start ? *spec.warm_start : spec.space.start_values());
-  const std::size_t global_count =
-      opt.pipeline == "single"
-          ? 1
-          : po.global_algorithms.size() * static_cast<std::size_t>(po.seeds_per_algorithm) +
-                (po.race_share < 1.0 ? 1 : 0);
+  // search indices below global_count are the global stage (racers and continuation)
+  const std::size_t global_count = [&] {
+    if (opt.pipeline == "single") return std::size_t{1};
+    const PortfolioPlan plan =
+        plan_portfolio(objective, po, po.start ? objective.simulations_per_evaluation() : 0);
+    return plan.racers + (plan.continues ? 1 : 0);
+  }();
   po.observer = [&](const EvaluationRecord& r) {
     // a continued search replays its race from memory: those calls ran no simulation
     // and are already in the file under the race's search

@@ -289,11 +289,16 @@ TuningSpec load_tuning(const json& document, const std::string& source,
     if (!w->is_string())
       throw InputError(root.where("warm_start") + ": expected a gains file path");
     const std::filesystem::path p = directory / w->get<std::string>();
-    const json gains = read_json_file(p);
-    const json applied = apply_gains(spec.base, spec.base_source, gains, p.filename().string());
-    const Experiment warm = load_experiment(applied, p.filename().string());
-    json expanded = warm.resolved;
-    ParameterSpace probe(spec.space.parameters(), expanded, spec.channels, source);
+    // errors about the gains file name it; the prefix says which key of this file led there
+    json expanded;
+    try {
+      const json gains = read_json_file(p);
+      const json applied = apply_gains(spec.base, spec.base_source, gains, p.filename().string());
+      expanded = load_experiment(applied, p.filename().string()).resolved;
+      ParameterSpace probe(spec.space.parameters(), expanded, spec.channels, source);
+    } catch (const InputError& e) {
+      throw InputError(root.where("warm_start") + ": " + e.what());
+    }
     std::vector<double> values;
     for (std::size_t i = 0; i < spec.space.size(); ++i) {
       const TunedParameter& tp = spec.space.parameters()[i];

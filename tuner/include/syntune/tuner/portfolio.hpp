@@ -56,8 +56,8 @@ namespace syntune::tuner {
 
 struct PortfolioOptions {
   /// Stage 1 searches, NLopt names (global ones; a local name runs from the start point).
-  std::vector<std::string> global_algorithms = {"GN_DIRECT_L", "GN_CRS2_LM", "G_MLSL_LDS",
-                                                "LN_NELDERMEAD"};
+  std::vector<std::string> global_algorithms = {"LN_NELDERMEAD", "GN_DIRECT_L", "GN_CRS2_LM",
+                                                "G_MLSL_LDS"};
   /// Independent runs of each algorithm (different seeds), ≥ 1.
   int seeds_per_algorithm = 1;
   /// Share of the budget for stage 1, in (0, 1].
@@ -127,6 +127,25 @@ struct PortfolioResult {
   /// One line per search and the overall best.
   std::string brief_report() const;
 };
+
+/// How run_portfolio splits a budget (decided before any search runs):
+///  - global_budget: global_share × budget, or all of what is left when not even one
+///    polish can afford a Jacobian and a step ((2p + 2) evaluations);
+///  - polish_count: at most options.polish_count, only as many as can afford that;
+///  - racers: the first entries of the algorithm list (× seeds) that can each afford
+///    p + 1 evaluations of the race's share, at least one;
+///  - per_racer: the race's share split evenly among them.
+/// Search indices: racers 0..racers−1, the continuation `racers` (when continues), then
+/// the polishes.
+struct PortfolioPlan {
+  std::int64_t global_budget = 0;
+  int polish_count = 0;
+  std::size_t racers = 0;
+  std::int64_t per_racer = 0;
+  bool continues = false;
+};
+PortfolioPlan plan_portfolio(const Objective& objective, const PortfolioOptions& options,
+                             std::int64_t used);
 
 /// Runs the pipeline; searches and polishes run on the calling thread's task arena.
 /// @throws std::invalid_argument from options.validate().
