@@ -38,6 +38,11 @@ syntune_add_test(test_tuning_plots test_tuning_plots.cpp)
 syntune_add_test(test_compare test_compare.cpp)
 target_link_libraries(test_compare PRIVATE syntune::tuner)
 add_dependencies(test_compare syntune)
+# syntune reproduce: every experiments/paper/ file in smoke mode (the CI check), report.html
+# parsed, the report writer on a synthetic report, the loader's errors.
+syntune_add_test(test_reproduce test_reproduce.cpp)
+target_link_libraries(test_reproduce PRIVATE syntune::tuner)
+add_dependencies(test_reproduce syntune)
 # The JSON Schemas (experiments/schema/) against the loaders and `syntune validate`; the
 # schemas are checked by python3-jsonschema (skipped where it is missing).
 syntune_add_test(test_schemas test_schemas.cpp)

@@ -271,9 +271,11 @@ TEST(Schemas, EveryShippedFileMatchesItsSchema) {
   EXPECT_EQ(r.status, 0) << r.output;
   for (const fs::path& f : files) {
     const json doc = read(f);
-    const char* expected = doc.contains("syntune_tuning")    ? "valid tuning file"
-                           : doc.contains("syntune_compare") ? "valid comparison file"
-                                                             : "valid experiment file";
+    const char* expected = doc.contains("syntune_tuning")      ? "valid tuning file"
+                           : doc.contains("syntune_compare")   ? "valid comparison file"
+                           : doc.contains("syntune_reproduce") ? "valid reproduction file"
+                           : doc.contains("syntune_gains")     ? "valid gains file"
+                                                               : "valid experiment file";
     EXPECT_TRUE(any_line_starts(lines_about(r.output, f), expected)) << f << "\n" << r.output;
   }
 }

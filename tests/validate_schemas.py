@@ -30,9 +30,10 @@ SCHEMAS = {
     "tuning": "tuning.schema.json",
     "gains": "gains.schema.json",
     "comparison": "compare.schema.json",
+    "reproduction": "reproduce.schema.json",
 }
 VERSION_KEYS = [("syntune_tuning", "tuning"), ("syntune_gains", "gains"),
-                ("syntune_compare", "comparison")]
+                ("syntune_compare", "comparison"), ("syntune_reproduce", "reproduction")]
 
 
 def load_schemas(folder):

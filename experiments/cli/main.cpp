@@ -7,6 +7,8 @@
 //   syntune fuzzy surface FILE.json [--plot]         µ(|e|, |ė|) for IT2 and type-1, MFs
 //   syntune compare FILE.json [-o DIR] [--budget N] [--seeds K] [--threads N] [--smoke]
 //                                   tune every variant alike, report on held-out scenarios
+//   syntune reproduce [NAME | all] [-o DIR] [--retune] [--smoke]
+//                                   the paper's tables and figures, with a claims list
 //   syntune resolve FILE.json       the experiment with every default written out
 //   syntune validate FILE.json      every problem of an experiment/tuning/gains file
 //   syntune plants                  list the built-in plants and their parameters
@@ -37,6 +39,7 @@
 
 #include "compare_command.hpp"
 #include "fuzzy_commands.hpp"
+#include "reproduce_command.hpp"
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
 #include "syntune/experiment/folder_lock.hpp"
@@ -410,6 +413,8 @@ int main(int argc, char** argv) {
 
   cli::CompareArgs compare;
   cli::add_compare_subcommand(app, compare);
+  cli::ReproduceArgs reproduce;
+  cli::add_reproduce_subcommand(app, reproduce);
 
   app.add_subcommand("plants", "list the built-in plants and their parameters");
   app.add_subcommand("default-experiment", "print the embedded default experiment (JSON)");
@@ -448,6 +453,10 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("compare")) {
       install_stop_handlers();
       return cli::compare_command(compare, &g_stop);
+    }
+    if (app.got_subcommand("reproduce")) {
+      install_stop_handlers();
+      return cli::reproduce_command(reproduce, &g_stop);
     }
     if (app.got_subcommand("validate"))
       return cli::validate_file(validate_path, std::cout, std::cerr);

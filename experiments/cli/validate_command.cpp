@@ -19,6 +19,7 @@
 #include "syntune/experiment/experiment.hpp"
 #include "syntune/experiment/json_reader.hpp"
 #include "syntune/tuner/gains_file.hpp"
+#include "syntune/tuner/reproduction.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 
 namespace syntune::cli {
@@ -782,6 +783,7 @@ std::string format_of(const json& doc) {
     if (doc.contains("syntune_tuning")) return "tuning";
     if (doc.contains("syntune_gains")) return "gains";
     if (doc.contains("syntune_compare")) return "comparison";
+    if (doc.contains("syntune_reproduce")) return "reproduction";
   }
   return "experiment";
 }
@@ -801,6 +803,13 @@ int validate_file(const std::string& path, std::ostream& out, std::ostream& err)
       check_gains(doc, path, report);
     } else if (format == "comparison") {
       check_compare(doc, path, dir, report);
+    } else if (format == "reproduction") {
+      try {
+        (void)tuner::load_reproduction(doc, path, dir);
+      } catch (const InputError& e) {
+        const std::string m = e.what();
+        report.add("", starts_with(m, path + ": ") ? m.substr(path.size() + 2) : m);
+      }
     } else {
       check_experiment(doc, path, report);
     }

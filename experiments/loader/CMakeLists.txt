@@ -14,5 +14,6 @@ syntune_add_library(syntune_experiment experiment
     src/report.cpp
     src/tuning_plots.cpp
     src/html_report.cpp
+    src/reproduction_report.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/default_experiment.cpp
   DEPENDS syntune::core syntune::plants nlohmann_json::nlohmann_json)

@@ -320,7 +320,7 @@ bool plot_script(std::ostringstream& gp, const std::string& png, const std::stri
       }
       drawn.push_back(&s);
     }
-    const std::string what = kind == "tracking" ? "" : kind == "control" ? "u: " : "mu: ";
+    const std::string what = kind == "tracking" ? "" : kind == "control" ? "" : "mu: ";
     gp << "set ylabel " << gnuplot_string(what + channel_names[j]) << " noenhanced\n";
     if (drawn.empty()) {
       gp << "set label 1 'no data' at graph 0.5, graph 0.5 center\nset yrange [-1:1]\n"
@@ -332,7 +332,12 @@ bool plot_script(std::ostringstream& gp, const std::string& png, const std::stri
     gp << "set yrange [" << number(lo) << ":" << number(hi) << "]\nplot ";
     bool first = true;
     if (kind == "tracking") {
-      gp << gnuplot_string(drawn.front()->file) << " skip 1 using 1:" << (3 + 4 * j)
+      // the reference from the run that lasted longest (a diverged run's trace stops early)
+      const PlotSeries* longest = *std::max_element(
+          drawn.begin(), drawn.end(), [](const PlotSeries* a, const PlotSeries* b) {
+            return a->series->t.back() < b->series->t.back();
+          });
+      gp << gnuplot_string(longest->file) << " skip 1 using 1:" << (3 + 4 * j)
          << " with lines lw 2 dt 2 lc rgb 'black' title 'reference'";
       first = false;
     }
@@ -353,7 +358,20 @@ bool plot_script(std::ostringstream& gp, const std::string& png, const std::stri
 struct CheckResult {
   std::string claim, evidence, figure;
   int verdict = -1;  ///< 1 holds, 0 does not hold, -1 undecided
+  bool tuned = false;
 };
+
+// "lower" means lower by more than 1 %: a difference in the fourth digit is no difference.
+constexpr double kMargin = 0.01;
+
+// A value in a check's evidence: +inf is a run that did not complete.
+std::string fmt_check(double v) {
+  if (std::isinf(v) && v > 0) return "inf (did not complete)";
+  return fmt(v);
+}
+std::string fmt_growth(double v) {
+  return (v >= 0 ? "+" : "") + fmt_check(v);
+}
 
 std::string gains_phrase(bool tuned) {
   return tuned ? "syntune's tuned gains" : "the paper's gains";
@@ -820,6 +838,7 @@ ReproductionResult run_reproduction(const std::vector<ReproductionSpec>& specs,
         CheckResult cr;
         cr.claim = c.claim;
         cr.figure = s.paper_ref;
+        cr.tuned = tuned != 0;
         const std::string label = [&] {
           const auto L = [&](std::size_t i) { return s.rows[i].label; };
           const std::string m = metric_label(c.metric);
@@ -865,12 +884,12 @@ ReproductionResult run_reproduction(const std::vector<ReproductionSpec>& specs,
             const double a = V(c.rows[0], j);
             double best_other = kInf;
             for (std::size_t i : c.than) best_other = std::min(best_other, V(i, j));
-            detail << fmt(a) << " vs " << fmt(best_other);
-            holds = holds && a < best_other;
+            detail << fmt_check(a) << " vs " << fmt_check(best_other);
+            holds = holds && a < (1.0 - kMargin) * best_other;
           } else if (c.kind == "growth_lower") {
             const double ga = V(c.rows[1], j) - V(c.rows[0], j);
             const double gb = V(c.than[1], j) - V(c.than[0], j);
-            detail << "+" << fmt(ga) << " vs +" << fmt(gb);
+            detail << fmt_growth(ga) << " vs " << fmt_growth(gb);
             holds = holds && (ga < gb || (std::isnan(gb) && std::isfinite(ga)));
           } else if (c.kind == "spread") {
             double lo = kInf, hi = 0.0;
@@ -878,14 +897,16 @@ ReproductionResult run_reproduction(const std::vector<ReproductionSpec>& specs,
               lo = std::min(lo, V(i, j));
               hi = std::max(hi, V(i, j));
             }
-            detail << "from " << fmt(lo) << " to " << fmt(hi);
+            detail << "from " << fmt_check(lo) << " to " << fmt_check(hi);
             holds = holds || (lo > 0 && hi >= c.ratio * lo);
           } else {  // converges
             bool all = true;
             for (std::size_t i : c.rows) {
               const RunOutcome& r = outcome(si, i, tuned != 0);
               const double tc = checked_value(r, "convergence_time", j);
-              detail << (i == c.rows.front() ? "" : ", ") << fmt(tc);
+              detail << (i == c.rows.front() ? "" : ", ")
+                     << (r.completed() && !std::isfinite(tc) ? std::string("never")
+                                                             : fmt_check(tc));
               all = all && std::isfinite(tc);
             }
             holds = holds && all;
@@ -961,37 +982,41 @@ ReproductionResult run_reproduction(const std::vector<ReproductionSpec>& specs,
     ReproductionClaim claim;
     claim.id = ct.id;
     claim.claim = ct.text;
-    int held = 0, failed = 0;
+    int held[2] = {0, 0}, failed[2] = {0, 0};
     for (const CheckResult& c : checks) {
       if (c.claim != ct.id) continue;
       claim.evidence.push_back(c.evidence);
       if (std::find(claim.figures.begin(), claim.figures.end(), c.figure) == claim.figures.end()) {
         claim.figures.push_back(c.figure);
       }
-      held += c.verdict == 1;
-      failed += c.verdict == 0;
+      held[c.tuned] += c.verdict == 1;
+      failed[c.tuned] += c.verdict == 0;
     }
-    const int decided = held + failed;
+    // The verdict is the paper's claim under the paper's settings: its printed gains. The
+    // tuned gains' checks are reported beside it.
+    const auto count = [&](int k, const std::string& what) {
+      const int n = held[k] + failed[k];
+      if (n == 0) return "no check with " + what;
+      return std::to_string(held[k]) + " of " + std::to_string(n) + " checks hold with " + what;
+    };
+    const std::string counts =
+        count(0, "the paper's gains") + "; " + count(1, "syntune's tuned gains");
     if (ct.id == "finite_time") {
       claim.verdict = ClaimVerdict::cannot_be_checked;
       claim.summary =
-          "A simulation can only show that |e| enters a band and stays there (" +
-          std::to_string(held) + " of " + std::to_string(decided) +
-          " runs checked do); it cannot prove finite-time arithmetic, and near e = 0 the linear "
-          "term of the manifold dominates (all αi > 1), so the last approach is asymptotic, not "
-          "finite-time (errata notes).";
-    } else if (decided == 0) {
+          "A simulation can only show that |e| enters its band and stays there (" + counts +
+          "); it cannot prove finite-time arithmetic, and near e = 0 the linear term of the "
+          "manifold dominates (all αi > 1), so the last approach is asymptotic, not finite-time "
+          "(errata notes).";
+    } else if (held[0] + failed[0] == 0) {
       claim.verdict = ClaimVerdict::cannot_be_checked;
-      claim.summary = "no check could be decided (runs missing or interrupted).";
-    } else if (failed == 0) {
+      claim.summary = "no check with the paper's gains could be decided (" + counts + ").";
+    } else if (failed[0] == 0) {
       claim.verdict = ClaimVerdict::holds;
-      claim.summary = "every one of the " + std::to_string(decided) + " checks holds.";
+      claim.summary = counts + ".";
     } else {
       claim.verdict = ClaimVerdict::does_not_hold;
-      claim.summary = held == 0
-                          ? "none of the " + std::to_string(decided) + " checks holds."
-                          : "only " + std::to_string(held) + " of the " + std::to_string(decided) +
-                                " checks hold: not in general, see the evidence.";
+      claim.summary = counts + ".";
     }
     report.claims.push_back(std::move(claim));
   }

@@ -29,13 +29,18 @@
 // row's patches (so a patch that fixes µ, as Fig. 5 does, applies to the tuned gains too).
 //
 // Check kinds (each decides part of a claim):
-//   lower         metric(row) < metric(than) on every channel
-//   lowest        metric(row) < metric(r) for every r in "among", on every channel
+//   lower         metric(row) < 0.99·metric(than) on every channel (1 % is the least difference)
+//   lowest        metric(row) < 0.99·metric(r) for every r in "among", on every channel
 //   growth_lower  rows [first, last] vs than [first, last]: the metric grows less from first to
 //                 last on every channel (a run that diverges counts as +inf)
 //   spread        over "among", max/min of the metric ≥ "ratio" (default 1.5) on some channel
 //   converges     every run in "rows" completes and every channel enters its band for good
-// Claims: smoother, robust, it2_better, mu_matters, finite_time (see claim_texts()).
+// Claims: smoother, robust, it2_better, mu_matters, finite_time (see claim_texts()). A
+// claim's verdict is decided by its checks with the paper's gains (the claim as the paper
+// makes it): holds if all hold, does not hold if any fails, cannot be checked if none could
+// be decided; the tuned gains' checks are counted in its summary. finite_time is always
+// "cannot be checked": a simulation shows entry into a band, not finite-time arithmetic.
+// A run that diverges counts as +inf in every check.
 //
 // Tuned gains are shipped next to the reproduction files: gains/NAME.gains.json is the
 // gains.json of `syntune tune gains/tune_NAME.json`. With `retune`, each tuning file that a

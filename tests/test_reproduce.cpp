@@ -1,0 +1,380 @@
+// syntune reproduce: every reproduction file of experiments/paper/ loads and runs in smoke
+// mode (the CI check), report.html parses with every image embedded and the expected table
+// rows, the report writer on a synthetic report (hostile text, a missing plot, bad ids), the
+// loader's errors, and the errata's finding that Fig. 5's µ = 10 diverges at once.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "syntune/core/errors.hpp"
+#include "syntune/experiment/reproduction_report.hpp"
+#include "syntune/tuner/reproduction.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace syntune;
+using namespace syntune::tuner;
+
+namespace {
+
+const fs::path kSource = SYNTUNE_SOURCE_DIR;
+const fs::path kPaper = kSource / "experiments" / "paper";
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() /
+                     ("syntune_test_reproduce_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+struct Outcome {
+  int status;
+  std::string output;
+};
+
+Outcome run(const std::string& command, const fs::path& log) {
+  const int s = std::system((command + " >'" + log.string() + "' 2>&1").c_str());
+  return {WIFEXITED(s) ? WEXITSTATUS(s) : -1, read_text(log)};
+}
+
+bool have_python() {
+  return std::system("python3 -c 'import html.parser' >/dev/null 2>&1") == 0;
+}
+
+// The same independent check as tests/test_compare.cpp: Python's html.parser, every element
+// closed in order, every <img> a decodable base64 PNG data: URI, <tbody> rows per table id.
+constexpr const char* kHtmlCheck = R"PY(
+import base64, sys
+from html.parser import HTMLParser
+VOID = {"area","base","br","col","embed","hr","img","input","link","meta","source","track","wbr"}
+class P(HTMLParser):
+    def __init__(self):
+        super().__init__(convert_charrefs=True)
+        self.stack, self.errors, self.tables, self.table, self.body, self.images = [], [], {}, None, False, 0
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "img":
+            src = a.get("src", "")
+            if not src.startswith("data:image/png;base64,"):
+                self.errors.append("image not embedded: " + src[:60])
+            else:
+                try:
+                    base64.b64decode(src.split(",", 1)[1], validate=True)
+                except Exception as e:
+                    self.errors.append("bad base64: %s" % e)
+            self.images += 1
+        if tag in VOID:
+            return
+        self.stack.append(tag)
+        if tag == "table":
+            self.table = a.get("id", "?"); self.tables[self.table] = 0
+        if tag == "tbody":
+            self.body = True
+        if tag == "tr" and self.body and self.table:
+            self.tables[self.table] += 1
+    def handle_endtag(self, tag):
+        if tag in VOID:
+            return
+        if not self.stack or self.stack[-1] != tag:
+            self.errors.append("unbalanced </%s> (open: %s)" % (tag, self.stack[-3:]))
+            return
+        self.stack.pop()
+        if tag == "tbody": self.body = False
+        if tag == "table": self.table = None
+    def handle_data(self, data):
+        if self.stack and self.stack[-1] == "script":
+            self.errors.append("a script element")
+p = P()
+p.feed(open(sys.argv[1], encoding="utf-8").read())
+p.close()
+if p.stack: p.errors.append("unclosed: %s" % p.stack)
+for k, v in p.tables.items(): print("table", k, v)
+print("images", p.images)
+for e in p.errors: print("ERROR", e)
+sys.exit(1 if p.errors else 0)
+)PY";
+
+struct HtmlFacts {
+  bool ok = false;
+  std::map<std::string, int> rows;
+  int images = -1;
+  std::string output;
+};
+
+HtmlFacts check_html(const fs::path& html, const fs::path& dir) {
+  const fs::path script = dir / "check_html.py";
+  std::ofstream(script) << kHtmlCheck;
+  const Outcome r = run("python3 '" + script.string() + "' '" + html.string() + "'", dir / "log");
+  HtmlFacts f;
+  f.ok = r.status == 0;
+  f.output = r.output;
+  std::istringstream in(r.output);
+  std::string word;
+  while (in >> word) {
+    if (word == "table") {
+      std::string id;
+      int n = 0;
+      in >> id >> n;
+      f.rows[id] = n;
+    } else if (word == "images") {
+      in >> f.images;
+    }
+  }
+  return f;
+}
+
+std::vector<ReproductionSpec> all_specs() {
+  std::vector<ReproductionSpec> specs;
+  for (const fs::path& f : reproduction_files(kPaper)) specs.push_back(load_reproduction_file(f));
+  return specs;
+}
+
+std::size_t channel_count(const ReproductionSpec& s) {
+  return s.name.rfind("arm_", 0) == 0 ? 2 : 1;  // the arm has two joints, the actuator one
+}
+
+const ReproductionTable* table(const ReproductionReport& r, const std::string& id) {
+  for (const auto& s : r.sections) {
+    for (const auto& t : s.tables) {
+      if (t.id == id) return &t;
+    }
+  }
+  return nullptr;
+}
+
+json minimal(const std::string& label = "a") {
+  return {{"syntune_reproduce", 1},
+          {"paper", "Table 0"},
+          {"rows", json::array({{{"label", label}, {"experiment", "../robot2dof/ntsmc.json"}}})}};
+}
+
+}  // namespace
+
+TEST(Reproduce, EveryPaperResultHasAFileAndEveryGainsFileItsTuningFile) {
+  const std::vector<ReproductionSpec> specs = all_specs();
+  std::vector<std::string> names;
+  for (const auto& s : specs) names.push_back(s.name);
+  for (const char* n : {"arm_table3", "arm_fig5", "arm_table4", "arm_table5", "hyd_table7",
+                        "hyd_fig12", "hyd_table8", "hyd_table9"}) {
+    EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
+  }
+  for (const auto& s : specs) {
+    EXPECT_FALSE(s.choices.empty()) << s.name << ": the unstated settings are written down";
+    EXPECT_FALSE(s.checks.empty()) << s.name;
+    for (const auto& r : s.rows) {
+      ASSERT_TRUE(r.gains.has_value()) << s.name << " " << r.label;
+      EXPECT_TRUE(fs::is_regular_file(*r.gains)) << *r.gains;
+      EXPECT_TRUE(fs::is_regular_file(tuning_file_for(*r.gains))) << tuning_file_for(*r.gains);
+    }
+  }
+  EXPECT_EQ(tuning_file_for("gains/arm_afintsc.gains.json"),
+            fs::path("gains/tune_arm_afintsc.json"));
+}
+
+TEST(Reproduce, SmokeModeRunsEveryFileAndTheReportParses) {
+  const fs::path dir = fresh_dir("smoke");
+  const std::vector<ReproductionSpec> specs = all_specs();
+  ReproductionOptions options;
+  options.out_dir = dir / "out";
+  options.smoke = true;
+  const ReproductionResult r = run_reproduction(specs, options);
+  ASSERT_FALSE(r.interrupted);
+  ASSERT_EQ(r.report.sections.size(), specs.size());
+  std::size_t plots = 0;
+  for (const ReproductionSpec& s : specs) {
+    const std::size_t n = channel_count(s);
+    const ReproductionTable* metrics = table(r.report, s.name + "_metrics");
+    const ReproductionTable* runs = table(r.report, s.name + "_runs");
+    ASSERT_NE(metrics, nullptr) << s.name;
+    ASSERT_NE(runs, nullptr) << s.name;
+    EXPECT_EQ(metrics->rows.size(), s.rows.size() * s.metrics.size() * n) << s.name;
+    EXPECT_EQ(runs->rows.size(), 2 * s.rows.size()) << s.name;  // paper and tuned gains
+    for (const auto& row : runs->rows) {
+      EXPECT_NE(row[2], "input error") << s.name << " " << row[0] << ": " << row[4];
+    }
+    EXPECT_TRUE(fs::is_regular_file(dir / "out" / (s.name + "_metrics.csv")));
+    EXPECT_TRUE(fs::is_regular_file(dir / "out" / (s.name + "_runs.csv")));
+    for (const auto& section : r.report.sections) {
+      if (section.id == s.name) plots += section.plots.size();
+    }
+  }
+  EXPECT_EQ(r.report.claims.size(), claim_texts().size());
+  EXPECT_TRUE(fs::is_regular_file(dir / "out" / "claims.csv"));
+  EXPECT_NE(read_text(dir / "out" / "report.md").find("The paper's claims"), std::string::npos);
+  if (!have_python()) GTEST_SKIP() << "python3 is missing: report.html not parsed";
+  HtmlFacts f = check_html(dir / "out" / "report.html", dir);
+  EXPECT_TRUE(f.ok) << f.output;
+  EXPECT_EQ(f.images, static_cast<int>(plots)) << f.output;  // every plot embedded
+  EXPECT_GT(plots, 0u);
+  for (const ReproductionSpec& s : specs) {
+    EXPECT_EQ(f.rows[s.name + "_metrics"],
+              static_cast<int>(s.rows.size() * s.metrics.size() * channel_count(s)))
+        << s.name;
+    EXPECT_EQ(f.rows[s.name + "_runs"], static_cast<int>(2 * s.rows.size())) << s.name;
+  }
+  EXPECT_EQ(f.rows["claims"], static_cast<int>(claim_texts().size()));
+  fs::remove_all(dir);
+}
+
+TEST(Reproduce, Fig5MistunedMuDivergesAtOnceWithThePapersGains) {
+  // errata notes: the arm law diverges for µ >= 0.01; the paper's Fig. 5 (µ = 10) shows a
+  // slow convergence instead. Even the 1 s smoke horizon shows it.
+  const fs::path dir = fresh_dir("fig5");
+  ReproductionOptions options;
+  options.out_dir = dir / "out";
+  options.smoke = true;
+  options.plots = false;
+  const ReproductionResult r =
+      run_reproduction({load_reproduction_file(kPaper / "arm_fig5.json")}, options);
+  const ReproductionTable* runs = table(r.report, "arm_fig5_runs");
+  ASSERT_NE(runs, nullptr);
+  bool found = false;
+  for (const auto& row : runs->rows) {
+    if (row[0] == "FINTSC µ = 10" && row[1] == "paper") {
+      found = true;
+      EXPECT_EQ(row[2], "diverged");
+      EXPECT_LT(std::stod(row[3]), 0.1);
+      EXPECT_FALSE(row[4].empty());
+    }
+    if (row[0] == "FINTSC µ = 0.002") {
+      EXPECT_EQ(row[2], "completed") << row[1];
+    }
+  }
+  EXPECT_TRUE(found);
+  fs::remove_all(dir);
+}
+
+TEST(Reproduce, LoaderErrorsNameTheFileAndTheKey) {
+  const auto message = [](const json& doc) {
+    try {
+      load_reproduction(doc, "r.json", kPaper);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NO_THROW(load_reproduction(minimal(), "r.json", kPaper));
+  json d = minimal();
+  d["colour"] = 1;
+  EXPECT_NE(message(d).find("r.json.colour: unknown key"), std::string::npos) << message(d);
+  d = minimal();
+  d["syntune_reproduce"] = 2;
+  EXPECT_NE(message(d).find("syntune_reproduce"), std::string::npos);
+  d = minimal();
+  d["rows"].push_back(d["rows"][0]);
+  EXPECT_NE(message(d).find("used twice"), std::string::npos) << message(d);
+  d = minimal();
+  d["metrics"] = {"rmse_x"};
+  EXPECT_NE(message(d).find("unknown metric"), std::string::npos);
+  d = minimal();
+  d["checks"] = {{{"claim", "smoother"}, {"kind", "lower"}, {"row", "a"}, {"than", "b"}}};
+  EXPECT_NE(message(d).find("checks[0].than"), std::string::npos) << message(d);
+  d = minimal();
+  d["checks"] = {{{"claim", "faster"}, {"kind", "converges"}, {"rows", {"a"}}}};
+  EXPECT_NE(message(d).find("checks[0].claim"), std::string::npos);
+  d = minimal();
+  d["rows"][0]["gains"] = "gains/none.gains.json";
+  EXPECT_NE(message(d).find("no such file"), std::string::npos);
+  d = minimal();
+  d["rows"][0]["experiment"] = "missing.json";
+  EXPECT_NE(message(d).find("rows[0].experiment"), std::string::npos);
+  d = minimal();
+  d["plots"] = {{{"kind", "control"}, {"window", {2, 1}}}};
+  EXPECT_NE(message(d).find("plots[0].window"), std::string::npos);
+  d = minimal();
+  d["name"] = "../x";
+  EXPECT_NE(message(d).find("name"), std::string::npos);
+}
+
+TEST(ReproductionReport, SyntheticReportEscapesTextAndEmbedsOrFlagsPlots) {
+  const fs::path dir = fresh_dir("synthetic");
+  // a 1x1 PNG
+  const unsigned char png[] = {
+      0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a, 0x00, 0x00, 0x00, 0x0d, 0x49, 0x48,
+      0x44, 0x52, 0x00, 0x00, 0x00, 0x01, 0x00, 0x00, 0x00, 0x01, 0x08, 0x06, 0x00, 0x00,
+      0x00, 0x1f, 0x15, 0xc4, 0x89, 0x00, 0x00, 0x00, 0x0d, 0x49, 0x44, 0x41, 0x54, 0x78,
+      0x9c, 0x63, 0xf8, 0xcf, 0xc0, 0xf0, 0x1f, 0x00, 0x05, 0x00, 0x01, 0xff, 0x89, 0x99,
+      0x3d, 0x1d, 0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4e, 0x44, 0xae, 0x42, 0x60, 0x82};
+  std::ofstream(dir / "p.png", std::ios::binary)
+      .write(reinterpret_cast<const char*>(png), sizeof png);
+  ReproductionReport r;
+  r.title = "synthetic <b>&'\"";
+  r.smoke = true;
+  r.smoke_note = "1 s";
+  ReproductionSection s;
+  s.id = "t1";
+  s.title = "Table 1 <script>alert(1)</script>";
+  s.paper_ref = "Table 1";
+  s.choices = {"a | pipe", "a\nbreak"};
+  s.findings = {"x diverges at t = 1 s: |u| > 1e6"};
+  s.tables = {{"t1_metrics", "metrics", {"row", "value"}, {{"<i>a</i>", "1"}, {"b,\"c\"", "2"}}}};
+  s.plots = {{"a plot", "p.png"}, {"not rendered", "missing.png"}};
+  r.sections = {s};
+  r.claims = {{"smoother", "claim <x>", ClaimVerdict::holds, "why", {"e1", "e2"}, {"Table 1"}},
+              {"robust", "claim 2", ClaimVerdict::cannot_be_checked, "", {}, {}}};
+  write_reproduction_report(r, dir);
+  const std::string html = read_text(dir / "report.html");
+  EXPECT_EQ(html.find("<script>"), std::string::npos);
+  EXPECT_NE(html.find("&lt;script&gt;"), std::string::npos);
+  EXPECT_NE(html.find("not rendered: missing"), std::string::npos);
+  EXPECT_EQ(html.find("missing.png"), std::string::npos);  // never referenced
+  const std::string csv = read_text(dir / "t1_metrics.csv");
+  EXPECT_EQ(csv, "row,value\n<i>a</i>,1\n\"b,\"\"c\"\"\",2\n");
+  EXPECT_NE(read_text(dir / "claims.csv").find("cannot be checked"), std::string::npos);
+  EXPECT_NE(read_text(dir / "report.md").find("a \\| pipe"), std::string::npos);
+  if (have_python()) {
+    HtmlFacts f = check_html(dir / "report.html", dir);
+    EXPECT_TRUE(f.ok) << f.output;
+    EXPECT_EQ(f.images, 1);
+    EXPECT_EQ(f.rows["t1_metrics"], 2);
+    EXPECT_EQ(f.rows["claims"], 2);
+  }
+  ReproductionReport bad = r;
+  bad.sections[0].tables[0].id = "../x";
+  EXPECT_THROW(write_reproduction_report(bad, dir), std::invalid_argument);
+  bad = r;
+  bad.sections[0].tables[0].rows.push_back({"one cell"});
+  EXPECT_THROW(write_reproduction_report(bad, dir), std::invalid_argument);
+  bad = r;
+  bad.sections[0].tables.push_back(bad.sections[0].tables[0]);
+  EXPECT_THROW(write_reproduction_report(bad, dir), std::invalid_argument);
+  fs::remove_all(dir);
+}
+
+TEST(Reproduce, CommandLineSmoke) {
+  const fs::path dir = fresh_dir("cli");
+  const std::string bin = SYNTUNE_BINARY;
+  if (run("'" + bin + "' --help", dir / "help").output.find("reproduce") == std::string::npos) {
+    GTEST_SKIP() << "this syntune has no reproduce subcommand yet (main.cpp)";
+  }
+  const Outcome r = run(
+      "'" + bin + "' reproduce hyd_table7 --smoke --no-plot -o '" + (dir / "out").string() + "'",
+      dir / "log");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("wall time"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::is_regular_file(dir / "out" / "report.html"));
+  const Outcome bad =
+      run("'" + bin + "' reproduce no_such_table -o '" + (dir / "o2").string() + "'", dir / "log2");
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_NE(bad.output.find("hyd_table7"), std::string::npos) << bad.output;  // lists the known
+  fs::remove_all(dir);
+}
