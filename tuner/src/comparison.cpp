@@ -1,4 +1,5 @@
 #include "syntune/tuner/comparison.hpp"
+#include "syntune/experiment/folder_lock.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -673,6 +674,7 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
     throw InputError("-o " + out.string() + ": exists and is not a folder");
   }
   fs::create_directories(out);
+  const FolderLock lock(out);  // two comparisons into one folder would mix their files
 
   ComparisonResult result;
   ComparisonReport& rep = result.report;
