@@ -1,7 +1,10 @@
 // Regression tests for what the fuzz targets (tests/fuzz, run by .ci/fuzz) and the stress
 // test (test_stress.cpp) found. Each test restates one input that once escaped the
 // loaders' contract (bad input is an InputError naming the file and the key) and checks
-// the fixed behaviour.
+// the fixed behaviour. The fuzz targets' oracle is that contract: another exception type,
+// a crash, a sanitizer report, a hang, or an InputError that does not name the input.
+// When .ci/fuzz fails, the input it keeps in build/fuzz/findings/<target>/ becomes a test
+// here once its cause is fixed.
 #include <gtest/gtest.h>
 
 #include <limits>
@@ -71,4 +74,78 @@ TEST(FuzzRegressions, UnderflowingGammaIsNamedNotFallback) {
   doc["controller"]["mu"] = {{"type", "type1"}, {"fallback", -1.0}};
   msg = refusal(doc);
   EXPECT_NE(msg.find("controller.mu.fallback = -1"), std::string::npos) << msg;
+}
+
+// The plant registry and the built-in plants' constructors throw without the file or the
+// key ("servo_hydraulic: valve_order must be 0, 1 or 2"); the loader now adds both.
+TEST(FuzzRegressions, PlantErrorsNameTheFileAndTheKey) {
+  std::string msg = refusal({{"plant", {{"type", "robot3dof"}}}});
+  EXPECT_NE(msg.find("regression.json: plant.type: unknown plant type 'robot3dof'"),
+            std::string::npos)
+      << msg;
+  msg = refusal({{"plant", {{"type", "servo_hydraulic"}, {"parameters", {{"valve_order", 1.5}}}}},
+                 {"controller", {{"type", "synergetic"}}}});
+  EXPECT_NE(msg.find("regression.json: plant.parameters: servo_hydraulic: valve_order"),
+            std::string::npos)
+      << msg;
+  msg = refusal({{"plant", {{"type", "integrator_chain"}, {"parameters", {{"b", 0.0}}}}},
+                 {"controller", {{"type", "synergetic"}}}});
+  EXPECT_NE(msg.find("regression.json: plant.parameters: integrator_chain: b"), std::string::npos)
+      << msg;
+  // a mismatch factor that makes the true plant invalid names the mismatch
+  msg = refusal({{"plant", {{"type", "integrator_chain"}}},
+                 {"controller", {{"type", "synergetic"}}},
+                 {"scenario", {{"mismatch", {{"n", 1.5}}}}}});
+  EXPECT_NE(msg.find("regression.json: scenario.mismatch (the true plant): integrator_chain: n"),
+            std::string::npos)
+      << msg;
+}
+
+// An expression plant with a parameter or output name muParser cannot define was refused
+// as an error in channels[0].f ("Invalid function-, variable- or constant name"); a
+// parameter named t (the time) was accepted.
+TEST(FuzzRegressions, ExpressionPlantNamesAreCheckedWhereTheyAreGiven) {
+  const auto plant = [](const json& parameters, const json& channel) {
+    return json{
+        {"plant", {{"type", "expression"}, {"parameters", parameters}, {"channels", {channel}}}},
+        {"controller", {{"type", "synergetic"}}}};
+  };
+  const json ok = {{"f", "-y"}, {"b", "1"}};
+  std::string msg = refusal(plant({{"a b", 1.0}}, ok));
+  EXPECT_NE(msg.find("regression.json: plant.parameters: 'a b' is not a valid name"),
+            std::string::npos)
+      << msg;
+  msg = refusal(plant({{"t", 1.0}}, ok));
+  EXPECT_NE(msg.find("plant.parameters: 't' is the time"), std::string::npos) << msg;
+  msg = refusal(plant(json::object(), {{"output", ""}, {"f", "0"}, {"b", "1"}}));
+  EXPECT_NE(msg.find("plant.channels[0].output: '' is not a valid name"), std::string::npos) << msg;
+  msg = refusal(plant(json::object(), {{"states", {"x", "2x"}}, {"f", "0"}, {"b", "1"}}));
+  EXPECT_NE(msg.find("plant.channels[0].states: '2x' is not a valid name"), std::string::npos)
+      << msg;
+  EXPECT_EQ(refusal(plant({{"k_2", 1.0}}, {{"states", {"x", "_v"}}, {"f", "-k_2*x"}, {"b", "1"}})),
+            "");
+}
+
+// fuzz_tuning: a warm start that cannot be read or applied was reported by the gains file's
+// name alone ("…/nope.json: cannot open the file"), without the tuning file or its key.
+TEST(FuzzRegressions, WarmStartErrorsNameTheTuningFile) {
+  json doc = {{"syntune_tuning", 1},
+              {"experiment", syntune::testing::default_document()},
+              {"parameters", {{{"path", "controller.c1"}, {"min", 0}, {"max", 50}}}},
+              {"warm_start", "nope.json"}};
+  const auto refusal_of = [](const json& d) -> std::string {
+    try {
+      (void)tuner::load_tuning(d, "tune.json", SYNTUNE_SOURCE_DIR "/experiments/robot2dof");
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  std::string msg = refusal_of(doc);
+  EXPECT_NE(msg.find("tune.json: warm_start: "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("nope.json: cannot open the file"), std::string::npos) << msg;
+  doc["warm_start"] = "fintsc.json";  // an experiment, not a gains file
+  msg = refusal_of(doc);
+  EXPECT_NE(msg.find("tune.json: warm_start: fintsc.json: not a gains file"), std::string::npos)
+      << msg;
 }

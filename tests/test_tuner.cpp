@@ -202,10 +202,14 @@ TEST(ParameterSpace, PerChannelIndexExpandsASharedGain) {
 }
 
 TEST(ParameterSpace, DefaultSpacesExistForEveryLaw) {
+  // the hydraulic files are third order: alpha1's default range is clipped to what the
+  // alpha chain allows (found by the fuzz work: it used to be refused at its max)
   for (const char* file :
-       {"fintsc.json", "afintsc.json", "fintsc_type1.json", "ntsmc.json", "synergetic.json"}) {
+       {"robot2dof/fintsc.json", "robot2dof/afintsc.json", "robot2dof/fintsc_type1.json",
+        "robot2dof/ntsmc.json", "robot2dof/synergetic.json", "hydraulic/afintsc.json",
+        "hydraulic/ntsmc.json", "user_plants/chain3_fintsc.json"}) {
     json doc = {{"syntune_tuning", 1},
-                {"experiment", std::string(SYNTUNE_SOURCE_DIR) + "/experiments/robot2dof/" + file},
+                {"experiment", std::string(SYNTUNE_SOURCE_DIR) + "/experiments/" + file},
                 {"parameters", "default"}};
     const TuningSpec spec = load_tuning(doc, "t.json", "/");
     EXPECT_GE(spec.space.size(), 2u) << file;

@@ -1,7 +1,9 @@
 #include "syntune/plants/expression_plant.hpp"
 
 #include <muParser.h>
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <cmath>
 #include <memory>
 #include <unordered_map>
@@ -95,6 +97,28 @@ ExpressionPlant::ExpressionPlant(std::string name, std::vector<ExpressionChannel
   }
   if (state_dim() > kMaxStates / 2) {
     throw InputError(context + ": at most " + std::to_string(kMaxStates / 2) + " states");
+  }
+  // names are muParser identifiers: letters, digits and _, not starting with a digit
+  const auto valid = [](const std::string& id) {
+    return !id.empty() && !std::isdigit(static_cast<unsigned char>(id[0])) &&
+           std::all_of(id.begin(), id.end(), [](char ch) {
+             return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_';
+           });
+  };
+  const char* rule = " is not a valid name (letters, digits and _, not starting with a digit)";
+  for (const Parameter& q : parameters.entries()) {
+    if (!valid(q.name)) throw InputError(context + ".parameters: '" + q.name + "'" + rule);
+    if (q.name == "t") throw InputError(context + ".parameters: 't' is the time; rename it");
+  }
+  for (int j = 0; j < m; ++j) {
+    const ExpressionChannel& c = channels_[j];
+    const std::string where = context + ".channels[" + std::to_string(j) + "]";
+    for (const std::string& id : c.states.empty() ? std::vector<std::string>{c.output} : c.states) {
+      if (!valid(id)) {
+        throw InputError(where + (c.states.empty() ? ".output: '" : ".states: '") + id + "'" +
+                         rule);
+      }
+    }
   }
   // names must not collide with each other, with t or with parameters
   const auto& names = shape().state_names;

@@ -256,7 +256,8 @@ TuningSpec load_tuning(const json& document, const std::string& source,
 
   // ---- parameters
   std::vector<TunedParameter> parameters = load_parameter_list(root);
-  if (parameters.empty()) parameters = default_parameters(spec.resolved, root.where("parameters"));
+  const bool defaults = parameters.empty();
+  if (defaults) parameters = default_parameters(spec.resolved, root.where("parameters"));
   spec.space = ParameterSpace(std::move(parameters), spec.resolved, spec.channels, source);
 
   // a bound the loader would refuse is an input error now, not a failed search later
@@ -272,6 +273,35 @@ TuningSpec load_tuning(const json& document, const std::string& source,
     }
   };
   check(start, "the start values");
+  if (defaults) {
+    // a default range is clipped to what the loader accepts with the others at their start
+    // (e.g. alpha1 for n >= 3, whose alpha chain must stay in (1, 2)): bisection between
+    // the start and the refused bound
+    const auto accepted = [&](const std::vector<double>& v) {
+      try {
+        check(v, "");
+        return true;
+      } catch (const InputError&) {
+        return false;
+      }
+    };
+    std::vector<TunedParameter> clipped = spec.space.parameters();
+    for (std::size_t i = 0; i < clipped.size(); ++i) {
+      for (const bool upper : {false, true}) {
+        std::vector<double> v = start;
+        double& bound = upper ? clipped[i].max : clipped[i].min;
+        v[i] = bound;
+        if (accepted(v)) continue;
+        double good = start[i], bad = bound;
+        for (int k = 0; k < 40; ++k) {
+          v[i] = 0.5 * (good + bad);
+          (accepted(v) ? good : bad) = v[i];
+        }
+        bound = good;
+      }
+    }
+    spec.space = ParameterSpace(std::move(clipped), spec.resolved, spec.channels, source);
+  }
   for (std::size_t i = 0; i < spec.space.size(); ++i) {
     for (const bool upper : {false, true}) {
       std::vector<double> v = start;
