@@ -1,0 +1,124 @@
+// Bad input that used to crash or misreport: deep nesting, numbers beyond a double,
+// folders given as files, huge integers. Each must exit 2 naming the file and the key,
+// quickly, without a crash and without writing anything.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "syntune/core/errors.hpp"
+#include "syntune/experiment/experiment.hpp"
+#include "syntune/experiment/json_reader.hpp"
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+using namespace syntune;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("syntune_limits_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+struct Outcome {
+  int status;
+  std::string output;
+};
+
+Outcome run_cli(const std::string& args, const fs::path& dir) {
+  const fs::path log = dir / "cli.log";
+  const int status = std::system(
+      (std::string(SYNTUNE_BINARY) + " " + args + " >" + log.string() + " 2>&1").c_str());
+  std::ifstream in(log);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
+
+}  // namespace
+
+TEST(InputLimits, DeeplyNestedDocumentsAreRefusedWhileParsing) {
+  const fs::path dir = fresh_dir("deep");
+  // 100 000 nested objects under an unknown key, and 300 000 nested arrays
+  std::string objects = "{\"syntune_experiment\": 1, \"junk\": ";
+  for (int i = 0; i < 100000; ++i) objects += "{\"a\": ";
+  objects += "1";
+  for (int i = 0; i < 100000; ++i) objects += "}";
+  objects += "}";
+  std::ofstream(dir / "objects.json") << objects;
+  std::string arrays(300000, '[');
+  arrays += std::string(300000, ']');
+  std::ofstream(dir / "arrays.json") << arrays;
+  for (const char* file : {"objects.json", "arrays.json"}) {
+    const Outcome r =
+        run_cli("simulate " + (dir / file).string() + " -o " + (dir / "out").string(), dir);
+    EXPECT_EQ(r.status, 2) << file << ": " << r.output;
+    EXPECT_NE(r.output.find("nested deeper than"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(file), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out"));
+    for (const char* command : {"validate", "resolve"}) {
+      EXPECT_EQ(run_cli(std::string(command) + " " + (dir / file).string(), dir).status, 2)
+          << command << " " << file;
+    }
+  }
+  // the limit itself: kMaxJsonDepth levels parse, one more does not
+  std::string ok(kMaxJsonDepth, '['), too_deep(kMaxJsonDepth + 2, '[');
+  ok += std::string(kMaxJsonDepth, ']');
+  too_deep += std::string(kMaxJsonDepth + 2, ']');
+  EXPECT_NO_THROW((void)parse_json(ok, "ok.json"));
+  EXPECT_THROW((void)parse_json(too_deep, "deep.json"), InputError);
+  fs::remove_all(dir);
+}
+
+TEST(InputLimits, NumbersBeyondADoubleFoldersAndHugeIntegersExitTwoNamingTheKey) {
+  const fs::path dir = fresh_dir("numbers");
+  struct Case {
+    std::string what, text, needle;
+  };
+  const std::string base = syntune::testing::default_document().dump();
+  const auto with = [&](const std::string& section, const std::string& key,
+                        const std::string& raw) {
+    // the raw number text goes into the file as written (no double in between)
+    nlohmann::json doc = syntune::testing::default_document();
+    doc[section][key] = "@@";
+    std::string t = doc.dump();
+    t.replace(t.find("\"@@\""), 4, raw);
+    return t;
+  };
+  const std::vector<Case> cases = {
+      {"1e309", with("scenario", "horizon", "1e309"), "experiments.json"},
+      {"huge trace_every", with("outputs", "trace_every", "100000000000000000000"),
+       "outputs.trace_every"},
+      {"negative huge seed", with("scenario", "seed", "-9223372036854775809"), "scenario.seed"},
+      {"uint64 seed", with("scenario", "seed", "18446744073709551615"), "scenario.seed"},
+      {"fractional trace_every", with("outputs", "trace_every", "2.5"), "outputs.trace_every"},
+      {"huge version", "{\"syntune_experiment\": 99999999999999999999}", "syntune_experiment"},
+  };
+  for (const Case& c : cases) {
+    std::ofstream(dir / "experiments.json") << c.text;
+    const Outcome r = run_cli(
+        "simulate " + (dir / "experiments.json").string() + " -o " + (dir / "out").string(), dir);
+    EXPECT_EQ(r.status, 2) << c.what << ": " << r.output;
+    EXPECT_NE(r.output.find(c.needle), std::string::npos) << c.what << ": " << r.output;
+    EXPECT_NE(r.output.find("experiments.json"), std::string::npos) << c.what << ": " << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out")) << c.what;
+    EXPECT_LT(r.output.size(), 2000u) << c.what << ": the message quotes a bounded excerpt";
+  }
+  // a folder given as the input file
+  fs::create_directories(dir / "folder.json");
+  const Outcome r =
+      run_cli("simulate " + (dir / "folder.json").string() + " -o " + (dir / "out").string(), dir);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("is a folder"), std::string::npos) << r.output;
+  const Outcome t =
+      run_cli("tune " + (dir / "folder.json").string() + " -o " + (dir / "out").string(), dir);
+  EXPECT_EQ(t.status, 2) << t.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
+}
