@@ -343,6 +343,8 @@ TEST(CompareRun, SameTablesTwiceAndWithOneAndTwoThreads) {
   EXPECT_TRUE(fs::exists(dir / "a" / "convergence.png"));
   EXPECT_TRUE(fs::exists(dir / "a" / "tracking_holdout_2.png"));
   EXPECT_FALSE(fs::exists(dir / "a" / "mu_nominal.png"));
+  EXPECT_FALSE(fs::exists(dir / "a" / "mu_surface_1.png"));  // no fuzzy variant: no µ surface
+  EXPECT_FALSE(fs::exists(dir / "a" / "mu_surface_2.png"));
   if (have_python()) {
     HtmlFacts f = check_html(dir / "a" / "report.html", dir);
     EXPECT_TRUE(f.ok) << f.output;
@@ -402,9 +404,37 @@ TEST(CompareRun, EveryShippedComparisonRunsInSmokeMode) {
     EXPECT_EQ(spec.seeds, 2);
     ComparisonOptions options;
     options.out_dir = dir / entry.path().stem();
-    options.plots = false;
+    options.plots = true;  // for the µ surfaces of the fuzzy variants
     const ComparisonResult r = run_comparison(spec, options);
     EXPECT_FALSE(r.interrupted);
+    for (const std::string& note : r.report.notes) {
+      EXPECT_EQ(note.find("skipped"), std::string::npos) << entry.path() << ": " << note;
+    }
+    // mu_surface_<k>.png per fuzzy variant k (channel 1's µ is type1 or it2), embedded in
+    // report.html under its caption; none for the others
+    const std::string html = read_text(options.out_dir / "report.html");
+    int fuzzy = 0;
+    for (std::size_t i = 0; i < spec.variants.size(); ++i) {
+      const TuningSpec& ts = spec.variants[i].spec;
+      const nlohmann::json mu = ts.experiment_with(ts.space.start_values())["controller"].value(
+          "mu", nlohmann::json::object());
+      const nlohmann::json& mu1 = mu.is_array() ? mu.at(0) : mu;
+      const bool is_fuzzy = mu1.is_object() && mu1.value("type", "manual") != "manual";
+      const std::string file = "mu_surface_" + std::to_string(i + 1) + ".png";
+      EXPECT_EQ(fs::exists(options.out_dir / file), is_fuzzy) << entry.path() << ": " << file;
+      const auto plot = std::find_if(r.report.plots.begin(), r.report.plots.end(),
+                                     [&](const ComparisonPlot& p) { return p.file == file; });
+      EXPECT_EQ(plot != r.report.plots.end(), is_fuzzy) << entry.path() << ": " << file;
+      if (!is_fuzzy || plot == r.report.plots.end()) continue;
+      ++fuzzy;
+      EXPECT_NE(plot->title.find(spec.variants[i].name), std::string::npos) << plot->title;
+      EXPECT_NE(html.find("<img alt=\"" + plot->title + "\" src=\"data:image/png;base64,"),
+                std::string::npos)
+          << entry.path() << ": " << file << " is not embedded in report.html";
+    }
+    if (entry.path().stem() == "arm_mu_variants") {
+      EXPECT_GE(fuzzy, 2);
+    }
     EXPECT_EQ(r.report.runs.size(),
               spec.variants.size() * 2 + static_cast<std::size_t>(std::count_if(
                                              spec.variants.begin(), spec.variants.end(),

@@ -12,6 +12,7 @@
 
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
+#include "syntune/experiment/fuzzy_loader.hpp"
 #include "syntune/experiment/json_reader.hpp"
 #include "syntune/experiment/report.hpp"
 #include "syntune/tuner/experiment_objective.hpp"
@@ -385,6 +386,99 @@ bool is_fuzzy(const json& controller) {
   const json& mu = controller["mu"];
   if (mu.is_array()) return std::any_of(mu.begin(), mu.end(), fuzzy);
   return fuzzy(mu);
+}
+
+// ---- µ surfaces of the fuzzy variants ------------------------------------------------------
+
+// Whether channel 1's µ is a fuzzy schedule (type1 or it2).
+bool channel1_fuzzy(const json& controller) {
+  if (!controller.is_object() || !controller.contains("mu")) return false;
+  const json& section = controller["mu"];
+  if (section.is_array() && section.empty()) return false;
+  const json& mu = section.is_array() ? section[0] : section;
+  return mu.is_object() && mu.value("type", "manual") != "manual";
+}
+
+// µ(|e|, |ė|) of channel 1's schedule on an n × n grid over |e| ∈ [0, scale·universe_max]
+// of the e input and |ė| likewise (the range `syntune fuzzy surface` plots).
+struct MuGrid {
+  double e_max = 0.0, de_max = 0.0;
+  std::vector<double> mu;  // row-major: mu[i * n + j] at |e| = e_max·i/(n−1), |ė| = de_max·j/(n−1)
+};
+
+MuGrid mu_grid(const json& controller, const std::string& source, int n) {
+  const json& section = controller["mu"];
+  const json& mu = section.is_array() ? section.at(0) : section;
+  const std::string path = section.is_array() ? "controller.mu[0]" : "controller.mu";
+  JsonObject axes(mu, source, path);
+  const FuzzyRuleBase rb = load_rule_base(axes);  // for the axes only
+  JsonObject obj(mu, source, path);
+  const std::shared_ptr<const MuSchedule> schedule = load_mu_schedule(obj);
+  MuGrid g;
+  g.e_max = rb.inputs[0].scale * rb.inputs[0].universe_max;
+  g.de_max = rb.inputs[1].scale * rb.inputs[1].universe_max;
+  if (!std::isfinite(g.e_max) || !std::isfinite(g.de_max) || !(g.e_max > 0) || !(g.de_max > 0))
+    throw std::runtime_error(source + ": " + path + ": scale * universe_max is not a number > 0");
+  LawEvents events;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      g.mu.push_back(schedule->mu(g.e_max * i / (n - 1), g.de_max * j / (n - 1), events));
+    }
+  }
+  return g;
+}
+
+// mu_surface_<k>.png: the untuned (start values) and the tuned (best run) µ of channel 1
+// of variant k (1-based) side by side, heat maps with one colour range.
+ComparisonPlot plot_mu_surface(const std::string& variant, std::size_t k,
+                               const std::string& channel, const MuGrid& untuned,
+                               const MuGrid& tuned, int n, const fs::path& out) {
+  double lo = kInf, hi = -kInf;
+  for (const MuGrid* g : {&untuned, &tuned}) {
+    for (double v : g->mu) {
+      if (!std::isfinite(v)) continue;
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  }
+  if (!(lo <= hi)) throw std::runtime_error("no finite mu to plot for " + variant);
+  if (lo == hi) {
+    const double pad = lo == 0 ? 1e-9 : 1e-6 * std::abs(lo);
+    lo -= pad;
+    hi += pad;
+  }
+  const std::string file = "mu_surface_" + std::to_string(k) + ".png";
+  const std::string title = "mu(|e|, |de|) of " + variant + ", channel " + channel;
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1200,520 noenhanced font 'Sans,10'\n";
+  const std::pair<const char*, const MuGrid*> panels[] = {{"u", &untuned}, {"t", &tuned}};
+  for (const auto& [name, g] : panels) {
+    gp << "$" << name << " << EOD\n";
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) {
+        const double v = g->mu[static_cast<std::size_t>(i * n + j)];
+        gp << num(g->e_max * i / (n - 1)) << " " << num(g->de_max * j / (n - 1)) << " "
+           << (std::isfinite(v) ? num(v) : std::string("NaN")) << "\n";
+      }
+      gp << "\n";
+    }
+    gp << "EOD\n";
+  }
+  gp << "set output " << gnuplot_string(file) << "\n"
+     << "set multiplot layout 1,2 title " << gnuplot_string(title) << " noenhanced\n"
+     << "set pm3d map\nset xlabel '|e|'\nset ylabel '|de|'\nset cblabel 'mu'\n"
+     << "set cbrange [" << num(lo) << ":" << num(hi) << "]\n";
+  const std::pair<const char*, const char*> titles[] = {{"u", "untuned (start values)"},
+                                                        {"t", "tuned (best run)"}};
+  for (std::size_t p = 0; p < 2; ++p) {
+    const MuGrid& g = *panels[p].second;
+    gp << "set xrange [0:" << num(g.e_max) << "]\nset yrange [0:" << num(g.de_max) << "]\n"
+       << "set title " << gnuplot_string(titles[p].second) << " noenhanced\n"
+       << "splot $" << titles[p].first << " using 1:2:3 with pm3d notitle\n";
+  }
+  gp << "unset multiplot\nset output\n";
+  run_gnuplot(out / ("mu_surface_" + std::to_string(k) + ".gnuplot"), gp.str());
+  return {title + ": untuned (start values) | tuned (best run), one colour scale", file};
 }
 
 }  // namespace
@@ -810,6 +904,28 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
       rep.plots.push_back(plot_convergence_runs(curves, names, out));
     } catch (const std::exception& e) {
       rep.notes.push_back(std::string("plots skipped: ") + e.what());
+    }
+    // µ(|e|, |ė|) of channel 1, untuned beside tuned, for each fuzzy variant
+    for (std::size_t i = 0; i < spec.variants.size(); ++i) {
+      if (tuned_values[i].empty()) continue;
+      const std::size_t best = rep.rows[i].best_run;
+      const auto pos = std::find(run_index[i].begin(), run_index[i].end(), best);
+      if (pos == run_index[i].end()) continue;
+      const TuningSpec& ts = spec.variants[i].spec;
+      try {
+        const json tuned = ts.experiment_with(tuned_values[i][pos - run_index[i].begin()]);
+        const json untuned = ts.experiment_with(ts.space.start_values());
+        if (!channel1_fuzzy(tuned["controller"]) || !channel1_fuzzy(untuned["controller"]))
+          continue;
+        constexpr int kGrid = 41;
+        const std::string& name = spec.variants[i].name;
+        rep.plots.push_back(plot_mu_surface(
+            name, i + 1, rep.channels.empty() ? std::string("1") : rep.channels.front(),
+            mu_grid(untuned["controller"], name, kGrid), mu_grid(tuned["controller"], name, kGrid),
+            kGrid, out));
+      } catch (const std::exception& e) {
+        rep.notes.push_back("mu surface of " + spec.variants[i].name + " skipped: " + e.what());
+      }
     }
   }
 

@@ -101,6 +101,9 @@ struct ComparisonResult {
 
 /// Runs every variant and seed into out_dir/runs/<variant>/seed<k>/ (tuning_job.hpp), the
 /// untuned rows, the statistics, the plots and the report (html_report.hpp).
+/// With plots, each variant k (1-based) whose channel-1 µ is fuzzy (type1/it2) also gets
+/// mu_surface_<k>.png: µ(|e|, |ė|) of its start values beside its best run's, 41 × 41 over
+/// [0, scale·universe_max] per input, heat maps with one colour range.
 /// @throws InputError for bad input; std::runtime_error for an unwritable output folder.
 ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOptions& options);
 
