@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -85,20 +84,11 @@ NloptSearchOptions search_options(const PortfolioOptions& options, const std::st
 // records; when the search is continued with a larger budget it is replayed from the
 // start with the same seed, and the calls it made before are answered from here at no
 // simulation (the objective is a pure function, so the replay follows the same path).
-class MemoObjective final : public Objective {
+class MemoObjective final : public ForwardingObjective {
  public:
-  explicit MemoObjective(const Objective& inner) : inner_(inner) {}
-  std::size_t dimension() const override { return inner_.dimension(); }
-  const Box& box() const override { return inner_.box(); }
-  int simulations_per_evaluation() const override { return inner_.simulations_per_evaluation(); }
-  std::size_t residual_count() const override { return inner_.residual_count(); }
-  Evaluation residuals(std::span<const double> z, std::span<double> r) const override {
-    return inner_.residuals(z, r);
-  }
+  using ForwardingObjective::ForwardingObjective;
   Evaluation evaluate(std::span<const double> z, double prune_above) const override {
-    std::string key(sizeof(double) * (z.size() + 1), '\0');
-    std::memcpy(key.data(), z.data(), sizeof(double) * z.size());
-    std::memcpy(key.data() + sizeof(double) * z.size(), &prune_above, sizeof(double));
+    std::string key = evaluation_key(z, prune_above);
     {
       std::lock_guard lock(mutex_);
       auto it = memo_.find(key);
@@ -115,7 +105,6 @@ class MemoObjective final : public Objective {
   }
 
  private:
-  const Objective& inner_;
   mutable std::mutex mutex_;
   mutable std::unordered_map<std::string, Evaluation> memo_;
 };

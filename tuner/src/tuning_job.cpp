@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <iomanip>
 #include <mutex>
 #include <sstream>
@@ -30,13 +29,6 @@ namespace {
 
 using Seconds = std::chrono::duration<double>;
 
-std::string cache_key(std::span<const double> z, double prune_above) {
-  std::string key(sizeof(double) * (z.size() + 1), '\0');
-  std::memcpy(key.data(), z.data(), sizeof(double) * z.size());
-  std::memcpy(key.data() + sizeof(double) * z.size(), &prune_above, sizeof(double));
-  return key;
-}
-
 EvaluationStatus status_from(const std::string& s) {
   if (s == "ok") return EvaluationStatus::ok;
   if (s == "diverged") return EvaluationStatus::diverged;
@@ -47,7 +39,7 @@ EvaluationStatus status_from(const std::string& s) {
 
 // The objective the optimisers see: answers calls computed before (a checkpoint) from
 // its cache, and records every call it computes, for the next checkpoint.
-class RecordingObjective final : public Objective {
+class RecordingObjective final : public ForwardingObjective {
  public:
   struct Entry {
     std::vector<double> z;
@@ -55,19 +47,13 @@ class RecordingObjective final : public Objective {
     Evaluation evaluation;
   };
 
-  RecordingObjective(const Objective& inner, const std::vector<Entry>& cached) : inner_(inner) {
-    for (const Entry& e : cached) cache_.emplace(cache_key(e.z, e.prune_above), e.evaluation);
+  RecordingObjective(const Objective& inner, const std::vector<Entry>& cached)
+      : ForwardingObjective(inner) {
+    for (const Entry& e : cached) cache_.emplace(evaluation_key(e.z, e.prune_above), e.evaluation);
     entries_ = cached;
   }
-  std::size_t dimension() const override { return inner_.dimension(); }
-  const Box& box() const override { return inner_.box(); }
-  int simulations_per_evaluation() const override { return inner_.simulations_per_evaluation(); }
-  std::size_t residual_count() const override { return inner_.residual_count(); }
-  Evaluation residuals(std::span<const double> z, std::span<double> r) const override {
-    return inner_.residuals(z, r);
-  }
   Evaluation evaluate(std::span<const double> z, double prune_above) const override {
-    const auto it = cache_.find(cache_key(z, prune_above));
+    const auto it = cache_.find(evaluation_key(z, prune_above));
     if (it != cache_.end()) {
       replayed_.fetch_add(1);
       return it->second;
@@ -84,7 +70,6 @@ class RecordingObjective final : public Objective {
   long replayed() const { return replayed_.load(); }
 
  private:
-  const Objective& inner_;
   std::unordered_map<std::string, Evaluation> cache_;  // read-only once built
   mutable std::mutex mutex_;
   mutable std::vector<Entry> entries_;

@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstddef>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace syntune::tuner {
@@ -61,5 +62,28 @@ class Objective {
 };
 
 const char* to_string(EvaluationStatus status);
+
+/// Forwards everything to `inner`; a cache or a recorder overrides evaluate() only.
+class ForwardingObjective : public Objective {
+ public:
+  explicit ForwardingObjective(const Objective& inner) : inner_(inner) {}
+  std::size_t dimension() const override { return inner_.dimension(); }
+  const Box& box() const override { return inner_.box(); }
+  int simulations_per_evaluation() const override { return inner_.simulations_per_evaluation(); }
+  std::size_t residual_count() const override { return inner_.residual_count(); }
+  Evaluation evaluate(std::span<const double> z, double prune_above) const override {
+    return inner_.evaluate(z, prune_above);
+  }
+  Evaluation residuals(std::span<const double> z, std::span<double> r) const override {
+    return inner_.residuals(z, r);
+  }
+
+ protected:
+  const Objective& inner_;
+};
+
+/// The exact bytes of (z, prune_above): the key under which an answer of an objective
+/// (a pure function of these, see above) may be cached and replayed.
+std::string evaluation_key(std::span<const double> z, double prune_above);
 
 }  // namespace syntune::tuner
