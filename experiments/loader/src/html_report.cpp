@@ -51,73 +51,12 @@ std::string row_title(const ComparisonRow& r) {
   return r.tuned ? r.name : r.name + " (untuned)";
 }
 
-// Text inside a Markdown table cell or line: no line breaks, no pipes, no raw HTML.
-std::string md(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '|') {
-      out += "\\|";
-    } else if (c == '<') {
-      out += "&lt;";
-    } else if (c == '>') {
-      out += "&gt;";
-    } else if (c == '\n' || c == '\r' || c == '\t') {
-      out += ' ';
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
 std::string read_bytes(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
   if (!f) return {};
   std::ostringstream s;
   s << f.rdbuf();
   return s.str();
-}
-
-// A table: a header and rows of cells, rendered for each format.
-struct Table {
-  std::string id;
-  std::string caption;
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-};
-
-std::string to_html(const Table& t) {
-  std::ostringstream h;
-  h << "<table id=\"" << html_escape(t.id) << "\">\n<caption>" << html_escape(t.caption)
-    << "</caption>\n<thead><tr>";
-  for (const std::string& c : t.header) h << "<th>" << html_escape(c) << "</th>";
-  h << "</tr></thead>\n<tbody>\n";
-  for (const auto& r : t.rows) {
-    h << "<tr>";
-    for (std::size_t i = 0; i < r.size(); ++i) {
-      h << (i == 0 ? "<th scope=\"row\">" : "<td>") << html_escape(r[i])
-        << (i == 0 ? "</th>" : "</td>");
-    }
-    h << "</tr>\n";
-  }
-  h << "</tbody>\n</table>\n";
-  return h.str();
-}
-
-std::string to_markdown(const Table& t) {
-  std::ostringstream m;
-  m << "**" << md(t.caption) << "**\n\n|";
-  for (const std::string& c : t.header) m << " " << md(c) << " |";
-  m << "\n|";
-  for (std::size_t i = 0; i < t.header.size(); ++i) m << (i == 0 ? "---|" : "---:|");
-  m << "\n";
-  for (const auto& r : t.rows) {
-    m << "|";
-    for (const std::string& c : r) m << " " << md(c) << " |";
-    m << "\n";
-  }
-  m << "\n";
-  return m.str();
 }
 
 std::vector<std::size_t> figures_where(const ComparisonReport& r, bool per_channel,
@@ -139,9 +78,9 @@ std::vector<std::size_t> headline_figures(const ComparisonReport& r) {
   return out;
 }
 
-Table stats_table(const ComparisonReport& r, const std::string& id, const std::string& caption,
-                  const std::vector<std::size_t>& figures) {
-  Table t{id, caption, {"variant"}, {}};
+ReportTable stats_table(const ComparisonReport& r, const std::string& id,
+                        const std::string& caption, const std::vector<std::size_t>& figures) {
+  ReportTable t{id, caption, {"variant"}, {}};
   for (std::size_t f : figures) t.header.push_back(figure_title(r.figures[f]));
   for (const ComparisonRow& row : r.rows) {
     std::vector<std::string> cells{row_title(row)};
@@ -151,8 +90,8 @@ Table stats_table(const ComparisonReport& r, const std::string& id, const std::s
   return t;
 }
 
-std::vector<Table> all_tables(const ComparisonReport& r) {
-  std::vector<Table> tables;
+std::vector<ReportTable> all_tables(const ComparisonReport& r) {
+  std::vector<ReportTable> tables;
   tables.push_back(stats_table(r, "headline", "Held-out scenarios: median [min–max] over the seeds",
                                headline_figures(r)));
   for (std::size_t c = 0; c < r.channels.size(); ++c) {
@@ -163,10 +102,11 @@ std::vector<Table> all_tables(const ComparisonReport& r) {
                                  figures_where(r, true, r.channels[c])));
   }
   {
-    Table t{"winners",
-            "Who wins each figure (lowest median among the tuned variants)",
-            {"figure", "winner", "median", "runner-up", "median", "margin", "spread", "verdict"},
-            {}};
+    ReportTable t{
+        "winners",
+        "Who wins each figure (lowest median among the tuned variants)",
+        {"figure", "winner", "median", "runner-up", "median", "margin", "spread", "verdict"},
+        {}};
     for (const ComparisonWinner& w : r.winners) {
       const ComparisonFigure& f = r.figures[w.figure];
       const ComparisonRow& win = r.rows[w.row];
@@ -188,11 +128,12 @@ std::vector<Table> all_tables(const ComparisonReport& r) {
     tables.push_back(std::move(t));
   }
   {
-    Table t{"pairwise",
-            "Pairs: median(A) − median(B) per figure; * when it exceeds the larger spread over "
-            "the seeds of A and B, ~ when it is within the noise",
-            {"A", "B"},
-            {}};
+    ReportTable t{
+        "pairwise",
+        "Pairs: median(A) − median(B) per figure; * when it exceeds the larger spread over "
+        "the seeds of A and B, ~ when it is within the noise",
+        {"A", "B"},
+        {}};
     for (const ComparisonFigure& f : r.figures) t.header.push_back(figure_title(f));
     const std::size_t nf = r.figures.size();
     for (std::size_t p = 0; p + nf <= r.pairs.size(); p += nf) {
@@ -208,7 +149,7 @@ std::vector<Table> all_tables(const ComparisonReport& r) {
     tables.push_back(std::move(t));
   }
   {
-    Table t{"runs", "Every run: the held-out figures of each seed", {"variant", "seed"}, {}};
+    ReportTable t{"runs", "Every run: the held-out figures of each seed", {"variant", "seed"}, {}};
     t.header.push_back("training cost");
     t.header.push_back("simulations");
     for (const ComparisonFigure& f : r.figures) t.header.push_back(figure_title(f));
@@ -398,27 +339,27 @@ std::string comparison_headline(const ComparisonReport& r) {
 }
 
 void write_comparison_report(const ComparisonReport& r, const fs::path& out_dir) {
-  const std::vector<Table> tables = all_tables(r);
+  const std::vector<ReportTable> tables = all_tables(r);
   const std::vector<std::string> verdict = comparison_verdict(r);
 
   // ---- report.md
   {
     std::ostringstream m;
-    m << "# Comparison: " << md(r.name) << "\n\n";
-    if (!r.description.empty()) m << md(r.description) << "\n\n";
-    m << md(settings_line(r)) << "; " << seconds_line(r.seconds) << ".\n\n";
+    m << "# Comparison: " << markdown_escape(r.name) << "\n\n";
+    if (!r.description.empty()) m << markdown_escape(r.description) << "\n\n";
+    m << markdown_escape(settings_line(r)) << "; " << seconds_line(r.seconds) << ".\n\n";
     m << "## Verdict\n\n";
-    for (const std::string& v : verdict) m << "- " << md(v) << "\n";
+    for (const std::string& v : verdict) m << "- " << markdown_escape(v) << "\n";
     m << "\n";
-    for (const std::string& n : r.notes) m << "> note: " << md(n) << "\n\n";
+    for (const std::string& n : r.notes) m << "> note: " << markdown_escape(n) << "\n\n";
     m << "## Tables\n\n";
-    for (const Table& t : tables) m << to_markdown(t);
+    for (const ReportTable& t : tables) m << table_markdown(t);
     m << "## Plots\n\n";
     for (const ComparisonPlot& p : r.plots) {
       if (fs::exists(out_dir / p.file)) {
-        m << "![" << md(p.title) << "](" << p.file << ")\n\n";
+        m << "![" << markdown_escape(p.title) << "](" << p.file << ")\n\n";
       } else {
-        m << "- " << md(p.title) << ": missing\n";
+        m << "- " << markdown_escape(p.title) << ": missing\n";
       }
     }
     write_file_atomically(out_dir / "report.md", m.str());
@@ -439,7 +380,7 @@ void write_comparison_report(const ComparisonReport& r, const fs::path& out_dir)
       h << "<p class=\"note\">" << html_escape("note: " + n) << "</p>\n";
     }
     h << "<h2>Tables</h2>\n";
-    for (const Table& t : tables) h << to_html(t);
+    for (const ReportTable& t : tables) h << table_html(t);
     h << "<h2>Plots</h2>\n";
     for (const ComparisonPlot& p : r.plots) {
       const std::string png = read_bytes(out_dir / p.file);
@@ -499,6 +440,58 @@ void write_comparison_report(const ComparisonReport& r, const fs::path& out_dir)
     }
     write_file_atomically(out_dir / "pairwise.csv", s.str());
   }
+}
+
+std::string markdown_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '|') {
+      out += "\\|";
+    } else if (c == '<') {
+      out += "&lt;";
+    } else if (c == '>') {
+      out += "&gt;";
+    } else if (c == '\n' || c == '\r' || c == '\t') {
+      out += ' ';
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+std::string table_html(const ReportTable& t) {
+  std::ostringstream h;
+  h << "<table id=\"" << html_escape(t.id) << "\">\n<caption>" << html_escape(t.caption)
+    << "</caption>\n<thead><tr>";
+  for (const std::string& c : t.header) h << "<th>" << html_escape(c) << "</th>";
+  h << "</tr></thead>\n<tbody>\n";
+  for (const auto& r : t.rows) {
+    h << "<tr>";
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      h << (i == 0 ? "<th scope=\"row\">" : "<td>") << html_escape(r[i])
+        << (i == 0 ? "</th>" : "</td>");
+    }
+    h << "</tr>\n";
+  }
+  h << "</tbody>\n</table>\n";
+  return h.str();
+}
+
+std::string table_markdown(const ReportTable& t) {
+  std::ostringstream m;
+  m << "**" << markdown_escape(t.caption) << "**\n\n|";
+  for (const std::string& c : t.header) m << " " << markdown_escape(c) << " |";
+  m << "\n|";
+  for (std::size_t i = 0; i < t.header.size(); ++i) m << (i == 0 ? "---|" : "---:|");
+  m << "\n";
+  for (const auto& r : t.rows) {
+    m << "|";
+    for (const std::string& c : r) m << " " << markdown_escape(c) << " |";
+    m << "\n";
+  }
+  m << "\n";
+  return m.str();
 }
 
 }  // namespace syntune

@@ -17,26 +17,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Markdown table cell or paragraph: pipes escaped, angle brackets as entities, breaks
-// as spaces (the same rules as the comparison report).
-std::string md(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '|') {
-      out += "\\|";
-    } else if (c == '<') {
-      out += "&lt;";
-    } else if (c == '>') {
-      out += "&gt;";
-    } else if (c == '\n' || c == '\r' || c == '\t') {
-      out += ' ';
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
 std::string read_bytes(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
   if (!f) return {};
@@ -68,40 +48,6 @@ void check(const ReproductionReport& r) {
       }
     }
   }
-}
-
-std::string to_html(const ReproductionTable& t) {
-  std::ostringstream h;
-  h << "<table id=\"" << html_escape(t.id) << "\">\n<caption>" << html_escape(t.caption)
-    << "</caption>\n<thead><tr>";
-  for (const std::string& c : t.header) h << "<th>" << html_escape(c) << "</th>";
-  h << "</tr></thead>\n<tbody>\n";
-  for (const auto& r : t.rows) {
-    h << "<tr>";
-    for (std::size_t i = 0; i < r.size(); ++i) {
-      h << (i == 0 ? "<th scope=\"row\">" : "<td>") << html_escape(r[i])
-        << (i == 0 ? "</th>" : "</td>");
-    }
-    h << "</tr>\n";
-  }
-  h << "</tbody>\n</table>\n";
-  return h.str();
-}
-
-std::string to_markdown(const ReproductionTable& t) {
-  std::ostringstream m;
-  m << "**" << md(t.caption) << "**\n\n|";
-  for (const std::string& c : t.header) m << " " << md(c) << " |";
-  m << "\n|";
-  for (std::size_t i = 0; i < t.header.size(); ++i) m << (i == 0 ? "---|" : "---:|");
-  m << "\n";
-  for (const auto& r : t.rows) {
-    m << "|";
-    for (const std::string& c : r) m << " " << md(c) << " |";
-    m << "\n";
-  }
-  m << "\n";
-  return m.str();
 }
 
 std::string to_csv(const std::vector<std::string>& header,
@@ -187,39 +133,40 @@ void write_reproduction_report(const ReproductionReport& r, const fs::path& out_
   // ---- report.md
   {
     std::ostringstream m;
-    m << "# " << md(r.title) << "\n\n";
-    if (!r.description.empty()) m << md(r.description) << "\n\n";
-    m << md(settings_line(r)) << ".\n\n";
-    for (const std::string& n : r.notes) m << "> note: " << md(n) << "\n\n";
+    m << "# " << markdown_escape(r.title) << "\n\n";
+    if (!r.description.empty()) m << markdown_escape(r.description) << "\n\n";
+    m << markdown_escape(settings_line(r)) << ".\n\n";
+    for (const std::string& n : r.notes) m << "> note: " << markdown_escape(n) << "\n\n";
     for (const ReproductionSection& s : r.sections) {
-      m << "## " << md(s.title) << "\n\n";
-      if (!s.description.empty()) m << md(s.description) << "\n\n";
+      m << "## " << markdown_escape(s.title) << "\n\n";
+      if (!s.description.empty()) m << markdown_escape(s.description) << "\n\n";
       if (!s.choices.empty()) {
         m << "Settings the paper leaves unstated, as chosen here:\n\n";
-        for (const std::string& c : s.choices) m << "- " << md(c) << "\n";
+        for (const std::string& c : s.choices) m << "- " << markdown_escape(c) << "\n";
         m << "\n";
       }
       if (!s.findings.empty()) {
         m << "What happened:\n\n";
-        for (const std::string& f : s.findings) m << "- " << md(f) << "\n";
+        for (const std::string& f : s.findings) m << "- " << markdown_escape(f) << "\n";
         m << "\n";
       }
-      for (const ReproductionTable& t : s.tables) m << to_markdown(t);
+      for (const ReproductionTable& t : s.tables) m << table_markdown(t);
       for (const ReproductionPlot& p : s.plots) {
         if (fs::exists(out_dir / p.file)) {
-          m << "![" << md(p.title) << "](" << p.file << ")\n\n";
+          m << "![" << markdown_escape(p.title) << "](" << p.file << ")\n\n";
         } else {
-          m << "- " << md(p.title) << ": missing\n";
+          m << "- " << markdown_escape(p.title) << ": missing\n";
         }
       }
       m << "\n";
     }
     m << "## The paper's claims\n\n";
     for (const ReproductionClaim& c : r.claims) {
-      m << "- **" << md(c.claim) << "**: " << to_string(c.verdict) << ". " << md(c.summary);
-      if (!c.figures.empty()) m << " Decided by " << md(join(c.figures, ", ")) << ".";
+      m << "- **" << markdown_escape(c.claim) << "**: " << to_string(c.verdict) << ". "
+        << markdown_escape(c.summary);
+      if (!c.figures.empty()) m << " Decided by " << markdown_escape(join(c.figures, ", ")) << ".";
       m << "\n";
-      for (const std::string& e : c.evidence) m << "  - " << md(e) << "\n";
+      for (const std::string& e : c.evidence) m << "  - " << markdown_escape(e) << "\n";
     }
     m << "\n";
     write_file_atomically(out_dir / "report.md", m.str());
@@ -250,7 +197,7 @@ void write_reproduction_report(const ReproductionReport& r, const fs::path& out_
         for (const std::string& f : s.findings) h << "<li>" << html_escape(f) << "</li>\n";
         h << "</ul>\n";
       }
-      for (const ReproductionTable& t : s.tables) h << to_html(t);
+      for (const ReproductionTable& t : s.tables) h << table_html(t);
       for (const ReproductionPlot& p : s.plots) {
         const std::string png = read_bytes(out_dir / p.file);
         if (png.empty()) {
@@ -278,7 +225,7 @@ void write_reproduction_report(const ReproductionReport& r, const fs::path& out_
     }
     h << "</ul>\n";
     ReproductionTable claims{"claims", "The paper's claims", claim_header(), claim_rows(r)};
-    h << to_html(claims) << "</section>\n</body>\n</html>\n";
+    h << table_html(claims) << "</section>\n</body>\n</html>\n";
     write_file_atomically(out_dir / "report.html", h.str());
   }
 

@@ -117,6 +117,23 @@ std::string comparison_headline(const ComparisonReport& report);
 /// @throws std::runtime_error if out_dir is not writable.
 void write_comparison_report(const ComparisonReport& report, const std::filesystem::path& out_dir);
 
+/// A table of a report: a header and rows of cells (each as many as the header).
+struct ReportTable {
+  std::string id;
+  std::string caption;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+
+/// The table as HTML (every cell escaped; the first cell of a row is its header) and as
+/// Markdown (cells through markdown_escape, numbers right-aligned).
+std::string table_html(const ReportTable& table);
+std::string table_markdown(const ReportTable& table);
+
+/// Text for a Markdown paragraph or table cell: pipes escaped, < and > as entities, line
+/// breaks and tabs as spaces.
+std::string markdown_escape(const std::string& text);
+
 /// Text as HTML character data or attribute value: & < > " ' escaped.
 std::string html_escape(const std::string& text);
 

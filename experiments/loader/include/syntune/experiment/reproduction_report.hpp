@@ -13,17 +13,13 @@
 #include <filesystem>
 #include <string>
 #include <vector>
+#include "syntune/experiment/html_report.hpp"
 
 namespace syntune {
 
 /// A table of text cells. `id` names its CSV file and its HTML id: [A-Za-z0-9_-] only
 /// (the writer refuses others), unique in the report.
-struct ReproductionTable {
-  std::string id;
-  std::string caption;
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;  ///< each as many cells as header
-};
+using ReproductionTable = ReportTable;  ///< each row as many cells as the header
 
 struct ReproductionPlot {
   std::string title;
