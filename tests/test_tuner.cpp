@@ -429,3 +429,44 @@ TEST(Regression, FewerConsequentsThanTable1WithoutRulesIsAnInputError) {
     EXPECT_NE(std::string(e.what()).find("give 'rules'"), std::string::npos) << e.what();
   }
 }
+
+TEST(Stress, RandomCandidatesThroughTheEvaluatorOfEveryShippedTuningFile) {
+  // the whole box, corners included: every evaluation is finite, within (0, 2P], with a
+  // status, and never throws; the residual form is finite too
+  int files = 0;
+  for (const auto& entry :
+       fs::recursive_directory_iterator(std::string(SYNTUNE_SOURCE_DIR) + "/experiments")) {
+    if (entry.path().extension() != ".json") continue;
+    json doc = read_json_file(entry.path());
+    if (!doc.contains("syntune_tuning")) continue;
+    ++files;
+    doc["experiment_patch"]["scenario"]["horizon"] = 0.3;  // short runs
+    const TuningSpec spec =
+        load_tuning(doc, entry.path().filename().string(), entry.path().parent_path());
+    const ExperimentObjective objective(spec, spec.scenarios);
+    const Box& box = objective.box();
+    std::uint64_t state = 12345;
+    const auto uniform = [&] {  // SplitMix64, mapped to [0, 1]
+      std::uint64_t z = (state += 0x9E3779B97F4A7C15ULL);
+      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+      z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+      return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+    };
+    std::vector<double> r(objective.residual_count());
+    for (int k = 0; k < 24; ++k) {
+      std::vector<double> z(box.size());
+      for (std::size_t i = 0; i < z.size(); ++i) {
+        const double u = k < 2 ? double(k) : uniform();  // k = 0, 1: the two corners
+        z[i] = box.lower[i] + u * (box.upper[i] - box.lower[i]);
+      }
+      const Evaluation e = objective.evaluate(z, k % 3 == 0 ? 0.05 : INFINITY);
+      EXPECT_TRUE(std::isfinite(e.cost)) << entry.path() << " " << k;
+      EXPECT_GE(e.cost, 0.0);
+      EXPECT_LE(e.cost, 2.0 * spec.cost.divergence_penalty);
+      const Evaluation er = objective.residuals(z, r);
+      EXPECT_TRUE(std::isfinite(er.cost));
+      for (double v : r) ASSERT_TRUE(std::isfinite(v)) << entry.path() << " " << k;
+    }
+  }
+  EXPECT_GE(files, 6);
+}

@@ -195,7 +195,7 @@ std::string JsonObject::choice(const std::string& key, const std::string& fallba
   }
   std::string list;
   for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + ("'" + a + "'");
-  throw InputError(where(key) + " = '" + s + "' is not one of " + list);
+  throw InputError(where(key) + " = '" + excerpt(s) + "' is not one of " + list);
 }
 
 std::optional<std::vector<double>> JsonObject::optional_numbers(const std::string& key,
