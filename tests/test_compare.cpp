@@ -23,6 +23,7 @@
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/html_report.hpp"
 #include "syntune/tuner/comparison.hpp"
+#include "test_support.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -58,93 +59,6 @@ struct Outcome {
 Outcome run(const std::string& command, const fs::path& log) {
   const int s = std::system((command + " >'" + log.string() + "' 2>&1").c_str());
   return {WIFEXITED(s) ? WEXITSTATUS(s) : -1, read_text(log)};
-}
-
-bool have_python() {
-  return std::system("python3 -c 'import html.parser' >/dev/null 2>&1") == 0;
-}
-
-// Parses report.html with Python's html.parser: every non-void element closed in order,
-// every <img> a base64 PNG data: URI that decodes, and per table id the <tbody> row count.
-// Prints "table ID ROWS" lines, "images N", and exits 1 on any problem.
-constexpr const char* kHtmlCheck = R"PY(
-import base64, sys
-from html.parser import HTMLParser
-VOID = {"area","base","br","col","embed","hr","img","input","link","meta","source","track","wbr"}
-class P(HTMLParser):
-    def __init__(self):
-        super().__init__(convert_charrefs=True)
-        self.stack, self.errors, self.tables, self.table, self.body, self.images = [], [], {}, None, False, 0
-    def handle_starttag(self, tag, attrs):
-        a = dict(attrs)
-        if tag == "img":
-            src = a.get("src", "")
-            if not src.startswith("data:image/png;base64,"):
-                self.errors.append("image not embedded: " + src[:60])
-            else:
-                try:
-                    base64.b64decode(src.split(",", 1)[1], validate=True)
-                except Exception as e:
-                    self.errors.append("bad base64: %s" % e)
-            self.images += 1
-        if tag in VOID:
-            return
-        self.stack.append(tag)
-        if tag == "table":
-            self.table = a.get("id", "?"); self.tables[self.table] = 0
-        if tag == "tbody":
-            self.body = True
-        if tag == "tr" and self.body and self.table:
-            self.tables[self.table] += 1
-    def handle_endtag(self, tag):
-        if tag in VOID:
-            return
-        if not self.stack or self.stack[-1] != tag:
-            self.errors.append("unbalanced </%s> (open: %s)" % (tag, self.stack[-3:]))
-            return
-        self.stack.pop()
-        if tag == "tbody": self.body = False
-        if tag == "table": self.table = None
-    def handle_data(self, data):
-        if self.stack and self.stack[-1] == "script":
-            self.errors.append("a script element")
-p = P()
-p.feed(open(sys.argv[1], encoding="utf-8").read())
-p.close()
-if p.stack: p.errors.append("unclosed: %s" % p.stack)
-for k, v in p.tables.items(): print("table", k, v)
-print("images", p.images)
-for e in p.errors: print("ERROR", e)
-sys.exit(1 if p.errors else 0)
-)PY";
-
-struct HtmlFacts {
-  bool ok = false;
-  std::map<std::string, int> rows;
-  int images = -1;
-  std::string output;
-};
-
-HtmlFacts check_html(const fs::path& html, const fs::path& dir) {
-  const fs::path script = dir / "check_html.py";
-  std::ofstream(script) << kHtmlCheck;
-  const Outcome r = run("python3 '" + script.string() + "' '" + html.string() + "'", dir / "log");
-  HtmlFacts f;
-  f.ok = r.status == 0;
-  f.output = r.output;
-  std::istringstream in(r.output);
-  std::string word;
-  while (in >> word) {
-    if (word == "table") {
-      std::string id;
-      int n = 0;
-      in >> id >> n;
-      f.rows[id] = n;
-    } else if (word == "images") {
-      in >> f.images;
-    }
-  }
-  return f;
 }
 
 // A synthetic comparison: one channel; "good" wins most figures, "noisy" wins one within
@@ -264,8 +178,9 @@ TEST(CompareReport, SyntheticResultGivesParsableHtmlWithEmbeddedImagesAndAllRows
   EXPECT_EQ(lines("summary.csv"), 1 + r.rows.size() * r.figures.size());
   EXPECT_EQ(lines("runs.csv"), 1 + r.runs.size());
   EXPECT_EQ(lines("pairwise.csv"), 1 + r.pairs.size());
-  if (!have_python()) GTEST_SKIP() << "python3 not found: the HTML parse check is skipped";
-  HtmlFacts f = check_html(dir / "report.html", dir);
+  if (!syntune::testing::have_python())
+    GTEST_SKIP() << "python3 not found: the HTML parse check is skipped";
+  syntune::testing::HtmlFacts f = syntune::testing::check_html(dir / "report.html", dir);
   EXPECT_TRUE(f.ok) << f.output;
   EXPECT_EQ(f.images, 1) << f.output;
   EXPECT_EQ(f.rows["headline"], 4) << f.output;
@@ -345,8 +260,8 @@ TEST(CompareRun, SameTablesTwiceAndWithOneAndTwoThreads) {
   EXPECT_FALSE(fs::exists(dir / "a" / "mu_nominal.png"));
   EXPECT_FALSE(fs::exists(dir / "a" / "mu_surface_1.png"));  // no fuzzy variant: no µ surface
   EXPECT_FALSE(fs::exists(dir / "a" / "mu_surface_2.png"));
-  if (have_python()) {
-    HtmlFacts f = check_html(dir / "a" / "report.html", dir);
+  if (syntune::testing::have_python()) {
+    syntune::testing::HtmlFacts f = syntune::testing::check_html(dir / "a" / "report.html", dir);
     EXPECT_TRUE(f.ok) << f.output;
     EXPECT_EQ(f.images, static_cast<int>(a.report.plots.size())) << f.output;
     EXPECT_EQ(f.rows["headline"], 3);

@@ -20,6 +20,7 @@
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/reproduction_report.hpp"
 #include "syntune/tuner/reproduction.hpp"
+#include "test_support.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -54,92 +55,6 @@ struct Outcome {
 Outcome run(const std::string& command, const fs::path& log) {
   const int s = std::system((command + " >'" + log.string() + "' 2>&1").c_str());
   return {WIFEXITED(s) ? WEXITSTATUS(s) : -1, read_text(log)};
-}
-
-bool have_python() {
-  return std::system("python3 -c 'import html.parser' >/dev/null 2>&1") == 0;
-}
-
-// The same independent check as tests/test_compare.cpp: Python's html.parser, every element
-// closed in order, every <img> a decodable base64 PNG data: URI, <tbody> rows per table id.
-constexpr const char* kHtmlCheck = R"PY(
-import base64, sys
-from html.parser import HTMLParser
-VOID = {"area","base","br","col","embed","hr","img","input","link","meta","source","track","wbr"}
-class P(HTMLParser):
-    def __init__(self):
-        super().__init__(convert_charrefs=True)
-        self.stack, self.errors, self.tables, self.table, self.body, self.images = [], [], {}, None, False, 0
-    def handle_starttag(self, tag, attrs):
-        a = dict(attrs)
-        if tag == "img":
-            src = a.get("src", "")
-            if not src.startswith("data:image/png;base64,"):
-                self.errors.append("image not embedded: " + src[:60])
-            else:
-                try:
-                    base64.b64decode(src.split(",", 1)[1], validate=True)
-                except Exception as e:
-                    self.errors.append("bad base64: %s" % e)
-            self.images += 1
-        if tag in VOID:
-            return
-        self.stack.append(tag)
-        if tag == "table":
-            self.table = a.get("id", "?"); self.tables[self.table] = 0
-        if tag == "tbody":
-            self.body = True
-        if tag == "tr" and self.body and self.table:
-            self.tables[self.table] += 1
-    def handle_endtag(self, tag):
-        if tag in VOID:
-            return
-        if not self.stack or self.stack[-1] != tag:
-            self.errors.append("unbalanced </%s> (open: %s)" % (tag, self.stack[-3:]))
-            return
-        self.stack.pop()
-        if tag == "tbody": self.body = False
-        if tag == "table": self.table = None
-    def handle_data(self, data):
-        if self.stack and self.stack[-1] == "script":
-            self.errors.append("a script element")
-p = P()
-p.feed(open(sys.argv[1], encoding="utf-8").read())
-p.close()
-if p.stack: p.errors.append("unclosed: %s" % p.stack)
-for k, v in p.tables.items(): print("table", k, v)
-print("images", p.images)
-for e in p.errors: print("ERROR", e)
-sys.exit(1 if p.errors else 0)
-)PY";
-
-struct HtmlFacts {
-  bool ok = false;
-  std::map<std::string, int> rows;
-  int images = -1;
-  std::string output;
-};
-
-HtmlFacts check_html(const fs::path& html, const fs::path& dir) {
-  const fs::path script = dir / "check_html.py";
-  std::ofstream(script) << kHtmlCheck;
-  const Outcome r = run("python3 '" + script.string() + "' '" + html.string() + "'", dir / "log");
-  HtmlFacts f;
-  f.ok = r.status == 0;
-  f.output = r.output;
-  std::istringstream in(r.output);
-  std::string word;
-  while (in >> word) {
-    if (word == "table") {
-      std::string id;
-      int n = 0;
-      in >> id >> n;
-      f.rows[id] = n;
-    } else if (word == "images") {
-      in >> f.images;
-    }
-  }
-  return f;
 }
 
 std::vector<ReproductionSpec> all_specs() {
@@ -220,8 +135,9 @@ TEST(Reproduce, SmokeModeRunsEveryFileAndTheReportParses) {
   EXPECT_EQ(r.report.claims.size(), claim_texts().size());
   EXPECT_TRUE(fs::is_regular_file(dir / "out" / "claims.csv"));
   EXPECT_NE(read_text(dir / "out" / "report.md").find("The paper's claims"), std::string::npos);
-  if (!have_python()) GTEST_SKIP() << "python3 is missing: report.html not parsed";
-  HtmlFacts f = check_html(dir / "out" / "report.html", dir);
+  if (!syntune::testing::have_python())
+    GTEST_SKIP() << "python3 is missing: report.html not parsed";
+  syntune::testing::HtmlFacts f = syntune::testing::check_html(dir / "out" / "report.html", dir);
   EXPECT_TRUE(f.ok) << f.output;
   EXPECT_EQ(f.images, static_cast<int>(plots)) << f.output;  // every plot embedded
   EXPECT_GT(plots, 0u);
@@ -341,8 +257,8 @@ TEST(ReproductionReport, SyntheticReportEscapesTextAndEmbedsOrFlagsPlots) {
   EXPECT_EQ(csv, "row,value\n<i>a</i>,1\n\"b,\"\"c\"\"\",2\n");
   EXPECT_NE(read_text(dir / "claims.csv").find("cannot be checked"), std::string::npos);
   EXPECT_NE(read_text(dir / "report.md").find("a \\| pipe"), std::string::npos);
-  if (have_python()) {
-    HtmlFacts f = check_html(dir / "report.html", dir);
+  if (syntune::testing::have_python()) {
+    syntune::testing::HtmlFacts f = syntune::testing::check_html(dir / "report.html", dir);
     EXPECT_TRUE(f.ok) << f.output;
     EXPECT_EQ(f.images, 1);
     EXPECT_EQ(f.rows["t1_metrics"], 2);

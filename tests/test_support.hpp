@@ -1,6 +1,14 @@
 #pragma once
 // Helpers shared by the test suites.
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
 
 #include "syntune/experiment/experiment.hpp"
 
@@ -15,6 +23,47 @@ inline SimulationResult run(const Experiment& ex, bool trace = true) {
   RunOptions options = ex.run_options;
   options.record_trace = trace;
   return simulate(ex.closed_loop(), ex.scenario, options);
+}
+
+/// What tests/check_html.py found in a report.html.
+struct HtmlFacts {
+  bool ok = false;
+  std::map<std::string, int> rows;  ///< per table id, the <tbody> rows
+  int images = -1;
+  std::string output;
+};
+
+inline bool have_python() {
+  return std::system("python3 -c 'import html.parser' >/dev/null 2>&1") == 0;
+}
+
+/// Parses `html` with tests/check_html.py (Python's html.parser); the log goes to `dir`.
+inline HtmlFacts check_html(const std::filesystem::path& html, const std::filesystem::path& dir) {
+  const std::filesystem::path script =
+      std::filesystem::path(SYNTUNE_SOURCE_DIR) / "tests" / "check_html.py";
+  const std::filesystem::path log = dir / "check_html.log";
+  const int s = std::system(
+      ("python3 '" + script.string() + "' '" + html.string() + "' >'" + log.string() + "' 2>&1")
+          .c_str());
+  HtmlFacts f;
+  f.ok = WIFEXITED(s) && WEXITSTATUS(s) == 0;
+  std::ifstream in_log(log, std::ios::binary);
+  std::ostringstream text;
+  text << in_log.rdbuf();
+  f.output = text.str();
+  std::istringstream in(f.output);
+  std::string word;
+  while (in >> word) {
+    if (word == "table") {
+      std::string id;
+      int n = 0;
+      in >> id >> n;
+      f.rows[id] = n;
+    } else if (word == "images") {
+      in >> f.images;
+    }
+  }
+  return f;
 }
 
 }  // namespace syntune::testing
