@@ -390,30 +390,19 @@ std::vector<std::filesystem::path> plot_run(const Experiment& ex,
   // Columns by number, found in the header as written: no name reaches the script as a
   // column reference, and `skip` passes over the header however many lines it spans.
   const CsvHeader header = read_csv_header(trace_csv);
-  const auto column = [&](const std::string& name, std::size_t from) {
-    for (std::size_t k = from; k < header.fields.size(); ++k) {
-      if (header.fields[k] == name) return k;
-    }
-    throw std::runtime_error(trace_csv.string() + ": no column '" + printable(name) + "'");
-  };
   const PlantShape& shape = ex.plant->shape();
   const std::string data = gnuplot_string(data_name) + " skip " + std::to_string(header.lines);
   const auto col = [](std::size_t k) { return std::to_string(k + 1); };  // gnuplot's are 1-based
   const std::string title = ex.name + " (" + ex.controller->name + ")";
 
   std::ostringstream gp;
-  gp << "set datafile separator ','\n"
-     << "set terminal pngcairo size 1000,700 noenhanced font 'Sans,10'\n"
-     << "set grid\nset key outside top center horizontal noenhanced\nset xlabel 't [s]'\n";
+  gp << trace_plot_preamble();
   const std::vector<std::string> png_names =
       plot_file_names("tracking_", shape.output_names, ".png");
-  std::vector<std::size_t> input_columns;
-  std::size_t next = 1 + shape.state_names.size();  // the channel blocks follow the states
+  const std::vector<ChannelColumns> columns = trace_channel_columns(shape, header, trace_csv);
   for (std::size_t j = 0; j < shape.output_names.size(); ++j) {
     const std::string& y = shape.output_names[j];
-    const std::size_t ref = column(y + "_ref", next), e = column(y + "_e", ref + 1);
-    input_columns.push_back(column(shape.input_names[j], e + 1));
-    next = input_columns.back() + 1;
+    const std::size_t ref = columns[j].ref, e = columns[j].e;
     // y itself: its state column, or the measured output ref + e when no state bears its name
     std::string y_using = "($" + col(ref) + "+$" + col(e) + ")";
     for (std::size_t k = 0; k < shape.state_names.size(); ++k) {
@@ -436,7 +425,7 @@ std::vector<std::filesystem::path> plot_run(const Experiment& ex,
   for (std::size_t j = 0; j < shape.input_names.size(); ++j) {
     const std::string& u = shape.input_names[j];
     gp << "set ylabel " << gnuplot_string(u) << " noenhanced\n"
-       << "plot " << data << " using 1:" << col(input_columns[j]) << " with lines title "
+       << "plot " << data << " using 1:" << col(columns[j].input) << " with lines title "
        << gnuplot_string(u) << " noenhanced\n";
   }
   gp << "unset multiplot\nset output\n";
@@ -446,6 +435,33 @@ std::vector<std::filesystem::path> plot_run(const Experiment& ex,
   for (const std::string& name : png_names) pngs.push_back(out_dir / name);
   pngs.push_back(out_dir / "control.png");
   return pngs;
+}
+
+std::vector<ChannelColumns> trace_channel_columns(const PlantShape& shape, const CsvHeader& header,
+                                                  const std::filesystem::path& file) {
+  const auto column = [&](const std::string& name, std::size_t from) {
+    for (std::size_t k = from; k < header.fields.size(); ++k) {
+      if (header.fields[k] == name) return k;
+    }
+    throw std::runtime_error(file.string() + ": no column '" + printable(name) + "'");
+  };
+  std::vector<ChannelColumns> out;
+  std::size_t next = 1 + shape.state_names.size();  // the channel blocks follow the states
+  for (std::size_t j = 0; j < shape.output_names.size(); ++j) {
+    ChannelColumns c;
+    c.ref = column(shape.output_names[j] + "_ref", next);
+    c.e = column(shape.output_names[j] + "_e", c.ref + 1);
+    c.input = column(shape.input_names[j], c.e + 1);
+    next = c.input + 1;
+    out.push_back(c);
+  }
+  return out;
+}
+
+std::string trace_plot_preamble() {
+  return "set datafile separator ','\n"
+         "set terminal pngcairo size 1000,700 noenhanced font 'Sans,10'\n"
+         "set grid\nset key outside top center horizontal noenhanced\nset xlabel 't [s]'\n";
 }
 
 }  // namespace syntune

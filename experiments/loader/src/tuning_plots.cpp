@@ -124,13 +124,6 @@ std::vector<fs::path> plot_tuned_against_start(const Experiment& ex, const fs::p
     throw std::runtime_error(folder.string() + ": " + start_name + " and " + tuned_name +
                              " do not have the same columns");
   }
-  const auto column = [&](const std::string& name, std::size_t from) {
-    for (std::size_t k = from; k < header.fields.size(); ++k) {
-      if (header.fields[k] == name) return k;
-    }
-    throw std::runtime_error((folder / tuned_name).string() + ": no column '" + printable(name) +
-                             "'");
-  };
   const std::string start =
       gnuplot_string(start_name) + " skip " + std::to_string(start_header.lines);
   const std::string tuned = gnuplot_string(tuned_name) + " skip " + std::to_string(header.lines);
@@ -138,18 +131,14 @@ std::vector<fs::path> plot_tuned_against_start(const Experiment& ex, const fs::p
   const std::string title = ex.name + " (" + ex.controller->name + "): start vs tuned";
 
   std::ostringstream gp;
-  gp << "set datafile separator ','\n"
-     << "set terminal pngcairo size 1000,700 noenhanced font 'Sans,10'\n"
-     << "set grid\nset key outside top center horizontal noenhanced\nset xlabel 't [s]'\n";
+  gp << trace_plot_preamble();
   const std::vector<std::string> png_names =
       plot_file_names("tracking_", shape.output_names, ".png");
-  std::vector<std::size_t> input_columns;
-  std::size_t next = 1 + shape.state_names.size();  // the channel blocks follow the states
+  const std::vector<ChannelColumns> columns =
+      trace_channel_columns(shape, header, folder / tuned_name);
   for (std::size_t j = 0; j < shape.output_names.size(); ++j) {
     const std::string& y = shape.output_names[j];
-    const std::size_t ref = column(y + "_ref", next), e = column(y + "_e", ref + 1);
-    input_columns.push_back(column(shape.input_names[j], e + 1));
-    next = input_columns.back() + 1;
+    const std::size_t ref = columns[j].ref, e = columns[j].e;
     const std::string y_using = "($" + col(ref) + "+$" + col(e) + ")";  // y = ref + e
     gp << "set output " << gnuplot_string(png_names[j]) << "\n"
        << "set multiplot layout 2,1 title " << gnuplot_string(title) << " noenhanced\n"
@@ -170,8 +159,8 @@ std::vector<fs::path> plot_tuned_against_start(const Experiment& ex, const fs::p
   for (std::size_t j = 0; j < shape.input_names.size(); ++j) {
     const std::string& u = shape.input_names[j];
     gp << "set ylabel " << gnuplot_string(u) << " noenhanced\n"
-       << "plot " << start << " using 1:" << col(input_columns[j]) << " " << kStartStyle
-       << " title 'start', " << tuned << " using 1:" << col(input_columns[j]) << " " << kTunedStyle
+       << "plot " << start << " using 1:" << col(columns[j].input) << " " << kStartStyle
+       << " title 'start', " << tuned << " using 1:" << col(columns[j].input) << " " << kTunedStyle
        << " title 'tuned'\n";
   }
   gp << "unset multiplot\nset output\n";

@@ -35,6 +35,19 @@ struct CsvHeader {
 };
 CsvHeader read_csv_header(const std::filesystem::path& path);
 
+/// The 0-based columns of one channel in a trace's header: reference, error, input.
+struct ChannelColumns {
+  std::size_t ref = 0, e = 0, input = 0;
+};
+/// Per channel of `shape`, its columns in `header` (the order Trace writes: t, the states,
+/// then each channel's block), found by name as written, so no name ever reaches a plot
+/// script as a column reference. @throws std::runtime_error naming `file` and the column.
+std::vector<ChannelColumns> trace_channel_columns(const PlantShape& shape, const CsvHeader& header,
+                                                  const std::filesystem::path& file);
+
+/// The first lines of every trace plot script: CSV input, the PNG terminal, the look.
+std::string trace_plot_preamble();
+
 /// Writes `content` to `path` through a temporary file in the same folder (created
 /// exclusively, written, fsync'ed, renamed over `path`). On every failure the temporary
 /// file is removed and `path` keeps its old content.
