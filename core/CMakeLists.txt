@@ -19,3 +19,8 @@ syntune_add_library(syntune_core core
     src/trace.cpp
     src/validation.cpp
   DEPENDS Eigen3::Eigen)
+
+# syntune::io — generic file input and output: strict JSON reading with one document-path
+# convention, atomic files and their fingerprints, folder locks, CSV, gnuplot without a
+# shell, HTML/Markdown tables.
+add_subdirectory(io)

@@ -1,9 +1,9 @@
-# experiments/: experiment files, the loader library, the `syntune` CLI, benchmarks.
-add_subdirectory(loader)
+# experiments/: the `syntune` CLI, the benchmarks and the shipped experiment, tuning,
+# comparison and reproduction files.
 
 add_executable(syntune cli/main.cpp cli/fuzzy_commands.cpp cli/validate_command.cpp
                cli/compare_command.cpp cli/reproduce_command.cpp)
-target_link_libraries(syntune PRIVATE syntune::experiment syntune::tuner CLI11::CLI11)
+target_link_libraries(syntune PRIVATE syntune::studies CLI11::CLI11)
 syntune_set_warnings(syntune)
 # `syntune reproduce` finds experiments/paper/ of the source tree unless given --dir.
 target_compile_definitions(syntune PRIVATE

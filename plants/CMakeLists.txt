@@ -8,3 +8,7 @@ syntune_add_library(syntune_plants plants
     src/servo_hydraulic.cpp
     src/robot2dof.cpp
   DEPENDS syntune::core muparser::muparser)
+
+# syntune::experiment — experiment files (JSON) to plants, controllers and scenarios, and
+# what a run leaves behind (metrics, traces, plots).
+add_subdirectory(experiment)

@@ -35,15 +35,16 @@ target_link_libraries(test_tuner PRIVATE syntune::tuner)
 add_dependencies(test_tuner syntune)
 add_dependencies(test_security syntune)
 syntune_add_test(test_tuning_plots test_tuning_plots.cpp)
+target_link_libraries(test_tuning_plots PRIVATE syntune::tuner)
 # syntune compare: the comparison library, the report writer (synthetic results) and the
 # shipped comparison files in smoke mode.
 syntune_add_test(test_compare test_compare.cpp)
-target_link_libraries(test_compare PRIVATE syntune::tuner)
+target_link_libraries(test_compare PRIVATE syntune::studies)
 add_dependencies(test_compare syntune)
 # syntune reproduce: every experiments/paper/ file in smoke mode (the CI check), report.html
 # parsed, the report writer on a synthetic report, the loader's errors.
 syntune_add_test(test_reproduce test_reproduce.cpp)
-target_link_libraries(test_reproduce PRIVATE syntune::tuner)
+target_link_libraries(test_reproduce PRIVATE syntune::studies)
 add_dependencies(test_reproduce syntune)
 # The JSON Schemas (experiments/schema/) against the loaders and `syntune validate`; the
 # schemas are checked by python3-jsonschema (skipped where it is missing).
@@ -88,3 +89,10 @@ option(SYNTUNE_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OF
 if(SYNTUNE_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# The layers, read off the includes (core < io < plants < experiment < optimisers < tuner
+# < studies < experiments < tests): no file includes a header of a library above its own.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME layers_check COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py
+                                   ${PROJECT_SOURCE_DIR})
+

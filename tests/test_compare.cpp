@@ -21,8 +21,8 @@
 #include <nlohmann/json.hpp>
 
 #include "syntune/core/errors.hpp"
-#include "syntune/experiment/html_report.hpp"
-#include "syntune/tuner/comparison.hpp"
+#include "syntune/studies/comparison.hpp"
+#include "syntune/studies/comparison_report.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;

@@ -11,7 +11,7 @@
 #include <string>
 
 #include "syntune/core/errors.hpp"
-#include "syntune/experiment/json_reader.hpp"
+#include "syntune/io/json_reader.hpp"
 #include "syntune/tuner/gains_file.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 #include "test_support.hpp"

@@ -11,7 +11,7 @@
 
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
-#include "syntune/experiment/json_reader.hpp"
+#include "syntune/io/json_reader.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;

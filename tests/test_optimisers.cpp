@@ -20,10 +20,10 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
-#include "syntune/tuner/least_squares_polish.hpp"
-#include "syntune/tuner/local_backend.hpp"
-#include "syntune/tuner/nlopt_search.hpp"
-#include "syntune/tuner/portfolio.hpp"
+#include "syntune/optimisers/least_squares_polish.hpp"
+#include "syntune/optimisers/local_backend.hpp"
+#include "syntune/optimisers/nlopt_search.hpp"
+#include "syntune/optimisers/portfolio.hpp"
 
 using namespace syntune::tuner;
 

@@ -27,10 +27,12 @@
 #include <vector>
 
 #include "syntune/core/fuzzy/fuzzy_system.hpp"
-#include "syntune/experiment/folder_lock.hpp"
 #include "syntune/experiment/fuzzy_loader.hpp"
-#include "syntune/experiment/json_reader.hpp"
-#include "syntune/experiment/report.hpp"
+#include "syntune/experiment/run_report.hpp"
+#include "syntune/io/atomic_file.hpp"
+#include "syntune/io/folder_lock.hpp"
+#include "syntune/io/gnuplot.hpp"
+#include "syntune/io/json_reader.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;

@@ -18,8 +18,8 @@
 #include <nlohmann/json.hpp>
 
 #include "syntune/core/errors.hpp"
-#include "syntune/experiment/reproduction_report.hpp"
-#include "syntune/tuner/reproduction.hpp"
+#include "syntune/studies/reproduction.hpp"
+#include "syntune/studies/reproduction_report.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;

@@ -17,7 +17,9 @@
 #include <vector>
 
 #include "syntune/core/trace.hpp"
-#include "syntune/experiment/report.hpp"
+#include "syntune/experiment/run_report.hpp"
+#include "syntune/io/atomic_file.hpp"
+#include "syntune/io/gnuplot.hpp"
 #include "test_support.hpp"
 
 using namespace syntune;

@@ -14,7 +14,7 @@
 
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
-#include "syntune/experiment/json_reader.hpp"
+#include "syntune/io/json_reader.hpp"
 #include "syntune/tuner/cost.hpp"
 #include "syntune/tuner/experiment_objective.hpp"
 #include "syntune/tuner/gains_file.hpp"

@@ -12,8 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "syntune/experiment/report.hpp"
-#include "syntune/experiment/tuning_plots.hpp"
+#include "syntune/experiment/run_report.hpp"
+#include "syntune/io/atomic_file.hpp"
+#include "syntune/io/gnuplot.hpp"
+#include "syntune/tuner/tuning_plots.hpp"
 #include "test_support.hpp"
 
 using namespace syntune;

@@ -22,9 +22,9 @@
 #include <tbb/global_control.h>
 
 #include "syntune/core/simulator.hpp"
+#include "syntune/optimisers/local_backend.hpp"
+#include "syntune/optimisers/portfolio.hpp"
 #include "syntune/tuner/experiment_objective.hpp"
-#include "syntune/tuner/local_backend.hpp"
-#include "syntune/tuner/portfolio.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 
 using namespace syntune;

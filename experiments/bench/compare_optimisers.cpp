@@ -28,10 +28,12 @@
 
 #include <tbb/task_arena.h>
 
-#include "syntune/experiment/report.hpp"
+#include "syntune/experiment/run_report.hpp"
+#include "syntune/io/atomic_file.hpp"
+#include "syntune/io/gnuplot.hpp"
+#include "syntune/optimisers/local_backend.hpp"
+#include "syntune/optimisers/portfolio.hpp"
 #include "syntune/tuner/experiment_objective.hpp"
-#include "syntune/tuner/local_backend.hpp"
-#include "syntune/tuner/portfolio.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 
 namespace fs = std::filesystem;

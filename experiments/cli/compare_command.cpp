@@ -3,8 +3,8 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "syntune/experiment/html_report.hpp"
-#include "syntune/tuner/comparison.hpp"
+#include "syntune/studies/comparison.hpp"
+#include "syntune/studies/comparison_report.hpp"
 
 namespace syntune::cli {
 

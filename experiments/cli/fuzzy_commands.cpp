@@ -14,8 +14,10 @@
 #include "syntune/core/fuzzy/wu_mendel.hpp"
 #include "syntune/core/validation.hpp"
 #include "syntune/experiment/fuzzy_loader.hpp"
-#include "syntune/experiment/json_reader.hpp"
-#include "syntune/experiment/report.hpp"
+#include "syntune/experiment/run_report.hpp"
+#include "syntune/io/atomic_file.hpp"
+#include "syntune/io/gnuplot.hpp"
+#include "syntune/io/json_reader.hpp"
 
 namespace fs = std::filesystem;
 

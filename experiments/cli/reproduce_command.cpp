@@ -6,7 +6,7 @@
 #include <iostream>
 
 #include "syntune/core/errors.hpp"
-#include "syntune/tuner/reproduction.hpp"
+#include "syntune/studies/reproduction.hpp"
 
 #ifndef SYNTUNE_PAPER_DIR
 #define SYNTUNE_PAPER_DIR "experiments/paper"

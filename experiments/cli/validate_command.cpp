@@ -17,9 +17,9 @@
 
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
-#include "syntune/experiment/json_reader.hpp"
+#include "syntune/io/json_reader.hpp"
+#include "syntune/studies/reproduction.hpp"
 #include "syntune/tuner/gains_file.hpp"
-#include "syntune/tuner/reproduction.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 
 namespace syntune::cli {

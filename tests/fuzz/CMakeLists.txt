@@ -26,7 +26,7 @@ endif()
 
 set(SYNTUNE_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined
                             -fno-omit-frame-pointer -g)
-foreach(lib syntune_core syntune_plants syntune_experiment syntune_tuner)
+foreach(lib syntune_core syntune_io syntune_plants syntune_experiment syntune_optimisers syntune_tuner)
   target_compile_options(${lib} PRIVATE ${SYNTUNE_FUZZ_SANITIZERS} -fsanitize=fuzzer-no-link)
   target_link_options(${lib} INTERFACE $<BUILD_INTERFACE:-fsanitize=address,undefined>)
 endforeach()

@@ -16,7 +16,7 @@
 
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
-#include "syntune/experiment/json_reader.hpp"
+#include "syntune/io/json_reader.hpp"
 #include "syntune/tuner/gains_file.hpp"
 
 namespace {

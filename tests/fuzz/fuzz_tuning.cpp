@@ -17,7 +17,7 @@
 
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
-#include "syntune/experiment/json_reader.hpp"
+#include "syntune/io/json_reader.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 
 namespace {

@@ -1,0 +1,18 @@
+#pragma once
+// Reading CSV (RFC 4180) as syntune writes it: the header record of a trace or a table.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace syntune {
+
+/// The first record of a CSV file, parsed per RFC 4180 (quoted fields may hold commas,
+/// doubled quotes and line breaks), and the physical lines it spans.
+/// @throws std::runtime_error if the file cannot be read or the record is malformed.
+struct CsvHeader {
+  std::vector<std::string> fields;
+  int lines = 0;
+};
+CsvHeader read_csv_header(const std::filesystem::path& path);
+
+}  // namespace syntune

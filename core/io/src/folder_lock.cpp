@@ -1,0 +1,58 @@
+#include "syntune/io/folder_lock.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+
+namespace syntune {
+
+namespace fs = std::filesystem;
+
+void prepare_output_folder(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir.string() + ": cannot create the folder: " + ec.message());
+  if (!fs::is_directory(dir, ec)) throw std::runtime_error(dir.string() + ": not a folder");
+  const fs::path probe = dir / (".syntune-probe.tmp" + std::to_string(::getpid()));
+  const int fd = ::open(probe.c_str(), O_CREAT | O_TRUNC | O_WRONLY | O_CLOEXEC | O_NOFOLLOW, 0644);
+  if (fd < 0) {
+    throw std::runtime_error(dir.string() +
+                             ": cannot write in this folder: " + std::strerror(errno));
+  }
+  const char byte = '\n';
+  const bool written = ::write(fd, &byte, 1) == 1;
+  const int write_errno = errno;
+  ::close(fd);
+  ::unlink(probe.c_str());
+  if (!written) {
+    throw std::runtime_error(dir.string() +
+                             ": cannot write in this folder: " + std::strerror(write_errno));
+  }
+}
+
+FolderLock::FolderLock(const fs::path& dir) {
+  const fs::path p = dir / ".syntune.lock";
+  fd_ = ::open(p.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
+    throw std::runtime_error(dir.string() +
+                             ": cannot write in this folder: " + std::strerror(errno));
+  }
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd_);
+    fd_ = -1;
+    throw std::runtime_error(dir.string() +
+                             ": another syntune run is writing this folder (it holds " +
+                             p.filename().string() + "); wait for it to end or use another -o");
+  }
+}
+
+FolderLock::~FolderLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+}  // namespace syntune

@@ -1,0 +1,246 @@
+#include "syntune/io/json_reader.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <sstream>
+
+#include "syntune/core/errors.hpp"
+
+namespace syntune {
+
+std::string excerpt(const std::string& text, std::size_t max_chars) {
+  if (text.size() <= max_chars) return text;
+  return text.substr(0, max_chars) + "... (" + std::to_string(text.size()) + " characters)";
+}
+
+nlohmann::json read_json_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw InputError(path.string() + ": is a folder, not a JSON file");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string() + ": cannot open the file");
+  return parse_json(in, path.string());
+}
+
+nlohmann::json parse_json(std::istream& in, const std::string& source) {
+  // The nesting depth is bounded while parsing (the parser itself is iterative), so no
+  // later recursive copy, walk or destruction of the document can exhaust the stack.
+  const auto depth_guard = [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+    if (depth > kMaxJsonDepth) {
+      throw InputError(source + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
+                       " levels");
+    }
+    return true;
+  };
+  try {
+    return nlohmann::json::parse(in, depth_guard);
+  } catch (const nlohmann::json::exception& e) {
+    // parse errors, and numbers beyond a double's range (1e309)
+    throw InputError(source + ": not valid JSON: " + excerpt(e.what()));
+  }
+}
+
+nlohmann::json parse_json(const std::string& text, const std::string& source) {
+  std::istringstream in(text);
+  return parse_json(in, source);
+}
+
+const char* json_type_name(const nlohmann::json& v) {
+  if (v.is_null()) return "null";
+  if (v.is_boolean()) return "boolean";
+  if (v.is_number()) return "number";
+  if (v.is_string()) return "string";
+  if (v.is_array()) return "array";
+  return "object";
+}
+
+JsonObject::JsonObject(const nlohmann::json& value, std::string source, std::string path,
+                       nlohmann::json* resolved)
+    : value_(value), source_(std::move(source)), path_(std::move(path)), resolved_(resolved) {
+  if (!value_.is_object()) {
+    throw InputError(where() + ": expected an object, got " + json_type_name(value_));
+  }
+  if (resolved_ && !resolved_->is_object()) *resolved_ = nlohmann::json::object();
+}
+
+nlohmann::json* JsonObject::resolved_slot(const std::string& key) {
+  return resolved_ ? &(*resolved_)[key] : nullptr;
+}
+
+void JsonObject::record(const std::string& key, const nlohmann::json& value) {
+  if (resolved_) (*resolved_)[key] = value;
+}
+
+namespace {
+// JSON has no infinities: a non-finite default (an absent limit) stays unwritten.
+bool recordable(double v) {
+  return std::isfinite(v);
+}
+}  // namespace
+
+JsonObject JsonObject::child(const nlohmann::json& value, const std::string& path,
+                             nlohmann::json* slot) const {
+  if (slot && !value.is_object()) slot = nullptr;
+  if (slot && !slot->is_object()) *slot = nlohmann::json::object();
+  return JsonObject(value, source_, path, slot);
+}
+
+JsonObject JsonObject::section(const std::string& key) {
+  static const nlohmann::json empty = nlohmann::json::object();
+  const nlohmann::json* v = get(key);
+  if (v && !v->is_object()) type_error(key, "an object");
+  return JsonObject(v ? *v : empty, source_, child_path(key), resolved_slot(key));
+}
+
+std::string JsonObject::child_path(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+std::string JsonObject::where(const std::string& key) const {
+  const std::string p = key.empty() ? path_ : child_path(key);
+  return p.empty() ? source_ : source_ + ": " + p;
+}
+
+bool JsonObject::has(const std::string& key) const {
+  return value_.contains(key);
+}
+
+const nlohmann::json* JsonObject::get(const std::string& key) {
+  known_.insert(key);
+  auto it = value_.find(key);
+  if (it == value_.end()) return nullptr;
+  if (resolved_) (*resolved_)[key] = *it;  // child readers refine it with their defaults
+  return &*it;
+}
+
+const nlohmann::json& JsonObject::require(const std::string& key) {
+  const nlohmann::json* v = get(key);
+  if (!v) throw InputError(where() + ": missing required key '" + key + "'");
+  return *v;
+}
+
+void JsonObject::type_error(const std::string& key, const char* expected) const {
+  throw InputError(where(key) + ": expected " + expected + ", got " +
+                   json_type_name(value_.at(key)));
+}
+
+double JsonObject::number(const std::string& key, double fallback) {
+  const double v = optional_number(key).value_or(fallback);
+  if (recordable(v)) record(key, v);
+  return v;
+}
+
+std::optional<double> JsonObject::optional_number(const std::string& key) {
+  const nlohmann::json* v = get(key);
+  if (!v) return std::nullopt;
+  if (!v->is_number()) type_error(key, "a number");
+  return v->get<double>();
+}
+
+long JsonObject::integer(const std::string& key, long fallback, long min, long max) {
+  const nlohmann::json* v = get(key);
+  if (!v) {
+    record(key, fallback);
+    return fallback;
+  }
+  const std::string range =
+      "an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]";
+  // checked as a number in range before any conversion: no overflow, no wrong echo
+  if (v->is_number_unsigned()) {
+    const auto u = v->get<std::uint64_t>();
+    if (u <= static_cast<std::uint64_t>(max) && static_cast<long>(u) >= min)
+      return static_cast<long>(u);
+  } else if (v->is_number_integer()) {
+    const auto i = v->get<std::int64_t>();
+    if (i >= min && i <= max) return static_cast<long>(i);
+  } else if (v->is_number()) {
+    const double d = v->get<double>();
+    if (std::isfinite(d) && std::floor(d) == d && d >= static_cast<double>(min) &&
+        d <= static_cast<double>(max)) {
+      return static_cast<long>(d);
+    }
+  } else {
+    type_error(key, range.c_str());
+  }
+  throw InputError(where(key) + " = " + excerpt(v->dump()) + ": expected " + range);
+}
+
+bool JsonObject::boolean(const std::string& key, bool fallback) {
+  const nlohmann::json* v = get(key);
+  if (!v) {
+    record(key, fallback);
+    return fallback;
+  }
+  if (!v->is_boolean()) type_error(key, "true or false");
+  return v->get<bool>();
+}
+
+std::string JsonObject::string(const std::string& key, const std::string& fallback) {
+  const nlohmann::json* v = get(key);
+  if (!v) {
+    record(key, fallback);
+    return fallback;
+  }
+  if (!v->is_string()) type_error(key, "a string");
+  return v->get<std::string>();
+}
+
+std::string JsonObject::choice(const std::string& key, const std::string& fallback,
+                               const std::vector<std::string>& allowed) {
+  const std::string s = string(key, fallback);
+  for (const std::string& a : allowed) {
+    if (a == s) return s;
+  }
+  std::string list;
+  for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + ("'" + a + "'");
+  throw InputError(where(key) + " = '" + excerpt(s) + "' is not one of " + list);
+}
+
+std::optional<std::vector<double>> JsonObject::optional_numbers(const std::string& key,
+                                                                std::size_t n) {
+  const nlohmann::json* v = get(key);
+  if (!v) return std::nullopt;
+  if (v->is_number()) return std::vector<double>(n, v->get<double>());
+  if (!v->is_array()) type_error(key, "a number or an array of numbers");
+  if (v->size() != n) {
+    throw InputError(where(key) + ": expected " + std::to_string(n) + " entries, got " +
+                     std::to_string(v->size()));
+  }
+  std::vector<double> out;
+  for (std::size_t i = 0; i < n; ++i) {
+    const nlohmann::json& e = (*v)[i];
+    if (!e.is_number()) {
+      throw InputError(where(key) + "[" + std::to_string(i) + "]: expected a number, got " +
+                       json_type_name(e));
+    }
+    out.push_back(e.get<double>());
+  }
+  return out;
+}
+
+std::vector<double> JsonObject::numbers(const std::string& key, std::size_t n, double fallback) {
+  if (auto v = optional_numbers(key, n)) return *v;
+  if (recordable(fallback)) record(key, fallback);
+  return std::vector<double>(n, fallback);
+}
+
+std::optional<JsonObject> JsonObject::object(const std::string& key) {
+  const nlohmann::json* v = get(key);
+  if (!v) return std::nullopt;
+  if (!v->is_object()) type_error(key, "an object");
+  return JsonObject(*v, source_, child_path(key), resolved_slot(key));
+}
+
+void JsonObject::finish() const {
+  for (auto it = value_.begin(); it != value_.end(); ++it) {
+    if (known_.count(it.key())) continue;
+    std::string list;
+    for (const std::string& k : known_) list += (list.empty() ? "" : ", ") + k;
+    throw InputError(source_ + ": unknown key '" + child_path(it.key()) +
+                     "' (allowed here: " + list + ")");
+  }
+}
+
+}  // namespace syntune

@@ -1,0 +1,262 @@
+#include "syntune/experiment/run_report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+
+#include "syntune/core/controllers/fintsc.hpp"
+#include "syntune/core/controllers/fintsc_nth.hpp"
+#include "syntune/core/design_checks.hpp"
+#include "syntune/io/gnuplot.hpp"
+
+namespace syntune {
+
+namespace {
+
+nlohmann::json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+// Text for the terminal: control characters (line breaks, escape sequences) become '?'.
+std::string printable(const std::string& s) {
+  std::string out = s;
+  for (char& c : out) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  }
+  return out;
+}
+
+// The FINTSC design checks of a channel law, if it is one.
+std::optional<DesignPolynomials> fintsc_polynomials(const ChannelLaw& law) {
+  if (const auto* f2 = dynamic_cast<const Fintsc*>(&law)) {
+    FintscNGains g;
+    g.c = {f2->gains().c1, f2->gains().c2};
+    return design_polynomials(g);
+  }
+  if (const auto* fn = dynamic_cast<const FintscN*>(&law)) return design_polynomials(fn->gains());
+  return std::nullopt;
+}
+
+nlohmann::json polynomial_json(const std::vector<double>& coefficients) {
+  const PolynomialCheck check = check_polynomial(coefficients);
+  nlohmann::json roots = nlohmann::json::array();
+  for (const auto& r : check.roots) roots.push_back({r.real(), r.imag()});
+  return {{"coefficients", coefficients},
+          {"roots", roots},
+          {"hurwitz", check.hurwitz},
+          {"slowest_pole", check.slowest_real_part}};
+}
+
+}  // namespace
+
+nlohmann::json result_to_json(const Experiment& ex, const SimulationResult& r) {
+  nlohmann::json j;
+  j["syntune_result"] = 1;
+  j["experiment"] = ex.name;
+  j["status"] = to_string(r.status);
+  j["end_time"] = r.end_time;
+  j["reason"] = r.reason;
+  const PlantShape& shape = ex.plant->shape();
+  nlohmann::json channels = nlohmann::json::array();
+  for (std::size_t c = 0; c < r.channels.size(); ++c) {
+    const ChannelMetrics& m = r.channels[c];
+    nlohmann::json ch;
+    ch["output"] = shape.output_names[c];
+    ch["input"] = shape.input_names[c];
+    ch["rmse_e"] = number_or_null(m.rmse_e);
+    ch["rmse_de"] = number_or_null(m.rmse_de);
+    ch["nmse_percent"] = number_or_null(m.nmse_percent);
+    ch["iae"] = number_or_null(m.iae);
+    ch["itae"] = number_or_null(m.itae);
+    ch["effort"] = number_or_null(m.effort);
+    ch["total_variation"] = number_or_null(m.total_variation);
+    ch["hf_power_share"] = number_or_null(m.hf_power_share);
+    ch["max_abs_u"] = number_or_null(m.max_abs_u);
+    ch["time_saturated"] = m.time_saturated;
+    ch["convergence_time"] =
+        m.convergence_time ? nlohmann::json(*m.convergence_time) : nlohmann::json(nullptr);
+    ch["samples"] = m.samples;
+    ch["guard_hits"] = r.events[c].guard_hits;
+    ch["fuzzy_fallbacks"] = r.events[c].fuzzy_fallbacks;
+    if (auto poly = fintsc_polynomials(*ex.controller->laws[c])) {
+      ch["design"] = {{"manifold_polynomial", polynomial_json(poly->manifold)},
+                      {"paper_polynomial", polynomial_json(poly->paper)}};
+    }
+    channels.push_back(ch);
+  }
+  j["channels"] = channels;
+  if (!r.plant_events.empty()) {
+    nlohmann::json events;
+    const auto names = ex.plant->event_names();
+    for (std::size_t k = 0; k < names.size(); ++k)
+      events[std::string(names[k])] = r.plant_events[k];
+    j["plant_events"] = events;
+  }
+  j["saturated_samples"] = r.saturated_samples;
+  if (r.integrator_steps.accepted > 0) {
+    j["integrator"] = {{"accepted_steps", r.integrator_steps.accepted},
+                       {"rejected_steps", r.integrator_steps.rejected}};
+  }
+  j["metric_options"] = {{"convergence_band", ex.run_options.metrics.convergence_band},
+                         {"chatter_cutoff_hz", ex.run_options.metrics.chatter_cutoff_hz},
+                         {"chatter_from", ex.run_options.metrics.chatter_from}};
+  j["input"] = ex.document;
+  return j;
+}
+
+std::string metrics_table(const Experiment& ex, const SimulationResult& r) {
+  std::ostringstream os;
+  os << printable(ex.name) << ": " << to_string(r.status) << " at t = " << r.end_time << " s";
+  if (!r.reason.empty()) os << " (" << printable(r.reason) << ")";
+  os << "\n";
+  const char* headers[] = {"RMSE e", "RMSE de", "NMSE%",  "IAE",    "effort",
+                           "TV(u)",  "HF%",     "max|u|", "t_conv", "guard"};
+  os << std::left << std::setw(10) << "channel" << std::right;
+  for (const char* h : headers) os << " " << std::setw(10) << h;
+  os << "\n";
+  const PlantShape& shape = ex.plant->shape();
+  auto cell = [&](double v) { os << " " << std::setw(10) << std::setprecision(4) << v; };
+  for (std::size_t c = 0; c < r.channels.size(); ++c) {
+    const ChannelMetrics& m = r.channels[c];
+    os << std::left << std::setw(10) << printable(shape.output_names[c]) << std::right;
+    for (double v : {m.rmse_e, m.rmse_de, m.nmse_percent, m.iae, m.effort, m.total_variation,
+                     100.0 * m.hf_power_share, m.max_abs_u}) {
+      cell(v);
+    }
+    if (m.convergence_time)
+      cell(*m.convergence_time);
+    else
+      os << " " << std::setw(10) << "-";
+    os << " " << std::setw(10) << r.events[c].guard_hits << "\n";
+  }
+  for (std::size_t c = 0; c < r.channels.size(); ++c) {
+    if (auto poly = fintsc_polynomials(*ex.controller->laws[c])) {
+      const PolynomialCheck man = check_polynomial(poly->manifold);
+      const PolynomialCheck pap = check_polynomial(poly->paper);
+      os << "design " << printable(shape.output_names[c])
+         << ": sliding manifold (linearised S' = 0) " << (man.hurwitz ? "Hurwitz" : "NOT Hurwitz")
+         << ", slowest pole " << std::setprecision(4) << man.slowest_real_part
+         << " 1/s; paper's polynomial " << (pap.hurwitz ? "Hurwitz" : "NOT Hurwitz") << "\n";
+    }
+  }
+  const auto names = ex.plant->event_names();
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (r.plant_events[k] > 0)
+      os << "plant event " << names[k] << ": " << r.plant_events[k] << " samples\n";
+  }
+  for (std::size_t j = 0; j < r.saturated_samples.size(); ++j) {
+    if (r.saturated_samples[j] > 0) {
+      os << "input " << printable(shape.input_names[j]) << " saturated in "
+         << r.saturated_samples[j] << " samples\n";
+    }
+  }
+  return os.str();
+}
+
+std::string trace_to_csv(const Trace& trace) {
+  std::string out = trace.csv_header();
+  out.reserve(out.size() + trace.row_count() * trace.column_count() * 12 + 256);
+  char buf[32];
+  for (std::size_t r = 0; r < trace.row_count(); ++r) {
+    for (std::size_t c = 0; c < trace.column_count(); ++c) {
+      if (c) out += ',';
+      const int n = std::snprintf(buf, sizeof buf, "%.17g", trace.at(r, c));
+      out.append(buf, static_cast<std::size_t>(n));
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+std::vector<std::filesystem::path> plot_run(const Experiment& ex,
+                                            const std::filesystem::path& trace_csv,
+                                            const std::filesystem::path& out_dir) {
+  namespace fs = std::filesystem;
+  const fs::path folder = out_dir.empty() ? fs::path(".") : out_dir;
+  const fs::path data_folder = trace_csv.has_parent_path() ? trace_csv.parent_path() : ".";
+  const std::string data_name = trace_csv.filename().string();
+  if (!is_file_token(data_name) || !fs::equivalent(data_folder, folder)) {
+    throw std::invalid_argument("plot_run: the trace must be a plainly named file in " +
+                                folder.string());
+  }
+  // Columns by number, found in the header as written: no name reaches the script as a
+  // column reference, and `skip` passes over the header however many lines it spans.
+  const CsvHeader header = read_csv_header(trace_csv);
+  const PlantShape& shape = ex.plant->shape();
+  const std::string data = gnuplot_string(data_name) + " skip " + std::to_string(header.lines);
+  const auto col = [](std::size_t k) { return std::to_string(k + 1); };  // gnuplot's are 1-based
+  const std::string title = ex.name + " (" + ex.controller->name + ")";
+
+  std::ostringstream gp;
+  gp << trace_plot_preamble();
+  const std::vector<std::string> png_names =
+      plot_file_names("tracking_", shape.output_names, ".png");
+  const std::vector<ChannelColumns> columns = trace_channel_columns(shape, header, trace_csv);
+  for (std::size_t j = 0; j < shape.output_names.size(); ++j) {
+    const std::string& y = shape.output_names[j];
+    const std::size_t ref = columns[j].ref, e = columns[j].e;
+    // y itself: its state column, or the measured output ref + e when no state bears its name
+    std::string y_using = "($" + col(ref) + "+$" + col(e) + ")";
+    for (std::size_t k = 0; k < shape.state_names.size(); ++k) {
+      if (shape.state_names[k] == y && header.fields[k + 1] == y) y_using = col(k + 1);
+    }
+    gp << "set output " << gnuplot_string(png_names[j]) << "\n"
+       << "set multiplot layout 2,1 title " << gnuplot_string(title) << " noenhanced\n"
+       << "set ylabel " << gnuplot_string(y) << " noenhanced\n"
+       << "plot " << data << " using 1:" << col(ref) << " with lines lw 2 dt 2 title 'reference', "
+       << data << " using 1:" << y_using << " with lines lw 1.5 title " << gnuplot_string(y)
+       << " noenhanced\n"
+       << "set ylabel " << gnuplot_string("error " + y) << " noenhanced\n"
+       << "plot " << data << " using 1:" << col(e) << " with lines title "
+       << gnuplot_string("e = " + y + " - ref") << " noenhanced\n"
+       << "unset multiplot\n";
+  }
+  gp << "set output 'control.png'\n"
+     << "set multiplot layout " << shape.input_names.size() << ",1 title "
+     << gnuplot_string(title + ": control signals") << " noenhanced\n";
+  for (std::size_t j = 0; j < shape.input_names.size(); ++j) {
+    const std::string& u = shape.input_names[j];
+    gp << "set ylabel " << gnuplot_string(u) << " noenhanced\n"
+       << "plot " << data << " using 1:" << col(columns[j].input) << " with lines title "
+       << gnuplot_string(u) << " noenhanced\n";
+  }
+  gp << "unset multiplot\nset output\n";
+
+  run_gnuplot(folder / "plot.gnuplot", gp.str());
+  std::vector<fs::path> pngs;
+  for (const std::string& name : png_names) pngs.push_back(out_dir / name);
+  pngs.push_back(out_dir / "control.png");
+  return pngs;
+}
+
+std::vector<ChannelColumns> trace_channel_columns(const PlantShape& shape, const CsvHeader& header,
+                                                  const std::filesystem::path& file) {
+  const auto column = [&](const std::string& name, std::size_t from) {
+    for (std::size_t k = from; k < header.fields.size(); ++k) {
+      if (header.fields[k] == name) return k;
+    }
+    throw std::runtime_error(file.string() + ": no column '" + printable(name) + "'");
+  };
+  std::vector<ChannelColumns> out;
+  std::size_t next = 1 + shape.state_names.size();  // the channel blocks follow the states
+  for (std::size_t j = 0; j < shape.output_names.size(); ++j) {
+    ChannelColumns c;
+    c.ref = column(shape.output_names[j] + "_ref", next);
+    c.e = column(shape.output_names[j] + "_e", c.ref + 1);
+    c.input = column(shape.input_names[j], c.e + 1);
+    next = c.input + 1;
+    out.push_back(c);
+  }
+  return out;
+}
+
+std::string trace_plot_preamble() {
+  return "set datafile separator ','\n"
+         "set terminal pngcairo size 1000,700 noenhanced font 'Sans,10'\n"
+         "set grid\nset key outside top center horizontal noenhanced\nset xlabel 't [s]'\n";
+}
+
+}  // namespace syntune

@@ -1,0 +1,10 @@
+# syntune::optimisers — the evaluator interface and the optimiser drivers (NLopt global
+# and local searches, Ceres least squares), run in parallel on TBB.
+syntune_add_library(syntune_optimisers optimisers
+  SOURCES
+    src/objective.cpp
+    src/local_backend.cpp
+    src/nlopt_search.cpp
+    src/least_squares_polish.cpp
+    src/portfolio.cpp
+  DEPENDS NLopt::nlopt Ceres::ceres TBB::tbb)

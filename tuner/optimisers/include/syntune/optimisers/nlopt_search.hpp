@@ -1,0 +1,182 @@
+#pragma once
+// NloptSearch: one NLopt algorithm run on an Objective, every evaluation through an
+// EvaluationBackend. Also the records every optimiser of the tuner shares: the outcome
+// of a search (SearchOutcome), its status counts and its history, and the per-evaluation
+// observer.
+//
+// Algorithms (NLopt names; all derivative-free, all honour the box):
+//   global  GN_DIRECT_L   deterministic, divides the box into rectangles (locally biased)
+//           GN_CRS2_LM    controlled random search with local mutation (population)
+//           GN_ISRES      improved stochastic ranking evolution strategy (population)
+//           GN_ESCH       evolutionary algorithm of da Silva Santos et al. (population)
+//           G_MLSL_LDS    multi-level single linkage on a Sobol sequence: local searches
+//                         (local_algorithm, LN_BOBYQA by default) from promising samples;
+//                         each local search may take local_budget_fraction of the budget
+//   local   LN_BOBYQA     bounded quadratic-model trust region (Powell)
+//           LN_SBPLX      Subplex (Nelder–Mead on subspaces)
+//           LN_NELDERMEAD Nelder–Mead simplex with bound projection
+//           LN_COBYLA     linear-model trust region (Powell)
+//
+// How a search runs:
+//  - One nlopt_opt per search, owned by a std::unique_ptr (always destroyed), created and
+//    run on the calling thread. Immediately before nlopt_optimize the search calls
+//    nlopt_srand(seed) on that thread (NLopt's generator is thread-local), seed =
+//    search_seed(job_seed, search_index). nlopt_optimize runs inside
+//    tbb::this_task_arena::isolate, so a thread that waits on nested parallel work (the
+//    backend's batch, an objective's scenarios) never runs another search's NLopt code
+//    between the seeding and the end of this search.
+//  - Budget in simulations actually run: the callback force-stops the search before an
+//    evaluation that could take it past the budget (simulations so far +
+//    simulations_per_evaluation() > budget), so simulations ≤ budget, and evaluations that
+//    ran fewer simulations (pruned after a scenario, replayed) leave budget for more.
+//  - The callback polls the stop flag and the deadline before each evaluation; when one
+//    fires it calls nlopt_force_stop and returns the last cost without evaluating.
+//  - The search keeps its own best (lowest cost; ties go to the first seen), so the best
+//    survives NLOPT_ROUNDOFF_LIMITED, NLOPT_FORCED_STOP, maxeval and every failure code:
+//    run_nlopt_search never throws for those, it reports them in stop_reason. An
+//    exception from the backend or the observer is caught in the callback (it must not
+//    cross NLopt's C frames), stops the search, and is reported as "error: <what>".
+//  - Tolerances: local algorithms stop once converged (xtol_rel); global ones run to their
+//    budget unless asked otherwise (see global_tolerances for why).
+//  - Pruning: when on, each evaluation gets prune_above = the search's own best cost so
+//    far (a pruned evaluation's cost is ≥ that best, so it never becomes the best); when
+//    off, prune_above = +inf.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "syntune/optimisers/evaluation_backend.hpp"
+#include "syntune/optimisers/objective.hpp"
+
+namespace syntune::tuner {
+
+using Clock = std::chrono::steady_clock;
+
+/// One step of a search's best-cost curve: after `simulations` simulations, the best cost
+/// was `best_cost`. A point is appended whenever the best improves.
+struct HistoryPoint {
+  std::int64_t simulations = 0;
+  double best_cost = INFINITY;
+  bool operator==(const HistoryPoint&) const = default;
+};
+
+/// Evaluations per EvaluationStatus.
+struct StatusCounts {
+  std::int64_t ok = 0;
+  std::int64_t diverged = 0;
+  std::int64_t pruned = 0;
+  std::int64_t failed = 0;
+
+  void add(EvaluationStatus status);
+  std::int64_t operator[](EvaluationStatus status) const;
+  std::int64_t total() const { return ok + diverged + pruned + failed; }
+  bool operator==(const StatusCounts&) const = default;
+};
+
+/// What an observer sees of one evaluation. z is valid during the observer call only.
+struct EvaluationRecord {
+  std::size_t search_index = 0;
+  std::int64_t sequence = 0;  ///< 0, 1, 2, … within the search
+  std::span<const double> z;
+  Evaluation evaluation;
+};
+
+/// Called on the search's own thread after every evaluation; when searches run
+/// concurrently, the caller makes it thread-safe. An exception from it stops the search.
+using EvaluationObserver = std::function<void(const EvaluationRecord&)>;
+
+/// What every search reports.
+struct SearchOutcome {
+  std::string algorithm;
+  std::size_t search_index = 0;
+  std::vector<double> best_z;
+  double best_cost = INFINITY;  ///< +inf when nothing was evaluated
+  EvaluationStatus best_status = EvaluationStatus::ok;
+  std::int64_t evaluations = 0;  ///< objective calls (evaluate or residuals)
+  std::int64_t simulations = 0;  ///< what the budget counts
+  StatusCounts status_counts;
+  /// "budget", "deadline", "interrupted", "xtol reached", "ftol reached", "roundoff
+  /// limited", "NLopt failure: …", "error: …", or the polish's own (see there).
+  std::string stop_reason;
+  std::vector<HistoryPoint> history;
+
+  /// Counts one evaluation (evaluations, simulations, status).
+  void count(const Evaluation& evaluation);
+  /// Offers a point as the best: taken if its cost is strictly lower than the best so far
+  /// (ties keep the first seen); appends a history point then. Returns whether taken.
+  bool offer(std::span<const double> z, const Evaluation& evaluation);
+};
+
+/// The seed of search `search_index` of a job: SplitMix64(SplitMix64(job_seed) +
+/// search_index), folded to 32 bits (x ^ x >> 32) because NLopt's Mersenne Twister keeps
+/// only the low 32 bits of its seed. Fixed per index, whatever runs where.
+std::uint64_t search_seed(std::uint64_t job_seed, std::size_t search_index);
+
+/// The algorithm names run_nlopt_search accepts, global ones first.
+const std::vector<std::string>& nlopt_algorithm_names();
+bool is_global_algorithm(std::string_view name);
+
+struct NloptSearchOptions {
+  /// One of nlopt_algorithm_names().
+  std::string algorithm = "LN_BOBYQA";
+  /// Where the search starts (local algorithms; CRS, ISRES, ESCH and MLSL take it as
+  /// their first point, DIRECT ignores it); empty: the box centre. Must lie in the box.
+  std::optional<std::vector<double>> start;
+  /// In simulations; maxeval = budget / simulations_per_evaluation(). ≥ 0 (0: nothing
+  /// is evaluated).
+  std::int64_t budget = 1000;
+  std::optional<Clock::time_point> deadline;
+  /// Interrupt: polled before each evaluation; may be null.
+  const std::atomic<bool>* stop = nullptr;
+  bool pruning = false;
+  /// Local algorithms (and MLSL's local searches) stop when a step changes every z_i by
+  /// less than xtol_rel·|z_i|, i.e. once converged, well past the accuracy a tuning
+  /// problem needs; 0 disables.
+  double xtol_rel = 1e-8;
+  /// … and when the cost changes by less than ftol_rel·|cost|; 0 (the default) disables:
+  /// NLopt also stops on two EQUAL costs, which a penalised plateau gives at once.
+  double ftol_rel = 0.0;
+  /// Whether the global algorithms get xtol_rel/ftol_rel too. Off by default: their
+  /// tests fire on one small step (CRS2 stops when two successive bests are closer than
+  /// xtol_rel·|z|, which happens deep in a curved valley long before convergence), so
+  /// by default a global search runs to its budget.
+  bool global_tolerances = false;
+  /// G_MLSL_LDS only: the local algorithm (an LN_ name) and the share of the search's
+  /// maxeval each local search may use (at least 2p + 3 evaluations), in (0, 1].
+  std::string local_algorithm = "LN_BOBYQA";
+  double local_budget_fraction = 0.1;
+  /// Population of CRS2, ISRES, ESCH and samples per MLSL iteration; 0: NLopt's default.
+  int population = 0;
+  std::uint64_t job_seed = 0;
+  std::size_t search_index = 0;
+  /// The index the seed is derived from, when not search_index (a continued search
+  /// replays the search it continues, so it takes that search's seed).
+  std::optional<std::size_t> seed_index;
+  EvaluationObserver observer;
+
+  /// @throws std::invalid_argument naming the option and its allowed values (an unknown
+  ///         algorithm lists the allowed names).
+  void validate(const Objective& objective) const;
+};
+
+struct NloptSearchResult : SearchOutcome {
+  std::uint64_t seed = 0;  ///< passed to nlopt_srand
+  int nlopt_code = 0;      ///< nlopt_result of nlopt_optimize
+};
+
+/// Runs one NLopt search on the calling thread.
+/// @throws std::invalid_argument from options.validate(); never for NLopt's own codes.
+NloptSearchResult run_nlopt_search(const Objective& objective, EvaluationBackend& backend,
+                                   const NloptSearchOptions& options);
+
+/// The centre of the box.
+std::vector<double> box_centre(const Box& box);
+
+}  // namespace syntune::tuner

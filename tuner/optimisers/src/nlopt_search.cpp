@@ -1,0 +1,363 @@
+#include "syntune/optimisers/nlopt_search.hpp"
+
+#include <nlopt.h>
+
+#include <algorithm>
+#include <exception>
+#include <memory>
+#include <stdexcept>
+#include <type_traits>
+
+#include <tbb/task_arena.h>
+
+namespace syntune::tuner {
+
+// ---- shared records ----
+
+void StatusCounts::add(EvaluationStatus status) {
+  switch (status) {
+    case EvaluationStatus::ok:
+      ++ok;
+      return;
+    case EvaluationStatus::diverged:
+      ++diverged;
+      return;
+    case EvaluationStatus::pruned:
+      ++pruned;
+      return;
+    case EvaluationStatus::failed:
+      ++failed;
+      return;
+  }
+}
+
+std::int64_t StatusCounts::operator[](EvaluationStatus status) const {
+  switch (status) {
+    case EvaluationStatus::ok:
+      return ok;
+    case EvaluationStatus::diverged:
+      return diverged;
+    case EvaluationStatus::pruned:
+      return pruned;
+    case EvaluationStatus::failed:
+      return failed;
+  }
+  return 0;
+}
+
+void SearchOutcome::count(const Evaluation& evaluation) {
+  ++evaluations;
+  simulations += evaluation.simulations;
+  status_counts.add(evaluation.status);
+}
+
+bool SearchOutcome::offer(std::span<const double> z, const Evaluation& evaluation) {
+  if (!(evaluation.cost < best_cost)) return false;
+  best_z.assign(z.begin(), z.end());
+  best_cost = evaluation.cost;
+  best_status = evaluation.status;
+  history.push_back({simulations, best_cost});
+  return true;
+}
+
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ULL;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+  return x ^ (x >> 31);
+}
+
+struct AlgorithmEntry {
+  const char* name;
+  nlopt_algorithm id;
+  bool global;
+};
+
+constexpr AlgorithmEntry kAlgorithms[] = {
+    {"GN_DIRECT_L", NLOPT_GN_DIRECT_L, true}, {"GN_CRS2_LM", NLOPT_GN_CRS2_LM, true},
+    {"GN_ISRES", NLOPT_GN_ISRES, true},       {"GN_ESCH", NLOPT_GN_ESCH, true},
+    {"G_MLSL_LDS", NLOPT_G_MLSL_LDS, true},   {"LN_BOBYQA", NLOPT_LN_BOBYQA, false},
+    {"LN_SBPLX", NLOPT_LN_SBPLX, false},      {"LN_NELDERMEAD", NLOPT_LN_NELDERMEAD, false},
+    {"LN_COBYLA", NLOPT_LN_COBYLA, false},
+};
+
+const AlgorithmEntry* find_algorithm(std::string_view name) {
+  for (const auto& entry : kAlgorithms)
+    if (name == entry.name) return &entry;
+  return nullptr;
+}
+
+std::string allowed_list(bool local_only) {
+  std::string list;
+  for (const auto& entry : kAlgorithms) {
+    if (local_only && entry.global) continue;
+    if (!list.empty()) list += ", ";
+    list += entry.name;
+  }
+  return list;
+}
+
+struct OptDeleter {
+  void operator()(nlopt_opt opt) const { nlopt_destroy(opt); }
+};
+using OptHandle = std::unique_ptr<std::remove_pointer_t<nlopt_opt>, OptDeleter>;
+
+enum class OwnStop { none, budget, deadline, interrupted, error };
+
+// Everything the C callback needs; lives on the search's stack.
+struct SearchState {
+  SearchState(const Objective& objective_, EvaluationBackend& backend_,
+              const NloptSearchOptions& options_, nlopt_opt opt_, std::int64_t maxeval_,
+              NloptSearchResult& result_)
+      : objective(objective_),
+        backend(backend_),
+        options(options_),
+        opt(opt_),
+        maxeval(maxeval_),
+        result(result_),
+        point(1) {}
+
+  const Objective& objective;
+  EvaluationBackend& backend;
+  const NloptSearchOptions& options;
+  nlopt_opt opt;
+  std::int64_t maxeval;
+  NloptSearchResult& result;
+  double last_cost = HUGE_VAL;
+  OwnStop stop = OwnStop::none;
+  std::string error;
+  std::vector<std::vector<double>> point;  // the one-point batch
+  Evaluation evaluation;
+};
+
+double stop_search(SearchState& state, OwnStop why) {
+  if (state.stop == OwnStop::none) state.stop = why;
+  nlopt_force_stop(state.opt);
+  return state.last_cost;
+}
+
+double objective_callback(unsigned n, const double* x, double* /*gradient*/, void* data) noexcept {
+  auto& state = *static_cast<SearchState*>(data);
+  if (state.stop != OwnStop::none) return stop_search(state, state.stop);
+  if (state.options.stop != nullptr && state.options.stop->load(std::memory_order_relaxed))
+    return stop_search(state, OwnStop::interrupted);
+  if (state.options.deadline && Clock::now() >= *state.options.deadline)
+    return stop_search(state, OwnStop::deadline);
+  // the budget counts simulations actually run: a pruned evaluation that stopped after
+  // its first scenario leaves the rest for later evaluations (and a replayed one costs 0)
+  if (state.result.simulations + state.objective.simulations_per_evaluation() >
+          state.options.budget ||
+      state.result.evaluations >= state.maxeval)
+    return stop_search(state, OwnStop::budget);
+  try {
+    // NLopt keeps its points in the box; clamp against rounding all the same, so the
+    // objective only ever sees box points
+    const Box& box = state.objective.box();
+    state.point[0].assign(x, x + n);
+    for (unsigned i = 0; i < n; ++i)
+      state.point[0][i] = std::clamp(state.point[0][i], box.lower[i], box.upper[i]);
+    const double prune_above = state.options.pruning ? state.result.best_cost : INFINITY;
+    state.backend.evaluate(state.objective, state.point, prune_above,
+                           std::span<Evaluation>(&state.evaluation, 1));
+    const Evaluation& e = state.evaluation;
+    const std::int64_t sequence = state.result.evaluations;
+    state.result.count(e);
+    state.result.offer(state.point[0], e);
+    state.last_cost = e.cost;
+    if (state.options.observer)
+      state.options.observer({state.options.search_index, sequence, state.point[0], e});
+    return e.cost;
+  } catch (const std::exception& ex) {
+    state.error = ex.what();
+  } catch (...) {
+    state.error = "unknown exception";
+  }
+  return stop_search(state, OwnStop::error);
+}
+
+std::string reason_text(const SearchState& state, nlopt_result code) {
+  switch (state.stop) {
+    case OwnStop::budget:
+      return "budget";
+    case OwnStop::deadline:
+      return "deadline";
+    case OwnStop::interrupted:
+      return "interrupted";
+    case OwnStop::error:
+      return "error: " + state.error;
+    case OwnStop::none:
+      break;
+  }
+  switch (code) {
+    case NLOPT_SUCCESS:
+      return "success";
+    case NLOPT_STOPVAL_REACHED:
+      return "stopval reached";
+    case NLOPT_FTOL_REACHED:
+      return "ftol reached";
+    case NLOPT_XTOL_REACHED:
+      return "xtol reached";
+    case NLOPT_MAXEVAL_REACHED:
+      return "budget";
+    case NLOPT_MAXTIME_REACHED:
+      return "deadline";
+    case NLOPT_ROUNDOFF_LIMITED:
+      return "roundoff limited";
+    case NLOPT_FORCED_STOP:
+      return "forced stop";
+    default:
+      break;
+  }
+  std::string text = std::string("NLopt failure: ") + nlopt_result_to_string(code);
+  if (const char* message = nlopt_get_errmsg(state.opt)) text += std::string(" (") + message + ")";
+  return text;
+}
+
+void check(nlopt_result code, const char* what) {
+  // setters fail only on arguments validate() has already checked, or out of memory
+  if (code < 0)
+    throw std::runtime_error(std::string("run_nlopt_search: ") + what + " failed (" +
+                             nlopt_result_to_string(code) + ")");
+}
+
+}  // namespace
+
+std::uint64_t search_seed(std::uint64_t job_seed, std::size_t search_index) {
+  const std::uint64_t mixed = splitmix64(splitmix64(job_seed) + search_index);
+  return (mixed ^ (mixed >> 32)) & 0xFFFFFFFFULL;
+}
+
+const std::vector<std::string>& nlopt_algorithm_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const auto& entry : kAlgorithms) v.emplace_back(entry.name);
+    return v;
+  }();
+  return names;
+}
+
+bool is_global_algorithm(std::string_view name) {
+  const AlgorithmEntry* entry = find_algorithm(name);
+  return entry != nullptr && entry->global;
+}
+
+std::vector<double> box_centre(const Box& box) {
+  std::vector<double> centre(box.size());
+  for (std::size_t i = 0; i < box.size(); ++i) centre[i] = 0.5 * (box.lower[i] + box.upper[i]);
+  return centre;
+}
+
+void NloptSearchOptions::validate(const Objective& objective) const {
+  const std::string where = "nlopt_search.";
+  if (find_algorithm(algorithm) == nullptr)
+    throw std::invalid_argument(where + "algorithm = \"" + algorithm + "\" is not one of " +
+                                allowed_list(false));
+  if (algorithm == "G_MLSL_LDS") {
+    const AlgorithmEntry* local = find_algorithm(local_algorithm);
+    if (local == nullptr || local->global)
+      throw std::invalid_argument(where + "local_algorithm = \"" + local_algorithm +
+                                  "\" is not one of " + allowed_list(true));
+    if (!(local_budget_fraction > 0.0 && local_budget_fraction <= 1.0))
+      throw std::invalid_argument(
+          where + "local_budget_fraction = " + std::to_string(local_budget_fraction) +
+          " is outside the allowed range (0, 1]");
+  }
+  if (budget < 0)
+    throw std::invalid_argument(where + "budget = " + std::to_string(budget) + " must be ≥ 0");
+  if (!(xtol_rel >= 0.0) || !(ftol_rel >= 0.0))
+    throw std::invalid_argument(where + "xtol_rel and ftol_rel must be ≥ 0");
+  if (population < 0)
+    throw std::invalid_argument(where + "population = " + std::to_string(population) +
+                                " must be ≥ 0");
+  if (objective.simulations_per_evaluation() < 1)
+    throw std::invalid_argument(where + "objective.simulations_per_evaluation() must be ≥ 1");
+  const Box& box = objective.box();
+  if (objective.dimension() == 0 || box.size() != objective.dimension() ||
+      box.upper.size() != box.size())
+    throw std::invalid_argument(where + "objective box does not match its dimension");
+  if (start) {
+    if (start->size() != box.size())
+      throw std::invalid_argument(where + "start has " + std::to_string(start->size()) +
+                                  " coordinates, the box " + std::to_string(box.size()));
+    for (std::size_t i = 0; i < box.size(); ++i)
+      if (!((*start)[i] >= box.lower[i] && (*start)[i] <= box.upper[i]))
+        throw std::invalid_argument(where + "start[" + std::to_string(i) +
+                                    "] = " + std::to_string((*start)[i]) + " is outside the box [" +
+                                    std::to_string(box.lower[i]) + ", " +
+                                    std::to_string(box.upper[i]) + "]");
+  }
+}
+
+NloptSearchResult run_nlopt_search(const Objective& objective, EvaluationBackend& backend,
+                                   const NloptSearchOptions& options) {
+  options.validate(objective);
+  const Box& box = objective.box();
+  const auto n = static_cast<unsigned>(box.size());
+  const AlgorithmEntry& algorithm = *find_algorithm(options.algorithm);
+
+  NloptSearchResult result;
+  result.algorithm = options.algorithm;
+  result.search_index = options.search_index;
+  result.seed = search_seed(options.job_seed, options.seed_index.value_or(options.search_index));
+  std::vector<double> x = options.start ? *options.start : box_centre(box);
+  result.best_z = x;
+
+  const std::int64_t maxeval = options.budget / objective.simulations_per_evaluation();
+  if (maxeval <= 0) {  // NLopt would read maxeval 0 as "no limit"
+    result.stop_reason = "budget";
+    result.nlopt_code = NLOPT_MAXEVAL_REACHED;
+    return result;
+  }
+
+  OptHandle opt(nlopt_create(algorithm.id, n));
+  if (!opt) throw std::runtime_error("run_nlopt_search: nlopt_create failed");
+  check(nlopt_set_lower_bounds(opt.get(), box.lower.data()), "nlopt_set_lower_bounds");
+  check(nlopt_set_upper_bounds(opt.get(), box.upper.data()), "nlopt_set_upper_bounds");
+  // NLopt's own limit only guards against a search of free (replayed or refused)
+  // evaluations; the budget in simulations is enforced in the callback
+  const std::int64_t evaluation_cap = 16 * std::max<std::int64_t>(options.budget, 1) + 1000;
+  check(nlopt_set_maxeval(opt.get(),
+                          static_cast<int>(std::min<std::int64_t>(evaluation_cap, 1 << 30))),
+        "nlopt_set_maxeval");
+  if (!algorithm.global || options.global_tolerances) {
+    check(nlopt_set_xtol_rel(opt.get(), options.xtol_rel), "nlopt_set_xtol_rel");
+    check(nlopt_set_ftol_rel(opt.get(), options.ftol_rel), "nlopt_set_ftol_rel");
+  }
+  if (options.population > 0)
+    check(nlopt_set_population(opt.get(), static_cast<unsigned>(options.population)),
+          "nlopt_set_population");
+  if (algorithm.id == NLOPT_G_MLSL_LDS) {
+    OptHandle local(nlopt_create(find_algorithm(options.local_algorithm)->id, n));
+    if (!local) throw std::runtime_error("run_nlopt_search: nlopt_create failed");
+    const auto fraction = static_cast<std::int64_t>(
+        std::floor(options.local_budget_fraction * static_cast<double>(maxeval)));
+    const std::int64_t local_maxeval =
+        std::max<std::int64_t>(fraction, 2 * static_cast<std::int64_t>(n) + 3);
+    check(nlopt_set_maxeval(local.get(),
+                            static_cast<int>(std::min<std::int64_t>(local_maxeval, 1 << 30))),
+          "nlopt_set_maxeval (local)");
+    // MLSL copies the local optimiser's tolerances; a positive one is required for its
+    // local searches to end before their maxeval once they have converged
+    check(nlopt_set_xtol_rel(local.get(), options.xtol_rel > 0 ? options.xtol_rel : 1e-8),
+          "nlopt_set_xtol_rel (local)");
+    check(nlopt_set_ftol_rel(local.get(), options.ftol_rel), "nlopt_set_ftol_rel (local)");
+    check(nlopt_set_local_optimizer(opt.get(), local.get()), "nlopt_set_local_optimizer");
+  }  // nlopt_set_local_optimizer keeps its own copy: `local` is destroyed here
+
+  SearchState state(objective, backend, options, opt.get(), evaluation_cap, result);
+  check(nlopt_set_min_objective(opt.get(), &objective_callback, &state), "nlopt_set_min_objective");
+
+  double f = HUGE_VAL;
+  nlopt_result code = NLOPT_FAILURE;
+  tbb::this_task_arena::isolate([&] {
+    nlopt_srand(static_cast<unsigned long>(result.seed));
+    code = nlopt_optimize(opt.get(), x.data(), &f);
+  });
+  result.nlopt_code = static_cast<int>(code);
+  result.stop_reason = reason_text(state, code);
+  return result;
+}
+
+}  // namespace syntune::tuner

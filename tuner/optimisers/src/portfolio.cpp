@@ -1,0 +1,402 @@
+#include "syntune/optimisers/portfolio.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <tuple>
+#include <unordered_map>
+
+#include <tbb/task_arena.h>
+#include <tbb/task_group.h>
+
+namespace syntune::tuner {
+
+namespace {
+
+std::string join(const std::vector<std::string>& names, bool local_only) {
+  std::string list;
+  for (const auto& name : names) {
+    if (local_only && is_global_algorithm(name)) continue;
+    if (!list.empty()) list += ", ";
+    list += name;
+  }
+  return list;
+}
+
+bool known_algorithm(const std::string& name) {
+  const auto& names = nlopt_algorithm_names();
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+// An exactly evaluated point of a stage 1 search.
+struct PoolEntry {
+  double cost;
+  std::int64_t sequence;
+  std::vector<double> z;
+};
+
+bool exact(const Evaluation& e) {
+  return e.status == EvaluationStatus::ok || e.status == EvaluationStatus::diverged;
+}
+
+double scaled_distance(const Box& box, const std::vector<double>& a, const std::vector<double>& b) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < box.size(); ++i) {
+    const double width = box.upper[i] - box.lower[i];
+    if (!(width > 0.0)) continue;
+    const double d = (a[i] - b[i]) / width;
+    sum += d * d;
+  }
+  return std::sqrt(sum);
+}
+
+bool fired(const PortfolioOptions& options) {
+  return (options.stop != nullptr && options.stop->load(std::memory_order_relaxed)) ||
+         (options.deadline && Clock::now() >= *options.deadline);
+}
+
+bool stopped_early(const SearchOutcome& outcome) {
+  return outcome.stop_reason == "interrupted" || outcome.stop_reason == "deadline";
+}
+
+NloptSearchOptions search_options(const PortfolioOptions& options, const std::string& algorithm,
+                                  std::size_t search_index, std::int64_t budget) {
+  NloptSearchOptions search;
+  search.algorithm = algorithm;
+  search.start = options.start;
+  search.budget = budget;
+  search.deadline = options.deadline;
+  search.stop = options.stop;
+  search.pruning = options.pruning;
+  search.xtol_rel = options.xtol_rel;
+  search.ftol_rel = options.ftol_rel;
+  search.local_algorithm = options.local_algorithm;
+  search.job_seed = options.seed;
+  search.search_index = search_index;
+  search.observer = options.observer;
+  return search;
+}
+
+// A search's memory of its own evaluations, keyed by (z, prune bound). While racing it
+// records; when the search is continued with a larger budget it is replayed from the
+// start with the same seed, and the calls it made before are answered from here at no
+// simulation (the objective is a pure function, so the replay follows the same path).
+class MemoObjective final : public ForwardingObjective {
+ public:
+  using ForwardingObjective::ForwardingObjective;
+  Evaluation evaluate(std::span<const double> z, double prune_above) const override {
+    std::string key = evaluation_key(z, prune_above);
+    {
+      std::lock_guard lock(mutex_);
+      auto it = memo_.find(key);
+      if (it != memo_.end()) {
+        Evaluation replayed = it->second;
+        replayed.simulations = 0;
+        return replayed;
+      }
+    }
+    const Evaluation e = inner_.evaluate(z, prune_above);
+    std::lock_guard lock(mutex_);
+    memo_.emplace(std::move(key), e);
+    return e;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  mutable std::unordered_map<std::string, Evaluation> memo_;
+};
+
+std::string format_cost(double cost) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", cost);
+  return buffer;
+}
+
+}  // namespace
+
+PortfolioPlan plan_portfolio(const Objective& objective, const PortfolioOptions& options,
+                             std::int64_t used) {
+  PortfolioPlan plan;
+  const auto spe = static_cast<std::int64_t>(objective.simulations_per_evaluation());
+  const auto p = static_cast<std::int64_t>(objective.dimension());
+  const std::int64_t left = std::max<std::int64_t>(options.budget - used, 0);
+  plan.global_budget = std::min<std::int64_t>(
+      static_cast<std::int64_t>(
+          std::floor(options.global_share * static_cast<double>(options.budget))),
+      left);
+  // a polish needs at least one Jacobian (2p + 1 evaluations) and a step; the budget of
+  // polishes that cannot afford one goes to the global stage
+  const std::int64_t polish_left = left - plan.global_budget;
+  const std::int64_t per_polish_minimum = (2 * p + 2) * spe;
+  plan.polish_count = static_cast<int>(std::min<std::int64_t>(
+      options.polish_count, per_polish_minimum > 0 ? polish_left / per_polish_minimum : 0));
+  if (plan.polish_count == 0) plan.global_budget = left;
+  // a racer needs p + 1 evaluations to be judged; the racers that a small budget cannot
+  // afford are dropped from the end of the list
+  const std::size_t listed =
+      options.global_algorithms.size() * static_cast<std::size_t>(options.seeds_per_algorithm);
+  plan.continues = options.race_share < 1.0;
+  const double race_budget =
+      (plan.continues ? options.race_share : 1.0) * static_cast<double>(plan.global_budget);
+  const auto affordable = static_cast<std::size_t>(
+      std::floor(race_budget / static_cast<double>(std::max<std::int64_t>((p + 1) * spe, 1))));
+  plan.racers = std::clamp<std::size_t>(affordable, 1, listed);
+  plan.per_racer =
+      static_cast<std::int64_t>(std::floor(race_budget / static_cast<double>(plan.racers)));
+  return plan;
+}
+
+const SearchOutcome& PolishRun::outcome() const {
+  return std::visit([](const auto& r) -> const SearchOutcome& { return r; }, result);
+}
+
+void PortfolioOptions::validate(const Objective& objective) const {
+  const std::string where = "portfolio.";
+  const auto& names = nlopt_algorithm_names();
+  if (global_algorithms.empty())
+    throw std::invalid_argument(where +
+                                "global_algorithms is empty; allowed: " + join(names, false));
+  for (std::size_t i = 0; i < global_algorithms.size(); ++i)
+    if (!known_algorithm(global_algorithms[i]))
+      throw std::invalid_argument(where + "global_algorithms[" + std::to_string(i) + "] = \"" +
+                                  global_algorithms[i] + "\" is not one of " + join(names, false));
+  if (!known_algorithm(local_algorithm) || is_global_algorithm(local_algorithm))
+    throw std::invalid_argument(where + "local_algorithm = \"" + local_algorithm +
+                                "\" is not one of " + join(names, true));
+  if (seeds_per_algorithm < 1)
+    throw std::invalid_argument(
+        where + "seeds_per_algorithm = " + std::to_string(seeds_per_algorithm) + " must be ≥ 1");
+  if (!(global_share > 0.0 && global_share <= 1.0))
+    throw std::invalid_argument(where + "global_share = " + std::to_string(global_share) +
+                                " is outside the allowed range (0, 1]");
+  if (!(race_share > 0.0 && race_share <= 1.0))
+    throw std::invalid_argument(where + "race_share = " + std::to_string(race_share) +
+                                " is outside the allowed range (0, 1]");
+  if (polish_count < 0)
+    throw std::invalid_argument(where + "polish_count = " + std::to_string(polish_count) +
+                                " must be ≥ 0");
+  if (!(distinct_distance >= 0.0))
+    throw std::invalid_argument(where + "distinct_distance must be ≥ 0");
+  if (budget < 0)
+    throw std::invalid_argument(where + "budget = " + std::to_string(budget) + " must be ≥ 0");
+  if (!(rel_step > 0.0 && rel_step < 0.5))
+    throw std::invalid_argument(where + "rel_step = " + std::to_string(rel_step) +
+                                " is outside the allowed range (0, 0.5)");
+  if (!(xtol_rel >= 0.0) || !(ftol_rel >= 0.0))
+    throw std::invalid_argument(where + "xtol_rel and ftol_rel must be ≥ 0");
+  // the rest (box, start) as a search sees it
+  search_options(*this, global_algorithms.front(), 0, budget).validate(objective);
+}
+
+PortfolioResult run_portfolio(const Objective& objective, EvaluationBackend& backend,
+                              const PortfolioOptions& options) {
+  options.validate(objective);
+  const Box& box = objective.box();
+  const std::int64_t spe = objective.simulations_per_evaluation();
+  PortfolioResult result;
+
+  // ---- stage 0: the warm start ----
+  std::int64_t used = 0;
+  std::optional<Candidate> warm;
+  if (options.start && options.budget >= spe) {
+    std::vector<std::vector<double>> points{*options.start};
+    Evaluation e;
+    backend.evaluate(objective, points, INFINITY, std::span<Evaluation>(&e, 1));
+    result.warm_start = e;
+    ++result.evaluations;
+    used += e.simulations;
+    if (options.observer) options.observer({Candidate::warm_start, 0, points[0], e});
+    if (exact(e)) warm = Candidate{*options.start, e.cost, Candidate::warm_start, 0};
+  }
+
+  // ---- stage 1: global searches race concurrently with fixed equal budgets; then the
+  // winner continues with the rest of the stage's budget (replaying its race for free)
+  const std::size_t seeds = static_cast<std::size_t>(options.seeds_per_algorithm);
+  const PortfolioPlan plan = plan_portfolio(objective, options, used);
+  const std::size_t racers = plan.racers;
+  const bool continues = plan.continues;
+  const std::size_t searches = racers + (continues ? 1 : 0);
+  const std::int64_t global_total = plan.global_budget;
+  const std::int64_t per_search = plan.per_racer;
+  result.global.resize(searches);
+  std::vector<std::vector<PoolEntry>> pools(searches);
+  std::vector<std::unique_ptr<MemoObjective>> memos(racers);
+  for (auto& m : memos) m = std::make_unique<MemoObjective>(objective);
+  const auto run_search = [&](std::size_t i, const std::string& algorithm, std::size_t seed_index,
+                              std::int64_t budget, const Objective& target) {
+    NloptSearchOptions search = search_options(options, algorithm, i, budget);
+    search.seed_index = seed_index;
+    std::vector<PoolEntry>& pool = pools[i];
+    search.observer = [&pool, &options](const EvaluationRecord& record) {
+      if (exact(record.evaluation))
+        pool.push_back({record.evaluation.cost, record.sequence,
+                        std::vector<double>(record.z.begin(), record.z.end())});
+      if (options.observer) options.observer(record);
+    };
+    result.global[i] = run_nlopt_search(target, backend, search);
+  };
+  {
+    tbb::task_group group;
+    for (std::size_t i = 0; i < racers; ++i) {
+      group.run([&, i] {
+        run_search(i, options.global_algorithms[i / seeds], i, per_search, *memos[i]);
+      });
+    }
+    group.wait();
+  }
+  for (std::size_t i = 0; i < racers; ++i) {
+    used += result.global[i].simulations;
+    result.evaluations += result.global[i].evaluations;
+    result.interrupted = result.interrupted || stopped_early(result.global[i]);
+  }
+  if (continues) {
+    // the winner: lowest best cost, ties to the lowest index (decided after the race)
+    std::size_t winner = 0;
+    for (std::size_t i = 1; i < racers; ++i)
+      if (result.global[i].best_cost < result.global[winner].best_cost) winner = i;
+    const std::int64_t race_used = used - (result.warm_start ? result.warm_start->simulations : 0);
+    const std::int64_t more = std::max<std::int64_t>(global_total - race_used, 0);
+    if (more > 0 && !fired(options)) {
+      tbb::this_task_arena::isolate([&] {
+        run_search(racers, options.global_algorithms[winner / seeds], winner, more, *memos[winner]);
+      });
+    } else {
+      result.global[racers] = result.global[winner];
+      result.global[racers].search_index = racers;
+      result.global[racers].simulations = 0;
+      result.global[racers].evaluations = 0;
+      result.global[racers].stop_reason = "nothing left to continue with";
+    }
+    result.global[racers].algorithm += " (continued)";
+    used += result.global[racers].simulations;
+    result.evaluations += result.global[racers].evaluations;
+    result.interrupted = result.interrupted || stopped_early(result.global[racers]);
+  }
+  memos.clear();
+
+  // ---- candidates: best distinct exactly evaluated points, deterministic order ----
+  struct Ranked {
+    double cost;
+    std::size_t order;  // 0 warm start, 1 + search index
+    std::int64_t sequence;
+    const std::vector<double>* z;
+  };
+  std::vector<Ranked> ranked;
+  if (warm) ranked.push_back({warm->cost, 0, 0, &warm->z});
+  for (std::size_t i = 0; i < searches; ++i)
+    for (const auto& entry : pools[i])
+      ranked.push_back({entry.cost, i + 1, entry.sequence, &entry.z});
+  std::sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) {
+    return std::tie(a.cost, a.order, a.sequence) < std::tie(b.cost, b.order, b.sequence);
+  });
+  const auto wanted = static_cast<std::size_t>(plan.polish_count);
+  for (const auto& r : ranked) {
+    if (result.candidates.size() >= wanted) break;
+    const bool distinct =
+        std::all_of(result.candidates.begin(), result.candidates.end(), [&](const Candidate& c) {
+          return scaled_distance(box, c.z, *r.z) > options.distinct_distance;
+        });
+    if (distinct)
+      result.candidates.push_back(
+          {*r.z, r.cost, r.order == 0 ? Candidate::warm_start : r.order - 1, r.sequence});
+  }
+  pools.clear();
+
+  // ---- stage 2: polish the candidates, concurrently, the rest split evenly ----
+  if (!result.candidates.empty() && !fired(options)) {
+    const std::int64_t per_polish =
+        (options.budget - used) / static_cast<std::int64_t>(result.candidates.size());
+    const bool least_squares = objective.residual_count() > 0;
+    result.polish.resize(result.candidates.size());
+    tbb::task_group group;
+    for (std::size_t j = 0; j < result.candidates.size(); ++j) {
+      group.run([&, j] {
+        const Candidate& candidate = result.candidates[j];
+        PolishRun& run = result.polish[j];
+        run.candidate = candidate;
+        const std::size_t index = searches + j;
+        if (least_squares) {
+          LeastSquaresPolishOptions polish;
+          polish.start = candidate.z;
+          polish.start_cost = candidate.cost;
+          polish.budget = per_polish;
+          polish.deadline = options.deadline;
+          polish.stop = options.stop;
+          polish.rel_step = options.rel_step;
+          polish.search_index = index;
+          polish.observer = options.observer;
+          run.result = run_least_squares_polish(objective, backend, polish);
+        } else {
+          NloptSearchOptions local =
+              search_options(options, options.local_algorithm, index, per_polish);
+          local.start = candidate.z;
+          run.result = run_nlopt_search(objective, backend, local);
+        }
+      });
+    }
+    group.wait();
+    for (const auto& run : result.polish) {
+      used += run.outcome().simulations;
+      result.evaluations += run.outcome().evaluations;
+      result.interrupted = result.interrupted || stopped_early(run.outcome());
+    }
+  }
+  result.simulations = used;
+  result.interrupted = result.interrupted || fired(options);
+
+  // ---- the overall best: lowest cost, ties to the lowest (stage, search index) ----
+  auto offer = [&](const std::vector<double>& z, double cost, EvaluationStatus status, int stage,
+                   std::size_t search) {
+    if (!(cost < result.best_cost)) return;
+    result.best_z = z;
+    result.best_cost = cost;
+    result.best_status = status;
+    result.best_stage = stage;
+    result.best_search = search;
+  };
+  if (result.warm_start)
+    offer(*options.start, result.warm_start->cost, result.warm_start->status, 0,
+          Candidate::warm_start);
+  for (const auto& search : result.global)
+    if (!search.history.empty())
+      offer(search.best_z, search.best_cost, search.best_status, 1, search.search_index);
+  for (const auto& run : result.polish) {
+    const SearchOutcome& o = run.outcome();
+    if (std::isfinite(o.best_cost)) offer(o.best_z, o.best_cost, o.best_status, 2, o.search_index);
+  }
+  if (result.best_z.empty()) result.best_z = options.start ? *options.start : box_centre(box);
+  return result;
+}
+
+std::string PortfolioResult::brief_report() const {
+  std::string report;
+  auto line = [&report](const std::string& stage, const SearchOutcome& o) {
+    report += stage + " #" + std::to_string(o.search_index) + " " + o.algorithm + ": best " +
+              format_cost(o.best_cost) + " after " + std::to_string(o.evaluations) +
+              " evaluations, " + std::to_string(o.simulations) + " simulations (" + o.stop_reason +
+              ")\n";
+  };
+  if (warm_start)
+    report += "warm start: cost " + format_cost(warm_start->cost) + " (" +
+              to_string(warm_start->status) + ")\n";
+  for (const auto& search : global) line("global", search);
+  for (const auto& run : polish) line("polish", run.outcome());
+  report += "best " + format_cost(best_cost) + " from stage " + std::to_string(best_stage) +
+            (best_search == Candidate::warm_start ? std::string(" (warm start)")
+                                                  : " search #" + std::to_string(best_search)) +
+            "; " + std::to_string(evaluations) + " evaluations, " + std::to_string(simulations) +
+            " simulations" + (interrupted ? " (interrupted)" : "") + "\n";
+  return report;
+}
+
+NloptSearchResult run_single_algorithm(const Objective& objective, EvaluationBackend& backend,
+                                       const std::string& algorithm,
+                                       const PortfolioOptions& options) {
+  NloptSearchOptions search = search_options(options, algorithm, 0, options.budget);
+  return run_nlopt_search(objective, backend, search);
+}
+
+}  // namespace syntune::tuner

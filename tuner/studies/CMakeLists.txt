@@ -1,0 +1,10 @@
+# syntune::studies — studies on top of tuning: `compare` (variants tuned alike over seeds,
+# judged on held-out scenarios) and `reproduce` (the paper's tables and claims), with their
+# report models and the HTML/Markdown/CSV writers.
+syntune_add_library(syntune_studies studies
+  SOURCES
+    src/comparison.cpp
+    src/comparison_report.cpp
+    src/reproduction.cpp
+    src/reproduction_report.cpp
+  DEPENDS syntune::tuner)

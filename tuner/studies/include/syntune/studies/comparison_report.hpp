@@ -1,0 +1,122 @@
+#pragma once
+// The report of a comparison (`syntune compare`): report.md, report.html and the tables
+// as CSV, written from a plain result struct. Nothing here runs a simulation, so the
+// writer can be tested on a synthetic result.
+//
+//   report.html    one self-contained page: the settings, the plain-language verdict, the
+//                  headline table, the per-channel tables, the pairwise table and every
+//                  plot, embedded as a base64 data: URI (it opens offline)
+//   report.md      the same text and tables; plots linked as files of the folder
+//   summary.csv    one row per variant and figure: median, min, max, finite runs
+//   runs.csv       one row per run (variant, seed) and figure: the value
+//   pairwise.csv   one row per pair of variants and figure: the difference of the medians,
+//                  the spread it is measured against, and whether it exceeds it
+//
+// User text (names, descriptions, scenario names) is HTML-escaped in report.html, and
+// quoted per RFC 4180 in the CSV files. The CSV files hold no timing, so two runs of the
+// same comparison give the same files byte for byte.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "syntune/io/report_table.hpp"
+
+namespace syntune {
+
+/// One compared figure. Every figure is better when lower.
+struct ComparisonFigure {
+  std::string key;      ///< machine name: "cost", "divergences", "rmse_e", ...
+  std::string label;    ///< for people: "held-out cost", "RMSE e", ...
+  std::string channel;  ///< the channel (output) name; empty for job-wide figures
+  std::string unit;     ///< may be empty
+};
+
+/// One tuning run (a variant and a seed) or an untuned row's single evaluation.
+struct ComparisonRun {
+  std::size_t row = 0;     ///< index into ComparisonReport::rows
+  std::uint64_t seed = 0;  ///< 0 for an untuned row
+  /// One per figure. NaN: not available (e.g. the metrics of a diverged run); +inf: not
+  /// reached (a convergence time when |e| never stays within the band).
+  std::vector<double> values;
+  double training_cost = 0.0;  ///< NaN for an untuned row
+  long simulations = 0;        ///< spent by the tuning
+  std::string folder;          ///< the run's folder, relative to the output folder
+};
+
+/// Median and spread of one figure over a row's runs (finite and +inf values; NaN ones
+/// are left out and not counted).
+struct ComparisonStat {
+  double median = 0.0, min = 0.0, max = 0.0;
+  int count = 0;  ///< runs with a value
+  bool available() const { return count > 0; }
+  double spread() const { return max - min; }
+};
+
+/// A variant, tuned over several seeds, or the untuned controller of a variant.
+struct ComparisonRow {
+  std::string name;
+  bool tuned = true;
+  std::vector<ComparisonStat> stats;  ///< one per figure
+  std::size_t best_run = 0;           ///< index into runs: the lowest training cost
+};
+
+/// Whether two rows differ on one figure by more than the noise: the difference of their
+/// medians against the larger of their two spreads (max − min over the seeds).
+struct ComparisonPair {
+  std::size_t a = 0, b = 0, figure = 0;
+  double difference = 0.0;  ///< median(a) − median(b); NaN when either is unavailable
+  double spread = 0.0;
+  bool exceeds = false;  ///< |difference| > spread
+};
+
+/// The best tuned row on one figure, against the runner-up.
+struct ComparisonWinner {
+  std::size_t figure = 0;
+  std::size_t row = 0, runner_up = 0;
+  bool has_runner_up = false;
+  bool tie = false;       ///< equal medians: nobody wins
+  double margin = 0.0;    ///< median(runner-up) − median(winner) ≥ 0
+  double relative = 0.0;  ///< margin / |median(runner-up)|, NaN when that is 0 or inf
+  double spread = 0.0;    ///< the larger of their spreads
+  bool clear = false;     ///< margin > spread
+};
+
+struct ComparisonPlot {
+  std::string title;
+  std::string file;  ///< a PNG in the output folder, relative to it
+};
+
+struct ComparisonReport {
+  std::string name, description, source;
+  long budget = 0;
+  int seeds = 0;
+  bool smoke = false;
+  std::string smoke_note;  ///< what the smoke mode changed
+  std::vector<std::string> channels;
+  std::vector<std::string> holdout;  ///< the held-out scenarios' names
+  std::vector<ComparisonFigure> figures;
+  std::vector<ComparisonRow> rows;
+  std::vector<ComparisonRun> runs;
+  std::vector<ComparisonPair> pairs;      ///< filled by the statistics (comparison.hpp)
+  std::vector<ComparisonWinner> winners;  ///< one per figure with a tuned value
+  std::vector<std::string> notes;         ///< differences between variants, skipped plots
+  std::vector<ComparisonPlot> plots;
+  double seconds = 0.0;  ///< wall time; only in report.md/html, never in the CSV files
+};
+
+/// The verdict in plain words: one sentence per figure (who wins, by how much, whether
+/// it is within the noise), then the variants that win nothing.
+std::vector<std::string> comparison_verdict(const ComparisonReport& report);
+
+/// The headline table (held-out cost and each channel's RMSE e, median [min–max]) as
+/// fixed-width text for the terminal.
+std::string comparison_headline(const ComparisonReport& report);
+
+/// Writes report.md, report.html, summary.csv, runs.csv and pairwise.csv into out_dir
+/// (atomically, each). Plots are read from out_dir; a missing plot is reported in the
+/// page as missing, never referenced.
+/// @throws std::runtime_error if out_dir is not writable.
+void write_comparison_report(const ComparisonReport& report, const std::filesystem::path& out_dir);
+
+}  // namespace syntune

@@ -1,0 +1,939 @@
+#include "syntune/studies/comparison.hpp"
+#include "syntune/io/folder_lock.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "syntune/core/errors.hpp"
+#include "syntune/experiment/experiment.hpp"
+#include "syntune/experiment/fuzzy_loader.hpp"
+#include "syntune/experiment/run_report.hpp"
+#include "syntune/io/atomic_file.hpp"
+#include "syntune/io/gnuplot.hpp"
+#include "syntune/io/json_reader.hpp"
+#include "syntune/tuner/experiment_objective.hpp"
+#include "syntune/tuner/tuning_job.hpp"
+
+namespace syntune::tuner {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// ---- loading ---------------------------------------------------------------------------
+
+ScenarioSpec scenario_entry(const json& e, const std::string& where, std::size_t index) {
+  if (!e.is_object()) throw InputError(where + ": expected a scenario object");
+  ScenarioSpec s;
+  s.name = "holdout" + std::to_string(index + 1);
+  s.patch = e;
+  if (e.contains("name")) {
+    if (!e["name"].is_string()) throw InputError(where + ".name: expected a string");
+    s.name = e["name"].get<std::string>();
+    s.patch.erase("name");
+  }
+  if (e.contains("weight")) {
+    if (!e["weight"].is_number() || !(e["weight"].get<double>() > 0)) {
+      throw InputError(where + ".weight: expected a number > 0");
+    }
+    s.weight = e["weight"].get<double>();
+    s.patch.erase("weight");
+  }
+  return s;
+}
+
+std::string list(const std::vector<std::string>& names) {
+  std::string s;
+  for (std::size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
+  return s;
+}
+
+// What a variant's optimiser does, apart from what the comparison sets.
+json pipeline_of(const OptimiserSpec& o) {
+  return {{"pipeline", o.pipeline},
+          {"algorithm", o.pipeline == "single" ? o.algorithm : ""},
+          {"global", o.global},
+          {"seeds_per_algorithm", o.seeds_per_algorithm},
+          {"global_share", o.global_share},
+          {"polish_candidates", o.polish_candidates},
+          {"pruning", o.pruning}};
+}
+
+json scenarios_of(const std::vector<ScenarioSpec>& s) {
+  json out = json::array();
+  for (const ScenarioSpec& e : s) out.push_back({e.name, e.weight, e.patch});
+  return out;
+}
+
+// ---- figures ---------------------------------------------------------------------------
+
+struct ChannelFigure {
+  const char* key;
+  const char* label;
+  const char* unit;
+};
+constexpr ChannelFigure kChannelFigures[] = {
+    {"rmse_e", "RMSE e", ""},
+    {"nmse_percent", "NMSE", "%"},
+    {"total_variation", "TV(u)", ""},
+    {"hf_share", "HF share", "%"},
+    {"max_abs_u", "max|u|", ""},
+    {"effort", "effort", ""},
+    {"convergence_time", "convergence time", "s"},
+};
+constexpr std::size_t kPerChannel = std::size(kChannelFigures);
+
+std::vector<ComparisonFigure> make_figures(const std::vector<std::string>& channels) {
+  std::vector<ComparisonFigure> f{{"cost", "held-out cost", "", ""},
+                                  {"divergences", "held-out divergences", "", ""}};
+  for (const std::string& c : channels) {
+    for (const ChannelFigure& cf : kChannelFigures) f.push_back({cf.key, cf.label, c, cf.unit});
+  }
+  return f;
+}
+
+json channel_json(const ChannelMetrics& m) {
+  return {{"rmse_e", m.rmse_e},
+          {"nmse_percent", std::isfinite(m.nmse_percent) ? json(m.nmse_percent) : json(nullptr)},
+          {"effort", m.effort},
+          {"total_variation", m.total_variation},
+          {"hf_power_share", m.hf_power_share},
+          {"max_abs_u", m.max_abs_u},
+          {"convergence_time", m.convergence_time ? json(*m.convergence_time) : json(nullptr)}};
+}
+
+// The held-out runs as tuning_job's summary.json writes them ("scenarios", set "holdout").
+json holdout_json(const std::vector<ScenarioRun>& runs) {
+  json out = json::array();
+  for (const ScenarioRun& r : runs) {
+    json channels = json::array();
+    for (const ChannelMetrics& m : r.result.channels) channels.push_back(channel_json(m));
+    out.push_back({{"name", r.name},
+                   {"set", "holdout"},
+                   {"weight", r.weight},
+                   {"cost", r.cost},
+                   {"status", to_string(r.result.status)},
+                   {"metrics", channels}});
+  }
+  return out;
+}
+
+double number_or(const json& j, const char* key, double fallback) {
+  if (!j.contains(key) || !j[key].is_number()) return fallback;
+  return j[key].get<double>();
+}
+
+// The figures of one run from its held-out scenario entries: the cost, the number of
+// diverged scenarios, and per channel the weighted mean over the scenarios that completed
+// (a diverged run's metrics cover only the samples it survived). A convergence time is
+// +inf when any completed scenario never converged.
+std::vector<double> figure_values(double cost, const json& scenarios, std::size_t channels) {
+  std::vector<double> v{cost, 0.0};
+  std::vector<double> sum(channels * kPerChannel, 0.0), weight(channels * kPerChannel, 0.0);
+  for (const json& s : scenarios) {
+    if (s.value("set", "") != "holdout") continue;
+    if (s.value("status", "") == "diverged") {
+      v[1] += 1;
+      continue;
+    }
+    const double w = number_or(s, "weight", 1.0);
+    const json& metrics = s["metrics"];
+    for (std::size_t c = 0; c < channels && c < metrics.size(); ++c) {
+      const json& m = metrics[c];
+      const double values[kPerChannel] = {
+          number_or(m, "rmse_e", kNaN),
+          number_or(m, "nmse_percent", kNaN),
+          number_or(m, "total_variation", kNaN),
+          100.0 * number_or(m, "hf_power_share", kNaN),
+          number_or(m, "max_abs_u", kNaN),
+          number_or(m, "effort", kNaN),
+          m.contains("convergence_time") && m["convergence_time"].is_number()
+              ? m["convergence_time"].get<double>()
+              : kInf};
+      for (std::size_t k = 0; k < kPerChannel; ++k) {
+        if (std::isnan(values[k])) continue;
+        sum[c * kPerChannel + k] += w * values[k];
+        weight[c * kPerChannel + k] += w;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < sum.size(); ++i) {
+    v.push_back(weight[i] > 0 ? (std::isinf(sum[i]) ? kInf : sum[i] / weight[i]) : kNaN);
+  }
+  return v;
+}
+
+// ---- convergence of a tuning job -------------------------------------------------------
+
+struct Curve {
+  std::vector<std::pair<double, double>> points;  // (simulations, best cost so far)
+};
+
+// From a job's convergence.csv (search,label,simulations,best_cost: per search, the
+// simulations it had spent at each improvement) and its stages (each search's total): the
+// job's best cost against its simulations, with the searches laid end to end in the order
+// of their index. They run side by side, so the x axis is the work done, not wall time;
+// it ends at the job's total, whatever the pipeline.
+Curve job_curve(const fs::path& csv, const json& stages) {
+  std::map<long, double> total;  // search -> its simulations
+  for (const json& st : stages) {
+    if (st.contains("search") && st["search"].is_number_integer() && st.contains("simulations"))
+      total[st["search"].get<long>()] += number_or(st, "simulations", 0.0);
+  }
+  std::map<long, double> offset;
+  double sum = 0;
+  for (const auto& [search, n] : total) {
+    offset[search] = sum;
+    sum += n;
+  }
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<std::pair<double, double>> events;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::string field;
+    std::istringstream ls(line);
+    while (std::getline(ls, field, ',')) f.push_back(field);
+    if (f.size() != 4) continue;  // a label with a comma: left out of the plot
+    try {
+      const long search = std::stol(f[0]);
+      events.emplace_back(offset[search] + std::stod(f[2]), std::stod(f[3]));
+    } catch (const std::exception&) {
+      continue;
+    }
+  }
+  std::stable_sort(events.begin(), events.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  Curve c;
+  double best = kInf;
+  for (const auto& [x, y] : events) {
+    if (y < best && std::isfinite(y) && y > 0) {
+      best = y;
+      c.points.emplace_back(x, y);
+    }
+  }
+  if (!c.points.empty() && sum > c.points.back().first) c.points.emplace_back(sum, best);
+  return c;
+}
+
+// ---- plots -----------------------------------------------------------------------------
+
+constexpr const char* kColours[] = {"#1b9e77", "#d95f02", "#7570b3", "#e7298a",
+                                    "#66a61e", "#e6ab02", "#a6761d", "#666666"};
+
+std::string colour(std::size_t i) {
+  return kColours[i % std::size(kColours)];
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+struct TracedRun {
+  std::string variant;
+  std::size_t colour;
+  bool fuzzy;
+  Trace trace;
+};
+
+// Inline data: "$name << EOD" rows of numbers, at most ~2000 rows (every k-th).
+std::string datablock(const std::string& name, const Trace& t,
+                      const std::vector<std::size_t>& columns) {
+  std::ostringstream s;
+  s << "$" << name << " << EOD\n";
+  const std::size_t rows = t.row_count();
+  const std::size_t step = std::max<std::size_t>(1, rows / 2000);
+  for (std::size_t r = 0; r < rows; r += step) {
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      const double v = t.at(r, columns[k]);
+      s << (k ? " " : "") << (std::isfinite(v) ? num(v) : std::string("NaN"));
+    }
+    s << "\n";
+  }
+  s << "EOD\n";
+  return s.str();
+}
+
+std::optional<std::size_t> column_of(const Trace& t, const std::string& name) {
+  const auto& c = t.columns();
+  const auto it = std::find(c.begin(), c.end(), name);
+  if (it == c.end()) return std::nullopt;
+  return static_cast<std::size_t>(it - c.begin());
+}
+
+// tracking, control and µ plots of the best run of each variant on one scenario.
+std::vector<ComparisonPlot> plot_scenario(const std::vector<TracedRun>& runs,
+                                          const std::vector<std::string>& outputs,
+                                          const std::vector<std::string>& inputs,
+                                          const std::string& scenario, const std::string& tag,
+                                          const fs::path& out) {
+  std::vector<ComparisonPlot> plots;
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1000,700 noenhanced font 'Sans,10'\n"
+     << "set grid\nset key outside top center horizontal noenhanced\nset xlabel 't [s]'\n";
+  // one data block per run and channel: t, ref, e, u, mu (NaN where the law has no µ)
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const Trace& t = runs[r].trace;
+    const std::size_t tc = column_of(t, "t").value_or(0);
+    for (std::size_t j = 0; j < outputs.size(); ++j) {
+      const auto ref = column_of(t, outputs[j] + "_ref");
+      const auto e = column_of(t, outputs[j] + "_e");
+      const auto u = column_of(t, inputs[j]);
+      if (!ref || !e || !u) throw std::runtime_error("a trace lacks a channel's columns");
+      const auto mu = column_of(t, outputs[j] + "_mu");
+      gp << datablock("r" + std::to_string(r) + "c" + std::to_string(j), t,
+                      {tc, *ref, *e, *u, mu.value_or(*u)});
+    }
+  }
+  const auto block = [](std::size_t r, std::size_t j) {
+    return "$r" + std::to_string(r) + "c" + std::to_string(j);
+  };
+  const auto style = [&](std::size_t r) {
+    return "with lines lw 1.5 lc rgb '" + colour(runs[r].colour) + "' title " +
+           gnuplot_string(runs[r].variant);
+  };
+  for (std::size_t j = 0; j < outputs.size(); ++j) {
+    const std::string file = "tracking_" + tag + "_" + std::to_string(j + 1) + ".png";
+    const std::string title = "tracking of " + outputs[j] + ", scenario " + scenario;
+    gp << "set output " << gnuplot_string(file) << "\n"
+       << "set multiplot layout 2,1 title " << gnuplot_string(title) << " noenhanced\n"
+       << "set ylabel " << gnuplot_string(outputs[j]) << " noenhanced\n"
+       << "plot " << block(0, j)
+       << " using 1:2 with lines lw 2 dt 2 lc rgb '#606060' title 'reference'";
+    for (std::size_t r = 0; r < runs.size(); ++r)
+      gp << ", " << block(r, j) << " using 1:($2+$3) " << style(r);
+    gp << "\nset ylabel " << gnuplot_string("error e = " + outputs[j] + " - ref")
+       << " noenhanced\nplot ";
+    for (std::size_t r = 0; r < runs.size(); ++r)
+      gp << (r ? ", " : "") << block(r, j) << " using 1:3 " << style(r);
+    gp << "\nunset multiplot\n";
+    plots.push_back({title + " (best run of each variant)", file});
+  }
+  const auto panels = [&](const std::string& file, const std::string& title, int column,
+                          bool fuzzy_only) {
+    gp << "set output " << gnuplot_string(file) << "\n"
+       << "set multiplot layout " << outputs.size() << ",1 title " << gnuplot_string(title)
+       << " noenhanced\n";
+    for (std::size_t j = 0; j < outputs.size(); ++j) {
+      gp << "set ylabel " << gnuplot_string(column == 4 ? inputs[j] : "mu (" + outputs[j] + ")")
+         << " noenhanced\n"
+         << "plot ";
+      bool first = true;
+      for (std::size_t r = 0; r < runs.size(); ++r) {
+        if (fuzzy_only && !runs[r].fuzzy) continue;
+        gp << (first ? "" : ", ") << block(r, j) << " using 1:" << column << " " << style(r);
+        first = false;
+      }
+      gp << "\n";
+    }
+    gp << "unset multiplot\n";
+    plots.push_back({title, file});
+  };
+  panels("control_" + tag + ".png", "control signals, scenario " + scenario, 4, false);
+  if (std::any_of(runs.begin(), runs.end(), [](const TracedRun& r) { return r.fuzzy; })) {
+    panels("mu_" + tag + ".png", "mu(t) of the fuzzy variants, scenario " + scenario, 5, true);
+  }
+  gp << "set output\n";
+  run_gnuplot(out / ("compare_" + tag + ".gnuplot"), gp.str());
+  return plots;
+}
+
+ComparisonPlot plot_convergence_runs(const std::vector<std::pair<std::size_t, Curve>>& curves,
+                                     const std::vector<std::string>& variants,
+                                     const fs::path& out) {
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1000,600 noenhanced font 'Sans,10'\n"
+     << "set grid\nset key outside top center horizontal noenhanced\nset logscale y\n"
+     << "set xlabel 'simulations'\nset ylabel 'best training cost so far'\n"
+     << "set title " << gnuplot_string("convergence of every tuning run") << " noenhanced\n";
+  std::vector<std::string> terms;
+  std::set<std::size_t> titled;
+  for (std::size_t k = 0; k < curves.size(); ++k) {
+    const auto& [variant, curve] = curves[k];
+    if (curve.points.empty()) continue;
+    gp << "$k" << k << " << EOD\n";
+    for (const auto& [x, y] : curve.points) gp << num(x) << " " << num(y) << "\n";
+    gp << "EOD\n";
+    const bool first = titled.insert(variant).second;
+    terms.push_back("$k" + std::to_string(k) + " using 1:2 with steps lw 1.2 lc rgb '" +
+                    colour(variant) + "' " +
+                    (first ? "title " + gnuplot_string(variants[variant]) : "notitle"));
+  }
+  if (terms.empty()) throw std::runtime_error("no convergence data to plot");
+  gp << "set output 'convergence.png'\nplot ";
+  for (std::size_t i = 0; i < terms.size(); ++i) gp << (i ? ", " : "") << terms[i];
+  gp << "\nset output\n";
+  run_gnuplot(out / "convergence.gnuplot", gp.str());
+  return {"convergence of every tuning run (one line per seed)", "convergence.png"};
+}
+
+bool is_fuzzy(const json& controller) {
+  if (!controller.is_object() || !controller.contains("mu")) return false;
+  const auto fuzzy = [](const json& mu) {
+    return mu.is_object() && mu.value("type", "manual") != "manual";
+  };
+  const json& mu = controller["mu"];
+  if (mu.is_array()) return std::any_of(mu.begin(), mu.end(), fuzzy);
+  return fuzzy(mu);
+}
+
+// ---- µ surfaces of the fuzzy variants ------------------------------------------------------
+
+// Whether channel 1's µ is a fuzzy schedule (type1 or it2).
+bool channel1_fuzzy(const json& controller) {
+  if (!controller.is_object() || !controller.contains("mu")) return false;
+  const json& section = controller["mu"];
+  if (section.is_array() && section.empty()) return false;
+  const json& mu = section.is_array() ? section[0] : section;
+  return mu.is_object() && mu.value("type", "manual") != "manual";
+}
+
+// µ(|e|, |ė|) of channel 1's schedule on an n × n grid over |e| ∈ [0, scale·universe_max]
+// of the e input and |ė| likewise (the range `syntune fuzzy surface` plots).
+struct MuGrid {
+  double e_max = 0.0, de_max = 0.0;
+  std::vector<double> mu;  // row-major: mu[i * n + j] at |e| = e_max·i/(n−1), |ė| = de_max·j/(n−1)
+};
+
+MuGrid mu_grid(const json& controller, const std::string& source, int n) {
+  const json& section = controller["mu"];
+  const json& mu = section.is_array() ? section.at(0) : section;
+  const std::string path = section.is_array() ? "controller.mu[0]" : "controller.mu";
+  JsonObject axes(mu, source, path);
+  const FuzzyRuleBase rb = load_rule_base(axes);  // for the axes only
+  JsonObject obj(mu, source, path);
+  const std::shared_ptr<const MuSchedule> schedule = load_mu_schedule(obj);
+  MuGrid g;
+  g.e_max = rb.inputs[0].scale * rb.inputs[0].universe_max;
+  g.de_max = rb.inputs[1].scale * rb.inputs[1].universe_max;
+  if (!std::isfinite(g.e_max) || !std::isfinite(g.de_max) || !(g.e_max > 0) || !(g.de_max > 0))
+    throw std::runtime_error(source + ": " + path + ": scale * universe_max is not a number > 0");
+  LawEvents events;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      g.mu.push_back(schedule->mu(g.e_max * i / (n - 1), g.de_max * j / (n - 1), events));
+    }
+  }
+  return g;
+}
+
+// mu_surface_<k>.png: the untuned (start values) and the tuned (best run) µ of channel 1
+// of variant k (1-based) side by side, heat maps with one colour range.
+ComparisonPlot plot_mu_surface(const std::string& variant, std::size_t k,
+                               const std::string& channel, const MuGrid& untuned,
+                               const MuGrid& tuned, int n, const fs::path& out) {
+  double lo = kInf, hi = -kInf;
+  for (const MuGrid* g : {&untuned, &tuned}) {
+    for (double v : g->mu) {
+      if (!std::isfinite(v)) continue;
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  }
+  if (!(lo <= hi)) throw std::runtime_error("no finite mu to plot for " + variant);
+  if (lo == hi) {
+    const double pad = lo == 0 ? 1e-9 : 1e-6 * std::abs(lo);
+    lo -= pad;
+    hi += pad;
+  }
+  const std::string file = "mu_surface_" + std::to_string(k) + ".png";
+  const std::string title = "mu(|e|, |de|) of " + variant + ", channel " + channel;
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1200,520 noenhanced font 'Sans,10'\n";
+  const std::pair<const char*, const MuGrid*> panels[] = {{"u", &untuned}, {"t", &tuned}};
+  for (const auto& [name, g] : panels) {
+    gp << "$" << name << " << EOD\n";
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) {
+        const double v = g->mu[static_cast<std::size_t>(i * n + j)];
+        gp << num(g->e_max * i / (n - 1)) << " " << num(g->de_max * j / (n - 1)) << " "
+           << (std::isfinite(v) ? num(v) : std::string("NaN")) << "\n";
+      }
+      gp << "\n";
+    }
+    gp << "EOD\n";
+  }
+  gp << "set output " << gnuplot_string(file) << "\n"
+     << "set multiplot layout 1,2 title " << gnuplot_string(title) << " noenhanced\n"
+     << "set pm3d map\nset xlabel '|e|'\nset ylabel '|de|'\nset cblabel 'mu'\n"
+     << "set cbrange [" << num(lo) << ":" << num(hi) << "]\n";
+  const std::pair<const char*, const char*> titles[] = {{"u", "untuned (start values)"},
+                                                        {"t", "tuned (best run)"}};
+  for (std::size_t p = 0; p < 2; ++p) {
+    const MuGrid& g = *panels[p].second;
+    gp << "set xrange [0:" << num(g.e_max) << "]\nset yrange [0:" << num(g.de_max) << "]\n"
+       << "set title " << gnuplot_string(titles[p].second) << " noenhanced\n"
+       << "splot $" << titles[p].first << " using 1:2:3 with pm3d notitle\n";
+  }
+  gp << "unset multiplot\nset output\n";
+  run_gnuplot(out / ("mu_surface_" + std::to_string(k) + ".gnuplot"), gp.str());
+  return {title + ": untuned (start values) | tuned (best run), one colour scale", file};
+}
+
+}  // namespace
+
+// ---- statistics --------------------------------------------------------------------------
+
+ComparisonStat statistic(std::span<const double> values) {
+  std::vector<double> v;
+  for (double x : values) {
+    if (!std::isnan(x)) v.push_back(x);
+  }
+  ComparisonStat s;
+  s.count = static_cast<int>(v.size());
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  s.median = n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  s.min = v.front();
+  s.max = v.back();
+  return s;
+}
+
+void compute_statistics(ComparisonReport& r) {
+  const std::size_t nf = r.figures.size();
+  for (std::size_t i = 0; i < r.rows.size(); ++i) {
+    ComparisonRow& row = r.rows[i];
+    row.stats.assign(nf, {});
+    double best = kInf;
+    bool found = false;
+    for (std::size_t f = 0; f < nf; ++f) {
+      std::vector<double> values;
+      for (const ComparisonRun& run : r.runs) {
+        if (run.row == i && f < run.values.size()) values.push_back(run.values[f]);
+      }
+      row.stats[f] = statistic(values);
+    }
+    for (std::size_t k = 0; k < r.runs.size(); ++k) {
+      const ComparisonRun& run = r.runs[k];
+      if (run.row != i) continue;
+      const double c = std::isnan(run.training_cost) ? kInf : run.training_cost;
+      if (!found || c < best) {
+        best = c;
+        row.best_run = k;
+        found = true;
+      }
+    }
+  }
+  // the spread of a row: max − min; inf − inf and such count as unknown (no verdict)
+  const auto spread = [](const ComparisonStat& s) {
+    if (s.min == s.max) return 0.0;  // also when every run is +inf
+    return s.max - s.min;
+  };
+  r.pairs.clear();
+  for (std::size_t a = 0; a < r.rows.size(); ++a) {
+    for (std::size_t b = a + 1; b < r.rows.size(); ++b) {
+      for (std::size_t f = 0; f < nf; ++f) {
+        const ComparisonStat& sa = r.rows[a].stats[f];
+        const ComparisonStat& sb = r.rows[b].stats[f];
+        ComparisonPair p{a, b, f, kNaN, kNaN, false};
+        if (sa.available() && sb.available()) {
+          p.difference = sa.median == sb.median ? 0.0 : sa.median - sb.median;
+          p.spread = std::max(spread(sa), spread(sb));
+          p.exceeds = !std::isnan(p.difference) && std::abs(p.difference) > p.spread;
+        }
+        r.pairs.push_back(p);
+      }
+    }
+  }
+  r.winners.clear();
+  const bool any_tuned =
+      std::any_of(r.rows.begin(), r.rows.end(), [](const ComparisonRow& x) { return x.tuned; });
+  for (std::size_t f = 0; f < nf; ++f) {
+    std::vector<std::size_t> candidates;
+    for (std::size_t i = 0; i < r.rows.size(); ++i) {
+      if ((r.rows[i].tuned || !any_tuned) && r.rows[i].stats[f].available())
+        candidates.push_back(i);
+    }
+    if (candidates.empty()) continue;
+    std::stable_sort(candidates.begin(), candidates.end(), [&](std::size_t x, std::size_t y) {
+      return r.rows[x].stats[f].median < r.rows[y].stats[f].median;
+    });
+    ComparisonWinner w;
+    w.figure = f;
+    w.row = candidates[0];
+    if (candidates.size() > 1) {
+      w.has_runner_up = true;
+      w.runner_up = candidates[1];
+      const ComparisonStat& s0 = r.rows[w.row].stats[f];
+      const ComparisonStat& s1 = r.rows[w.runner_up].stats[f];
+      w.tie = s0.median == s1.median;
+      w.margin = w.tie ? 0.0 : s1.median - s0.median;
+      w.relative = std::isfinite(s1.median) && s1.median != 0 && std::isfinite(w.margin)
+                       ? w.margin / std::abs(s1.median)
+                       : kNaN;
+      w.spread = std::max(spread(s0), spread(s1));
+      w.clear = !w.tie && w.margin > w.spread;
+    }
+    r.winners.push_back(w);
+  }
+}
+
+// ---- loading -----------------------------------------------------------------------------
+
+ComparisonSpec load_comparison(const json& document, const std::string& source,
+                               const fs::path& directory, const ComparisonOverrides& overrides) {
+  ComparisonSpec spec;
+  spec.source = source;
+  spec.document = document;
+  JsonObject root(document, source, "");
+  root.integer("syntune_compare", 1, 1, 1);
+  spec.name = root.string("name", "compare");
+  spec.description = root.string("description", "");
+  spec.budget = root.integer("budget", 400, 1, 100000000);
+  spec.seeds = static_cast<int>(root.integer("seeds", 5, 1, 1000));
+  spec.threads = static_cast<int>(root.integer("threads", 0, 0, 1024));
+  if (auto smoke = root.object("smoke")) {
+    spec.smoke_settings.horizon = smoke->number("horizon", 1.0);
+    if (!(spec.smoke_settings.horizon > 0) || !std::isfinite(spec.smoke_settings.horizon)) {
+      throw InputError(smoke->where("horizon") + ": expected a number > 0 (s)");
+    }
+    spec.smoke_settings.budget = smoke->integer("budget", 20, 1, 100000000);
+    spec.smoke_settings.seeds = static_cast<int>(smoke->integer("seeds", 2, 1, 1000));
+    smoke->finish();
+  }
+  spec.smoke = overrides.smoke;
+  if (spec.smoke) {
+    spec.budget = spec.smoke_settings.budget;
+    spec.seeds = spec.smoke_settings.seeds;
+  }
+  if (overrides.budget) {
+    if (*overrides.budget < 1) throw InputError("--budget: must be >= 1");
+    spec.budget = *overrides.budget;
+  }
+  if (overrides.seeds) {
+    if (*overrides.seeds < 1 || *overrides.seeds > 1000)
+      throw InputError("--seeds: must be in [1, 1000]");
+    spec.seeds = *overrides.seeds;
+  }
+  if (overrides.threads) {
+    if (*overrides.threads < 0 || *overrides.threads > 1024)
+      throw InputError("--threads: must be in [0, 1024]");
+    spec.threads = *overrides.threads;
+  }
+
+  // ---- held-out scenarios, the same for every variant
+  const json& holdout = root.require("holdout");
+  if (!holdout.is_array() || holdout.empty()) {
+    throw InputError(root.where("holdout") +
+                     ": expected a non-empty array of scenarios (those no variant is tuned on)");
+  }
+  std::set<std::string> holdout_names;
+  for (std::size_t i = 0; i < holdout.size(); ++i) {
+    spec.holdout.push_back(
+        scenario_entry(holdout[i], root.where("holdout[" + std::to_string(i) + "]"), i));
+    if (!holdout_names.insert(spec.holdout.back().name).second) {
+      throw InputError(root.where("holdout[" + std::to_string(i) + "].name") + ": '" +
+                       excerpt(spec.holdout.back().name) + "' is used twice");
+    }
+  }
+
+  // ---- variants
+  const json& variants = root.require("variants");
+  if (!variants.is_array() || variants.empty()) {
+    throw InputError(root.where("variants") + ": expected a non-empty array of {name, tuning}");
+  }
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < variants.size(); ++i) {
+    const std::string at = "variants[" + std::to_string(i) + "]";
+    JsonObject v(variants[i], source, at);
+    ComparisonVariant out;
+    out.name = v.string("name", "");
+    if (out.name.empty()) throw InputError(v.where("name") + ": expected a non-empty string");
+    if (!names.insert(out.name).second) {
+      throw InputError(v.where("name") + ": '" + excerpt(out.name) + "' is used twice");
+    }
+    const json& t = v.require("tuning");
+    v.finish();
+    json doc;
+    std::string tsource;
+    fs::path tdir = directory;
+    if (t.is_string()) {
+      const fs::path p = directory / t.get<std::string>();
+      try {
+        doc = read_json_file(p);
+      } catch (const InputError& e) {
+        throw InputError(v.where("tuning") + ": " + e.what());
+      }
+      tsource = p.filename().string();
+      tdir = p.parent_path();
+    } else if (t.is_object()) {
+      doc = t;
+      tsource = source + ": " + at + ".tuning";
+    } else {
+      throw InputError(v.where("tuning") +
+                       ": expected a tuning file path (string) or an inline tuning document");
+    }
+    if (!doc.is_object()) throw InputError(v.where("tuning") + ": expected a tuning document");
+    doc["holdout"] = holdout;  // the comparison's held-out scenarios replace the variant's
+    if (spec.smoke) {
+      if (!doc.contains("experiment_patch") || !doc["experiment_patch"].is_object())
+        doc["experiment_patch"] = json::object();
+      json& patch = doc["experiment_patch"];
+      if (!patch.contains("scenario") || !patch["scenario"].is_object())
+        patch["scenario"] = json::object();
+      patch["scenario"]["horizon"] = spec.smoke_settings.horizon;
+    }
+    try {
+      out.spec = load_tuning(doc, tsource, tdir);
+    } catch (const InputError& e) {
+      // an inline tuning's messages name it already; a file's name that file
+      if (!t.is_string()) throw;
+      throw InputError(v.where("tuning") + ": " + e.what());
+    }
+    out.spec.optimiser.budget = spec.budget;
+    out.spec.optimiser.threads = spec.threads;
+    out.spec.optimiser.time_limit = 0;  // a deadline would make the tables depend on load
+    spec.variants.push_back(std::move(out));
+  }
+
+  // ---- untuned rows: true, false or a list of variant names
+  if (const json* u = root.get("untuned")) {
+    if (u->is_boolean()) {
+      for (ComparisonVariant& v : spec.variants) v.untuned = u->get<bool>();
+    } else if (u->is_array()) {
+      for (std::size_t i = 0; i < u->size(); ++i) {
+        const json& n = (*u)[i];
+        const auto it = std::find_if(spec.variants.begin(), spec.variants.end(),
+                                     [&](const ComparisonVariant& v) {
+                                       return n.is_string() && v.name == n.get<std::string>();
+                                     });
+        if (it == spec.variants.end()) {
+          throw InputError(root.where("untuned[" + std::to_string(i) + "]") + ": " +
+                           excerpt(n.dump()) + " is not the name of a variant");
+        }
+        it->untuned = true;
+      }
+    } else {
+      throw InputError(root.where("untuned") + ": expected true, false or a list of variant names");
+    }
+  }
+  root.finish();
+
+  // ---- the variants must tune the same plant; other differences are noted
+  const ComparisonVariant& first = spec.variants.front();
+  const json plant_type = first.spec.base["plant"].value("type", json("robot2dof"));
+  for (const ComparisonVariant& v : spec.variants) {
+    const json type = v.spec.base["plant"].value("type", json("robot2dof"));
+    if (type != plant_type || v.spec.channels != first.spec.channels) {
+      throw InputError(source + ": variants: '" + excerpt(v.name) + "' tunes a " + type.dump() +
+                       " plant with " + std::to_string(v.spec.channels) + " channel(s), '" +
+                       excerpt(first.name) + "' a " + plant_type.dump() + " with " +
+                       std::to_string(first.spec.channels) + ": a comparison needs the same plant");
+    }
+  }
+  const auto note_differences = [&](const char* what, auto key) {
+    std::vector<std::string> differ;
+    for (const ComparisonVariant& v : spec.variants) {
+      if (key(v) != key(first)) differ.push_back(v.name);
+    }
+    if (!differ.empty()) {
+      spec.notes.push_back(std::string("the ") + what + " of " + list(differ) +
+                           " differ from those of " + first.name);
+    }
+  };
+  note_differences("training scenarios",
+                   [](const ComparisonVariant& v) { return scenarios_of(v.spec.scenarios); });
+  note_differences("cost settings", [](const ComparisonVariant& v) {
+    return v.spec.document.value("cost", json::object());
+  });
+  note_differences("optimiser pipeline settings",
+                   [](const ComparisonVariant& v) { return pipeline_of(v.spec.optimiser); });
+  return spec;
+}
+
+ComparisonSpec load_comparison_file(const fs::path& path, const ComparisonOverrides& overrides) {
+  return load_comparison(read_json_file(path), path.filename().string(), path.parent_path(),
+                         overrides);
+}
+
+// ---- running -----------------------------------------------------------------------------
+
+ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOptions& options) {
+  using Seconds = std::chrono::duration<double>;
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path out = options.out_dir;
+  if (fs::exists(out) && !fs::is_directory(out)) {
+    throw InputError("-o " + out.string() + ": exists and is not a folder");
+  }
+  fs::create_directories(out);
+  const FolderLock lock(out);  // two comparisons into one folder would mix their files
+
+  ComparisonResult result;
+  ComparisonReport& rep = result.report;
+  rep.name = spec.name;
+  rep.description = spec.description;
+  rep.source = spec.source;
+  rep.budget = spec.budget;
+  rep.seeds = spec.seeds;
+  rep.smoke = spec.smoke;
+  if (spec.smoke) {
+    std::ostringstream s;
+    s << "horizon " << spec.smoke_settings.horizon << " s, budget " << spec.budget << ", "
+      << spec.seeds << " seeds: a check that the comparison runs, not a result";
+    rep.smoke_note = s.str();
+  }
+  rep.notes = spec.notes;
+  for (const ScenarioSpec& h : spec.holdout) rep.holdout.push_back(h.name);
+
+  const ComparisonVariant& first = spec.variants.front();
+  {
+    const Experiment ex = load_experiment(first.spec.resolved, first.spec.base_source);
+    rep.channels = ex.plant->shape().output_names;
+  }
+  rep.figures = make_figures(rep.channels);
+  const std::size_t channels = rep.channels.size();
+
+  std::vector<std::string> names;
+  for (const ComparisonVariant& v : spec.variants) names.push_back(v.name);
+  const std::vector<std::string> folders = plot_file_names("", names, "");
+  for (const ComparisonVariant& v : spec.variants) rep.rows.push_back({v.name, true, {}, 0});
+
+  // ---- the tuning runs, one after another
+  std::vector<std::vector<std::vector<double>>> tuned_values(spec.variants.size());
+  std::vector<std::vector<std::size_t>> run_index(spec.variants.size());
+  std::vector<std::pair<std::size_t, Curve>> curves;
+  const int total = static_cast<int>(spec.variants.size()) * spec.seeds;
+  int done = 0;
+  for (std::size_t i = 0; i < spec.variants.size() && !result.interrupted; ++i) {
+    for (int k = 1; k <= spec.seeds; ++k) {
+      if (options.stop && options.stop->load()) {
+        result.interrupted = true;
+        break;
+      }
+      TuningSpec job = spec.variants[i].spec;
+      job.holdout = spec.holdout;
+      job.optimiser.seed = static_cast<std::uint64_t>(k);
+      const fs::path rel = fs::path("runs") / folders[i] / ("seed" + std::to_string(k));
+      TuningJobOptions jo;
+      jo.out_dir = out / rel;
+      jo.stop = options.stop;
+      jo.plots = false;
+      jo.syntune_version = options.syntune_version;
+      const TuningJobResult r = run_tuning_job(job, jo);
+      if (r.outcome == TuningOutcome::interrupted) {
+        result.interrupted = true;
+        break;
+      }
+      const json& s = r.summary;
+      ComparisonRun run;
+      run.row = i;
+      run.seed = static_cast<std::uint64_t>(k);
+      const json& hc = s["cost"]["holdout"];
+      run.values =
+          figure_values(hc.is_number() ? hc.get<double>() : kNaN, s["scenarios"], channels);
+      run.training_cost = s["cost"]["training"].get<double>();
+      run.simulations = s["simulations"].get<long>();
+      run.folder = rel.generic_string();
+      std::vector<double> values;
+      for (const json& p : s["parameters"]) values.push_back(p["value"].get<double>());
+      tuned_values[i].push_back(std::move(values));
+      run_index[i].push_back(rep.runs.size());
+      rep.runs.push_back(std::move(run));
+      curves.emplace_back(i, job_curve(out / rel / "convergence.csv", s["stages"]));
+      ++done;
+      if (options.progress) options.progress(spec.variants[i].name, k, done, total);
+    }
+  }
+
+  // ---- untuned rows: the start values (the base experiment's gains) on the held-out set
+  for (std::size_t i = 0; i < spec.variants.size(); ++i) {
+    const ComparisonVariant& v = spec.variants[i];
+    if (!v.untuned) continue;
+    TuningSpec job = v.spec;
+    job.holdout = spec.holdout;
+    const ExperimentObjective objective(job, job.holdout);
+    double cost = 0.0;
+    const std::vector<ScenarioRun> runs = objective.report(job.space.start_values(), &cost);
+    rep.rows.push_back({v.name, false, {}, 0});
+    ComparisonRun run;
+    run.row = rep.rows.size() - 1;
+    run.seed = 0;
+    run.values = figure_values(cost, holdout_json(runs), channels);
+    run.training_cost = kNaN;
+    rep.runs.push_back(std::move(run));
+  }
+
+  compute_statistics(rep);
+
+  // ---- plots: the best run (lowest training cost) of each variant, and every convergence
+  if (options.plots && !rep.runs.empty()) {
+    try {
+      const Experiment ex = load_experiment(first.spec.resolved, first.spec.base_source);
+      const PlantShape& shape = ex.plant->shape();
+      const std::vector<std::pair<std::string, json>> scenarios = {
+          {"nominal", json::object()}, {spec.holdout.front().name, spec.holdout.front().patch}};
+      for (std::size_t sc = 0; sc < scenarios.size(); ++sc) {
+        std::vector<TracedRun> traced;
+        for (std::size_t i = 0; i < spec.variants.size(); ++i) {
+          if (tuned_values[i].empty()) continue;
+          const std::size_t best = rep.rows[i].best_run;
+          const auto pos = std::find(run_index[i].begin(), run_index[i].end(), best);
+          if (pos == run_index[i].end()) continue;
+          const TuningSpec& ts = spec.variants[i].spec;
+          json doc = ts.experiment_with(tuned_values[i][pos - run_index[i].begin()]);
+          doc["scenario"].merge_patch(scenarios[sc].second);
+          const Experiment e = load_experiment(doc, spec.variants[i].name);
+          RunOptions ro = e.run_options;
+          ro.record_trace = true;
+          ro.trace_every = 1;
+          TracedRun t{spec.variants[i].name, i, is_fuzzy(doc["controller"]), {}};
+          SimulationResult sim = simulate(e.closed_loop(), e.scenario, ro);
+          if (sim.diverged()) t.variant += " (diverged at t = " + num(sim.end_time) + " s)";
+          t.trace = std::move(sim.trace);
+          traced.push_back(std::move(t));
+        }
+        if (traced.empty()) continue;
+        for (ComparisonPlot& p :
+             plot_scenario(traced, shape.output_names, shape.input_names, scenarios[sc].first,
+                           sc == 0 ? "nominal" : "holdout", out)) {
+          rep.plots.push_back(std::move(p));
+        }
+      }
+      rep.plots.push_back(plot_convergence_runs(curves, names, out));
+    } catch (const std::exception& e) {
+      rep.notes.push_back(std::string("plots skipped: ") + e.what());
+    }
+    // µ(|e|, |ė|) of channel 1, untuned beside tuned, for each fuzzy variant
+    for (std::size_t i = 0; i < spec.variants.size(); ++i) {
+      if (tuned_values[i].empty()) continue;
+      const std::size_t best = rep.rows[i].best_run;
+      const auto pos = std::find(run_index[i].begin(), run_index[i].end(), best);
+      if (pos == run_index[i].end()) continue;
+      const TuningSpec& ts = spec.variants[i].spec;
+      try {
+        const json tuned = ts.experiment_with(tuned_values[i][pos - run_index[i].begin()]);
+        const json untuned = ts.experiment_with(ts.space.start_values());
+        if (!channel1_fuzzy(tuned["controller"]) || !channel1_fuzzy(untuned["controller"]))
+          continue;
+        constexpr int kGrid = 41;
+        const std::string& name = spec.variants[i].name;
+        rep.plots.push_back(plot_mu_surface(
+            name, i + 1, rep.channels.empty() ? std::string("1") : rep.channels.front(),
+            mu_grid(untuned["controller"], name, kGrid), mu_grid(tuned["controller"], name, kGrid),
+            kGrid, out));
+      } catch (const std::exception& e) {
+        rep.notes.push_back("mu surface of " + spec.variants[i].name + " skipped: " + e.what());
+      }
+    }
+  }
+
+  rep.seconds = Seconds(std::chrono::steady_clock::now() - t0).count();
+  write_comparison_report(rep, out);
+  return result;
+}
+
+}  // namespace syntune::tuner

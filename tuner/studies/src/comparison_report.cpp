@@ -1,0 +1,383 @@
+#include "syntune/studies/comparison_report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+#include "syntune/core/trace.hpp"
+#include "syntune/io/atomic_file.hpp"
+#include "syntune/io/report_table.hpp"
+
+namespace syntune {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// A value for people: 4 significant digits; NaN "n/a"; +inf "not reached".
+std::string fmt(double v) {
+  if (std::isnan(v)) return "n/a";
+  if (std::isinf(v)) return v > 0 ? "not reached" : "-inf";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+// A value for a CSV file: round-trip exact; NaN and inf spelled out.
+std::string csv_number(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string cell(const ComparisonStat& s) {
+  if (!s.available()) return "n/a";
+  if (s.count == 1 || s.min == s.max) return fmt(s.median);
+  return fmt(s.median) + " [" + fmt(s.min) + "–" + fmt(s.max) + "]";
+}
+
+std::string figure_title(const ComparisonFigure& f) {
+  std::string t = f.label;
+  if (!f.channel.empty()) t += " (" + f.channel + ")";
+  if (!f.unit.empty()) t += " [" + f.unit + "]";
+  return t;
+}
+
+std::string row_title(const ComparisonRow& r) {
+  return r.tuned ? r.name : r.name + " (untuned)";
+}
+
+std::string read_bytes(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  if (!f) return {};
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+std::vector<std::size_t> figures_where(const ComparisonReport& r, bool per_channel,
+                                       const std::string& channel) {
+  std::vector<std::size_t> out;
+  for (std::size_t f = 0; f < r.figures.size(); ++f) {
+    if (per_channel ? r.figures[f].channel == channel : r.figures[f].channel.empty()) {
+      out.push_back(f);
+    }
+  }
+  return out;
+}
+
+std::vector<std::size_t> headline_figures(const ComparisonReport& r) {
+  std::vector<std::size_t> out = figures_where(r, false, "");
+  for (std::size_t f = 0; f < r.figures.size(); ++f) {
+    if (r.figures[f].key == "rmse_e" && !r.figures[f].channel.empty()) out.push_back(f);
+  }
+  return out;
+}
+
+ReportTable stats_table(const ComparisonReport& r, const std::string& id,
+                        const std::string& caption, const std::vector<std::size_t>& figures) {
+  ReportTable t{id, caption, {"variant"}, {}};
+  for (std::size_t f : figures) t.header.push_back(figure_title(r.figures[f]));
+  for (const ComparisonRow& row : r.rows) {
+    std::vector<std::string> cells{row_title(row)};
+    for (std::size_t f : figures) cells.push_back(cell(row.stats[f]));
+    t.rows.push_back(std::move(cells));
+  }
+  return t;
+}
+
+std::vector<ReportTable> all_tables(const ComparisonReport& r) {
+  std::vector<ReportTable> tables;
+  tables.push_back(stats_table(r, "headline", "Held-out scenarios: median [min–max] over the seeds",
+                               headline_figures(r)));
+  for (std::size_t c = 0; c < r.channels.size(); ++c) {
+    tables.push_back(stats_table(r, "channel-" + std::to_string(c + 1),
+                                 "Channel " + r.channels[c] +
+                                     ": held-out metrics (mean over the held-out scenarios), "
+                                     "median [min–max] over the seeds",
+                                 figures_where(r, true, r.channels[c])));
+  }
+  {
+    ReportTable t{
+        "winners",
+        "Who wins each figure (lowest median among the tuned variants)",
+        {"figure", "winner", "median", "runner-up", "median", "margin", "spread", "verdict"},
+        {}};
+    for (const ComparisonWinner& w : r.winners) {
+      const ComparisonFigure& f = r.figures[w.figure];
+      const ComparisonRow& win = r.rows[w.row];
+      std::vector<std::string> cells{figure_title(f), w.tie ? "tie" : row_title(win),
+                                     fmt(win.stats[w.figure].median)};
+      if (w.has_runner_up) {
+        const ComparisonRow& ru = r.rows[w.runner_up];
+        cells.push_back(row_title(ru));
+        cells.push_back(fmt(ru.stats[w.figure].median));
+        cells.push_back(fmt(w.margin) +
+                        (std::isfinite(w.relative) ? " (" + fmt(100 * w.relative) + " %)" : ""));
+        cells.push_back(fmt(w.spread));
+        cells.push_back(w.tie ? "tie" : w.clear ? "beyond the noise" : "within the noise");
+      } else {
+        for (const char* s : {"-", "-", "-", "-", "only one"}) cells.push_back(s);
+      }
+      t.rows.push_back(std::move(cells));
+    }
+    tables.push_back(std::move(t));
+  }
+  {
+    ReportTable t{
+        "pairwise",
+        "Pairs: median(A) − median(B) per figure; * when it exceeds the larger spread over "
+        "the seeds of A and B, ~ when it is within the noise",
+        {"A", "B"},
+        {}};
+    for (const ComparisonFigure& f : r.figures) t.header.push_back(figure_title(f));
+    const std::size_t nf = r.figures.size();
+    for (std::size_t p = 0; p + nf <= r.pairs.size(); p += nf) {
+      const ComparisonPair& first = r.pairs[p];
+      std::vector<std::string> cells{row_title(r.rows[first.a]), row_title(r.rows[first.b])};
+      for (std::size_t f = 0; f < nf; ++f) {
+        const ComparisonPair& q = r.pairs[p + f];
+        cells.push_back(std::isnan(q.difference) ? "n/a"
+                                                 : fmt(q.difference) + (q.exceeds ? " *" : " ~"));
+      }
+      t.rows.push_back(std::move(cells));
+    }
+    tables.push_back(std::move(t));
+  }
+  {
+    ReportTable t{"runs", "Every run: the held-out figures of each seed", {"variant", "seed"}, {}};
+    t.header.push_back("training cost");
+    t.header.push_back("simulations");
+    for (const ComparisonFigure& f : r.figures) t.header.push_back(figure_title(f));
+    for (const ComparisonRun& run : r.runs) {
+      std::vector<std::string> cells{row_title(r.rows[run.row]),
+                                     run.seed == 0 ? "-" : std::to_string(run.seed),
+                                     fmt(run.training_cost), std::to_string(run.simulations)};
+      for (double v : run.values) cells.push_back(fmt(v));
+      t.rows.push_back(std::move(cells));
+    }
+    tables.push_back(std::move(t));
+  }
+  return tables;
+}
+
+std::string settings_line(const ComparisonReport& r) {
+  std::ostringstream s;
+  s << "budget " << r.budget << " simulations per variant and seed, seeds 1.." << r.seeds;
+  if (r.smoke) s << "; SMOKE MODE: " << r.smoke_note;
+  s << "; held out: ";
+  for (std::size_t i = 0; i < r.holdout.size(); ++i) s << (i ? ", " : "") << r.holdout[i];
+  return s.str();
+}
+
+std::string seconds_line(double seconds) {
+  std::ostringstream s;
+  s << "wall time " << std::fixed << std::setprecision(1) << seconds << " s";
+  return s.str();
+}
+
+constexpr const char* kStyle =
+    "body{font-family:sans-serif;max-width:1200px;margin:1em auto;padding:0 1em;color:#222}"
+    "table{border-collapse:collapse;margin:1em 0;font-size:0.9em}"
+    "th,td{border:1px solid #bbb;padding:0.25em 0.5em;text-align:right}"
+    "th[scope=row]{text-align:left}caption{text-align:left;font-weight:bold;margin:0.3em 0}"
+    "img{max-width:100%;border:1px solid #ddd;margin:0.5em 0}.note{color:#a33}";
+
+}  // namespace
+
+std::vector<std::string> comparison_verdict(const ComparisonReport& r) {
+  std::vector<std::string> lines;
+  std::vector<bool> wins(r.rows.size(), false), clear_wins(r.rows.size(), false);
+  for (const ComparisonWinner& w : r.winners) {
+    const ComparisonFigure& f = r.figures[w.figure];
+    const std::string what = figure_title(f);
+    const ComparisonRow& win = r.rows[w.row];
+    const double m = win.stats[w.figure].median;
+    std::ostringstream s;
+    if (!w.has_runner_up) {
+      s << what << ": only " << row_title(win) << " has a value (" << fmt(m) << ").";
+    } else if (w.tie) {
+      s << what << ": " << row_title(win) << " and " << row_title(r.rows[w.runner_up]) << " tie at "
+        << fmt(m) << " (median): no winner.";
+    } else {
+      const ComparisonRow& ru = r.rows[w.runner_up];
+      wins[w.row] = true;
+      s << what << ": " << row_title(win) << " wins with a median of " << fmt(m) << " against "
+        << fmt(ru.stats[w.figure].median) << " for " << row_title(ru) << " (the runner-up)";
+      if (std::isfinite(w.margin)) s << ", " << fmt(w.margin) << " lower";
+      if (std::isfinite(w.relative)) s << " (" << fmt(100 * w.relative) << " %)";
+      if (w.clear) {
+        clear_wins[w.row] = true;
+        s << "; the difference exceeds the spread over the seeds (" << fmt(w.spread) << ").";
+      } else {
+        s << "; this is within the noise: the spread over the seeds is "
+          << (std::isinf(w.spread) ? std::string("unbounded (some runs never reach it)")
+                                   : fmt(w.spread))
+          << ".";
+      }
+    }
+    lines.push_back(s.str());
+  }
+  std::vector<std::string> none, unclear;
+  for (std::size_t i = 0; i < r.rows.size(); ++i) {
+    if (!r.rows[i].tuned) continue;
+    if (!wins[i]) {
+      none.push_back(r.rows[i].name);
+    } else if (!clear_wins[i]) {
+      unclear.push_back(r.rows[i].name);
+    }
+  }
+  const auto list = [](const std::vector<std::string>& names) {
+    std::string s;
+    for (std::size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
+    return s;
+  };
+  if (!none.empty()) lines.push_back("Win nothing: " + list(none) + ".");
+  if (!unclear.empty()) {
+    lines.push_back("Win only within the noise: " + list(unclear) + ".");
+  }
+  return lines;
+}
+
+std::string comparison_headline(const ComparisonReport& r) {
+  const std::vector<std::size_t> figures = headline_figures(r);
+  std::vector<std::vector<std::string>> cells;
+  std::vector<std::string> header{"variant"};
+  for (std::size_t f : figures) header.push_back(figure_title(r.figures[f]));
+  cells.push_back(header);
+  for (const ComparisonRow& row : r.rows) {
+    std::vector<std::string> line{row_title(row)};
+    for (std::size_t f : figures) line.push_back(cell(row.stats[f]));
+    cells.push_back(std::move(line));
+  }
+  // widths in code points, so the en dash counts as one column
+  const auto width = [](const std::string& s) {
+    std::size_t n = 0;
+    for (unsigned char c : s) n += (c & 0xC0) != 0x80;
+    return n;
+  };
+  std::vector<std::size_t> widths(header.size(), 0);
+  for (const auto& line : cells) {
+    for (std::size_t i = 0; i < line.size(); ++i) widths[i] = std::max(widths[i], width(line[i]));
+  }
+  std::ostringstream out;
+  for (const auto& line : cells) {
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      const std::string pad(widths[i] - width(line[i]), ' ');
+      out << (i == 0 ? line[i] + pad : "  " + pad + line[i]);
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+void write_comparison_report(const ComparisonReport& r, const fs::path& out_dir) {
+  const std::vector<ReportTable> tables = all_tables(r);
+  const std::vector<std::string> verdict = comparison_verdict(r);
+
+  // ---- report.md
+  {
+    std::ostringstream m;
+    m << "# Comparison: " << markdown_escape(r.name) << "\n\n";
+    if (!r.description.empty()) m << markdown_escape(r.description) << "\n\n";
+    m << markdown_escape(settings_line(r)) << "; " << seconds_line(r.seconds) << ".\n\n";
+    m << "## Verdict\n\n";
+    for (const std::string& v : verdict) m << "- " << markdown_escape(v) << "\n";
+    m << "\n";
+    for (const std::string& n : r.notes) m << "> note: " << markdown_escape(n) << "\n\n";
+    m << "## Tables\n\n";
+    for (const ReportTable& t : tables) m << table_markdown(t);
+    m << "## Plots\n\n";
+    for (const ComparisonPlot& p : r.plots) {
+      if (fs::exists(out_dir / p.file)) {
+        m << "![" << markdown_escape(p.title) << "](" << p.file << ")\n\n";
+      } else {
+        m << "- " << markdown_escape(p.title) << ": missing\n";
+      }
+    }
+    write_file_atomically(out_dir / "report.md", m.str());
+  }
+
+  // ---- report.html: every image embedded, so the page opens offline
+  {
+    std::ostringstream h;
+    h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>"
+      << html_escape("syntune compare: " + r.name) << "</title>\n<style>" << kStyle
+      << "</style>\n</head>\n<body>\n<h1>" << html_escape("Comparison: " + r.name) << "</h1>\n";
+    if (!r.description.empty()) h << "<p>" << html_escape(r.description) << "</p>\n";
+    h << "<p>" << html_escape(settings_line(r) + "; " + seconds_line(r.seconds)) << ".</p>\n";
+    h << "<h2>Verdict</h2>\n<ul>\n";
+    for (const std::string& v : verdict) h << "<li>" << html_escape(v) << "</li>\n";
+    h << "</ul>\n";
+    for (const std::string& n : r.notes) {
+      h << "<p class=\"note\">" << html_escape("note: " + n) << "</p>\n";
+    }
+    h << "<h2>Tables</h2>\n";
+    for (const ReportTable& t : tables) h << table_html(t);
+    h << "<h2>Plots</h2>\n";
+    for (const ComparisonPlot& p : r.plots) {
+      const std::string png = read_bytes(out_dir / p.file);
+      if (png.empty()) {
+        h << "<p class=\"note\">" << html_escape(p.title + ": missing") << "</p>\n";
+        continue;
+      }
+      h << "<figure><img alt=\"" << html_escape(p.title) << "\" src=\"data:image/png;base64,"
+        << base64_encode(png) << "\"><figcaption>" << html_escape(p.title)
+        << "</figcaption></figure>\n";
+    }
+    h << "</body>\n</html>\n";
+    write_file_atomically(out_dir / "report.html", h.str());
+  }
+
+  // ---- the tables as CSV (no timing: byte-identical for the same comparison)
+  {
+    std::ostringstream s;
+    s << "variant,tuned,figure,channel,median,min,max,count\n";
+    for (const ComparisonRow& row : r.rows) {
+      for (std::size_t f = 0; f < r.figures.size(); ++f) {
+        const ComparisonStat& st = row.stats[f];
+        s << csv_field(row.name) << "," << (row.tuned ? 1 : 0) << "," << r.figures[f].key << ","
+          << csv_field(r.figures[f].channel) << "," << (st.available() ? csv_number(st.median) : "")
+          << "," << (st.available() ? csv_number(st.min) : "") << ","
+          << (st.available() ? csv_number(st.max) : "") << "," << st.count << "\n";
+      }
+    }
+    write_file_atomically(out_dir / "summary.csv", s.str());
+  }
+  {
+    std::ostringstream s;
+    s << "variant,tuned,seed,training_cost,simulations";
+    for (const ComparisonFigure& f : r.figures) {
+      s << "," << csv_field(f.channel.empty() ? f.key : f.key + "[" + f.channel + "]");
+    }
+    s << "\n";
+    for (const ComparisonRun& run : r.runs) {
+      const ComparisonRow& row = r.rows[run.row];
+      s << csv_field(row.name) << "," << (row.tuned ? 1 : 0) << "," << run.seed << ","
+        << csv_number(run.training_cost) << "," << run.simulations;
+      for (double v : run.values) s << "," << csv_number(v);
+      s << "\n";
+    }
+    write_file_atomically(out_dir / "runs.csv", s.str());
+  }
+  {
+    std::ostringstream s;
+    s << "a,a_tuned,b,b_tuned,figure,channel,difference,spread,exceeds\n";
+    for (const ComparisonPair& p : r.pairs) {
+      const ComparisonRow& a = r.rows[p.a];
+      const ComparisonRow& b = r.rows[p.b];
+      s << csv_field(a.name) << "," << (a.tuned ? 1 : 0) << "," << csv_field(b.name) << ","
+        << (b.tuned ? 1 : 0) << "," << r.figures[p.figure].key << ","
+        << csv_field(r.figures[p.figure].channel) << "," << csv_number(p.difference) << ","
+        << csv_number(p.spread) << "," << (p.exceeds ? 1 : 0) << "\n";
+    }
+    write_file_atomically(out_dir / "pairwise.csv", s.str());
+  }
+}
+
+}  // namespace syntune

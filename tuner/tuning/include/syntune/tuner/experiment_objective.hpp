@@ -1,0 +1,67 @@
+#pragma once
+// The Objective of a tuning job: the cost (cost.hpp) of a candidate controller over a
+// set of scenarios (the training set, or the held-out one).
+//
+// Built once: per scenario, its Experiment (true plant, nominal model, scenario, run
+// options), so every plant and every compiled expression exists once for the whole job.
+// Per candidate: only the controller is rebuilt, from the resolved controller section
+// with the candidate's values written in (load_controller); nothing else is parsed or
+// compiled. Scenarios run in order, so pruning (cost.hpp) can count what the earlier
+// ones cost. evaluate() and residuals() are const and thread-safe, and never throw.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "syntune/core/controllers/controller.hpp"
+#include "syntune/experiment/experiment.hpp"
+#include "syntune/optimisers/objective.hpp"
+#include "syntune/tuner/tuning_spec.hpp"
+
+namespace syntune::tuner {
+
+struct ScenarioRun {
+  std::string name;
+  double weight = 1.0;
+  double cost = 0.0;
+  SimulationResult result;  ///< no trace
+};
+
+class ExperimentObjective final : public Objective {
+ public:
+  /// @throws InputError if a scenario cannot be built.
+  ExperimentObjective(const TuningSpec& spec, const std::vector<ScenarioSpec>& scenarios);
+
+  std::size_t dimension() const override { return spec_.space.size(); }
+  const Box& box() const override { return spec_.space.box(); }
+  int simulations_per_evaluation() const override { return static_cast<int>(runs_.size()); }
+  Evaluation evaluate(std::span<const double> z, double prune_above) const override;
+  std::size_t residual_count() const override { return residual_count_; }
+  Evaluation residuals(std::span<const double> z, std::span<double> r) const override;
+
+  /// The controller of physical values `values`. @throws InputError if the loader
+  /// refuses them.
+  std::shared_ptr<const Controller> controller(const std::vector<double>& values) const;
+  /// Every scenario run in full (no pruning) with physical values; the aggregate cost.
+  std::vector<ScenarioRun> report(const std::vector<double>& values, double* aggregate) const;
+  std::size_t scenario_count() const { return runs_.size(); }
+  const Experiment& experiment(std::size_t s) const { return runs_[s].experiment; }
+
+ private:
+  struct Built {
+    ScenarioSpec spec;
+    Experiment experiment;
+    ResidualOptions residuals;
+    std::size_t residual_size = 0;
+  };
+
+  const TuningSpec& spec_;
+  std::vector<Built> runs_;
+  std::vector<double> weights_;
+  double total_weight_ = 0.0;
+  std::vector<int> orders_;
+  std::size_t residual_count_ = 0;
+};
+
+}  // namespace syntune::tuner

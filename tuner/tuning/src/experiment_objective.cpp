@@ -1,0 +1,205 @@
+#include "syntune/tuner/experiment_objective.hpp"
+
+#include <cmath>
+#include <exception>
+
+#include "syntune/core/errors.hpp"
+#include "syntune/io/json_reader.hpp"
+
+namespace syntune::tuner {
+
+using nlohmann::json;
+
+namespace {
+long horizon_samples(const Scenario& s) {
+  return std::max<long>(1, std::lround(std::ceil(s.horizon / s.Ts - 1e-9)));
+}
+}  // namespace
+
+ExperimentObjective::ExperimentObjective(const TuningSpec& spec,
+                                         const std::vector<ScenarioSpec>& scenarios)
+    : spec_(spec) {
+  if (scenarios.empty()) throw InputError(spec.source + ": no scenario to evaluate");
+  for (const ScenarioSpec& s : scenarios) {
+    Built b{s,
+            load_experiment(spec.scenario_document(s), spec.source + ": scenario '" + s.name + "'"),
+            {},
+            0};
+    runs_.push_back(std::move(b));
+    weights_.push_back(s.weight);
+    total_weight_ += s.weight;
+  }
+  orders_ = runs_.front().experiment.plant->shape().channel_orders;
+  // Residual form: e·√(w_s/W · w/N) for RMSE(e) (and NMSE, IAE, ITAE as surrogates),
+  // ė·√(w_s/W · w/N), u·√(w_s/W · λ·Ts) for effort, Δu·√(w_s/W · λ_tv) for TV.
+  for (Built& b : runs_) {
+    const Scenario& sc = b.experiment.scenario;
+    const long N = horizon_samples(sc);
+    const double share = b.spec.weight / total_weight_;
+    const std::size_t m = spec.cost.channels.size();
+    std::vector<double> e(m), de(m), u(m), du(m);
+    std::size_t terms = 0;
+    for (std::size_t j = 0; j < m; ++j) {
+      const ChannelCostWeights& w = spec.cost.channels[j];
+      const double we = w.rmse_e + w.nmse_percent + w.iae + w.itae;
+      e[j] = std::sqrt(share * we / static_cast<double>(N));
+      de[j] = std::sqrt(share * w.rmse_de / static_cast<double>(N));
+      u[j] = std::sqrt(share * spec.cost.effort * sc.Ts);
+      du[j] = std::sqrt(share * spec.cost.total_variation);
+      terms += (e[j] != 0) + (de[j] != 0) + (u[j] != 0) + (du[j] != 0);
+    }
+    b.residuals.e = e;
+    b.residuals.de = de;
+    b.residuals.u = u;
+    b.residuals.du = du;
+    b.residual_size = static_cast<std::size_t>(N) * terms;
+    // a cut-short run: the missing entries carry the penalty, Σ fill² = share·P
+    b.residuals.fill = terms == 0 ? 0.0
+                                  : std::sqrt(share * spec.cost.divergence_penalty /
+                                              static_cast<double>(b.residual_size));
+    residual_count_ += b.residual_size;
+  }
+}
+
+std::shared_ptr<const Controller> ExperimentObjective::controller(
+    const std::vector<double>& values) const {
+  json section = spec_.resolved["controller"];
+  json doc = json::object();
+  doc["controller"] = std::move(section);
+  spec_.space.apply_values(values, doc);
+  JsonObject c(doc["controller"], spec_.source, "controller");
+  return load_controller(c, orders_);
+}
+
+Evaluation ExperimentObjective::evaluate(std::span<const double> z, double prune_above) const {
+  Evaluation out;
+  std::shared_ptr<const Controller> ctrl;
+  try {
+    ctrl = controller(spec_.space.to_physical(z));
+  } catch (const std::exception&) {
+    out.cost = spec_.cost.failed_cost();
+    out.status = EvaluationStatus::failed;
+    return out;
+  }
+  const CostSpec& cost = spec_.cost;
+  const bool prune = std::isfinite(prune_above);
+  std::vector<double> costs(runs_.size(), 0.0);
+  double accumulated = 0.0;  // what the scenarios before this one contribute (mean, cvar)
+  double worst = 0.0;        // max
+  bool diverged = false, pruned = false;
+  for (std::size_t s = 0; s < runs_.size() && !pruned; ++s) {
+    const Built& b = runs_[s];
+    const double share = b.spec.weight / total_weight_;
+    RunOptions options = b.experiment.run_options;
+    options.record_trace = false;
+    double bound = 0.0;
+    if (prune) {
+      const long N = horizon_samples(b.experiment.scenario);
+      const double Ts = b.experiment.scenario.Ts;
+      options.stop_when = [&, N, Ts, share](std::span<const PartialSums> partial) {
+        bound = std::min(cost.lower_bound(partial, N, Ts), cost.divergence_penalty);
+        return cost.aggregation == Aggregation::max ? std::max(worst, bound) >= prune_above
+                                                    : accumulated + share * bound >= prune_above;
+      };
+    }
+    ClosedLoop loop = b.experiment.closed_loop();
+    loop.controller = ctrl.get();
+    ++out.simulations;
+    try {
+      const SimulationResult r = simulate(loop, b.experiment.scenario, options);
+      if (r.status == RunStatus::stopped) {
+        costs[s] = bound;
+        pruned = true;
+      } else {
+        costs[s] = cost.scenario_cost(r, b.experiment.scenario.horizon);
+        diverged |= r.diverged();
+      }
+    } catch (const std::exception&) {
+      out.cost = cost.failed_cost();
+      out.status = EvaluationStatus::failed;
+      return out;
+    }
+    accumulated += share * costs[s];
+    worst = std::max(worst, costs[s]);
+  }
+  // scenarios not run after a prune contribute their lower bound 0
+  out.cost = cost.aggregate(costs, weights_);
+  if (!std::isfinite(out.cost)) {
+    out.cost = cost.failed_cost();
+    out.status = EvaluationStatus::failed;
+  } else if (pruned) {
+    out.status = EvaluationStatus::pruned;
+    out.cost = std::max(out.cost, prune_above);
+  } else if (diverged) {
+    out.status = EvaluationStatus::diverged;
+  }
+  return out;
+}
+
+Evaluation ExperimentObjective::residuals(std::span<const double> z, std::span<double> r) const {
+  Evaluation out;
+  std::shared_ptr<const Controller> ctrl;
+  const auto fail = [&] {
+    std::fill(r.begin(), r.end(), 0.0);
+    out.cost = spec_.cost.failed_cost();
+    out.status = EvaluationStatus::failed;
+    return out;
+  };
+  if (r.size() != residual_count_) return fail();
+  try {
+    ctrl = controller(spec_.space.to_physical(z));
+  } catch (const std::exception&) {
+    return fail();
+  }
+  std::vector<double> costs(runs_.size(), 0.0);
+  std::size_t offset = 0;
+  bool diverged = false;
+  for (std::size_t s = 0; s < runs_.size(); ++s) {
+    const Built& b = runs_[s];
+    RunOptions options = b.experiment.run_options;
+    options.record_trace = false;
+    options.residuals = b.residuals;
+    ClosedLoop loop = b.experiment.closed_loop();
+    loop.controller = ctrl.get();
+    ++out.simulations;
+    try {
+      const SimulationResult res = simulate(loop, b.experiment.scenario, options);
+      if (res.residuals.size() != b.residual_size) return fail();
+      for (std::size_t i = 0; i < res.residuals.size(); ++i) {
+        const double v = res.residuals[i];
+        r[offset + i] = std::isfinite(v) ? v : b.residuals.fill;
+      }
+      costs[s] = spec_.cost.scenario_cost(res, b.experiment.scenario.horizon);
+      diverged |= res.diverged();
+    } catch (const std::exception&) {
+      return fail();
+    }
+    offset += b.residual_size;
+  }
+  out.cost = spec_.cost.aggregate(costs, weights_);
+  if (!std::isfinite(out.cost)) return fail();
+  if (diverged) out.status = EvaluationStatus::diverged;
+  return out;
+}
+
+std::vector<ScenarioRun> ExperimentObjective::report(const std::vector<double>& values,
+                                                     double* aggregate) const {
+  const std::shared_ptr<const Controller> ctrl = controller(values);
+  std::vector<ScenarioRun> out;
+  std::vector<double> costs;
+  for (const Built& b : runs_) {
+    RunOptions options = b.experiment.run_options;
+    options.record_trace = false;
+    ClosedLoop loop = b.experiment.closed_loop();
+    loop.controller = ctrl.get();
+    ScenarioRun run{b.spec.name, b.spec.weight, 0.0,
+                    simulate(loop, b.experiment.scenario, options)};
+    run.cost = spec_.cost.scenario_cost(run.result, b.experiment.scenario.horizon);
+    costs.push_back(run.cost);
+    out.push_back(std::move(run));
+  }
+  if (aggregate) *aggregate = spec_.cost.aggregate(costs, weights_);
+  return out;
+}
+
+}  // namespace syntune::tuner

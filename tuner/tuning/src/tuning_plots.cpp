@@ -1,0 +1,256 @@
+#include "syntune/tuner/tuning_plots.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "syntune/experiment/run_report.hpp"
+#include "syntune/io/atomic_file.hpp"
+#include "syntune/io/gnuplot.hpp"
+
+namespace syntune {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The look shared by every panel: the same colour means the same controller throughout.
+constexpr const char* kReferenceStyle = "with lines lw 2 dt 2 lc rgb '#606060'";
+constexpr const char* kStartStyle = "with lines lw 1.5 lc rgb '#d95f02'";
+constexpr const char* kTunedStyle = "with lines lw 1.5 lc rgb '#1b9e77'";
+
+// Text for an error message: control characters become '?'.
+std::string printable(const std::string& s) {
+  std::string out = s;
+  for (char& c : out) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  }
+  return out;
+}
+
+std::string col(std::size_t k) {
+  return std::to_string(k + 1);
+}  // gnuplot's are 1-based
+
+std::string read_whole_file(const fs::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw std::runtime_error(path.string() + ": cannot read");
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// Every record of an RFC 4180 text: quoted fields may hold commas, doubled quotes and line
+// breaks; CRLF or LF ends a record; blank lines are skipped.
+std::vector<std::vector<std::string>> parse_csv(const std::string& text, const fs::path& path) {
+  const auto malformed = [&](std::size_t record, const char* why) {
+    return std::runtime_error(path.string() + ": record " + std::to_string(record) +
+                              " is not valid CSV (" + why + ")");
+  };
+  std::vector<std::vector<std::string>> records;
+  std::vector<std::string> record;
+  std::string field;
+  bool quoted = false;  // inside a quoted field
+  bool closed = false;  // just after a quoted field's closing quote
+  const auto end_record = [&] {
+    record.push_back(std::move(field));
+    field.clear();
+    closed = false;
+    if (record.size() > 1 || !record.front().empty()) records.push_back(std::move(record));
+    record.clear();
+  };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    const char next = i + 1 < text.size() ? text[i + 1] : '\0';
+    if (quoted) {
+      if (c == '"' && next == '"') {
+        field += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+        closed = true;
+      } else {
+        field += c;
+      }
+    } else if (c == ',') {
+      record.push_back(std::move(field));
+      field.clear();
+      closed = false;
+    } else if (c == '\n') {
+      if (!closed && !field.empty() && field.back() == '\r') field.pop_back();
+      end_record();
+    } else if (closed) {
+      if (c != '\r' || next != '\n')
+        throw malformed(records.size() + 1, "text after a closing quote");
+    } else if (c == '"') {
+      if (!field.empty()) throw malformed(records.size() + 1, "a quote inside an unquoted field");
+      quoted = true;
+    } else {
+      field += c;
+    }
+  }
+  if (quoted) throw malformed(records.size() + 1, "unterminated quoted field");
+  if (!field.empty() || !record.empty() || closed) end_record();
+  return records;
+}
+
+// A field as a whole number (surrounding blanks allowed), or nothing.
+template <typename T>
+bool parse_number(const std::string& field, T& value) {
+  const std::size_t first = field.find_first_not_of(" \t");
+  if (first == std::string::npos) return false;
+  const std::size_t last = field.find_last_not_of(" \t");
+  const char* begin = field.data() + first;
+  const char* end = field.data() + last + 1;
+  const auto [ptr, ec] = std::from_chars(begin, end, value);
+  return ec == std::errc() && ptr == end;
+}
+
+}  // namespace
+
+std::vector<fs::path> plot_tuned_against_start(const Experiment& ex, const fs::path& out_dir) {
+  const fs::path folder = out_dir.empty() ? fs::path(".") : out_dir;
+  const std::string start_name = "trace_start.csv", tuned_name = "trace_tuned.csv";
+  // Columns by number, found in the header as written; `skip` passes over each header
+  // however many lines it spans.
+  const CsvHeader start_header = read_csv_header(folder / start_name);
+  const CsvHeader header = read_csv_header(folder / tuned_name);
+  if (start_header.fields != header.fields) {
+    throw std::runtime_error(folder.string() + ": " + start_name + " and " + tuned_name +
+                             " do not have the same columns");
+  }
+  const std::string start =
+      gnuplot_string(start_name) + " skip " + std::to_string(start_header.lines);
+  const std::string tuned = gnuplot_string(tuned_name) + " skip " + std::to_string(header.lines);
+  const PlantShape& shape = ex.plant->shape();
+  const std::string title = ex.name + " (" + ex.controller->name + "): start vs tuned";
+
+  std::ostringstream gp;
+  gp << trace_plot_preamble();
+  const std::vector<std::string> png_names =
+      plot_file_names("tracking_", shape.output_names, ".png");
+  const std::vector<ChannelColumns> columns =
+      trace_channel_columns(shape, header, folder / tuned_name);
+  for (std::size_t j = 0; j < shape.output_names.size(); ++j) {
+    const std::string& y = shape.output_names[j];
+    const std::size_t ref = columns[j].ref, e = columns[j].e;
+    const std::string y_using = "($" + col(ref) + "+$" + col(e) + ")";  // y = ref + e
+    gp << "set output " << gnuplot_string(png_names[j]) << "\n"
+       << "set multiplot layout 2,1 title " << gnuplot_string(title) << " noenhanced\n"
+       << "set ylabel " << gnuplot_string(y) << " noenhanced\n"
+       << "plot " << tuned << " using 1:" << col(ref) << " " << kReferenceStyle
+       << " title 'reference', " << start << " using 1:" << y_using << " " << kStartStyle
+       << " title 'start', " << tuned << " using 1:" << y_using << " " << kTunedStyle
+       << " title 'tuned'\n"
+       << "set ylabel " << gnuplot_string("error e = " + y + " - ref") << " noenhanced\n"
+       << "plot " << start << " using 1:" << col(e) << " " << kStartStyle << " title 'start', "
+       << tuned << " using 1:" << col(e) << " " << kTunedStyle << " title 'tuned'\n"
+       << "unset multiplot\n";
+  }
+  gp << "set output 'control.png'\n"
+     << "set multiplot layout " << shape.input_names.size() << ",1 title "
+     << gnuplot_string(ex.name + " (" + ex.controller->name + "): control signals, start vs tuned")
+     << " noenhanced\n";
+  for (std::size_t j = 0; j < shape.input_names.size(); ++j) {
+    const std::string& u = shape.input_names[j];
+    gp << "set ylabel " << gnuplot_string(u) << " noenhanced\n"
+       << "plot " << start << " using 1:" << col(columns[j].input) << " " << kStartStyle
+       << " title 'start', " << tuned << " using 1:" << col(columns[j].input) << " " << kTunedStyle
+       << " title 'tuned'\n";
+  }
+  gp << "unset multiplot\nset output\n";
+
+  run_gnuplot(folder / "tuning.gnuplot", gp.str());
+  std::vector<fs::path> pngs;
+  for (const std::string& name : png_names) pngs.push_back(out_dir / name);
+  pngs.push_back(out_dir / "control.png");
+  return pngs;
+}
+
+fs::path plot_convergence(const fs::path& out_dir) {
+  const fs::path folder = out_dir.empty() ? fs::path(".") : out_dir;
+  const fs::path csv = folder / "convergence.csv";
+  const std::vector<std::vector<std::string>> records = parse_csv(read_whole_file(csv), csv);
+  if (records.empty()) throw std::runtime_error(csv.string() + ": empty file");
+  const auto column = [&](const char* name) {
+    const auto& h = records.front();
+    const auto it = std::find(h.begin(), h.end(), name);
+    if (it == h.end()) throw std::runtime_error(csv.string() + ": no column '" + name + "'");
+    return static_cast<std::size_t>(it - h.begin());
+  };
+  const std::size_t c_search = column("search"), c_label = column("label"),
+                    c_simulations = column("simulations"), c_cost = column("best_cost");
+
+  struct Search {
+    std::string label;
+    std::vector<std::pair<double, double>> points;  // (simulations, best cost)
+  };
+  std::map<long long, Search> searches;  // by search number: one line each
+  for (std::size_t r = 1; r < records.size(); ++r) {
+    const std::vector<std::string>& row = records[r];
+    const auto bad = [&](const std::string& why) {
+      return std::runtime_error(csv.string() + ": record " + std::to_string(r + 1) + ": " + why);
+    };
+    if (row.size() != records.front().size()) {
+      throw bad(std::to_string(row.size()) + " fields, the header has " +
+                std::to_string(records.front().size()));
+    }
+    long long k = 0;
+    double simulations = 0.0, cost = 0.0;
+    if (!parse_number(row[c_search], k))
+      throw bad("search '" + printable(row[c_search]) + "' is not an integer");
+    if (!parse_number(row[c_simulations], simulations) || !std::isfinite(simulations) ||
+        simulations < 0.0)
+      throw bad("simulations '" + printable(row[c_simulations]) + "' is not a count");
+    if (!parse_number(row[c_cost], cost))  // nan and inf parse, and are left out below
+      throw bad("best_cost '" + printable(row[c_cost]) + "' is not a number");
+    const auto [it, first_row] = searches.try_emplace(k);
+    if (first_row) it->second.label = row[c_label];
+    if (std::isfinite(cost) && cost > 0.0) it->second.points.emplace_back(simulations, cost);
+  }
+
+  // One inline data block per search: only numbers we formatted reach the script as data.
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1000,700 noenhanced font 'Sans,10'\n"
+     << "set output 'convergence.png'\n"
+     << "set title 'Tuning convergence: best cost found so far' noenhanced\n"
+     << "set grid\nset key outside top center horizontal noenhanced\n"
+     << "set xlabel 'simulations'\nset ylabel 'best cost'\nset logscale y\nset format y '%g'\n"
+     << "set xrange [0:*]\nset offsets 0, graph 0.03, 0, 0\n";  // the last point off the frame
+  std::string clauses;
+  char buf[64];
+  int drawn = 0;
+  for (auto& [k, search] : searches) {
+    if (search.points.empty()) continue;
+    ++drawn;
+    std::stable_sort(search.points.begin(), search.points.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    const std::string block = "$search" + std::to_string(drawn);
+    gp << block << " << EOD\n";
+    for (const auto& [simulations, cost] : search.points) {
+      std::snprintf(buf, sizeof buf, "%.17g %.17g\n", simulations, cost);
+      gp << buf;
+    }
+    gp << "EOD\n";
+    const std::string label = search.label.empty() ? "search " + std::to_string(k) : search.label;
+    const std::string lt = " lt " + std::to_string(drawn);
+    // steps draw nothing for a lone point: the points mark every improvement
+    clauses += (clauses.empty() ? "" : ", ") + block + " using 1:2 with steps" + lt +
+               " lw 1.5 title " + gnuplot_string(label) + " noenhanced, " + block +
+               " using 1:2 with points" + lt + " pt 7 ps 0.8 notitle";
+  }
+  if (drawn == 0) throw std::runtime_error(csv.string() + ": no row with a positive best cost");
+  gp << "plot " << clauses << "\nset output\n";
+
+  run_gnuplot(folder / "convergence.gnuplot", gp.str());
+  return out_dir / "convergence.png";
+}
+
+}  // namespace syntune

@@ -1,0 +1,360 @@
+#include "syntune/tuner/tuning_spec.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "syntune/core/errors.hpp"
+#include "syntune/core/validation.hpp"
+#include "syntune/experiment/experiment.hpp"
+#include "syntune/io/json_reader.hpp"
+#include "syntune/optimisers/nlopt_search.hpp"
+#include "syntune/tuner/gains_file.hpp"
+
+namespace syntune::tuner {
+
+using nlohmann::json;
+
+extern const char* default_tuning_json();  // default_tuning.cpp (generated)
+
+namespace {
+
+std::vector<ScenarioSpec> load_scenarios(JsonObject& root, const std::string& key,
+                                         bool default_nominal) {
+  const json* list = root.get(key);
+  if (!list) {
+    if (!default_nominal) return {};
+    return {ScenarioSpec{"nominal", 1.0, json::object()}};
+  }
+  if (!list->is_array()) throw InputError(root.where(key) + ": expected an array of scenarios");
+  if (list->empty() && default_nominal) {
+    throw InputError(root.where(key) + ": expected at least one scenario");
+  }
+  std::vector<ScenarioSpec> out;
+  for (std::size_t i = 0; i < list->size(); ++i) {
+    const std::string at = root.where(key) + "[" + std::to_string(i) + "]";
+    const json& e = (*list)[i];
+    if (!e.is_object()) throw InputError(at + ": expected an object");
+    ScenarioSpec s;
+    s.name = key + std::to_string(i + 1);
+    for (auto it = e.begin(); it != e.end(); ++it) {
+      if (it.key() == "name") {
+        if (!it->is_string()) throw InputError(at + ".name: expected a string");
+        s.name = it->get<std::string>();
+      } else if (it.key() == "weight") {
+        if (!it->is_number()) throw InputError(at + ".weight: expected a number");
+        s.weight = it->get<double>();
+        require_in(s.weight, Range::positive(), at, "weight");
+      } else {
+        s.patch[it.key()] = *it;
+      }
+    }
+    for (const ScenarioSpec& other : out) {
+      if (other.name == s.name) throw InputError(at + ".name = '" + s.name + "' is used twice");
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+CostSpec load_cost(JsonObject c, int channels) {
+  CostSpec cost;
+  const auto load_channel = [&](JsonObject w) {
+    ChannelCostWeights out;
+    out.rmse_e = w.number("rmse_e", 0.0);
+    out.rmse_de = w.number("rmse_de", 0.0);
+    out.nmse_percent = w.number("nmse_percent", 0.0);
+    out.iae = w.number("iae", 0.0);
+    out.itae = w.number("itae", 0.0);
+    w.finish();
+    for (double v : {out.rmse_e, out.rmse_de, out.nmse_percent, out.iae, out.itae}) {
+      require_in(v, Range::closed(0.0, 1e12), w.where(), "weight");
+    }
+    return out;
+  };
+  const json* ch = c.get("channels");
+  if (!ch) {
+    cost.channels.assign(static_cast<std::size_t>(channels), ChannelCostWeights{1.0});
+  } else if (ch->is_object()) {
+    cost.channels.assign(static_cast<std::size_t>(channels),
+                         load_channel(JsonObject(*ch, c.source(), c.child_path("channels"))));
+  } else if (ch->is_array() && ch->size() == static_cast<std::size_t>(channels)) {
+    for (std::size_t j = 0; j < ch->size(); ++j) {
+      cost.channels.push_back(load_channel(
+          JsonObject((*ch)[j], c.source(), c.child_path("channels[" + std::to_string(j) + "]"))));
+    }
+  } else {
+    throw InputError(c.where("channels") + ": expected an object (every channel) or an array of " +
+                     std::to_string(channels) + " objects");
+  }
+  cost.effort = c.number("effort", 0.0);
+  cost.total_variation = c.number("total_variation", 0.0);
+  require_in(cost.effort, Range::closed(0.0, 1e12), c.where(), "effort");
+  require_in(cost.total_variation, Range::closed(0.0, 1e12), c.where(), "total_variation");
+  if (auto mu = c.object("max_u")) {
+    cost.max_u_limit = mu->number("limit", 0.0);
+    cost.max_u_weight = mu->number("weight", 1.0);
+    mu->finish();
+    require_in(cost.max_u_limit, Range::non_negative(), mu->where(), "limit");
+    require_in(cost.max_u_weight, Range::closed(0.0, 1e12), mu->where(), "weight");
+  }
+  const std::string agg = c.choice("aggregate", "mean", {"mean", "max", "cvar"});
+  cost.aggregation = agg == "mean"  ? Aggregation::mean
+                     : agg == "max" ? Aggregation::max
+                                    : Aggregation::cvar;
+  cost.cvar_alpha = c.number("cvar_alpha", 0.2);
+  require_in(cost.cvar_alpha, Range{0.0, 1.0, false, true}, c.where(), "cvar_alpha");
+  cost.divergence_penalty = c.number("divergence_penalty", 1000.0);
+  require_in(cost.divergence_penalty, Range::closed(1e-6, 1e12), c.where(), "divergence_penalty");
+  c.finish();
+  bool any = cost.effort > 0 || cost.total_variation > 0 || cost.max_u_weight > 0;
+  for (const auto& w : cost.channels)
+    any |= w.rmse_e > 0 || w.rmse_de > 0 || w.nmse_percent > 0 || w.iae > 0 || w.itae > 0;
+  if (!any) throw InputError(c.where() + ": every cost weight is 0; nothing to minimise");
+  return cost;
+}
+
+OptimiserSpec load_optimiser(JsonObject o) {
+  OptimiserSpec s;
+  s.pipeline = o.choice("pipeline", "portfolio", {"portfolio", "single"});
+  s.algorithm = o.string("algorithm", s.algorithm);
+  if (const json* g = o.get("global")) {
+    if (!g->is_array() || g->empty()) {
+      throw InputError(o.where("global") + ": expected a non-empty array of algorithm names");
+    }
+    for (const json& a : *g) {
+      if (!a.is_string()) throw InputError(o.where("global") + ": expected algorithm names");
+      s.global.push_back(a.get<std::string>());
+    }
+  }
+  s.seeds_per_algorithm = static_cast<int>(o.integer("seeds_per_algorithm", 1, 1, 64));
+  s.global_share = o.number("global_share", s.global_share);
+  require_in(s.global_share, Range{0.0, 1.0, false, true}, o.where(), "global_share");
+  s.race_share = o.number("race_share", s.race_share);
+  require_in(s.race_share, Range{0.0, 1.0, false, true}, o.where(), "race_share");
+  s.polish_candidates = static_cast<int>(o.integer("polish_candidates", 2, 0, 64));
+  s.budget = o.integer("budget", s.budget, 1, 100000000);
+  s.time_limit = o.number("time_limit", 0.0);
+  require_in(s.time_limit, Range::closed(0.0, 1e7), o.where(), "time_limit");
+  s.seed = static_cast<std::uint64_t>(o.integer("seed", 1, 0, 9000000000000000L));
+  s.threads = static_cast<int>(o.integer("threads", 0, 0, 1024));
+  s.pruning = o.boolean("pruning", true);
+  o.finish();
+  const std::vector<std::string>& names = nlopt_algorithm_names();
+  const auto check = [&](const std::string& name, const std::string& key) {
+    if (std::find(names.begin(), names.end(), name) != names.end()) return;
+    std::string list;
+    for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw InputError(o.where(key) + " = '" + excerpt(name) + "' is not one of " + list);
+  };
+  check(s.algorithm, "algorithm");
+  for (const std::string& g : s.global) check(g, "global");
+  return s;
+}
+
+std::vector<TunedParameter> load_parameter_list(JsonObject& root) {
+  const json& list = root.require("parameters");
+  if (list.is_string()) {
+    if (list.get<std::string>() != "default") {
+      throw InputError(root.where("parameters") + " = '" + excerpt(list.get<std::string>()) +
+                       "': expected a list of parameters or \"default\"");
+    }
+    return {};  // filled by the caller from the resolved document
+  }
+  if (!list.is_array() || list.empty()) {
+    throw InputError(root.where("parameters") +
+                     ": expected a non-empty array of {path, min, max} or \"default\"");
+  }
+  std::vector<TunedParameter> out;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    JsonObject p(list[i], root.source(), root.child_path("parameters[" + std::to_string(i) + "]"));
+    TunedParameter t;
+    t.path = p.string("path", "");
+    if (t.path.empty()) throw InputError(p.where("path") + ": missing (e.g. \"controller.c1\")");
+    const auto lo = p.optional_number("min"), hi = p.optional_number("max");
+    if (!lo || !hi) throw InputError(p.where() + ": give min and max");
+    t.min = *lo;
+    t.max = *hi;
+    t.scale = p.choice("scale", "linear", {"linear", "log"}) == "log" ? ParameterScale::log
+                                                                      : ParameterScale::linear;
+    t.start = p.optional_number("start").value_or(NAN);
+    p.finish();
+    out.push_back(t);
+  }
+  return out;
+}
+
+}  // namespace
+
+json TuningSpec::scenario_document(const ScenarioSpec& s) const {
+  json doc = base;
+  if (!doc.contains("scenario") || !doc["scenario"].is_object()) doc["scenario"] = json::object();
+  doc["scenario"].merge_patch(s.patch);
+  return doc;
+}
+
+json TuningSpec::experiment_with(const std::vector<double>& values) const {
+  json doc = resolved;
+  space.apply_values(values, doc);
+  return doc;
+}
+
+TuningSpec load_tuning(const json& document, const std::string& source,
+                       const std::filesystem::path& directory) {
+  TuningSpec spec;
+  spec.source = source;
+  spec.document = document;
+  JsonObject root(document, source, "");
+  const long version = root.integer("syntune_tuning", 1, 1, 1);
+  (void)version;
+  spec.name = root.string("name", "tuning");
+  spec.description = root.string("description", "");
+
+  // ---- the base experiment
+  const json& ex = root.require("experiment");
+  if (ex.is_string()) {
+    const std::filesystem::path p = directory / ex.get<std::string>();
+    try {
+      spec.base = read_json_file(p);
+    } catch (const InputError& e) {
+      throw InputError(root.where("experiment") + ": " + e.what());
+    }
+    spec.base_source = p.filename().string();
+  } else if (ex.is_object()) {
+    spec.base = ex;
+    spec.base_source = source + ": experiment";
+  } else {
+    throw InputError(root.where("experiment") +
+                     ": expected a path (string) or an inline experiment (object)");
+  }
+  if (const json* patch = root.get("experiment_patch")) {
+    if (!patch->is_object())
+      throw InputError(root.where("experiment_patch") + ": expected an object");
+    spec.base.merge_patch(*patch);
+  }
+  Experiment base = [&] {
+    try {
+      return load_experiment(spec.base, spec.base_source);
+    } catch (const InputError& e) {
+      throw InputError(std::string(e.what()) + " (the base experiment of " + source + ")");
+    }
+  }();
+  spec.resolved = base.resolved;
+  spec.channels = base.plant->channel_count();
+
+  // ---- scenarios: each is loaded once here so that a bad patch is an input error now
+  spec.scenarios = load_scenarios(root, "scenarios", true);
+  spec.holdout = load_scenarios(root, "holdout", false);
+  for (const auto* list : {&spec.scenarios, &spec.holdout}) {
+    for (const ScenarioSpec& s : *list) {
+      try {
+        (void)load_experiment(spec.scenario_document(s), source + ": scenario '" + s.name + "'");
+      } catch (const InputError& e) {
+        throw InputError(std::string(e.what()) + " (a scenario patch of " + source + ")");
+      }
+    }
+  }
+
+  // ---- parameters
+  std::vector<TunedParameter> parameters = load_parameter_list(root);
+  const bool defaults = parameters.empty();
+  if (defaults) parameters = default_parameters(spec.resolved, root.where("parameters"));
+  spec.space = ParameterSpace(std::move(parameters), spec.resolved, spec.channels, source);
+
+  // a bound the loader would refuse is an input error now, not a failed search later
+  const std::vector<double> start = spec.space.start_values();
+  const std::vector<int> orders = base.plant->shape().channel_orders;
+  const auto check = [&](const std::vector<double>& values, const std::string& what) {
+    json doc = spec.experiment_with(values);
+    try {
+      JsonObject c(doc["controller"], source, "controller");
+      (void)load_controller(c, orders);
+    } catch (const InputError& e) {
+      throw InputError(source + ": " + what + ": the loader refuses it: " + e.what());
+    }
+  };
+  check(start, "the start values");
+  if (defaults) {
+    // a default range is clipped to what the loader accepts with the others at their start
+    // (e.g. alpha1 for n >= 3, whose alpha chain must stay in (1, 2)): bisection between
+    // the start and the refused bound
+    const auto accepted = [&](const std::vector<double>& v) {
+      try {
+        check(v, "");
+        return true;
+      } catch (const InputError&) {
+        return false;
+      }
+    };
+    std::vector<TunedParameter> clipped = spec.space.parameters();
+    for (std::size_t i = 0; i < clipped.size(); ++i) {
+      for (const bool upper : {false, true}) {
+        std::vector<double> v = start;
+        double& bound = upper ? clipped[i].max : clipped[i].min;
+        v[i] = bound;
+        if (accepted(v)) continue;
+        double good = start[i], bad = bound;
+        for (int k = 0; k < 40; ++k) {
+          v[i] = 0.5 * (good + bad);
+          (accepted(v) ? good : bad) = v[i];
+        }
+        bound = good;
+      }
+    }
+    spec.space = ParameterSpace(std::move(clipped), spec.resolved, spec.channels, source);
+  }
+  for (std::size_t i = 0; i < spec.space.size(); ++i) {
+    for (const bool upper : {false, true}) {
+      std::vector<double> v = start;
+      const TunedParameter& p = spec.space.parameters()[i];
+      v[i] = upper ? p.max : p.min;
+      check(v, "parameters[" + std::to_string(i) + "]." + (upper ? "max" : "min") + " = " +
+                   std::to_string(v[i]) + " (" + p.path + ", others at their start)");
+    }
+  }
+
+  spec.cost = load_cost(root.section("cost"), spec.channels);
+  spec.optimiser = load_optimiser(root.section("optimiser"));
+
+  if (const json* w = root.get("warm_start")) {
+    if (!w->is_string())
+      throw InputError(root.where("warm_start") + ": expected a gains file path");
+    const std::filesystem::path p = directory / w->get<std::string>();
+    // errors about the gains file name it; the prefix says which key of this file led there
+    json expanded;
+    try {
+      const json gains = read_json_file(p);
+      const json applied = apply_gains(spec.base, spec.base_source, gains, p.filename().string());
+      expanded = load_experiment(applied, p.filename().string()).resolved;
+      ParameterSpace probe(spec.space.parameters(), expanded, spec.channels, source);
+    } catch (const InputError& e) {
+      throw InputError(root.where("warm_start") + ": " + e.what());
+    }
+    std::vector<double> values;
+    for (std::size_t i = 0; i < spec.space.size(); ++i) {
+      const TunedParameter& tp = spec.space.parameters()[i];
+      const json* node = DocumentPath::parse(tp.path).find(expanded);
+      const double v = node->is_number() ? node->get<double>() : (*node)[0].get<double>();
+      if (v < tp.min || v > tp.max) {
+        throw InputError(root.where("warm_start") + ": " + tp.path + " = " + std::to_string(v) +
+                         " in " + p.filename().string() + " lies outside [" +
+                         std::to_string(tp.min) + ", " + std::to_string(tp.max) + "]");
+      }
+      values.push_back(v);
+    }
+    spec.warm_start = values;
+  }
+  root.finish();
+  return spec;
+}
+
+TuningSpec load_tuning_file(const std::filesystem::path& path) {
+  return load_tuning(read_json_file(path), path.filename().string(), path.parent_path());
+}
+
+TuningSpec load_default_tuning() {
+  json doc = json::parse(default_tuning_json());
+  doc["experiment"] = json::parse(default_experiment_json());
+  return load_tuning(doc, "default tuning (experiments/robot2dof/tune_fintsc.json)", ".");
+}
+
+}  // namespace syntune::tuner
