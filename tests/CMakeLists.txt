@@ -78,6 +78,10 @@ else()
 endif()
 
 # Stress: random gains from each law's whole allowed range on every plant.
+# PlantRegistry values: a program's own plants through the loaders and a tuning spec.
+syntune_add_test(test_plant_registry test_plant_registry.cpp)
+target_link_libraries(test_plant_registry PRIVATE syntune::tuner)
+
 syntune_add_test(test_stress test_stress.cpp)
 target_link_libraries(test_stress PRIVATE syntune::tuner)  # the tuner's cost of each run
 # Regression tests for what the fuzz targets found (tests/fuzz/).
@@ -96,3 +100,14 @@ find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME layers_check COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py
                                    ${PROJECT_SOURCE_DIR})
 
+# The outside example project (experiments/examples/cpp_plant) built against this build
+# INSTALLED into a fresh prefix, with find_package(syntune): it tunes a C++ plant through
+# syntune::tuner and checks the tuned cost and the bit-for-bit replay of its gains.
+option(SYNTUNE_TEST_INSTALLED_PACKAGE
+       "Test the example project against this build, installed (off in sanitizer builds)" ON)
+if(SYNTUNE_TEST_INSTALLED_PACKAGE)
+  add_test(NAME installed_package_example
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_example.sh ${PROJECT_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/installed_example)
+  set_tests_properties(installed_package_example PROPERTIES TIMEOUT 900)
+endif()

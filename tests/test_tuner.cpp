@@ -3,7 +3,9 @@
 // whole jobs (cost falls, replay bit for bit, threads, interrupt and resume), and bad
 // tuning and gains files.
 #include <gtest/gtest.h>
+
 #include <sys/wait.h>
+#include <iomanip>
 
 #include <atomic>
 #include <cmath>
@@ -261,6 +263,57 @@ TEST(TuningJob, OneAndTwoThreadsGiveIdenticalResults) {
   EXPECT_EQ(one.summary["parameters"], two.summary["parameters"]);
   EXPECT_EQ(one.summary["cost"], two.summary["cost"]);
   EXPECT_EQ(read_file(dir / "one/evaluations.csv"), read_file(dir / "two/evaluations.csv"));
+  fs::remove_all(dir);
+}
+
+// The job's typed result is what its files say: a program (or `compare`) that goes on
+// with the values never needs to read back summary.json, gains.json or convergence.csv.
+TEST(TuningJob, TheTypedResultAgreesWithTheFilesItWrote) {
+  const fs::path dir = fresh_dir("typed");
+  json doc = short_job(60);
+  doc["holdout"] = {{{"name", "heavy"}, {"mismatch", {{"m2", 1.3}}}}};
+  TuningJobOptions options;
+  options.plots = false;
+  options.out_dir = dir;
+  const TuningJobResult r = run_tuning_job(spec_of(doc), options);
+  const json summary = read_json_file(dir / "summary.json");
+  const json gains = read_json_file(dir / "gains.json");
+  EXPECT_EQ(r.training_cost, summary["cost"]["training"].get<double>());
+  EXPECT_EQ(r.start_training_cost, summary["cost"]["start_training"].get<double>());
+  EXPECT_EQ(r.holdout_cost, summary["cost"]["holdout"].get<double>());
+  EXPECT_EQ(r.simulations, summary["simulations"].get<long>());
+  ASSERT_EQ(r.tuned_values.size(), gains["parameters"].size());
+  for (std::size_t i = 0; i < r.tuned_values.size(); ++i) {
+    EXPECT_EQ(r.tuned_values[i], gains["parameters"][i]["value"].get<double>());
+    EXPECT_EQ(r.start_values[i], gains["parameters"][i]["start"].get<double>());
+  }
+  ASSERT_EQ(r.holdout_runs.size(), 1u);
+  EXPECT_EQ(r.holdout_runs[0].cost, summary["scenarios"][1]["cost"].get<double>());
+  EXPECT_EQ(r.holdout_runs[0].result.channels[0].rmse_e,
+            summary["scenarios"][1]["metrics"][0]["rmse_e"].get<double>());
+  // the searches' simulations and the start's evaluation (stage warm_start) make the total
+  long spent = 0;
+  for (const auto& [search, n] : r.search_simulations) spent += n;
+  std::istringstream evaluations(read_file(dir / "evaluations.csv"));
+  long start_rows = 0;
+  for (std::string row; std::getline(evaluations, row);)
+    start_rows += row.rfind("warm_start,", 0) == 0;
+  EXPECT_EQ(spent + start_rows, r.simulations);  // one training scenario, never pruned
+  // convergence.csv: one row per point, the same numbers (the labels hold no comma here)
+  std::istringstream csv(read_file(dir / "convergence.csv"));
+  std::string line;
+  std::getline(csv, line);
+  std::size_t k = 0;
+  for (; std::getline(csv, line); ++k) {
+    ASSERT_LT(k, r.convergence.size());
+    const ConvergencePoint& p = r.convergence[k];
+    std::ostringstream expected;
+    expected << std::setprecision(17) << p.search << "," << p.label << "," << p.simulations << ","
+             << p.best_cost;
+    EXPECT_EQ(line, expected.str());
+  }
+  EXPECT_EQ(k, r.convergence.size());
+  EXPECT_GT(k, 0u);
   fs::remove_all(dir);
 }
 

@@ -1,5 +1,7 @@
 #include "syntune/plants/plant_registry.hpp"
 
+#include <stdexcept>
+
 #include "syntune/core/errors.hpp"
 #include "syntune/plants/integrator_chain.hpp"
 #include "syntune/plants/pendulum.hpp"
@@ -21,7 +23,22 @@ const PlantRegistry& PlantRegistry::builtin() {
 }
 
 void PlantRegistry::add(PlantFactory factory) {
+  if (factory.type.empty() || factory.type == "expression" || contains(factory.type)) {
+    throw std::invalid_argument("PlantRegistry::add: plant type '" + factory.type + "' is " +
+                                (factory.type.empty() ? "empty" : "already taken"));
+  }
+  if (!factory.make || !factory.default_parameters) {
+    throw std::invalid_argument("PlantRegistry::add: plant type '" + factory.type +
+                                "' needs make and default_parameters");
+  }
   factories_.push_back(std::move(factory));
+}
+
+bool PlantRegistry::contains(const std::string& type) const {
+  for (const PlantFactory& f : factories_) {
+    if (f.type == type) return true;
+  }
+  return false;
 }
 
 const PlantFactory& PlantRegistry::find(const std::string& type) const {

@@ -381,7 +381,8 @@ StateVector to_state(const std::vector<double>& v) {
 
 }  // namespace
 
-Experiment load_experiment(const json& document, const std::string& source) {
+Experiment load_experiment(const json& document, const std::string& source,
+                           const PlantRegistry& plants) {
   Experiment ex;
   ex.source = source;
   ex.document = document;
@@ -408,9 +409,9 @@ Experiment load_experiment(const json& document, const std::string& source) {
       throw InputError(where + ": " + e.what());
     }
   };
-  const PlantFactory* factory = expression ? nullptr : in_context(plant.where("type"), [&] {
-    return &PlantRegistry::builtin().find(plant_type);
-  });
+  const PlantFactory* factory =
+      expression ? nullptr
+                 : in_context(plant.where("type"), [&] { return &plants.find(plant_type); });
   ParameterTable nominal;
   if (expression) {
     std::vector<Parameter> declared;
@@ -627,8 +628,8 @@ Experiment load_default_experiment() {
                          "default experiment (experiments/robot2dof/fintsc.json)");
 }
 
-Experiment load_experiment_file(const std::filesystem::path& path) {
-  return load_experiment(read_json_file(path), path.filename().string());
+Experiment load_experiment_file(const std::filesystem::path& path, const PlantRegistry& plants) {
+  return load_experiment(read_json_file(path), path.filename().string(), plants);
 }
 
 }  // namespace syntune

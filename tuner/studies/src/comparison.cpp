@@ -102,68 +102,33 @@ std::vector<ComparisonFigure> make_figures(const std::vector<std::string>& chann
   return f;
 }
 
-json channel_json(const ChannelMetrics& m) {
-  return {{"rmse_e", m.rmse_e},
-          {"nmse_percent", std::isfinite(m.nmse_percent) ? json(m.nmse_percent) : json(nullptr)},
-          {"effort", m.effort},
-          {"total_variation", m.total_variation},
-          {"hf_power_share", m.hf_power_share},
-          {"max_abs_u", m.max_abs_u},
-          {"convergence_time", m.convergence_time ? json(*m.convergence_time) : json(nullptr)}};
-}
-
-// The held-out runs as tuning_job's summary.json writes them ("scenarios", set "holdout").
-json holdout_json(const std::vector<ScenarioRun>& runs) {
-  json out = json::array();
-  for (const ScenarioRun& r : runs) {
-    json channels = json::array();
-    for (const ChannelMetrics& m : r.result.channels) channels.push_back(channel_json(m));
-    out.push_back({{"name", r.name},
-                   {"set", "holdout"},
-                   {"weight", r.weight},
-                   {"cost", r.cost},
-                   {"status", to_string(r.result.status)},
-                   {"metrics", channels}});
-  }
-  return out;
-}
-
-double number_or(const json& j, const char* key, double fallback) {
-  if (!j.contains(key) || !j[key].is_number()) return fallback;
-  return j[key].get<double>();
-}
-
-// The figures of one run from its held-out scenario entries: the cost, the number of
-// diverged scenarios, and per channel the weighted mean over the scenarios that completed
-// (a diverged run's metrics cover only the samples it survived). A convergence time is
-// +inf when any completed scenario never converged.
-std::vector<double> figure_values(double cost, const json& scenarios, std::size_t channels) {
+// The figures of one run from its held-out scenario runs: the cost, the number of diverged
+// scenarios, and per channel the weighted mean over the scenarios that completed (a
+// diverged run's metrics cover only the samples it survived). A convergence time is +inf
+// when any completed scenario never converged; a non-finite NMSE is not available.
+std::vector<double> figure_values(double cost, const std::vector<ScenarioRun>& holdout,
+                                  std::size_t channels) {
   std::vector<double> v{cost, 0.0};
   std::vector<double> sum(channels * kPerChannel, 0.0), weight(channels * kPerChannel, 0.0);
-  for (const json& s : scenarios) {
-    if (s.value("set", "") != "holdout") continue;
-    if (s.value("status", "") == "diverged") {
+  for (const ScenarioRun& s : holdout) {
+    if (s.result.status == RunStatus::diverged) {
       v[1] += 1;
       continue;
     }
-    const double w = number_or(s, "weight", 1.0);
-    const json& metrics = s["metrics"];
+    const std::vector<ChannelMetrics>& metrics = s.result.channels;
     for (std::size_t c = 0; c < channels && c < metrics.size(); ++c) {
-      const json& m = metrics[c];
-      const double values[kPerChannel] = {
-          number_or(m, "rmse_e", kNaN),
-          number_or(m, "nmse_percent", kNaN),
-          number_or(m, "total_variation", kNaN),
-          100.0 * number_or(m, "hf_power_share", kNaN),
-          number_or(m, "max_abs_u", kNaN),
-          number_or(m, "effort", kNaN),
-          m.contains("convergence_time") && m["convergence_time"].is_number()
-              ? m["convergence_time"].get<double>()
-              : kInf};
+      const ChannelMetrics& m = metrics[c];
+      const double values[kPerChannel] = {m.rmse_e,
+                                          std::isfinite(m.nmse_percent) ? m.nmse_percent : kNaN,
+                                          m.total_variation,
+                                          100.0 * m.hf_power_share,
+                                          m.max_abs_u,
+                                          m.effort,
+                                          m.convergence_time ? *m.convergence_time : kInf};
       for (std::size_t k = 0; k < kPerChannel; ++k) {
         if (std::isnan(values[k])) continue;
-        sum[c * kPerChannel + k] += w * values[k];
-        weight[c * kPerChannel + k] += w;
+        sum[c * kPerChannel + k] += s.weight * values[k];
+        weight[c * kPerChannel + k] += s.weight;
       }
     }
   }
@@ -179,39 +144,20 @@ struct Curve {
   std::vector<std::pair<double, double>> points;  // (simulations, best cost so far)
 };
 
-// From a job's convergence.csv (search,label,simulations,best_cost: per search, the
-// simulations it had spent at each improvement) and its stages (each search's total): the
-// job's best cost against its simulations, with the searches laid end to end in the order
-// of their index. They run side by side, so the x axis is the work done, not wall time;
-// it ends at the job's total, whatever the pipeline.
-Curve job_curve(const fs::path& csv, const json& stages) {
-  std::map<long, double> total;  // search -> its simulations
-  for (const json& st : stages) {
-    if (st.contains("search") && st["search"].is_number_integer() && st.contains("simulations"))
-      total[st["search"].get<long>()] += number_or(st, "simulations", 0.0);
-  }
-  std::map<long, double> offset;
+// From a job's convergence log (per search, the simulations it had spent at each
+// improvement) and each search's total: the job's best cost against its simulations, with
+// the searches laid end to end in the order of their index. They run side by side, so the
+// x axis is the work done, not wall time; it ends at the job's total, whatever the pipeline.
+Curve job_curve(const TuningJobResult& job) {
+  std::map<std::size_t, double> offset;
   double sum = 0;
-  for (const auto& [search, n] : total) {
+  for (const auto& [search, n] : job.search_simulations) {
     offset[search] = sum;
-    sum += n;
+    sum += static_cast<double>(n);
   }
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);  // header
   std::vector<std::pair<double, double>> events;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::string field;
-    std::istringstream ls(line);
-    while (std::getline(ls, field, ',')) f.push_back(field);
-    if (f.size() != 4) continue;  // a label with a comma: left out of the plot
-    try {
-      const long search = std::stol(f[0]);
-      events.emplace_back(offset[search] + std::stod(f[2]), std::stod(f[3]));
-    } catch (const std::exception&) {
-      continue;
-    }
+  for (const ConvergencePoint& p : job.convergence) {
+    events.emplace_back(offset[p.search] + static_cast<double>(p.simulations), p.best_cost);
   }
   std::stable_sort(events.begin(), events.end(),
                    [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -791,7 +737,7 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
 
   const ComparisonVariant& first = spec.variants.front();
   {
-    const Experiment ex = load_experiment(first.spec.resolved, first.spec.base_source);
+    const Experiment ex = first.spec.load(first.spec.resolved, first.spec.base_source);
     rep.channels = ex.plant->shape().output_names;
   }
   rep.figures = make_figures(rep.channels);
@@ -828,22 +774,17 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
         result.interrupted = true;
         break;
       }
-      const json& s = r.summary;
       ComparisonRun run;
       run.row = i;
       run.seed = static_cast<std::uint64_t>(k);
-      const json& hc = s["cost"]["holdout"];
-      run.values =
-          figure_values(hc.is_number() ? hc.get<double>() : kNaN, s["scenarios"], channels);
-      run.training_cost = s["cost"]["training"].get<double>();
-      run.simulations = s["simulations"].get<long>();
+      run.values = figure_values(r.holdout_cost, r.holdout_runs, channels);
+      run.training_cost = r.training_cost;
+      run.simulations = r.simulations;
       run.folder = rel.generic_string();
-      std::vector<double> values;
-      for (const json& p : s["parameters"]) values.push_back(p["value"].get<double>());
-      tuned_values[i].push_back(std::move(values));
+      tuned_values[i].push_back(r.tuned_values);
       run_index[i].push_back(rep.runs.size());
       rep.runs.push_back(std::move(run));
-      curves.emplace_back(i, job_curve(out / rel / "convergence.csv", s["stages"]));
+      curves.emplace_back(i, job_curve(r));
       ++done;
       if (options.progress) options.progress(spec.variants[i].name, k, done, total);
     }
@@ -862,7 +803,7 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
     ComparisonRun run;
     run.row = rep.rows.size() - 1;
     run.seed = 0;
-    run.values = figure_values(cost, holdout_json(runs), channels);
+    run.values = figure_values(cost, runs, channels);
     run.training_cost = kNaN;
     rep.runs.push_back(std::move(run));
   }
@@ -872,7 +813,7 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
   // ---- plots: the best run (lowest training cost) of each variant, and every convergence
   if (options.plots && !rep.runs.empty()) {
     try {
-      const Experiment ex = load_experiment(first.spec.resolved, first.spec.base_source);
+      const Experiment ex = first.spec.load(first.spec.resolved, first.spec.base_source);
       const PlantShape& shape = ex.plant->shape();
       const std::vector<std::pair<std::string, json>> scenarios = {
           {"nominal", json::object()}, {spec.holdout.front().name, spec.holdout.front().patch}};
@@ -886,7 +827,7 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
           const TuningSpec& ts = spec.variants[i].spec;
           json doc = ts.experiment_with(tuned_values[i][pos - run_index[i].begin()]);
           doc["scenario"].merge_patch(scenarios[sc].second);
-          const Experiment e = load_experiment(doc, spec.variants[i].name);
+          const Experiment e = ts.load(doc, spec.variants[i].name);
           RunOptions ro = e.run_options;
           ro.record_trace = true;
           ro.trace_every = 1;

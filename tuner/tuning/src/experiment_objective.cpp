@@ -22,7 +22,7 @@ ExperimentObjective::ExperimentObjective(const TuningSpec& spec,
   if (scenarios.empty()) throw InputError(spec.source + ": no scenario to evaluate");
   for (const ScenarioSpec& s : scenarios) {
     Built b{s,
-            load_experiment(spec.scenario_document(s), spec.source + ": scenario '" + s.name + "'"),
+            spec.load(spec.scenario_document(s), spec.source + ": scenario '" + s.name + "'"),
             {},
             0};
     runs_.push_back(std::move(b));

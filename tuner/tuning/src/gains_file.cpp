@@ -35,9 +35,9 @@ void validate_gains(const json& gains, const std::string& source) {
 }
 
 json apply_gains(const json& experiment, const std::string& experiment_source, const json& gains,
-                 const std::string& gains_source) {
+                 const std::string& gains_source, const PlantRegistry& plants) {
   validate_gains(gains, gains_source);
-  const Experiment base = load_experiment(experiment, experiment_source);
+  const Experiment base = load_experiment(experiment, experiment_source, plants);
   const std::string plant_type = base.resolved["plant"]["type"].get<std::string>();
   const std::string controller_type = base.resolved["controller"]["type"].get<std::string>();
   if (gains["plant_type"] != plant_type) {

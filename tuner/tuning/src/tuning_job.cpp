@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <map>
 #include <mutex>
 #include <sstream>
 #include <unordered_map>
@@ -292,10 +293,15 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   double best_cost = INFINITY;
   bool interrupted = false;
   std::vector<std::string> algorithm_of(global_count);
+  std::map<std::size_t, long> per_search;  // simulations of each search
+  const auto stage_of = [&](const SearchOutcome& o, const std::string& name) {
+    per_search[o.search_index] += o.simulations;
+    return outcome_json(o, name);
+  };
   try {
     if (opt.pipeline == "single") {
       const NloptSearchResult r = run_single_algorithm(objective, backend, opt.algorithm, po);
-      stages.push_back(outcome_json(r, "single"));
+      stages.push_back(stage_of(r, "single"));
       best_z = r.best_z;
       best_cost = r.best_cost;
       interrupted = r.stop_reason == "interrupted" || r.stop_reason == "deadline";
@@ -303,11 +309,11 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
     } else {
       const PortfolioResult r = run_portfolio(objective, backend, po);
       for (const NloptSearchResult& g : r.global) {
-        stages.push_back(outcome_json(g, "global"));
+        stages.push_back(stage_of(g, "global"));
         if (g.search_index < algorithm_of.size()) algorithm_of[g.search_index] = g.algorithm;
       }
       for (const PolishRun& p : r.polish) {
-        json j = outcome_json(p.outcome(), "polish");
+        json j = stage_of(p.outcome(), "polish");
         j["from_search"] = p.candidate.search_index == Candidate::warm_start
                                ? json("warm start")
                                : json(p.candidate.search_index);
@@ -347,8 +353,8 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   // ---- nominal runs of the base experiment: exactly what `simulate` runs
   const json tuned_doc = spec.experiment_with(tuned_values);
   const json start_doc = spec.experiment_with(start_values);
-  const Experiment tuned_ex = load_experiment(tuned_doc, "tuned_experiment.json");
-  const Experiment start_ex = load_experiment(start_doc, "start experiment");
+  const Experiment tuned_ex = spec.load(tuned_doc, "tuned_experiment.json");
+  const Experiment start_ex = spec.load(start_doc, "start experiment");
   RunOptions ro = tuned_ex.run_options;
   ro.record_trace = options.plots;
   const SimulationResult tuned_nominal = simulate(tuned_ex.closed_loop(), tuned_ex.scenario, ro);
@@ -387,6 +393,7 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
     write_file_atomically(out / "evaluations.csv", csv.str());
   }
   // convergence.csv: best so far against simulations, per search
+  std::vector<ConvergencePoint> convergence;
   {
     std::ostringstream csv;
     csv << "search,label,simulations,best_cost\n";
@@ -405,6 +412,8 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
                                          : "polish " + std::to_string(r.search - global_count + 1);
         csv << r.search << "," << csv_field(label) << "," << it->second.first << ","
             << number(r.evaluation.cost) << "\n";
+        convergence.push_back(
+            {r.search, label, static_cast<long>(it->second.first), r.evaluation.cost});
       }
     }
     write_file_atomically(out / "convergence.csv", csv.str());
@@ -545,6 +554,17 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   result.summary = std::move(summary);
   result.report = rep.str();
   result.resumed_evaluations = objective.replayed();
+  result.start_values = start_values;
+  result.tuned_values = tuned_values;
+  result.training_cost = train_tuned;
+  result.start_training_cost = train_start;
+  result.holdout_cost = std::isfinite(hold_tuned) ? hold_tuned : NAN;
+  result.start_holdout_cost = std::isfinite(hold_start) ? hold_start : NAN;
+  result.simulations = simulations;
+  result.training_runs = train_tuned_runs;
+  result.holdout_runs = hold_tuned_runs;
+  result.convergence = std::move(convergence);
+  result.search_simulations.assign(per_search.begin(), per_search.end());
   return result;
 }
 

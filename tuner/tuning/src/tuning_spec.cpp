@@ -198,9 +198,15 @@ json TuningSpec::experiment_with(const std::vector<double>& values) const {
   return doc;
 }
 
+Experiment TuningSpec::load(const json& experiment, const std::string& where) const {
+  return load_experiment(experiment, where, plant_registry());
+}
+
 TuningSpec load_tuning(const json& document, const std::string& source,
-                       const std::filesystem::path& directory) {
+                       const std::filesystem::path& directory,
+                       std::shared_ptr<const PlantRegistry> plants) {
   TuningSpec spec;
+  spec.plants = std::move(plants);
   spec.source = source;
   spec.document = document;
   JsonObject root(document, source, "");
@@ -233,7 +239,7 @@ TuningSpec load_tuning(const json& document, const std::string& source,
   }
   Experiment base = [&] {
     try {
-      return load_experiment(spec.base, spec.base_source);
+      return spec.load(spec.base, spec.base_source);
     } catch (const InputError& e) {
       throw InputError(std::string(e.what()) + " (the base experiment of " + source + ")");
     }
@@ -247,7 +253,7 @@ TuningSpec load_tuning(const json& document, const std::string& source,
   for (const auto* list : {&spec.scenarios, &spec.holdout}) {
     for (const ScenarioSpec& s : *list) {
       try {
-        (void)load_experiment(spec.scenario_document(s), source + ": scenario '" + s.name + "'");
+        (void)spec.load(spec.scenario_document(s), source + ": scenario '" + s.name + "'");
       } catch (const InputError& e) {
         throw InputError(std::string(e.what()) + " (a scenario patch of " + source + ")");
       }
@@ -323,8 +329,9 @@ TuningSpec load_tuning(const json& document, const std::string& source,
     json expanded;
     try {
       const json gains = read_json_file(p);
-      const json applied = apply_gains(spec.base, spec.base_source, gains, p.filename().string());
-      expanded = load_experiment(applied, p.filename().string()).resolved;
+      const json applied = apply_gains(spec.base, spec.base_source, gains, p.filename().string(),
+                                       spec.plant_registry());
+      expanded = spec.load(applied, p.filename().string()).resolved;
       ParameterSpace probe(spec.space.parameters(), expanded, spec.channels, source);
     } catch (const InputError& e) {
       throw InputError(root.where("warm_start") + ": " + e.what());
@@ -347,8 +354,10 @@ TuningSpec load_tuning(const json& document, const std::string& source,
   return spec;
 }
 
-TuningSpec load_tuning_file(const std::filesystem::path& path) {
-  return load_tuning(read_json_file(path), path.filename().string(), path.parent_path());
+TuningSpec load_tuning_file(const std::filesystem::path& path,
+                            std::shared_ptr<const PlantRegistry> plants) {
+  return load_tuning(read_json_file(path), path.filename().string(), path.parent_path(),
+                     std::move(plants));
 }
 
 TuningSpec load_default_tuning() {

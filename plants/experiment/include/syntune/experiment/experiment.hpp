@@ -29,6 +29,7 @@
 #include "syntune/core/controllers/controller.hpp"
 #include "syntune/core/plant.hpp"
 #include "syntune/core/simulator.hpp"
+#include "syntune/plants/plant_registry.hpp"
 
 namespace syntune {
 
@@ -56,10 +57,14 @@ struct Experiment {
   ClosedLoop closed_loop() const { return {plant.get(), model.get(), controller.get(), limits}; }
 };
 
+/// `plants` names the plant types the file may use ("plant.type"); "expression" (a plant
+/// written in the file) is always there.
 /// @throws InputError (file, key, allowed range) for any invalid content.
-Experiment load_experiment(const nlohmann::json& document, const std::string& source);
+Experiment load_experiment(const nlohmann::json& document, const std::string& source,
+                           const PlantRegistry& plants = PlantRegistry::builtin());
 /// @throws InputError if the file cannot be read or parsed, or its content is invalid.
-Experiment load_experiment_file(const std::filesystem::path& path);
+Experiment load_experiment_file(const std::filesystem::path& path,
+                                const PlantRegistry& plants = PlantRegistry::builtin());
 
 /// The embedded default experiment: the paper's arm under FINTSC with a manual µ
 /// (the content of experiments/robot2dof/fintsc.json, compiled in).

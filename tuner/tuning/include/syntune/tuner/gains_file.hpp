@@ -21,6 +21,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "syntune/plants/plant_registry.hpp"
+
 namespace syntune::tuner {
 
 constexpr int kGainsFormat = 1;
@@ -31,7 +33,9 @@ void validate_gains(const nlohmann::json& gains, const std::string& source);
 /// `experiment` (a document) with its controller section replaced by the gains'.
 /// Refuses gains of another plant type, controller type or channel count, and of an
 /// unknown version. @throws InputError naming both files.
+/// `plants` names the plant types `experiment` may use.
 nlohmann::json apply_gains(const nlohmann::json& experiment, const std::string& experiment_source,
-                           const nlohmann::json& gains, const std::string& gains_source);
+                           const nlohmann::json& gains, const std::string& gains_source,
+                           const PlantRegistry& plants = PlantRegistry::builtin());
 
 }  // namespace syntune::tuner

@@ -26,12 +26,15 @@
 // keys, wrong types and values out of range are InputErrors naming the file and key.
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "syntune/experiment/experiment.hpp"
+#include "syntune/plants/plant_registry.hpp"
 #include "syntune/tuner/cost.hpp"
 #include "syntune/tuner/parameter_space.hpp"
 
@@ -73,6 +76,15 @@ struct TuningSpec {
   CostSpec cost;
   OptimiserSpec optimiser;
   std::optional<std::vector<double>> warm_start;  ///< physical values, one per parameter
+  /// The plant types the experiments may use; null: PlantRegistry::builtin().
+  std::shared_ptr<const PlantRegistry> plants;
+
+  const PlantRegistry& plant_registry() const {
+    return plants ? *plants : PlantRegistry::builtin();
+  }
+  /// An experiment document of this job (a scenario's, or one with candidate values)
+  /// loaded with the job's plant registry.
+  Experiment load(const nlohmann::json& experiment, const std::string& source) const;
 
   /// The base document with `scenario` patched: the experiment of one scenario.
   nlohmann::json scenario_document(const ScenarioSpec& s) const;
@@ -80,10 +92,14 @@ struct TuningSpec {
   nlohmann::json experiment_with(const std::vector<double>& values) const;
 };
 
+/// `directory` resolves a relative "experiment" path; `plants` (null: the built-in
+/// registry) names the plant types the experiment may use.
 /// @throws InputError (file, key, allowed range) for any invalid content.
 TuningSpec load_tuning(const nlohmann::json& document, const std::string& source,
-                       const std::filesystem::path& directory);
-TuningSpec load_tuning_file(const std::filesystem::path& path);
+                       const std::filesystem::path& directory,
+                       std::shared_ptr<const PlantRegistry> plants = nullptr);
+TuningSpec load_tuning_file(const std::filesystem::path& path,
+                            std::shared_ptr<const PlantRegistry> plants = nullptr);
 
 /// The embedded default tuning job (experiments/robot2dof/tune_fintsc.json, compiled
 /// in, with its base experiment inlined).
