@@ -36,19 +36,10 @@ const fs::path kSource = SYNTUNE_SOURCE_DIR;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("syntune_test_compare_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using syntune::testing::read_text;
 
-std::string read_text(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
+fs::path fresh_dir(const std::string& name) {
+  return syntune::testing::fresh_dir("test_compare", name);
 }
 
 struct Outcome {

@@ -124,11 +124,7 @@ TEST(ExperimentInput, MismatchScalesTheTruePlantOnly) {
 namespace {
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("syntune_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return syntune::testing::fresh_dir("test", name);
 }
 
 int run_cli(const std::string& args) {

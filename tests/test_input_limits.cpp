@@ -20,10 +20,7 @@ using namespace syntune;
 namespace {
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("syntune_limits_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return syntune::testing::fresh_dir("limits", name);
 }
 
 struct Outcome {

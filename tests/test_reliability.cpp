@@ -42,17 +42,10 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("syntune_rel_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using syntune::testing::read_text;
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+fs::path fresh_dir(const std::string& name) {
+  return syntune::testing::fresh_dir("rel", name);
 }
 
 struct Cli {

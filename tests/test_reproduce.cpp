@@ -32,19 +32,10 @@ namespace {
 const fs::path kSource = SYNTUNE_SOURCE_DIR;
 const fs::path kPaper = kSource / "experiments" / "paper";
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("syntune_test_reproduce_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using syntune::testing::read_text;
 
-std::string read_text(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
+fs::path fresh_dir(const std::string& name) {
+  return syntune::testing::fresh_dir("test_reproduce", name);
 }
 
 struct Outcome {

@@ -1,6 +1,7 @@
 #pragma once
 // Helpers shared by the test suites.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -17,6 +18,25 @@ namespace syntune::testing {
 /// The embedded default experiment (arm, FINTSC, manual µ) as a JSON document to edit.
 inline nlohmann::json default_document() {
   return nlohmann::json::parse(default_experiment_json());
+}
+
+/// An empty folder of its own for one test: <tmp>/syntune_<suite>_<name>_<pid>, removed and
+/// made anew.
+inline std::filesystem::path fresh_dir(const std::string& suite, const std::string& name) {
+  const std::filesystem::path d =
+      std::filesystem::temp_directory_path() /
+      ("syntune_" + suite + "_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+/// A file's bytes ("" when it cannot be read).
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 inline SimulationResult run(const Experiment& ex, bool trace = true) {

@@ -31,24 +31,16 @@ using namespace syntune::tuner;
 
 namespace {
 
+using syntune::testing::read_text;
+
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("syntune_tuner_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return syntune::testing::fresh_dir("tuner", name);
 }
 
 int run_cli(const std::string& args) {
   const int status =
       std::system((std::string(SYNTUNE_BINARY) + " " + args + " >/dev/null 2>&1").c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 // A short arm job (2 s horizon) with an inline base: fast enough for unit tests.
@@ -165,7 +157,7 @@ TEST(ExperimentObjective, DivergingAndRefusedCandidatesArePenalisedNotFatal) {
 
   // sigma_lo and sigma_hi each valid at its bounds, refused together (sigma_lo > sigma_hi)
   json base =
-      parse_json(read_file(std::string(SYNTUNE_SOURCE_DIR) + "/experiments/robot2dof/afintsc.json"),
+      parse_json(read_text(std::string(SYNTUNE_SOURCE_DIR) + "/experiments/robot2dof/afintsc.json"),
                  "afintsc.json");
   base["scenario"]["horizon"] = 0.5;
   json fuzzy = {
@@ -226,7 +218,7 @@ TEST(TuningJob, LowersTheCostAndTheGainsReplayBitForBit) {
   const fs::path dir = fresh_dir("replay");
   // the shipped default job with a small budget
   ASSERT_EQ(run_cli("tune --default --budget 120 --no-plot -o " + (dir / "out").string()), 0);
-  const json gains = parse_json(read_file(dir / "out/gains.json"), "gains.json");
+  const json gains = parse_json(read_text(dir / "out/gains.json"), "gains.json");
   const double start = gains["cost"]["start_training"], tuned = gains["cost"]["training"];
   EXPECT_LT(tuned, 0.6 * start) << start << " -> " << tuned;
   // both replay forms give the reported nominal metrics exactly
@@ -238,11 +230,11 @@ TEST(TuningJob, LowersTheCostAndTheGainsReplayBitForBit) {
               (dir / "out/gains.json").string() + " --no-trace -q -o " + (dir / "b").string()),
       0);
   for (const char* sub : {"a", "b"}) {
-    const json m = parse_json(read_file(dir / sub / "metrics.json"), "metrics.json");
+    const json m = parse_json(read_text(dir / sub / "metrics.json"), "metrics.json");
     EXPECT_EQ(m["channels"], gains["nominal"]["channels"]) << sub;
   }
   // the nominal cost is what the tuner reported for the nominal training scenario
-  const json m = parse_json(read_file(dir / "a/metrics.json"), "metrics.json");
+  const json m = parse_json(read_text(dir / "a/metrics.json"), "metrics.json");
   const double replayed =
       m["channels"][0]["rmse_e"].get<double>() + m["channels"][1]["rmse_e"].get<double>();
   EXPECT_EQ(replayed, tuned);
@@ -262,7 +254,7 @@ TEST(TuningJob, OneAndTwoThreadsGiveIdenticalResults) {
   const TuningJobResult two = run_tuning_job(spec, options);
   EXPECT_EQ(one.summary["parameters"], two.summary["parameters"]);
   EXPECT_EQ(one.summary["cost"], two.summary["cost"]);
-  EXPECT_EQ(read_file(dir / "one/evaluations.csv"), read_file(dir / "two/evaluations.csv"));
+  EXPECT_EQ(read_text(dir / "one/evaluations.csv"), read_text(dir / "two/evaluations.csv"));
   fs::remove_all(dir);
 }
 
@@ -294,13 +286,13 @@ TEST(TuningJob, TheTypedResultAgreesWithTheFilesItWrote) {
   // the searches' simulations and the start's evaluation (stage warm_start) make the total
   long spent = 0;
   for (const auto& [search, n] : r.search_simulations) spent += n;
-  std::istringstream evaluations(read_file(dir / "evaluations.csv"));
+  std::istringstream evaluations(read_text(dir / "evaluations.csv"));
   long start_rows = 0;
   for (std::string row; std::getline(evaluations, row);)
     start_rows += row.rfind("warm_start,", 0) == 0;
   EXPECT_EQ(spent + start_rows, r.simulations);  // one training scenario, never pruned
   // convergence.csv: one row per point, the same numbers (the labels hold no comma here)
-  std::istringstream csv(read_file(dir / "convergence.csv"));
+  std::istringstream csv(read_text(dir / "convergence.csv"));
   std::string line;
   std::getline(csv, line);
   std::size_t k = 0;
@@ -345,7 +337,7 @@ TEST(TuningJob, AnInterruptedAndResumedJobEndsWhereTheUninterruptedOneEnds) {
   EXPECT_GE(resumed.resumed_evaluations, 40);
   EXPECT_EQ(resumed.summary["parameters"], full.summary["parameters"]);
   EXPECT_EQ(resumed.summary["cost"], full.summary["cost"]);
-  EXPECT_EQ(read_file(dir / "cut/evaluations.csv"), read_file(dir / "full/evaluations.csv"));
+  EXPECT_EQ(read_text(dir / "cut/evaluations.csv"), read_text(dir / "full/evaluations.csv"));
   fs::remove_all(dir);
 }
 
@@ -412,7 +404,7 @@ TEST(TuningFiles, BadFilesGiveClearErrorsNamingTheKey) {
 TEST(GainsFiles, ForeignOrUnknownGainsAreRefused) {
   const fs::path dir = fresh_dir("gains");
   ASSERT_EQ(run_cli("tune --default --budget 20 --no-plot -o " + (dir / "out").string()), 0);
-  const json gains = parse_json(read_file(dir / "out/gains.json"), "gains.json");
+  const json gains = parse_json(read_text(dir / "out/gains.json"), "gains.json");
   const auto refused = [&](const json& g, const std::string& base, const std::string& needle) {
     std::ofstream(dir / "g.json") << g.dump();
     EXPECT_EQ(run_cli("simulate " + base + " --gains " + (dir / "g.json").string() + " -o " +
@@ -421,7 +413,7 @@ TEST(GainsFiles, ForeignOrUnknownGainsAreRefused) {
         << needle;
     EXPECT_FALSE(fs::exists(dir / "sim"));
     try {
-      (void)apply_gains(parse_json(read_file(base), "base"), "base.json", g, "g.json");
+      (void)apply_gains(parse_json(read_text(base), "base"), "base.json", g, "g.json");
       ADD_FAILURE() << needle << ": accepted";
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();

@@ -23,19 +23,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("syntune_plots_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using syntune::testing::read_text;
 
-std::string read_text(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
+fs::path fresh_dir(const std::string& name) {
+  return syntune::testing::fresh_dir("plots", name);
 }
 
 void write_text(const fs::path& p, const std::string& text) {
