@@ -180,8 +180,8 @@ TEST(ExperimentObjective, DivergingAndRefusedCandidatesArePenalisedNotFatal) {
   options.plots = false;
   const TuningJobResult r = run_tuning_job(fs_spec, options);
   EXPECT_EQ(r.outcome, TuningOutcome::completed);
-  EXPECT_GT(r.summary["failed"].get<long>(), 0);
-  EXPECT_LT(r.summary["cost"]["training"].get<double>(), fs_spec.cost.divergence_penalty);
+  EXPECT_GT(r.summary.failed, 0);
+  EXPECT_LT(r.summary.cost.training, fs_spec.cost.divergence_penalty);
   fs::remove_all(dir);
 }
 
@@ -252,8 +252,8 @@ TEST(TuningJob, OneAndTwoThreadsGiveIdenticalResults) {
   spec.optimiser.threads = 2;
   options.out_dir = dir / "two";
   const TuningJobResult two = run_tuning_job(spec, options);
-  EXPECT_EQ(one.summary["parameters"], two.summary["parameters"]);
-  EXPECT_EQ(one.summary["cost"], two.summary["cost"]);
+  EXPECT_EQ(parameters_json(one.summary.parameters), parameters_json(two.summary.parameters));
+  EXPECT_EQ(costs_json(one.summary.cost), costs_json(two.summary.cost));
   EXPECT_EQ(read_text(dir / "one/evaluations.csv"), read_text(dir / "two/evaluations.csv"));
   fs::remove_all(dir);
 }
@@ -267,22 +267,30 @@ TEST(TuningJob, TheTypedResultAgreesWithTheFilesItWrote) {
   TuningJobOptions options;
   options.plots = false;
   options.out_dir = dir;
-  const TuningJobResult r = run_tuning_job(spec_of(doc), options);
+  const TuningSummary r = run_tuning_job(spec_of(doc), options).summary;
   const json summary = read_json_file(dir / "summary.json");
   const json gains = read_json_file(dir / "gains.json");
-  EXPECT_EQ(r.training_cost, summary["cost"]["training"].get<double>());
-  EXPECT_EQ(r.start_training_cost, summary["cost"]["start_training"].get<double>());
-  EXPECT_EQ(r.holdout_cost, summary["cost"]["holdout"].get<double>());
+  EXPECT_EQ(r.cost.training, summary["cost"]["training"].get<double>());
+  EXPECT_EQ(r.cost.start_training, summary["cost"]["start_training"].get<double>());
+  EXPECT_EQ(r.cost.holdout, summary["cost"]["holdout"].get<double>());
   EXPECT_EQ(r.simulations, summary["simulations"].get<long>());
-  ASSERT_EQ(r.tuned_values.size(), gains["parameters"].size());
-  for (std::size_t i = 0; i < r.tuned_values.size(); ++i) {
-    EXPECT_EQ(r.tuned_values[i], gains["parameters"][i]["value"].get<double>());
-    EXPECT_EQ(r.start_values[i], gains["parameters"][i]["start"].get<double>());
+  EXPECT_EQ(r.evaluations, summary["evaluations"].get<long>());
+  EXPECT_EQ(r.pruned, summary["pruned"].get<long>());
+  EXPECT_EQ(stages_json(r.stages), summary["stages"]);
+  const std::vector<double> tuned = r.tuned_values(), start = r.start_values();
+  ASSERT_EQ(tuned.size(), gains["parameters"].size());
+  for (std::size_t i = 0; i < tuned.size(); ++i) {
+    EXPECT_EQ(tuned[i], gains["parameters"][i]["value"].get<double>());
+    EXPECT_EQ(start[i], gains["parameters"][i]["start"].get<double>());
   }
   ASSERT_EQ(r.holdout_runs.size(), 1u);
   EXPECT_EQ(r.holdout_runs[0].cost, summary["scenarios"][1]["cost"].get<double>());
   EXPECT_EQ(r.holdout_runs[0].result.channels[0].rmse_e,
             summary["scenarios"][1]["metrics"][0]["rmse_e"].get<double>());
+  // the printed summary is the brief report, and the full one extends it scenario by scenario
+  EXPECT_EQ(r.full_report().rfind(r.brief_report(), 0), 0u);
+  EXPECT_NE(r.full_report().find("held-out scenario heavy: cost"), std::string::npos)
+      << r.full_report();
   // the searches' simulations and the start's evaluation (stage warm_start) make the total
   long spent = 0;
   for (const auto& [search, n] : r.search_simulations) spent += n;
@@ -335,8 +343,8 @@ TEST(TuningJob, AnInterruptedAndResumedJobEndsWhereTheUninterruptedOneEnds) {
   const TuningJobResult resumed = run_tuning_job(spec, options);
   EXPECT_EQ(resumed.outcome, TuningOutcome::completed);
   EXPECT_GE(resumed.resumed_evaluations, 40);
-  EXPECT_EQ(resumed.summary["parameters"], full.summary["parameters"]);
-  EXPECT_EQ(resumed.summary["cost"], full.summary["cost"]);
+  EXPECT_EQ(parameters_json(resumed.summary.parameters), parameters_json(full.summary.parameters));
+  EXPECT_EQ(costs_json(resumed.summary.cost), costs_json(full.summary.cost));
   EXPECT_EQ(read_text(dir / "cut/evaluations.csv"), read_text(dir / "full/evaluations.csv"));
   fs::remove_all(dir);
 }

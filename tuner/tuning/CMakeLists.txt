@@ -15,7 +15,9 @@ syntune_add_library(syntune_tuner tuner
     src/experiment_objective.cpp
     src/gains_file.cpp
     src/parameter_space.cpp
+    src/checkpoint.cpp
     src/tuning_job.cpp
+    src/tuning_summary.cpp
     src/tuning_plots.cpp
     src/tuning_spec.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/default_tuning.cpp

@@ -148,7 +148,7 @@ struct Curve {
 // improvement) and each search's total: the job's best cost against its simulations, with
 // the searches laid end to end in the order of their index. They run side by side, so the
 // x axis is the work done, not wall time; it ends at the job's total, whatever the pipeline.
-Curve job_curve(const TuningJobResult& job) {
+Curve job_curve(const TuningSummary& job) {
   std::map<std::size_t, double> offset;
   double sum = 0;
   for (const auto& [search, n] : job.search_simulations) {
@@ -777,14 +777,17 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
       ComparisonRun run;
       run.row = i;
       run.seed = static_cast<std::uint64_t>(k);
-      run.values = figure_values(r.holdout_cost, r.holdout_runs, channels);
-      run.training_cost = r.training_cost;
-      run.simulations = r.simulations;
+      const TuningSummary& summary = r.summary;
+      const double holdout = summary.cost.holdout;
+      run.values =
+          figure_values(std::isfinite(holdout) ? holdout : kNaN, summary.holdout_runs, channels);
+      run.training_cost = summary.cost.training;
+      run.simulations = summary.simulations;
       run.folder = rel.generic_string();
-      tuned_values[i].push_back(r.tuned_values);
+      tuned_values[i].push_back(summary.tuned_values());
       run_index[i].push_back(rep.runs.size());
       rep.runs.push_back(std::move(run));
-      curves.emplace_back(i, job_curve(r));
+      curves.emplace_back(i, job_curve(r.summary));
       ++done;
       if (options.progress) options.progress(spec.variants[i].name, k, done, total);
     }

@@ -624,7 +624,6 @@ ReproductionSpec load_reproduction_file(const fs::path& path) {
 
 ReproductionResult run_reproduction(const std::vector<ReproductionSpec>& specs,
                                     const ReproductionOptions& options) {
-  using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const fs::path out = options.out_dir;
   prepare_output_folder(out);

@@ -29,10 +29,8 @@
 #include <utility>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
-#include "syntune/tuner/experiment_objective.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
+#include "syntune/tuner/tuning_summary.hpp"
 
 namespace syntune::tuner {
 
@@ -57,35 +55,12 @@ struct TuningJobOptions {
   std::string syntune_version = "0.1.0";
 };
 
-enum class TuningOutcome { completed, interrupted };
-
-/// One improvement of a search's best cost: a row of convergence.csv.
-struct ConvergencePoint {
-  std::size_t search = 0;  ///< the search's index (the global searches, then the polishes)
-  std::string label;       ///< its algorithm, or "polish k"
-  long simulations = 0;    ///< what the search had spent at this point
-  double best_cost = 0.0;
-};
-
 struct TuningJobResult {
   TuningOutcome outcome = TuningOutcome::completed;
-  nlohmann::json summary;        ///< the content of summary.json
-  std::string report;            ///< the printed summary (BriefReport-like)
+  /// Everything the job found, as values; summary.json is summary_json(summary, …).
+  TuningSummary summary;
+  std::string report;            ///< summary.brief_report(): the printed summary
   long resumed_evaluations = 0;  ///< answered from the checkpoint
-
-  // The same results as values, for a program (or a study) that goes on with them: no
-  // caller needs to read back a file the job wrote.
-  std::vector<double> start_values, tuned_values;  ///< physical, one per parameter
-  double training_cost = 0.0, start_training_cost = 0.0;
-  /// On the held-out scenarios; NaN when there are none or the cost is not finite.
-  double holdout_cost = NAN, start_holdout_cost = NAN;
-  long simulations = 0;                    ///< spent by the searches
-  std::vector<ScenarioRun> training_runs;  ///< the tuned values, every scenario in full
-  std::vector<ScenarioRun> holdout_runs;
-  std::vector<ConvergencePoint> convergence;  ///< in the order of convergence.csv
-  /// (search index, simulations it spent), in the order of the index; the start's
-  /// evaluation (stage warm_start in evaluations.csv) belongs to no search.
-  std::vector<std::pair<std::size_t, long>> search_simulations;
 };
 
 /// @throws InputError for a bad resume folder; std::runtime_error for unwritable output.

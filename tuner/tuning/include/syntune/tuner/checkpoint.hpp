@@ -1,0 +1,59 @@
+#pragma once
+// A tuning job's checkpoint: every objective call the job has computed, so that a resumed
+// job answers those calls from memory and follows the same path as the uninterrupted one
+// (the objective is a pure function of (z, prune bound)).
+//
+//   checkpoint.json  {"syntune_checkpoint": 1, "job": {what must match to resume},
+//                     "evaluations": [[z, prune_above | null, cost, status, simulations]]}
+#include <atomic>
+#include <filesystem>
+#include <mutex>
+#include <span>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "syntune/optimisers/objective.hpp"
+
+namespace syntune::tuner {
+
+/// The objective the optimisers see in a tuning job: answers calls computed before (a
+/// checkpoint) from its cache, and records every call it computes, for the next
+/// checkpoint. Thread-safe like the objective it wraps.
+class RecordingObjective final : public ForwardingObjective {
+ public:
+  struct Entry {
+    std::vector<double> z;
+    double prune_above;
+    Evaluation evaluation;
+  };
+
+  RecordingObjective(const Objective& inner, const std::vector<Entry>& cached);
+  Evaluation evaluate(std::span<const double> z, double prune_above) const override;
+  /// Every entry so far: the cached ones, then those computed, in the order computed.
+  std::vector<Entry> snapshot() const;
+  /// Calls answered from the cache.
+  long replayed() const { return replayed_.load(); }
+
+ private:
+  std::unordered_map<std::string, Evaluation> cache_;  // read-only once built
+  mutable std::mutex mutex_;
+  mutable std::vector<Entry> entries_;
+  mutable std::atomic<long> replayed_{0};
+};
+
+/// The checkpoint document of `job` (the settings a resume must match) and its entries.
+nlohmann::json checkpoint_json(const nlohmann::json& job,
+                               const std::vector<RecordingObjective::Entry>& entries);
+
+/// The entries of dir/checkpoint.json, written by the same `job` for points of
+/// `dimension` coordinates.
+/// @throws InputError naming the file when it is missing, not a checkpoint, written by
+/// another job, or malformed.
+std::vector<RecordingObjective::Entry> read_checkpoint(const std::filesystem::path& dir,
+                                                       const nlohmann::json& job,
+                                                       std::size_t dimension);
+
+}  // namespace syntune::tuner

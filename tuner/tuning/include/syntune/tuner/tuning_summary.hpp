@@ -1,0 +1,127 @@
+#pragma once
+// What a tuning job found, as values (the model is Ceres' Solver::Summary): the searches
+// as they ended, the start and tuned values, the costs on the training and held-out
+// scenarios with every scenario run in full, the counts, the timing and the convergence
+// log. A program that goes on with a job's result reads it here, never from a file; the
+// job's files are written from it at the edge:
+//
+//   summary.json     summary_json(summary, nominal)
+//   printed summary  summary.brief_report()  (`syntune tune`'s output)
+//
+// full_report() adds the per-scenario costs and each channel's RMSE, start against tuned.
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "syntune/optimisers/nlopt_search.hpp"
+#include "syntune/tuner/experiment_objective.hpp"
+#include "syntune/tuner/parameter_space.hpp"
+
+namespace syntune::tuner {
+
+enum class TuningOutcome { completed, interrupted };
+const char* to_string(TuningOutcome outcome);
+
+/// One search of the job as it ended: a global search (a racer or the continuation of
+/// the race's winner), a polish, or the single search of the "single" pipeline.
+struct StageSummary {
+  std::string stage;  ///< "global", "polish" or "single"
+  std::size_t search = 0;
+  std::string algorithm;
+  double best_cost = INFINITY;  ///< +inf when it evaluated nothing
+  std::int64_t evaluations = 0;
+  std::int64_t simulations = 0;
+  StatusCounts status_counts;
+  std::string stop_reason;
+  /// A polish: the candidate it started from (a search index, or the warm start) and
+  /// that candidate's cost.
+  bool polish_from_warm_start = false;
+  std::size_t polish_from_search = 0;
+  double polish_from_cost = NAN;
+};
+
+/// One tuned parameter: its path, range and scale, the start and the tuned value
+/// (physical units).
+struct TunedValue {
+  std::string path;
+  double start = 0.0, tuned = 0.0;
+  double min = 0.0, max = 0.0;
+  ParameterScale scale = ParameterScale::linear;
+};
+
+/// The aggregate costs (cost.hpp) of the start and the tuned values, every scenario run
+/// in full; NaN on the held-out set when the job has none or the cost is not finite.
+struct TuningCosts {
+  double training = 0.0, start_training = 0.0;
+  double holdout = NAN, start_holdout = NAN;
+  double search_best = INFINITY;  ///< the searches' best (pruned values are bounds)
+};
+
+/// One improvement of a search's best cost: a row of convergence.csv.
+struct ConvergencePoint {
+  std::size_t search = 0;  ///< the search's index (the global searches, then the polishes)
+  std::string label;       ///< its algorithm, or "polish k"
+  long simulations = 0;    ///< what the search had spent at this point
+  double best_cost = 0.0;
+};
+
+struct TuningSummary {
+  std::string name;
+  TuningOutcome outcome = TuningOutcome::completed;
+  std::size_t training_scenarios = 0, holdout_scenarios = 0;
+  long budget = 0;
+  int threads = 0;
+
+  std::vector<StageSummary> stages;
+  std::vector<TunedValue> parameters;
+  TuningCosts cost;
+  /// Every scenario in full (no pruning), tuned and start values.
+  std::vector<ScenarioRun> training_runs, holdout_runs;
+  std::vector<ScenarioRun> start_training_runs, start_holdout_runs;
+
+  std::int64_t evaluations = 0;  ///< rows of evaluations.csv
+  std::int64_t simulations = 0;  ///< what the budget counts
+  std::int64_t pruned = 0, diverged = 0, failed = 0;
+  long replayed_from_checkpoint = 0;
+  double search_seconds = 0.0, seconds = 0.0;  ///< wall time of the searches, of the job
+
+  std::vector<ConvergencePoint> convergence;  ///< in the order of convergence.csv
+  /// (search index, simulations it spent), in the order of the index; the start's
+  /// evaluation (stage warm_start in evaluations.csv) belongs to no search.
+  std::vector<std::pair<std::size_t, long>> search_simulations;
+  std::vector<std::string> plots;  ///< the PNGs written, or why they were skipped
+
+  std::vector<double> start_values() const;
+  std::vector<double> tuned_values() const;
+
+  /// The printed summary: the searches' table, the costs, the counts, the parameters.
+  std::string brief_report() const;
+  /// brief_report() and, per scenario, its cost and each channel's RMSE(e), start and
+  /// tuned.
+  std::string full_report() const;
+};
+
+/// summary.json: the summary with `nominal` (the nominal run as metrics.json writes its
+/// status, end time and channels).
+nlohmann::json summary_json(const TuningSummary& summary, const nlohmann::json& nominal);
+
+/// The "scenarios" entries of summary.json and gains.json: name, set, weight, cost, status,
+/// end time, reason and every channel's metrics (non-finite NMSE and no convergence time
+/// as null).
+nlohmann::json scenario_runs_json(const std::vector<ScenarioRun>& runs, const std::string& set);
+
+/// The "stages" entries of summary.json and gains.json.
+nlohmann::json stages_json(const std::vector<StageSummary>& stages);
+
+/// The "parameters" entries: path, value (tuned), start, min, max, scale.
+nlohmann::json parameters_json(const std::vector<TunedValue>& parameters);
+
+/// The "cost" object: training, holdout, start_training, start_holdout, search_best
+/// (non-finite values as null, training and start_training as they are).
+nlohmann::json costs_json(const TuningCosts& cost);
+
+}  // namespace syntune::tuner

@@ -1,0 +1,221 @@
+#include "syntune/tuner/tuning_summary.hpp"
+
+#include <algorithm>
+#include <iomanip>
+#include <sstream>
+
+namespace syntune::tuner {
+
+using nlohmann::json;
+
+namespace {
+
+std::string short_number(double v) {
+  std::ostringstream os;
+  os << std::setprecision(6) << v;
+  return os.str();
+}
+
+json finite_or_null(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
+}
+
+json metrics_json(const SimulationResult& r) {
+  json channels = json::array();
+  for (const ChannelMetrics& m : r.channels) {
+    channels.push_back(
+        {{"rmse_e", m.rmse_e},
+         {"rmse_de", m.rmse_de},
+         {"nmse_percent", std::isfinite(m.nmse_percent) ? json(m.nmse_percent) : json(nullptr)},
+         {"iae", m.iae},
+         {"itae", m.itae},
+         {"effort", m.effort},
+         {"total_variation", m.total_variation},
+         {"hf_power_share", m.hf_power_share},
+         {"max_abs_u", m.max_abs_u},
+         {"convergence_time", m.convergence_time ? json(*m.convergence_time) : json(nullptr)}});
+  }
+  return channels;
+}
+
+void stage_table(std::ostream& rep, const std::vector<StageSummary>& stages) {
+  rep << std::left << std::setw(8) << "stage" << std::setw(7) << "search" << std::setw(16)
+      << "algorithm" << std::right << std::setw(13) << "best cost" << std::setw(7) << "evals"
+      << std::setw(7) << "sims" << std::setw(8) << "pruned"
+      << "  stop\n";
+  for (const StageSummary& s : stages) {
+    rep << std::left << std::setw(8) << s.stage << std::setw(7) << s.search << std::setw(16)
+        << s.algorithm << std::right << std::setw(13)
+        << (std::isfinite(s.best_cost) ? short_number(s.best_cost) : std::string("-"))
+        << std::setw(7) << s.evaluations << std::setw(7) << s.simulations << std::setw(8)
+        << s.status_counts.pruned << "  " << s.stop_reason << "\n";
+  }
+}
+
+void parameter_table(std::ostream& rep, const std::vector<TunedValue>& parameters) {
+  rep << std::left << std::setw(44) << "parameter" << std::right << std::setw(13) << "start"
+      << std::setw(13) << "tuned"
+      << "  range\n";
+  for (const TunedValue& p : parameters) {
+    rep << std::left << std::setw(44) << p.path << std::right << std::setw(13)
+        << short_number(p.start) << std::setw(13) << short_number(p.tuned) << "  ["
+        << short_number(p.min) << ", " << short_number(p.max) << "] " << to_string(p.scale) << "\n";
+  }
+}
+
+void scenario_table(std::ostream& rep, const char* set, const std::vector<ScenarioRun>& start,
+                    const std::vector<ScenarioRun>& tuned) {
+  for (std::size_t s = 0; s < tuned.size() && s < start.size(); ++s) {
+    rep << set << " scenario " << tuned[s].name << ": cost " << short_number(start[s].cost)
+        << " (start) -> " << short_number(tuned[s].cost) << " (tuned), "
+        << to_string(tuned[s].result.status);
+    for (std::size_t c = 0; c < tuned[s].result.channels.size(); ++c) {
+      const double before =
+          c < start[s].result.channels.size() ? start[s].result.channels[c].rmse_e : NAN;
+      rep << "; RMSE e[" << c + 1 << "] " << short_number(before) << " -> "
+          << short_number(tuned[s].result.channels[c].rmse_e);
+    }
+    rep << "\n";
+  }
+}
+
+}  // namespace
+
+const char* to_string(TuningOutcome outcome) {
+  return outcome == TuningOutcome::interrupted ? "interrupted" : "completed";
+}
+
+std::vector<double> TuningSummary::start_values() const {
+  std::vector<double> v;
+  for (const TunedValue& p : parameters) v.push_back(p.start);
+  return v;
+}
+
+std::vector<double> TuningSummary::tuned_values() const {
+  std::vector<double> v;
+  for (const TunedValue& p : parameters) v.push_back(p.tuned);
+  return v;
+}
+
+std::string TuningSummary::brief_report() const {
+  std::ostringstream rep;
+  rep << "syntune tune: " << name << ": " << parameters.size() << " parameters, "
+      << training_scenarios << " training and " << holdout_scenarios
+      << " held-out scenario(s), budget " << budget << " simulations, " << threads
+      << " thread(s)\n";
+  stage_table(rep, stages);
+  rep << "cost on the training scenarios: " << short_number(cost.start_training) << " (start) -> "
+      << short_number(cost.training) << " (tuned)\n";
+  if (holdout_scenarios > 0) {
+    rep << "cost on the held-out scenarios: " << short_number(cost.start_holdout) << " (start) -> "
+        << short_number(cost.holdout) << " (tuned)\n";
+  }
+  rep << evaluations << " evaluations, " << simulations << " simulations in "
+      << short_number(search_seconds) << " s ("
+      << short_number(static_cast<double>(simulations) / search_seconds)
+      << " simulations/s); pruned " << pruned << ", diverged " << diverged << ", failed " << failed;
+  if (replayed_from_checkpoint > 0)
+    rep << "; " << replayed_from_checkpoint << " from the checkpoint";
+  rep << (outcome == TuningOutcome::interrupted ? "; INTERRUPTED: best so far" : "") << "\n";
+  parameter_table(rep, parameters);
+  for (const std::string& m : plots) rep << "plot " << m << "\n";
+  return rep.str();
+}
+
+std::string TuningSummary::full_report() const {
+  std::ostringstream rep;
+  rep << brief_report();
+  scenario_table(rep, "training", start_training_runs, training_runs);
+  scenario_table(rep, "held-out", start_holdout_runs, holdout_runs);
+  return rep.str();
+}
+
+json scenario_runs_json(const std::vector<ScenarioRun>& runs, const std::string& set) {
+  json out = json::array();
+  for (const ScenarioRun& r : runs) {
+    out.push_back({{"name", r.name},
+                   {"set", set},
+                   {"weight", r.weight},
+                   {"cost", r.cost},
+                   {"status", to_string(r.result.status)},
+                   {"end_time", r.result.end_time},
+                   {"reason", r.result.reason},
+                   {"metrics", metrics_json(r.result)}});
+  }
+  return out;
+}
+
+json stages_json(const std::vector<StageSummary>& stages) {
+  json out = json::array();
+  for (const StageSummary& s : stages) {
+    json j = {{"stage", s.stage},
+              {"search", s.search},
+              {"algorithm", s.algorithm},
+              {"best_cost", finite_or_null(s.best_cost)},
+              {"evaluations", s.evaluations},
+              {"simulations", s.simulations},
+              {"stop_reason", s.stop_reason},
+              {"status_counts",
+               {{"ok", s.status_counts.ok},
+                {"diverged", s.status_counts.diverged},
+                {"pruned", s.status_counts.pruned},
+                {"failed", s.status_counts.failed}}}};
+    if (s.stage == "polish") {
+      j["from_search"] = s.polish_from_warm_start ? json("warm start") : json(s.polish_from_search);
+      j["from_cost"] = s.polish_from_cost;
+    }
+    out.push_back(std::move(j));
+  }
+  return out;
+}
+
+json parameters_json(const std::vector<TunedValue>& parameters) {
+  json out = json::array();
+  for (const TunedValue& p : parameters) {
+    out.push_back({{"path", p.path},
+                   {"value", p.tuned},
+                   {"start", p.start},
+                   {"min", p.min},
+                   {"max", p.max},
+                   {"scale", to_string(p.scale)}});
+  }
+  return out;
+}
+
+json costs_json(const TuningCosts& cost) {
+  return {{"training", cost.training},
+          {"holdout", finite_or_null(cost.holdout)},
+          {"start_training", cost.start_training},
+          {"start_holdout", finite_or_null(cost.start_holdout)},
+          {"search_best", finite_or_null(cost.search_best)}};
+}
+
+json summary_json(const TuningSummary& s, const json& nominal) {
+  json scenarios = scenario_runs_json(s.training_runs, "training");
+  for (const json& h : scenario_runs_json(s.holdout_runs, "holdout")) scenarios.push_back(h);
+  json start_scenarios = scenario_runs_json(s.start_training_runs, "training");
+  for (const json& h : scenario_runs_json(s.start_holdout_runs, "holdout"))
+    start_scenarios.push_back(h);
+  return {{"syntune_tuning_summary", 1},
+          {"name", s.name},
+          {"outcome", to_string(s.outcome)},
+          {"stages", stages_json(s.stages)},
+          {"cost", costs_json(s.cost)},
+          {"parameters", parameters_json(s.parameters)},
+          {"scenarios", scenarios},
+          {"start_scenarios", start_scenarios},
+          {"evaluations", s.evaluations},
+          {"simulations", s.simulations},
+          {"pruned", s.pruned},
+          {"diverged", s.diverged},
+          {"failed", s.failed},
+          {"replayed_from_checkpoint", s.replayed_from_checkpoint},
+          {"threads", s.threads},
+          {"search_seconds", s.search_seconds},
+          {"seconds", s.seconds},
+          {"simulations_per_second",
+           static_cast<double>(s.simulations) / std::max(s.search_seconds, 1e-9)},
+          {"nominal", nominal}};
+}
+
+}  // namespace syntune::tuner
