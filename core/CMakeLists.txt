@@ -6,6 +6,7 @@ syntune_add_library(syntune_core core
     src/design_checks.cpp
     src/disturbance.cpp
     src/fintsc_nth.cpp
+    src/fuzzy_mu.cpp
     src/errors.cpp
     src/fuzzy/fuzzy_system.cpp
     src/fuzzy/membership.cpp

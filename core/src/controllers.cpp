@@ -6,6 +6,7 @@
 
 #include "syntune/core/controllers/controller.hpp"
 #include "syntune/core/controllers/fintsc.hpp"
+#include "syntune/core/controllers/fintsc_nth.hpp"
 #include "syntune/core/controllers/mu_schedule.hpp"
 #include "syntune/core/controllers/ntsmc.hpp"
 #include "syntune/core/controllers/synergetic.hpp"
@@ -46,6 +47,12 @@ std::span<const std::string_view> Fintsc::signal_names() const {
   static constexpr std::array<std::string_view, 6> names = {"S",  "Sdot",          "psi",
                                                             "mu", "psidot_target", "guard"};
   return names;
+}
+
+std::optional<DesignPolynomials> Fintsc::design_polynomials() const {
+  FintscNGains g;
+  g.c = {gains_.c1, gains_.c2};
+  return syntune::design_polynomials(g);
 }
 
 void Fintsc::check_order(int n) const {

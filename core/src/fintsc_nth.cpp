@@ -75,6 +75,10 @@ std::span<const std::string_view> FintscN::signal_names() const {
   return names;
 }
 
+std::optional<DesignPolynomials> FintscN::design_polynomials() const {
+  return syntune::design_polynomials(gains_);
+}
+
 void FintscN::check_order(int n) const {
   if (n != gains_.order()) {
     throw InputError("fintsc has " + std::to_string(gains_.order()) +

@@ -24,6 +24,10 @@ const char* to_string(RunStatus status) {
   return "?";
 }
 
+long Scenario::sample_count() const {
+  return std::max<long>(1, std::lround(std::ceil(horizon / Ts - 1e-9)));
+}
+
 void Scenario::validate(const Plant& plant, const std::string& context) const {
   require_in(horizon, Range::positive(), context, "horizon");
   require_in(Ts, Range::positive(), context, "Ts");
@@ -118,6 +122,26 @@ class Run {
     std::array<std::array<double, kMaxOrder + 1>, kMaxChannels> yd{};
     std::array<std::array<double, kMaxLawSignals>, kMaxChannels> signals{};
   };
+  // A residual entry of every sample: weight, channel, kind (0 e, 1 ė, 2 u, 3 Δu).
+  struct ResidualTerm {
+    double weight;
+    int channel, kind;
+  };
+
+  // The residual entries RunOptions::residuals asks for. @throws InputError for a weight
+  // vector of the wrong size.
+  std::vector<ResidualTerm> make_residual_terms() const;
+  // Appends sample k's residual entries; u_previous holds the last sample's u (Δu).
+  void record_residuals(const std::vector<ResidualTerm>& terms, const ControlOutput& out, long k,
+                        std::array<double, kMaxChannels>& u_previous,
+                        SimulationResult& result) const;
+  // Integrates the plant (and, in continuous mode, the law states) from t to t_next under
+  // the sample's control output, then enforces the plant's constraints. False when the
+  // adaptive integrator failed (the run has diverged).
+  bool advance_sample(StateVector& X, StateVector& z, const std::array<double, kMaxStates>& zdot,
+                      const ControlOutput& out, double t, double t_next, ControlOutput& stage_out,
+                      std::array<LawEvents, kMaxChannels>& scratch_events, StateVector& x_buffer,
+                      SimulationResult& result);
 
   // Controller at time t on measured state xm and controller states z.
   void control(double t, const StateVector& xm, const double* z, double* zdot, ControlOutput& out,
@@ -280,7 +304,7 @@ void Run::log_sample(double t, const StateVector& x, const ControlOutput& out, T
 SimulationResult Run::execute() {
   SimulationResult result;
   const double Ts = sc_.Ts;
-  const long N = std::max<long>(1, std::lround(std::ceil(sc_.horizon / Ts - 1e-9)));
+  const long N = sc_.sample_count();
   const bool continuous = sc_.mode == ControlMode::continuous;
 
   std::vector<ChannelMetricsAccumulator> metrics(m_, ChannelMetricsAccumulator(opt_.metrics, Ts));
@@ -289,25 +313,8 @@ SimulationResult Run::execute() {
   result.plant_events.assign(plant_.event_names().size(), 0);
   std::array<LawEvents, kMaxChannels> events{}, scratch_events{};
   result.horizon_samples = N;
-  // residual entries per sample: (weight, channel, kind) with kind 0 e, 1 ė, 2 u, 3 Δu
-  struct ResidualTerm {
-    double weight;
-    int channel, kind;
-  };
-  std::vector<ResidualTerm> residual_terms;
-  if (opt_.residuals.enabled()) {
-    const std::vector<double>* w[4] = {&opt_.residuals.e, &opt_.residuals.de, &opt_.residuals.u,
-                                       &opt_.residuals.du};
-    for (int q = 0; q < 4; ++q) {
-      if (!w[q]->empty() && static_cast<int>(w[q]->size()) != m_) {
-        throw InputError("RunOptions::residuals: a weight vector needs one weight per channel");
-      }
-    }
-    for (int j = 0; j < m_; ++j)
-      for (int q = 0; q < 4; ++q)
-        if (!w[q]->empty() && (*w[q])[j] != 0.0) residual_terms.push_back({(*w[q])[j], j, q});
-    result.residuals.reserve(static_cast<std::size_t>(N) * residual_terms.size());
-  }
+  const std::vector<ResidualTerm> residual_terms = make_residual_terms();
+  result.residuals.reserve(static_cast<std::size_t>(N) * residual_terms.size());
   std::array<double, kMaxChannels> u_previous{};
   std::vector<PartialSums> partial(opt_.stop_when ? m_ : 0);
   if (opt_.record_trace) {
@@ -353,19 +360,7 @@ SimulationResult Run::execute() {
       result.saturated_samples[j] += out.saturated[j];
     }
     if (opt_.record_trace && k % opt_.trace_every == 0) log_sample(t, x, out, result.trace);
-    if (!residual_terms.empty()) {
-      if (k == 0)
-        for (int j = 0; j < m_; ++j) u_previous[j] = out.u[j];
-      for (const ResidualTerm& r : residual_terms) {
-        const int j = r.channel;
-        const double v = r.kind == 0   ? out.e[j][0]
-                         : r.kind == 1 ? out.e[j][1]
-                         : r.kind == 2 ? out.u[j]
-                                       : out.u[j] - u_previous[j];
-        result.residuals.push_back(r.weight * v);
-      }
-      for (int j = 0; j < m_; ++j) u_previous[j] = out.u[j];
-    }
+    if (!residual_terms.empty()) record_residuals(residual_terms, out, k, u_previous, result);
     result.samples = k + 1;
     if (opt_.stop_when && (k + 1) % opt_.stop_check_every == 0 && k + 1 < N) {
       for (int j = 0; j < m_; ++j) partial[j] = metrics[j].partial();
@@ -377,51 +372,8 @@ SimulationResult Run::execute() {
       }
     }
 
-    bool advanced = false;
-    if (continuous) {
-      auto f = [&](double tau, const StateVector& Xs, StateVector& Xd) {
-        const StateVector xs = Xs.head(nx_);
-        std::array<double, kMaxStates> zd{};
-        control(tau, measured(xs), Xs.data() + nx_, zd.data(), stage_out, scratch_events);
-        disturbance_at(tau);
-        StateVector xd(nx_);
-        plant_.dynamics(tau, xs, stage_out.u, d_, xd);
-        Xd.resize(Xs.size());
-        Xd.head(nx_) = xd;
-        for (int i = 0; i < nz_; ++i) Xd[nx_ + i] = zd[i];
-      };
-      advanced = advance(f, X, t, t_next, result);
-    } else {
-      u_held_ = out.u;
-      auto f = [&](double tau, const StateVector& xs, StateVector& xd) {
-        disturbance_at(tau);
-        xd.resize(nx_);
-        plant_.dynamics(tau, xs, u_held_, d_, xd);
-      };
-      advanced = advance(f, X, t, t_next, result);
-      for (int i = 0; i < nz_; ++i) z[i] += Ts * zdot[i];
-    }
-    if (!advanced) {
-      const DormandPrinceFailure why = result.integrator_steps.failure;
-      diverge(result, t_next,
-              why == DormandPrinceFailure::max_steps
-                  ? "the adaptive integrator reached max_steps = " +
-                        std::to_string(sc_.integrator.dormand_prince.max_steps) +
-                        " in one sample interval (scenario.integrator.max_steps)"
-              : why == DormandPrinceFailure::non_finite_error
-                  ? std::string("the adaptive integrator's error estimate is not finite")
-                  : std::string("the adaptive integrator's step size collapsed below 1e-14 Ts"));
+    if (!advance_sample(X, z, zdot, out, t, t_next, stage_out, scratch_events, x_buffer, result))
       break;
-    }
-    if (!result.plant_events.empty()) {
-      if (continuous) {
-        x_buffer = X.head(nx_);
-        plant_.enforce_constraints(x_buffer, result.plant_events.data());
-        X.head(nx_) = x_buffer;
-      } else {
-        plant_.enforce_constraints(X, result.plant_events.data());
-      }
-    }
     if (!state_ok(X.data(), t_next, result)) break;
   }
 
@@ -435,6 +387,93 @@ SimulationResult Run::execute() {
                             opt_.residuals.fill);
   }
   return result;
+}
+
+std::vector<Run::ResidualTerm> Run::make_residual_terms() const {
+  std::vector<ResidualTerm> terms;
+  if (!opt_.residuals.enabled()) return terms;
+  const std::vector<double>* w[4] = {&opt_.residuals.e, &opt_.residuals.de, &opt_.residuals.u,
+                                     &opt_.residuals.du};
+  for (int q = 0; q < 4; ++q) {
+    if (!w[q]->empty() && static_cast<int>(w[q]->size()) != m_) {
+      throw InputError("RunOptions::residuals: a weight vector needs one weight per channel");
+    }
+  }
+  for (int j = 0; j < m_; ++j)
+    for (int q = 0; q < 4; ++q)
+      if (!w[q]->empty() && (*w[q])[j] != 0.0) terms.push_back({(*w[q])[j], j, q});
+  return terms;
+}
+
+void Run::record_residuals(const std::vector<ResidualTerm>& terms, const ControlOutput& out, long k,
+                           std::array<double, kMaxChannels>& u_previous,
+                           SimulationResult& result) const {
+  if (k == 0)
+    for (int j = 0; j < m_; ++j) u_previous[j] = out.u[j];
+  for (const ResidualTerm& r : terms) {
+    const int j = r.channel;
+    const double v = r.kind == 0   ? out.e[j][0]
+                     : r.kind == 1 ? out.e[j][1]
+                     : r.kind == 2 ? out.u[j]
+                                   : out.u[j] - u_previous[j];
+    result.residuals.push_back(r.weight * v);
+  }
+  for (int j = 0; j < m_; ++j) u_previous[j] = out.u[j];
+}
+
+bool Run::advance_sample(StateVector& X, StateVector& z, const std::array<double, kMaxStates>& zdot,
+                         const ControlOutput& out, double t, double t_next,
+                         ControlOutput& stage_out,
+                         std::array<LawEvents, kMaxChannels>& scratch_events, StateVector& x_buffer,
+                         SimulationResult& result) {
+  const bool continuous = sc_.mode == ControlMode::continuous;
+  const double Ts = sc_.Ts;
+  bool advanced = false;
+  if (continuous) {
+    auto f = [&](double tau, const StateVector& Xs, StateVector& Xd) {
+      const StateVector xs = Xs.head(nx_);
+      std::array<double, kMaxStates> zd{};
+      control(tau, measured(xs), Xs.data() + nx_, zd.data(), stage_out, scratch_events);
+      disturbance_at(tau);
+      StateVector xd(nx_);
+      plant_.dynamics(tau, xs, stage_out.u, d_, xd);
+      Xd.resize(Xs.size());
+      Xd.head(nx_) = xd;
+      for (int i = 0; i < nz_; ++i) Xd[nx_ + i] = zd[i];
+    };
+    advanced = advance(f, X, t, t_next, result);
+  } else {
+    u_held_ = out.u;
+    auto f = [&](double tau, const StateVector& xs, StateVector& xd) {
+      disturbance_at(tau);
+      xd.resize(nx_);
+      plant_.dynamics(tau, xs, u_held_, d_, xd);
+    };
+    advanced = advance(f, X, t, t_next, result);
+    for (int i = 0; i < nz_; ++i) z[i] += Ts * zdot[i];
+  }
+  if (!advanced) {
+    const DormandPrinceFailure why = result.integrator_steps.failure;
+    diverge(result, t_next,
+            why == DormandPrinceFailure::max_steps
+                ? "the adaptive integrator reached max_steps = " +
+                      std::to_string(sc_.integrator.dormand_prince.max_steps) +
+                      " in one sample interval (scenario.integrator.max_steps)"
+            : why == DormandPrinceFailure::non_finite_error
+                ? std::string("the adaptive integrator's error estimate is not finite")
+                : std::string("the adaptive integrator's step size collapsed below 1e-14 Ts"));
+    return false;
+  }
+  if (!result.plant_events.empty()) {
+    if (continuous) {
+      x_buffer = X.head(nx_);
+      plant_.enforce_constraints(x_buffer, result.plant_events.data());
+      X.head(nx_) = x_buffer;
+    } else {
+      plant_.enforce_constraints(X, result.plant_events.data());
+    }
+  }
+  return true;
 }
 
 }  // namespace

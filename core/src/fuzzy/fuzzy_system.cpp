@@ -4,7 +4,6 @@
 #include <cmath>
 #include <numeric>
 
-#include "syntune/core/controllers/fuzzy_mu.hpp"
 #include "syntune/core/errors.hpp"
 #include "syntune/core/validation.hpp"
 
@@ -230,14 +229,6 @@ FuzzyEvaluation Type1FuzzySystem::evaluate_detail(double input1, double input2) 
   ev.output = ev.fallback ? rules_.fallback : a / b;
   ev.reduced = {ev.output, ev.output, !ev.fallback};
   return ev;
-}
-
-// ---------------------------------------------------------------- µ schedule
-FuzzyMu::FuzzyMu(std::shared_ptr<const FuzzySystem> system) : system_(std::move(system)) {
-  if (!system_) throw InputError("mu: a fuzzy system is required");
-  if (!(system_->output_min() > 0.0)) {
-    throw InputError("mu: every consequent and the fallback must be > 0 (mu must stay positive)");
-  }
 }
 
 }  // namespace syntune

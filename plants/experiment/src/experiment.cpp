@@ -64,142 +64,171 @@ std::vector<std::shared_ptr<const MuSchedule>> load_mu(JsonObject& controller, i
 
 }  // namespace
 
-std::shared_ptr<const Controller> load_controller(JsonObject& c, const std::vector<int>& orders) {
+namespace {
+
+// The FINTSC coefficients c of every channel: one array for every channel, an array of
+// arrays per channel, or keys c1..cn; absent, the paper's (the arm, n = 2; the actuator,
+// n = 3).
+std::vector<std::vector<double>> load_fintsc_coefficients(JsonObject& c,
+                                                          const std::vector<int>& orders) {
   const int m = static_cast<int>(orders.size());
   const std::size_t n = orders.size();
   const int max_order = *std::max_element(orders.begin(), orders.end());
+  std::vector<std::vector<double>> cs(n);
+  if (const json* cv = c.get("c")) {
+    const bool nested = cv->is_array() && !cv->empty() && (*cv)[0].is_array();
+    for (int j = 0; j < m; ++j) {
+      const json& row = nested ? (cv->size() == n ? (*cv)[j] : json()) : *cv;
+      if (!row.is_array() || row.size() != static_cast<std::size_t>(orders[j])) {
+        throw InputError(
+            c.where("c") + ": expected " + std::to_string(orders[j]) + " coefficients c1..cn" +
+            (m > 1 ? " for channel " + std::to_string(j + 1) : "") + " (or one array per channel)");
+      }
+      for (const json& v : row) {
+        if (!v.is_number()) throw InputError(c.where("c") + ": expected numbers");
+        cs[j].push_back(v.get<double>());
+      }
+    }
+  } else {
+    // absent: the paper's coefficients for the arm (n = 2) and the actuator (n = 3)
+    for (int i = 1; i <= max_order; ++i) {
+      const std::string key = "c" + std::to_string(i);
+      const bool has = c.has(key);
+      const auto v = c.optional_numbers(key, n);
+      json resolved = json::array();
+      for (int j = 0; j < m; ++j) {
+        if (i > orders[j]) {
+          resolved.push_back(0.0);
+          continue;
+        }
+        const std::vector<double> paper = FintscNGains::paper_coefficients(orders[j]);
+        if (!has && paper.empty()) {
+          throw InputError(c.where() + ": give c (or c1..c" + std::to_string(orders[j]) +
+                           ") for relative degree " + std::to_string(orders[j]));
+        }
+        cs[j].push_back(has ? (*v)[j] : paper[i - 1]);
+        resolved.push_back(cs[j].back());
+      }
+      if (!has) {
+        const bool uniform = std::all_of(resolved.begin(), resolved.end(),
+                                         [&](const json& x) { return x == resolved[0]; });
+        c.record(key, uniform ? resolved[0] : resolved);
+      }
+    }
+  }
+  return cs;
+}
+
+std::vector<std::shared_ptr<const ChannelLaw>> load_fintsc_laws(JsonObject& c,
+                                                                const std::vector<int>& orders) {
+  const int m = static_cast<int>(orders.size());
+  const std::size_t n = orders.size();
+  const int max_order = *std::max_element(orders.begin(), orders.end());
+  const FintscNGains d;
+  const bool c_keys = !c.has("c");  // c1..cn: errors name those keys, not c[i]
+  const std::vector<std::vector<double>> cs = load_fintsc_coefficients(c, orders);
+  const auto a1 = c.numbers("alpha1", n, max_order == 2 ? 1.1064 : d.alpha1);
+  const auto nr = c.numbers("nu_over_rho", n, d.nu_over_rho);
+  const auto eta_d = c.numbers("eta_d", n, d.eta_d);
+  const auto eps = c.numbers("epsilon_s", n, d.epsilon_s);
+  const auto eps_g = c.numbers("epsilon_g", n, d.epsilon_g);
+  const std::string form_name = c.choice("surface", "exact", {"exact", "paper", "nonsingular"});
+  const SurfaceForm form = form_name == "exact"   ? SurfaceForm::exact
+                           : form_name == "paper" ? SurfaceForm::paper
+                                                  : SurfaceForm::nonsingular;
+  const auto mu = load_mu(c, m);
+  c.finish();
+  return for_each_channel(m, [&](int j) -> std::shared_ptr<const ChannelLaw> {
+    FintscNGains g{cs[j], a1[j], nr[j], eta_d[j], eps[j], eps_g[j], form};
+    if (c_keys) {  // the ranges of FintscNGains::validate: c1..c(n-1) >= 0, cn > 0
+      for (int i = 0; i < orders[j]; ++i) {
+        require_in(cs[j][i], i + 1 < orders[j] ? Range::non_negative() : Range::positive(),
+                   c.where(), "c" + std::to_string(i + 1));
+      }
+    }
+    g.validate(c.where());
+    // n = 2, exact or nonsingular: eq. (7) itself (fintsc.hpp), identical and cheaper
+    if (orders[j] == 2 && form != SurfaceForm::paper) {
+      FintscGains g2{cs[j][0], cs[j][1], a1[j], nr[j], eta_d[j], eps[j]};
+      return std::make_shared<Fintsc>(g2, mu[j]);
+    }
+    return std::make_shared<FintscN>(g, mu[j]);
+  });
+}
+
+std::vector<std::shared_ptr<const ChannelLaw>> load_ntsmc_laws(JsonObject& c,
+                                                               const std::vector<int>& orders) {
+  const int m = static_cast<int>(orders.size());
+  const std::size_t n = orders.size();
   const bool any_second = std::count(orders.begin(), orders.end(), 2) > 0;
+  const NtsmcGains d;
+  const bool any_third = std::count(orders.begin(), orders.end(), 3) > 0;
+  // second order: beta, p_over_q; third order: beta2, p2_over_q2, beta3, p3_over_q3
+  std::vector<double> beta(n, d.beta), pq(n, d.p_over_q), beta3(n, d.beta3), pq3(n, d.p3_over_q3),
+      eps(n, d.epsilon);
+  if (any_second) {
+    beta = c.numbers("beta", n, d.beta);
+    pq = c.numbers("p_over_q", n, d.p_over_q);
+  }
+  std::vector<double> beta2 = beta, pq2 = pq;
+  if (any_third) {
+    beta2 = c.numbers("beta2", n, NtsmcGains::default_beta2);
+    pq2 = c.numbers("p2_over_q2", n, NtsmcGains::default_p2_over_q2);
+    beta3 = c.numbers("beta3", n, d.beta3);
+    pq3 = c.numbers("p3_over_q3", n, d.p3_over_q3);
+    eps = c.numbers("epsilon", n, d.epsilon);
+  }
+  const auto eta = c.numbers("eta", n, d.eta);
+  const auto eta_d = c.numbers("eta_d", n, d.eta_d);
+  const auto phi = c.numbers("phi", n, d.phi);
+  const std::string sw = c.choice("switch", "sign", {"sign", "sat", "tanh"});
+  c.finish();
+  const SwitchFunction f = sw == "sign"  ? SwitchFunction::sign
+                           : sw == "sat" ? SwitchFunction::sat
+                                         : SwitchFunction::tanh;
+  return for_each_channel(m, [&](int j) {
+    const bool third = orders[j] == 3;
+    if (third) {  // they fill NtsmcGains' beta and p_over_q: errors name the file's keys
+      require_in(beta2[j], Range::positive(), c.where(), "beta2");
+      require_in(pq2[j], Range::open(1.0, 2.0), c.where(), "p2_over_q2");
+    }
+    NtsmcGains g{third ? beta2[j] : beta[j],
+                 third ? pq2[j] : pq[j],
+                 eta[j],
+                 eta_d[j],
+                 f,
+                 phi[j],
+                 beta3[j],
+                 pq3[j],
+                 eps[j]};
+    g.validate(c.where());
+    return std::make_shared<Ntsmc>(g, orders[j]);
+  });
+}
+
+std::vector<std::shared_ptr<const ChannelLaw>> load_synergetic_laws(
+    JsonObject& c, const std::vector<int>& orders) {
+  const int m = static_cast<int>(orders.size());
+  const std::size_t n = orders.size();
+  const SynergeticGains d;
+  const auto lambda = c.numbers("lambda", n, d.lambda);
+  const auto T = c.numbers("T", n, d.T);
+  c.finish();
+  return for_each_channel(m, [&](int j) {
+    SynergeticGains g{lambda[j], T[j]};
+    g.validate(c.where());
+    return std::make_shared<Synergetic>(g, orders[j]);
+  });
+}
+
+}  // namespace
+
+std::shared_ptr<const Controller> load_controller(JsonObject& c, const std::vector<int>& orders) {
   auto controller = std::make_shared<Controller>();
   controller->name = c.choice("type", "fintsc", {"fintsc", "ntsmc", "synergetic"});
-  if (controller->name == "fintsc") {
-    const FintscNGains d;
-    // c: one array for every channel, an array of arrays per channel, or keys c1..cn
-    std::vector<std::vector<double>> cs(n);
-    const bool c_keys = !c.has("c");  // c1..cn: errors name those keys, not c[i]
-    if (const json* cv = c.get("c")) {
-      const bool nested = cv->is_array() && !cv->empty() && (*cv)[0].is_array();
-      for (int j = 0; j < m; ++j) {
-        const json& row = nested ? (cv->size() == n ? (*cv)[j] : json()) : *cv;
-        if (!row.is_array() || row.size() != static_cast<std::size_t>(orders[j])) {
-          throw InputError(c.where("c") + ": expected " + std::to_string(orders[j]) +
-                           " coefficients c1..cn" +
-                           (m > 1 ? " for channel " + std::to_string(j + 1) : "") +
-                           " (or one array per channel)");
-        }
-        for (const json& v : row) {
-          if (!v.is_number()) throw InputError(c.where("c") + ": expected numbers");
-          cs[j].push_back(v.get<double>());
-        }
-      }
-    } else {
-      // absent: the paper's coefficients for the arm (n = 2) and the actuator (n = 3)
-      for (int i = 1; i <= max_order; ++i) {
-        const std::string key = "c" + std::to_string(i);
-        const bool has = c.has(key);
-        const auto v = c.optional_numbers(key, n);
-        json resolved = json::array();
-        for (int j = 0; j < m; ++j) {
-          if (i > orders[j]) {
-            resolved.push_back(0.0);
-            continue;
-          }
-          const std::vector<double> paper = FintscNGains::paper_coefficients(orders[j]);
-          if (!has && paper.empty()) {
-            throw InputError(c.where() + ": give c (or c1..c" + std::to_string(orders[j]) +
-                             ") for relative degree " + std::to_string(orders[j]));
-          }
-          cs[j].push_back(has ? (*v)[j] : paper[i - 1]);
-          resolved.push_back(cs[j].back());
-        }
-        if (!has) {
-          const bool uniform = std::all_of(resolved.begin(), resolved.end(),
-                                           [&](const json& x) { return x == resolved[0]; });
-          c.record(key, uniform ? resolved[0] : resolved);
-        }
-      }
-    }
-    const auto a1 = c.numbers("alpha1", n, max_order == 2 ? 1.1064 : d.alpha1);
-    const auto nr = c.numbers("nu_over_rho", n, d.nu_over_rho);
-    const auto eta_d = c.numbers("eta_d", n, d.eta_d);
-    const auto eps = c.numbers("epsilon_s", n, d.epsilon_s);
-    const auto eps_g = c.numbers("epsilon_g", n, d.epsilon_g);
-    const std::string form_name = c.choice("surface", "exact", {"exact", "paper", "nonsingular"});
-    const SurfaceForm form = form_name == "exact"   ? SurfaceForm::exact
-                             : form_name == "paper" ? SurfaceForm::paper
-                                                    : SurfaceForm::nonsingular;
-    const auto mu = load_mu(c, m);
-    c.finish();
-    controller->laws = for_each_channel(m, [&](int j) -> std::shared_ptr<const ChannelLaw> {
-      FintscNGains g{cs[j], a1[j], nr[j], eta_d[j], eps[j], eps_g[j], form};
-      if (c_keys) {  // the ranges of FintscNGains::validate: c1..c(n-1) >= 0, cn > 0
-        for (int i = 0; i < orders[j]; ++i) {
-          require_in(cs[j][i], i + 1 < orders[j] ? Range::non_negative() : Range::positive(),
-                     c.where(), "c" + std::to_string(i + 1));
-        }
-      }
-      g.validate(c.where());
-      // n = 2, exact or nonsingular: eq. (7) itself (fintsc.hpp), identical and cheaper
-      if (orders[j] == 2 && form != SurfaceForm::paper) {
-        FintscGains g2{cs[j][0], cs[j][1], a1[j], nr[j], eta_d[j], eps[j]};
-        return std::make_shared<Fintsc>(g2, mu[j]);
-      }
-      return std::make_shared<FintscN>(g, mu[j]);
-    });
-  } else if (controller->name == "ntsmc") {
-    const NtsmcGains d;
-    const bool any_third = std::count(orders.begin(), orders.end(), 3) > 0;
-    // second order: beta, p_over_q; third order: beta2, p2_over_q2, beta3, p3_over_q3
-    std::vector<double> beta(n, d.beta), pq(n, d.p_over_q), beta3(n, d.beta3), pq3(n, d.p3_over_q3),
-        eps(n, d.epsilon);
-    if (any_second) {
-      beta = c.numbers("beta", n, d.beta);
-      pq = c.numbers("p_over_q", n, d.p_over_q);
-    }
-    std::vector<double> beta2 = beta, pq2 = pq;
-    if (any_third) {
-      beta2 = c.numbers("beta2", n, NtsmcGains::default_beta2);
-      pq2 = c.numbers("p2_over_q2", n, NtsmcGains::default_p2_over_q2);
-      beta3 = c.numbers("beta3", n, d.beta3);
-      pq3 = c.numbers("p3_over_q3", n, d.p3_over_q3);
-      eps = c.numbers("epsilon", n, d.epsilon);
-    }
-    const auto eta = c.numbers("eta", n, d.eta);
-    const auto eta_d = c.numbers("eta_d", n, d.eta_d);
-    const auto phi = c.numbers("phi", n, d.phi);
-    const std::string sw = c.choice("switch", "sign", {"sign", "sat", "tanh"});
-    c.finish();
-    const SwitchFunction f = sw == "sign"  ? SwitchFunction::sign
-                             : sw == "sat" ? SwitchFunction::sat
-                                           : SwitchFunction::tanh;
-    controller->laws = for_each_channel(m, [&](int j) {
-      const bool third = orders[j] == 3;
-      if (third) {  // they fill NtsmcGains' beta and p_over_q: errors name the file's keys
-        require_in(beta2[j], Range::positive(), c.where(), "beta2");
-        require_in(pq2[j], Range::open(1.0, 2.0), c.where(), "p2_over_q2");
-      }
-      NtsmcGains g{third ? beta2[j] : beta[j],
-                   third ? pq2[j] : pq[j],
-                   eta[j],
-                   eta_d[j],
-                   f,
-                   phi[j],
-                   beta3[j],
-                   pq3[j],
-                   eps[j]};
-      g.validate(c.where());
-      return std::make_shared<Ntsmc>(g, orders[j]);
-    });
-  } else {
-    const SynergeticGains d;
-    const auto lambda = c.numbers("lambda", n, d.lambda);
-    const auto T = c.numbers("T", n, d.T);
-    c.finish();
-    controller->laws = for_each_channel(m, [&](int j) {
-      SynergeticGains g{lambda[j], T[j]};
-      g.validate(c.where());
-      return std::make_shared<Synergetic>(g, orders[j]);
-    });
-  }
+  controller->laws = controller->name == "fintsc"  ? load_fintsc_laws(c, orders)
+                     : controller->name == "ntsmc" ? load_ntsmc_laws(c, orders)
+                                                   : load_synergetic_laws(c, orders);
   return controller;
 }
 
@@ -379,39 +408,20 @@ StateVector to_state(const std::vector<double>& v) {
   return s;
 }
 
-}  // namespace
-
-Experiment load_experiment(const json& document, const std::string& source,
-                           const PlantRegistry& plants) {
-  Experiment ex;
-  ex.source = source;
-  ex.document = document;
-  ex.resolved = json::object();
-  JsonObject root(document, source, "", &ex.resolved);
-  const long version = root.integer("syntune_experiment", 1, 1, 1);
-  if (version != 1) {
-    throw InputError(root.where("syntune_experiment") + " = " + std::to_string(version) +
-                     ": this syntune reads experiment format 1");
+// The registry and the plants' constructors know neither the file nor the key: add them.
+template <class Build>
+auto in_context(const std::string& where, Build&& build) {
+  try {
+    return build();
+  } catch (const InputError& e) {
+    throw InputError(where + ": " + e.what());
   }
-  ex.name = root.string("name", "experiment");
-  ex.description = root.string("description", "");
+}
 
-  // ---- plant (the scenario's mismatch builds the true plant)
-  JsonObject plant = root.section("plant");
-  JsonObject sc = root.section("scenario");
-  const std::string plant_type = plant.string("type", "robot2dof");
-  const bool expression = plant_type == "expression";
-  // The registry and the plants' constructors know neither the file nor the key: add them.
-  const auto in_context = [](const std::string& where, auto&& build) {
-    try {
-      return build();
-    } catch (const InputError& e) {
-      throw InputError(where + ": " + e.what());
-    }
-  };
-  const PlantFactory* factory =
-      expression ? nullptr
-                 : in_context(plant.where("type"), [&] { return &plants.find(plant_type); });
+// plant.parameters: a built-in plant's, each within its range, over its defaults; an
+// expression plant's, declared by the file. (The resolved document records them.)
+ParameterTable load_plant_parameters(JsonObject& plant, const PlantFactory* factory) {
+  const bool expression = factory == nullptr;
   ParameterTable nominal;
   if (expression) {
     std::vector<Parameter> declared;
@@ -437,6 +447,11 @@ Experiment load_experiment(const json& document, const std::string& source,
     for (const Parameter& p : nominal.entries()) resolved_parameters[p.name] = p.value;
     plant.record("parameters", resolved_parameters);
   }
+  return nominal;
+}
+
+// The true plant's parameters: the nominal ones scaled by scenario.mismatch.
+ParameterTable true_parameters(JsonObject& sc, const ParameterTable& nominal) {
   ParameterTable truth = nominal;
   if (auto mismatch = sc.object("mismatch")) {
     for (const Parameter& p : nominal.entries()) {
@@ -447,6 +462,13 @@ Experiment load_experiment(const json& document, const std::string& source,
     }
     mismatch->finish();
   }
+  return truth;
+}
+
+// The controller's model (nominal parameters) and the true plant.
+void build_plants(JsonObject& plant, JsonObject& sc, const PlantFactory* factory,
+                  const ParameterTable& nominal, const ParameterTable& truth, Experiment& ex) {
+  const bool expression = factory == nullptr;
   if (expression) {
     const std::string name = plant.string("name", "user plant");
     const std::vector<ExpressionChannel> model_channels = load_expression_channels(plant, nullptr);
@@ -463,6 +485,13 @@ Experiment load_experiment(const json& document, const std::string& source,
     ex.plant = in_context(sc.where("mismatch") + " (the true plant)",
                           [&] { return factory->make(truth); });
   }
+}
+
+// plant.initial_state or plant.initial_outputs, over the factory's default state; an
+// expression plant's right-hand sides must be finite there.
+std::vector<double> load_initial_state(JsonObject& plant, const Experiment& ex,
+                                       const PlantFactory* factory, const ParameterTable& nominal) {
+  const bool expression = factory == nullptr;
   const int nx = ex.plant->state_dim();
   const std::size_t nxs = static_cast<std::size_t>(nx);
   std::vector<double> x0(nxs, 0.0);
@@ -491,7 +520,7 @@ Experiment load_experiment(const json& document, const std::string& source,
       x0 = y;
     } else {
       if (!factory->state_from_outputs) {
-        throw InputError(plant.where("initial_outputs") + ": plant '" + plant_type +
+        throw InputError(plant.where("initial_outputs") + ": plant '" + factory->type +
                          "' takes initial_state only");
       }
       try {
@@ -511,12 +540,15 @@ Experiment load_experiment(const json& document, const std::string& source,
     static_cast<const ExpressionPlant&>(*ex.model).check_finite(0.0, xs);
     static_cast<const ExpressionPlant&>(*ex.plant).check_finite(0.0, xs);
   }
-  std::optional<JsonObject> limits = plant.object("limits");
-  plant.finish();
-  const int m = ex.plant->channel_count();
-  const std::size_t mm = static_cast<std::size_t>(m);
+  return x0;
+}
 
-  ex.limits = ex.plant->default_limits();
+// plant.limits over the plant's default limits.
+PlantLimits load_limits(std::optional<JsonObject>& limits, const Plant& true_plant) {
+  const int nx = true_plant.state_dim();
+  const int m = true_plant.channel_count();
+  const std::size_t mm = static_cast<std::size_t>(m);
+  PlantLimits out = true_plant.default_limits();
   if (limits) {
     const auto lo = limits->numbers("input_min", mm, -INFINITY);
     const auto hi = limits->numbers("input_max", mm, INFINITY);
@@ -525,21 +557,29 @@ Experiment load_experiment(const json& document, const std::string& source,
         throw InputError(limits->where("input_min") + " must be below input_max for channel " +
                          std::to_string(j + 1));
       }
-      ex.limits.input_min[j] = lo[j];
-      ex.limits.input_max[j] = hi[j];
+      out.input_min[j] = lo[j];
+      out.input_max[j] = hi[j];
     }
     if (auto b = limits->optional_numbers("state_bound", static_cast<std::size_t>(nx))) {
       for (int i = 0; i < nx; ++i) {
         require_in((*b)[i], Range::positive(), limits->where(), "state_bound");
-        ex.limits.state_bound[i] = (*b)[i];
+        out.state_bound[i] = (*b)[i];
       }
     }
-    ex.limits.input_hard_bound = limits->number("input_hard_bound", ex.limits.input_hard_bound);
-    require_in(ex.limits.input_hard_bound, Range::positive(), limits->where(), "input_hard_bound");
+    out.input_hard_bound = limits->number("input_hard_bound", out.input_hard_bound);
+    require_in(out.input_hard_bound, Range::positive(), limits->where(), "input_hard_bound");
     limits->finish();
   }
 
-  Scenario& s = ex.scenario;
+  return out;
+}
+
+// The scenario section (the mismatch is read with the plant): horizon, sample time,
+// mode, integrator, references, disturbances, noises and seed.
+void load_scenario(JsonObject& sc, const Plant& true_plant, const std::vector<double>& x0,
+                   Scenario& s) {
+  const int nx = true_plant.state_dim();
+  const int m = true_plant.channel_count();
   s.initial_state = to_state(x0);
   s.horizon = sc.number("horizon", 20.0);
   s.Ts = sc.number("Ts", 1e-3);
@@ -589,20 +629,10 @@ Experiment load_experiment(const json& document, const std::string& source,
   const long seed = sc.integer("seed", 1, 0, 9000000000000000L);
   s.seed = static_cast<std::uint64_t>(seed);
   sc.finish();
+}
 
-  // ---- controller
-  JsonObject c = root.section("controller");
-  ex.controller = load_controller(c, ex.plant->shape().channel_orders);
-  for (int j = 0; j < m; ++j) {
-    try {
-      ex.controller->laws[j]->check_order(ex.plant->channel_order(j));
-    } catch (const InputError& e) {
-      throw InputError(c.where("type") + ": " + e.what());
-    }
-  }
-
-  // ---- outputs
-  JsonObject out = root.section("outputs");
+// The outputs section: trace, plot and the metric options.
+void load_outputs(JsonObject& out, double Ts, Experiment& ex) {
   ex.outputs.trace = out.boolean("trace", true);
   ex.outputs.plot = out.boolean("plot", false);
   const long every = out.integer("trace_every", 1, 1, 1000000000);
@@ -614,12 +644,63 @@ Experiment load_experiment(const json& document, const std::string& source,
              "chatter_from");
   require_in(ex.run_options.metrics.convergence_band, Range::positive(), out.where(),
              "convergence_band");
-  require_in(ex.run_options.metrics.chatter_cutoff_hz, Range::open(0.0, 0.5 / s.Ts), out.where(),
+  require_in(ex.run_options.metrics.chatter_cutoff_hz, Range::open(0.0, 0.5 / Ts), out.where(),
              "chatter_cutoff_hz");
   out.finish();
+}
+
+}  // namespace
+
+Experiment load_experiment(const json& document, const std::string& source,
+                           const PlantRegistry& plants) {
+  Experiment ex;
+  ex.source = source;
+  ex.document = document;
+  ex.resolved = json::object();
+  JsonObject root(document, source, "", &ex.resolved);
+  const long version = root.integer("syntune_experiment", 1, 1, 1);
+  if (version != 1) {
+    throw InputError(root.where("syntune_experiment") + " = " + std::to_string(version) +
+                     ": this syntune reads experiment format 1");
+  }
+  ex.name = root.string("name", "experiment");
+  ex.description = root.string("description", "");
+
+  // ---- plant (the scenario's mismatch builds the true plant)
+  JsonObject plant = root.section("plant");
+  JsonObject sc = root.section("scenario");
+  const std::string plant_type = plant.string("type", "robot2dof");
+  const PlantFactory* factory =
+      plant_type == "expression"
+          ? nullptr
+          : in_context(plant.where("type"), [&] { return &plants.find(plant_type); });
+  const ParameterTable nominal = load_plant_parameters(plant, factory);
+  build_plants(plant, sc, factory, nominal, true_parameters(sc, nominal), ex);
+  const std::vector<double> x0 = load_initial_state(plant, ex, factory, nominal);
+  std::optional<JsonObject> limits = plant.object("limits");
+  plant.finish();
+  ex.limits = load_limits(limits, *ex.plant);
+
+  // ---- scenario
+  load_scenario(sc, *ex.plant, x0, ex.scenario);
+
+  // ---- controller
+  JsonObject c = root.section("controller");
+  ex.controller = load_controller(c, ex.plant->shape().channel_orders);
+  for (int j = 0; j < ex.plant->channel_count(); ++j) {
+    try {
+      ex.controller->laws[j]->check_order(ex.plant->channel_order(j));
+    } catch (const InputError& e) {
+      throw InputError(c.where("type") + ": " + e.what());
+    }
+  }
+
+  // ---- outputs
+  JsonObject out = root.section("outputs");
+  load_outputs(out, ex.scenario.Ts, ex);
   root.finish();
 
-  s.validate(*ex.plant, source + ": scenario");
+  ex.scenario.validate(*ex.plant, source + ": scenario");
   return ex;
 }
 

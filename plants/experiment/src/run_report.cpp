@@ -7,8 +7,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "syntune/core/controllers/fintsc.hpp"
-#include "syntune/core/controllers/fintsc_nth.hpp"
 #include "syntune/core/design_checks.hpp"
 #include "syntune/io/gnuplot.hpp"
 
@@ -27,17 +25,6 @@ std::string printable(const std::string& s) {
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
   }
   return out;
-}
-
-// The FINTSC design checks of a channel law, if it is one.
-std::optional<DesignPolynomials> fintsc_polynomials(const ChannelLaw& law) {
-  if (const auto* f2 = dynamic_cast<const Fintsc*>(&law)) {
-    FintscNGains g;
-    g.c = {f2->gains().c1, f2->gains().c2};
-    return design_polynomials(g);
-  }
-  if (const auto* fn = dynamic_cast<const FintscN*>(&law)) return design_polynomials(fn->gains());
-  return std::nullopt;
 }
 
 nlohmann::json polynomial_json(const std::vector<double>& coefficients) {
@@ -81,7 +68,7 @@ nlohmann::json result_to_json(const Experiment& ex, const SimulationResult& r) {
     ch["samples"] = m.samples;
     ch["guard_hits"] = r.events[c].guard_hits;
     ch["fuzzy_fallbacks"] = r.events[c].fuzzy_fallbacks;
-    if (auto poly = fintsc_polynomials(*ex.controller->laws[c])) {
+    if (auto poly = ex.controller->laws[c]->design_polynomials()) {
       ch["design"] = {{"manifold_polynomial", polynomial_json(poly->manifold)},
                       {"paper_polynomial", polynomial_json(poly->paper)}};
     }
@@ -133,7 +120,7 @@ std::string metrics_table(const Experiment& ex, const SimulationResult& r) {
     os << " " << std::setw(10) << r.events[c].guard_hits << "\n";
   }
   for (std::size_t c = 0; c < r.channels.size(); ++c) {
-    if (auto poly = fintsc_polynomials(*ex.controller->laws[c])) {
+    if (auto poly = ex.controller->laws[c]->design_polynomials()) {
       const PolynomialCheck man = check_polynomial(poly->manifold);
       const PolynomialCheck pap = check_polynomial(poly->paper);
       os << "design " << printable(shape.output_names[c])

@@ -191,38 +191,36 @@ void PortfolioOptions::validate(const Objective& objective) const {
   search_options(*this, global_algorithms.front(), 0, budget).validate(objective);
 }
 
-PortfolioResult run_portfolio(const Objective& objective, EvaluationBackend& backend,
-                              const PortfolioOptions& options) {
-  options.validate(objective);
-  const Box& box = objective.box();
-  const std::int64_t spe = objective.simulations_per_evaluation();
-  PortfolioResult result;
+namespace {
 
-  // ---- stage 0: the warm start ----
-  std::int64_t used = 0;
-  std::optional<Candidate> warm;
-  if (options.start && options.budget >= spe) {
-    std::vector<std::vector<double>> points{*options.start};
-    Evaluation e;
-    backend.evaluate(objective, points, INFINITY, std::span<Evaluation>(&e, 1));
-    result.warm_start = e;
-    ++result.evaluations;
-    used += e.simulations;
-    if (options.observer) options.observer({Candidate::warm_start, 0, points[0], e});
-    if (exact(e)) warm = Candidate{*options.start, e.cost, Candidate::warm_start, 0};
-  }
+// Stage 0: the warm start, evaluated exactly; a candidate when it is. Returns the
+// simulations spent.
+std::int64_t run_warm_start(const Objective& objective, EvaluationBackend& backend,
+                            const PortfolioOptions& options, PortfolioResult& result,
+                            std::optional<Candidate>& warm) {
+  if (!options.start || options.budget < objective.simulations_per_evaluation()) return 0;
+  std::vector<std::vector<double>> points{*options.start};
+  Evaluation e;
+  backend.evaluate(objective, points, INFINITY, std::span<Evaluation>(&e, 1));
+  result.warm_start = e;
+  ++result.evaluations;
+  if (options.observer) options.observer({Candidate::warm_start, 0, points[0], e});
+  if (exact(e)) warm = Candidate{*options.start, e.cost, Candidate::warm_start, 0};
+  return e.simulations;
+}
 
-  // ---- stage 1: global searches race concurrently with fixed equal budgets; then the
-  // winner continues with the rest of the stage's budget (replaying its race for free)
+// Stage 1: the global searches race concurrently with fixed equal budgets; then the
+// winner continues with the rest of the stage's budget (replaying its race for free).
+// Fills result.global and each search's pool of exactly evaluated points; returns the
+// simulations spent.
+std::int64_t run_global_stage(const Objective& objective, EvaluationBackend& backend,
+                              const PortfolioOptions& options, const PortfolioPlan& plan,
+                              PortfolioResult& result, std::vector<std::vector<PoolEntry>>& pools) {
   const std::size_t seeds = static_cast<std::size_t>(options.seeds_per_algorithm);
-  const PortfolioPlan plan = plan_portfolio(objective, options, used);
   const std::size_t racers = plan.racers;
-  const bool continues = plan.continues;
-  const std::size_t searches = racers + (continues ? 1 : 0);
-  const std::int64_t global_total = plan.global_budget;
-  const std::int64_t per_search = plan.per_racer;
+  const std::size_t searches = racers + (plan.continues ? 1 : 0);
   result.global.resize(searches);
-  std::vector<std::vector<PoolEntry>> pools(searches);
+  pools.assign(searches, {});
   std::vector<std::unique_ptr<MemoObjective>> memos(racers);
   for (auto& m : memos) m = std::make_unique<MemoObjective>(objective);
   const auto run_search = [&](std::size_t i, const std::string& algorithm, std::size_t seed_index,
@@ -242,42 +240,47 @@ PortfolioResult run_portfolio(const Objective& objective, EvaluationBackend& bac
     tbb::task_group group;
     for (std::size_t i = 0; i < racers; ++i) {
       group.run([&, i] {
-        run_search(i, options.global_algorithms[i / seeds], i, per_search, *memos[i]);
+        run_search(i, options.global_algorithms[i / seeds], i, plan.per_racer, *memos[i]);
       });
     }
     group.wait();
   }
+  std::int64_t used = 0;
   for (std::size_t i = 0; i < racers; ++i) {
     used += result.global[i].simulations;
     result.evaluations += result.global[i].evaluations;
     result.interrupted = result.interrupted || stopped_early(result.global[i]);
   }
-  if (continues) {
-    // the winner: lowest best cost, ties to the lowest index (decided after the race)
-    std::size_t winner = 0;
-    for (std::size_t i = 1; i < racers; ++i)
-      if (result.global[i].best_cost < result.global[winner].best_cost) winner = i;
-    const std::int64_t race_used = used - (result.warm_start ? result.warm_start->simulations : 0);
-    const std::int64_t more = std::max<std::int64_t>(global_total - race_used, 0);
-    if (more > 0 && !fired(options)) {
-      tbb::this_task_arena::isolate([&] {
-        run_search(racers, options.global_algorithms[winner / seeds], winner, more, *memos[winner]);
-      });
-    } else {
-      result.global[racers] = result.global[winner];
-      result.global[racers].search_index = racers;
-      result.global[racers].simulations = 0;
-      result.global[racers].evaluations = 0;
-      result.global[racers].stop_reason = "nothing left to continue with";
-    }
-    result.global[racers].algorithm += " (continued)";
-    used += result.global[racers].simulations;
-    result.evaluations += result.global[racers].evaluations;
-    result.interrupted = result.interrupted || stopped_early(result.global[racers]);
+  if (!plan.continues) return used;
+  // the winner: lowest best cost, ties to the lowest index (decided after the race)
+  std::size_t winner = 0;
+  for (std::size_t i = 1; i < racers; ++i)
+    if (result.global[i].best_cost < result.global[winner].best_cost) winner = i;
+  const std::int64_t race_used = used;  // the warm start is not the race's
+  const std::int64_t more = std::max<std::int64_t>(plan.global_budget - race_used, 0);
+  if (more > 0 && !fired(options)) {
+    tbb::this_task_arena::isolate([&] {
+      run_search(racers, options.global_algorithms[winner / seeds], winner, more, *memos[winner]);
+    });
+  } else {
+    result.global[racers] = result.global[winner];
+    result.global[racers].search_index = racers;
+    result.global[racers].simulations = 0;
+    result.global[racers].evaluations = 0;
+    result.global[racers].stop_reason = "nothing left to continue with";
   }
-  memos.clear();
+  result.global[racers].algorithm += " (continued)";
+  used += result.global[racers].simulations;
+  result.evaluations += result.global[racers].evaluations;
+  result.interrupted = result.interrupted || stopped_early(result.global[racers]);
+  return used;
+}
 
-  // ---- candidates: best distinct exactly evaluated points, deterministic order ----
+// The candidates to polish: the best distinct exactly evaluated points, in a deterministic
+// order (cost, then the warm start before search 0, 1, ..., then the sequence).
+std::vector<Candidate> select_candidates(const Box& box, const PortfolioOptions& options,
+                                         std::size_t wanted, const std::optional<Candidate>& warm,
+                                         const std::vector<std::vector<PoolEntry>>& pools) {
   struct Ranked {
     double cost;
     std::size_t order;  // 0 warm start, 1 + search index
@@ -286,68 +289,74 @@ PortfolioResult run_portfolio(const Objective& objective, EvaluationBackend& bac
   };
   std::vector<Ranked> ranked;
   if (warm) ranked.push_back({warm->cost, 0, 0, &warm->z});
-  for (std::size_t i = 0; i < searches; ++i)
+  for (std::size_t i = 0; i < pools.size(); ++i)
     for (const auto& entry : pools[i])
       ranked.push_back({entry.cost, i + 1, entry.sequence, &entry.z});
   std::sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) {
     return std::tie(a.cost, a.order, a.sequence) < std::tie(b.cost, b.order, b.sequence);
   });
-  const auto wanted = static_cast<std::size_t>(plan.polish_count);
+  std::vector<Candidate> candidates;
   for (const auto& r : ranked) {
-    if (result.candidates.size() >= wanted) break;
+    if (candidates.size() >= wanted) break;
     const bool distinct =
-        std::all_of(result.candidates.begin(), result.candidates.end(), [&](const Candidate& c) {
+        std::all_of(candidates.begin(), candidates.end(), [&](const Candidate& c) {
           return scaled_distance(box, c.z, *r.z) > options.distinct_distance;
         });
     if (distinct)
-      result.candidates.push_back(
+      candidates.push_back(
           {*r.z, r.cost, r.order == 0 ? Candidate::warm_start : r.order - 1, r.sequence});
   }
-  pools.clear();
+  return candidates;
+}
 
-  // ---- stage 2: polish the candidates, concurrently, the rest split evenly ----
-  if (!result.candidates.empty() && !fired(options)) {
-    const std::int64_t per_polish =
-        (options.budget - used) / static_cast<std::int64_t>(result.candidates.size());
-    const bool least_squares = objective.residual_count() > 0;
-    result.polish.resize(result.candidates.size());
-    tbb::task_group group;
-    for (std::size_t j = 0; j < result.candidates.size(); ++j) {
-      group.run([&, j] {
-        const Candidate& candidate = result.candidates[j];
-        PolishRun& run = result.polish[j];
-        run.candidate = candidate;
-        const std::size_t index = searches + j;
-        if (least_squares) {
-          LeastSquaresPolishOptions polish;
-          polish.start = candidate.z;
-          polish.start_cost = candidate.cost;
-          polish.budget = per_polish;
-          polish.deadline = options.deadline;
-          polish.stop = options.stop;
-          polish.rel_step = options.rel_step;
-          polish.search_index = index;
-          polish.observer = options.observer;
-          run.result = run_least_squares_polish(objective, backend, polish);
-        } else {
-          NloptSearchOptions local =
-              search_options(options, options.local_algorithm, index, per_polish);
-          local.start = candidate.z;
-          run.result = run_nlopt_search(objective, backend, local);
-        }
-      });
-    }
-    group.wait();
-    for (const auto& run : result.polish) {
-      used += run.outcome().simulations;
-      result.evaluations += run.outcome().evaluations;
-      result.interrupted = result.interrupted || stopped_early(run.outcome());
-    }
+// Stage 2: polish the candidates concurrently, the rest of the budget split evenly.
+// Returns the simulations spent.
+std::int64_t run_polish_stage(const Objective& objective, EvaluationBackend& backend,
+                              const PortfolioOptions& options, std::size_t searches,
+                              std::int64_t left, PortfolioResult& result) {
+  if (result.candidates.empty() || fired(options)) return 0;
+  const std::int64_t per_polish = left / static_cast<std::int64_t>(result.candidates.size());
+  const bool least_squares = objective.residual_count() > 0;
+  result.polish.resize(result.candidates.size());
+  tbb::task_group group;
+  for (std::size_t j = 0; j < result.candidates.size(); ++j) {
+    group.run([&, j] {
+      const Candidate& candidate = result.candidates[j];
+      PolishRun& run = result.polish[j];
+      run.candidate = candidate;
+      const std::size_t index = searches + j;
+      if (least_squares) {
+        LeastSquaresPolishOptions polish;
+        polish.start = candidate.z;
+        polish.start_cost = candidate.cost;
+        polish.budget = per_polish;
+        polish.deadline = options.deadline;
+        polish.stop = options.stop;
+        polish.rel_step = options.rel_step;
+        polish.search_index = index;
+        polish.observer = options.observer;
+        run.result = run_least_squares_polish(objective, backend, polish);
+      } else {
+        NloptSearchOptions local =
+            search_options(options, options.local_algorithm, index, per_polish);
+        local.start = candidate.z;
+        run.result = run_nlopt_search(objective, backend, local);
+      }
+    });
   }
-  result.simulations = used;
-  result.interrupted = result.interrupted || fired(options);
+  group.wait();
+  std::int64_t used = 0;
+  for (const auto& run : result.polish) {
+    used += run.outcome().simulations;
+    result.evaluations += run.outcome().evaluations;
+    result.interrupted = result.interrupted || stopped_early(run.outcome());
+  }
+  return used;
+}
 
-  // ---- the overall best: lowest cost, ties to the lowest (stage, search index) ----
+// The overall best: lowest cost, ties to the lowest (stage, search index); the start (or
+// the box's centre) when nothing was evaluated.
+void choose_best(const Box& box, const PortfolioOptions& options, PortfolioResult& result) {
   auto offer = [&](const std::vector<double>& z, double cost, EvaluationStatus status, int stage,
                    std::size_t search) {
     if (!(cost < result.best_cost)) return;
@@ -368,6 +377,27 @@ PortfolioResult run_portfolio(const Objective& objective, EvaluationBackend& bac
     if (std::isfinite(o.best_cost)) offer(o.best_z, o.best_cost, o.best_status, 2, o.search_index);
   }
   if (result.best_z.empty()) result.best_z = options.start ? *options.start : box_centre(box);
+}
+
+}  // namespace
+
+PortfolioResult run_portfolio(const Objective& objective, EvaluationBackend& backend,
+                              const PortfolioOptions& options) {
+  options.validate(objective);
+  PortfolioResult result;
+  std::optional<Candidate> warm;
+  std::int64_t used = run_warm_start(objective, backend, options, result, warm);
+  const PortfolioPlan plan = plan_portfolio(objective, options, used);
+  std::vector<std::vector<PoolEntry>> pools;
+  used += run_global_stage(objective, backend, options, plan, result, pools);
+  result.candidates = select_candidates(objective.box(), options,
+                                        static_cast<std::size_t>(plan.polish_count), warm, pools);
+  pools.clear();
+  const std::size_t searches = result.global.size();
+  used += run_polish_stage(objective, backend, options, searches, options.budget - used, result);
+  result.simulations = used;
+  result.interrupted = result.interrupted || fired(options);
+  choose_best(objective.box(), options, result);
   return result;
 }
 

@@ -10,12 +10,6 @@ namespace syntune::tuner {
 
 using nlohmann::json;
 
-namespace {
-long horizon_samples(const Scenario& s) {
-  return std::max<long>(1, std::lround(std::ceil(s.horizon / s.Ts - 1e-9)));
-}
-}  // namespace
-
 ExperimentObjective::ExperimentObjective(const TuningSpec& spec,
                                          const std::vector<ScenarioSpec>& scenarios)
     : spec_(spec) {
@@ -34,7 +28,7 @@ ExperimentObjective::ExperimentObjective(const TuningSpec& spec,
   // ė·√(w_s/W · w/N), u·√(w_s/W · λ·Ts) for effort, Δu·√(w_s/W · λ_tv) for TV.
   for (Built& b : runs_) {
     const Scenario& sc = b.experiment.scenario;
-    const long N = horizon_samples(sc);
+    const long N = sc.sample_count();
     const double share = b.spec.weight / total_weight_;
     const std::size_t m = spec.cost.channels.size();
     std::vector<double> e(m), de(m), u(m), du(m);
@@ -94,7 +88,7 @@ Evaluation ExperimentObjective::evaluate(std::span<const double> z, double prune
     options.record_trace = false;
     double bound = 0.0;
     if (prune) {
-      const long N = horizon_samples(b.experiment.scenario);
+      const long N = b.experiment.scenario.sample_count();
       const double Ts = b.experiment.scenario.Ts;
       options.stop_when = [&, N, Ts, share](std::span<const PartialSums> partial) {
         bound = std::min(cost.lower_bound(partial, N, Ts), cost.divergence_penalty);

@@ -109,6 +109,15 @@ ParameterSpace::ParameterSpace(std::vector<TunedParameter> parameters, json& res
     box_.lower.push_back(to_internal(i, p.min));
     box_.upper.push_back(to_internal(i, p.max));
   }
+  exact_.resize(parameters_.size());
+  add_exact_point(start_values());
+}
+
+void ParameterSpace::add_exact_point(const std::vector<double>& values) {
+  for (std::size_t i = 0; i < parameters_.size() && i < values.size(); ++i) {
+    if (parameters_[i].scale == ParameterScale::log)
+      exact_[i].emplace_back(to_internal(i, values[i]), values[i]);
+  }
 }
 
 double ParameterSpace::to_internal(std::size_t i, double value) const {
@@ -118,6 +127,9 @@ double ParameterSpace::to_internal(std::size_t i, double value) const {
 double ParameterSpace::to_physical(std::size_t i, double z) const {
   const TunedParameter& p = parameters_[i];
   if (p.scale == ParameterScale::linear) return std::clamp(z, p.min, p.max);
+  for (const auto& [internal, value] : exact_[i]) {
+    if (z == internal) return value;
+  }
   return std::clamp(std::pow(10.0, z), p.min, p.max);
 }
 

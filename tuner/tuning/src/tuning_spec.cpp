@@ -183,39 +183,11 @@ std::vector<TunedParameter> load_parameter_list(JsonObject& root) {
   return out;
 }
 
-}  // namespace
-
-json TuningSpec::scenario_document(const ScenarioSpec& s) const {
-  json doc = base;
-  if (!doc.contains("scenario") || !doc["scenario"].is_object()) doc["scenario"] = json::object();
-  doc["scenario"].merge_patch(s.patch);
-  return doc;
-}
-
-json TuningSpec::experiment_with(const std::vector<double>& values) const {
-  json doc = resolved;
-  space.apply_values(values, doc);
-  return doc;
-}
-
-Experiment TuningSpec::load(const json& experiment, const std::string& where) const {
-  return load_experiment(experiment, where, plant_registry());
-}
-
-TuningSpec load_tuning(const json& document, const std::string& source,
-                       const std::filesystem::path& directory,
-                       std::shared_ptr<const PlantRegistry> plants) {
-  TuningSpec spec;
-  spec.plants = std::move(plants);
-  spec.source = source;
-  spec.document = document;
-  JsonObject root(document, source, "");
-  const long version = root.integer("syntune_tuning", 1, 1, 1);
-  (void)version;
-  spec.name = root.string("name", "tuning");
-  spec.description = root.string("description", "");
-
-  // ---- the base experiment
+// The base experiment (a path relative to `directory`, or inline) with its patch applied,
+// loaded once: its resolved form and channel count go into `spec`.
+Experiment load_base_experiment(JsonObject& root, const std::filesystem::path& directory,
+                                TuningSpec& spec) {
+  const std::string& source = spec.source;
   const json& ex = root.require("experiment");
   if (ex.is_string()) {
     const std::filesystem::path p = directory / ex.get<std::string>();
@@ -237,19 +209,18 @@ TuningSpec load_tuning(const json& document, const std::string& source,
       throw InputError(root.where("experiment_patch") + ": expected an object");
     spec.base.merge_patch(*patch);
   }
-  Experiment base = [&] {
+  return [&] {
     try {
       return spec.load(spec.base, spec.base_source);
     } catch (const InputError& e) {
       throw InputError(std::string(e.what()) + " (the base experiment of " + source + ")");
     }
   }();
-  spec.resolved = base.resolved;
-  spec.channels = base.plant->channel_count();
+}
 
-  // ---- scenarios: each is loaded once here so that a bad patch is an input error now
-  spec.scenarios = load_scenarios(root, "scenarios", true);
-  spec.holdout = load_scenarios(root, "holdout", false);
+// Each scenario is loaded once here, so that a bad patch is an input error now.
+void check_scenarios(const TuningSpec& spec) {
+  const std::string& source = spec.source;
   for (const auto* list : {&spec.scenarios, &spec.holdout}) {
     for (const ScenarioSpec& s : *list) {
       try {
@@ -259,8 +230,12 @@ TuningSpec load_tuning(const json& document, const std::string& source,
       }
     }
   }
+}
 
-  // ---- parameters
+// The parameter space (a list, or "default" for the law's own), with every bound checked
+// against the loader now, not as a failed search later.
+void load_space(JsonObject& root, const Experiment& base, TuningSpec& spec) {
+  const std::string& source = spec.source;
   std::vector<TunedParameter> parameters = load_parameter_list(root);
   const bool defaults = parameters.empty();
   if (defaults) parameters = default_parameters(spec.resolved, root.where("parameters"));
@@ -317,10 +292,11 @@ TuningSpec load_tuning(const json& document, const std::string& source,
                    std::to_string(v[i]) + " (" + p.path + ", others at their start)");
     }
   }
+}
 
-  spec.cost = load_cost(root.section("cost"), spec.channels);
-  spec.optimiser = load_optimiser(root.section("optimiser"));
-
+// warm_start: the values of a gains file (relative to `directory`), each within its range.
+void load_warm_start(JsonObject& root, const std::filesystem::path& directory, TuningSpec& spec) {
+  const std::string& source = spec.source;
   if (const json* w = root.get("warm_start")) {
     if (!w->is_string())
       throw InputError(root.where("warm_start") + ": expected a gains file path");
@@ -349,7 +325,53 @@ TuningSpec load_tuning(const json& document, const std::string& source,
       values.push_back(v);
     }
     spec.warm_start = values;
+    spec.space.add_exact_point(values);
   }
+}
+
+}  // namespace
+
+json TuningSpec::scenario_document(const ScenarioSpec& s) const {
+  json doc = base;
+  if (!doc.contains("scenario") || !doc["scenario"].is_object()) doc["scenario"] = json::object();
+  doc["scenario"].merge_patch(s.patch);
+  return doc;
+}
+
+json TuningSpec::experiment_with(const std::vector<double>& values) const {
+  json doc = resolved;
+  space.apply_values(values, doc);
+  return doc;
+}
+
+Experiment TuningSpec::load(const json& experiment, const std::string& where) const {
+  return load_experiment(experiment, where, plant_registry());
+}
+
+TuningSpec load_tuning(const json& document, const std::string& source,
+                       const std::filesystem::path& directory,
+                       std::shared_ptr<const PlantRegistry> plants) {
+  TuningSpec spec;
+  spec.plants = std::move(plants);
+  spec.source = source;
+  spec.document = document;
+  JsonObject root(document, source, "");
+  const long version = root.integer("syntune_tuning", 1, 1, 1);
+  (void)version;
+  spec.name = root.string("name", "tuning");
+  spec.description = root.string("description", "");
+
+  const Experiment base = load_base_experiment(root, directory, spec);
+  spec.resolved = base.resolved;
+  spec.channels = base.plant->channel_count();
+  spec.scenarios = load_scenarios(root, "scenarios", true);
+  spec.holdout = load_scenarios(root, "holdout", false);
+  check_scenarios(spec);
+  load_space(root, base, spec);
+  spec.cost = load_cost(root.section("cost"), spec.channels);
+  spec.optimiser = load_optimiser(root.section("optimiser"));
+
+  load_warm_start(root, directory, spec);
   root.finish();
   return spec;
 }

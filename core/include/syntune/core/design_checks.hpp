@@ -9,6 +9,14 @@
 
 namespace syntune {
 
+/// A law's design polynomials (coefficients, highest power first), checked by
+/// check_polynomial: the paper's r^n + c1 r^(n−1) + … + cn, and the linearised sliding
+/// dynamics Ṡ = 0 of the surface the law actually uses.
+struct DesignPolynomials {
+  std::vector<double> paper;     ///< r^n + c1 r^(n−1) + … + cn
+  std::vector<double> manifold;  ///< linearised Ṡ = 0 of the chosen surface form
+};
+
 struct PolynomialCheck {
   std::vector<double> coefficients;  ///< highest power first
   std::vector<std::complex<double>> roots;

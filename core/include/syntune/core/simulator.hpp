@@ -62,6 +62,10 @@ struct Scenario {
 
   /// @throws InputError if the sizes do not fit the plant or a value is out of range.
   void validate(const class Plant& plant, const std::string& context) const;
+  /// The samples of a run, N = ceil(horizon/Ts) and at least 1; a horizon within 1e-9
+  /// samples of a whole number counts that number (20 s at 1 ms is 20 000 samples, though
+  /// 20/0.001 is 19999.999999999996 in doubles).
+  long sample_count() const;
 };
 
 /// The loop to simulate. The pointed-to objects must outlive the call.

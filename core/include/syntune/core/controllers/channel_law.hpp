@@ -9,10 +9,12 @@
 // A law is a const definition. Its internal integrator states z (e.g. the integral of
 // eq. (4)) live in the run: the law returns ż, and the simulator integrates it (by
 // forward Euler at the sample rate, or together with the plant in continuous mode).
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
 
+#include "syntune/core/design_checks.hpp"
 #include "syntune/core/types.hpp"
 
 namespace syntune {
@@ -47,6 +49,9 @@ class ChannelLaw {
   virtual std::span<const std::string_view> signal_names() const = 0;
   /// Orders this law supports. @throws InputError otherwise.
   virtual void check_order(int n) const = 0;
+  /// The polynomials whose Hurwitz test is this law's design check (the FINTSC laws);
+  /// nullopt for a law without one. Reports show them per channel.
+  virtual std::optional<DesignPolynomials> design_polynomials() const { return std::nullopt; }
 
   /// The demanded y^(n). Writes ż[0..state_count()) and signals[0..signal_names().size()).
   virtual double demand(const ChannelSignals& in, const double* z, double* zdot, double* signals,

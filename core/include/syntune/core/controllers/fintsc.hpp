@@ -46,6 +46,8 @@ class Fintsc final : public ChannelLaw {
   int state_count() const override { return 1; }
   std::span<const std::string_view> signal_names() const override;
   void check_order(int n) const override;
+  /// r² + c1 r + c2 and the linearised manifold (1 + c1) r + c2 of the nth-order law at n = 2.
+  std::optional<DesignPolynomials> design_polynomials() const override;
   double demand(const ChannelSignals& in, const double* z, double* zdot, double* signals,
                 LawEvents& events) const override;
 

@@ -61,12 +61,6 @@ struct FintscNGains {
   void validate(const std::string& context) const;
 };
 
-/// Polynomial coefficients, highest power first.
-struct DesignPolynomials {
-  std::vector<double> paper;     ///< r^n + c1 r^(n−1) + … + cn
-  std::vector<double> manifold;  ///< linearised Ṡ = 0 of the chosen surface form
-};
-
 DesignPolynomials design_polynomials(const FintscNGains& gains);
 
 class FintscN final : public ChannelLaw {
@@ -77,6 +71,7 @@ class FintscN final : public ChannelLaw {
   int state_count() const override { return 1; }
   std::span<const std::string_view> signal_names() const override;
   void check_order(int n) const override;
+  std::optional<DesignPolynomials> design_polynomials() const override;
   double demand(const ChannelSignals& in, const double* z, double* zdot, double* signals,
                 LawEvents& events) const override;
   const FintscNGains& gains() const { return gains_; }

@@ -17,6 +17,7 @@
 // cost.hpp), counted as `failed`. The default spaces keep them by construction (each
 // set moves only its upper σ, from its lower σ up).
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -50,7 +51,13 @@ class ParameterSpace {
   const Box& box() const { return box_; }
 
   double to_internal(std::size_t i, double value) const;
+  /// The physical value of coordinate z. A log scale does not round-trip in doubles
+  /// (10^log10(0.003) is 0.0030000000000000009), so a coordinate that is the internal form
+  /// of an exact point (the start, a warm start: add_exact_point) maps back to that point's
+  /// value: the start is evaluated in one form only, by the searches and the report alike.
   double to_physical(std::size_t i, double z) const;
+  /// Makes to_physical(to_internal(values)) == values exactly (see to_physical).
+  void add_exact_point(const std::vector<double>& values);
   std::vector<double> to_internal(const std::vector<double>& values) const;
   std::vector<double> to_physical(std::span<const double> z) const;
   std::vector<double> start_values() const;
@@ -63,6 +70,8 @@ class ParameterSpace {
   std::vector<TunedParameter> parameters_;
   std::vector<DocumentPath> paths_;
   Box box_;
+  /// Per coordinate of a log-scaled parameter: (internal, physical) pairs of exact points.
+  std::vector<std::vector<std::pair<double, double>>> exact_;
 };
 
 /// Each law's documented default space over `resolved` (see README "Default spaces").
