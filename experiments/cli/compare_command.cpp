@@ -1,8 +1,10 @@
+// `syntune compare` (compare_command.hpp).
 #include "compare_command.hpp"
 
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "cli_support.hpp"
 #include "syntune/studies/comparison.hpp"
 #include "syntune/studies/comparison_report.hpp"
 
@@ -50,7 +52,7 @@ int compare_command(const CompareArgs& args, const std::atomic<bool>* stop) {
             << ", report.md, summary.csv, runs.csv, pairwise.csv\n";
   if (r.interrupted) {
     std::cerr << "syntune: interrupted; the report covers the runs that finished\n";
-    return 4;
+    return kExitInterrupted;
   }
   return 0;
 }

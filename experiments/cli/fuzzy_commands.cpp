@@ -1,5 +1,7 @@
+// `syntune fuzzy eval` and `syntune fuzzy surface` (fuzzy_commands.hpp).
 #include "fuzzy_commands.hpp"
 
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -120,6 +122,31 @@ double axis_max(const LoadedFuzzy& f, int k) {
 }
 
 }  // namespace
+
+CLI::App* add_fuzzy_subcommand(CLI::App& app, FuzzyArgs& args) {
+  CLI::App* fuzzy = app.add_subcommand("fuzzy", "inspect a fuzzy mu schedule");
+  fuzzy->require_subcommand(1);
+  CLI::App* eval = fuzzy->add_subcommand(
+      "eval", "print each rule's firing interval, yl, yr and mu for every type reducer");
+  CLI::App* surface =
+      fuzzy->add_subcommand("surface", "write mu(|e|, |de|) for IT2 and type-1; --plot for PNGs");
+  for (CLI::App* cmd : {eval, surface}) {
+    cmd->add_option("file", args.file, "experiment file with a fuzzy controller.mu, or a mu object")
+        ->required();
+    cmd->add_option("--channel", args.channel, "channel whose mu to use (per-channel mu arrays)")
+        ->capture_default_str();
+  }
+  eval->add_option("--e", args.e, "|e|, in the channel's output units")->capture_default_str();
+  eval->add_option("--de", args.de, "|de|, in output units per second")->capture_default_str();
+  surface->add_option("-o,--out", args.out_dir, "output folder")->capture_default_str();
+  surface->add_option("--grid", args.grid, "points per axis")->capture_default_str();
+  surface->add_flag("--plot", args.plot, "render PNGs with gnuplot");
+  return fuzzy;
+}
+
+int fuzzy_command(const CLI::App& fuzzy, const FuzzyArgs& args) {
+  return fuzzy.got_subcommand("eval") ? fuzzy_eval(args) : fuzzy_surface(args);
+}
 
 int fuzzy_eval(const FuzzyArgs& a) {
   require_in(a.e, Range::non_negative(), "", "--e");

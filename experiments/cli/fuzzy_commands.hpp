@@ -2,6 +2,10 @@
 // `syntune fuzzy eval` and `syntune fuzzy surface`: inspect a µ fuzzy system.
 #include <string>
 
+namespace CLI {
+class App;
+}
+
 namespace syntune::cli {
 
 struct FuzzyArgs {
@@ -13,6 +17,13 @@ struct FuzzyArgs {
   int grid = 41;  ///< surface points per axis
   bool plot = false;
 };
+
+/// Adds the `fuzzy` subcommand and its `eval` and `surface` subcommands, their options
+/// bound to `args`. @return the `fuzzy` subcommand.
+CLI::App* add_fuzzy_subcommand(CLI::App& app, FuzzyArgs& args);
+
+/// Runs `eval` or `surface`, whichever `fuzzy` (add_fuzzy_subcommand's) got.
+int fuzzy_command(const CLI::App& fuzzy, const FuzzyArgs& args);
 
 int fuzzy_eval(const FuzzyArgs& args);
 int fuzzy_surface(const FuzzyArgs& args);

@@ -1,3 +1,4 @@
+// `syntune reproduce` (reproduce_command.hpp).
 #include "reproduce_command.hpp"
 
 #include <CLI/CLI.hpp>
@@ -5,6 +6,7 @@
 #include <iomanip>
 #include <iostream>
 
+#include "cli_support.hpp"
 #include "syntune/core/errors.hpp"
 #include "syntune/studies/reproduction.hpp"
 
@@ -76,7 +78,7 @@ int reproduce_command(const ReproduceArgs& args, const std::atomic<bool>* stop) 
   const ReproductionResult r = run_reproduction(specs, options);
   if (r.interrupted) {
     std::cerr << "syntune: interrupted\n";
-    return 4;
+    return kExitInterrupted;
   }
   for (const ReproductionClaim& c : r.report.claims) {
     std::cout << "- " << c.claim << ": " << to_string(c.verdict) << ". " << c.summary << "\n";

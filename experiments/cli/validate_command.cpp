@@ -1,10 +1,13 @@
+// `syntune validate` (validate_command.hpp): every problem of a file, found by its loader.
 #include "validate_command.hpp"
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <iostream>
 #include <map>
 #include <optional>
 #include <ostream>
@@ -789,6 +792,17 @@ std::string format_of(const json& doc) {
 }
 
 }  // namespace
+
+CLI::App* add_validate_subcommand(CLI::App& app, std::string& path) {
+  CLI::App* cmd = app.add_subcommand(
+      "validate", "check an experiment, tuning, gains or comparison file without running it");
+  cmd->add_option("file", path, "the file (JSON)")->required();
+  return cmd;
+}
+
+int validate_command(const std::string& path) {
+  return validate_file(path, std::cout, std::cerr);
+}
 
 int validate_file(const std::string& path, std::ostream& out, std::ostream& err) {
   Report report;

@@ -30,15 +30,25 @@
 #include <iosfwd>
 #include <string>
 
+namespace CLI {
+class App;
+}
+
 namespace syntune::cli {
 
 /// Loader runs per document before the check gives up (each finds at most one problem).
 inline constexpr int kMaxLoaderRuns = 64;
+
+/// Adds the `validate` subcommand, its file bound to `path`.
+CLI::App* add_validate_subcommand(CLI::App& app, std::string& path);
 
 /// Checks `path` and prints its problems to `err`, then "FILE: valid <format> file" or
 /// "FILE: invalid <format> file (N problems)" to `out`.
 /// @return 0 when valid, 2 when any problem was found (as for bad input elsewhere),
 /// 1 when a check failed for another reason than bad input.
 int validate_file(const std::string& path, std::ostream& out, std::ostream& err);
+
+/// validate_file(path) on stdout and stderr.
+int validate_command(const std::string& path);
 
 }  // namespace syntune::cli

@@ -1,0 +1,28 @@
+#pragma once
+// What the CLI's commands share: the exit codes, the stop flag that SIGINT/SIGTERM set,
+// and the "a FILE or --default" check of simulate, tune and resolve.
+#include <atomic>
+#include <string>
+
+namespace syntune::cli {
+
+inline constexpr int kExitFailure = 1;      ///< any other failure
+inline constexpr int kExitBadInput = 2;     ///< bad input: the message names the file and key
+inline constexpr int kExitDiverged = 3;     ///< the run diverged (results still written)
+inline constexpr int kExitInterrupted = 4;  ///< Ctrl-C or SIGTERM
+
+/// Becomes true on SIGINT/SIGTERM once install_stop_handlers() ran; a run polls it.
+const std::atomic<bool>& stop_flag();
+
+/// SIGINT and SIGTERM set stop_flag(); a second signal ends the process at once.
+void install_stop_handlers();
+
+/// True when stderr is a terminal (progress lines redraw in place).
+bool stderr_is_terminal();
+
+/// @throws InputError "COMMAND: give either WHAT FILE or --default" unless exactly one of
+/// `file` (non-empty) and `use_default` is given.
+void require_file_or_default(const std::string& command, const std::string& what,
+                             const std::string& file, bool use_default);
+
+}  // namespace syntune::cli

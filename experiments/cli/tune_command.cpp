@@ -1,0 +1,134 @@
+// `syntune tune` (tune_command.hpp): the command-line overrides, the progress line, the job.
+#include "tune_command.hpp"
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cli_support.hpp"
+#include "syntune/core/errors.hpp"
+#include "syntune/tuner/tuning_job.hpp"
+#include "syntune/tuner/tuning_spec.hpp"
+
+namespace fs = std::filesystem;
+
+namespace syntune::cli {
+
+namespace {
+
+using namespace syntune::tuner;
+
+std::string format_seconds(double s) {
+  std::ostringstream os;
+  if (!std::isfinite(s) || s < 0) return "-";
+  if (s < 60) {
+    os << std::fixed << std::setprecision(0) << s << " s";
+  } else {
+    os << static_cast<long>(s) / 60 << " min " << static_cast<long>(s) % 60 << " s";
+  }
+  return os.str();
+}
+
+// The tuning file (or the embedded default job) with --budget, --time, --threads and
+// --seed applied, each checked.
+TuningSpec load_for_tune(const TuneArgs& a) {
+  TuningSpec spec = a.file.empty() ? load_default_tuning() : load_tuning_file(a.file);
+  if (a.budget) {
+    if (*a.budget < 1) throw InputError("--budget " + std::to_string(*a.budget) + ": must be >= 1");
+    spec.optimiser.budget = *a.budget;
+  }
+  if (a.time_limit) {
+    if (!(*a.time_limit >= 0)) throw InputError("--time: must be >= 0 (0: no limit)");
+    spec.optimiser.time_limit = *a.time_limit;
+  }
+  if (a.threads) {
+    if (*a.threads < 0 || *a.threads > 1024) throw InputError("--threads: must be in [0, 1024]");
+    spec.optimiser.threads = *a.threads;
+  }
+  if (a.seed) {
+    if (*a.seed < 0) throw InputError("--seed: must be >= 0");
+    spec.optimiser.seed = static_cast<std::uint64_t>(*a.seed);
+  }
+  return spec;
+}
+
+// The progress callback: on a terminal a bar redrawn in place, otherwise a plain line
+// every 5 s and at the report (the time of the last one shared by every copy).
+std::function<void(const TuningProgress&)> progress_printer() {
+  const bool tty = stderr_is_terminal();
+  auto last_plain = std::make_shared<double>(-1e9);
+  return [tty, last_plain](const TuningProgress& p) {
+    const double rate = p.elapsed > 0 ? p.simulations / p.elapsed : 0.0;
+    const double eta = rate > 0 ? (p.budget - p.simulations) / rate : NAN;
+    std::ostringstream line;
+    line << "tune [" << p.stage << "] " << p.simulations << "/" << p.budget << " simulations";
+    if (std::isfinite(p.best_cost)) line << ", best " << std::setprecision(6) << p.best_cost;
+    line << ", " << std::fixed << std::setprecision(1) << rate << "/s";
+    if (p.stage != "report") line << ", ETA " << format_seconds(eta);
+    if (tty) {
+      const int width = 20;
+      const int done =
+          p.budget > 0 ? static_cast<int>(width * std::min(1.0, double(p.simulations) / p.budget))
+                       : 0;
+      std::cerr << "\r\033[K[" << std::string(done, '#') << std::string(width - done, '.') << "] "
+                << line.str() << std::flush;
+      if (p.stage == "report") std::cerr << "\n";
+    } else if (p.elapsed - *last_plain >= 5.0 || p.stage == "report") {
+      *last_plain = p.elapsed;
+      std::cerr << line.str() << "\n";
+    }
+  };
+}
+
+}  // namespace
+
+CLI::App* add_tune_subcommand(CLI::App& app, TuneArgs& args) {
+  CLI::App* cmd = app.add_subcommand(
+      "tune", "tune a controller's gains (a tuning file); write gains.json and a report");
+  cmd->add_option("file", args.file, "tuning file (JSON, \"syntune_tuning\": 1)");
+  cmd->add_flag("--default", args.use_default,
+                "the embedded default job (experiments/robot2dof/tune_fintsc.json)");
+  cmd->add_option("-o,--out", args.out_dir, "output folder")->capture_default_str();
+  cmd->add_option("--budget", args.budget, "evaluation budget, in simulations");
+  cmd->add_option("--time", args.time_limit, "wall-time limit, s (0: none)");
+  cmd->add_option("--threads", args.threads, "worker threads (0: every core)");
+  cmd->add_option("--seed", args.seed, "job seed");
+  cmd->add_option("--resume", args.resume, "continue the interrupted job of this folder");
+  cmd->add_flag("--no-plot", args.no_plot, "do not render PNGs");
+  return cmd;
+}
+
+int tune_command(const TuneArgs& a) {
+  require_file_or_default("tune", "a tuning", a.file, a.use_default);
+  const TuningSpec spec = load_for_tune(a);
+  TuningJobOptions options;
+  options.out_dir = a.out_dir;
+  if (!a.resume.empty()) {
+    options.resume_dir = a.resume;
+    if (a.out_dir == "out") options.out_dir = a.resume;
+  }
+  options.stop = &stop_flag();
+  options.plots = !a.no_plot;
+  options.progress = progress_printer();
+  install_stop_handlers();
+  const TuningJobResult r = run_tuning_job(spec, options);
+  std::cout << r.report;
+  std::cout << "wrote " << (fs::path(options.out_dir) / "gains.json").string() << ", "
+            << "tuned_experiment.json, base_experiment.json, evaluations.csv, summary.json\n";
+  if (r.outcome == TuningOutcome::interrupted) {
+    std::cerr << "syntune: interrupted; the best so far is written. Continue with: syntune tune "
+              << (a.file.empty() ? std::string("--default") : a.file) << " --resume "
+              << options.out_dir.string() << "\n";
+    return kExitInterrupted;
+  }
+  return 0;
+}
+
+}  // namespace syntune::cli
