@@ -5,6 +5,9 @@ syntune_add_library(syntune_studies studies
   SOURCES
     src/comparison.cpp
     src/comparison_report.cpp
+    src/report_format.cpp
     src/reproduction.cpp
+    src/reproduction_claims.cpp
+    src/reproduction_file.cpp
     src/reproduction_report.cpp
   DEPENDS syntune::tuner)

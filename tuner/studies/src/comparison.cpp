@@ -20,10 +20,14 @@
 #include "syntune/tuner/experiment_objective.hpp"
 #include "syntune/tuner/tuning_job.hpp"
 
+#include "report_format.hpp"
+
 namespace syntune::tuner {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using report_format::data_number;
+using report_format::join;
 
 namespace {
 
@@ -49,12 +53,6 @@ ScenarioSpec scenario_entry(const json& e, const std::string& where, std::size_t
     s.weight = e["weight"].get<double>();
     s.patch.erase("weight");
   }
-  return s;
-}
-
-std::string list(const std::vector<std::string>& names) {
-  std::string s;
-  for (std::size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
   return s;
 }
 
@@ -182,10 +180,9 @@ std::string colour(std::size_t i) {
   return kColours[i % std::size(kColours)];
 }
 
+// A number in a gnuplot script: 9 significant digits.
 std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
+  return report_format::printf_number("%.9g", v);
 }
 
 struct TracedRun {
@@ -205,7 +202,7 @@ std::string datablock(const std::string& name, const Trace& t,
   for (std::size_t r = 0; r < rows; r += step) {
     for (std::size_t k = 0; k < columns.size(); ++k) {
       const double v = t.at(r, columns[k]);
-      s << (k ? " " : "") << (std::isfinite(v) ? num(v) : std::string("NaN"));
+      s << (k ? " " : "") << data_number(v);
     }
     s << "\n";
   }
@@ -406,7 +403,7 @@ ComparisonPlot plot_mu_surface(const std::string& variant, std::size_t k,
       for (int j = 0; j < n; ++j) {
         const double v = g->mu[static_cast<std::size_t>(i * n + j)];
         gp << num(g->e_max * i / (n - 1)) << " " << num(g->de_max * j / (n - 1)) << " "
-           << (std::isfinite(v) ? num(v) : std::string("NaN")) << "\n";
+           << data_number(v) << "\n";
       }
       gp << "\n";
     }
@@ -530,12 +527,11 @@ void compute_statistics(ComparisonReport& r) {
 
 // ---- loading -----------------------------------------------------------------------------
 
-ComparisonSpec load_comparison(const json& document, const std::string& source,
-                               const fs::path& directory, const ComparisonOverrides& overrides) {
-  ComparisonSpec spec;
-  spec.source = source;
-  spec.document = document;
-  JsonObject root(document, source, "");
+namespace {
+
+// The comparison's own settings (name, budget, seeds, threads, smoke), then the
+// command line's overrides on top of them.
+void load_settings(JsonObject& root, const ComparisonOverrides& overrides, ComparisonSpec& spec) {
   root.integer("syntune_compare", 1, 1, 1);
   spec.name = root.string("name", "compare");
   spec.description = root.string("description", "");
@@ -570,8 +566,11 @@ ComparisonSpec load_comparison(const json& document, const std::string& source,
       throw InputError("--threads: must be in [0, 1024]");
     spec.threads = *overrides.threads;
   }
+}
 
-  // ---- held-out scenarios, the same for every variant
+// The held-out scenarios, the same for every variant, into spec.holdout; returns their
+// document (it replaces each variant's own).
+const json& load_holdout(JsonObject& root, ComparisonSpec& spec) {
   const json& holdout = root.require("holdout");
   if (!holdout.is_array() || holdout.empty()) {
     throw InputError(root.where("holdout") +
@@ -586,118 +585,159 @@ ComparisonSpec load_comparison(const json& document, const std::string& source,
                        excerpt(spec.holdout.back().name) + "' is used twice");
     }
   }
+  return holdout;
+}
 
-  // ---- variants
+// A variant's tuning document: the file named by `tuning` (its source and folder are
+// returned through the out parameters) or the inline document itself.
+json tuning_document(const json& tuning, const JsonObject& variant, const std::string& at,
+                     const fs::path& directory, std::string& tuning_source, fs::path& tuning_dir) {
+  json doc;
+  tuning_dir = directory;
+  if (tuning.is_string()) {
+    const fs::path p = directory / tuning.get<std::string>();
+    try {
+      doc = read_json_file(p);
+    } catch (const InputError& e) {
+      throw InputError(variant.where("tuning") + ": " + e.what());
+    }
+    tuning_source = p.filename().string();
+    tuning_dir = p.parent_path();
+  } else if (tuning.is_object()) {
+    doc = tuning;
+    tuning_source = variant.source() + ": " + at + ".tuning";
+  } else {
+    throw InputError(variant.where("tuning") +
+                     ": expected a tuning file path (string) or an inline tuning document");
+  }
+  if (!doc.is_object()) throw InputError(variant.where("tuning") + ": expected a tuning document");
+  return doc;
+}
+
+// Variant i ({name, tuning}): its tuning spec with the comparison's held-out scenarios,
+// smoke horizon, budget and threads.
+ComparisonVariant load_variant(const json& entry, std::size_t i, const std::string& source,
+                               const fs::path& directory, const json& holdout,
+                               const ComparisonSpec& spec, std::set<std::string>& names) {
+  const std::string at = "variants[" + std::to_string(i) + "]";
+  JsonObject v(entry, source, at);
+  ComparisonVariant out;
+  out.name = v.string("name", "");
+  if (out.name.empty()) throw InputError(v.where("name") + ": expected a non-empty string");
+  if (!names.insert(out.name).second) {
+    throw InputError(v.where("name") + ": '" + excerpt(out.name) + "' is used twice");
+  }
+  const json& t = v.require("tuning");
+  v.finish();
+  std::string tsource;
+  fs::path tdir;
+  json doc = tuning_document(t, v, at, directory, tsource, tdir);
+  doc["holdout"] = holdout;  // the comparison's held-out scenarios replace the variant's
+  if (spec.smoke) {
+    if (!doc.contains("experiment_patch") || !doc["experiment_patch"].is_object())
+      doc["experiment_patch"] = json::object();
+    json& patch = doc["experiment_patch"];
+    if (!patch.contains("scenario") || !patch["scenario"].is_object())
+      patch["scenario"] = json::object();
+    patch["scenario"]["horizon"] = spec.smoke_settings.horizon;
+  }
+  try {
+    out.spec = load_tuning(doc, tsource, tdir);
+  } catch (const InputError& e) {
+    // an inline tuning's messages name it already; a file's name that file
+    if (!t.is_string()) throw;
+    throw InputError(v.where("tuning") + ": " + e.what());
+  }
+  out.spec.optimiser.budget = spec.budget;
+  out.spec.optimiser.threads = spec.threads;
+  out.spec.optimiser.time_limit = 0;  // a deadline would make the tables depend on load
+  return out;
+}
+
+// The untuned rows: true, false or a list of variant names.
+void load_untuned(JsonObject& root, ComparisonSpec& spec) {
+  const json* u = root.get("untuned");
+  if (!u) return;
+  if (u->is_boolean()) {
+    for (ComparisonVariant& v : spec.variants) v.untuned = u->get<bool>();
+  } else if (u->is_array()) {
+    for (std::size_t i = 0; i < u->size(); ++i) {
+      const json& n = (*u)[i];
+      const auto it =
+          std::find_if(spec.variants.begin(), spec.variants.end(), [&](const ComparisonVariant& v) {
+            return n.is_string() && v.name == n.get<std::string>();
+          });
+      if (it == spec.variants.end()) {
+        throw InputError(root.where("untuned[" + std::to_string(i) + "]") + ": " +
+                         excerpt(n.dump()) + " is not the name of a variant");
+      }
+      it->untuned = true;
+    }
+  } else {
+    throw InputError(root.where("untuned") + ": expected true, false or a list of variant names");
+  }
+}
+
+// @throws InputError unless every variant tunes the first one's plant type and channels.
+void check_same_plant(const ComparisonSpec& spec) {
+  const ComparisonVariant& first = spec.variants.front();
+  const json plant_type = first.spec.base["plant"].value("type", json("robot2dof"));
+  for (const ComparisonVariant& v : spec.variants) {
+    const json type = v.spec.base["plant"].value("type", json("robot2dof"));
+    if (type != plant_type || v.spec.channels != first.spec.channels) {
+      throw InputError(spec.source + ": variants: '" + excerpt(v.name) + "' tunes a " +
+                       type.dump() + " plant with " + std::to_string(v.spec.channels) +
+                       " channel(s), '" + excerpt(first.name) + "' a " + plant_type.dump() +
+                       " with " + std::to_string(first.spec.channels) +
+                       ": a comparison needs the same plant");
+    }
+  }
+}
+
+// Notes on the settings in which variants differ from the first (training scenarios,
+// cost, optimiser pipeline).
+void note_differences(ComparisonSpec& spec) {
+  const ComparisonVariant& first = spec.variants.front();
+  const auto note = [&](const char* what, auto key) {
+    std::vector<std::string> differ;
+    for (const ComparisonVariant& v : spec.variants) {
+      if (key(v) != key(first)) differ.push_back(v.name);
+    }
+    if (!differ.empty()) {
+      spec.notes.push_back(std::string("the ") + what + " of " + join(differ, ", ") +
+                           " differ from those of " + first.name);
+    }
+  };
+  note("training scenarios",
+       [](const ComparisonVariant& v) { return scenarios_of(v.spec.scenarios); });
+  note("cost settings",
+       [](const ComparisonVariant& v) { return v.spec.document.value("cost", json::object()); });
+  note("optimiser pipeline settings",
+       [](const ComparisonVariant& v) { return pipeline_of(v.spec.optimiser); });
+}
+
+}  // namespace
+
+ComparisonSpec load_comparison(const json& document, const std::string& source,
+                               const fs::path& directory, const ComparisonOverrides& overrides) {
+  ComparisonSpec spec;
+  spec.source = source;
+  spec.document = document;
+  JsonObject root(document, source, "");
+  load_settings(root, overrides, spec);
+  const json& holdout = load_holdout(root, spec);
   const json& variants = root.require("variants");
   if (!variants.is_array() || variants.empty()) {
     throw InputError(root.where("variants") + ": expected a non-empty array of {name, tuning}");
   }
   std::set<std::string> names;
   for (std::size_t i = 0; i < variants.size(); ++i) {
-    const std::string at = "variants[" + std::to_string(i) + "]";
-    JsonObject v(variants[i], source, at);
-    ComparisonVariant out;
-    out.name = v.string("name", "");
-    if (out.name.empty()) throw InputError(v.where("name") + ": expected a non-empty string");
-    if (!names.insert(out.name).second) {
-      throw InputError(v.where("name") + ": '" + excerpt(out.name) + "' is used twice");
-    }
-    const json& t = v.require("tuning");
-    v.finish();
-    json doc;
-    std::string tsource;
-    fs::path tdir = directory;
-    if (t.is_string()) {
-      const fs::path p = directory / t.get<std::string>();
-      try {
-        doc = read_json_file(p);
-      } catch (const InputError& e) {
-        throw InputError(v.where("tuning") + ": " + e.what());
-      }
-      tsource = p.filename().string();
-      tdir = p.parent_path();
-    } else if (t.is_object()) {
-      doc = t;
-      tsource = source + ": " + at + ".tuning";
-    } else {
-      throw InputError(v.where("tuning") +
-                       ": expected a tuning file path (string) or an inline tuning document");
-    }
-    if (!doc.is_object()) throw InputError(v.where("tuning") + ": expected a tuning document");
-    doc["holdout"] = holdout;  // the comparison's held-out scenarios replace the variant's
-    if (spec.smoke) {
-      if (!doc.contains("experiment_patch") || !doc["experiment_patch"].is_object())
-        doc["experiment_patch"] = json::object();
-      json& patch = doc["experiment_patch"];
-      if (!patch.contains("scenario") || !patch["scenario"].is_object())
-        patch["scenario"] = json::object();
-      patch["scenario"]["horizon"] = spec.smoke_settings.horizon;
-    }
-    try {
-      out.spec = load_tuning(doc, tsource, tdir);
-    } catch (const InputError& e) {
-      // an inline tuning's messages name it already; a file's name that file
-      if (!t.is_string()) throw;
-      throw InputError(v.where("tuning") + ": " + e.what());
-    }
-    out.spec.optimiser.budget = spec.budget;
-    out.spec.optimiser.threads = spec.threads;
-    out.spec.optimiser.time_limit = 0;  // a deadline would make the tables depend on load
-    spec.variants.push_back(std::move(out));
+    spec.variants.push_back(load_variant(variants[i], i, source, directory, holdout, spec, names));
   }
-
-  // ---- untuned rows: true, false or a list of variant names
-  if (const json* u = root.get("untuned")) {
-    if (u->is_boolean()) {
-      for (ComparisonVariant& v : spec.variants) v.untuned = u->get<bool>();
-    } else if (u->is_array()) {
-      for (std::size_t i = 0; i < u->size(); ++i) {
-        const json& n = (*u)[i];
-        const auto it = std::find_if(spec.variants.begin(), spec.variants.end(),
-                                     [&](const ComparisonVariant& v) {
-                                       return n.is_string() && v.name == n.get<std::string>();
-                                     });
-        if (it == spec.variants.end()) {
-          throw InputError(root.where("untuned[" + std::to_string(i) + "]") + ": " +
-                           excerpt(n.dump()) + " is not the name of a variant");
-        }
-        it->untuned = true;
-      }
-    } else {
-      throw InputError(root.where("untuned") + ": expected true, false or a list of variant names");
-    }
-  }
+  load_untuned(root, spec);
   root.finish();
-
-  // ---- the variants must tune the same plant; other differences are noted
-  const ComparisonVariant& first = spec.variants.front();
-  const json plant_type = first.spec.base["plant"].value("type", json("robot2dof"));
-  for (const ComparisonVariant& v : spec.variants) {
-    const json type = v.spec.base["plant"].value("type", json("robot2dof"));
-    if (type != plant_type || v.spec.channels != first.spec.channels) {
-      throw InputError(source + ": variants: '" + excerpt(v.name) + "' tunes a " + type.dump() +
-                       " plant with " + std::to_string(v.spec.channels) + " channel(s), '" +
-                       excerpt(first.name) + "' a " + plant_type.dump() + " with " +
-                       std::to_string(first.spec.channels) + ": a comparison needs the same plant");
-    }
-  }
-  const auto note_differences = [&](const char* what, auto key) {
-    std::vector<std::string> differ;
-    for (const ComparisonVariant& v : spec.variants) {
-      if (key(v) != key(first)) differ.push_back(v.name);
-    }
-    if (!differ.empty()) {
-      spec.notes.push_back(std::string("the ") + what + " of " + list(differ) +
-                           " differ from those of " + first.name);
-    }
-  };
-  note_differences("training scenarios",
-                   [](const ComparisonVariant& v) { return scenarios_of(v.spec.scenarios); });
-  note_differences("cost settings", [](const ComparisonVariant& v) {
-    return v.spec.document.value("cost", json::object());
-  });
-  note_differences("optimiser pipeline settings",
-                   [](const ComparisonVariant& v) { return pipeline_of(v.spec.optimiser); });
+  check_same_plant(spec);
+  note_differences(spec);
   return spec;
 }
 
@@ -708,18 +748,12 @@ ComparisonSpec load_comparison_file(const fs::path& path, const ComparisonOverri
 
 // ---- running -----------------------------------------------------------------------------
 
-ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOptions& options) {
-  using Seconds = std::chrono::duration<double>;
-  const auto t0 = std::chrono::steady_clock::now();
-  const fs::path out = options.out_dir;
-  if (fs::exists(out) && !fs::is_directory(out)) {
-    throw InputError("-o " + out.string() + ": exists and is not a folder");
-  }
-  fs::create_directories(out);
-  const FolderLock lock(out);  // two comparisons into one folder would mix their files
+namespace {
 
-  ComparisonResult result;
-  ComparisonReport& rep = result.report;
+// A fresh report of the comparison: its settings, held-out scenarios, channels (from the
+// first variant's plant), figures and one tuned row per variant.
+ComparisonReport new_report(const ComparisonSpec& spec) {
+  ComparisonReport rep;
   rep.name = spec.name;
   rep.description = spec.description;
   rep.source = spec.source;
@@ -734,24 +768,45 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
   }
   rep.notes = spec.notes;
   for (const ScenarioSpec& h : spec.holdout) rep.holdout.push_back(h.name);
-
   const ComparisonVariant& first = spec.variants.front();
   {
     const Experiment ex = first.spec.load(first.spec.resolved, first.spec.base_source);
     rep.channels = ex.plant->shape().output_names;
   }
   rep.figures = make_figures(rep.channels);
-  const std::size_t channels = rep.channels.size();
+  for (const ComparisonVariant& v : spec.variants) rep.rows.push_back({v.name, true, {}, 0});
+  return rep;
+}
 
+// What the tuning runs leave for the plots, per variant: the tuned values and report run
+// index of each seed's run, and every run's convergence curve.
+struct TuningRuns {
+  std::vector<std::vector<std::vector<double>>> tuned_values;
+  std::vector<std::vector<std::size_t>> run_index;
+  std::vector<std::pair<std::size_t, Curve>> curves;
+
+  /// The tuned values of variant i's best run (rows[i].best_run), if it is one of its seeds.
+  const std::vector<double>* best_values(std::size_t i, const ComparisonReport& rep) const {
+    if (tuned_values[i].empty()) return nullptr;
+    const std::size_t best = rep.rows[i].best_run;
+    const auto pos = std::find(run_index[i].begin(), run_index[i].end(), best);
+    if (pos == run_index[i].end()) return nullptr;
+    return &tuned_values[i][static_cast<std::size_t>(pos - run_index[i].begin())];
+  }
+};
+
+// Every variant tuned with every seed, one job after another, each into
+// runs/<variant>/seed<k>/; their held-out figures go into rep.runs. Sets
+// result.interrupted (and stops) when a stop is requested.
+TuningRuns run_tunings(const ComparisonSpec& spec, const ComparisonOptions& options,
+                       const fs::path& out, ComparisonResult& result) {
+  ComparisonReport& rep = result.report;
   std::vector<std::string> names;
   for (const ComparisonVariant& v : spec.variants) names.push_back(v.name);
   const std::vector<std::string> folders = plot_file_names("", names, "");
-  for (const ComparisonVariant& v : spec.variants) rep.rows.push_back({v.name, true, {}, 0});
-
-  // ---- the tuning runs, one after another
-  std::vector<std::vector<std::vector<double>>> tuned_values(spec.variants.size());
-  std::vector<std::vector<std::size_t>> run_index(spec.variants.size());
-  std::vector<std::pair<std::size_t, Curve>> curves;
+  TuningRuns runs;
+  runs.tuned_values.resize(spec.variants.size());
+  runs.run_index.resize(spec.variants.size());
   const int total = static_cast<int>(spec.variants.size()) * spec.seeds;
   int done = 0;
   for (std::size_t i = 0; i < spec.variants.size() && !result.interrupted; ++i) {
@@ -779,23 +834,26 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
       run.seed = static_cast<std::uint64_t>(k);
       const TuningSummary& summary = r.summary;
       const double holdout = summary.cost.holdout;
-      run.values =
-          figure_values(std::isfinite(holdout) ? holdout : kNaN, summary.holdout_runs, channels);
+      run.values = figure_values(std::isfinite(holdout) ? holdout : kNaN, summary.holdout_runs,
+                                 rep.channels.size());
       run.training_cost = summary.cost.training;
       run.simulations = summary.simulations;
       run.folder = rel.generic_string();
-      tuned_values[i].push_back(summary.tuned_values());
-      run_index[i].push_back(rep.runs.size());
+      runs.tuned_values[i].push_back(summary.tuned_values());
+      runs.run_index[i].push_back(rep.runs.size());
       rep.runs.push_back(std::move(run));
-      curves.emplace_back(i, job_curve(r.summary));
+      runs.curves.emplace_back(i, job_curve(r.summary));
       ++done;
       if (options.progress) options.progress(spec.variants[i].name, k, done, total);
     }
   }
+  return runs;
+}
 
-  // ---- untuned rows: the start values (the base experiment's gains) on the held-out set
-  for (std::size_t i = 0; i < spec.variants.size(); ++i) {
-    const ComparisonVariant& v = spec.variants[i];
+// The untuned rows: each such variant's start values (the base experiment's gains) on the
+// held-out set, one row and one run each.
+void add_untuned_rows(const ComparisonSpec& spec, ComparisonReport& rep) {
+  for (const ComparisonVariant& v : spec.variants) {
     if (!v.untuned) continue;
     TuningSpec job = v.spec;
     job.holdout = spec.holdout;
@@ -806,75 +864,110 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
     ComparisonRun run;
     run.row = rep.rows.size() - 1;
     run.seed = 0;
-    run.values = figure_values(cost, runs, channels);
+    run.values = figure_values(cost, runs, rep.channels.size());
     run.training_cost = kNaN;
     rep.runs.push_back(std::move(run));
   }
+}
 
-  compute_statistics(rep);
+// The traced run of each variant's best tuned gains on the scenario patched by
+// `scenario_patch`.
+std::vector<TracedRun> trace_best_runs(const ComparisonSpec& spec, const TuningRuns& runs,
+                                       const ComparisonReport& rep, const json& scenario_patch) {
+  std::vector<TracedRun> traced;
+  for (std::size_t i = 0; i < spec.variants.size(); ++i) {
+    const std::vector<double>* values = runs.best_values(i, rep);
+    if (!values) continue;
+    const TuningSpec& ts = spec.variants[i].spec;
+    json doc = ts.experiment_with(*values);
+    doc["scenario"].merge_patch(scenario_patch);
+    const Experiment e = ts.load(doc, spec.variants[i].name);
+    RunOptions ro = e.run_options;
+    ro.record_trace = true;
+    ro.trace_every = 1;
+    TracedRun t{spec.variants[i].name, i, is_fuzzy(doc["controller"]), {}};
+    SimulationResult sim = simulate(e.closed_loop(), e.scenario, ro);
+    if (sim.diverged()) t.variant += " (diverged at t = " + num(sim.end_time) + " s)";
+    t.trace = std::move(sim.trace);
+    traced.push_back(std::move(t));
+  }
+  return traced;
+}
 
-  // ---- plots: the best run (lowest training cost) of each variant, and every convergence
-  if (options.plots && !rep.runs.empty()) {
-    try {
-      const Experiment ex = first.spec.load(first.spec.resolved, first.spec.base_source);
-      const PlantShape& shape = ex.plant->shape();
-      const std::vector<std::pair<std::string, json>> scenarios = {
-          {"nominal", json::object()}, {spec.holdout.front().name, spec.holdout.front().patch}};
-      for (std::size_t sc = 0; sc < scenarios.size(); ++sc) {
-        std::vector<TracedRun> traced;
-        for (std::size_t i = 0; i < spec.variants.size(); ++i) {
-          if (tuned_values[i].empty()) continue;
-          const std::size_t best = rep.rows[i].best_run;
-          const auto pos = std::find(run_index[i].begin(), run_index[i].end(), best);
-          if (pos == run_index[i].end()) continue;
-          const TuningSpec& ts = spec.variants[i].spec;
-          json doc = ts.experiment_with(tuned_values[i][pos - run_index[i].begin()]);
-          doc["scenario"].merge_patch(scenarios[sc].second);
-          const Experiment e = ts.load(doc, spec.variants[i].name);
-          RunOptions ro = e.run_options;
-          ro.record_trace = true;
-          ro.trace_every = 1;
-          TracedRun t{spec.variants[i].name, i, is_fuzzy(doc["controller"]), {}};
-          SimulationResult sim = simulate(e.closed_loop(), e.scenario, ro);
-          if (sim.diverged()) t.variant += " (diverged at t = " + num(sim.end_time) + " s)";
-          t.trace = std::move(sim.trace);
-          traced.push_back(std::move(t));
-        }
-        if (traced.empty()) continue;
-        for (ComparisonPlot& p :
-             plot_scenario(traced, shape.output_names, shape.input_names, scenarios[sc].first,
-                           sc == 0 ? "nominal" : "holdout", out)) {
-          rep.plots.push_back(std::move(p));
-        }
+// The tracking, control and µ plots of the best runs on the nominal and the first held-out
+// scenario, and the convergence of every run; a failure skips them with a note.
+void plot_best_runs(const ComparisonSpec& spec, const TuningRuns& runs, const fs::path& out,
+                    ComparisonReport& rep) {
+  try {
+    const ComparisonVariant& first = spec.variants.front();
+    const Experiment ex = first.spec.load(first.spec.resolved, first.spec.base_source);
+    const PlantShape& shape = ex.plant->shape();
+    const std::vector<std::pair<std::string, json>> scenarios = {
+        {"nominal", json::object()}, {spec.holdout.front().name, spec.holdout.front().patch}};
+    for (std::size_t sc = 0; sc < scenarios.size(); ++sc) {
+      const std::vector<TracedRun> traced = trace_best_runs(spec, runs, rep, scenarios[sc].second);
+      if (traced.empty()) continue;
+      for (ComparisonPlot& p :
+           plot_scenario(traced, shape.output_names, shape.input_names, scenarios[sc].first,
+                         sc == 0 ? "nominal" : "holdout", out)) {
+        rep.plots.push_back(std::move(p));
       }
-      rep.plots.push_back(plot_convergence_runs(curves, names, out));
-    } catch (const std::exception& e) {
-      rep.notes.push_back(std::string("plots skipped: ") + e.what());
     }
-    // µ(|e|, |ė|) of channel 1, untuned beside tuned, for each fuzzy variant
-    for (std::size_t i = 0; i < spec.variants.size(); ++i) {
-      if (tuned_values[i].empty()) continue;
-      const std::size_t best = rep.rows[i].best_run;
-      const auto pos = std::find(run_index[i].begin(), run_index[i].end(), best);
-      if (pos == run_index[i].end()) continue;
-      const TuningSpec& ts = spec.variants[i].spec;
-      try {
-        const json tuned = ts.experiment_with(tuned_values[i][pos - run_index[i].begin()]);
-        const json untuned = ts.experiment_with(ts.space.start_values());
-        if (!channel1_fuzzy(tuned["controller"]) || !channel1_fuzzy(untuned["controller"]))
-          continue;
-        constexpr int kGrid = 41;
-        const std::string& name = spec.variants[i].name;
-        rep.plots.push_back(plot_mu_surface(
-            name, i + 1, rep.channels.empty() ? std::string("1") : rep.channels.front(),
-            mu_grid(untuned["controller"], name, kGrid), mu_grid(tuned["controller"], name, kGrid),
-            kGrid, out));
-      } catch (const std::exception& e) {
-        rep.notes.push_back("mu surface of " + spec.variants[i].name + " skipped: " + e.what());
-      }
+    std::vector<std::string> names;
+    for (const ComparisonVariant& v : spec.variants) names.push_back(v.name);
+    rep.plots.push_back(plot_convergence_runs(runs.curves, names, out));
+  } catch (const std::exception& e) {
+    rep.notes.push_back(std::string("plots skipped: ") + e.what());
+  }
+}
+
+// µ(|e|, |ė|) of channel 1, untuned beside tuned, for each fuzzy variant; a failure skips
+// that variant's surface with a note.
+void plot_mu_surfaces(const ComparisonSpec& spec, const TuningRuns& runs, const fs::path& out,
+                      ComparisonReport& rep) {
+  for (std::size_t i = 0; i < spec.variants.size(); ++i) {
+    const std::vector<double>* values = runs.best_values(i, rep);
+    if (!values) continue;
+    const TuningSpec& ts = spec.variants[i].spec;
+    try {
+      const json tuned = ts.experiment_with(*values);
+      const json untuned = ts.experiment_with(ts.space.start_values());
+      if (!channel1_fuzzy(tuned["controller"]) || !channel1_fuzzy(untuned["controller"])) continue;
+      constexpr int kGrid = 41;
+      const std::string& name = spec.variants[i].name;
+      rep.plots.push_back(plot_mu_surface(
+          name, i + 1, rep.channels.empty() ? std::string("1") : rep.channels.front(),
+          mu_grid(untuned["controller"], name, kGrid), mu_grid(tuned["controller"], name, kGrid),
+          kGrid, out));
+    } catch (const std::exception& e) {
+      rep.notes.push_back("mu surface of " + spec.variants[i].name + " skipped: " + e.what());
     }
   }
+}
 
+}  // namespace
+
+ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOptions& options) {
+  using Seconds = std::chrono::duration<double>;
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path out = options.out_dir;
+  if (fs::exists(out) && !fs::is_directory(out)) {
+    throw InputError("-o " + out.string() + ": exists and is not a folder");
+  }
+  fs::create_directories(out);
+  const FolderLock lock(out);  // two comparisons into one folder would mix their files
+
+  ComparisonResult result;
+  result.report = new_report(spec);
+  ComparisonReport& rep = result.report;
+  const TuningRuns runs = run_tunings(spec, options, out, result);
+  add_untuned_rows(spec, rep);
+  compute_statistics(rep);
+  // plots: the best run (lowest training cost) of each variant, and every convergence
+  if (options.plots && !rep.runs.empty()) {
+    plot_best_runs(spec, runs, out, rep);
+    plot_mu_surfaces(spec, runs, out, rep);
+  }
   rep.seconds = Seconds(std::chrono::steady_clock::now() - t0).count();
   write_comparison_report(rep, out);
   return result;

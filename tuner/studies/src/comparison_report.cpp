@@ -11,34 +11,29 @@
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/report_table.hpp"
 
+#include "report_format.hpp"
+
 namespace syntune {
 
 namespace {
 
 namespace fs = std::filesystem;
-
-// A value for people: 4 significant digits; NaN "n/a"; +inf "not reached".
-std::string fmt(double v) {
-  if (std::isnan(v)) return "n/a";
-  if (std::isinf(v)) return v > 0 ? "not reached" : "-inf";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
-}
+using report_format::join;
+using report_format::printf_number;
+using report_format::readable_number;
 
 // A value for a CSV file: round-trip exact; NaN and inf spelled out.
 std::string csv_number(double v) {
   if (std::isnan(v)) return "nan";
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+  return printf_number("%.17g", v);
 }
 
 std::string cell(const ComparisonStat& s) {
   if (!s.available()) return "n/a";
-  if (s.count == 1 || s.min == s.max) return fmt(s.median);
-  return fmt(s.median) + " [" + fmt(s.min) + "–" + fmt(s.max) + "]";
+  if (s.count == 1 || s.min == s.max) return readable_number(s.median);
+  return readable_number(s.median) + " [" + readable_number(s.min) + "–" + readable_number(s.max) +
+         "]";
 }
 
 std::string figure_title(const ComparisonFigure& f) {
@@ -50,14 +45,6 @@ std::string figure_title(const ComparisonFigure& f) {
 
 std::string row_title(const ComparisonRow& r) {
   return r.tuned ? r.name : r.name + " (untuned)";
-}
-
-std::string read_bytes(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  if (!f) return {};
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
 }
 
 std::vector<std::size_t> figures_where(const ComparisonReport& r, bool per_channel,
@@ -112,14 +99,15 @@ std::vector<ReportTable> all_tables(const ComparisonReport& r) {
       const ComparisonFigure& f = r.figures[w.figure];
       const ComparisonRow& win = r.rows[w.row];
       std::vector<std::string> cells{figure_title(f), w.tie ? "tie" : row_title(win),
-                                     fmt(win.stats[w.figure].median)};
+                                     readable_number(win.stats[w.figure].median)};
       if (w.has_runner_up) {
         const ComparisonRow& ru = r.rows[w.runner_up];
         cells.push_back(row_title(ru));
-        cells.push_back(fmt(ru.stats[w.figure].median));
-        cells.push_back(fmt(w.margin) +
-                        (std::isfinite(w.relative) ? " (" + fmt(100 * w.relative) + " %)" : ""));
-        cells.push_back(fmt(w.spread));
+        cells.push_back(readable_number(ru.stats[w.figure].median));
+        cells.push_back(
+            readable_number(w.margin) +
+            (std::isfinite(w.relative) ? " (" + readable_number(100 * w.relative) + " %)" : ""));
+        cells.push_back(readable_number(w.spread));
         cells.push_back(w.tie ? "tie" : w.clear ? "beyond the noise" : "within the noise");
       } else {
         for (const char* s : {"-", "-", "-", "-", "only one"}) cells.push_back(s);
@@ -142,8 +130,9 @@ std::vector<ReportTable> all_tables(const ComparisonReport& r) {
       std::vector<std::string> cells{row_title(r.rows[first.a]), row_title(r.rows[first.b])};
       for (std::size_t f = 0; f < nf; ++f) {
         const ComparisonPair& q = r.pairs[p + f];
-        cells.push_back(std::isnan(q.difference) ? "n/a"
-                                                 : fmt(q.difference) + (q.exceeds ? " *" : " ~"));
+        cells.push_back(std::isnan(q.difference)
+                            ? "n/a"
+                            : readable_number(q.difference) + (q.exceeds ? " *" : " ~"));
       }
       t.rows.push_back(std::move(cells));
     }
@@ -155,10 +144,10 @@ std::vector<ReportTable> all_tables(const ComparisonReport& r) {
     t.header.push_back("simulations");
     for (const ComparisonFigure& f : r.figures) t.header.push_back(figure_title(f));
     for (const ComparisonRun& run : r.runs) {
-      std::vector<std::string> cells{row_title(r.rows[run.row]),
-                                     run.seed == 0 ? "-" : std::to_string(run.seed),
-                                     fmt(run.training_cost), std::to_string(run.simulations)};
-      for (double v : run.values) cells.push_back(fmt(v));
+      std::vector<std::string> cells{
+          row_title(r.rows[run.row]), run.seed == 0 ? "-" : std::to_string(run.seed),
+          readable_number(run.training_cost), std::to_string(run.simulations)};
+      for (double v : run.values) cells.push_back(readable_number(v));
       t.rows.push_back(std::move(cells));
     }
     tables.push_back(std::move(t));
@@ -181,13 +170,6 @@ std::string seconds_line(double seconds) {
   return s.str();
 }
 
-constexpr const char* kStyle =
-    "body{font-family:sans-serif;max-width:1200px;margin:1em auto;padding:0 1em;color:#222}"
-    "table{border-collapse:collapse;margin:1em 0;font-size:0.9em}"
-    "th,td{border:1px solid #bbb;padding:0.25em 0.5em;text-align:right}"
-    "th[scope=row]{text-align:left}caption{text-align:left;font-weight:bold;margin:0.3em 0}"
-    "img{max-width:100%;border:1px solid #ddd;margin:0.5em 0}.note{color:#a33}";
-
 }  // namespace
 
 std::vector<std::string> comparison_verdict(const ComparisonReport& r) {
@@ -200,24 +182,26 @@ std::vector<std::string> comparison_verdict(const ComparisonReport& r) {
     const double m = win.stats[w.figure].median;
     std::ostringstream s;
     if (!w.has_runner_up) {
-      s << what << ": only " << row_title(win) << " has a value (" << fmt(m) << ").";
+      s << what << ": only " << row_title(win) << " has a value (" << readable_number(m) << ").";
     } else if (w.tie) {
       s << what << ": " << row_title(win) << " and " << row_title(r.rows[w.runner_up]) << " tie at "
-        << fmt(m) << " (median): no winner.";
+        << readable_number(m) << " (median): no winner.";
     } else {
       const ComparisonRow& ru = r.rows[w.runner_up];
       wins[w.row] = true;
-      s << what << ": " << row_title(win) << " wins with a median of " << fmt(m) << " against "
-        << fmt(ru.stats[w.figure].median) << " for " << row_title(ru) << " (the runner-up)";
-      if (std::isfinite(w.margin)) s << ", " << fmt(w.margin) << " lower";
-      if (std::isfinite(w.relative)) s << " (" << fmt(100 * w.relative) << " %)";
+      s << what << ": " << row_title(win) << " wins with a median of " << readable_number(m)
+        << " against " << readable_number(ru.stats[w.figure].median) << " for " << row_title(ru)
+        << " (the runner-up)";
+      if (std::isfinite(w.margin)) s << ", " << readable_number(w.margin) << " lower";
+      if (std::isfinite(w.relative)) s << " (" << readable_number(100 * w.relative) << " %)";
       if (w.clear) {
         clear_wins[w.row] = true;
-        s << "; the difference exceeds the spread over the seeds (" << fmt(w.spread) << ").";
+        s << "; the difference exceeds the spread over the seeds (" << readable_number(w.spread)
+          << ").";
       } else {
         s << "; this is within the noise: the spread over the seeds is "
           << (std::isinf(w.spread) ? std::string("unbounded (some runs never reach it)")
-                                   : fmt(w.spread))
+                                   : readable_number(w.spread))
           << ".";
       }
     }
@@ -232,14 +216,9 @@ std::vector<std::string> comparison_verdict(const ComparisonReport& r) {
       unclear.push_back(r.rows[i].name);
     }
   }
-  const auto list = [](const std::vector<std::string>& names) {
-    std::string s;
-    for (std::size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
-    return s;
-  };
-  if (!none.empty()) lines.push_back("Win nothing: " + list(none) + ".");
+  if (!none.empty()) lines.push_back("Win nothing: " + join(none, ", ") + ".");
   if (!unclear.empty()) {
-    lines.push_back("Win only within the noise: " + list(unclear) + ".");
+    lines.push_back("Win only within the noise: " + join(unclear, ", ") + ".");
   }
   return lines;
 }
@@ -276,108 +255,103 @@ std::string comparison_headline(const ComparisonReport& r) {
   return out.str();
 }
 
+namespace {
+
+// report.md: the settings, the verdict, the notes, every table and every plot.
+std::string comparison_markdown(const ComparisonReport& r, const std::vector<ReportTable>& tables,
+                                const std::vector<std::string>& verdict, const fs::path& out_dir) {
+  std::ostringstream m;
+  m << "# Comparison: " << markdown_escape(r.name) << "\n\n";
+  if (!r.description.empty()) m << markdown_escape(r.description) << "\n\n";
+  m << markdown_escape(settings_line(r)) << "; " << seconds_line(r.seconds) << ".\n\n";
+  m << "## Verdict\n\n" << report_format::bullet_list_markdown(verdict);
+  m << report_format::notes_markdown(r.notes);
+  m << "## Tables\n\n";
+  for (const ReportTable& t : tables) m << table_markdown(t);
+  m << "## Plots\n\n";
+  for (const ComparisonPlot& p : r.plots)
+    m << report_format::plot_markdown(p.title, p.file, out_dir);
+  return m.str();
+}
+
+// report.html: the same as report.md, with every image embedded so the page opens offline.
+std::string comparison_html(const ComparisonReport& r, const std::vector<ReportTable>& tables,
+                            const std::vector<std::string>& verdict, const fs::path& out_dir) {
+  std::ostringstream h;
+  h << report_format::html_page_start("syntune compare: " + r.name, report_format::kReportStyle)
+    << "<h1>" << html_escape("Comparison: " + r.name) << "</h1>\n";
+  if (!r.description.empty()) h << "<p>" << html_escape(r.description) << "</p>\n";
+  h << "<p>" << html_escape(settings_line(r) + "; " + seconds_line(r.seconds)) << ".</p>\n";
+  h << "<h2>Verdict</h2>\n" << report_format::bullet_list_html(verdict);
+  h << report_format::notes_html(r.notes);
+  h << "<h2>Tables</h2>\n";
+  for (const ReportTable& t : tables) h << table_html(t);
+  h << "<h2>Plots</h2>\n";
+  for (const ComparisonPlot& p : r.plots) h << report_format::plot_html(p.title, p.file, out_dir);
+  h << "</body>\n</html>\n";
+  return h.str();
+}
+
+// summary.csv: per row and figure the median, min, max and count of its runs.
+std::string summary_csv(const ComparisonReport& r) {
+  std::ostringstream s;
+  s << "variant,tuned,figure,channel,median,min,max,count\n";
+  for (const ComparisonRow& row : r.rows) {
+    for (std::size_t f = 0; f < r.figures.size(); ++f) {
+      const ComparisonStat& st = row.stats[f];
+      s << csv_field(row.name) << "," << (row.tuned ? 1 : 0) << "," << r.figures[f].key << ","
+        << csv_field(r.figures[f].channel) << "," << (st.available() ? csv_number(st.median) : "")
+        << "," << (st.available() ? csv_number(st.min) : "") << ","
+        << (st.available() ? csv_number(st.max) : "") << "," << st.count << "\n";
+    }
+  }
+  return s.str();
+}
+
+// runs.csv: every run with its training cost, simulations and held-out figures.
+std::string runs_csv(const ComparisonReport& r) {
+  std::ostringstream s;
+  s << "variant,tuned,seed,training_cost,simulations";
+  for (const ComparisonFigure& f : r.figures) {
+    s << "," << csv_field(f.channel.empty() ? f.key : f.key + "[" + f.channel + "]");
+  }
+  s << "\n";
+  for (const ComparisonRun& run : r.runs) {
+    const ComparisonRow& row = r.rows[run.row];
+    s << csv_field(row.name) << "," << (row.tuned ? 1 : 0) << "," << run.seed << ","
+      << csv_number(run.training_cost) << "," << run.simulations;
+    for (double v : run.values) s << "," << csv_number(v);
+    s << "\n";
+  }
+  return s.str();
+}
+
+// pairwise.csv: every pair of rows and figure, the difference of medians against the spread.
+std::string pairwise_csv(const ComparisonReport& r) {
+  std::ostringstream s;
+  s << "a,a_tuned,b,b_tuned,figure,channel,difference,spread,exceeds\n";
+  for (const ComparisonPair& p : r.pairs) {
+    const ComparisonRow& a = r.rows[p.a];
+    const ComparisonRow& b = r.rows[p.b];
+    s << csv_field(a.name) << "," << (a.tuned ? 1 : 0) << "," << csv_field(b.name) << ","
+      << (b.tuned ? 1 : 0) << "," << r.figures[p.figure].key << ","
+      << csv_field(r.figures[p.figure].channel) << "," << csv_number(p.difference) << ","
+      << csv_number(p.spread) << "," << (p.exceeds ? 1 : 0) << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace
+
 void write_comparison_report(const ComparisonReport& r, const fs::path& out_dir) {
   const std::vector<ReportTable> tables = all_tables(r);
   const std::vector<std::string> verdict = comparison_verdict(r);
-
-  // ---- report.md
-  {
-    std::ostringstream m;
-    m << "# Comparison: " << markdown_escape(r.name) << "\n\n";
-    if (!r.description.empty()) m << markdown_escape(r.description) << "\n\n";
-    m << markdown_escape(settings_line(r)) << "; " << seconds_line(r.seconds) << ".\n\n";
-    m << "## Verdict\n\n";
-    for (const std::string& v : verdict) m << "- " << markdown_escape(v) << "\n";
-    m << "\n";
-    for (const std::string& n : r.notes) m << "> note: " << markdown_escape(n) << "\n\n";
-    m << "## Tables\n\n";
-    for (const ReportTable& t : tables) m << table_markdown(t);
-    m << "## Plots\n\n";
-    for (const ComparisonPlot& p : r.plots) {
-      if (fs::exists(out_dir / p.file)) {
-        m << "![" << markdown_escape(p.title) << "](" << p.file << ")\n\n";
-      } else {
-        m << "- " << markdown_escape(p.title) << ": missing\n";
-      }
-    }
-    write_file_atomically(out_dir / "report.md", m.str());
-  }
-
-  // ---- report.html: every image embedded, so the page opens offline
-  {
-    std::ostringstream h;
-    h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>"
-      << html_escape("syntune compare: " + r.name) << "</title>\n<style>" << kStyle
-      << "</style>\n</head>\n<body>\n<h1>" << html_escape("Comparison: " + r.name) << "</h1>\n";
-    if (!r.description.empty()) h << "<p>" << html_escape(r.description) << "</p>\n";
-    h << "<p>" << html_escape(settings_line(r) + "; " + seconds_line(r.seconds)) << ".</p>\n";
-    h << "<h2>Verdict</h2>\n<ul>\n";
-    for (const std::string& v : verdict) h << "<li>" << html_escape(v) << "</li>\n";
-    h << "</ul>\n";
-    for (const std::string& n : r.notes) {
-      h << "<p class=\"note\">" << html_escape("note: " + n) << "</p>\n";
-    }
-    h << "<h2>Tables</h2>\n";
-    for (const ReportTable& t : tables) h << table_html(t);
-    h << "<h2>Plots</h2>\n";
-    for (const ComparisonPlot& p : r.plots) {
-      const std::string png = read_bytes(out_dir / p.file);
-      if (png.empty()) {
-        h << "<p class=\"note\">" << html_escape(p.title + ": missing") << "</p>\n";
-        continue;
-      }
-      h << "<figure><img alt=\"" << html_escape(p.title) << "\" src=\"data:image/png;base64,"
-        << base64_encode(png) << "\"><figcaption>" << html_escape(p.title)
-        << "</figcaption></figure>\n";
-    }
-    h << "</body>\n</html>\n";
-    write_file_atomically(out_dir / "report.html", h.str());
-  }
-
-  // ---- the tables as CSV (no timing: byte-identical for the same comparison)
-  {
-    std::ostringstream s;
-    s << "variant,tuned,figure,channel,median,min,max,count\n";
-    for (const ComparisonRow& row : r.rows) {
-      for (std::size_t f = 0; f < r.figures.size(); ++f) {
-        const ComparisonStat& st = row.stats[f];
-        s << csv_field(row.name) << "," << (row.tuned ? 1 : 0) << "," << r.figures[f].key << ","
-          << csv_field(r.figures[f].channel) << "," << (st.available() ? csv_number(st.median) : "")
-          << "," << (st.available() ? csv_number(st.min) : "") << ","
-          << (st.available() ? csv_number(st.max) : "") << "," << st.count << "\n";
-      }
-    }
-    write_file_atomically(out_dir / "summary.csv", s.str());
-  }
-  {
-    std::ostringstream s;
-    s << "variant,tuned,seed,training_cost,simulations";
-    for (const ComparisonFigure& f : r.figures) {
-      s << "," << csv_field(f.channel.empty() ? f.key : f.key + "[" + f.channel + "]");
-    }
-    s << "\n";
-    for (const ComparisonRun& run : r.runs) {
-      const ComparisonRow& row = r.rows[run.row];
-      s << csv_field(row.name) << "," << (row.tuned ? 1 : 0) << "," << run.seed << ","
-        << csv_number(run.training_cost) << "," << run.simulations;
-      for (double v : run.values) s << "," << csv_number(v);
-      s << "\n";
-    }
-    write_file_atomically(out_dir / "runs.csv", s.str());
-  }
-  {
-    std::ostringstream s;
-    s << "a,a_tuned,b,b_tuned,figure,channel,difference,spread,exceeds\n";
-    for (const ComparisonPair& p : r.pairs) {
-      const ComparisonRow& a = r.rows[p.a];
-      const ComparisonRow& b = r.rows[p.b];
-      s << csv_field(a.name) << "," << (a.tuned ? 1 : 0) << "," << csv_field(b.name) << ","
-        << (b.tuned ? 1 : 0) << "," << r.figures[p.figure].key << ","
-        << csv_field(r.figures[p.figure].channel) << "," << csv_number(p.difference) << ","
-        << csv_number(p.spread) << "," << (p.exceeds ? 1 : 0) << "\n";
-    }
-    write_file_atomically(out_dir / "pairwise.csv", s.str());
-  }
+  write_file_atomically(out_dir / "report.md", comparison_markdown(r, tables, verdict, out_dir));
+  write_file_atomically(out_dir / "report.html", comparison_html(r, tables, verdict, out_dir));
+  // the tables as CSV (no timing: byte-identical for the same comparison)
+  write_file_atomically(out_dir / "summary.csv", summary_csv(r));
+  write_file_atomically(out_dir / "runs.csv", runs_csv(r));
+  write_file_atomically(out_dir / "pairwise.csv", pairwise_csv(r));
 }
 
 }  // namespace syntune

@@ -1,0 +1,21 @@
+#pragma once
+// Internal to syntune::studies: a decided check of a reproduction and the claims' verdicts
+// drawn from the checks (reproduction.hpp explains the rules; not a public header).
+#include <string>
+#include <vector>
+
+#include "syntune/studies/reproduction_report.hpp"
+
+namespace syntune::tuner::reproduction_internal {
+
+/// One check of one reproduction file, with the paper's or the tuned gains.
+struct CheckResult {
+  std::string claim, evidence, figure;
+  int verdict = -1;  ///< 1 holds, 0 does not hold, -1 undecided
+  bool tuned = false;
+};
+
+/// Every claim of claim_texts(), in order, with its evidence and its verdict from `checks`.
+std::vector<ReproductionClaim> decide_claims(const std::vector<CheckResult>& checks);
+
+}  // namespace syntune::tuner::reproduction_internal
