@@ -54,6 +54,11 @@ add_dependencies(test_schemas syntune)
 # the cost estimate, and the fuzzy commands' finite output and µ keys.
 syntune_add_test(test_reliability test_reliability.cpp)
 add_dependencies(test_reliability syntune)
+# The figures README.md shows (tests/golden/*.json): README still quotes each one, and the
+# command it comes from still produces it, read from metrics.json, summary.json, gains.json
+# or summary.csv, within the tolerance its file justifies.
+syntune_add_test(test_golden test_golden.cpp)
+add_dependencies(test_golden syntune)
 
 # The code follows the checked-in .clang-format. CI (warnings as errors) must run this
 # check, so a missing clang-format stops the configuration there instead of silently

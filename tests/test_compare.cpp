@@ -42,15 +42,8 @@ fs::path fresh_dir(const std::string& name) {
   return syntune::testing::fresh_dir("test_compare", name);
 }
 
-struct Outcome {
-  int status;
-  std::string output;
-};
-
-Outcome run(const std::string& command, const fs::path& log) {
-  const int s = std::system((command + " >'" + log.string() + "' 2>&1").c_str());
-  return {WIFEXITED(s) ? WEXITSTATUS(s) : -1, read_text(log)};
-}
+using syntune::testing::Outcome;
+using syntune::testing::run_command;
 
 // A synthetic comparison: one channel; "good" wins most figures, "noisy" wins one within
 // the noise, "nothing" (with a hostile name) wins nothing and has a diverged run; plus an
@@ -354,20 +347,17 @@ TEST(CompareRun, EveryShippedComparisonRunsInSmokeMode) {
 
 TEST(CompareCli, SmokeModeThroughTheCommandLine) {
   const fs::path dir = fresh_dir("cli");
-  const Outcome help = run(std::string("'") + SYNTUNE_BINARY + "' compare --help", dir / "help");
-  if (help.status != 0 || help.output.find("--seeds") == std::string::npos)
-    GTEST_SKIP() << "syntune compare is not wired into the command line yet";
   const fs::path file = kSource / "experiments" / "compare" / "arm_mu_variants.json";
-  const Outcome r = run(std::string("'") + SYNTUNE_BINARY + "' compare '" + file.string() +
-                            "' --smoke --no-plot -o '" + (dir / "out").string() + "'",
-                        dir / "log");
+  const Outcome r = run_command(std::string("'") + SYNTUNE_BINARY + "' compare '" + file.string() +
+                                    "' --smoke --no-plot -o '" + (dir / "out").string() + "'",
+                                dir / "log");
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("held-out cost"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(dir / "out" / "report.html"));
   const Outcome bad =
-      run(std::string("'") + SYNTUNE_BINARY + "' compare '" + (dir / "missing.json").string() +
-              "' -o '" + (dir / "out2").string() + "'",
-          dir / "log2");
+      run_command(std::string("'") + SYNTUNE_BINARY + "' compare '" +
+                      (dir / "missing.json").string() + "' -o '" + (dir / "out2").string() + "'",
+                  dir / "log2");
   EXPECT_EQ(bad.status, 2) << bad.output;
   fs::remove_all(dir);
 }

@@ -127,11 +127,7 @@ fs::path fresh_dir(const std::string& name) {
   return syntune::testing::fresh_dir("test", name);
 }
 
-int run_cli(const std::string& args) {
-  const int status =
-      std::system((std::string(SYNTUNE_BINARY) + " " + args + " >/dev/null 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using syntune::testing::run_cli;
 
 }  // namespace
 
@@ -143,14 +139,16 @@ TEST(CommandLine, BadInputExitsNonZeroAndWritesNothing) {
     const fs::path file = dir / "bad.json";
     std::ofstream(file) << doc.dump(2);
     const fs::path out = dir / "out";
-    EXPECT_EQ(run_cli("simulate " + file.string() + " -o " + out.string()), 2) << c.what;
+    EXPECT_EQ(run_cli("simulate " + file.string() + " -o " + out.string()).status, 2) << c.what;
     EXPECT_FALSE(fs::exists(out)) << c.what << ": output folder was created";
   }
   // malformed JSON and a missing file
   std::ofstream(dir / "broken.json") << "{\"plant\": ";
-  EXPECT_EQ(run_cli("simulate " + (dir / "broken.json").string() + " -o " + (dir / "o2").string()),
-            2);
-  EXPECT_EQ(run_cli("simulate " + (dir / "missing.json").string() + " -o " + (dir / "o3").string()),
+  EXPECT_EQ(
+      run_cli("simulate " + (dir / "broken.json").string() + " -o " + (dir / "o2").string()).status,
+      2);
+  EXPECT_EQ(run_cli("simulate " + (dir / "missing.json").string() + " -o " + (dir / "o3").string())
+                .status,
             2);
   EXPECT_FALSE(fs::exists(dir / "o2"));
   EXPECT_FALSE(fs::exists(dir / "o3"));
@@ -163,7 +161,7 @@ TEST(CommandLine, ExistingResultsSurviveABadRun) {
   nlohmann::json doc = default_document();
   doc["controller"]["alpha1"] = 7.0;
   std::ofstream(dir / "bad.json") << doc.dump();
-  EXPECT_EQ(run_cli("simulate " + (dir / "bad.json").string() + " -o " + dir.string()), 2);
+  EXPECT_EQ(run_cli("simulate " + (dir / "bad.json").string() + " -o " + dir.string()).status, 2);
   std::ifstream in(dir / "metrics.json");
   std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(content, "user's file");
@@ -176,7 +174,8 @@ TEST(CommandLine, DivergedRunExitsThreeWithResults) {
   doc["controller"]["mu"]["value"] = 0.05;
   doc["scenario"]["horizon"] = 2.0;
   std::ofstream(dir / "x.json") << doc.dump();
-  EXPECT_EQ(run_cli("simulate " + (dir / "x.json").string() + " -o " + (dir / "out").string()), 3);
+  EXPECT_EQ(
+      run_cli("simulate " + (dir / "x.json").string() + " -o " + (dir / "out").string()).status, 3);
   std::ifstream in(dir / "out" / "metrics.json");
   const nlohmann::json metrics = nlohmann::json::parse(in);
   EXPECT_EQ(metrics["status"], "diverged");
@@ -186,7 +185,7 @@ TEST(CommandLine, DivergedRunExitsThreeWithResults) {
 
 TEST(CommandLine, DefaultExperimentWritesTraceMetricsAndPlots) {
   const fs::path dir = fresh_dir("default");
-  ASSERT_EQ(run_cli("simulate --default --plot -o " + dir.string()), 0);
+  ASSERT_EQ(run_cli("simulate --default --plot -o " + dir.string()).status, 0);
   for (const char* f :
        {"trace.csv", "metrics.json", "tracking_theta1.png", "tracking_theta2.png", "control.png"}) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
@@ -202,26 +201,27 @@ TEST(CommandLine, DefaultExperimentWritesTraceMetricsAndPlots) {
 TEST(CommandLine, FuzzyEvalAndSurface) {
   const fs::path dir = fresh_dir("fuzzy");
   const std::string file = std::string(SYNTUNE_SOURCE_DIR) + "/experiments/robot2dof/afintsc.json";
-  EXPECT_EQ(run_cli("fuzzy eval " + file + " --e 0.1 --de 0.2"), 0);
-  EXPECT_EQ(run_cli("fuzzy surface " + file + " --plot -o " + dir.string()), 0);
+  EXPECT_EQ(run_cli("fuzzy eval " + file + " --e 0.1 --de 0.2").status, 0);
+  EXPECT_EQ(run_cli("fuzzy surface " + file + " --plot -o " + dir.string()).status, 0);
   for (const char* f : {"surface.csv", "surface_it2.png", "surface_type1.png", "membership_e.png",
                         "membership_de.png"}) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   }
   // a manual-µ experiment has no fuzzy system: a clear error, exit 2
   EXPECT_EQ(run_cli("fuzzy eval " + std::string(SYNTUNE_SOURCE_DIR) +
-                    "/experiments/robot2dof/fintsc.json --e 0.1 --de 0.2"),
+                    "/experiments/robot2dof/fintsc.json --e 0.1 --de 0.2")
+                .status,
             2);
-  EXPECT_EQ(run_cli("fuzzy eval " + file + " --e -1"), 2);
+  EXPECT_EQ(run_cli("fuzzy eval " + file + " --e -1").status, 2);
   fs::remove_all(dir);
 }
 
 TEST(CommandLine, InformationCommandsSucceed) {
-  EXPECT_EQ(run_cli("plants"), 0);
-  EXPECT_EQ(run_cli("default-experiment"), 0);
-  EXPECT_EQ(run_cli("--help"), 0);
-  EXPECT_NE(run_cli("simulate"), 0);  // neither a file nor --default
-  EXPECT_NE(run_cli("frobnicate"), 0);
+  EXPECT_EQ(run_cli("plants").status, 0);
+  EXPECT_EQ(run_cli("default-experiment").status, 0);
+  EXPECT_EQ(run_cli("--help").status, 0);
+  EXPECT_NE(run_cli("simulate").status, 0);  // neither a file nor --default
+  EXPECT_NE(run_cli("frobnicate").status, 0);
 }
 
 TEST(CommandLine, EveryShippedExperimentRuns) {
@@ -235,7 +235,9 @@ TEST(CommandLine, EveryShippedExperimentRuns) {
     std::ifstream in(entry.path());
     if (!nlohmann::json::parse(in, nullptr, false).contains("syntune_experiment")) continue;
     ++count;
-    EXPECT_EQ(run_cli("simulate " + entry.path().string() + " --no-trace -q -o " + dir.string()), 0)
+    EXPECT_EQ(
+        run_cli("simulate " + entry.path().string() + " --no-trace -q -o " + dir.string()).status,
+        0)
         << entry.path();
   }
   EXPECT_GE(count, 12);
@@ -247,8 +249,9 @@ TEST(CommandLine, OversizedTraceIsRefusedUpFront) {
   nlohmann::json doc = default_document();
   doc["scenario"]["horizon"] = 1e6;  // 1e9 samples of 27 columns
   std::ofstream(dir / "huge.json") << doc.dump();
-  EXPECT_EQ(run_cli("simulate " + (dir / "huge.json").string() + " -o " + (dir / "out").string()),
-            2);
+  EXPECT_EQ(
+      run_cli("simulate " + (dir / "huge.json").string() + " -o " + (dir / "out").string()).status,
+      2);
   EXPECT_FALSE(fs::exists(dir / "out"));
   fs::remove_all(dir);
 }

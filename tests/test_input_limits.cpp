@@ -23,19 +23,12 @@ fs::path fresh_dir(const std::string& name) {
   return syntune::testing::fresh_dir("limits", name);
 }
 
-struct Outcome {
-  int status;
-  std::string output;
-};
+using syntune::testing::Outcome;
 
+// The command line, its log kept in the test's folder.
 Outcome run_cli(const std::string& args, const fs::path& dir) {
-  const fs::path log = dir / "cli.log";
-  const int status = std::system(
-      (std::string(SYNTUNE_BINARY) + " " + args + " >" + log.string() + " 2>&1").c_str());
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+  return syntune::testing::run_command("'" + std::string(SYNTUNE_BINARY) + "' " + args,
+                                       dir / "cli.log");
 }
 
 }  // namespace

@@ -539,14 +539,16 @@ TEST(LeastSquaresPolish, TheBudgetEndsTheSolveAndTheResultIsNeverWorse) {
     EXPECT_LE(r.simulations, budget);
     EXPECT_LE(r.best_cost, r.start_cost);
     EXPECT_EQ(r.best_cost, f.exact(r.best_z));
-    if (!r.improved) {
+    if (!r.improved && !r.best_from_probe) {
       EXPECT_EQ(r.best_z, r.start_z);
     }
   }
 }
 
-TEST(LeastSquaresPolish, KeepsTheStartWhenTheSurrogateMisleads) {
-  // residuals pull to (1, 1) but the true cost is lowest at (−1, −1)
+TEST(LeastSquaresPolish, KeepsTheBestTrueCostWhenTheSurrogateMisleads) {
+  // residuals pull to (1, 1) but the true cost is lowest at (−1, −1): Ceres' final point is
+  // worse than the start, and the best point evaluated is the first Jacobian's probe
+  // towards (−1, −1) in each coordinate, z_i − h with h = rel_step·max(|z_i|, 1)
   Analytic f({{-2.0, -2.0}, {2.0, 2.0}}, [](Point z) { return sq(z[0] + 1.0) + sq(z[1] + 1.0); });
   f.residual_size = 2;
   f.residual_form = [](Point z, std::span<double> r) {
@@ -556,8 +558,42 @@ TEST(LeastSquaresPolish, KeepsTheStartWhenTheSurrogateMisleads) {
   const LeastSquaresPolishResult r = polish(f, {0.0, 0.0}, 500);
   EXPECT_LT(distance(r.final_z, std::vector<double>{1.0, 1.0}), 1e-6);
   EXPECT_FALSE(r.improved);
-  EXPECT_EQ(r.best_z, (std::vector<double>{0.0, 0.0}));
-  EXPECT_EQ(r.best_cost, 2.0);
+  EXPECT_TRUE(r.best_from_probe);
+  EXPECT_LT(r.best_cost, 2.0);  // never worse than the start
+  EXPECT_EQ(r.best_cost, f.exact(r.best_z));
+  EXPECT_LE(distance(r.best_z, std::vector<double>{0.0, 0.0}), 1e-3 * (1.0 + 1e-12));
+}
+
+// The polish's best is the lowest true cost of everything it evaluated (the figure the
+// tuning job's progress line shows), on a problem where the surrogate and the cost agree
+// and on one where they do not.
+TEST(LeastSquaresPolish, ItsBestIsTheLowestTrueCostItEvaluated) {
+  Analytic misleading({{-2.0, -2.0}, {2.0, 2.0}},
+                      [](Point z) { return sq(z[0] + 1.0) + sq(z[1] + 1.0); });
+  misleading.residual_size = 2;
+  misleading.residual_form = [](Point z, std::span<double> r) {
+    r[0] = z[0] - 1.0;
+    r[1] = z[1] - 1.0;
+  };
+  const Analytic agreeing = rosenbrock();
+  for (const Analytic* f : std::initializer_list<const Analytic*>{&misleading, &agreeing}) {
+    for (const std::int64_t budget : {7, 30, 200}) {
+      LocalBackend backend;
+      LeastSquaresPolishOptions options;
+      options.start = {-1.2, 1.0};
+      options.budget = budget;
+      double lowest = INFINITY;
+      std::mutex mutex;
+      options.observer = [&](const EvaluationRecord& e) {
+        std::lock_guard lock(mutex);
+        if (e.evaluation.status == EvaluationStatus::ok)
+          lowest = std::min(lowest, e.evaluation.cost);
+      };
+      const LeastSquaresPolishResult r = run_least_squares_polish(*f, backend, options);
+      EXPECT_EQ(r.best_cost, lowest) << "budget " << budget;
+      EXPECT_EQ(r.best_cost, f->exact(r.best_z));
+    }
+  }
 }
 
 TEST(LeastSquaresPolish, StopFlagFromTheObserverInterrupts) {

@@ -48,22 +48,8 @@ fs::path fresh_dir(const std::string& name) {
   return syntune::testing::fresh_dir("rel", name);
 }
 
-struct Cli {
-  int status = -1;
-  std::string output;  ///< stdout and stderr
-};
-
-Cli run_cli(const std::string& args) {
-  const fs::path log =
-      fs::temp_directory_path() / ("syntune_rel_log_" + std::to_string(::getpid()) + ".txt");
-  const int status = std::system(
-      (std::string(SYNTUNE_BINARY) + " " + args + " >" + log.string() + " 2>&1").c_str());
-  Cli r;
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.output = read_text(log);
-  fs::remove(log);
-  return r;
-}
+using syntune::testing::Outcome;
+using syntune::testing::run_cli;
 
 // An experiment that would run for hours: 1e6 s at Ts = 1 ms, no trace.
 fs::path write_long_experiment(const fs::path& dir) {
@@ -125,7 +111,7 @@ TEST(OutputFolder, UnwritableFailsBeforeSimulating) {
   const fs::path file = write_long_experiment(dir);
   std::ofstream(dir / "plain_file") << "not a folder";
   const auto t0 = Clock::now();
-  const Cli r =
+  const Outcome r =
       run_cli("simulate " + file.string() + " -o " + (dir / "plain_file" / "out").string());
   const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
   EXPECT_EQ(r.status, 1) << r.output;
@@ -140,7 +126,7 @@ TEST(OutputFolder, UnwritableFailsBeforeSimulating) {
 
 TEST(OutputFolder, ShortRunsAnnounceNoCost) {
   const fs::path dir = fresh_dir("short");
-  const Cli r = run_cli("simulate --default -q --no-trace -o " + dir.string());
+  const Outcome r = run_cli("simulate --default -q --no-trace -o " + dir.string());
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(r.output.find("a long run"), std::string::npos) << r.output;
   fs::remove_all(dir);
@@ -166,7 +152,7 @@ TEST(OutputFolder, LockedFolderRefusesASecondRun) {
     const int fd = ::open((dir / ".syntune.lock").c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
     ASSERT_GE(fd, 0);
     ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
-    const Cli r = run_cli("simulate --default -q -o " + dir.string());
+    const Outcome r = run_cli("simulate --default -q -o " + dir.string());
     EXPECT_EQ(r.status, 1) << r.output;
     EXPECT_NE(r.output.find("another syntune run is writing this folder"), std::string::npos)
         << r.output;
@@ -175,7 +161,7 @@ TEST(OutputFolder, LockedFolderRefusesASecondRun) {
     ::close(fd);
   }
   // released: the same folder can be written again
-  const Cli r = run_cli("simulate --default -q -o " + dir.string());
+  const Outcome r = run_cli("simulate --default -q -o " + dir.string());
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(fs::exists(dir / "metrics.json"));
   fs::remove_all(dir);
@@ -199,7 +185,7 @@ TEST(Metrics, RecordTheTraceSizeAndHash) {
   EXPECT_EQ(fnv1a64_hex("foobar"), "85944171f73967e8");
 
   const fs::path dir = fresh_dir("hash");
-  const Cli r = run_cli("simulate --default -q -o " + dir.string());
+  const Outcome r = run_cli("simulate --default -q -o " + dir.string());
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string trace = read_text(dir / "trace.csv");
   ASSERT_GT(trace.size(), 1000u);
@@ -245,7 +231,7 @@ TEST(AtomicWrite, FailedRunLeavesNoTemporaryFileAndKeepsOldMetrics) {
   const fs::path dir = fresh_dir("failed_run");
   std::ofstream(dir / "metrics.json") << "previous run";
   fs::create_directories(dir / "trace.csv" / "blocker");  // trace.csv cannot be replaced
-  const Cli r = run_cli("simulate --default -q -o " + dir.string());
+  const Outcome r = run_cli("simulate --default -q -o " + dir.string());
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_TRUE(temporary_files(dir).empty());
   EXPECT_EQ(read_text(dir / "metrics.json"), "previous run");  // nothing mixed in
@@ -323,12 +309,12 @@ TEST(Interrupt, ProgressLineOnATerminal) {
 
 TEST(FuzzyCommands, NoNonFiniteValueIsPrinted) {
   const std::string file = std::string(SYNTUNE_SOURCE_DIR) + "/experiments/robot2dof/afintsc.json";
-  const Cli huge = run_cli("fuzzy eval " + file + " --e 1e308 --de 1.7e308");
+  const Outcome huge = run_cli("fuzzy eval " + file + " --e 1e308 --de 1.7e308");
   EXPECT_EQ(huge.status, 0) << huge.output;
   EXPECT_EQ(lower(huge.output).find("nan"), std::string::npos) << huge.output;
   EXPECT_EQ(lower(huge.output).find("inf"), std::string::npos) << huge.output;
   for (const char* bad : {"inf", "nan", "1e309"}) {
-    const Cli r = run_cli("fuzzy eval " + file + " --e " + bad);
+    const Outcome r = run_cli("fuzzy eval " + file + " --e " + bad);
     EXPECT_EQ(r.status, 2) << bad << ": " << r.output;
   }
 }
@@ -339,7 +325,7 @@ TEST(FuzzyCommands, OverflowingAxisIsAnErrorAndWritesNothing) {
   std::ofstream(dir / "mu.json") << R"({"type": "it2", "inputs": {"e": {"scale": 1e300,
                                        "universe_max": 1e10}}})";
   const fs::path out = dir / "out";
-  const Cli r = run_cli("fuzzy surface " + (dir / "mu.json").string() + " -o " + out.string());
+  const Outcome r = run_cli("fuzzy surface " + (dir / "mu.json").string() + " -o " + out.string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("mu.json: inputs.e: scale * universe_max"), std::string::npos)
       << r.output;
@@ -356,7 +342,7 @@ TEST(FuzzyCommands, OverflowingAxisIsAnErrorAndWritesNothing) {
 TEST(FuzzyCommands, Type1EvalPrintsThePrincipalFiring) {
   const std::string file =
       std::string(SYNTUNE_SOURCE_DIR) + "/experiments/robot2dof/fintsc_type1.json";
-  const Cli r = run_cli("fuzzy eval " + file + " --e 0.1 --de 0.3");
+  const Outcome r = run_cli("fuzzy eval " + file + " --e 0.1 --de 0.3");
   ASSERT_EQ(r.status, 0) << r.output;
   ASSERT_NE(r.output.find("f_type1"), std::string::npos) << r.output;
 
@@ -392,7 +378,7 @@ TEST(FuzzyCommands, ReducerOnAType1MuIsRefusedEverywhereAlike) {
   for (const std::string& cmd :
        {"simulate " + file.string() + " -o " + (dir / "o").string(), "fuzzy eval " + file.string(),
         "fuzzy surface " + file.string() + " -o " + (dir / "f").string()}) {
-    const Cli r = run_cli(cmd);
+    const Outcome r = run_cli(cmd);
     EXPECT_EQ(r.status, 2) << cmd << ": " << r.output;
     EXPECT_NE(r.output.find(message), std::string::npos) << cmd << ": " << r.output;
   }

@@ -38,15 +38,8 @@ fs::path fresh_dir(const std::string& name) {
   return syntune::testing::fresh_dir("test_reproduce", name);
 }
 
-struct Outcome {
-  int status;
-  std::string output;
-};
-
-Outcome run(const std::string& command, const fs::path& log) {
-  const int s = std::system((command + " >'" + log.string() + "' 2>&1").c_str());
-  return {WIFEXITED(s) ? WEXITSTATUS(s) : -1, read_text(log)};
-}
+using syntune::testing::Outcome;
+using syntune::testing::run_command;
 
 std::vector<ReproductionSpec> all_specs() {
   std::vector<ReproductionSpec> specs;
@@ -270,17 +263,14 @@ TEST(ReproductionReport, SyntheticReportEscapesTextAndEmbedsOrFlagsPlots) {
 TEST(Reproduce, CommandLineSmoke) {
   const fs::path dir = fresh_dir("cli");
   const std::string bin = SYNTUNE_BINARY;
-  if (run("'" + bin + "' --help", dir / "help").output.find("reproduce") == std::string::npos) {
-    GTEST_SKIP() << "this syntune has no reproduce subcommand yet (main.cpp)";
-  }
-  const Outcome r = run(
+  const Outcome r = run_command(
       "'" + bin + "' reproduce hyd_table7 --smoke --no-plot -o '" + (dir / "out").string() + "'",
       dir / "log");
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("wall time"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::is_regular_file(dir / "out" / "report.html"));
-  const Outcome bad =
-      run("'" + bin + "' reproduce no_such_table -o '" + (dir / "o2").string() + "'", dir / "log2");
+  const Outcome bad = run_command(
+      "'" + bin + "' reproduce no_such_table -o '" + (dir / "o2").string() + "'", dir / "log2");
   EXPECT_EQ(bad.status, 2) << bad.output;
   EXPECT_NE(bad.output.find("hyd_table7"), std::string::npos) << bad.output;  // lists the known
   fs::remove_all(dir);

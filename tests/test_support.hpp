@@ -39,6 +39,32 @@ inline std::string read_text(const std::filesystem::path& p) {
   return s.str();
 }
 
+/// How a command ended, and what it printed.
+struct Outcome {
+  int status = -1;     ///< the exit code; -1 when it did not exit normally
+  std::string output;  ///< stdout and stderr together
+};
+
+/// Runs `command` with the shell, its stdout and stderr into `log` (kept for the test).
+inline Outcome run_command(const std::string& command, const std::filesystem::path& log) {
+  const int s = std::system((command + " >'" + log.string() + "' 2>&1").c_str());
+  return {WIFEXITED(s) ? WEXITSTATUS(s) : -1, read_text(log)};
+}
+
+#ifdef SYNTUNE_BINARY
+/// Runs the syntune command line (SYNTUNE_BINARY) with `args`, its output through a
+/// temporary log that is removed again.
+inline Outcome run_cli(const std::string& args) {
+  static int count = 0;
+  const std::filesystem::path log =
+      std::filesystem::temp_directory_path() /
+      ("syntune_cli_" + std::to_string(::getpid()) + "_" + std::to_string(count++) + ".log");
+  Outcome r = run_command("'" + std::string(SYNTUNE_BINARY) + "' " + args, log);
+  std::filesystem::remove(log);
+  return r;
+}
+#endif
+
 inline SimulationResult run(const Experiment& ex, bool trace = true) {
   RunOptions options = ex.run_options;
   options.record_trace = trace;

@@ -37,11 +37,7 @@ fs::path fresh_dir(const std::string& name) {
   return syntune::testing::fresh_dir("tuner", name);
 }
 
-int run_cli(const std::string& args) {
-  const int status =
-      std::system((std::string(SYNTUNE_BINARY) + " " + args + " >/dev/null 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using syntune::testing::run_cli;
 
 // A short arm job (2 s horizon) with an inline base: fast enough for unit tests.
 json short_job(long budget) {
@@ -195,6 +191,61 @@ TEST(ParameterSpace, PerChannelIndexExpandsASharedGain) {
   EXPECT_EQ(tuned["controller"]["c2"][1], 20.0);
 }
 
+// A log-scaled start does not round-trip in doubles (10^log10(0.003) != 0.003); the space
+// maps the start's coordinate back to the start itself, so the searches evaluate the same
+// point the report prices.
+TEST(ParameterSpace, ALogScaledStartRoundTripsExactly) {
+  json doc = short_job(20);
+  doc["parameters"][2]["start"] = 0.003;
+  const TuningSpec spec = spec_of(doc);
+  ASSERT_NE(std::pow(10.0, std::log10(0.003)), 0.003);  // the problem this solves
+  const std::vector<double> start = spec.space.start_values();
+  EXPECT_EQ(spec.space.to_physical(spec.space.to_internal(start)), start);
+  // elsewhere the log scale is what it is
+  const double z = spec.space.to_internal(2, 0.003) + 0.5;
+  EXPECT_EQ(spec.space.to_physical(2, z), std::pow(10.0, z));
+
+  const fs::path dir = fresh_dir("log_start");
+  TuningJobOptions options;
+  options.plots = false;
+  options.out_dir = dir;
+  const TuningSummary s = run_tuning_job(spec, options).summary;
+  std::istringstream csv(read_text(dir / "evaluations.csv"));
+  std::string line, start_row;
+  while (std::getline(csv, line))
+    if (line.rfind("warm_start,", 0) == 0) start_row = line;
+  ASSERT_FALSE(start_row.empty());
+  const double searched =
+      std::stod(start_row.substr(start_row.rfind(',', start_row.rfind(',') - 1) + 1));
+  EXPECT_EQ(searched, s.cost.start_training) << start_row;
+  fs::remove_all(dir);
+}
+
+// A result is flagged where it may not be trusted: a budget under 50 evaluations per
+// parameter, a tuned value on a bound (named); nothing for an interior point and a budget
+// that affords enough.
+TEST(TuningSummary, WarnsOfASmallBudgetAndOfValuesOnABound) {
+  TuningSummary s;
+  s.parameters = {{"controller.c1", 11.0, 0.0, 0.0, 50.0, ParameterScale::linear},
+                  {"controller.c2", 10.1, 100.0, 0.1, 100.0, ParameterScale::linear},
+                  {"controller.mu.value", 0.002, 0.01, 1e-4, 1.0, ParameterScale::log}};
+  s.budget = 400;
+  std::vector<std::string> w = result_warnings(s, 1);
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_NE(w[0].find("controller.c1 = 0 sits on its lower bound"), std::string::npos) << w[0];
+  EXPECT_NE(w[1].find("controller.c2 = 100 sits on its upper bound"), std::string::npos) << w[1];
+  s.budget = 299;  // 299 evaluations < 50 x 3 x 2 scenarios per evaluation
+  w = result_warnings(s, 2);
+  ASSERT_EQ(w.size(), 3u);
+  EXPECT_NE(w[0].find("affords 149 evaluations for 3 parameters, below 50 per parameter (150)"),
+            std::string::npos)
+      << w[0];
+  s.parameters.resize(1);
+  s.parameters[0].tuned = 25.0;
+  s.budget = 50;
+  EXPECT_TRUE(result_warnings(s, 1).empty());
+}
+
 TEST(ParameterSpace, DefaultSpacesExistForEveryLaw) {
   // the hydraulic files are third order: alpha1's default range is clipped to what the
   // alpha chain allows (found by the fuzz work: it used to be refused at its max)
@@ -217,18 +268,20 @@ TEST(ParameterSpace, DefaultSpacesExistForEveryLaw) {
 TEST(TuningJob, LowersTheCostAndTheGainsReplayBitForBit) {
   const fs::path dir = fresh_dir("replay");
   // the shipped default job with a small budget
-  ASSERT_EQ(run_cli("tune --default --budget 120 --no-plot -o " + (dir / "out").string()), 0);
+  ASSERT_EQ(run_cli("tune --default --budget 120 --no-plot -o " + (dir / "out").string()).status,
+            0);
   const json gains = parse_json(read_text(dir / "out/gains.json"), "gains.json");
   const double start = gains["cost"]["start_training"], tuned = gains["cost"]["training"];
   EXPECT_LT(tuned, 0.6 * start) << start << " -> " << tuned;
   // both replay forms give the reported nominal metrics exactly
   ASSERT_EQ(run_cli("simulate " + (dir / "out/tuned_experiment.json").string() +
-                    " --no-trace -q -o " + (dir / "a").string()),
+                    " --no-trace -q -o " + (dir / "a").string())
+                .status,
             0);
-  ASSERT_EQ(
-      run_cli("simulate " + (dir / "out/base_experiment.json").string() + " --gains " +
-              (dir / "out/gains.json").string() + " --no-trace -q -o " + (dir / "b").string()),
-      0);
+  ASSERT_EQ(run_cli("simulate " + (dir / "out/base_experiment.json").string() + " --gains " +
+                    (dir / "out/gains.json").string() + " --no-trace -q -o " + (dir / "b").string())
+                .status,
+            0);
   for (const char* sub : {"a", "b"}) {
     const json m = parse_json(read_text(dir / sub / "metrics.json"), "metrics.json");
     EXPECT_EQ(m["channels"], gains["nominal"]["channels"]) << sub;
@@ -402,7 +455,8 @@ TEST(TuningFiles, BadFilesGiveClearErrorsNamingTheKey) {
     }
     // through the CLI: exit 2, nothing written
     std::ofstream(dir / "bad.json") << doc.dump();
-    EXPECT_EQ(run_cli("tune " + (dir / "bad.json").string() + " -o " + (dir / "out").string()), 2)
+    EXPECT_EQ(
+        run_cli("tune " + (dir / "bad.json").string() + " -o " + (dir / "out").string()).status, 2)
         << c.what;
     EXPECT_FALSE(fs::exists(dir / "out")) << c.what;
   }
@@ -411,12 +465,13 @@ TEST(TuningFiles, BadFilesGiveClearErrorsNamingTheKey) {
 
 TEST(GainsFiles, ForeignOrUnknownGainsAreRefused) {
   const fs::path dir = fresh_dir("gains");
-  ASSERT_EQ(run_cli("tune --default --budget 20 --no-plot -o " + (dir / "out").string()), 0);
+  ASSERT_EQ(run_cli("tune --default --budget 20 --no-plot -o " + (dir / "out").string()).status, 0);
   const json gains = parse_json(read_text(dir / "out/gains.json"), "gains.json");
   const auto refused = [&](const json& g, const std::string& base, const std::string& needle) {
     std::ofstream(dir / "g.json") << g.dump();
     EXPECT_EQ(run_cli("simulate " + base + " --gains " + (dir / "g.json").string() + " -o " +
-                      (dir / "sim").string()),
+                      (dir / "sim").string())
+                  .status,
               2)
         << needle;
     EXPECT_FALSE(fs::exists(dir / "sim"));
@@ -444,7 +499,8 @@ TEST(GainsFiles, ForeignOrUnknownGainsAreRefused) {
   // the right base is accepted (the job's own base: the arm with its torque limits)
   EXPECT_EQ(
       run_cli("simulate " + (dir / "out/base_experiment.json").string() + " --gains " +
-              (dir / "out/gains.json").string() + " --no-trace -q -o " + (dir / "ok").string()),
+              (dir / "out/gains.json").string() + " --no-trace -q -o " + (dir / "ok").string())
+          .status,
       0);
   fs::remove_all(dir);
 }

@@ -42,7 +42,7 @@ struct RunCost {
 RunCost estimate_cost(const Experiment& ex, bool trace) {
   const Scenario& sc = ex.scenario;
   RunCost c;
-  c.samples = std::max<long>(1, std::lround(std::ceil(sc.horizon / sc.Ts - 1e-9)));
+  c.samples = sc.sample_count();
   const bool rk4 = sc.integrator.kind == IntegratorKind::rk4;
   c.steps = static_cast<double>(c.samples) * (rk4 ? sc.integrator.substeps : 1);
   // One sample of the real run, stopped at once: simulate()'s own checks of the inputs (a

@@ -132,6 +132,7 @@ class PolishState {
       for (std::size_t k = 0; k < points_.size(); ++k) {
         const std::int64_t sequence = result_.evaluations;
         result_.count(evaluations_[k]);
+        note_true_cost(points_[k], evaluations_[k]);
         if (options_.observer)
           options_.observer({options_.search_index, sequence, points_[k], evaluations_[k]});
       }
@@ -172,7 +173,22 @@ class PolishState {
   /// The centre with the lowest Σr² so far (empty if none): where Ceres stands.
   const std::vector<double>& best_surrogate_point() const { return best_surrogate_z_; }
 
+  /// The lowest true cost among every residual call (centres and probes: residuals()
+  /// returns the point's true cost beside its residuals), with its point and status; the
+  /// first of equal costs. +inf when every call failed.
+  double best_true_cost() const { return best_true_cost_; }
+  const std::vector<double>& best_true_point() const { return best_true_z_; }
+  EvaluationStatus best_true_status() const { return best_true_status_; }
+
  private:
+  void note_true_cost(const std::vector<double>& z, const Evaluation& e) {
+    if (e.status == EvaluationStatus::failed || e.status == EvaluationStatus::pruned) return;
+    if (!(e.cost < best_true_cost_)) return;
+    best_true_cost_ = e.cost;
+    best_true_z_ = z;
+    best_true_status_ = e.status;
+  }
+
   void add_probes(const double* z) {
     const Box& box = objective_.box();
     for (std::size_t i = 0; i < p_; ++i) {
@@ -259,6 +275,9 @@ class PolishState {
   std::vector<double> jacobian_;
   double best_surrogate_ = INFINITY;
   std::vector<double> best_surrogate_z_;
+  double best_true_cost_ = INFINITY;
+  std::vector<double> best_true_z_;
+  EvaluationStatus best_true_status_ = EvaluationStatus::ok;
   // scratch
   std::vector<std::vector<double>> points_;
   std::vector<std::vector<double>> residuals_;
@@ -475,6 +494,14 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
     result.best_cost = result.final_cost;
     result.best_status = evaluations.front().status;
     result.history.push_back({result.simulations, result.final_cost});
+  }
+  // a Jacobian probe (or an earlier centre) may be better than where Ceres ended: keep it
+  if (state.best_true_cost() < result.best_cost) {
+    result.best_z = state.best_true_point();
+    result.best_cost = state.best_true_cost();
+    result.best_status = state.best_true_status();
+    result.best_from_probe = true;
+    result.history.push_back({result.simulations, result.best_cost});
   }
   return result;
 }

@@ -416,6 +416,7 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   recorder.write_checkpoint();
 
   report_runs(spec, training, holdout, searches.best_z, summary);
+  summary.warnings = result_warnings(summary, training.simulations_per_evaluation());
   write_evaluations(out, spec, recorder.rows(), searches, summary);
   write_convergence(out, recorder.rows(), searches, summary);
   const json nominal = write_results(spec, options, summary);

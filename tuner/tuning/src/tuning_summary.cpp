@@ -81,6 +81,31 @@ void scenario_table(std::ostream& rep, const char* set, const std::vector<Scenar
 
 }  // namespace
 
+std::vector<std::string> result_warnings(const TuningSummary& s,
+                                         std::int64_t simulations_per_evaluation) {
+  std::vector<std::string> out;
+  const std::size_t p = s.parameters.size();
+  const std::int64_t affordable = s.budget / std::max<std::int64_t>(1, simulations_per_evaluation);
+  if (affordable < static_cast<std::int64_t>(50 * p)) {
+    std::ostringstream w;
+    w << "the budget affords " << affordable << " evaluations for " << p
+      << " parameters, below 50 per parameter (" << 50 * p
+      << "): the tuned values are unlikely to be converged";
+    out.push_back(w.str());
+  }
+  for (const TunedValue& v : s.parameters) {
+    const double tolerance = 1e-9 * (v.max - v.min);
+    const bool low = v.tuned - v.min <= tolerance, high = v.max - v.tuned <= tolerance;
+    if (!low && !high) continue;
+    std::ostringstream w;
+    w << v.path << " = " << short_number(v.tuned) << " sits on its " << (low ? "lower" : "upper")
+      << " bound: the best value may lie beyond the range [" << short_number(v.min) << ", "
+      << short_number(v.max) << "]";
+    out.push_back(w.str());
+  }
+  return out;
+}
+
 const char* to_string(TuningOutcome outcome) {
   return outcome == TuningOutcome::interrupted ? "interrupted" : "completed";
 }
@@ -118,6 +143,7 @@ std::string TuningSummary::brief_report() const {
     rep << "; " << replayed_from_checkpoint << " from the checkpoint";
   rep << (outcome == TuningOutcome::interrupted ? "; INTERRUPTED: best so far" : "") << "\n";
   parameter_table(rep, parameters);
+  for (const std::string& w : warnings) rep << "warning: " << w << "\n";
   for (const std::string& m : plots) rep << "plot " << m << "\n";
   return rep.str();
 }
@@ -215,7 +241,8 @@ json summary_json(const TuningSummary& s, const json& nominal) {
           {"seconds", s.seconds},
           {"simulations_per_second",
            static_cast<double>(s.simulations) / std::max(s.search_seconds, 1e-9)},
-          {"nominal", nominal}};
+          {"nominal", nominal},
+          {"warnings", s.warnings}};
 }
 
 }  // namespace syntune::tuner

@@ -37,7 +37,10 @@
 //    its final point is evaluated (backend.evaluate, no pruning), and the result is that
 //    point only if its true cost is strictly lower than the start's true cost; otherwise
 //    the start is returned. The start's true cost is given by the caller (start_cost) or
-//    evaluated in the same batch.
+//    evaluated in the same batch. Every residual call also returns its point's true cost,
+//    so a centre or a Jacobian probe whose true cost is lower still than that result is
+//    returned instead (best_from_probe): the polish's best is the lowest true cost of
+//    everything it evaluated, the figure a progress line shows.
 #include <atomic>
 #include <cstdint>
 #include <optional>
@@ -81,16 +84,18 @@ struct LeastSquaresPolishOptions {
 };
 
 struct LeastSquaresPolishResult : SearchOutcome {
-  // SearchOutcome: algorithm "ceres_lm"; best_z/best_cost are the start or the final
-  // point, whichever has the lower TRUE cost; history holds the start's true cost at 0
-  // simulations and the final point's if it is lower. stop_reason: "budget", "deadline",
-  // "interrupted", "error: …", "start failed" (no residuals there), "converged",
+  // SearchOutcome: algorithm "ceres_lm"; best_z/best_cost are the start, the final point
+  // or a point a residual call evaluated, whichever has the lowest TRUE cost; history holds
+  // the start's true cost at 0 simulations and each lower one at the end. stop_reason: "budget",
+  // "deadline", "interrupted", "error: …", "start failed" (no residuals there), "converged",
   // "iteration limit" or "Ceres failure: …".
   std::vector<double> start_z;
   double start_cost = INFINITY;  ///< true cost at the start
   std::vector<double> final_z;   ///< Ceres' final point
   double final_cost = INFINITY;  ///< its true cost
   bool improved = false;         ///< final_cost < start_cost, best_z = final_z
+  /// A residual call's point (a centre or a probe) had the lowest true cost: best_z.
+  bool best_from_probe = false;
   std::string termination_type;  ///< ceres::TerminationTypeToString
   std::string message;           ///< Ceres' summary message
   int iterations = 0;            ///< successful + unsuccessful Ceres steps

@@ -57,7 +57,9 @@ class Objective {
   virtual int simulations_per_evaluation() const = 0;
   virtual Evaluation evaluate(std::span<const double> z, double prune_above) const = 0;
   virtual std::size_t residual_count() const { return 0; }
-  /// The default has no residual form: status failed.
+  /// Writes r(z) and returns z's evaluation: the same cost and status as evaluate(z, +inf)
+  /// (an optimiser may keep a point found this way). The default has no residual form:
+  /// status failed.
   virtual Evaluation residuals(std::span<const double> z, std::span<double> r) const;
 };
 

@@ -94,6 +94,9 @@ struct TuningSummary {
   /// evaluation (stage warm_start in evaluations.csv) belongs to no search.
   std::vector<std::pair<std::size_t, long>> search_simulations;
   std::vector<std::string> plots;  ///< the PNGs written, or why they were skipped
+  /// Why the result may not be trusted as it stands: a budget small for the dimension
+  /// (fewer than 50 evaluations per parameter), tuned values on a bound of their range.
+  std::vector<std::string> warnings;
 
   std::vector<double> start_values() const;
   std::vector<double> tuned_values() const;
@@ -104,6 +107,11 @@ struct TuningSummary {
   /// tuned.
   std::string full_report() const;
 };
+
+/// The summary's warnings (see TuningSummary::warnings), for an objective that runs
+/// `simulations_per_evaluation` simulations per evaluation.
+std::vector<std::string> result_warnings(const TuningSummary& summary,
+                                         std::int64_t simulations_per_evaluation);
 
 /// summary.json: the summary with `nominal` (the nominal run as metrics.json writes its
 /// status, end time and channels).
