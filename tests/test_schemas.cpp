@@ -18,6 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "test_support.hpp"
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -25,22 +27,17 @@ namespace {
 
 const fs::path kSource = SYNTUNE_SOURCE_DIR;
 
-struct Outcome {
-  int status = -1;
-  std::string output;  ///< stdout and stderr
-};
+using syntune::testing::Outcome;
+using syntune::testing::run_cli;
 
 Outcome run(const std::string& command) {
   static int count = 0;
   const fs::path log =
       fs::temp_directory_path() / ("syntune_test_schemas_" + std::to_string(::getpid()) + "_" +
                                    std::to_string(count++) + ".log");
-  const int s = std::system((command + " >'" + log.string() + "' 2>&1").c_str());
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
+  Outcome r = syntune::testing::run_command(command, log);
   fs::remove(log);
-  return {WIFEXITED(s) ? WEXITSTATUS(s) : -1, text.str()};
+  return r;
 }
 
 std::string quoted(const fs::path& p) {
@@ -72,10 +69,6 @@ Outcome schema_check(const std::vector<fs::path>& files) {
                         quoted(kSource / "experiments" / "schema");
   for (const fs::path& f : files) command += " " + quoted(f);
   return run(command);
-}
-
-Outcome syntune(const std::string& args) {
-  return run(std::string(SYNTUNE_BINARY) + " " + args);
 }
 
 /// The lines of `output` about `file` ("FILE: ..."), without the "FILE: ".
@@ -127,11 +120,7 @@ void write(const fs::path& p, const json& doc) {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("syntune_test_schemas_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return syntune::testing::fresh_dir("test_schemas", name);
 }
 
 json shipped(const std::string& relative) {
@@ -288,7 +277,7 @@ TEST(Schemas, ResolvedExperimentsMatchTheSchema) {
   for (const fs::path& f : shipped_files()) {
     if (!read(f).contains("syntune_experiment")) continue;  // tuning, comparison files
     const fs::path out = dir / f.filename();
-    const Outcome r = syntune("resolve " + quoted(f));
+    const Outcome r = run_cli("resolve " + quoted(f));
     ASSERT_EQ(r.status, 0) << f << ": " << r.output;
     std::ofstream(out) << r.output;  // stderr is empty when it succeeds
     resolved.push_back(out);
@@ -300,7 +289,7 @@ TEST(Schemas, ResolvedExperimentsMatchTheSchema) {
 
 TEST(Schemas, EveryShippedFilePassesSyntuneValidate) {
   for (const fs::path& f : shipped_files()) {
-    const Outcome r = syntune("validate " + quoted(f));
+    const Outcome r = run_cli("validate " + quoted(f));
     EXPECT_EQ(r.status, 0) << r.output;
     EXPECT_TRUE(any_line_starts(lines_about(r.output, f), "valid ")) << r.output;
   }
@@ -315,7 +304,7 @@ TEST(Schemas, WrittenGainsAndAComparisonMatchTheirSchemas) {
   job["holdout"] = {{{"name", "zeta5"},
                      {"disturbance", {{"type", "switched_sine"}, {"zeta", 5.0}, {"t_on", 0.1}}}}};
   write(dir / "short_tune.json", job);
-  const Outcome tune = syntune("tune " + quoted(dir / "short_tune.json") + " -o " +
+  const Outcome tune = run_cli("tune " + quoted(dir / "short_tune.json") + " -o " +
                                quoted(dir / "out") + " --budget 12 --threads 1 --no-plot");
   ASSERT_EQ(tune.status, 0) << tune.output;
   write(dir / "arm_gains.json", arm_gains());
@@ -326,7 +315,7 @@ TEST(Schemas, WrittenGainsAndAComparisonMatchTheirSchemas) {
   const Outcome r = schema_check(files);
   EXPECT_EQ(r.status, 0) << r.output;
   for (const fs::path& f : files) {
-    const Outcome v = syntune("validate " + quoted(f));
+    const Outcome v = run_cli("validate " + quoted(f));
     EXPECT_EQ(v.status, 0) << v.output;
   }
   EXPECT_TRUE(
@@ -355,7 +344,7 @@ TEST(Schemas, BadFilesAreRefusedByTheSchemaAndByTheLoader) {
         << cases[i].name << ": the schema's report does not name " << cases[i].key << "\n"
         << joined(lines);
 
-    const Outcome loader = syntune("validate " + quoted(files[i]));
+    const Outcome loader = run_cli("validate " + quoted(files[i]));
     EXPECT_EQ(loader.status, 2) << cases[i].name << ": " << loader.output;
     EXPECT_TRUE(any_line_has(lines_about(loader.output, files[i]), cases[i].key))
         << cases[i].name << ": syntune validate does not name " << cases[i].key << "\n"
@@ -369,7 +358,7 @@ TEST(ValidateCommand, NamesTheFileThePathAndTheAllowedRange) {
   json d = read(dir / "fintsc.json");
   d["controller"]["alpha1"] = 2.5;
   write(dir / "x.json", d);
-  const Outcome r = syntune("validate " + quoted(dir / "x.json"));
+  const Outcome r = run_cli("validate " + quoted(dir / "x.json"));
   EXPECT_EQ(r.status, 2);
   EXPECT_TRUE(any_line_has(lines_about(r.output, dir / "x.json"),
                            "controller.alpha1: 2.5 is outside the allowed range (1, 2)"))
@@ -379,8 +368,8 @@ TEST(ValidateCommand, NamesTheFileThePathAndTheAllowedRange) {
       << r.output;
   // unreadable and malformed files are bad input too
   std::ofstream(dir / "broken.json") << "{\"plant\": ";
-  EXPECT_EQ(syntune("validate " + quoted(dir / "broken.json")).status, 2);
-  EXPECT_EQ(syntune("validate " + quoted(dir / "missing.json")).status, 2);
+  EXPECT_EQ(run_cli("validate " + quoted(dir / "broken.json")).status, 2);
+  EXPECT_EQ(run_cli("validate " + quoted(dir / "missing.json")).status, 2);
   fs::remove_all(dir);
 }
 
@@ -393,7 +382,7 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
     d["outputs"]["trace_every"] = 0;
     d["scenaro"] = json::object();
     write(dir / "e.json", d);
-    const Outcome r = syntune("validate " + quoted(dir / "e.json"));
+    const Outcome r = run_cli("validate " + quoted(dir / "e.json"));
     EXPECT_EQ(r.status, 2);
     const auto lines = lines_about(r.output, dir / "e.json");
     for (const char* key : {"controller.alpha1: 2.5", "scenario.Ts: -1", "outputs.trace_every: 0",
@@ -408,7 +397,7 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
          {{{"amplitude", 1.0}, {"frequency", -1.0}}, {{"amplitude", 1.0}}, {{"frequency", -2.0}}}}};
     d["controller"]["mu"]["inputs"]["de"]["sets"][2]["shape"] = "blob";
     write(dir / "lists.json", d);
-    const Outcome r = syntune("validate " + quoted(dir / "lists.json"));
+    const Outcome r = run_cli("validate " + quoted(dir / "lists.json"));
     EXPECT_EQ(r.status, 2);
     const auto lines = lines_about(r.output, dir / "lists.json");
     for (const char* key :
@@ -426,7 +415,7 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
     d["optimiser"]["budget"] = 0;
     d["cost"]["aggregate"] = "median";
     write(dir / "t.json", d);
-    const Outcome r = syntune("validate " + quoted(dir / "t.json"));
+    const Outcome r = run_cli("validate " + quoted(dir / "t.json"));
     EXPECT_EQ(r.status, 2);
     const auto lines = lines_about(r.output, dir / "t.json");
     for (const char* key :
@@ -446,7 +435,7 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
     d["experiment_patch"]["plant"]["limits"]["input_min"] = 60;  // above input_max = 50
     d["optimiser"]["threads"] = -1;
     write(dir / "t2.json", d);
-    const Outcome r = syntune("validate " + quoted(dir / "t2.json"));
+    const Outcome r = run_cli("validate " + quoted(dir / "t2.json"));
     EXPECT_EQ(r.status, 2);
     const auto lines = lines_about(r.output, dir / "t2.json");
     for (const char* key : {"experiment: bad_base.json: controller.nu_over_rho: 3",
@@ -459,7 +448,7 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
     d["syntune_gains"] = 2;
     d["controller"]["alpha1"] = 5.0;
     write(dir / "g.json", d);
-    const Outcome r = syntune("validate " + quoted(dir / "g.json"));
+    const Outcome r = run_cli("validate " + quoted(dir / "g.json"));
     EXPECT_EQ(r.status, 2);
     const auto lines = lines_about(r.output, dir / "g.json");
     for (const char* key : {"syntune_gains: 2", "controller.alpha1: 5", "(2 problems)"}) {
@@ -475,7 +464,7 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
     write(dir / "bad_tune.json", bad_tuning);
     d["variants"][0]["tuning"] = "bad_tune.json";
     write(dir / "c.json", d);
-    const Outcome r = syntune("validate " + quoted(dir / "c.json"));
+    const Outcome r = run_cli("validate " + quoted(dir / "c.json"));
     EXPECT_EQ(r.status, 2);
     const auto lines = lines_about(r.output, dir / "c.json");
     for (const char* key : {"budget: 0", "variants[1].name: 'portfolio' is used twice",

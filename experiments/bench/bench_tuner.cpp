@@ -106,14 +106,8 @@ BENCHMARK(BM_LocalBackendBatch)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->
 void BM_Portfolio(benchmark::State& state) {
   const Job& j = job();
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, 1);
-  PortfolioOptions po;
-  const OptimiserSpec& opt = j.spec.optimiser;
-  if (!opt.global.empty()) po.global_algorithms = opt.global;
-  po.seeds_per_algorithm = opt.seeds_per_algorithm;
-  po.global_share = opt.global_share;
-  po.polish_count = opt.polish_candidates;
+  PortfolioOptions po = j.spec.optimiser.portfolio;
   po.budget = 200;
-  po.seed = opt.seed;
   po.pruning = state.range(0) != 0;
   po.start = j.z_start;
   LocalBackend backend;

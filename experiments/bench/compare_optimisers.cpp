@@ -73,15 +73,9 @@ std::vector<long> parse_budgets(const std::string& s) {
 }
 
 PortfolioOptions options_for(const TuningSpec& spec, long budget, int seed) {
-  const OptimiserSpec& opt = spec.optimiser;
-  PortfolioOptions po;  // as tuner/src/tuning_job.cpp builds it
-  if (!opt.global.empty()) po.global_algorithms = opt.global;
-  po.seeds_per_algorithm = opt.seeds_per_algorithm;
-  po.global_share = opt.global_share;
-  po.polish_count = opt.polish_candidates;
+  PortfolioOptions po = spec.optimiser.portfolio;  // the tuning file's own
   po.budget = budget;
   po.seed = static_cast<std::uint64_t>(seed);
-  po.pruning = opt.pruning;
   po.start = spec.space.to_internal(spec.warm_start ? *spec.warm_start : spec.space.start_values());
   return po;
 }

@@ -42,7 +42,7 @@ TuningSpec load_for_tune(const TuneArgs& a) {
   TuningSpec spec = a.file.empty() ? load_default_tuning() : load_tuning_file(a.file);
   if (a.budget) {
     if (*a.budget < 1) throw InputError("--budget " + std::to_string(*a.budget) + ": must be >= 1");
-    spec.optimiser.budget = *a.budget;
+    spec.optimiser.portfolio.budget = *a.budget;
   }
   if (a.time_limit) {
     if (!(*a.time_limit >= 0)) throw InputError("--time: must be >= 0 (0: no limit)");
@@ -54,7 +54,7 @@ TuningSpec load_for_tune(const TuneArgs& a) {
   }
   if (a.seed) {
     if (*a.seed < 0) throw InputError("--seed: must be >= 0");
-    spec.optimiser.seed = static_cast<std::uint64_t>(*a.seed);
+    spec.optimiser.portfolio.seed = static_cast<std::uint64_t>(*a.seed);
   }
   return spec;
 }

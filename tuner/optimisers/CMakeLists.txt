@@ -7,4 +7,5 @@ syntune_add_library(syntune_optimisers optimisers
     src/nlopt_search.cpp
     src/least_squares_polish.cpp
     src/portfolio.cpp
+    src/stop_reason.cpp
   DEPENDS NLopt::nlopt Ceres::ceres TBB::tbb)

@@ -1,5 +1,7 @@
 #include "syntune/optimisers/least_squares_polish.hpp"
 
+#include "syntune/optimisers/stop_reason.hpp"
+
 #include <ceres/ceres.h>
 
 #include <algorithm>
@@ -10,8 +12,6 @@
 namespace syntune::tuner {
 
 namespace {
-
-enum class OwnStop { none, budget, deadline, interrupted, error };
 
 // The stencil of one coordinate: probes at z + a·e_i and z + b·e_i (a, b ≠ 0, a ≠ b), or
 // none when the box has no width there.
@@ -321,22 +321,6 @@ class StopCallback final : public ceres::IterationCallback {
   PolishState& state_;
 };
 
-std::string own_reason(OwnStop stop, const std::string& error) {
-  switch (stop) {
-    case OwnStop::budget:
-      return "budget";
-    case OwnStop::deadline:
-      return "deadline";
-    case OwnStop::interrupted:
-      return "interrupted";
-    case OwnStop::error:
-      return "error: " + error;
-    case OwnStop::none:
-      break;
-  }
-  return {};
-}
-
 std::string ceres_reason(const ceres::Solver::Summary& summary) {
   switch (summary.termination_type) {
     case ceres::CONVERGENCE:
@@ -418,7 +402,7 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
     // a start whose run fails gives Ceres nothing to work with (and Ceres would log
     // the failure to stderr)
     result.stop_reason =
-        state.stop() != OwnStop::none ? own_reason(state.stop(), state.error()) : "start failed";
+        state.stop() != OwnStop::none ? to_string(state.stop(), state.error()) : "start failed";
     result.message = "no residuals at the start";
   } else {
     ProbeCostFunction cost(state);
@@ -451,7 +435,7 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
     result.message = summary.message;
     result.iterations =
         std::max(0, summary.num_successful_steps) + std::max(0, summary.num_unsuccessful_steps);
-    result.stop_reason = state.stop() != OwnStop::none ? own_reason(state.stop(), state.error())
+    result.stop_reason = state.stop() != OwnStop::none ? to_string(state.stop(), state.error())
                                                        : ceres_reason(summary);
     // after a failure Ceres hands back the start; its best point is still worth a look
     if (!summary.IsSolutionUsable() && !state.best_surrogate_point().empty())

@@ -1,5 +1,7 @@
 #include "syntune/optimisers/nlopt_search.hpp"
 
+#include "syntune/optimisers/stop_reason.hpp"
+
 #include <nlopt.h>
 
 #include <algorithm>
@@ -104,8 +106,6 @@ struct OptDeleter {
 };
 using OptHandle = std::unique_ptr<std::remove_pointer_t<nlopt_opt>, OptDeleter>;
 
-enum class OwnStop { none, budget, deadline, interrupted, error };
-
 // Everything the C callback needs; lives on the search's stack.
 struct SearchState {
   SearchState(const Objective& objective_, EvaluationBackend& backend_,
@@ -178,18 +178,7 @@ double objective_callback(unsigned n, const double* x, double* /*gradient*/, voi
 }
 
 std::string reason_text(const SearchState& state, nlopt_result code) {
-  switch (state.stop) {
-    case OwnStop::budget:
-      return "budget";
-    case OwnStop::deadline:
-      return "deadline";
-    case OwnStop::interrupted:
-      return "interrupted";
-    case OwnStop::error:
-      return "error: " + state.error;
-    case OwnStop::none:
-      break;
-  }
+  if (state.stop != OwnStop::none) return to_string(state.stop, state.error);
   switch (code) {
     case NLOPT_SUCCESS:
       return "success";

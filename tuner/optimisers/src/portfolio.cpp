@@ -1,5 +1,7 @@
 #include "syntune/optimisers/portfolio.hpp"
 
+#include "syntune/optimisers/stop_reason.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -59,7 +61,7 @@ bool fired(const PortfolioOptions& options) {
 }
 
 bool stopped_early(const SearchOutcome& outcome) {
-  return outcome.stop_reason == "interrupted" || outcome.stop_reason == "deadline";
+  return stopped_from_outside(outcome.stop_reason);
 }
 
 NloptSearchOptions search_options(const PortfolioOptions& options, const std::string& algorithm,

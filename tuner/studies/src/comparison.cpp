@@ -60,11 +60,11 @@ ScenarioSpec scenario_entry(const json& e, const std::string& where, std::size_t
 json pipeline_of(const OptimiserSpec& o) {
   return {{"pipeline", o.pipeline},
           {"algorithm", o.pipeline == "single" ? o.algorithm : ""},
-          {"global", o.global},
-          {"seeds_per_algorithm", o.seeds_per_algorithm},
-          {"global_share", o.global_share},
-          {"polish_candidates", o.polish_candidates},
-          {"pruning", o.pruning}};
+          {"global", o.portfolio.global_algorithms},
+          {"seeds_per_algorithm", o.portfolio.seeds_per_algorithm},
+          {"global_share", o.portfolio.global_share},
+          {"polish_candidates", o.portfolio.polish_count},
+          {"pruning", o.portfolio.pruning}};
 }
 
 json scenarios_of(const std::vector<ScenarioSpec>& s) {
@@ -648,7 +648,7 @@ ComparisonVariant load_variant(const json& entry, std::size_t i, const std::stri
     if (!t.is_string()) throw;
     throw InputError(v.where("tuning") + ": " + e.what());
   }
-  out.spec.optimiser.budget = spec.budget;
+  out.spec.optimiser.portfolio.budget = spec.budget;
   out.spec.optimiser.threads = spec.threads;
   out.spec.optimiser.time_limit = 0;  // a deadline would make the tables depend on load
   return out;
@@ -817,7 +817,7 @@ TuningRuns run_tunings(const ComparisonSpec& spec, const ComparisonOptions& opti
       }
       TuningSpec job = spec.variants[i].spec;
       job.holdout = spec.holdout;
-      job.optimiser.seed = static_cast<std::uint64_t>(k);
+      job.optimiser.portfolio.seed = static_cast<std::uint64_t>(k);
       const fs::path rel = fs::path("runs") / folders[i] / ("seed" + std::to_string(k));
       TuningJobOptions jo;
       jo.out_dir = out / rel;

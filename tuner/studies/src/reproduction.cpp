@@ -349,13 +349,16 @@ std::map<fs::path, fs::path> gains_files_in_use(const std::vector<ReproductionSp
 }
 
 // Re-tunes each gains file's tuning file into <out>/retune/NAME/ and points the map at the
-// new gains, with a note each. Returns false when a tuning was interrupted.
+// new gains file, with a note each; `retuned` receives the new gains documents (as the jobs
+// returned them: nothing is read back). Returns false when a tuning was interrupted.
 bool retune_gains(std::map<fs::path, fs::path>& gains_in_use, const ReproductionOptions& options,
-                  const fs::path& out, std::vector<std::string>& notes) {
+                  const fs::path& out, std::vector<std::string>& notes,
+                  std::map<fs::path, json>& retuned) {
   for (auto& [key, path] : gains_in_use) {
     const fs::path tuning = tuning_file_for(key);
     TuningSpec t = load_tuning_file(tuning);
-    if (options.smoke) t.optimiser.budget = std::min<long>(t.optimiser.budget, 8);
+    if (options.smoke)
+      t.optimiser.portfolio.budget = std::min<std::int64_t>(t.optimiser.portfolio.budget, 8);
     if (options.threads > 0) t.optimiser.threads = options.threads;
     TuningJobOptions jo;
     std::string stem = tuning.stem().string();
@@ -366,19 +369,23 @@ bool retune_gains(std::map<fs::path, fs::path>& gains_in_use, const Reproduction
     const TuningJobResult tr = run_tuning_job(t, jo);
     if (tr.outcome == TuningOutcome::interrupted) return false;
     path = jo.out_dir / "gains.json";
+    retuned[key] = tr.gains;
     notes.push_back("re-tuned " + tuning.filename().string() + " (budget " +
-                    std::to_string(t.optimiser.budget) +
+                    std::to_string(t.optimiser.portfolio.budget) +
                     "): " + (fs::path("retune") / stem / "gains.json").string() +
                     "; copy it over " + key.filename().string() + " to ship it");
   }
   return true;
 }
 
-// The gains documents in use, read and validated, by canonical path.
-std::map<fs::path, json> read_gains_documents(const std::map<fs::path, fs::path>& gains_in_use) {
+// The gains documents in use, by canonical path: the re-tuned ones as given, the shipped
+// ones read; each validated.
+std::map<fs::path, json> read_gains_documents(const std::map<fs::path, fs::path>& gains_in_use,
+                                              const std::map<fs::path, json>& retuned) {
   std::map<fs::path, json> gains_docs;
   for (const auto& [key, path] : gains_in_use) {
-    json g = read_json_file(path);
+    const auto fresh = retuned.find(key);
+    json g = fresh != retuned.end() ? fresh->second : read_json_file(path);
     validate_gains(g, path.filename().string());
     gains_docs[key] = std::move(g);
   }
@@ -776,11 +783,12 @@ ReproductionResult run_reproduction(const std::vector<ReproductionSpec>& specs,
 
   // --- gains: shipped, or re-tuned into <out>/retune/NAME/
   std::map<fs::path, fs::path> gains_in_use = gains_files_in_use(specs);
-  if (options.retune && !retune_gains(gains_in_use, options, out, report.notes)) {
+  std::map<fs::path, json> retuned;
+  if (options.retune && !retune_gains(gains_in_use, options, out, report.notes, retuned)) {
     result.interrupted = true;
     return result;
   }
-  const std::map<fs::path, json> gains_docs = read_gains_documents(gains_in_use);
+  const std::map<fs::path, json> gains_docs = read_gains_documents(gains_in_use, retuned);
 
   // --- the runs: every row with the paper's gains and, where given, the tuned gains
   const RunOutcomes outcomes(make_jobs(specs, gains_docs, options.smoke), options);

@@ -17,6 +17,7 @@
 #include "syntune/io/folder_lock.hpp"
 #include "syntune/optimisers/local_backend.hpp"
 #include "syntune/optimisers/portfolio.hpp"
+#include "syntune/optimisers/stop_reason.hpp"
 #include "syntune/tuner/checkpoint.hpp"
 #include "syntune/tuner/gains_file.hpp"
 #include "syntune/tuner/tuning_plots.hpp"
@@ -47,36 +48,29 @@ std::string number(double v) {
 // What must match for a checkpoint to be resumed.
 json job_identity(const TuningSpec& spec) {
   const OptimiserSpec& opt = spec.optimiser;
+  const PortfolioOptions& po = opt.portfolio;
   return {{"tuning", spec.document},
           {"base", spec.base},
-          {"budget", opt.budget},
-          {"seed", opt.seed},
+          {"budget", po.budget},
+          {"seed", po.seed},
           {"pipeline", opt.pipeline},
           {"algorithm", opt.algorithm},
-          {"global", opt.global},
-          {"seeds", opt.seeds_per_algorithm},
-          {"share", opt.global_share},
-          {"race", opt.race_share},
-          {"polish", opt.polish_candidates},
-          {"pruning", opt.pruning}};
+          {"global", po.global_algorithms},
+          {"seeds", po.seeds_per_algorithm},
+          {"share", po.global_share},
+          {"race", po.race_share},
+          {"polish", po.polish_count},
+          {"pruning", po.pruning}};
 }
 
 PortfolioOptions portfolio_options(const TuningSpec& spec, Clock::time_point t0,
                                    const std::atomic<bool>* stop) {
   const OptimiserSpec& opt = spec.optimiser;
-  PortfolioOptions po;
-  if (!opt.global.empty()) po.global_algorithms = opt.global;
-  po.seeds_per_algorithm = opt.seeds_per_algorithm;
-  po.global_share = opt.global_share;
-  po.race_share = opt.race_share;
-  po.polish_count = opt.polish_candidates;
-  po.budget = opt.budget;
-  po.seed = opt.seed;
+  PortfolioOptions po = opt.portfolio;
   if (opt.time_limit > 0) {
     po.deadline = t0 + std::chrono::duration_cast<Clock::duration>(Seconds(opt.time_limit));
   }
   po.stop = stop;
-  po.pruning = opt.pruning;
   // the start (the experiment's values, or a warm start's) is always a candidate, so a
   // job never returns gains worse than those it started from
   po.start = spec.space.to_internal(spec.warm_start ? *spec.warm_start : spec.space.start_values());
@@ -186,7 +180,7 @@ SearchStages run_searches(const TuningSpec& spec, const Objective& objective,
       out.stages.push_back(stage_summary(r, "single"));
       out.best_z = r.best_z;
       out.best_cost = r.best_cost;
-      out.interrupted = r.stop_reason == "interrupted" || r.stop_reason == "deadline";
+      out.interrupted = stopped_from_outside(r.stop_reason);
       out.algorithm_of[0] = r.algorithm;
       return out;
     }
@@ -309,7 +303,7 @@ json gains_json(const TuningSpec& spec, const TuningSummary& summary, const json
           {"nominal", nominal},
           {"optimiser",
            {{"pipeline", spec.optimiser.pipeline}, {"stages", stages_json(summary.stages)}}},
-          {"seed", spec.optimiser.seed},
+          {"seed", spec.optimiser.portfolio.seed},
           {"evaluations", summary.evaluations},
           {"simulations", summary.simulations},
           {"interrupted", summary.outcome == TuningOutcome::interrupted},
@@ -317,11 +311,17 @@ json gains_json(const TuningSpec& spec, const TuningSummary& summary, const json
           {"tuning_file", {{"source", spec.source}, {"document", spec.document}}}};
 }
 
+// What write_results wrote: the nominal run's figures as metrics.json writes them, and the
+// gains document.
+struct Results {
+  json nominal;
+  json gains;
+};
+
 // Nominal runs of the base experiment with the start and the tuned values (exactly what
-// `simulate` runs), the experiment files, gains.json and the plots. Returns the nominal
-// run's figures as metrics.json writes them.
-json write_results(const TuningSpec& spec, const TuningJobOptions& options,
-                   TuningSummary& summary) {
+// `simulate` runs), the experiment files, gains.json and the plots.
+Results write_results(const TuningSpec& spec, const TuningJobOptions& options,
+                      TuningSummary& summary) {
   const fs::path& out = options.out_dir;
   const json tuned_doc = spec.experiment_with(summary.tuned_values());
   const json start_doc = spec.experiment_with(summary.start_values());
@@ -338,9 +338,8 @@ json write_results(const TuningSpec& spec, const TuningJobOptions& options,
 
   write_file_atomically(out / "tuned_experiment.json", tuned_doc.dump(2) + "\n");
   write_file_atomically(out / "base_experiment.json", spec.base.dump(2) + "\n");
-  write_file_atomically(
-      out / "gains.json",
-      gains_json(spec, summary, tuned_doc, nominal, options.syntune_version).dump(2) + "\n");
+  json gains = gains_json(spec, summary, tuned_doc, nominal, options.syntune_version);
+  write_file_atomically(out / "gains.json", gains.dump(2) + "\n");
 
   // plots: gnuplot missing or failing is reported, not fatal
   if (options.plots) {
@@ -354,7 +353,7 @@ json write_results(const TuningSpec& spec, const TuningJobOptions& options,
       summary.plots.push_back(std::string("plots skipped: ") + e.what());
     }
   }
-  return nominal;
+  return {nominal, std::move(gains)};
 }
 
 }  // namespace
@@ -391,7 +390,8 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
         plan_portfolio(objective, po, po.start ? objective.simulations_per_evaluation() : 0);
     return plan.racers + (plan.continues ? 1 : 0);
   }();
-  JobRecorder recorder(options, objective, identity, opt.budget, global_count, t0);
+  JobRecorder recorder(options, objective, identity, static_cast<long>(opt.portfolio.budget),
+                       global_count, t0);
   po.observer = [&](const EvaluationRecord& r) { recorder.observe(r); };
 
   const SearchStages searches = run_searches(spec, objective, po, global_count);
@@ -402,7 +402,7 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
                         : TuningOutcome::completed;
   summary.training_scenarios = spec.scenarios.size();
   summary.holdout_scenarios = spec.holdout.size();
-  summary.budget = opt.budget;
+  summary.budget = static_cast<long>(opt.portfolio.budget);
   summary.threads = threads;
   summary.stages = searches.stages;
   summary.cost.search_best = searches.best_cost;
@@ -419,10 +419,10 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   summary.warnings = result_warnings(summary, training.simulations_per_evaluation());
   write_evaluations(out, spec, recorder.rows(), searches, summary);
   write_convergence(out, recorder.rows(), searches, summary);
-  const json nominal = write_results(spec, options, summary);
+  Results results = write_results(spec, options, summary);
   summary.seconds = Seconds(Clock::now() - t0).count();
   write_file_atomically(out / "summary.json",  // last: the set is complete
-                        summary_json(summary, nominal).dump(2) + "\n");
+                        summary_json(summary, results.nominal).dump(2) + "\n");
   if (summary.outcome == TuningOutcome::completed) {
     std::error_code ec;
     fs::remove(out / "checkpoint.json", ec);
@@ -432,6 +432,7 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   result.outcome = summary.outcome;
   result.report = summary.brief_report();
   result.resumed_evaluations = summary.replayed_from_checkpoint;
+  result.gains = std::move(results.gains);
   result.summary = std::move(summary);
   return result;
 }

@@ -115,29 +115,33 @@ CostSpec load_cost(JsonObject c, int channels) {
 
 OptimiserSpec load_optimiser(JsonObject o) {
   OptimiserSpec s;
+  PortfolioOptions& po = s.portfolio;
   s.pipeline = o.choice("pipeline", "portfolio", {"portfolio", "single"});
   s.algorithm = o.string("algorithm", s.algorithm);
   if (const json* g = o.get("global")) {
     if (!g->is_array() || g->empty()) {
       throw InputError(o.where("global") + ": expected a non-empty array of algorithm names");
     }
+    po.global_algorithms.clear();
     for (const json& a : *g) {
       if (!a.is_string()) throw InputError(o.where("global") + ": expected algorithm names");
-      s.global.push_back(a.get<std::string>());
+      po.global_algorithms.push_back(a.get<std::string>());
     }
   }
-  s.seeds_per_algorithm = static_cast<int>(o.integer("seeds_per_algorithm", 1, 1, 64));
-  s.global_share = o.number("global_share", s.global_share);
-  require_in(s.global_share, Range{0.0, 1.0, false, true}, o.where(), "global_share");
-  s.race_share = o.number("race_share", s.race_share);
-  require_in(s.race_share, Range{0.0, 1.0, false, true}, o.where(), "race_share");
-  s.polish_candidates = static_cast<int>(o.integer("polish_candidates", 2, 0, 64));
-  s.budget = o.integer("budget", s.budget, 1, 100000000);
+  po.seeds_per_algorithm =
+      static_cast<int>(o.integer("seeds_per_algorithm", po.seeds_per_algorithm, 1, 64));
+  po.global_share = o.number("global_share", po.global_share);
+  require_in(po.global_share, Range{0.0, 1.0, false, true}, o.where(), "global_share");
+  po.race_share = o.number("race_share", po.race_share);
+  require_in(po.race_share, Range{0.0, 1.0, false, true}, o.where(), "race_share");
+  po.polish_count = static_cast<int>(o.integer("polish_candidates", po.polish_count, 0, 64));
+  po.budget = o.integer("budget", static_cast<long>(po.budget), 1, 100000000);
   s.time_limit = o.number("time_limit", 0.0);
   require_in(s.time_limit, Range::closed(0.0, 1e7), o.where(), "time_limit");
-  s.seed = static_cast<std::uint64_t>(o.integer("seed", 1, 0, 9000000000000000L));
+  po.seed = static_cast<std::uint64_t>(
+      o.integer("seed", static_cast<long>(po.seed), 0, 9000000000000000L));
   s.threads = static_cast<int>(o.integer("threads", 0, 0, 1024));
-  s.pruning = o.boolean("pruning", true);
+  po.pruning = o.boolean("pruning", po.pruning);
   o.finish();
   const std::vector<std::string>& names = nlopt_algorithm_names();
   const auto check = [&](const std::string& name, const std::string& key) {
@@ -147,7 +151,8 @@ OptimiserSpec load_optimiser(JsonObject o) {
     throw InputError(o.where(key) + " = '" + excerpt(name) + "' is not one of " + list);
   };
   check(s.algorithm, "algorithm");
-  for (const std::string& g : s.global) check(g, "global");
+  if (o.has("global"))
+    for (const std::string& g : po.global_algorithms) check(g, "global");
   return s;
 }
 
@@ -342,6 +347,13 @@ json TuningSpec::experiment_with(const std::vector<double>& values) const {
   json doc = resolved;
   space.apply_values(values, doc);
   return doc;
+}
+
+PortfolioOptions tuning_portfolio_defaults() {
+  PortfolioOptions po;
+  po.budget = 400;
+  po.seed = 1;
+  return po;
 }
 
 Experiment TuningSpec::load(const json& experiment, const std::string& where) const {

@@ -59,7 +59,10 @@ struct TuningJobResult {
   TuningOutcome outcome = TuningOutcome::completed;
   /// Everything the job found, as values; summary.json is summary_json(summary, …).
   TuningSummary summary;
-  std::string report;            ///< summary.brief_report(): the printed summary
+  std::string report;  ///< summary.brief_report(): the printed summary
+  /// The gains document the job exported (what gains.json holds), for a caller that goes
+  /// on with it (apply_gains) without reading the file back.
+  nlohmann::json gains;
   long resumed_evaluations = 0;  ///< answered from the checkpoint
 };
 

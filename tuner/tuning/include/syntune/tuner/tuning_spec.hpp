@@ -34,6 +34,7 @@
 #include <nlohmann/json.hpp>
 
 #include "syntune/experiment/experiment.hpp"
+#include "syntune/optimisers/portfolio.hpp"
 #include "syntune/plants/plant_registry.hpp"
 #include "syntune/tuner/cost.hpp"
 #include "syntune/tuner/parameter_space.hpp"
@@ -46,19 +47,21 @@ struct ScenarioSpec {
   nlohmann::json patch = nlohmann::json::object();  ///< merge patch on `scenario`
 };
 
+/// The portfolio options a tuning file starts from: the library's (portfolio.hpp) with a
+/// budget of 400 simulations and seed 1.
+PortfolioOptions tuning_portfolio_defaults();
+
+/// The tuning file's "optimiser" section. The portfolio's options are the portfolio's own
+/// struct, filled from the file (global → global_algorithms, seeds_per_algorithm,
+/// global_share, race_share, polish_candidates → polish_count, budget, seed, pruning); the
+/// job adds the start, the stop flag, the deadline and its observer. The single pipeline
+/// runs `algorithm` with the same budget, seed and pruning.
 struct OptimiserSpec {
   std::string pipeline = "portfolio";     ///< portfolio | single
   std::string algorithm = "GN_DIRECT_L";  ///< for single
-  std::vector<std::string> global;        ///< empty: the portfolio's default
-  int seeds_per_algorithm = 1;
-  double global_share = 0.7;
-  double race_share = 0.5;  ///< of the global stage; the rest continues the race's winner
-  int polish_candidates = 2;
-  long budget = 400;        ///< simulations
+  PortfolioOptions portfolio = tuning_portfolio_defaults();
   double time_limit = 0.0;  ///< s of wall time, 0 for none
-  std::uint64_t seed = 1;
-  int threads = 0;  ///< 0: every core
-  bool pruning = true;
+  int threads = 0;          ///< 0: every core
 };
 
 struct TuningSpec {
