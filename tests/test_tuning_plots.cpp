@@ -123,6 +123,26 @@ TEST(TunedAgainstStart, TracesWithDifferentColumnsAreRefused) {
   fs::remove_all(dir);
 }
 
+// The tuning job draws its convergence plot from its log in memory; the same points give
+// the same script as convergence.csv does.
+TEST(Convergence, TheJobsLogGivesTheScriptTheFileGives) {
+  if (!on_path("gnuplot")) GTEST_SKIP() << "gnuplot is not installed (apt-get install gnuplot-nox)";
+  const fs::path dir = fresh_dir("convergence_log");
+  write_text(dir / "convergence.csv", convergence_csv());
+  (void)plot_convergence(dir);
+  const std::string from_file = read_text(dir / "convergence.gnuplot");
+  fs::remove(dir / "convergence.gnuplot");
+  const std::string polish = "polish 1 (ceres), \"fast\"";
+  const std::vector<tuner::ConvergencePoint> log = {
+      {0, "GN_DIRECT_L", 1, 12.5},  {0, "GN_DIRECT_L", 10, 3.25},
+      {0, "GN_DIRECT_L", 40, 0.75}, {1, polish, 41, 0.5},
+      {1, polish, 55, 0.0625},      {2, "GN_DIRECT_L\nsecond line", 60, 0.125}};
+  EXPECT_EQ(plot_convergence(dir, log), dir / "convergence.png");
+  EXPECT_EQ(read_text(dir / "convergence.gnuplot"), from_file);
+  EXPECT_THROW(plot_convergence(dir, {{0, "x", 3, 0.0}}), std::runtime_error);  // nothing to draw
+  fs::remove_all(dir);
+}
+
 TEST(Convergence, WritesOneLinePerSearchWithEscapedLabels) {
   if (!on_path("gnuplot")) GTEST_SKIP() << "gnuplot is not installed (apt-get install gnuplot-nox)";
   const fs::path dir = fresh_dir("convergence");

@@ -348,7 +348,7 @@ Results write_results(const TuningSpec& spec, const TuningJobOptions& options,
       write_file_atomically(out / "trace_tuned.csv", trace_to_csv(tuned_nominal.trace));
       for (const fs::path& p : plot_tuned_against_start(tuned_ex, out))
         summary.plots.push_back(p.string());
-      summary.plots.push_back(plot_convergence(out).string());
+      summary.plots.push_back(plot_convergence(out, summary.convergence).string());
     } catch (const std::exception& e) {
       summary.plots.push_back(std::string("plots skipped: ") + e.what());
     }

@@ -113,6 +113,55 @@ bool parse_number(const std::string& field, T& value) {
   return ec == std::errc() && ptr == end;
 }
 
+// The lines of a convergence plot, by search number: each search's label and its
+// (simulations, best cost) points.
+struct ConvergenceLine {
+  std::string label;
+  std::vector<std::pair<double, double>> points;  // (simulations, best cost)
+};
+using ConvergenceLines = std::map<long long, ConvergenceLine>;
+
+// Renders out_dir/convergence.png from `searches`; `source` names the data in errors.
+fs::path draw_convergence(const fs::path& out_dir, ConvergenceLines searches,
+                          const std::string& source) {
+  const fs::path folder = out_dir.empty() ? fs::path(".") : out_dir;
+  // One inline data block per search: only numbers we formatted reach the script as data.
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1000,700 noenhanced font 'Sans,10'\n"
+     << "set output 'convergence.png'\n"
+     << "set title 'Tuning convergence: best cost found so far' noenhanced\n"
+     << "set grid\nset key outside top center horizontal noenhanced\n"
+     << "set xlabel 'simulations'\nset ylabel 'best cost'\nset logscale y\nset format y '%g'\n"
+     << "set xrange [0:*]\nset offsets 0, graph 0.03, 0, 0\n";  // the last point off the frame
+  std::string clauses;
+  char buf[64];
+  int drawn = 0;
+  for (auto& [k, search] : searches) {
+    if (search.points.empty()) continue;
+    ++drawn;
+    std::stable_sort(search.points.begin(), search.points.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    const std::string block = "$search" + std::to_string(drawn);
+    gp << block << " << EOD\n";
+    for (const auto& [simulations, cost] : search.points) {
+      std::snprintf(buf, sizeof buf, "%.17g %.17g\n", simulations, cost);
+      gp << buf;
+    }
+    gp << "EOD\n";
+    const std::string label = search.label.empty() ? "search " + std::to_string(k) : search.label;
+    const std::string lt = " lt " + std::to_string(drawn);
+    // steps draw nothing for a lone point: the points mark every improvement
+    clauses += (clauses.empty() ? "" : ", ") + block + " using 1:2 with steps" + lt +
+               " lw 1.5 title " + gnuplot_string(label) + " noenhanced, " + block +
+               " using 1:2 with points" + lt + " pt 7 ps 0.8 notitle";
+  }
+  if (drawn == 0) throw std::runtime_error(source + ": no row with a positive best cost");
+  gp << "plot " << clauses << "\nset output\n";
+
+  run_gnuplot(folder / "convergence.gnuplot", gp.str());
+  return out_dir / "convergence.png";
+}
+
 }  // namespace
 
 std::vector<fs::path> plot_tuned_against_start(const Experiment& ex, const fs::path& out_dir) {
@@ -188,11 +237,7 @@ fs::path plot_convergence(const fs::path& out_dir) {
   const std::size_t c_search = column("search"), c_label = column("label"),
                     c_simulations = column("simulations"), c_cost = column("best_cost");
 
-  struct Search {
-    std::string label;
-    std::vector<std::pair<double, double>> points;  // (simulations, best cost)
-  };
-  std::map<long long, Search> searches;  // by search number: one line each
+  ConvergenceLines searches;
   for (std::size_t r = 1; r < records.size(); ++r) {
     const std::vector<std::string>& row = records[r];
     const auto bad = [&](const std::string& why) {
@@ -215,42 +260,19 @@ fs::path plot_convergence(const fs::path& out_dir) {
     if (first_row) it->second.label = row[c_label];
     if (std::isfinite(cost) && cost > 0.0) it->second.points.emplace_back(simulations, cost);
   }
+  return draw_convergence(out_dir, std::move(searches), csv.string());
+}
 
-  // One inline data block per search: only numbers we formatted reach the script as data.
-  std::ostringstream gp;
-  gp << "set terminal pngcairo size 1000,700 noenhanced font 'Sans,10'\n"
-     << "set output 'convergence.png'\n"
-     << "set title 'Tuning convergence: best cost found so far' noenhanced\n"
-     << "set grid\nset key outside top center horizontal noenhanced\n"
-     << "set xlabel 'simulations'\nset ylabel 'best cost'\nset logscale y\nset format y '%g'\n"
-     << "set xrange [0:*]\nset offsets 0, graph 0.03, 0, 0\n";  // the last point off the frame
-  std::string clauses;
-  char buf[64];
-  int drawn = 0;
-  for (auto& [k, search] : searches) {
-    if (search.points.empty()) continue;
-    ++drawn;
-    std::stable_sort(search.points.begin(), search.points.end(),
-                     [](const auto& a, const auto& b) { return a.first < b.first; });
-    const std::string block = "$search" + std::to_string(drawn);
-    gp << block << " << EOD\n";
-    for (const auto& [simulations, cost] : search.points) {
-      std::snprintf(buf, sizeof buf, "%.17g %.17g\n", simulations, cost);
-      gp << buf;
-    }
-    gp << "EOD\n";
-    const std::string label = search.label.empty() ? "search " + std::to_string(k) : search.label;
-    const std::string lt = " lt " + std::to_string(drawn);
-    // steps draw nothing for a lone point: the points mark every improvement
-    clauses += (clauses.empty() ? "" : ", ") + block + " using 1:2 with steps" + lt +
-               " lw 1.5 title " + gnuplot_string(label) + " noenhanced, " + block +
-               " using 1:2 with points" + lt + " pt 7 ps 0.8 notitle";
+fs::path plot_convergence(const fs::path& out_dir,
+                          const std::vector<tuner::ConvergencePoint>& points) {
+  ConvergenceLines searches;
+  for (const tuner::ConvergencePoint& p : points) {
+    const auto [it, first_row] = searches.try_emplace(static_cast<long long>(p.search));
+    if (first_row) it->second.label = p.label;
+    if (std::isfinite(p.best_cost) && p.best_cost > 0.0)
+      it->second.points.emplace_back(static_cast<double>(p.simulations), p.best_cost);
   }
-  if (drawn == 0) throw std::runtime_error(csv.string() + ": no row with a positive best cost");
-  gp << "plot " << clauses << "\nset output\n";
-
-  run_gnuplot(folder / "convergence.gnuplot", gp.str());
-  return out_dir / "convergence.png";
+  return draw_convergence(out_dir, std::move(searches), "the convergence log");
 }
 
 }  // namespace syntune

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "syntune/experiment/experiment.hpp"
+#include "syntune/tuner/tuning_summary.hpp"
 
 namespace syntune {
 
@@ -32,5 +33,12 @@ std::vector<std::filesystem::path> plot_tuned_against_start(const Experiment& ex
 /// holds a search that is not an integer, simulations that are not a count (finite, ≥ 0) or
 /// a best cost that is not a number, has no row to draw, or gnuplot is missing or fails.
 std::filesystem::path plot_convergence(const std::filesystem::path& out_dir);
+
+/// The same plot from a tuning job's convergence log (TuningSummary::convergence), as the
+/// job draws it: no file is read back.
+/// @throws std::runtime_error if no point has a positive finite best cost, or gnuplot is
+/// missing or fails.
+std::filesystem::path plot_convergence(const std::filesystem::path& out_dir,
+                                       const std::vector<tuner::ConvergencePoint>& points);
 
 }  // namespace syntune
