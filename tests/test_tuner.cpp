@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <numeric>
 #include <sstream>
 
@@ -399,6 +400,78 @@ TEST(TuningJob, AnInterruptedAndResumedJobEndsWhereTheUninterruptedOneEnds) {
   EXPECT_EQ(parameters_json(resumed.summary.parameters), parameters_json(full.summary.parameters));
   EXPECT_EQ(costs_json(resumed.summary.cost), costs_json(full.summary.cost));
   EXPECT_EQ(read_text(dir / "cut/evaluations.csv"), read_text(dir / "full/evaluations.csv"));
+  fs::remove_all(dir);
+}
+
+// A checkpoint is data from outside: a field out of its range, a status or a bound of the
+// wrong kind, and a best cost edited to look better are refused, naming the file and the
+// entry, before anything is resumed from it.
+TEST(TuningJob, ACheckpointThatLiesIsRefused) {
+  const fs::path dir = fresh_dir("lying_checkpoint");
+  const TuningSpec spec = spec_of(short_job(120));
+  std::atomic<bool> stop{false};
+  TuningJobOptions options;
+  options.plots = false;
+  options.out_dir = dir / "cut";
+  options.stop = &stop;
+  options.progress_interval = 0.0;
+  options.progress = [&](const TuningProgress& p) {
+    if (p.simulations >= 30) stop = true;
+  };
+  ASSERT_EQ(run_tuning_job(spec, options).outcome, TuningOutcome::interrupted);
+  const json good = read_json_file(dir / "cut/checkpoint.json");
+  ASSERT_GE(good["evaluations"].size(), 10u);
+  stop = false;
+  options.progress = nullptr;
+  // the lowest exact cost: the entry a lie about the best would edit
+  std::size_t best = 0;
+  for (std::size_t k = 0; k < good["evaluations"].size(); ++k) {
+    const json& e = good["evaluations"][k];
+    if (e[3] != "pruned" && e[3] != "failed" && e[2] < good["evaluations"][best][2]) best = k;
+  }
+  const std::string at_best = "evaluations[" + std::to_string(best) + "]";
+  struct Lie {
+    std::string name, expected;
+    std::function<void(json&)> edit;
+  };
+  const std::vector<Lie> lies = {
+      {"simulations 3e9", "evaluations[1]: simulations = 3000000000",
+       [](json& d) { d["evaluations"][1][4] = 3000000000LL; }},
+      {"negative simulations", "evaluations[1]: simulations = -1000000",
+       [](json& d) { d["evaluations"][1][4] = -1000000; }},
+      {"cost -1e300", "evaluations[2]: cost = -1e+300",
+       [](json& d) { d["evaluations"][2][2] = -1e300; }},
+      {"prune bound a string", "evaluations[3]: prune_above = \"x\"",
+       [](json& d) { d["evaluations"][3][1] = "x"; }},
+      {"unknown status", "evaluations[4]: status = 'great'",
+       [](json& d) { d["evaluations"][4][3] = "great"; }},
+      {"z outside the box", "evaluations[5]: z[0] = 1000",
+       [](json& d) { d["evaluations"][5][0][0] = 1000.0; }},
+      {"a better best", at_best + " claims cost",
+       [&](json& d) { d["evaluations"][best][2] = d["evaluations"][best][2].get<double>() / 2; }},
+  };
+  for (const Lie& lie : lies) {
+    SCOPED_TRACE(lie.name);
+    json bad = good;
+    lie.edit(bad);
+    const fs::path folder = dir / "lie";
+    fs::remove_all(folder);
+    fs::create_directories(folder);
+    std::ofstream(folder / "checkpoint.json") << bad.dump();
+    options.resume_dir = folder;
+    options.out_dir = dir / "out";
+    try {
+      (void)run_tuning_job(spec, options);
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find((folder / "checkpoint.json").string()), std::string::npos) << what;
+      EXPECT_NE(what.find(lie.expected), std::string::npos) << what;
+    }
+  }
+  // the checkpoint as written resumes
+  options.resume_dir = dir / "cut";
+  EXPECT_EQ(run_tuning_job(spec, options).outcome, TuningOutcome::completed);
   fs::remove_all(dir);
 }
 

@@ -1,6 +1,9 @@
 #include "syntune/tuner/checkpoint.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <iomanip>
+#include <sstream>
 
 #include "syntune/core/errors.hpp"
 #include "syntune/io/json_reader.hpp"
@@ -9,18 +12,6 @@ namespace syntune::tuner {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-namespace {
-
-EvaluationStatus status_from(const std::string& s) {
-  if (s == "ok") return EvaluationStatus::ok;
-  if (s == "diverged") return EvaluationStatus::diverged;
-  if (s == "pruned") return EvaluationStatus::pruned;
-  if (s == "failed") return EvaluationStatus::failed;
-  throw InputError("checkpoint: unknown status '" + excerpt(s) + "'");
-}
-
-}  // namespace
 
 RecordingObjective::RecordingObjective(const Objective& inner, const std::vector<Entry>& cached)
     : ForwardingObjective(inner) {
@@ -54,8 +45,62 @@ json checkpoint_json(const json& job, const std::vector<RecordingObjective::Entr
   return {{"syntune_checkpoint", 1}, {"job", job}, {"evaluations", list}};
 }
 
+namespace {
+
+// One entry [z, prune_above | null, cost, status, simulations], every field checked:
+// z a point of the box, a prune bound finite or null, a cost finite and ≥ 0 (and, when
+// pruned, at least the bound), a known status, simulations in [0, per evaluation].
+RecordingObjective::Entry read_entry(const json& e, const std::string& at, const Box& box,
+                                     int simulations_per_evaluation) {
+  const auto bad = [&](const std::string& why) { return InputError(at + ": " + why); };
+  if (!e.is_array() || e.size() != 5) {
+    throw bad("expected [z, prune_above, cost, status, simulations], got " + excerpt(e.dump(), 80));
+  }
+  RecordingObjective::Entry entry;
+  if (!e[0].is_array() || e[0].size() != box.lower.size())
+    throw bad("z: expected " + std::to_string(box.lower.size()) + " numbers");
+  for (std::size_t i = 0; i < e[0].size(); ++i) {
+    const json& v = e[0][i];
+    if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < box.lower[i] ||
+        v.get<double>() > box.upper[i]) {
+      throw bad("z[" + std::to_string(i) + "] = " + excerpt(v.dump(), 40) +
+                " is not a number in the search box [" + std::to_string(box.lower[i]) + ", " +
+                std::to_string(box.upper[i]) + "]");
+    }
+    entry.z.push_back(v.get<double>());
+  }
+  if (!e[1].is_null() && !(e[1].is_number() && std::isfinite(e[1].get<double>())))
+    throw bad("prune_above = " + excerpt(e[1].dump(), 40) + ": expected a finite number or null");
+  entry.prune_above = e[1].is_null() ? INFINITY : e[1].get<double>();
+  if (!e[2].is_number() || !std::isfinite(e[2].get<double>()) || e[2].get<double>() < 0.0)
+    throw bad("cost = " + excerpt(e[2].dump(), 40) + ": expected a finite cost >= 0");
+  if (!e[3].is_string()) throw bad("status: expected ok, diverged, pruned or failed");
+  const std::string status = e[3].get<std::string>();
+  EvaluationStatus st = EvaluationStatus::ok;
+  if (status == "diverged") {
+    st = EvaluationStatus::diverged;
+  } else if (status == "pruned") {
+    st = EvaluationStatus::pruned;
+  } else if (status == "failed") {
+    st = EvaluationStatus::failed;
+  } else if (status != "ok") {
+    throw bad("status = '" + excerpt(status) + "': expected ok, diverged, pruned or failed");
+  }
+  if (st == EvaluationStatus::pruned && !(e[2].get<double>() >= entry.prune_above))
+    throw bad("a pruned cost must be a bound at least prune_above");
+  if (!e[4].is_number_integer() || e[4].get<std::int64_t>() < 0 ||
+      e[4].get<std::int64_t>() > simulations_per_evaluation) {
+    throw bad("simulations = " + excerpt(e[4].dump(), 40) + ": expected an integer in [0, " +
+              std::to_string(simulations_per_evaluation) + "]");
+  }
+  entry.evaluation = {e[2].get<double>(), st, static_cast<int>(e[4].get<std::int64_t>())};
+  return entry;
+}
+
+}  // namespace
+
 std::vector<RecordingObjective::Entry> read_checkpoint(const fs::path& dir, const json& job,
-                                                       std::size_t dimension) {
+                                                       const Objective& objective) {
   const fs::path path = dir / "checkpoint.json";
   if (!fs::exists(path)) {
     throw InputError("--resume " + dir.string() + ": no checkpoint.json in that folder");
@@ -72,19 +117,27 @@ std::vector<RecordingObjective::Entry> read_checkpoint(const fs::path& dir, cons
                      "optimiser differ); resume with the same settings");
   }
   std::vector<RecordingObjective::Entry> out;
-  for (const json& e : doc["evaluations"]) {
-    if (!e.is_array() || e.size() != 5 || !e[0].is_array() || e[0].size() != dimension ||
-        !e[2].is_number() || !e[3].is_string() || !e[4].is_number_integer()) {
-      throw InputError(where + ": malformed evaluation entry");
+  const json& list = doc["evaluations"];
+  std::size_t best = list.size();
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    out.push_back(read_entry(list[k], where + ": evaluations[" + std::to_string(k) + "]",
+                             objective.box(), objective.simulations_per_evaluation()));
+    const Evaluation& e = out.back().evaluation;
+    const bool exact = e.status == EvaluationStatus::ok || e.status == EvaluationStatus::diverged;
+    if (exact && (best == list.size() || e.cost < out[best].evaluation.cost)) best = k;
+  }
+  // the point the checkpoint claims as best is evaluated again before its cost is trusted
+  if (best < out.size()) {
+    const RecordingObjective::Entry& claim = out[best];
+    const Evaluation again = objective.evaluate(claim.z, claim.prune_above);
+    if (again.cost != claim.evaluation.cost || again.status != claim.evaluation.status) {
+      std::ostringstream os;
+      os << std::setprecision(17) << where << ": evaluations[" << best << "] claims cost "
+         << claim.evaluation.cost << " (" << to_string(claim.evaluation.status)
+         << "), but that point evaluates to " << again.cost << " (" << to_string(again.status)
+         << "): the checkpoint was edited, or written by another build; resume is refused";
+      throw InputError(os.str());
     }
-    RecordingObjective::Entry entry;
-    for (const json& v : e[0]) {
-      if (!v.is_number()) throw InputError(where + ": malformed evaluation entry");
-      entry.z.push_back(v.get<double>());
-    }
-    entry.prune_above = e[1].is_null() ? INFINITY : e[1].get<double>();
-    entry.evaluation = {e[2].get<double>(), status_from(e[3].get<std::string>()), e[4].get<int>()};
-    out.push_back(std::move(entry));
   }
   return out;
 }

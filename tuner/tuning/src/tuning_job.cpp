@@ -378,8 +378,7 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
 
   const json identity = job_identity(spec);
   std::vector<RecordingObjective::Entry> cached;
-  if (options.resume_dir)
-    cached = read_checkpoint(*options.resume_dir, identity, spec.space.size());
+  if (options.resume_dir) cached = read_checkpoint(*options.resume_dir, identity, training);
   RecordingObjective objective(training, cached);
 
   PortfolioOptions po = portfolio_options(spec, t0, options.stop);

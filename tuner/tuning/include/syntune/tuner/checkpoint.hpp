@@ -48,12 +48,17 @@ class RecordingObjective final : public ForwardingObjective {
 nlohmann::json checkpoint_json(const nlohmann::json& job,
                                const std::vector<RecordingObjective::Entry>& entries);
 
-/// The entries of dir/checkpoint.json, written by the same `job` for points of
-/// `dimension` coordinates.
-/// @throws InputError naming the file when it is missing, not a checkpoint, written by
-/// another job, or malformed.
+/// The entries of dir/checkpoint.json, written by the same `job` for `objective`. A
+/// checkpoint is data from outside: every field is checked (a point of the objective's box,
+/// a finite prune bound or null, a finite cost >= 0 and, when pruned, at least the bound, a
+/// known status, simulations within one evaluation's), and the entry it claims as best (the
+/// lowest exact cost) is evaluated again and must give the same cost and status bit for
+/// bit before any of it is trusted.
+/// @throws InputError naming the file (and the entry and field) when it is missing, not a
+/// checkpoint, written by another job, malformed, out of range, or its best claim does not
+/// hold.
 std::vector<RecordingObjective::Entry> read_checkpoint(const std::filesystem::path& dir,
                                                        const nlohmann::json& job,
-                                                       std::size_t dimension);
+                                                       const Objective& objective);
 
 }  // namespace syntune::tuner
