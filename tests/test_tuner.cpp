@@ -475,6 +475,39 @@ TEST(TuningJob, ACheckpointThatLiesIsRefused) {
   fs::remove_all(dir);
 }
 
+// The ranges of code, docs and schema agree: cvar_alpha, global_share and race_share are in
+// (0, 1] (cvar at 1 is the mean), and the command line's overrides are refused beyond the
+// file's own ranges instead of being clamped or taken for "no limit".
+TEST(TuningFiles, RangesAreTheSchemasAndTheCommandLineKeepsThem) {
+  for (const char* key : {"cvar_alpha", "global_share", "race_share"}) {
+    SCOPED_TRACE(key);
+    json doc = short_job(20);
+    json& section = std::string(key) == "cvar_alpha" ? doc["cost"] : doc["optimiser"];
+    if (std::string(key) == "cvar_alpha") section["aggregate"] = "cvar";
+    section[key] = 0.0;
+    EXPECT_THROW((void)spec_of(doc), InputError);
+    section[key] = 1.0;
+    EXPECT_NO_THROW((void)spec_of(doc));
+  }
+  json doc = short_job(20);
+  doc["cost"] = {{"aggregate", "cvar"}, {"cvar_alpha", 1.0}};
+  const TuningSpec spec = spec_of(doc);
+  const std::vector<double> costs{0.3, 0.1, 0.2}, weights{1.0, 2.0, 1.0};
+  EXPECT_DOUBLE_EQ(spec.cost.aggregate(costs, weights), (0.3 + 0.2 + 0.2) / 4.0);
+
+  const fs::path dir = fresh_dir("cli_ranges");
+  for (const std::string& bad :
+       {std::string("--time inf"), std::string("--time 1e300"),
+        std::string("--budget 1000000000000"), std::string("--seed 99999999999999999999")}) {
+    const syntune::testing::Outcome r =
+        run_cli("tune --default --no-plot " + bad + " -o " + (dir / "out").string());
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.output;
+    EXPECT_NE(r.output.find(bad.substr(0, bad.find(' '))), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out" / "summary.json")) << bad;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(TuningFiles, BadFilesGiveClearErrorsNamingTheKey) {
   struct Case {
     std::string what, needle;

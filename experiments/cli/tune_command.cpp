@@ -41,11 +41,14 @@ std::string format_seconds(double s) {
 TuningSpec load_for_tune(const TuneArgs& a) {
   TuningSpec spec = a.file.empty() ? load_default_tuning() : load_tuning_file(a.file);
   if (a.budget) {
-    if (*a.budget < 1) throw InputError("--budget " + std::to_string(*a.budget) + ": must be >= 1");
+    // the tuning file's own range (optimiser.budget)
+    if (*a.budget < 1 || *a.budget > 100000000)
+      throw InputError("--budget " + std::to_string(*a.budget) + ": must be in [1, 100000000]");
     spec.optimiser.portfolio.budget = *a.budget;
   }
   if (a.time_limit) {
-    if (!(*a.time_limit >= 0)) throw InputError("--time: must be >= 0 (0: no limit)");
+    if (!(*a.time_limit >= 0 && *a.time_limit <= 1e7))  // optimiser.time_limit's range
+      throw InputError("--time: must be a number of seconds in [0, 1e7] (0: no limit)");
     spec.optimiser.time_limit = *a.time_limit;
   }
   if (a.threads) {
@@ -53,7 +56,8 @@ TuningSpec load_for_tune(const TuneArgs& a) {
     spec.optimiser.threads = *a.threads;
   }
   if (a.seed) {
-    if (*a.seed < 0) throw InputError("--seed: must be >= 0");
+    if (*a.seed < 0 || *a.seed > 9000000000000000L)  // optimiser.seed's range
+      throw InputError("--seed: must be an integer in [0, 9000000000000000]");
     spec.optimiser.portfolio.seed = static_cast<std::uint64_t>(*a.seed);
   }
   return spec;

@@ -102,7 +102,7 @@ CostSpec load_cost(JsonObject c, int channels) {
                      : agg == "max" ? Aggregation::max
                                     : Aggregation::cvar;
   cost.cvar_alpha = c.number("cvar_alpha", 0.2);
-  require_in(cost.cvar_alpha, Range{0.0, 1.0, false, true}, c.where(), "cvar_alpha");
+  require_in(cost.cvar_alpha, Range{0.0, 1.0, true, false}, c.where(), "cvar_alpha");
   cost.divergence_penalty = c.number("divergence_penalty", 1000.0);
   require_in(cost.divergence_penalty, Range::closed(1e-6, 1e12), c.where(), "divergence_penalty");
   c.finish();
@@ -131,9 +131,9 @@ OptimiserSpec load_optimiser(JsonObject o) {
   po.seeds_per_algorithm =
       static_cast<int>(o.integer("seeds_per_algorithm", po.seeds_per_algorithm, 1, 64));
   po.global_share = o.number("global_share", po.global_share);
-  require_in(po.global_share, Range{0.0, 1.0, false, true}, o.where(), "global_share");
+  require_in(po.global_share, Range{0.0, 1.0, true, false}, o.where(), "global_share");
   po.race_share = o.number("race_share", po.race_share);
-  require_in(po.race_share, Range{0.0, 1.0, false, true}, o.where(), "race_share");
+  require_in(po.race_share, Range{0.0, 1.0, true, false}, o.where(), "race_share");
   po.polish_count = static_cast<int>(o.integer("polish_candidates", po.polish_count, 0, 64));
   po.budget = o.integer("budget", static_cast<long>(po.budget), 1, 100000000);
   s.time_limit = o.number("time_limit", 0.0);
