@@ -205,16 +205,52 @@ SearchStages run_searches(const TuningSpec& spec, const Objective& objective,
   return out;
 }
 
-// evaluations.csv, sorted by (search, sequence) so that it does not depend on scheduling;
-// counts the pruned, failed and diverged rows into `summary`.
-void write_evaluations(const fs::path& out, const TuningSpec& spec, std::vector<Row>& rows,
-                       const SearchStages& searches, TuningSummary& summary) {
-  const std::size_t global_count = searches.algorithm_of.size();
+// The rows in the order of evaluations.csv, (search, sequence) with the warm start first,
+// so that nothing written depends on scheduling.
+void sort_rows(std::vector<Row>& rows) {
   std::sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
     const auto sa = a.search == Candidate::warm_start ? 0 : a.search + 1;
     const auto sb = b.search == Candidate::warm_start ? 0 : b.search + 1;
     return sa != sb ? sa < sb : a.sequence < b.sequence;
   });
+}
+
+// The evaluations and their pruned, failed and diverged counts.
+void count_rows(const std::vector<Row>& rows, TuningSummary& summary) {
+  for (const Row& r : rows) {
+    summary.pruned += r.evaluation.status == EvaluationStatus::pruned;
+    summary.failed += r.evaluation.status == EvaluationStatus::failed;
+    summary.diverged += r.evaluation.status == EvaluationStatus::diverged;
+  }
+  summary.evaluations = static_cast<std::int64_t>(rows.size());
+}
+
+// The convergence log, from the sorted rows: per search, each improvement of its best
+// exact cost with the simulations it had spent by then.
+std::vector<ConvergencePoint> convergence_log(const std::vector<Row>& rows,
+                                              const SearchStages& searches) {
+  const std::size_t global_count = searches.algorithm_of.size();
+  std::vector<ConvergencePoint> log;
+  std::unordered_map<std::size_t, std::pair<std::int64_t, double>> state;
+  for (const Row& r : rows) {
+    if (r.search == Candidate::warm_start) continue;
+    auto [it, fresh] = state.try_emplace(r.search, 0, INFINITY);
+    it->second.first += r.evaluation.simulations;
+    if (r.evaluation.status != EvaluationStatus::pruned && r.evaluation.cost < it->second.second) {
+      it->second.second = r.evaluation.cost;
+      const bool global = r.search < global_count;
+      const std::string label = global ? searches.algorithm_of[r.search]
+                                       : "polish " + std::to_string(r.search - global_count + 1);
+      log.push_back({r.search, label, static_cast<long>(it->second.first), r.evaluation.cost});
+    }
+  }
+  return log;
+}
+
+// evaluations.csv: every evaluation that ran, in the order of the sorted rows.
+void write_evaluations(const fs::path& out, const TuningSpec& spec, const std::vector<Row>& rows,
+                       const SearchStages& searches) {
+  const std::size_t global_count = searches.algorithm_of.size();
   std::ostringstream csv;
   csv << "stage,search,algorithm,sequence";
   for (const TunedParameter& p : spec.space.parameters()) csv << "," << csv_field(p.path);
@@ -232,36 +268,17 @@ void write_evaluations(const fs::path& out, const TuningSpec& spec, std::vector<
         << "," << r.sequence;
     for (double v : spec.space.to_physical(r.z)) csv << "," << number(v);
     csv << "," << number(r.evaluation.cost) << "," << to_string(r.evaluation.status) << "\n";
-    summary.pruned += r.evaluation.status == EvaluationStatus::pruned;
-    summary.failed += r.evaluation.status == EvaluationStatus::failed;
-    summary.diverged += r.evaluation.status == EvaluationStatus::diverged;
   }
-  summary.evaluations = static_cast<std::int64_t>(rows.size());
   write_file_atomically(out / "evaluations.csv", csv.str());
 }
 
-// convergence.csv (best so far against simulations, per search) and the same points in
-// `summary`, from the sorted rows.
-void write_convergence(const fs::path& out, const std::vector<Row>& rows,
-                       const SearchStages& searches, TuningSummary& summary) {
-  const std::size_t global_count = searches.algorithm_of.size();
+// convergence.csv: the convergence log, one row per point.
+void write_convergence(const fs::path& out, const std::vector<ConvergencePoint>& log) {
   std::ostringstream csv;
   csv << "search,label,simulations,best_cost\n";
-  std::unordered_map<std::size_t, std::pair<std::int64_t, double>> state;
-  for (const Row& r : rows) {
-    if (r.search == Candidate::warm_start) continue;
-    auto [it, fresh] = state.try_emplace(r.search, 0, INFINITY);
-    it->second.first += r.evaluation.simulations;
-    if (r.evaluation.status != EvaluationStatus::pruned && r.evaluation.cost < it->second.second) {
-      it->second.second = r.evaluation.cost;
-      const bool global = r.search < global_count;
-      const std::string label = global ? searches.algorithm_of[r.search]
-                                       : "polish " + std::to_string(r.search - global_count + 1);
-      csv << r.search << "," << csv_field(label) << "," << it->second.first << ","
-          << number(r.evaluation.cost) << "\n";
-      summary.convergence.push_back(
-          {r.search, label, static_cast<long>(it->second.first), r.evaluation.cost});
-    }
+  for (const ConvergencePoint& p : log) {
+    csv << p.search << "," << csv_field(p.label) << "," << p.simulations << ","
+        << number(p.best_cost) << "\n";
   }
   write_file_atomically(out / "convergence.csv", csv.str());
 }
@@ -416,8 +433,11 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
 
   report_runs(spec, training, holdout, searches.best_z, summary);
   summary.warnings = result_warnings(summary, training.simulations_per_evaluation());
-  write_evaluations(out, spec, recorder.rows(), searches, summary);
-  write_convergence(out, recorder.rows(), searches, summary);
+  sort_rows(recorder.rows());
+  count_rows(recorder.rows(), summary);
+  summary.convergence = convergence_log(recorder.rows(), searches);
+  write_evaluations(out, spec, recorder.rows(), searches);
+  write_convergence(out, summary.convergence);
   Results results = write_results(spec, options, summary);
   summary.seconds = Seconds(Clock::now() - t0).count();
   write_file_atomically(out / "summary.json",  // last: the set is complete
