@@ -112,6 +112,63 @@ TEST(ExperimentInput, EachBadInputNamesFileAndKey) {
   }
 }
 
+/// "a.b[2]" as a JSON pointer "/a/b/2" (the loaders' keys are identifiers).
+static nlohmann::json::json_pointer pointer(const std::string& path) {
+  std::string p = "/";
+  for (char ch : path) {
+    if (ch == '.' || ch == '[') {
+      p += '/';
+    } else if (ch != ']') {
+      p += ch;
+    }
+  }
+  return nlohmann::json::json_pointer(path.empty() ? "" : p);
+}
+
+TEST(ExperimentInput, EachBadInputCarriesItsLocationAsData) {
+  // the error names, as data, the file and a path at which the document holds the value
+  // the edit made wrong (or added); its message starts with the file and names the path
+  for (const BadCase& c : bad_cases()) {
+    nlohmann::json doc = default_document();
+    c.edit(doc);
+    try {
+      load_experiment(doc, "bad.json");
+      ADD_FAILURE() << c.what << ": no error";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.where().source, "bad.json") << c.what << ": " << e.what();
+      ASSERT_FALSE(e.where().path.empty()) << c.what << ": " << e.what();
+      EXPECT_TRUE(doc.contains(pointer(e.where().path)))
+          << c.what << ": the document has nothing at " << e.where().path;
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind("bad.json: ", 0), 0u) << c.what << ": " << what;
+      EXPECT_NE(what.find(e.where().path), std::string::npos) << c.what << ": " << what;
+    }
+  }
+}
+
+TEST(InputErrors, LocationsComposeMoveAndKeepTheirDetail) {
+  const InputError core(Location("alpha1"), "2.5 is outside the allowed range (1, 2)",
+                        InputError::Form::equals);
+  EXPECT_STREQ(core.what(), "alpha1 = 2.5 is outside the allowed range (1, 2)");
+  // a core object's path moves into the document of the loader that built it
+  const InputError in_file = core.within(Location("f.json", "controller"));
+  EXPECT_EQ(in_file.where().source, "f.json");
+  EXPECT_EQ(in_file.where().path, "controller.alpha1");
+  EXPECT_EQ(in_file.detail(), core.detail());
+  EXPECT_STREQ(in_file.what(),
+               "f.json: controller.alpha1 = 2.5 is outside the allowed range (1, 2)");
+  // an error of another document becomes a detail at the key that named it
+  const InputError nested = in_file.within(Location("t.json", "experiment"));
+  EXPECT_EQ(nested.where().path, "experiment");
+  EXPECT_EQ(nested.detail(), in_file.what());
+  // a patch's path mapped back to the file holding the patch
+  const InputError moved = in_file.relocated(Location("t.json", "scenarios[1].alpha1"));
+  EXPECT_STREQ(moved.what(),
+               "t.json: scenarios[1].alpha1 = 2.5 is outside the allowed range (1, 2)");
+  EXPECT_EQ(Location("f.json", "a").key("b").index(2).text(), "f.json: a.b[2]");
+  EXPECT_FALSE(InputError("--budget: must be >= 1").located());
+}
+
 TEST(ExperimentInput, MismatchScalesTheTruePlantOnly) {
   nlohmann::json doc = default_document();
   doc["scenario"]["mismatch"] = {{"m2", 1.5}};

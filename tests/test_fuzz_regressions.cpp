@@ -96,9 +96,9 @@ TEST(FuzzRegressions, PlantErrorsNameTheFileAndTheKey) {
   msg = refusal({{"plant", {{"type", "integrator_chain"}}},
                  {"controller", {{"type", "synergetic"}}},
                  {"scenario", {{"mismatch", {{"n", 1.5}}}}}});
-  EXPECT_NE(msg.find("regression.json: scenario.mismatch (the true plant): integrator_chain: n"),
-            std::string::npos)
+  EXPECT_NE(msg.find("regression.json: scenario.mismatch: integrator_chain: n"), std::string::npos)
       << msg;
+  EXPECT_NE(msg.find("(the true plant)"), std::string::npos) << msg;
 }
 
 // An expression plant with a parameter or output name muParser cannot define was refused

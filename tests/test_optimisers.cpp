@@ -268,7 +268,7 @@ TEST_P(EachAlgorithmOnRosenbrock, ReachesOneOne) {
   const Analytic f = rosenbrock();
   const NloptSearchResult r = search(f, c.algorithm, c.budget);
   EXPECT_LE(r.simulations, c.budget);
-  EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), c.z_tolerance) << r.stop_reason;
+  EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), c.z_tolerance) << r.stop_reason.text();
 }
 
 // GN_ESCH is left out: with 10⁴ evaluations it stalls near cost 0.2 in the curved valley.
@@ -318,7 +318,7 @@ TEST(NloptSearch, BudgetCountsSimulationsAndOnlyTheBackendEvaluates) {
     EXPECT_EQ(backend.points(), r.evaluations);
     EXPECT_EQ(f.calls->load(), r.evaluations);
     if (is_global_algorithm(name)) {
-      EXPECT_EQ(r.stop_reason, "budget");
+      EXPECT_EQ(r.stop_reason.kind, StopReason::Kind::budget);
     }
   }
 }
@@ -327,7 +327,7 @@ TEST(NloptSearch, ZeroBudgetEvaluatesNothing) {
   const Analytic f = rosenbrock();
   const NloptSearchResult r = search(f, "LN_BOBYQA", 0);
   EXPECT_EQ(r.evaluations, 0);
-  EXPECT_EQ(r.stop_reason, "budget");
+  EXPECT_EQ(r.stop_reason.kind, StopReason::Kind::budget);
   EXPECT_EQ(r.best_z, (std::vector<double>{0.0, 0.0}));
 }
 
@@ -416,7 +416,7 @@ TEST(NloptSearch, StopFlagFromTheObserverInterruptsAndKeepsTheBest) {
       if (++count == 40) stop = true;
     };
     const NloptSearchResult r = run_nlopt_search(f, backend, options);
-    EXPECT_EQ(r.stop_reason, "interrupted");
+    EXPECT_EQ(r.stop_reason.kind, StopReason::Kind::interrupted);
     EXPECT_EQ(r.evaluations, 40);
     EXPECT_EQ(r.best_cost, best_seen);
     EXPECT_EQ(f.exact(r.best_z), r.best_cost);
@@ -435,7 +435,8 @@ TEST(NloptSearch, AnExceptionFromTheObserverStopsTheSearchAndKeepsTheBest) {
   };
   NloptSearchResult r;
   EXPECT_NO_THROW(r = run_nlopt_search(f, backend, options));
-  EXPECT_EQ(r.stop_reason, "error: observer broke");
+  EXPECT_EQ(r.stop_reason.kind, StopReason::Kind::error);
+  EXPECT_EQ(r.stop_reason.text(), "error: observer broke");
   EXPECT_EQ(r.evaluations, 25);
   EXPECT_TRUE(std::isfinite(r.best_cost));
 }
@@ -447,7 +448,7 @@ TEST(NloptSearch, DeadlineInThePastStopsBeforeAnyEvaluation) {
   options.algorithm = "GN_CRS2_LM";
   options.deadline = Clock::now();
   const NloptSearchResult r = run_nlopt_search(f, backend, options);
-  EXPECT_EQ(r.stop_reason, "deadline");
+  EXPECT_EQ(r.stop_reason.kind, StopReason::Kind::deadline);
   EXPECT_EQ(r.evaluations, 0);
 }
 
@@ -535,7 +536,7 @@ TEST(LeastSquaresPolish, TheBudgetEndsTheSolveAndTheResultIsNeverWorse) {
   for (const std::int64_t budget : {9, 24, 40, 61, 100, 150}) {
     SCOPED_TRACE(budget);
     const LeastSquaresPolishResult r = polish(f, {-1.2, 1.0}, budget);
-    EXPECT_EQ(r.stop_reason, "budget");
+    EXPECT_EQ(r.stop_reason.kind, StopReason::Kind::budget);
     EXPECT_LE(r.simulations, budget);
     EXPECT_LE(r.best_cost, r.start_cost);
     EXPECT_EQ(r.best_cost, f.exact(r.best_z));
@@ -609,7 +610,7 @@ TEST(LeastSquaresPolish, StopFlagFromTheObserverInterrupts) {
     if (++count == 12) stop = true;
   };
   const LeastSquaresPolishResult r = run_least_squares_polish(f, backend, options);
-  EXPECT_EQ(r.stop_reason, "interrupted");
+  EXPECT_EQ(r.stop_reason.kind, StopReason::Kind::interrupted);
   // the batch in flight (≤ 2p + 1 points) completes, then the start's true cost
   EXPECT_LE(r.evaluations, 12 + 5 + 1);
   EXPECT_LE(r.best_cost, r.start_cost);
@@ -626,7 +627,8 @@ TEST(LeastSquaresPolish, AStartInTheFailedRegionIsKept) {
   Analytic f = rosenbrock();
   f.fails = [](Point z) { return z[0] < -1.0; };
   const LeastSquaresPolishResult r = polish(f, {-1.2, 1.0}, 500);
-  EXPECT_EQ(r.stop_reason, "start failed");
+  EXPECT_EQ(r.stop_reason.kind, StopReason::Kind::failed);
+  EXPECT_EQ(r.stop_reason.text(), "start failed");
   EXPECT_EQ(r.best_z, r.start_z);
   EXPECT_EQ(r.best_cost, Analytic::penalty);
   EXPECT_EQ(r.best_status, EvaluationStatus::failed);

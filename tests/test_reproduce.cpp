@@ -175,7 +175,7 @@ TEST(Reproduce, LoaderErrorsNameTheFileAndTheKey) {
   EXPECT_NO_THROW(load_reproduction(minimal(), "r.json", kPaper));
   json d = minimal();
   d["colour"] = 1;
-  EXPECT_NE(message(d).find("r.json.colour: unknown key"), std::string::npos) << message(d);
+  EXPECT_NE(message(d).find("r.json: unknown key 'colour'"), std::string::npos) << message(d);
   d = minimal();
   d["syntune_reproduce"] = 2;
   EXPECT_NE(message(d).find("syntune_reproduce"), std::string::npos);
@@ -184,7 +184,7 @@ TEST(Reproduce, LoaderErrorsNameTheFileAndTheKey) {
   EXPECT_NE(message(d).find("used twice"), std::string::npos) << message(d);
   d = minimal();
   d["metrics"] = {"rmse_x"};
-  EXPECT_NE(message(d).find("unknown metric"), std::string::npos);
+  EXPECT_NE(message(d).find("metrics[0] = 'rmse_x' is not a metric"), std::string::npos);
   d = minimal();
   d["checks"] = {{{"claim", "smoother"}, {"kind", "lower"}, {"row", "a"}, {"than", "b"}}};
   EXPECT_NE(message(d).find("checks[0].than"), std::string::npos) << message(d);

@@ -373,6 +373,48 @@ TEST(ValidateCommand, NamesTheFileThePathAndTheAllowedRange) {
   fs::remove_all(dir);
 }
 
+TEST(ValidateCommand, ComparisonsAndReproductionsAreCheckedByTheirLoaders) {
+  const fs::path dir = folder_with_bases("loaders");
+  {  // a comparison: a held-out scenario, an unknown key and a bad untuned entry, all found
+    // by the comparison loader (no copy of its keys), each at its path in the file
+    json d = comparison();
+    d["holdout"][0]["zeta"] = 1;  // not a scenario key
+    d["colour"] = "red";
+    d["untuned"] = {"nobody"};
+    write(dir / "c.json", d);
+    const Outcome r = run_cli("validate " + quoted(dir / "c.json"));
+    EXPECT_EQ(r.status, 2) << r.output;
+    const auto lines = lines_about(r.output, dir / "c.json");
+    for (const char* key :
+         {"holdout[0].zeta: unknown key", "colour: unknown key",
+          "untuned[0]: \"nobody\" is not the name of a variant", "(3 problems)"}) {
+      EXPECT_TRUE(any_line_has(lines, key)) << key << "\n" << r.output;
+    }
+  }
+  {  // a reproduction file: every independent problem, not only the first
+    const fs::path paper = kSource / "experiments" / "paper";
+    json d = read(paper / "arm_table3.json");
+    for (json& row : d["rows"]) {  // the files the rows name, from the copy's folder
+      for (const char* key : {"experiment", "gains"}) {
+        if (row.contains(key)) row[key] = (paper / row[key].get<std::string>()).string();
+      }
+    }
+    d["metrics"] = {"rmse_e", "rmse_x"};
+    d["title"] = 3;
+    d["smoke"] = {{"horizon", -1}};
+    const fs::path f = dir / "table.json";
+    write(f, d);
+    const Outcome r = run_cli("validate " + quoted(f));
+    EXPECT_EQ(r.status, 2) << r.output;
+    const auto lines = lines_about(r.output, f);
+    for (const char* key : {"metrics[1]: 'rmse_x' is not a metric", "title: expected a string",
+                            "smoke.horizon: -1", "(3 problems)"}) {
+      EXPECT_TRUE(any_line_has(lines, key)) << key << "\n" << r.output;
+    }
+  }
+  fs::remove_all(dir);
+}
+
 TEST(ValidateCommand, ReportsEveryIndependentProblem) {
   const fs::path dir = folder_with_bases("every");
   {  // an experiment: problems in three sections and an unknown top-level key

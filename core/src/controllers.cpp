@@ -28,7 +28,7 @@ ManualMu::ManualMu(double value) : value_(value) {
 }
 
 // ---------------------------------------------------------------- FINTSC
-void FintscGains::validate(const std::string& context) const {
+void FintscGains::validate(const Location& context) const {
   require_in(c1, Range::non_negative(), context, "c1");
   require_in(c2, Range::positive(), context, "c2");
   require_in(alpha1, Range::open(1.0, 2.0), context, "alpha1");
@@ -82,7 +82,7 @@ double Fintsc::demand(const ChannelSignals& in, const double* z, double* zdot, d
 }
 
 // ---------------------------------------------------------------- NTSMC
-void NtsmcGains::validate(const std::string& context) const {
+void NtsmcGains::validate(const Location& context) const {
   require_in(beta, Range::positive(), context, "beta");
   require_in(p_over_q, Range::open(1.0, 2.0), context, "p_over_q");
   require_in(eta, Range::non_negative(), context, "eta");
@@ -146,7 +146,7 @@ double Ntsmc::demand(const ChannelSignals& in, const double*, double*, double* s
 }
 
 // ---------------------------------------------------------------- synergetic
-void SynergeticGains::validate(const std::string& context) const {
+void SynergeticGains::validate(const Location& context) const {
   require_in(lambda, Range::positive(), context, "lambda");
   require_in(T, Range::positive(), context, "T");
 }

@@ -2,8 +2,80 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <utility>
 
 namespace syntune {
+
+namespace {
+
+std::string joined(const std::string& outer, const std::string& inner) {
+  if (inner.empty()) return outer;
+  if (outer.empty()) return inner;
+  return inner.front() == '[' ? outer + inner : outer + "." + inner;
+}
+
+std::string message(const Location& where, const std::string& detail, InputError::Form form) {
+  const std::string at = where.text();
+  if (at.empty()) return detail;
+  switch (form) {
+    case InputError::Form::equals:
+      return at + " = " + detail;
+    case InputError::Form::phrase:
+      return at + " " + detail;
+    case InputError::Form::colon:
+      break;
+  }
+  return at + ": " + detail;
+}
+
+}  // namespace
+
+Location Location::key(std::string_view key) const {
+  return {source, joined(path, std::string(key))};
+}
+
+Location Location::index(std::size_t i) const {
+  return {source, path + "[" + std::to_string(i) + "]"};
+}
+
+std::string Location::text() const {
+  if (source.empty()) return path;
+  return path.empty() ? source : source + ": " + path;
+}
+
+InputError::InputError(const std::string& message)
+    : std::runtime_error(message), detail_(message) {}
+
+InputError::InputError(Location where, std::string detail, Form form)
+    : InputError(where, detail, form, message(where, detail, form)) {}
+
+InputError::InputError(Location where, std::string detail, Form form, std::string text)
+    : std::runtime_error(std::move(text)),
+      where_(std::move(where)),
+      detail_(std::move(detail)),
+      form_(form) {}
+
+InputError InputError::worded(Location where, std::string detail, std::string text) {
+  InputError e(std::move(where), std::move(detail), Form::colon, std::move(text));
+  e.worded_ = true;
+  return e;
+}
+
+InputError InputError::within(const Location& outer) const {
+  if (where_.source.empty()) {
+    return InputError(Location{outer.source, joined(outer.path, where_.path)}, detail_, form_);
+  }
+  return InputError(outer, what());
+}
+
+InputError InputError::relocated(Location where) const {
+  return InputError(std::move(where), detail_, form_);
+}
+
+InputError InputError::noted(const std::string& note) const {
+  if (worded_) return worded(where_, detail_ + note, what() + note);
+  return InputError(where_, detail_ + note, form_);
+}
 
 void demand_failed(const char* condition, const char* file, int line) {
   std::fprintf(stderr, "syntune internal error: '%s' failed at %s:%d\n", condition, file, line);

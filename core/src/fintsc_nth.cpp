@@ -12,7 +12,7 @@
 
 namespace syntune {
 
-std::vector<double> FintscNGains::alphas(const std::string& context) const {
+std::vector<double> FintscNGains::alphas(const Location& context) const {
   std::vector<double> a{alpha1};
   for (int i = 1; i < order(); ++i) a.push_back(a.back() / (2.0 - a.back()));
   // eq. (4) asks only 1 < α1 < 2 of a second-order surface (α2 may exceed 2); section
@@ -21,19 +21,21 @@ std::vector<double> FintscNGains::alphas(const std::string& context) const {
   for (std::size_t i = 0; i < checked; ++i) {
     if (!(a[i] > 1.0 && a[i] < 2.0)) {
       std::ostringstream os;
-      os << context << ".alpha1 = " << alpha1 << " gives alpha" << i + 1 << " = " << a[i]
+      os << alpha1 << " gives alpha" << i + 1 << " = " << a[i]
          << " outside (1, 2) (alpha_i = alpha_(i-1)/(2 - alpha_(i-1)), n = " << order()
          << "); choose alpha1 closer to 1";
-      throw InputError(os.str());
+      throw InputError(context.key("alpha1"), os.str(), InputError::Form::equals);
     }
   }
   return a;
 }
 
-void FintscNGains::validate(const std::string& context) const {
+void FintscNGains::validate(const Location& context) const {
   if (order() < 2 || order() > kMaxOrder) {
-    throw InputError(context + ".c needs between 2 and " + std::to_string(kMaxOrder) +
-                     " coefficients, got " + std::to_string(order()));
+    throw InputError(context.key("c"),
+                     "needs between 2 and " + std::to_string(kMaxOrder) + " coefficients, got " +
+                         std::to_string(order()),
+                     InputError::Form::phrase);
   }
   for (std::size_t i = 0; i < c.size(); ++i) {
     require_in(c[i], Range::non_negative(), context, "c[" + std::to_string(i) + "]");

@@ -23,19 +23,19 @@ double ParameterTable::get(const std::string& name) const {
   return p->value;
 }
 
-void ParameterTable::set(const std::string& name, double value, const std::string& context) {
+void ParameterTable::set(const std::string& name, double value, const Location& context) {
   for (Parameter& p : parameters_) {
     if (p.name != name) continue;
     if (!(value >= p.min && value <= p.max)) {
       std::ostringstream os;
-      os << context << ": " << value << " is outside the allowed range [" << p.min << ", " << p.max
+      os << value << " is outside the allowed range [" << p.min << ", " << p.max
          << "] of parameter '" << name << "' (" << p.unit << ")";
-      throw InputError(os.str());
+      throw InputError(context, os.str());
     }
     p.value = value;
     return;
   }
-  throw InputError(context + ": unknown parameter '" + name + "' (known: " + names() + ")");
+  throw InputError(context, "unknown parameter '" + name + "' (known: " + names() + ")");
 }
 
 std::string ParameterTable::names() const {

@@ -28,38 +28,46 @@ long Scenario::sample_count() const {
   return std::max<long>(1, std::lround(std::ceil(horizon / Ts - 1e-9)));
 }
 
-void Scenario::validate(const Plant& plant, const std::string& context) const {
+void Scenario::validate(const Plant& plant, const Location& context) const {
   require_in(horizon, Range::positive(), context, "horizon");
   require_in(Ts, Range::positive(), context, "Ts");
   if (Ts > horizon) {
-    throw InputError(context + ".Ts = " + std::to_string(Ts) + " must not exceed the horizon " +
-                     std::to_string(horizon));
+    throw InputError(context.key("Ts"),
+                     std::to_string(Ts) + " must not exceed the horizon " + std::to_string(horizon),
+                     InputError::Form::equals);
   }
   require_in(integrator.substeps, Range::closed(1, 1e6), context, "integrator.substeps");
   require_in(integrator.dormand_prince.rtol, Range::positive(), context, "integrator.rtol");
   require_in(integrator.dormand_prince.atol, Range::positive(), context, "integrator.atol");
   const int m = plant.channel_count();
   if (initial_state.size() != plant.state_dim()) {
-    throw InputError(context + ".initial_state has " + std::to_string(initial_state.size()) +
-                     " entries; plant '" + std::string(plant.type_name()) + "' has " +
-                     std::to_string(plant.state_dim()) + " states");
+    throw InputError(context.key("initial_state"),
+                     "has " + std::to_string(initial_state.size()) + " entries; plant '" +
+                         std::string(plant.type_name()) + "' has " +
+                         std::to_string(plant.state_dim()) + " states",
+                     InputError::Form::phrase);
   }
   if (static_cast<int>(references.size()) != m) {
-    throw InputError(context + ".reference has " + std::to_string(references.size()) +
-                     " channels; the plant has " + std::to_string(m));
+    throw InputError(context.key("reference"),
+                     "has " + std::to_string(references.size()) + " channels; the plant has " +
+                         std::to_string(m),
+                     InputError::Form::phrase);
   }
   if (!disturbances.empty() && static_cast<int>(disturbances.size()) != m) {
-    throw InputError(context + ".disturbance has " + std::to_string(disturbances.size()) +
-                     " channels; the plant has " + std::to_string(m));
+    throw InputError(context.key("disturbance"),
+                     "has " + std::to_string(disturbances.size()) + " channels; the plant has " +
+                         std::to_string(m),
+                     InputError::Form::phrase);
   }
   for (const Disturbance& d : disturbances) {
     if (d.noise_count() > 4)
-      throw InputError(context + ".disturbance: at most 4 noise terms per channel");
+      throw InputError(context.key("disturbance"), "at most 4 noise terms per channel");
   }
   if (measurement_noise.size() != 0 && measurement_noise.size() != plant.state_dim()) {
-    throw InputError(context + ".measurement_noise has " +
-                     std::to_string(measurement_noise.size()) + " entries; the plant has " +
-                     std::to_string(plant.state_dim()) + " states");
+    throw InputError(context.key("measurement_noise"),
+                     "has " + std::to_string(measurement_noise.size()) +
+                         " entries; the plant has " + std::to_string(plant.state_dim()) + " states",
+                     InputError::Form::phrase);
   }
   for (Eigen::Index i = 0; i < measurement_noise.size(); ++i) {
     require_in(measurement_noise[i], Range::non_negative(), context, "measurement_noise");

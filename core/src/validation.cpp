@@ -28,13 +28,11 @@ std::string Range::text() const {
   return os.str();
 }
 
-void require_in(double value, const Range& range, const std::string& context,
-                std::string_view key) {
+void require_in(double value, const Range& range, const Location& context, std::string_view key) {
   if (range.contains(value) && std::isfinite(value)) return;
   std::ostringstream os;
-  os << context << (context.empty() ? "" : ".") << key << " = " << value
-     << " is outside the allowed range " << range.text();
-  throw InputError(os.str());
+  os << value << " is outside the allowed range " << range.text();
+  throw InputError(context.key(key), os.str(), InputError::Form::equals);
 }
 
 }  // namespace syntune

@@ -72,10 +72,11 @@ LoadedFuzzy load(const FuzzyArgs& a) {
   LoadedFuzzy out;
   out.source = source;
   out.path = path;
-  out.where = obj.where();
+  out.where = obj.where().text();
   out.kind = obj.choice("type", default_type, {"manual", "it2", "type1"});
   if (out.kind == "manual") {
-    throw InputError(obj.where("type") + " is 'manual': fuzzy commands need 'it2' or 'type1'");
+    throw InputError(obj.where("type"), "is 'manual': fuzzy commands need 'it2' or 'type1'",
+                     InputError::Form::phrase);
   }
   out.rules = load_rule_base(obj);
   out.reducer = out.kind == "it2" ? obj.choice("reducer", "km", type_reducer_names()) : "km";

@@ -21,7 +21,9 @@
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
 #include "syntune/io/json_reader.hpp"
+#include "syntune/studies/comparison.hpp"
 #include "syntune/studies/reproduction.hpp"
+#include "syntune/tuner/document_path.hpp"
 #include "syntune/tuner/gains_file.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 
@@ -31,10 +33,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-bool starts_with(std::string_view s, std::string_view prefix) {
-  return s.substr(0, prefix.size()) == prefix;
-}
 
 // ---------------------------------------------------------------- paths into a document
 
@@ -86,104 +84,25 @@ J* find_in(J& document, const Path& path) {
   return node;
 }
 
-/// The path that `s` starts with (key(.key|[i])*, as the loaders write them) and its
-/// length in characters; nothing when `s` does not start with a key.
-std::optional<std::pair<Path, std::size_t>> leading_path(std::string_view s) {
-  const auto key_char = [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_';
-  };
-  Path path;
-  std::size_t i = 0;
-  const auto key = [&] {
-    const std::size_t begin = i;
-    while (i < s.size() && key_char(s[i])) ++i;
-    path.emplace_back(std::string(s.substr(begin, i - begin)));
-  };
-  if (s.empty() || !key_char(s[0])) return std::nullopt;
-  key();
-  while (i < s.size()) {
-    if (s[i] == '[') {
-      std::size_t j = i + 1, value = 0;
-      while (j < s.size() && j - i <= 7 && std::isdigit(static_cast<unsigned char>(s[j]))) {
-        value = value * 10 + static_cast<std::size_t>(s[j] - '0');
-        ++j;
-      }
-      if (j == i + 1 || j >= s.size() || s[j] != ']') break;
-      path.emplace_back(value);
-      i = j + 1;
-    } else if (s[i] == '.' && i + 1 < s.size() && key_char(s[i + 1])) {
-      ++i;
-      key();
-    } else {
-      break;
-    }
+/// A path as the loaders write them (key.key[i]); nothing when a key holds characters a
+/// path cannot spell (an unknown key "a b"): such a problem is reported for the document.
+std::optional<Path> parsed(const std::string& text) {
+  try {
+    return tuner::DocumentPath::parse(text).segments();
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
   }
-  return std::make_pair(std::move(path), i);
 }
 
-Path path_of(std::string_view text) {
-  return leading_path(text).value().first;
+Path path_of(const std::string& text) {
+  return parsed(text).value();
 }
-
-// ---------------------------------------------------------------- reading the loaders' messages
 
 /// A problem: where in the document, and what is wrong there.
 struct Located {
-  Path path;            ///< empty: the message names no path
-  std::string message;  ///< the loader's message without the file and the path
+  Path path;            ///< empty: the document itself, or no path in it
+  std::string message;  ///< the loader's detail (its whole message when not located here)
 };
-
-/// Reads the path that a loader's message names after the file, "FILE: " (by now cut
-/// off): "controller.alpha1 = 2.5 is outside ...", "plant: give initial_state or ...",
-/// "unknown key 'controller.alpah1' (...)", "missing required key 'experiment'", and
-/// chains of these from nested sources ("experiment: controller.c1 = ..."). A path is
-/// taken when ": " or " = " follows it and it is one key or starts with a key that the
-/// document has there, or when a space follows it and the document has its first key.
-Located locate_in(std::string_view rest, const json& document, Path at) {
-  static constexpr std::string_view kUnknown = "unknown key '", kMissing = "missing required key '";
-  for (;;) {
-    const bool unknown = starts_with(rest, kUnknown);
-    if (unknown || starts_with(rest, kMissing)) {
-      const std::string_view inner = rest.substr(unknown ? kUnknown.size() : kMissing.size());
-      const std::size_t close = inner.find('\'');
-      const auto named = leading_path(inner.substr(0, close));
-      if (close != std::string_view::npos && named && named->second == close) {
-        at.insert(at.end(), named->first.begin(), named->first.end());
-        return {at, std::string(unknown ? "unknown key" : "missing required key") +
-                        std::string(inner.substr(close + 1))};
-      }
-      return {at, std::string(rest)};
-    }
-    const auto lead = leading_path(rest);
-    if (!lead) return {at, std::string(rest)};
-    const std::string_view after = rest.substr(lead->second);
-    const json* node = find_in(document, at);
-    const bool has_first =
-        node && node->is_object() && node->contains(std::get<std::string>(lead->first.front()));
-    const bool strong = starts_with(after, ": ") || starts_with(after, " = ");
-    const bool taken =
-        strong ? (has_first || lead->first.size() == 1) : (has_first && starts_with(after, " "));
-    if (!taken) return {at, std::string(rest)};
-    at.insert(at.end(), lead->first.begin(), lead->first.end());
-    if (starts_with(after, ": ")) {
-      rest = after.substr(2);
-      continue;
-    }
-    return {at, std::string(after.substr(starts_with(after, " = ") ? 3 : 1))};
-  }
-}
-
-/// The problem a message of `source` names, or nothing when the message does not start
-/// with "source: " (or "source.", as the parameter space writes).
-std::optional<Located> locate(const std::string& message, const std::string& source,
-                              const json& document) {
-  for (const std::string& lead : {source + ": ", source + "."}) {
-    if (starts_with(message, lead)) {
-      return locate_in(std::string_view(message).substr(lead.size()), document, {});
-    }
-  }
-  return std::nullopt;
-}
 
 // ---------------------------------------------------------------- one problem per loader run
 
@@ -191,14 +110,32 @@ std::optional<Located> locate(const std::string& message, const std::string& sou
 struct Pass {
   std::string source;                     ///< what the loader's messages start with
   std::function<void(const json&)> load;  ///< @throws InputError
-  /// Locates a message the generic rules cannot (nothing: use them).
-  std::function<std::optional<Located>(const std::string&, const json&)> locate;
+  /// Documents the loader reads embedded in this one (at these paths), under the names
+  /// Location gives them ("FILE: PATH"): their errors are located here too.
+  std::vector<Path> embedded;
   /// Writes a valid stand-in at `path` (where the loader requires a value); false when the
   /// format has none there.
   std::function<bool(json&, const Path&)> substitute;
   /// An error that follows from edits elsewhere (where they started): repaired, not reported.
   std::function<bool(const Path&, const std::vector<Path>&)> follows;
 };
+
+/// Where `e` is in the document of `pass`.
+Located locate(const InputError& e, const Pass& pass) {
+  const Location& where = e.where();
+  const auto at = [&](Path prefix) -> Located {
+    if (where.path.empty()) return {std::move(prefix), e.detail()};
+    const std::optional<Path> inner = parsed(where.path);
+    if (!inner) return {{}, e.what()};
+    prefix.insert(prefix.end(), inner->begin(), inner->end());
+    return {std::move(prefix), e.detail()};
+  };
+  if (where.source == pass.source) return at({});
+  for (const Path& embedded : pass.embedded) {
+    if (where.source == Location(pass.source, to_text(embedded)).text()) return at(embedded);
+  }
+  return {{}, e.what()};
+}
 
 struct PassResult {
   std::vector<Located> problems;  ///< in the document's own list indices
@@ -244,7 +181,8 @@ struct Repair {
 /// others mean. (In the other lists, per channel or per fuzzy set, the count matters.)
 bool entries_stand_alone(const Path& list) {
   static const std::vector<std::string> keys = {"parameters", "scenarios", "holdout",
-                                                "sines",      "steps",     "terms"};
+                                                "sines",      "steps",     "terms",
+                                                "variants",   "plots",     "checks"};
   return !list.empty() && std::any_of(keys.begin(), keys.end(),
                                       [&](const std::string& k) { return is_key(list.back(), k); });
 }
@@ -311,21 +249,18 @@ PassResult run_pass(json& doc, const Pass& pass) {
     result.problems.push_back(std::move(problem));
   };
   for (int run = 0; run < kMaxLoaderRuns; ++run) {
-    std::string message;
+    std::optional<Located> at;
     try {
       pass.load(doc);
       result.passed = true;
       return result;
     } catch (const InputError& e) {
-      message = e.what();
+      at = locate(e, pass);
     } catch (const std::exception& e) {
       result.failed = true;
       add({{}, std::string("the check itself failed: ") + e.what()});
       return result;
     }
-    std::optional<Located> at = pass.locate ? pass.locate(message, doc) : std::nullopt;
-    if (!at) at = locate(message, pass.source, doc);
-    if (!at) at = Located{{}, message};
     if (at->path.empty()) {  // nothing to repair: report it and stop
       add({{}, at->message});
       return result;
@@ -376,36 +311,10 @@ struct Report {
   }
 };
 
-/// A JSON number with an integral value (as the loaders accept integers).
-std::optional<long long> integral(const json& v) {
-  if (v.is_number_integer()) return v.get<long long>();
-  if (v.is_number_float()) {
-    const double d = v.get<double>();
-    if (std::isfinite(d) && std::floor(d) == d && std::abs(d) < 9e15) {
-      return static_cast<long long>(d);
-    }
-  }
-  return std::nullopt;
-}
-
-std::string allowed_list(const std::vector<std::string>& keys) {
-  std::string s;
-  for (const std::string& k : keys) s += (s.empty() ? "" : ", ") + k;
-  return s;
-}
-
 Pass experiment_pass(const std::string& source) {
   Pass pass;
   pass.source = source;
   pass.load = [source](const json& doc) { (void)load_experiment(doc, source); };
-  pass.locate = [](const std::string& message, const json& doc) -> std::optional<Located> {
-    // the plant registry names neither the file nor the key
-    const Path type = path_of("plant.type");
-    if (starts_with(message, "unknown plant type") && find_in(doc, type)) {
-      return Located{type, message};
-    }
-    return std::nullopt;
-  };
   pass.substitute = [](json& doc, const Path& path) {
     // a fuzzy consequent's interval is required: [1, 1] (x gamma) keeps the rules' names
     const std::size_t n = path.size();
@@ -433,13 +342,6 @@ void check_experiment(json doc, const std::string& source, Report& report) {
   const PassResult r = run_pass(doc, experiment_pass(source));
   for (const Located& p : r.problems) report.add(to_text(p.path), p.message);
   report.failed |= r.failed;
-}
-
-const std::vector<std::string>& scenario_keys() {
-  static const std::vector<std::string> keys = {
-      "disturbance", "fuzzy_input_noise", "horizon", "integrator", "measurement_noise", "mismatch",
-      "mode",        "reference",         "seed",    "Ts"};
-  return keys;
 }
 
 void check_tuning(const json& document, const std::string& source, const fs::path& dir,
@@ -510,43 +412,7 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
   Pass pass;
   pass.source = source;
   pass.load = [&](const json& d) { (void)tuner::load_tuning(d, source, dir); };
-  pass.locate = [&](const std::string& message, const json& d) -> std::optional<Located> {
-    // "SOURCE: scenario 'NAME': scenario.KEY ... (a scenario patch of SOURCE)": the entry
-    const std::string lead = source + ": scenario '";
-    const std::size_t close = message.find("': ", lead.size());
-    if (starts_with(message, lead) && close != std::string::npos) {
-      const std::string name = message.substr(lead.size(), close - lead.size());
-      std::string rest = message.substr(close + 3);
-      const std::string tail = " (a scenario patch of " + source + ")";
-      if (rest.size() > tail.size() &&
-          rest.compare(rest.size() - tail.size(), tail.size(), tail) == 0) {
-        rest.resize(rest.size() - tail.size());
-      }
-      for (const char* list : {"scenarios", "holdout"}) {
-        const json* entries = find_in(d, Path{std::string(list)});
-        if (!entries || !entries->is_array()) continue;
-        for (std::size_t i = 0; i < entries->size(); ++i) {
-          const json& e = (*entries)[i];
-          const std::string n = e.is_object() && e.contains("name") && e["name"].is_string()
-                                    ? e["name"].get<std::string>()
-                                    : list + std::to_string(i + 1);
-          if (n != name) continue;
-          const Located in = locate_in(rest, json{{"scenario", e}}, {});
-          Path path{std::string(list), i};
-          if (!in.path.empty()) path.insert(path.end(), in.path.begin() + 1, in.path.end());
-          return Located{path, in.message};
-        }
-      }
-    }
-    // the warm start's gains file names itself
-    if (d.is_object() && d.contains("warm_start") && d["warm_start"].is_string()) {
-      const std::string w = d["warm_start"].get<std::string>();
-      for (const std::string& name : {(dir / w).string(), fs::path(w).filename().string()}) {
-        if (starts_with(message, name + ": ")) return Located{path_of("warm_start"), message};
-      }
-    }
-    return std::nullopt;
-  };
+  pass.embedded = {path_of("experiment")};  // the base, inline by now
   pass.substitute = [](json& d, const Path& path) {
     // "parameters" is required: its stand-in is the law's default space
     if (path != path_of("parameters") || !d.is_object() ||
@@ -601,13 +467,7 @@ void check_gains(json doc, const std::string& source, Report& report) {
       (void)load_experiment(applied, source);
     }
   };
-  pass.locate = [](const std::string& message, const json& d) -> std::optional<Located> {
-    const Path type = path_of("base_experiment.document.plant.type");
-    if (starts_with(message, "unknown plant type") && find_in(d, type)) {
-      return Located{type, message};
-    }
-    return std::nullopt;
-  };
+  pass.embedded = {path_of("base_experiment.document"), path_of("plant_type")};
   pass.substitute = [](json& d, const Path& path) {
     if (!d.is_object()) return false;
     static const std::vector<std::string> types = {"fintsc", "ntsmc", "synergetic"};
@@ -651,134 +511,51 @@ void check_gains(json doc, const std::string& source, Report& report) {
   report.failed |= r.failed;
 }
 
-/// A scenario entry (tuning files' form) at `at`: name, weight and scenario keys.
-void check_scenario_entry(const json& e, const std::string& at, Report& report) {
-  if (!e.is_object()) {
-    report.add(at, std::string("expected an object, got ") + json_type_name(e));
-    return;
-  }
-  std::vector<std::string> allowed = scenario_keys();
-  allowed.insert(allowed.begin(), {"name", "weight"});
-  for (auto it = e.begin(); it != e.end(); ++it) {
-    if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end()) {
-      report.add(at + "." + it.key(), "unknown key (allowed here: " + allowed_list(allowed) + ")");
+/// A comparison: each variant's tuning first, as a tuning file (a file's problems under
+/// its name, an inline one's at its path); then the comparison loader, on a copy in
+/// which those variants are left out (their errors follow from them).
+void check_compare(const json& document, const std::string& source, const fs::path& dir,
+                   Report& report) {
+  json doc = document;
+  std::vector<Path> with_problems;
+  const json* variants = doc.is_object() ? find_in(doc, path_of("variants")) : nullptr;
+  for (std::size_t i = 0; variants && variants->is_array() && i < variants->size(); ++i) {
+    const json* tuning = find_in((*variants)[i], path_of("tuning"));
+    if (!tuning || !(tuning->is_string() || tuning->is_object())) continue;
+    const Path at = Path{std::string("variants"), i, std::string("tuning")};
+    Report nested;
+    if (tuning->is_string()) {
+      check_tuning_file(tuning->get<std::string>(), dir, to_text(at), nested);
+      for (const Problem& p : nested.problems) report.add(p.path, p.message);
+    } else {
+      check_tuning(*tuning, Location(source, to_text(at)).text(), dir, nested);
+      for (const Problem& p : nested.problems) report.add(join(to_text(at), p.path), p.message);
     }
+    report.failed |= nested.failed;
+    if (!nested.problems.empty()) with_problems.push_back(at);
   }
-  if (e.contains("name") && !e["name"].is_string()) {
-    report.add(at + ".name", std::string("expected a string, got ") + json_type_name(e["name"]));
-  }
-  if (e.contains("weight") && !(e["weight"].is_number() && e["weight"].get<double>() > 0)) {
-    report.add(at + ".weight", excerpt(e["weight"].dump()) + ": expected a number > 0");
-  }
+  Pass pass;
+  pass.source = source;
+  pass.load = [&](const json& d) { (void)tuner::load_comparison(d, source, dir); };
+  pass.embedded = with_problems;
+  pass.follows = [&with_problems](const Path& error, const std::vector<Path>&) {
+    return std::any_of(with_problems.begin(), with_problems.end(), [&](const Path& v) {
+      return is_prefix(Path(v.begin(), v.end() - 1), error);  // at or in that variant
+    });
+  };
+  const PassResult r = run_pass(doc, pass);
+  for (const Located& p : r.problems) report.add(to_text(p.path), p.message);
+  report.failed |= r.failed;
 }
 
-void check_compare(const json& doc, const std::string& source, const fs::path& dir,
-                   Report& report) {
-  (void)source;
-  if (!doc.is_object()) {
-    report.add("", std::string("expected an object, got ") + json_type_name(doc));
-    return;
-  }
-  const std::vector<std::string> keys = {"budget",  "description", "holdout",         "name",
-                                         "seeds",   "smoke",       "syntune_compare", "threads",
-                                         "untuned", "variants"};
-  for (auto it = doc.begin(); it != doc.end(); ++it) {
-    if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
-      report.add(it.key(), "unknown key (allowed here: " + allowed_list(keys) + ")");
-    }
-  }
-  const json version = doc.value("syntune_compare", json());
-  if (integral(version) != 1) {
-    report.add("syntune_compare",
-               excerpt(version.dump()) + ": this syntune reads comparison format 1");
-  }
-  for (const char* key : {"name", "description"}) {
-    if (doc.contains(key) && !doc[key].is_string()) {
-      report.add(key, std::string("expected a string, got ") + json_type_name(doc[key]));
-    }
-  }
-  const auto integer = [&](const char* key, long long lo, long long hi) {
-    if (!doc.contains(key)) return;
-    const auto v = integral(doc[key]);
-    if (!v || *v < lo || *v > hi) {
-      report.add(key, excerpt(doc[key].dump()) + ": expected an integer in [" + std::to_string(lo) +
-                          ", " + std::to_string(hi) + "]");
-    }
-  };
-  integer("budget", 1, 100000000);
-  integer("seeds", 1, 1000);
-  integer("threads", 0, 1024);
-
-  // ---- variants: each tuning checked as a tuning file
-  if (!doc.contains("variants")) {
-    report.add("variants", "missing required key");
-  } else if (!doc["variants"].is_array() || doc["variants"].empty()) {
-    report.add("variants", "expected a non-empty array of {\"name\", \"tuning\"}");
-  } else {
-    const json& variants = doc["variants"];
-    std::vector<std::string> names;
-    for (std::size_t i = 0; i < variants.size(); ++i) {
-      const std::string at = "variants[" + std::to_string(i) + "]";
-      const json& v = variants[i];
-      if (!v.is_object()) {
-        report.add(at, std::string("expected an object, got ") + json_type_name(v));
-        continue;
-      }
-      for (auto it = v.begin(); it != v.end(); ++it) {
-        if (it.key() != "name" && it.key() != "tuning") {
-          report.add(at + "." + it.key(), "unknown key (allowed here: name, tuning)");
-        }
-      }
-      if (!v.contains("name")) {
-        report.add(at + ".name", "missing required key");
-      } else if (!v["name"].is_string() || v["name"].get<std::string>().empty()) {
-        report.add(at + ".name", "expected a non-empty string");
-      } else {
-        const std::string name = v["name"].get<std::string>();
-        if (std::find(names.begin(), names.end(), name) != names.end()) {
-          report.add(at + ".name", "'" + excerpt(name) + "' is used twice");
-        }
-        names.push_back(name);
-      }
-      if (!v.contains("tuning")) {
-        report.add(at + ".tuning", "missing required key");
-      } else if (v["tuning"].is_string()) {
-        check_tuning_file(v["tuning"].get<std::string>(), dir, at + ".tuning", report);
-      } else if (v["tuning"].is_object()) {
-        Report nested;
-        check_tuning(v["tuning"], source + ": " + at + ".tuning", dir, nested);
-        for (const Problem& p : nested.problems)
-          report.add(join(at + ".tuning", p.path), p.message);
-        report.failed |= nested.failed;
-      } else {
-        report.add(at + ".tuning",
-                   "expected a tuning file path (string) or an inline tuning "
-                   "document (object)");
-      }
-    }
-  }
-
-  // ---- held-out scenarios, as in tuning files
-  if (doc.contains("holdout")) {
-    const json& holdout = doc["holdout"];
-    if (!holdout.is_array()) {
-      report.add("holdout", "expected an array of scenarios");
-    } else {
-      std::vector<std::string> names;
-      for (std::size_t i = 0; i < holdout.size(); ++i) {
-        const std::string at = "holdout[" + std::to_string(i) + "]";
-        check_scenario_entry(holdout[i], at, report);
-        const std::string name =
-            holdout[i].is_object() && holdout[i].contains("name") && holdout[i]["name"].is_string()
-                ? holdout[i]["name"].get<std::string>()
-                : "holdout" + std::to_string(i + 1);
-        if (std::find(names.begin(), names.end(), name) != names.end()) {
-          report.add(at + ".name", "'" + excerpt(name) + "' is used twice");
-        }
-        names.push_back(name);
-      }
-    }
-  }
+/// A reproduction file, through its loader.
+void check_reproduction(json doc, const std::string& source, const fs::path& dir, Report& report) {
+  Pass pass;
+  pass.source = source;
+  pass.load = [&](const json& d) { (void)tuner::load_reproduction(d, source, dir); };
+  const PassResult r = run_pass(doc, pass);
+  for (const Located& p : r.problems) report.add(to_text(p.path), p.message);
+  report.failed |= r.failed;
 }
 
 std::string format_of(const json& doc) {
@@ -818,18 +595,12 @@ int validate_file(const std::string& path, std::ostream& out, std::ostream& err)
     } else if (format == "comparison") {
       check_compare(doc, path, dir, report);
     } else if (format == "reproduction") {
-      try {
-        (void)tuner::load_reproduction(doc, path, dir);
-      } catch (const InputError& e) {
-        const std::string m = e.what();
-        report.add("", starts_with(m, path + ": ") ? m.substr(path.size() + 2) : m);
-      }
+      check_reproduction(doc, path, dir, report);
     } else {
       check_experiment(doc, path, report);
     }
   } catch (const InputError& e) {  // the file cannot be read or parsed
-    const std::string m = e.what();
-    report.add("", starts_with(m, path + ": ") ? m.substr(path.size() + 2) : m);
+    report.add("", e.where().source == path ? e.detail() : e.what());
   } catch (const std::exception& e) {
     report.failed = true;
     report.add("", std::string("the check itself failed: ") + e.what());

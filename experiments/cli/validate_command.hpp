@@ -7,7 +7,8 @@
 // experiment. The schemas of the same formats are in experiments/schema/.
 //
 // The loaders stop at the first error. To report every problem, the check runs the
-// loader, records the problem it names (its JSON path and message), replaces the
+// loader, records the problem its InputError carries as data (the document, the JSON path
+// and the detail: no message is read back as text), replaces the
 // offending part of a copy of the document by its default (the key removed; a list
 // entry emptied or dropped; a whole section when the problem is its `type`) and runs the
 // loader again, until it passes or no edit helps (at most kMaxLoaderRuns runs). An error
@@ -20,8 +21,9 @@
 //   gains files    validate_gains, then the controller section is loaded on the
 //                  embedded base_experiment.document (or, without one, on the default
 //                  plant of plant_type when its channel orders are fixed)
-//   comparisons    (no loader yet) the keys and types of compare.schema.json, and each
-//                  variant's tuning checked as a tuning file
+//   comparisons    each variant's tuning checked as a tuning file (file or inline); then
+//                  the comparison loader runs, the variants with problems left out
+//   reproductions  the reproduction loader
 //
 // Each problem is one line on `err`: "FILE: json.path: message" ("(document)" when the
 // message names no path). A problem of another file (a base experiment or a variant's

@@ -46,7 +46,7 @@ namespace {
 
 mu::Parser make_parser(const std::string& expr, std::vector<double>& vars,
                        const std::vector<std::string>& state_names, const ParameterTable& params,
-                       const std::string& where) {
+                       const Location& where) {
   mu::Parser p;
   try {
     p.DefineVar("t", &vars[0]);
@@ -55,8 +55,9 @@ mu::Parser make_parser(const std::string& expr, std::vector<double>& vars,
     p.SetExpr(expr);
     p.Eval();  // parse now, so syntax errors and unknown symbols surface here
   } catch (const mu::Parser::exception_type& e) {
-    throw InputError(where + " = \"" + expr + "\": " + e.GetMsg() + " (position " +
-                     std::to_string(e.GetPos()) + ")");
+    throw InputError(
+        where, "\"" + expr + "\": " + e.GetMsg() + " (position " + std::to_string(e.GetPos()) + ")",
+        InputError::Form::equals);
   }
   return p;
 }
@@ -64,7 +65,7 @@ mu::Parser make_parser(const std::string& expr, std::vector<double>& vars,
 }  // namespace
 
 ExpressionPlant::ExpressionPlant(std::string name, std::vector<ExpressionChannel> channels,
-                                 const ParameterTable& parameters, const std::string& context)
+                                 const ParameterTable& parameters, const Location& context)
     : Plant(make_shape(channels), parameters),
       name_(std::move(name)),
       context_(context),
@@ -72,31 +73,34 @@ ExpressionPlant::ExpressionPlant(std::string name, std::vector<ExpressionChannel
       id_(next_id++) {
   const int m = static_cast<int>(channels_.size());
   if (m < 1 || m > kMaxChannels) {
-    throw InputError(context + ".channels: between 1 and " + std::to_string(kMaxChannels) +
-                     " channels are supported");
+    throw InputError(context.key("channels"),
+                     "between 1 and " + std::to_string(kMaxChannels) + " channels are supported");
   }
   int offset = 0;
   for (int j = 0; j < m; ++j) {
     const ExpressionChannel& c = channels_[j];
-    const std::string where = context + ".channels[" + std::to_string(j) + "]";
+    const Location where = context.key("channels").index(static_cast<std::size_t>(j));
     if (c.order < 1 || c.order > kMaxOrder) {
-      throw InputError(where + ".order = " + std::to_string(c.order) + " is outside [1, " +
-                       std::to_string(kMaxOrder) + "]");
+      throw InputError(
+          where.key("order"),
+          std::to_string(c.order) + " is outside [1, " + std::to_string(kMaxOrder) + "]",
+          InputError::Form::equals);
     }
     if (!c.states.empty() && static_cast<int>(c.states.size()) != c.order) {
-      throw InputError(where + ".states: expected " + std::to_string(c.order) +
-                       " names (the output and its derivatives up to order " +
-                       std::to_string(c.order - 1) + ")");
+      throw InputError(where.key("states"),
+                       "expected " + std::to_string(c.order) +
+                           " names (the output and its derivatives up to order " +
+                           std::to_string(c.order - 1) + ")");
     }
     if (c.b.size() != 1 && static_cast<int>(c.b.size()) != m) {
-      throw InputError(where + ".b: one expression (diagonal) or " + std::to_string(m) +
-                       " (a row of B)");
+      throw InputError(where.key("b"),
+                       "one expression (diagonal) or " + std::to_string(m) + " (a row of B)");
     }
     offset_.push_back(offset);
     offset += c.order;
   }
   if (state_dim() > kMaxStates / 2) {
-    throw InputError(context + ": at most " + std::to_string(kMaxStates / 2) + " states");
+    throw InputError(context, "at most " + std::to_string(kMaxStates / 2) + " states");
   }
   // names are muParser identifiers: letters, digits and _, not starting with a digit
   const auto valid = [](const std::string& id) {
@@ -107,16 +111,15 @@ ExpressionPlant::ExpressionPlant(std::string name, std::vector<ExpressionChannel
   };
   const char* rule = " is not a valid name (letters, digits and _, not starting with a digit)";
   for (const Parameter& q : parameters.entries()) {
-    if (!valid(q.name)) throw InputError(context + ".parameters: '" + q.name + "'" + rule);
-    if (q.name == "t") throw InputError(context + ".parameters: 't' is the time; rename it");
+    if (!valid(q.name)) throw InputError(context.key("parameters"), "'" + q.name + "'" + rule);
+    if (q.name == "t") throw InputError(context.key("parameters"), "'t' is the time; rename it");
   }
   for (int j = 0; j < m; ++j) {
     const ExpressionChannel& c = channels_[j];
-    const std::string where = context + ".channels[" + std::to_string(j) + "]";
+    const Location where = context.key("channels").index(static_cast<std::size_t>(j));
     for (const std::string& id : c.states.empty() ? std::vector<std::string>{c.output} : c.states) {
       if (!valid(id)) {
-        throw InputError(where + (c.states.empty() ? ".output: '" : ".states: '") + id + "'" +
-                         rule);
+        throw InputError(where.key(c.states.empty() ? "output" : "states"), "'" + id + "'" + rule);
       }
     }
   }
@@ -124,10 +127,10 @@ ExpressionPlant::ExpressionPlant(std::string name, std::vector<ExpressionChannel
   const auto& names = shape().state_names;
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (names[i] == "t" || parameters.contains(names[i])) {
-      throw InputError(context + ": state name '" + names[i] + "' collides with t or a parameter");
+      throw InputError(context, "state name '" + names[i] + "' collides with t or a parameter");
     }
     for (std::size_t k = 0; k < i; ++k) {
-      if (names[k] == names[i]) throw InputError(context + ": state name '" + names[i] + "' twice");
+      if (names[k] == names[i]) throw InputError(context, "state name '" + names[i] + "' twice");
     }
   }
   compiled();  // compiles on this thread: reports every expression error now
@@ -166,13 +169,13 @@ const ExpressionPlant::Compiled& ExpressionPlant::compiled() const {
     c->vars.assign(1 + state_dim(), 0.0);
     const auto& names = shape().state_names;
     for (std::size_t j = 0; j < channels_.size(); ++j) {
-      const std::string where = context_ + ".channels[" + std::to_string(j) + "]";
-      c->f.push_back(make_parser(channels_[j].f, c->vars, names, parameters(), where + ".f"));
+      const Location where = context_.key("channels").index(j);
+      c->f.push_back(make_parser(channels_[j].f, c->vars, names, parameters(), where.key("f")));
       std::vector<mu::Parser> row;
       for (std::size_t k = 0; k < channels_[j].b.size(); ++k) {
-        row.push_back(make_parser(
-            channels_[j].b[k], c->vars, names, parameters(),
-            where + ".b" + (channels_[j].b.size() > 1 ? "[" + std::to_string(k) + "]" : "")));
+        row.push_back(
+            make_parser(channels_[j].b[k], c->vars, names, parameters(),
+                        channels_[j].b.size() > 1 ? where.key("b").index(k) : where.key("b")));
       }
       c->b.push_back(std::move(row));
     }
@@ -233,18 +236,22 @@ void ExpressionPlant::check_finite(double t, const StateVector& x) const {
   NormalForm nf;
   evaluate(t, x, nf);
   for (int j = 0; j < channel_count(); ++j) {
-    const std::string where = context_ + ".channels[" + std::to_string(j) + "]";
+    const Location where = context_.key("channels").index(static_cast<std::size_t>(j));
     if (!std::isfinite(nf.f[j])) {
-      throw InputError(where + ".f = \"" + channels_[j].f + "\" is " + std::to_string(nf.f[j]) +
-                       " at the initial state (division by zero?)");
+      throw InputError(where.key("f"),
+                       "\"" + channels_[j].f + "\" is " + std::to_string(nf.f[j]) +
+                           " at the initial state (division by zero?)",
+                       InputError::Form::equals);
     }
     for (int k = 0; k < channel_count(); ++k) {
       if (!std::isfinite(nf.B(j, k))) {
-        throw InputError(where + ".b is not finite at the initial state (division by zero?)");
+        throw InputError(where.key("b"), "is not finite at the initial state (division by zero?)",
+                         InputError::Form::phrase);
       }
     }
     if (nf.B(j, j) == 0.0 && channel_count() == 1) {
-      throw InputError(where + ".b is 0 at the initial state: the input has no effect");
+      throw InputError(where.key("b"), "is 0 at the initial state: the input has no effect",
+                       InputError::Form::phrase);
     }
   }
 }

@@ -17,10 +17,10 @@ std::string excerpt(const std::string& text, std::size_t max_chars) {
 nlohmann::json read_json_file(const std::filesystem::path& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
-    throw InputError(path.string() + ": is a folder, not a JSON file");
+    throw InputError(Location(path.string(), ""), "is a folder, not a JSON file");
   }
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": cannot open the file");
+  if (!in) throw InputError(Location(path.string(), ""), "cannot open the file");
   return parse_json(in, path.string());
 }
 
@@ -29,8 +29,8 @@ nlohmann::json parse_json(std::istream& in, const std::string& source) {
   // later recursive copy, walk or destruction of the document can exhaust the stack.
   const auto depth_guard = [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
     if (depth > kMaxJsonDepth) {
-      throw InputError(source + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
-                       " levels");
+      throw InputError(Location(source, ""),
+                       "JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
     }
     return true;
   };
@@ -38,13 +38,18 @@ nlohmann::json parse_json(std::istream& in, const std::string& source) {
     return nlohmann::json::parse(in, depth_guard);
   } catch (const nlohmann::json::exception& e) {
     // parse errors, and numbers beyond a double's range (1e309)
-    throw InputError(source + ": not valid JSON: " + excerpt(e.what()));
+    throw InputError(Location(source, ""), "not valid JSON: " + excerpt(e.what()));
   }
 }
 
 nlohmann::json parse_json(const std::string& text, const std::string& source) {
   std::istringstream in(text);
   return parse_json(in, source);
+}
+
+InputError missing_key_error(const Location& object, const std::string& key) {
+  return InputError::worded(object.key(key), "missing required key",
+                            object.text() + ": missing required key '" + key + "'");
 }
 
 const char* json_type_name(const nlohmann::json& v) {
@@ -60,7 +65,7 @@ JsonObject::JsonObject(const nlohmann::json& value, std::string source, std::str
                        nlohmann::json* resolved)
     : value_(value), source_(std::move(source)), path_(std::move(path)), resolved_(resolved) {
   if (!value_.is_object()) {
-    throw InputError(where() + ": expected an object, got " + json_type_name(value_));
+    throw InputError(where(), std::string("expected an object, got ") + json_type_name(value_));
   }
   if (resolved_ && !resolved_->is_object()) *resolved_ = nlohmann::json::object();
 }
@@ -98,9 +103,8 @@ std::string JsonObject::child_path(const std::string& key) const {
   return path_.empty() ? key : path_ + "." + key;
 }
 
-std::string JsonObject::where(const std::string& key) const {
-  const std::string p = key.empty() ? path_ : child_path(key);
-  return p.empty() ? source_ : source_ + ": " + p;
+Location JsonObject::where(const std::string& key) const {
+  return {source_, key.empty() ? path_ : child_path(key)};
 }
 
 bool JsonObject::has(const std::string& key) const {
@@ -117,13 +121,13 @@ const nlohmann::json* JsonObject::get(const std::string& key) {
 
 const nlohmann::json& JsonObject::require(const std::string& key) {
   const nlohmann::json* v = get(key);
-  if (!v) throw InputError(where() + ": missing required key '" + key + "'");
+  if (!v) throw missing_key_error(where(), key);
   return *v;
 }
 
 void JsonObject::type_error(const std::string& key, const char* expected) const {
-  throw InputError(where(key) + ": expected " + expected + ", got " +
-                   json_type_name(value_.at(key)));
+  throw InputError(where(key),
+                   std::string("expected ") + expected + ", got " + json_type_name(value_.at(key)));
 }
 
 double JsonObject::number(const std::string& key, double fallback) {
@@ -164,7 +168,8 @@ long JsonObject::integer(const std::string& key, long fallback, long min, long m
   } else {
     type_error(key, range.c_str());
   }
-  throw InputError(where(key) + " = " + excerpt(v->dump()) + ": expected " + range);
+  throw InputError(where(key), excerpt(v->dump()) + ": expected " + range,
+                   InputError::Form::equals);
 }
 
 bool JsonObject::boolean(const std::string& key, bool fallback) {
@@ -195,7 +200,8 @@ std::string JsonObject::choice(const std::string& key, const std::string& fallba
   }
   std::string list;
   for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + ("'" + a + "'");
-  throw InputError(where(key) + " = '" + excerpt(s) + "' is not one of " + list);
+  throw InputError(where(key), "'" + excerpt(s) + "' is not one of " + list,
+                   InputError::Form::equals);
 }
 
 std::optional<std::vector<double>> JsonObject::optional_numbers(const std::string& key,
@@ -205,15 +211,15 @@ std::optional<std::vector<double>> JsonObject::optional_numbers(const std::strin
   if (v->is_number()) return std::vector<double>(n, v->get<double>());
   if (!v->is_array()) type_error(key, "a number or an array of numbers");
   if (v->size() != n) {
-    throw InputError(where(key) + ": expected " + std::to_string(n) + " entries, got " +
-                     std::to_string(v->size()));
+    throw InputError(
+        where(key), "expected " + std::to_string(n) + " entries, got " + std::to_string(v->size()));
   }
   std::vector<double> out;
   for (std::size_t i = 0; i < n; ++i) {
     const nlohmann::json& e = (*v)[i];
     if (!e.is_number()) {
-      throw InputError(where(key) + "[" + std::to_string(i) + "]: expected a number, got " +
-                       json_type_name(e));
+      throw InputError(where(key).index(i),
+                       std::string("expected a number, got ") + json_type_name(e));
     }
     out.push_back(e.get<double>());
   }
@@ -238,8 +244,9 @@ void JsonObject::finish() const {
     if (known_.count(it.key())) continue;
     std::string list;
     for (const std::string& k : known_) list += (list.empty() ? "" : ", ") + k;
-    throw InputError(source_ + ": unknown key '" + child_path(it.key()) +
-                     "' (allowed here: " + list + ")");
+    const std::string allowed = " (allowed here: " + list + ")";
+    throw InputError::worded(where(it.key()), "unknown key" + allowed,
+                             source_ + ": unknown key '" + child_path(it.key()) + "'" + allowed);
   }
 }
 

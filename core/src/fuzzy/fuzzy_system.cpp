@@ -19,39 +19,39 @@ int FuzzyRuleBase::rule_count() const {
   return static_cast<int>(inputs[0].sets.size() * inputs[1].sets.size());
 }
 
-void FuzzyRuleBase::validate(const std::string& context) const {
+void FuzzyRuleBase::validate(const Location& context) const {
   for (int k = 0; k < 2; ++k) {
     const FuzzyInput& in = inputs[k];
-    const std::string where = context + ".inputs." + in.name;
+    const Location where = context.key("inputs").key(in.name);
     require_in(in.scale, Range::positive(), where, "scale");
     require_in(in.universe_max, Range::positive(), where, "universe_max");
-    if (in.sets.empty()) throw InputError(where + ".sets: at least one set is required");
+    if (in.sets.empty()) throw InputError(where.key("sets"), "at least one set is required");
     if (in.set_names.size() != in.sets.size())
-      throw InputError(where + ".sets: names and sets differ");
+      throw InputError(where.key("sets"), "names and sets differ");
   }
   if (rule_count() > kMaxRules) {
-    throw InputError(context + ": " + std::to_string(rule_count()) + " rules exceed the maximum " +
-                     std::to_string(kMaxRules));
+    throw InputError(context, std::to_string(rule_count()) + " rules exceed the maximum " +
+                                  std::to_string(kMaxRules));
   }
-  if (consequents.empty()) throw InputError(context + ".consequents: at least one is required");
+  if (consequents.empty()) throw InputError(context.key("consequents"), "at least one is required");
   for (const ConsequentSet& c : consequents) {
-    require_in(c.lower, Range{}, context + ".consequents." + c.name, "lower");
-    require_in(c.upper, Range::at_least(c.lower), context + ".consequents." + c.name, "upper");
+    require_in(c.lower, Range{}, context.key("consequents").key(c.name), "lower");
+    require_in(c.upper, Range::at_least(c.lower), context.key("consequents").key(c.name), "upper");
   }
   if (table.size() != inputs[0].sets.size()) {
-    throw InputError(context + ".rules: expected " + std::to_string(inputs[0].sets.size()) +
-                     " rows (one per set of " + inputs[0].name + "), got " +
-                     std::to_string(table.size()));
+    throw InputError(context.key("rules"), "expected " + std::to_string(inputs[0].sets.size()) +
+                                               " rows (one per set of " + inputs[0].name +
+                                               "), got " + std::to_string(table.size()));
   }
   for (std::size_t i = 0; i < table.size(); ++i) {
     if (table[i].size() != inputs[1].sets.size()) {
-      throw InputError(context + ".rules[" + std::to_string(i) + "]: expected " +
-                       std::to_string(inputs[1].sets.size()) + " entries (one per set of " +
-                       inputs[1].name + ")");
+      throw InputError(context.key("rules").index(i),
+                       "expected " + std::to_string(inputs[1].sets.size()) +
+                           " entries (one per set of " + inputs[1].name + ")");
     }
     for (int c : table[i]) {
       if (c < 0 || c >= static_cast<int>(consequents.size())) {
-        throw InputError(context + ".rules[" + std::to_string(i) + "]: unknown consequent index");
+        throw InputError(context.key("rules").index(i), "unknown consequent index");
       }
     }
   }

@@ -24,15 +24,18 @@ double fall(double x, double c, double d) {
   if (x >= d) return 0.0;
   return (d - x) / (d - c);
 }
-void check_height(double h, const std::string& context) {
+void check_height(double h, const Location& context) {
   require_in(h, Range{0.0, 1.0, true, false}, context, "height");
 }
-void check_ordered(const std::array<double, 4>& p, int n, const std::string& context) {
+void check_ordered(const std::array<double, 4>& p, int n, const Location& context) {
   for (int i = 0; i < n; ++i) require_in(p[i], Range{}, context, "points");
   for (int i = 1; i < n; ++i) {
-    if (p[i] < p[i - 1]) throw InputError(context + ".points must be non-decreasing");
+    if (p[i] < p[i - 1])
+      throw InputError(context.key("points"), "must be non-decreasing", InputError::Form::phrase);
   }
-  if (p[n - 1] <= p[0]) throw InputError(context + ".points must span a non-empty interval");
+  if (p[n - 1] <= p[0])
+    throw InputError(context.key("points"), "must span a non-empty interval",
+                     InputError::Form::phrase);
 }
 }  // namespace
 
@@ -70,7 +73,7 @@ double Type1Membership::operator()(double x) const {
 
 IntervalMembership IntervalMembership::gaussian_uncertain_sigma(double mean, double sigma_lo,
                                                                 double sigma_hi, double height,
-                                                                const std::string& context) {
+                                                                const Location& context) {
   require_in(mean, Range{}, context, "mean");
   require_in(sigma_lo, Range::positive(), context, "sigma[0]");
   require_in(sigma_hi, Range::at_least(sigma_lo), context, "sigma[1]");
@@ -88,7 +91,7 @@ IntervalMembership IntervalMembership::gaussian_uncertain_sigma(double mean, dou
 
 IntervalMembership IntervalMembership::gaussian_uncertain_mean(double mean_lo, double mean_hi,
                                                                double sigma, double height,
-                                                               const std::string& context) {
+                                                               const Location& context) {
   require_in(mean_lo, Range{}, context, "mean[0]");
   require_in(mean_hi, Range::at_least(mean_lo), context, "mean[1]");
   require_in(sigma, Range::positive(), context, "sigma");
@@ -102,7 +105,7 @@ IntervalMembership IntervalMembership::gaussian_uncertain_mean(double mean_lo, d
 }
 
 namespace {
-void check_lower(double scale, double lag_left, double lag_right, const std::string& context) {
+void check_lower(double scale, double lag_left, double lag_right, const Location& context) {
   require_in(scale, Range{0.0, 1.0, true, false}, context, "lower_scale");
   require_in(lag_left, Range{0.0, 1.0, false, true}, context, "lower_lag[0]");
   require_in(lag_right, Range{0.0, 1.0, false, true}, context, "lower_lag[1]");
@@ -111,7 +114,7 @@ void check_lower(double scale, double lag_left, double lag_right, const std::str
 
 IntervalMembership IntervalMembership::triangular(double a, double b, double c, double lower_scale,
                                                   double lag_left, double lag_right, double height,
-                                                  const std::string& context) {
+                                                  const Location& context) {
   check_ordered({a, b, c, 0}, 3, context);
   check_lower(lower_scale, lag_left, lag_right, context);
   check_height(height, context);
@@ -128,7 +131,7 @@ IntervalMembership IntervalMembership::triangular(double a, double b, double c, 
 IntervalMembership IntervalMembership::trapezoidal(double a, double b, double c, double d,
                                                    double lower_scale, double lag_left,
                                                    double lag_right, double height,
-                                                   const std::string& context) {
+                                                   const Location& context) {
   check_ordered({a, b, c, d}, 4, context);
   check_lower(lower_scale, lag_left, lag_right, context);
   check_height(height, context);

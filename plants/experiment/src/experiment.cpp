@@ -34,7 +34,7 @@ auto for_each_channel(int channels, Build&& build) {
       laws.push_back(build(j));
     } catch (const InputError& e) {
       if (channels == 1) throw;
-      throw InputError(std::string(e.what()) + " (channel " + std::to_string(j + 1) + ")");
+      throw e.noted(" (channel " + std::to_string(j + 1) + ")");
     }
   }
   return laws;
@@ -48,8 +48,9 @@ std::vector<std::shared_ptr<const MuSchedule>> load_mu(JsonObject& controller, i
     return std::vector<std::shared_ptr<const MuSchedule>>(channels, load_mu_schedule(mu));
   }
   if (!v->is_array() || static_cast<int>(v->size()) != channels) {
-    throw InputError(controller.where("mu") + ": expected an object or an array of " +
-                     std::to_string(channels) + " objects (one per channel)");
+    throw InputError(controller.where("mu"), "expected an object or an array of " +
+                                                 std::to_string(channels) +
+                                                 " objects (one per channel)");
   }
   std::vector<std::shared_ptr<const MuSchedule>> out;
   for (int j = 0; j < channels; ++j) {
@@ -80,12 +81,13 @@ std::vector<std::vector<double>> load_fintsc_coefficients(JsonObject& c,
     for (int j = 0; j < m; ++j) {
       const json& row = nested ? (cv->size() == n ? (*cv)[j] : json()) : *cv;
       if (!row.is_array() || row.size() != static_cast<std::size_t>(orders[j])) {
-        throw InputError(
-            c.where("c") + ": expected " + std::to_string(orders[j]) + " coefficients c1..cn" +
-            (m > 1 ? " for channel " + std::to_string(j + 1) : "") + " (or one array per channel)");
+        throw InputError(c.where("c"), "expected " + std::to_string(orders[j]) +
+                                           " coefficients c1..cn" +
+                                           (m > 1 ? " for channel " + std::to_string(j + 1) : "") +
+                                           " (or one array per channel)");
       }
       for (const json& v : row) {
-        if (!v.is_number()) throw InputError(c.where("c") + ": expected numbers");
+        if (!v.is_number()) throw InputError(c.where("c"), "expected numbers");
         cs[j].push_back(v.get<double>());
       }
     }
@@ -103,8 +105,8 @@ std::vector<std::vector<double>> load_fintsc_coefficients(JsonObject& c,
         }
         const std::vector<double> paper = FintscNGains::paper_coefficients(orders[j]);
         if (!has && paper.empty()) {
-          throw InputError(c.where() + ": give c (or c1..c" + std::to_string(orders[j]) +
-                           ") for relative degree " + std::to_string(orders[j]));
+          throw InputError(c.where(), "give c (or c1..c" + std::to_string(orders[j]) +
+                                          ") for relative degree " + std::to_string(orders[j]));
         }
         cs[j].push_back(has ? (*v)[j] : paper[i - 1]);
         resolved.push_back(cs[j].back());
@@ -239,7 +241,7 @@ Reference load_reference(JsonObject r) {
   std::vector<Reference::Sine> sines;
   std::vector<Reference::SmoothStep> steps;
   if (const json* list = r.get("sines")) {
-    if (!list->is_array()) throw InputError(r.where("sines") + ": expected an array");
+    if (!list->is_array()) throw InputError(r.where("sines"), "expected an array");
     for (std::size_t i = 0; i < list->size(); ++i) {
       json* slot = r.resolved_slot("sines");
       JsonObject s = r.child((*list)[i], r.child_path("sines[" + std::to_string(i) + "]"),
@@ -254,7 +256,7 @@ Reference load_reference(JsonObject r) {
     }
   }
   if (const json* list = r.get("steps")) {
-    if (!list->is_array()) throw InputError(r.where("steps") + ": expected an array");
+    if (!list->is_array()) throw InputError(r.where("steps"), "expected an array");
     for (std::size_t i = 0; i < list->size(); ++i) {
       json* slot = r.resolved_slot("steps");
       JsonObject s = r.child((*list)[i], r.child_path("steps[" + std::to_string(i) + "]"),
@@ -304,7 +306,7 @@ void load_disturbance_term(JsonObject d, std::vector<Disturbance::Sine>& sines,
     noises.push_back({a, t_on});
   } else {
     const json& terms = d.require("terms");
-    if (!terms.is_array()) throw InputError(d.where("terms") + ": expected an array");
+    if (!terms.is_array()) throw InputError(d.where("terms"), "expected an array");
     json* slot = d.resolved_slot("terms");
     for (std::size_t i = 0; i < terms.size(); ++i) {
       load_disturbance_term(d.child(terms[i], d.child_path("terms[" + std::to_string(i) + "]"),
@@ -337,8 +339,8 @@ std::vector<T> per_channel(JsonObject& parent, const std::string& key, int m, Lo
     return std::vector<T>(m, one);
   }
   if (!v->is_array() || static_cast<int>(v->size()) != m) {
-    throw InputError(parent.where(key) + ": expected an object or an array of " +
-                     std::to_string(m) + " objects (one per channel)");
+    throw InputError(parent.where(key), "expected an object or an array of " + std::to_string(m) +
+                                            " objects (one per channel)");
   }
   std::vector<T> out;
   json* slot = parent.resolved_slot(key);
@@ -356,11 +358,11 @@ std::vector<ExpressionChannel> load_expression_channels(
     JsonObject& section, const std::vector<ExpressionChannel>* model) {
   const json& list = section.require("channels");
   if (!list.is_array() || list.empty()) {
-    throw InputError(section.where("channels") + ": expected a non-empty array of channels");
+    throw InputError(section.where("channels"), "expected a non-empty array of channels");
   }
   if (model && list.size() != model->size()) {
-    throw InputError(section.where("channels") + ": expected " + std::to_string(model->size()) +
-                     " channels, as in plant.channels");
+    throw InputError(section.where("channels"), "expected " + std::to_string(model->size()) +
+                                                    " channels, as in plant.channels");
   }
   std::vector<ExpressionChannel> out;
   for (std::size_t j = 0; j < list.size(); ++j) {
@@ -374,10 +376,9 @@ std::vector<ExpressionChannel> load_expression_channels(
       const long order = c.integer("order", 2, 1, kMaxOrder);
       ch.order = static_cast<int>(order);
       if (const json* names = c.get("states")) {
-        if (!names->is_array())
-          throw InputError(c.where("states") + ": expected an array of names");
+        if (!names->is_array()) throw InputError(c.where("states"), "expected an array of names");
         for (const json& nm : *names) {
-          if (!nm.is_string()) throw InputError(c.where("states") + ": expected names (strings)");
+          if (!nm.is_string()) throw InputError(c.where("states"), "expected names (strings)");
           ch.states.push_back(nm.get<std::string>());
         }
       }
@@ -389,11 +390,11 @@ std::vector<ExpressionChannel> load_expression_channels(
         ch.b.push_back(b->get<std::string>());
       } else if (b->is_array()) {
         for (const json& e : *b) {
-          if (!e.is_string()) throw InputError(c.where("b") + ": expected expressions (strings)");
+          if (!e.is_string()) throw InputError(c.where("b"), "expected expressions (strings)");
           ch.b.push_back(e.get<std::string>());
         }
       } else {
-        throw InputError(c.where("b") + ": expected an expression or an array of expressions");
+        throw InputError(c.where("b"), "expected an expression or an array of expressions");
       }
     }
     c.finish();
@@ -410,11 +411,11 @@ StateVector to_state(const std::vector<double>& v) {
 
 // The registry and the plants' constructors know neither the file nor the key: add them.
 template <class Build>
-auto in_context(const std::string& where, Build&& build) {
+auto in_context(const Location& where, Build&& build, const std::string& note = "") {
   try {
     return build();
   } catch (const InputError& e) {
-    throw InputError(where + ": " + e.what());
+    throw e.within(where).noted(note);
   }
 }
 
@@ -457,7 +458,11 @@ ParameterTable true_parameters(JsonObject& sc, const ParameterTable& nominal) {
     for (const Parameter& p : nominal.entries()) {
       if (auto f = mismatch->optional_number(p.name)) {
         require_in(*f, Range::positive(), mismatch->where(), p.name);
-        truth.set(p.name, p.value * *f, mismatch->where(p.name) + " (true value)");
+        try {
+          truth.set(p.name, p.value * *f, mismatch->where(p.name));
+        } catch (const InputError& e) {
+          throw e.noted(" (true value)");
+        }
       }
     }
     mismatch->finish();
@@ -482,8 +487,8 @@ void build_plants(JsonObject& plant, JsonObject& sc, const PlantFactory* factory
         std::make_shared<ExpressionPlant>(name, true_channels, truth, plant.where("true_dynamics"));
   } else {
     ex.model = in_context(plant.where("parameters"), [&] { return factory->make(nominal); });
-    ex.plant = in_context(sc.where("mismatch") + " (the true plant)",
-                          [&] { return factory->make(truth); });
+    ex.plant = in_context(
+        sc.where("mismatch"), [&] { return factory->make(truth); }, " (the true plant)");
   }
 }
 
@@ -502,32 +507,32 @@ std::vector<double> load_initial_state(JsonObject& plant, const Experiment& ex,
   }
   const bool has_state = plant.has("initial_state"), has_outputs = plant.has("initial_outputs");
   if (has_state && has_outputs) {
-    throw InputError(plant.where() + ": give initial_state or initial_outputs, not both");
+    throw InputError(plant.where(), "give initial_state or initial_outputs, not both");
   }
   if (auto v = plant.optional_numbers("initial_state", nxs)) x0 = *v;
   if (const json* outs = plant.get("initial_outputs")) {
-    if (!outs->is_array()) throw InputError(plant.where("initial_outputs") + ": expected an array");
+    if (!outs->is_array()) throw InputError(plant.where("initial_outputs"), "expected an array");
     std::vector<double> y;
     for (const json& v : *outs) {
-      if (!v.is_number()) throw InputError(plant.where("initial_outputs") + ": expected numbers");
+      if (!v.is_number()) throw InputError(plant.where("initial_outputs"), "expected numbers");
       y.push_back(v.get<double>());
     }
     if (expression) {  // the states are the output derivatives themselves
       if (y.size() != nxs) {
-        throw InputError(plant.where("initial_outputs") + ": expected " + std::to_string(nx) +
-                         " values");
+        throw InputError(plant.where("initial_outputs"),
+                         "expected " + std::to_string(nx) + " values");
       }
       x0 = y;
     } else {
       if (!factory->state_from_outputs) {
-        throw InputError(plant.where("initial_outputs") + ": plant '" + factory->type +
-                         "' takes initial_state only");
+        throw InputError(plant.where("initial_outputs"),
+                         "plant '" + factory->type + "' takes initial_state only");
       }
       try {
         const StateVector x = factory->state_from_outputs(nominal, y);
         x0.assign(x.data(), x.data() + x.size());
       } catch (const InputError& e) {
-        throw InputError(plant.where("initial_outputs") + ": " + e.what());
+        throw e.within(plant.where("initial_outputs"));
       }
     }
   }
@@ -554,8 +559,9 @@ PlantLimits load_limits(std::optional<JsonObject>& limits, const Plant& true_pla
     const auto hi = limits->numbers("input_max", mm, INFINITY);
     for (int j = 0; j < m; ++j) {
       if (!(lo[j] < hi[j])) {
-        throw InputError(limits->where("input_min") + " must be below input_max for channel " +
-                         std::to_string(j + 1));
+        throw InputError(limits->where("input_min"),
+                         "must be below input_max for channel " + std::to_string(j + 1),
+                         InputError::Form::phrase);
       }
       out.input_min[j] = lo[j];
       out.input_max[j] = hi[j];
@@ -586,7 +592,7 @@ void load_scenario(JsonObject& sc, const Plant& true_plant, const std::vector<do
   require_in(s.horizon, Range::open(0.0, 1e7), sc.where(), "horizon");
   require_in(s.Ts, Range::positive(), sc.where(), "Ts");
   if (s.horizon / s.Ts > 1e9) {
-    throw InputError(sc.where("Ts") + ": horizon/Ts exceeds 1e9 samples");
+    throw InputError(sc.where("Ts"), "horizon/Ts exceeds 1e9 samples");
   }
   s.mode = sc.choice("mode", "sampled", {"sampled", "continuous"}) == "sampled"
                ? ControlMode::sampled
@@ -660,8 +666,9 @@ Experiment load_experiment(const json& document, const std::string& source,
   JsonObject root(document, source, "", &ex.resolved);
   const long version = root.integer("syntune_experiment", 1, 1, 1);
   if (version != 1) {
-    throw InputError(root.where("syntune_experiment") + " = " + std::to_string(version) +
-                     ": this syntune reads experiment format 1");
+    throw InputError(root.where("syntune_experiment"),
+                     std::to_string(version) + ": this syntune reads experiment format 1",
+                     InputError::Form::equals);
   }
   ex.name = root.string("name", "experiment");
   ex.description = root.string("description", "");
@@ -691,7 +698,7 @@ Experiment load_experiment(const json& document, const std::string& source,
     try {
       ex.controller->laws[j]->check_order(ex.plant->channel_order(j));
     } catch (const InputError& e) {
-      throw InputError(c.where("type") + ": " + e.what());
+      throw e.within(c.where("type"));
     }
   }
 

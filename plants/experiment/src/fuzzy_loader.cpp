@@ -20,7 +20,7 @@ std::pair<double, double> pair_of(JsonObject& o, const std::string& key, double 
 }
 
 IntervalMembership load_set(JsonObject s) {
-  const std::string ctx = s.where();
+  const Location ctx = s.where();
   const std::string shape = s.choice(
       "shape", "gaussian_uncertain_sigma",
       {"gaussian_uncertain_sigma", "gaussian_uncertain_mean", "triangular", "trapezoidal"});
@@ -36,7 +36,7 @@ IntervalMembership load_set(JsonObject s) {
   } else {
     const bool tri = shape == "triangular";
     const auto p = s.optional_numbers("points", tri ? 3 : 4);
-    if (!p) throw InputError(s.where() + ": missing required key 'points'");
+    if (!p) throw missing_key_error(s.where(), "points");
     const double scale = s.number("lower_scale", 1.0);
     const auto [lag_l, lag_r] = pair_of(s, "lower_lag", 0.0, 0.0);
     m = tri ? IntervalMembership::triangular((*p)[0], (*p)[1], (*p)[2], scale, lag_l, lag_r, height,
@@ -88,7 +88,7 @@ void load_input(JsonObject in, FuzzyInput& input) {
   require_in(input.universe_max, Range::positive(), in.where(), "universe_max");
   if (const json* sets = in.get("sets")) {
     if (!sets->is_array() || sets->empty()) {
-      throw InputError(in.where("sets") + ": expected a non-empty array of sets");
+      throw InputError(in.where("sets"), "expected a non-empty array of sets");
     }
     input.sets.clear();
     input.set_names.clear();
@@ -106,13 +106,13 @@ void load_input(JsonObject in, FuzzyInput& input) {
 }
 
 int index_of(const std::vector<std::string>& names, const std::string& name,
-             const std::string& where) {
+             const Location& where) {
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (names[i] == name) return static_cast<int>(i);
   }
   std::string known;
   for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
-  throw InputError(where + ": unknown consequent '" + name + "' (known: " + known + ")");
+  throw InputError(where, "unknown consequent '" + name + "' (known: " + known + ")");
 }
 
 }  // namespace
@@ -131,7 +131,7 @@ FuzzyRuleBase load_rule_base(JsonObject& mu) {
   }
   if (const json* cons = mu.get("consequents")) {
     if (!cons->is_array() || cons->empty()) {
-      throw InputError(mu.where("consequents") + ": expected a non-empty array");
+      throw InputError(mu.where("consequents"), "expected a non-empty array");
     }
     rb.consequents.clear();
     for (std::size_t i = 0; i < cons->size(); ++i) {
@@ -141,7 +141,7 @@ FuzzyRuleBase load_rule_base(JsonObject& mu) {
       ConsequentSet set;
       set.name = c.string("name", "y" + std::to_string(i + 1));
       const auto iv = c.optional_numbers("interval", 2);
-      if (!iv) throw InputError(c.where() + ": missing required key 'interval'");
+      if (!iv) throw missing_key_error(c.where(), "interval");
       c.finish();
       require_in((*iv)[0], Range::positive(), c.where(), "interval[0]");
       require_in((*iv)[1], Range::at_least((*iv)[0]), c.where(), "interval[1]");
@@ -159,32 +159,31 @@ FuzzyRuleBase load_rule_base(JsonObject& mu) {
   std::vector<std::string> names;
   for (const auto& c : rb.consequents) names.push_back(c.name);
   if (const json* rules = mu.get("rules")) {
-    const std::string where = mu.where("rules");
-    if (!rules->is_array()) throw InputError(where + ": expected an array of rows");
+    const Location where = mu.where("rules");
+    if (!rules->is_array()) throw InputError(where, "expected an array of rows");
     rb.table.clear();
     for (std::size_t i = 0; i < rules->size(); ++i) {
       const json& row = (*rules)[i];
-      if (!row.is_array())
-        throw InputError(where + "[" + std::to_string(i) + "]: expected an array");
+      if (!row.is_array()) throw InputError(where.index(i), "expected an array");
       std::vector<int> r;
       for (std::size_t j = 0; j < row.size(); ++j) {
         if (!row[j].is_string()) {
-          throw InputError(where + "[" + std::to_string(i) + "][" + std::to_string(j) +
-                           "]: expected a consequent name");
+          throw InputError(where.index(i).index(j), "expected a consequent name");
         }
-        r.push_back(index_of(names, row[j].get<std::string>(), where));
+        r.push_back(index_of(names, row[j].get<std::string>(), where.index(i).index(j)));
       }
       rb.table.push_back(r);
     }
   } else if (rb.table.size() != rb.inputs[0].sets.size() ||
              rb.table[0].size() != rb.inputs[1].sets.size()) {
-    throw InputError(mu.where() + ": the sets differ from Table 1's 3 x 3; give 'rules'");
+    throw InputError(mu.where(), "the sets differ from Table 1's 3 x 3; give 'rules'");
   } else {
     for (const auto& row : rb.table) {
       for (int k : row) {
         if (k >= static_cast<int>(names.size())) {
-          throw InputError(mu.where("consequents") + ": " + std::to_string(names.size()) +
-                           " consequents, but Table 1's rules use 3; give 'rules'");
+          throw InputError(mu.where("consequents"),
+                           std::to_string(names.size()) +
+                               " consequents, but Table 1's rules use 3; give 'rules'");
         }
       }
     }
@@ -201,10 +200,10 @@ FuzzyRuleBase load_rule_base(JsonObject& mu) {
   rb.fallback = gamma * fallback;
   if (!(rb.fallback > 0.0 && std::isfinite(rb.fallback))) {
     std::ostringstream os;
-    os << mu.where("gamma") << " = " << gamma << " with fallback = " << fallback
+    os << gamma << " with fallback = " << fallback
        << ": gamma * fallback (the mu used when no rule fires) is " << rb.fallback
        << ", not a positive finite number; choose a gamma that keeps it so";
-    throw InputError(os.str());
+    throw InputError(mu.where("gamma"), os.str(), InputError::Form::equals);
   }
   rb.validate(mu.where());
   return rb;

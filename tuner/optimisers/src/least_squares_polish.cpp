@@ -321,19 +321,20 @@ class StopCallback final : public ceres::IterationCallback {
   PolishState& state_;
 };
 
-std::string ceres_reason(const ceres::Solver::Summary& summary) {
+StopReason ceres_reason(const ceres::Solver::Summary& summary) {
+  using Kind = StopReason::Kind;
   switch (summary.termination_type) {
     case ceres::CONVERGENCE:
-      return "converged";
+      return StopReason::of(Kind::converged, "converged");
     case ceres::NO_CONVERGENCE:
-      return "iteration limit";
+      return StopReason::of(Kind::limit, "iteration limit");
     case ceres::USER_SUCCESS:
     case ceres::USER_FAILURE:
-      return "user stop";
+      return StopReason::of(Kind::limit, "user stop");
     default:
       break;
   }
-  return "Ceres failure: " + summary.message;
+  return StopReason::of(Kind::failed, "Ceres failure: " + summary.message);
 }
 
 }  // namespace
@@ -392,17 +393,19 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
       (options.stop != nullptr && options.stop->load(std::memory_order_relaxed)) ||
       (options.deadline && Clock::now() >= *options.deadline);
   if (fired_before) {
-    result.stop_reason =
-        options.stop != nullptr && options.stop->load() ? "interrupted" : "deadline";
+    result.stop_reason = StopReason::own(options.stop != nullptr && options.stop->load()
+                                             ? OwnStop::interrupted
+                                             : OwnStop::deadline);
     result.message = "stopped before the first iteration";
   } else if (state.remaining() < state.iteration_cost()) {
-    result.stop_reason = "budget";
+    result.stop_reason = StopReason::own(OwnStop::budget);
     result.message = "the budget cannot pay for one Jacobian";
   } else if (!state.prime(x)) {
     // a start whose run fails gives Ceres nothing to work with (and Ceres would log
     // the failure to stderr)
     result.stop_reason =
-        state.stop() != OwnStop::none ? to_string(state.stop(), state.error()) : "start failed";
+        state.stop() != OwnStop::none ? StopReason::own(state.stop(), state.error())
+                                      : StopReason::of(StopReason::Kind::failed, "start failed");
     result.message = "no residuals at the start";
   } else {
     ProbeCostFunction cost(state);
@@ -435,8 +438,9 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
     result.message = summary.message;
     result.iterations =
         std::max(0, summary.num_successful_steps) + std::max(0, summary.num_unsuccessful_steps);
-    result.stop_reason = state.stop() != OwnStop::none ? to_string(state.stop(), state.error())
-                                                       : ceres_reason(summary);
+    result.stop_reason = state.stop() != OwnStop::none
+                             ? StopReason::own(state.stop(), state.error())
+                             : ceres_reason(summary);
     // after a failure Ceres hands back the start; its best point is still worth a look
     if (!summary.IsSolutionUsable() && !state.best_surrogate_point().empty())
       x = state.best_surrogate_point();

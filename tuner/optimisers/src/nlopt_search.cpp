@@ -177,31 +177,32 @@ double objective_callback(unsigned n, const double* x, double* /*gradient*/, voi
   return stop_search(state, OwnStop::error);
 }
 
-std::string reason_text(const SearchState& state, nlopt_result code) {
-  if (state.stop != OwnStop::none) return to_string(state.stop, state.error);
+StopReason reason_of(const SearchState& state, nlopt_result code) {
+  using Kind = StopReason::Kind;
+  if (state.stop != OwnStop::none) return StopReason::own(state.stop, state.error);
   switch (code) {
     case NLOPT_SUCCESS:
-      return "success";
+      return StopReason::of(Kind::converged, "success");
     case NLOPT_STOPVAL_REACHED:
-      return "stopval reached";
+      return StopReason::of(Kind::converged, "stopval reached");
     case NLOPT_FTOL_REACHED:
-      return "ftol reached";
+      return StopReason::of(Kind::converged, "ftol reached");
     case NLOPT_XTOL_REACHED:
-      return "xtol reached";
+      return StopReason::of(Kind::converged, "xtol reached");
     case NLOPT_MAXEVAL_REACHED:
-      return "budget";
+      return StopReason::own(OwnStop::budget);
     case NLOPT_MAXTIME_REACHED:
-      return "deadline";
+      return StopReason::own(OwnStop::deadline);
     case NLOPT_ROUNDOFF_LIMITED:
-      return "roundoff limited";
+      return StopReason::of(Kind::limit, "roundoff limited");
     case NLOPT_FORCED_STOP:
-      return "forced stop";
+      return StopReason::of(Kind::limit, "forced stop");
     default:
       break;
   }
   std::string text = std::string("NLopt failure: ") + nlopt_result_to_string(code);
   if (const char* message = nlopt_get_errmsg(state.opt)) text += std::string(" (") + message + ")";
-  return text;
+  return StopReason::of(Kind::failed, text);
 }
 
 void check(nlopt_result code, const char* what) {
@@ -295,7 +296,7 @@ NloptSearchResult run_nlopt_search(const Objective& objective, EvaluationBackend
 
   const std::int64_t maxeval = options.budget / objective.simulations_per_evaluation();
   if (maxeval <= 0) {  // NLopt would read maxeval 0 as "no limit"
-    result.stop_reason = "budget";
+    result.stop_reason = StopReason::own(OwnStop::budget);
     result.nlopt_code = NLOPT_MAXEVAL_REACHED;
     return result;
   }
@@ -345,7 +346,7 @@ NloptSearchResult run_nlopt_search(const Objective& objective, EvaluationBackend
     code = nlopt_optimize(opt.get(), x.data(), &f);
   });
   result.nlopt_code = static_cast<int>(code);
-  result.stop_reason = reason_text(state, code);
+  result.stop_reason = reason_of(state, code);
   return result;
 }
 

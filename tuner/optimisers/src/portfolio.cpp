@@ -61,7 +61,7 @@ bool fired(const PortfolioOptions& options) {
 }
 
 bool stopped_early(const SearchOutcome& outcome) {
-  return stopped_from_outside(outcome.stop_reason);
+  return outcome.stop_reason.from_outside();
 }
 
 NloptSearchOptions search_options(const PortfolioOptions& options, const std::string& algorithm,
@@ -269,7 +269,8 @@ std::int64_t run_global_stage(const Objective& objective, EvaluationBackend& bac
     result.global[racers].search_index = racers;
     result.global[racers].simulations = 0;
     result.global[racers].evaluations = 0;
-    result.global[racers].stop_reason = "nothing left to continue with";
+    result.global[racers].stop_reason =
+        StopReason::of(StopReason::Kind::skipped, "nothing left to continue with");
   }
   result.global[racers].algorithm += " (continued)";
   used += result.global[racers].simulations;
@@ -408,7 +409,7 @@ std::string PortfolioResult::brief_report() const {
   auto line = [&report](const std::string& stage, const SearchOutcome& o) {
     report += stage + " #" + std::to_string(o.search_index) + " " + o.algorithm + ": best " +
               format_cost(o.best_cost) + " after " + std::to_string(o.evaluations) +
-              " evaluations, " + std::to_string(o.simulations) + " simulations (" + o.stop_reason +
+              " evaluations, " + std::to_string(o.simulations) + " simulations (" + o.stop_reason.text() +
               ")\n";
   };
   if (warm_start)

@@ -2,25 +2,41 @@
 
 namespace syntune::tuner {
 
-std::string to_string(OwnStop stop, const std::string& error) {
+StopReason StopReason::own(OwnStop stop, const std::string& error) {
   switch (stop) {
     case OwnStop::budget:
-      return "budget";
+      return of(Kind::budget);
     case OwnStop::deadline:
-      return "deadline";
+      return of(Kind::deadline);
     case OwnStop::interrupted:
-      return "interrupted";
+      return of(Kind::interrupted);
     case OwnStop::error:
-      return "error: " + error;
+      return of(Kind::error, error);
     case OwnStop::none:
       break;
   }
   return {};
 }
 
-bool stopped_from_outside(const std::string& stop_reason) {
-  return stop_reason == to_string(OwnStop::interrupted) ||
-         stop_reason == to_string(OwnStop::deadline);
+std::string StopReason::text() const {
+  switch (kind) {
+    case Kind::budget:
+      return "budget";
+    case Kind::deadline:
+      return "deadline";
+    case Kind::interrupted:
+      return "interrupted";
+    case Kind::error:
+      return "error: " + detail;
+    case Kind::none:
+      return {};
+    case Kind::converged:
+    case Kind::limit:
+    case Kind::failed:
+    case Kind::skipped:
+      break;
+  }
+  return detail;
 }
 
 }  // namespace syntune::tuner

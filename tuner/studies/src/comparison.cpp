@@ -36,19 +36,19 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // ---- loading ---------------------------------------------------------------------------
 
-ScenarioSpec scenario_entry(const json& e, const std::string& where, std::size_t index) {
-  if (!e.is_object()) throw InputError(where + ": expected a scenario object");
+ScenarioSpec scenario_entry(const json& e, const Location& where, std::size_t index) {
+  if (!e.is_object()) throw InputError(where, "expected a scenario object");
   ScenarioSpec s;
   s.name = "holdout" + std::to_string(index + 1);
   s.patch = e;
   if (e.contains("name")) {
-    if (!e["name"].is_string()) throw InputError(where + ".name: expected a string");
+    if (!e["name"].is_string()) throw InputError(where.key("name"), "expected a string");
     s.name = e["name"].get<std::string>();
     s.patch.erase("name");
   }
   if (e.contains("weight")) {
     if (!e["weight"].is_number() || !(e["weight"].get<double>() > 0)) {
-      throw InputError(where + ".weight: expected a number > 0");
+      throw InputError(where.key("weight"), "expected a number > 0");
     }
     s.weight = e["weight"].get<double>();
     s.patch.erase("weight");
@@ -541,7 +541,7 @@ void load_settings(JsonObject& root, const ComparisonOverrides& overrides, Compa
   if (auto smoke = root.object("smoke")) {
     spec.smoke_settings.horizon = smoke->number("horizon", 1.0);
     if (!(spec.smoke_settings.horizon > 0) || !std::isfinite(spec.smoke_settings.horizon)) {
-      throw InputError(smoke->where("horizon") + ": expected a number > 0 (s)");
+      throw InputError(smoke->where("horizon"), "expected a number > 0 (s)");
     }
     spec.smoke_settings.budget = smoke->integer("budget", 20, 1, 100000000);
     spec.smoke_settings.seeds = static_cast<int>(smoke->integer("seeds", 2, 1, 1000));
@@ -573,16 +573,16 @@ void load_settings(JsonObject& root, const ComparisonOverrides& overrides, Compa
 const json& load_holdout(JsonObject& root, ComparisonSpec& spec) {
   const json& holdout = root.require("holdout");
   if (!holdout.is_array() || holdout.empty()) {
-    throw InputError(root.where("holdout") +
-                     ": expected a non-empty array of scenarios (those no variant is tuned on)");
+    throw InputError(root.where("holdout"),
+                     "expected a non-empty array of scenarios (those no variant is tuned on)");
   }
   std::set<std::string> holdout_names;
   for (std::size_t i = 0; i < holdout.size(); ++i) {
-    spec.holdout.push_back(
-        scenario_entry(holdout[i], root.where("holdout[" + std::to_string(i) + "]"), i));
+    spec.holdout.push_back(scenario_entry(holdout[i], root.where("holdout").index(i), i));
     if (!holdout_names.insert(spec.holdout.back().name).second) {
-      throw InputError(root.where("holdout[" + std::to_string(i) + "].name") + ": '" +
-                       excerpt(spec.holdout.back().name) + "' is used twice");
+      throw InputError(root.where("holdout").index(i).key("name"),
+                       "'" + excerpt(spec.holdout.back().name) + "' is used twice",
+                       InputError::Form::equals);
     }
   }
   return holdout;
@@ -599,7 +599,7 @@ json tuning_document(const json& tuning, const JsonObject& variant, const std::s
     try {
       doc = read_json_file(p);
     } catch (const InputError& e) {
-      throw InputError(variant.where("tuning") + ": " + e.what());
+      throw e.within(variant.where("tuning"));
     }
     tuning_source = p.filename().string();
     tuning_dir = p.parent_path();
@@ -607,28 +607,38 @@ json tuning_document(const json& tuning, const JsonObject& variant, const std::s
     doc = tuning;
     tuning_source = variant.source() + ": " + at + ".tuning";
   } else {
-    throw InputError(variant.where("tuning") +
-                     ": expected a tuning file path (string) or an inline tuning document");
+    throw InputError(variant.where("tuning"),
+                     "expected a tuning file path (string) or an inline tuning document");
   }
-  if (!doc.is_object()) throw InputError(variant.where("tuning") + ": expected a tuning document");
+  if (!doc.is_object()) throw InputError(variant.where("tuning"), "expected a tuning document");
   return doc;
 }
 
-// Variant i ({name, tuning}): its tuning spec with the comparison's held-out scenarios,
-// smoke horizon, budget and threads.
-ComparisonVariant load_variant(const json& entry, std::size_t i, const std::string& source,
-                               const fs::path& directory, const json& holdout,
-                               const ComparisonSpec& spec, std::set<std::string>& names) {
-  const std::string at = "variants[" + std::to_string(i) + "]";
-  JsonObject v(entry, source, at);
-  ComparisonVariant out;
-  out.name = v.string("name", "");
-  if (out.name.empty()) throw InputError(v.where("name") + ": expected a non-empty string");
-  if (!names.insert(out.name).second) {
-    throw InputError(v.where("name") + ": '" + excerpt(out.name) + "' is used twice");
+// Variant i's entry ({name, tuning}), its name checked against those before it: every
+// entry is read before any tuning is loaded, so that a bad name is found whatever the
+// tunings hold.
+JsonObject variant_entry(const json& entry, std::size_t i, const std::string& source,
+                         std::set<std::string>& names) {
+  JsonObject v(entry, source, "variants[" + std::to_string(i) + "]");
+  const std::string name = v.string("name", "");
+  if (name.empty()) throw InputError(v.where("name"), "expected a non-empty string");
+  if (!names.insert(name).second) {
+    throw InputError(v.where("name"), "'" + excerpt(name) + "' is used twice",
+                     InputError::Form::equals);
   }
-  const json& t = v.require("tuning");
+  (void)v.require("tuning");
   v.finish();
+  return v;
+}
+
+// Variant i: its tuning spec with the comparison's held-out scenarios, smoke horizon,
+// budget and threads.
+ComparisonVariant load_variant(const JsonObject& v, const fs::path& directory, const json& holdout,
+                               const ComparisonSpec& spec) {
+  const std::string& at = v.path();
+  ComparisonVariant out;
+  out.name = v.raw()["name"].get<std::string>();
+  const json& t = v.raw()["tuning"];
   std::string tsource;
   fs::path tdir;
   json doc = tuning_document(t, v, at, directory, tsource, tdir);
@@ -644,9 +654,14 @@ ComparisonVariant load_variant(const json& entry, std::size_t i, const std::stri
   try {
     out.spec = load_tuning(doc, tsource, tdir);
   } catch (const InputError& e) {
-    // an inline tuning's messages name it already; a file's name that file
+    // the held-out scenarios are the comparison's own: an error in them is the comparison
+    // file's; an inline tuning's messages name it already; a file's name that file
+    const std::string& path = e.where().path;
+    if (e.where().source == tsource && (path == "holdout" || path.rfind("holdout[", 0) == 0)) {
+      throw e.relocated(Location(v.source(), path));
+    }
     if (!t.is_string()) throw;
-    throw InputError(v.where("tuning") + ": " + e.what());
+    throw e.within(v.where("tuning"));
   }
   out.spec.optimiser.portfolio.budget = spec.budget;
   out.spec.optimiser.threads = spec.threads;
@@ -668,13 +683,13 @@ void load_untuned(JsonObject& root, ComparisonSpec& spec) {
             return n.is_string() && v.name == n.get<std::string>();
           });
       if (it == spec.variants.end()) {
-        throw InputError(root.where("untuned[" + std::to_string(i) + "]") + ": " +
+        throw InputError(root.where("untuned").index(i),
                          excerpt(n.dump()) + " is not the name of a variant");
       }
       it->untuned = true;
     }
   } else {
-    throw InputError(root.where("untuned") + ": expected true, false or a list of variant names");
+    throw InputError(root.where("untuned"), "expected true, false or a list of variant names");
   }
 }
 
@@ -685,11 +700,12 @@ void check_same_plant(const ComparisonSpec& spec) {
   for (const ComparisonVariant& v : spec.variants) {
     const json type = v.spec.base["plant"].value("type", json("robot2dof"));
     if (type != plant_type || v.spec.channels != first.spec.channels) {
-      throw InputError(spec.source + ": variants: '" + excerpt(v.name) + "' tunes a " +
-                       type.dump() + " plant with " + std::to_string(v.spec.channels) +
-                       " channel(s), '" + excerpt(first.name) + "' a " + plant_type.dump() +
-                       " with " + std::to_string(first.spec.channels) +
-                       ": a comparison needs the same plant");
+      throw InputError(Location(spec.source, "variants"),
+                       "'" + excerpt(v.name) + "' tunes a " + type.dump() + " plant with " +
+                           std::to_string(v.spec.channels) + " channel(s), '" +
+                           excerpt(first.name) + "' a " + plant_type.dump() + " with " +
+                           std::to_string(first.spec.channels) +
+                           ": a comparison needs the same plant");
     }
   }
 }
@@ -728,11 +744,15 @@ ComparisonSpec load_comparison(const json& document, const std::string& source,
   const json& holdout = load_holdout(root, spec);
   const json& variants = root.require("variants");
   if (!variants.is_array() || variants.empty()) {
-    throw InputError(root.where("variants") + ": expected a non-empty array of {name, tuning}");
+    throw InputError(root.where("variants"), "expected a non-empty array of {name, tuning}");
   }
   std::set<std::string> names;
+  std::vector<JsonObject> entries;
   for (std::size_t i = 0; i < variants.size(); ++i) {
-    spec.variants.push_back(load_variant(variants[i], i, source, directory, holdout, spec, names));
+    entries.push_back(variant_entry(variants[i], i, source, names));
+  }
+  for (const JsonObject& v : entries) {
+    spec.variants.push_back(load_variant(v, directory, holdout, spec));
   }
   load_untuned(root, spec);
   root.finish();

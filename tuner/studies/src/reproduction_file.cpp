@@ -4,6 +4,7 @@
 #include <map>
 
 #include "syntune/core/errors.hpp"
+#include "syntune/core/validation.hpp"
 #include "syntune/io/json_reader.hpp"
 #include "syntune/studies/reproduction.hpp"
 
@@ -27,39 +28,45 @@ bool known_metric(const std::string& m) {
   return std::find(metric_names().begin(), metric_names().end(), m) != metric_names().end();
 }
 
-// @throws InputError naming the key when `obj` is not an object or has a key not allowed.
-void only_keys(const json& obj, const std::vector<std::string>& allowed, const std::string& where) {
-  if (!obj.is_object()) throw InputError(where + ": must be an object");
-  for (const auto& [key, value] : obj.items()) {
-    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-      std::string list;
-      for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      throw InputError(where + "." + key + ": unknown key (allowed: " + list + ")");
-    }
+// The string at `key`, which the file must give.
+std::string required_string(JsonObject& o, const std::string& key) {
+  const json& v = o.require(key);
+  if (!v.is_string()) {
+    throw InputError(o.where(key), std::string("expected a string, got ") + json_type_name(v));
   }
+  return v.get<std::string>();
 }
 
-// The string at obj[key]; `fallback` when absent (an error when `required`).
-std::string string_at(const json& obj, const std::string& key, const std::string& where,
-                      const std::string& fallback, bool required = false) {
-  if (!obj.contains(key)) {
-    if (required) throw InputError(where + "." + key + ": required");
-    return fallback;
-  }
-  if (!obj[key].is_string()) throw InputError(where + "." + key + ": must be a string");
-  return obj[key].get<std::string>();
+// The string at `key`, which the file must give, one of `allowed`.
+std::string required_choice(JsonObject& o, const std::string& key,
+                            const std::vector<std::string>& allowed) {
+  (void)required_string(o, key);
+  return o.choice(key, "", allowed);
 }
 
-// The array of strings at obj[key]; empty when absent.
-std::vector<std::string> strings_at(const json& obj, const std::string& key,
-                                    const std::string& where) {
+// The array of strings at `key`; empty when absent.
+std::vector<std::string> strings_at(JsonObject& o, const std::string& key) {
   std::vector<std::string> out;
-  if (!obj.contains(key)) return out;
-  const json& a = obj[key];
-  if (!a.is_array()) throw InputError(where + "." + key + ": must be an array of strings");
-  for (const json& s : a) {
-    if (!s.is_string()) throw InputError(where + "." + key + ": must be an array of strings");
-    out.push_back(s.get<std::string>());
+  const json* a = o.get(key);
+  if (!a) return out;
+  if (!a->is_array()) throw InputError(o.where(key), "expected an array of strings");
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    if (!(*a)[i].is_string()) throw InputError(o.where(key).index(i), "expected a string");
+    out.push_back((*a)[i].get<std::string>());
+  }
+  return out;
+}
+
+// The entries of the array at `key` (empty when absent and not `required`), as objects.
+std::vector<JsonObject> entries_at(JsonObject& o, const std::string& key, bool required) {
+  std::vector<JsonObject> out;
+  const json* a = required ? &o.require(key) : o.get(key);
+  if (!a) return out;
+  if (!a->is_array() || (required && a->empty())) {
+    throw InputError(o.where(key), required ? "expected a non-empty array" : "expected an array");
+  }
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    out.push_back(o.child((*a)[i], o.child_path(key) + "[" + std::to_string(i) + "]", nullptr));
   }
   return out;
 }
@@ -77,208 +84,201 @@ class RowLabels {
  public:
   explicit RowLabels(const std::map<std::string, std::size_t>& index) : index_(index) {}
 
-  /// The index of the row labelled `label`. @throws InputError at `at` if there is none.
-  std::size_t index_of(const json& label, const std::string& at) const {
-    if (!label.is_string() || !index_.count(label.get<std::string>())) {
-      throw InputError(at + ": '" + (label.is_string() ? excerpt(label.get<std::string>()) : "?") +
-                       "' is not a row label");
-    }
-    return index_.at(label.get<std::string>());
+  /// The index of the row labelled by the string at `key` of `o` (required).
+  std::size_t index_at(JsonObject& o, const std::string& key) const {
+    return index_of(o.require(key), o.where(key));
   }
 
-  /// The indices of the row labels listed at obj[key]; empty when absent.
-  std::vector<std::size_t> list(const json& obj, const std::string& key,
-                                const std::string& at) const {
+  /// The indices of the row labels listed at `key` of `o`; empty when absent.
+  std::vector<std::size_t> list(JsonObject& o, const std::string& key) const {
     std::vector<std::size_t> out;
-    if (!obj.contains(key)) return out;
-    if (!obj[key].is_array()) throw InputError(at + "." + key + ": an array of row labels");
-    for (const json& l : obj[key]) out.push_back(index_of(l, at + "." + key));
+    const json* a = o.get(key);
+    if (!a) return out;
+    if (!a->is_array()) throw InputError(o.where(key), "expected an array of row labels");
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      out.push_back(index_of((*a)[i], o.where(key).index(i)));
+    }
     return out;
   }
 
  private:
+  std::size_t index_of(const json& label, const Location& at) const {
+    if (!label.is_string() || !index_.count(label.get<std::string>())) {
+      throw InputError(at,
+                       (label.is_string() ? "'" + excerpt(label.get<std::string>()) + "'"
+                                          : excerpt(label.dump())) +
+                           " is not a row label",
+                       InputError::Form::equals);
+    }
+    return index_.at(label.get<std::string>());
+  }
+
   const std::map<std::string, std::size_t>& index_;
 };
 
 // The file's own fields: name, title, paper reference, description and choices.
-ReproductionSpec load_header(const json& doc, const std::string& source) {
+ReproductionSpec load_header(JsonObject& root) {
   ReproductionSpec spec;
-  spec.source = source;
-  spec.name = string_at(doc, "name", source, fs::path(source).stem().string());
+  spec.source = root.source();
+  spec.name = root.string("name", fs::path(root.source()).stem().string());
   if (!safe_name(spec.name)) {
-    throw InputError(source + ": name '" + excerpt(spec.name) +
-                     "': 1 to 64 characters from [A-Za-z0-9_-] (it names files)");
+    throw InputError(
+        root.where("name"),
+        "'" + excerpt(spec.name) + "': 1 to 64 characters from [A-Za-z0-9_-] (it names files)",
+        InputError::Form::equals);
   }
-  spec.title = string_at(doc, "title", source, spec.name);
-  spec.paper_ref = string_at(doc, "paper", source, "", true);
-  spec.description = string_at(doc, "description", source, "");
-  spec.choices = strings_at(doc, "choices", source);
+  spec.title = root.string("title", spec.name);
+  spec.paper_ref = required_string(root, "paper");
+  spec.description = root.string("description", "");
+  spec.choices = strings_at(root, "choices");
   return spec;
 }
 
 // A row's "patch": one merge patch or an array of them, appended to row.patches.
-void load_row_patches(const json& r, const std::string& at, ReproductionRowSpec& row) {
-  if (!r.contains("patch")) return;
-  const json& p = r["patch"];
-  if (p.is_object()) {
-    row.patches.push_back(p);
-  } else if (p.is_array()) {
-    for (const json& q : p) {
-      if (!q.is_object()) throw InputError(at + ".patch: an array of objects (merge patches)");
-      row.patches.push_back(q);
+void load_row_patches(JsonObject& r, ReproductionRowSpec& row) {
+  const json* p = r.get("patch");
+  if (!p) return;
+  if (p->is_object()) {
+    row.patches.push_back(*p);
+  } else if (p->is_array()) {
+    for (std::size_t i = 0; i < p->size(); ++i) {
+      if (!(*p)[i].is_object()) {
+        throw InputError(r.where("patch").index(i), "expected a merge patch (an object)");
+      }
+      row.patches.push_back((*p)[i]);
     }
   } else {
-    throw InputError(at + ".patch: a merge patch (object) or an array of them");
+    throw InputError(r.where("patch"), "expected a merge patch (object) or an array of them");
   }
 }
 
 // A row's "paper": {metric: {channel: number}}, the values printed in the paper.
-json load_row_paper(const json& p, const std::string& at) {
-  if (!p.is_object()) throw InputError(at + ".paper: an object {metric: {channel: value}}");
-  for (const auto& [metric, by_channel] : p.items()) {
-    if (!known_metric(metric)) throw InputError(at + ".paper." + metric + ": unknown metric");
-    if (!by_channel.is_object()) throw InputError(at + ".paper." + metric + ": {channel: value}");
+json load_row_paper(JsonObject& r) {
+  const json* p = r.get("paper");
+  if (!p) return json::object();
+  const Location at = r.where("paper");
+  if (!p->is_object()) throw InputError(at, "expected an object {metric: {channel: value}}");
+  for (const auto& [metric, by_channel] : p->items()) {
+    if (!known_metric(metric)) throw InputError(at.key(metric), "unknown metric");
+    if (!by_channel.is_object()) throw InputError(at.key(metric), "expected {channel: value}");
     for (const auto& [ch, v] : by_channel.items()) {
-      if (!v.is_number()) throw InputError(at + ".paper." + metric + "." + ch + ": a number");
+      if (!v.is_number()) throw InputError(at.key(metric).key(ch), "expected a number");
     }
   }
-  return p;
+  return *p;
 }
 
 // Row i of the file; its label is added to `index` (an error if used twice).
-ReproductionRowSpec load_row(const json& r, std::size_t i, const std::string& source,
-                             const fs::path& dir, const json& file_patch,
-                             std::map<std::string, std::size_t>& index) {
-  const std::string at = source + ".rows[" + std::to_string(i) + "]";
-  only_keys(r, {"label", "experiment", "patch", "gains", "paper"}, at);
+ReproductionRowSpec load_row(JsonObject r, std::size_t i, const fs::path& dir,
+                             const json& file_patch, std::map<std::string, std::size_t>& index) {
   ReproductionRowSpec row;
-  row.label = string_at(r, "label", at, "", true);
+  row.label = required_string(r, "label");
   if (row.label.empty() || !index.emplace(row.label, i).second) {
-    throw InputError(at + ".label: '" + excerpt(row.label) + "' is empty or used twice");
+    throw InputError(r.where("label"), "'" + excerpt(row.label) + "' is empty or used twice",
+                     InputError::Form::equals);
   }
-  row.experiment = dir / string_at(r, "experiment", at, "", true);
+  row.experiment = dir / required_string(r, "experiment");
   try {
     row.experiment_document = read_json_file(row.experiment);
   } catch (const InputError& e) {
-    throw InputError(at + ".experiment: " + e.what());
+    throw e.within(r.where("experiment"));
   }
   if (!file_patch.empty()) row.patches.push_back(file_patch);
-  load_row_patches(r, at, row);
-  if (r.contains("gains")) {
-    row.gains = dir / string_at(r, "gains", at, "");
+  load_row_patches(r, row);
+  if (r.has("gains")) {
+    row.gains = dir / required_string(r, "gains");
     if (!fs::is_regular_file(*row.gains)) {
-      throw InputError(at + ".gains: " + row.gains->string() +
-                       ": no such file (made by syntune tune " +
-                       tuning_file_for(*row.gains).string() + ")");
+      throw InputError(r.where("gains"), row.gains->string() +
+                                             ": no such file (made by syntune tune " +
+                                             tuning_file_for(*row.gains).string() + ")");
     }
   }
-  if (r.contains("paper")) row.paper = load_row_paper(r["paper"], at);
+  row.paper = load_row_paper(r);
+  r.finish();
   return row;
 }
 
 // The file's "metrics": known metric names, rmse_e when absent.
-std::vector<std::string> load_metrics(const json& doc, const std::string& source) {
-  std::vector<std::string> metrics = strings_at(doc, "metrics", source);
-  if (metrics.empty()) metrics = {"rmse_e"};
-  for (const std::string& m : metrics) {
-    if (!known_metric(m))
-      throw InputError(source + ".metrics: unknown metric '" + excerpt(m) + "'");
+std::vector<std::string> load_metrics(JsonObject& root) {
+  std::vector<std::string> metrics = strings_at(root, "metrics");
+  for (std::size_t i = 0; i < metrics.size(); ++i) {
+    if (!known_metric(metrics[i])) {
+      throw InputError(root.where("metrics").index(i),
+                       "'" + excerpt(metrics[i]) + "' is not a metric", InputError::Form::equals);
+    }
   }
+  if (metrics.empty()) metrics = {"rmse_e"};
   return metrics;
 }
 
 // One entry of "plots"; a plot that names no rows shows all `row_count` of them.
-ReproductionPlotSpec load_plot(const json& p, const std::string& at, const RowLabels& labels,
-                               std::size_t row_count) {
-  only_keys(p, {"kind", "rows", "window", "title"}, at);
+ReproductionPlotSpec load_plot(JsonObject p, const RowLabels& labels, std::size_t row_count) {
   ReproductionPlotSpec plot;
-  plot.kind = string_at(p, "kind", at, "", true);
-  if (plot.kind != "tracking" && plot.kind != "control" && plot.kind != "mu") {
-    throw InputError(at + ".kind: tracking, control or mu");
-  }
-  plot.rows = labels.list(p, "rows", at);
+  plot.kind = required_choice(p, "kind", {"tracking", "control", "mu"});
+  plot.rows = labels.list(p, "rows");
   if (plot.rows.empty()) {
     for (std::size_t k = 0; k < row_count; ++k) plot.rows.push_back(k);
   }
-  if (p.contains("window")) {
-    const json& w = p["window"];
-    if (!w.is_array() || w.size() != 2 || !w[0].is_number() || !w[1].is_number() ||
-        !(w[0].get<double>() >= 0) || !(w[0].get<double>() < w[1].get<double>())) {
-      throw InputError(at + ".window: [t0, t1] with 0 <= t0 < t1");
+  if (const json* w = p.get("window")) {
+    if (!w->is_array() || w->size() != 2 || !(*w)[0].is_number() || !(*w)[1].is_number() ||
+        !((*w)[0].get<double>() >= 0) || !((*w)[0].get<double>() < (*w)[1].get<double>())) {
+      throw InputError(p.where("window"),
+                       excerpt(w->dump()) + ": expected [t0, t1] with 0 <= t0 < t1",
+                       InputError::Form::equals);
     }
-    plot.window = std::make_pair(w[0].get<double>(), w[1].get<double>());
+    plot.window = std::make_pair((*w)[0].get<double>(), (*w)[1].get<double>());
   }
-  plot.title = string_at(p, "title", at, plot.kind);
+  plot.title = p.string("title", plot.kind);
+  p.finish();
   return plot;
 }
 
 // The rows a check compares, by its kind (row/than, row/among, rows/than, among or rows).
-void load_check_rows(const json& c, const std::string& at, const RowLabels& labels,
-                     ReproductionCheckSpec& check) {
+void load_check_rows(JsonObject& c, const RowLabels& labels, ReproductionCheckSpec& check) {
   if (check.kind == "lower") {
-    check.rows = {labels.index_of(c.value("row", json()), at + ".row")};
-    check.than = {labels.index_of(c.value("than", json()), at + ".than")};
+    check.rows = {labels.index_at(c, "row")};
+    check.than = {labels.index_at(c, "than")};
   } else if (check.kind == "lowest") {
-    check.rows = {labels.index_of(c.value("row", json()), at + ".row")};
-    check.than = labels.list(c, "among", at);
-    if (check.than.empty()) throw InputError(at + ".among: required, row labels");
+    check.rows = {labels.index_at(c, "row")};
+    check.than = labels.list(c, "among");
+    if (check.than.empty()) throw InputError(c.where("among"), "required, row labels");
   } else if (check.kind == "growth_lower") {
-    check.rows = labels.list(c, "rows", at);
-    check.than = labels.list(c, "than", at);
+    check.rows = labels.list(c, "rows");
+    check.than = labels.list(c, "than");
     if (check.rows.size() != 2 || check.than.size() != 2) {
-      throw InputError(at + ": rows and than: [first, last] each");
+      throw InputError(c.where(), "rows and than: [first, last] each");
     }
   } else if (check.kind == "spread") {
-    check.rows = labels.list(c, "among", at);
-    if (check.rows.size() < 2) throw InputError(at + ".among: two or more row labels");
-  } else if (check.kind == "converges") {
-    check.rows = labels.list(c, "rows", at);
-    if (check.rows.empty()) throw InputError(at + ".rows: required, row labels");
-  } else {
-    throw InputError(at + ".kind: lower, lowest, growth_lower, spread or converges");
+    check.rows = labels.list(c, "among");
+    if (check.rows.size() < 2) throw InputError(c.where("among"), "two or more row labels");
+  } else {  // converges
+    check.rows = labels.list(c, "rows");
+    if (check.rows.empty()) throw InputError(c.where("rows"), "required, row labels");
   }
 }
 
 // One entry of "checks": its claim, kind, metric, gains, ratio and rows.
-ReproductionCheckSpec load_check(const json& c, const std::string& at, const RowLabels& labels) {
-  only_keys(c, {"claim", "kind", "metric", "row", "than", "rows", "among", "ratio", "gains"}, at);
+ReproductionCheckSpec load_check(JsonObject c, const RowLabels& labels) {
   ReproductionCheckSpec check;
-  check.claim = string_at(c, "claim", at, "", true);
-  const auto& claims = claim_texts();
-  if (std::none_of(claims.begin(), claims.end(),
-                   [&](const ClaimText& t) { return t.id == check.claim; })) {
-    throw InputError(at + ".claim: one of smoother, robust, it2_better, mu_matters, finite_time");
-  }
-  check.kind = string_at(c, "kind", at, "", true);
-  check.metric = string_at(c, "metric", at, "rmse_e");
-  if (!known_metric(check.metric)) {
-    throw InputError(at + ".metric: unknown metric '" + excerpt(check.metric) + "'");
-  }
-  check.gains = string_at(c, "gains", at, "both");
-  if (check.gains != "paper" && check.gains != "tuned" && check.gains != "both") {
-    throw InputError(at + ".gains: paper, tuned or both");
-  }
-  if (c.contains("ratio")) {
-    if (!c["ratio"].is_number() || !(c["ratio"].get<double>() > 1.0)) {
-      throw InputError(at + ".ratio: a number > 1");
+  std::vector<std::string> claims;
+  for (const ClaimText& t : claim_texts()) claims.push_back(t.id);
+  check.claim = required_choice(c, "claim", claims);
+  check.kind =
+      required_choice(c, "kind", {"lower", "lowest", "growth_lower", "spread", "converges"});
+  check.metric = c.choice("metric", "rmse_e", metric_names());
+  check.gains = c.choice("gains", "both", {"paper", "tuned", "both"});
+  if (const auto ratio = c.optional_number("ratio")) {
+    if (!(*ratio > 1.0)) {
+      throw InputError(c.where("ratio"),
+                       excerpt(c.raw()["ratio"].dump()) + ": expected a number > 1",
+                       InputError::Form::equals);
     }
-    check.ratio = c["ratio"].get<double>();
+    check.ratio = *ratio;
   }
-  load_check_rows(c, at, labels, check);
+  load_check_rows(c, labels, check);
+  for (const char* key : {"row", "than", "rows", "among"}) (void)c.get(key);  // by kind
+  c.finish();
   return check;
-}
-
-// The entries of the array doc[key] ("plots" or "checks"), each through `load_entry`.
-template <typename Entry, typename LoadEntry>
-std::vector<Entry> load_entries(const json& doc, const std::string& key, const std::string& source,
-                                LoadEntry load_entry) {
-  std::vector<Entry> out;
-  if (!doc.contains(key)) return out;
-  if (!doc[key].is_array()) throw InputError(source + "." + key + ": an array");
-  for (std::size_t i = 0; i < doc[key].size(); ++i) {
-    out.push_back(load_entry(doc[key][i], source + "." + key + "[" + std::to_string(i) + "]"));
-  }
-  return out;
 }
 
 }  // namespace
@@ -313,39 +313,39 @@ std::vector<fs::path> reproduction_files(const fs::path& folder) {
 
 ReproductionSpec load_reproduction(const json& doc, const std::string& source,
                                    const fs::path& dir) {
-  only_keys(doc,
-            {"syntune_reproduce", "name", "title", "paper", "description", "choices", "patch",
-             "rows", "metrics", "plots", "checks", "smoke"},
-            source);
-  if (!doc.contains("syntune_reproduce") || doc["syntune_reproduce"] != kReproduceFormat) {
-    throw InputError(source + ": syntune_reproduce: must be 1 (the format version)");
+  JsonObject root(doc, source, "");
+  const json& version = root.require("syntune_reproduce");
+  if (version != kReproduceFormat) {
+    throw InputError(root.where("syntune_reproduce"),
+                     excerpt(version.dump()) + ": this syntune reads reproduction format " +
+                         std::to_string(kReproduceFormat),
+                     InputError::Form::equals);
   }
-  ReproductionSpec spec = load_header(doc, source);
-  json file_patch = doc.value("patch", json::object());
-  if (!file_patch.is_object()) throw InputError(source + ".patch: must be an object");
-
-  if (!doc.contains("rows") || !doc["rows"].is_array() || doc["rows"].empty()) {
-    throw InputError(source + ".rows: required, a non-empty array");
+  ReproductionSpec spec = load_header(root);
+  const json* file_patch = root.get("patch");
+  if (file_patch && !file_patch->is_object()) {
+    throw InputError(root.where("patch"), "expected a merge patch (an object)");
   }
   std::map<std::string, std::size_t> index;
-  for (std::size_t i = 0; i < doc["rows"].size(); ++i) {
-    spec.rows.push_back(load_row(doc["rows"][i], i, source, dir, file_patch, index));
+  const std::vector<JsonObject> rows = entries_at(root, "rows", true);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    spec.rows.push_back(
+        load_row(rows[i], i, dir, file_patch ? *file_patch : json::object(), index));
   }
   const RowLabels labels(index);
-  spec.metrics = load_metrics(doc, source);
-  spec.plots = load_entries<ReproductionPlotSpec>(
-      doc, "plots", source, [&](const json& p, const std::string& at) {
-        return load_plot(p, at, labels, spec.rows.size());
-      });
-  spec.checks = load_entries<ReproductionCheckSpec>(
-      doc, "checks", source,
-      [&](const json& c, const std::string& at) { return load_check(c, at, labels); });
-  if (doc.contains("smoke")) {
-    only_keys(doc["smoke"], {"horizon"}, source + ".smoke");
-    const json h = doc["smoke"].value("horizon", json(1.0));
-    if (!h.is_number() || !(h.get<double>() > 0)) throw InputError(source + ".smoke.horizon: > 0");
-    spec.smoke_horizon = h.get<double>();
+  spec.metrics = load_metrics(root);
+  for (const JsonObject& p : entries_at(root, "plots", false)) {
+    spec.plots.push_back(load_plot(p, labels, spec.rows.size()));
   }
+  for (const JsonObject& c : entries_at(root, "checks", false)) {
+    spec.checks.push_back(load_check(c, labels));
+  }
+  if (auto smoke = root.object("smoke")) {
+    spec.smoke_horizon = smoke->number("horizon", 1.0);
+    require_in(spec.smoke_horizon, Range::positive(), smoke->where(), "horizon");
+    smoke->finish();
+  }
+  root.finish();
   return spec;
 }
 

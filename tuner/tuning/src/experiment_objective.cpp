@@ -13,7 +13,7 @@ using nlohmann::json;
 ExperimentObjective::ExperimentObjective(const TuningSpec& spec,
                                          const std::vector<ScenarioSpec>& scenarios)
     : spec_(spec) {
-  if (scenarios.empty()) throw InputError(spec.source + ": no scenario to evaluate");
+  if (scenarios.empty()) throw InputError(Location(spec.source, ""), "no scenario to evaluate");
   for (const ScenarioSpec& s : scenarios) {
     Built b{s,
             spec.load(spec.scenario_document(s), spec.source + ": scenario '" + s.name + "'"),

@@ -9,28 +9,31 @@ namespace syntune::tuner {
 using nlohmann::json;
 
 void validate_gains(const json& gains, const std::string& source) {
-  if (!gains.is_object()) throw InputError(source + ": a gains file is a JSON object");
+  if (!gains.is_object()) throw InputError(Location(source, ""), "a gains file is a JSON object");
   if (!gains.contains("syntune_gains")) {
-    throw InputError(source + ": not a gains file (no 'syntune_gains' key)");
+    throw InputError(Location(source, ""), "not a gains file (no 'syntune_gains' key)");
   }
   const json& v = gains["syntune_gains"];
   if (!v.is_number_integer() || v.get<long long>() != kGainsFormat) {
-    throw InputError(source + ": syntune_gains = " + excerpt(v.dump()) +
-                     ": this syntune reads gains format " + std::to_string(kGainsFormat));
+    throw InputError(
+        Location(source, "syntune_gains"),
+        excerpt(v.dump()) + ": this syntune reads gains format " + std::to_string(kGainsFormat),
+        InputError::Form::equals);
   }
   for (const char* key : {"plant_type", "controller_type"}) {
     if (!gains.contains(key) || !gains[key].is_string())
-      throw InputError(source + ": " + key + ": expected a string");
+      throw InputError(Location(source, key), "expected a string");
   }
   if (!gains.contains("channels") || !gains["channels"].is_number_integer()) {
-    throw InputError(source + ": channels: expected an integer");
+    throw InputError(Location(source, "channels"), "expected an integer");
   }
   if (!gains.contains("controller") || !gains["controller"].is_object()) {
-    throw InputError(source + ": controller: expected the controller section (an object)");
+    throw InputError(Location(source, "controller"), "expected the controller section (an object)");
   }
   if (!gains["controller"].contains("type") ||
       gains["controller"]["type"] != gains["controller_type"]) {
-    throw InputError(source + ": controller.type differs from controller_type");
+    throw InputError(Location(source, "controller.type"), "differs from controller_type",
+                     InputError::Form::phrase);
   }
 }
 
@@ -41,18 +44,22 @@ json apply_gains(const json& experiment, const std::string& experiment_source, c
   const std::string plant_type = base.resolved["plant"]["type"].get<std::string>();
   const std::string controller_type = base.resolved["controller"]["type"].get<std::string>();
   if (gains["plant_type"] != plant_type) {
-    throw InputError(gains_source + ": plant_type = '" + gains["plant_type"].get<std::string>() +
-                     "', but " + experiment_source + " simulates plant '" + plant_type + "'");
+    throw InputError(Location(gains_source, "plant_type"),
+                     "'" + gains["plant_type"].get<std::string>() + "', but " + experiment_source +
+                         " simulates plant '" + plant_type + "'",
+                     InputError::Form::equals);
   }
   if (gains["controller_type"] != controller_type) {
-    throw InputError(gains_source + ": controller_type = '" +
-                     gains["controller_type"].get<std::string>() + "', but " + experiment_source +
-                     " uses controller '" + controller_type + "'");
+    throw InputError(Location(gains_source, "controller_type"),
+                     "'" + gains["controller_type"].get<std::string>() + "', but " +
+                         experiment_source + " uses controller '" + controller_type + "'",
+                     InputError::Form::equals);
   }
   if (gains["channels"].get<long long>() != base.plant->channel_count()) {
-    throw InputError(gains_source + ": channels = " + gains["channels"].dump() + ", but " +
-                     experiment_source + "'s plant has " +
-                     std::to_string(base.plant->channel_count()));
+    throw InputError(Location(gains_source, "channels"),
+                     gains["channels"].dump() + ", but " + experiment_source + "'s plant has " +
+                         std::to_string(base.plant->channel_count()),
+                     InputError::Form::equals);
   }
   json out = experiment;
   out["controller"] = gains["controller"];

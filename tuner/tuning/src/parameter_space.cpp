@@ -43,27 +43,33 @@ bool numeric_array(const json& v) {
 ParameterSpace::ParameterSpace(std::vector<TunedParameter> parameters, json& resolved, int channels,
                                const std::string& where)
     : parameters_(std::move(parameters)) {
-  if (parameters_.empty()) throw InputError(where + ".parameters: no parameter to tune");
+  const Location list(where, "parameters");
+  if (parameters_.empty()) throw InputError(list, "no parameter to tune");
   for (std::size_t i = 0; i < parameters_.size(); ++i) {
     TunedParameter& p = parameters_[i];
-    const std::string at = where + ".parameters[" + std::to_string(i) + "]";
+    const Location at = list.index(i);
+    const Location at_path = at.key("path");
+    const std::string quoted = "'" + p.path + "'";
     DocumentPath path;
     try {
       path = DocumentPath::parse(p.path);
     } catch (const std::invalid_argument& e) {
-      throw InputError(at + ".path = '" + p.path + "': " + e.what());
+      throw InputError(at_path, quoted + ": " + e.what(), InputError::Form::equals);
     }
     const auto& first = path.segments().front();
     if (!std::holds_alternative<std::string>(first) ||
         std::get<std::string>(first) != "controller" || path.segments().size() < 2) {
-      throw InputError(at + ".path = '" + p.path +
-                       "': only controller values can be tuned (paths start with 'controller.')" +
-                       nearest_hint(p.path, resolved));
+      throw InputError(at_path,
+                       quoted +
+                           ": only controller values can be tuned (paths start with "
+                           "'controller.')" +
+                           nearest_hint(p.path, resolved),
+                       InputError::Form::equals);
     }
     for (std::size_t k = 0; k < i; ++k) {
       if (parameters_[k].path == p.path) {
-        throw InputError(at + ".path = '" + p.path + "' is already parameters[" +
-                         std::to_string(k) + "]");
+        throw InputError(at_path, quoted + " is already parameters[" + std::to_string(k) + "]",
+                         InputError::Form::equals);
       }
     }
     // a per-channel gain held as one number: expand to one entry per channel
@@ -71,39 +77,46 @@ ParameterSpace::ParameterSpace(std::vector<TunedParameter> parameters, json& res
       json* base = path.without_trailing_index().find(resolved);
       if (base && base->is_number()) {
         if (path.trailing_index() >= static_cast<std::size_t>(channels)) {
-          throw InputError(at + ".path = '" + p.path + "': index " +
-                           std::to_string(path.trailing_index()) + " is beyond the " +
-                           std::to_string(channels) + " channel(s)");
+          throw InputError(at_path,
+                           quoted + ": index " + std::to_string(path.trailing_index()) +
+                               " is beyond the " + std::to_string(channels) + " channel(s)",
+                           InputError::Form::equals);
         }
         *base = json(std::vector<double>(static_cast<std::size_t>(channels), base->get<double>()));
       }
     }
     const json* node = path.find(resolved);
     if (!node || !(node->is_number() || numeric_array(*node))) {
-      throw InputError(at + ".path = '" + p.path +
-                       "': no number at this path of the resolved experiment (see `syntune "
-                       "resolve`)" +
-                       nearest_hint(p.path, resolved));
+      throw InputError(at_path,
+                       quoted +
+                           ": no number at this path of the resolved experiment (see `syntune "
+                           "resolve`)" +
+                           nearest_hint(p.path, resolved),
+                       InputError::Form::equals);
     }
     if (!std::isfinite(p.min) || !std::isfinite(p.max)) {
-      throw InputError(at + ": min and max must be finite numbers");
+      throw InputError(at, "min and max must be finite numbers");
     }
     if (!(p.min < p.max)) {
-      throw InputError(at + ": min = " + format(p.min) + " must be below max = " + format(p.max));
+      throw InputError(at.key("min"), format(p.min) + " must be below max = " + format(p.max),
+                       InputError::Form::equals);
     }
     if (p.scale == ParameterScale::log && !(p.min > 0.0)) {
-      throw InputError(at + ".scale = 'log' needs min > 0 (min = " + format(p.min) + ")");
+      throw InputError(at.key("scale"), "'log' needs min > 0 (min = " + format(p.min) + ")",
+                       InputError::Form::equals);
     }
     if (!std::isfinite(p.start)) {
       p.start = node->is_number() ? node->get<double>() : (*node)[0].get<double>();
       if (p.start < p.min || p.start > p.max) {
-        throw InputError(at + ": the experiment's value " + format(p.start) + " of " + p.path +
-                         " lies outside [" + format(p.min) + ", " + format(p.max) +
-                         "]; give 'start' or widen the range");
+        throw InputError(at, "the experiment's value " + format(p.start) + " of " + p.path +
+                                 " lies outside [" + format(p.min) + ", " + format(p.max) +
+                                 "]; give 'start' or widen the range");
       }
     } else if (p.start < p.min || p.start > p.max) {
-      throw InputError(at + ".start = " + format(p.start) + " lies outside [" + format(p.min) +
-                       ", " + format(p.max) + "]");
+      throw InputError(
+          at.key("start"),
+          format(p.start) + " lies outside [" + format(p.min) + ", " + format(p.max) + "]",
+          InputError::Form::equals);
     }
     paths_.push_back(path);
     box_.lower.push_back(to_internal(i, p.min));
@@ -223,8 +236,8 @@ void add_mu(std::vector<TunedParameter>& out, const json& mu, const std::string&
 
 }  // namespace
 
-std::vector<TunedParameter> default_parameters(const json& resolved, const std::string& where) {
-  if (!resolved.contains("controller")) throw InputError(where + ": no controller section");
+std::vector<TunedParameter> default_parameters(const json& resolved, const Location& where) {
+  if (!resolved.contains("controller")) throw InputError(where, "no controller section");
   const json& c = resolved["controller"];
   const std::string type = c.value("type", "fintsc");
   const std::string prefix = "controller";
@@ -262,8 +275,8 @@ std::vector<TunedParameter> default_parameters(const json& resolved, const std::
     add_log_around(out, c, prefix, "T", 10.0);
   }
   if (out.empty()) {
-    throw InputError(where + ".parameters = 'default': controller type '" + type +
-                     "' has no default space; list the parameters");
+    throw InputError(where, "'default': controller type '" + type +
+                                "' has no default space; list the parameters");
   }
   return out;
 }

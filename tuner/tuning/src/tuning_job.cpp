@@ -180,7 +180,7 @@ SearchStages run_searches(const TuningSpec& spec, const Objective& objective,
       out.stages.push_back(stage_summary(r, "single"));
       out.best_z = r.best_z;
       out.best_cost = r.best_cost;
-      out.interrupted = stopped_from_outside(r.stop_reason);
+      out.interrupted = r.stop_reason.from_outside();
       out.algorithm_of[0] = r.algorithm;
       return out;
     }
@@ -200,7 +200,7 @@ SearchStages run_searches(const TuningSpec& spec, const Objective& objective,
     out.best_cost = r.best_cost;
     out.interrupted = r.interrupted;
   } catch (const std::invalid_argument& e) {
-    throw InputError(spec.source + ": optimiser: " + e.what());
+    throw InputError(Location(spec.source, "optimiser"), e.what());
   }
   return out;
 }

@@ -25,23 +25,23 @@ std::vector<ScenarioSpec> load_scenarios(JsonObject& root, const std::string& ke
     if (!default_nominal) return {};
     return {ScenarioSpec{"nominal", 1.0, json::object()}};
   }
-  if (!list->is_array()) throw InputError(root.where(key) + ": expected an array of scenarios");
+  if (!list->is_array()) throw InputError(root.where(key), "expected an array of scenarios");
   if (list->empty() && default_nominal) {
-    throw InputError(root.where(key) + ": expected at least one scenario");
+    throw InputError(root.where(key), "expected at least one scenario");
   }
   std::vector<ScenarioSpec> out;
   for (std::size_t i = 0; i < list->size(); ++i) {
-    const std::string at = root.where(key) + "[" + std::to_string(i) + "]";
+    const Location at = root.where(key).index(i);
     const json& e = (*list)[i];
-    if (!e.is_object()) throw InputError(at + ": expected an object");
+    if (!e.is_object()) throw InputError(at, "expected an object");
     ScenarioSpec s;
     s.name = key + std::to_string(i + 1);
     for (auto it = e.begin(); it != e.end(); ++it) {
       if (it.key() == "name") {
-        if (!it->is_string()) throw InputError(at + ".name: expected a string");
+        if (!it->is_string()) throw InputError(at.key("name"), "expected a string");
         s.name = it->get<std::string>();
       } else if (it.key() == "weight") {
-        if (!it->is_number()) throw InputError(at + ".weight: expected a number");
+        if (!it->is_number()) throw InputError(at.key("weight"), "expected a number");
         s.weight = it->get<double>();
         require_in(s.weight, Range::positive(), at, "weight");
       } else {
@@ -49,7 +49,10 @@ std::vector<ScenarioSpec> load_scenarios(JsonObject& root, const std::string& ke
       }
     }
     for (const ScenarioSpec& other : out) {
-      if (other.name == s.name) throw InputError(at + ".name = '" + s.name + "' is used twice");
+      if (other.name == s.name) {
+        throw InputError(at.key("name"), "'" + s.name + "' is used twice",
+                         InputError::Form::equals);
+      }
     }
     out.push_back(std::move(s));
   }
@@ -83,8 +86,8 @@ CostSpec load_cost(JsonObject c, int channels) {
           JsonObject((*ch)[j], c.source(), c.child_path("channels[" + std::to_string(j) + "]"))));
     }
   } else {
-    throw InputError(c.where("channels") + ": expected an object (every channel) or an array of " +
-                     std::to_string(channels) + " objects");
+    throw InputError(c.where("channels"), "expected an object (every channel) or an array of " +
+                                              std::to_string(channels) + " objects");
   }
   cost.effort = c.number("effort", 0.0);
   cost.total_variation = c.number("total_variation", 0.0);
@@ -109,7 +112,7 @@ CostSpec load_cost(JsonObject c, int channels) {
   bool any = cost.effort > 0 || cost.total_variation > 0 || cost.max_u_weight > 0;
   for (const auto& w : cost.channels)
     any |= w.rmse_e > 0 || w.rmse_de > 0 || w.nmse_percent > 0 || w.iae > 0 || w.itae > 0;
-  if (!any) throw InputError(c.where() + ": every cost weight is 0; nothing to minimise");
+  if (!any) throw InputError(c.where(), "every cost weight is 0; nothing to minimise");
   return cost;
 }
 
@@ -120,11 +123,11 @@ OptimiserSpec load_optimiser(JsonObject o) {
   s.algorithm = o.string("algorithm", s.algorithm);
   if (const json* g = o.get("global")) {
     if (!g->is_array() || g->empty()) {
-      throw InputError(o.where("global") + ": expected a non-empty array of algorithm names");
+      throw InputError(o.where("global"), "expected a non-empty array of algorithm names");
     }
     po.global_algorithms.clear();
     for (const json& a : *g) {
-      if (!a.is_string()) throw InputError(o.where("global") + ": expected algorithm names");
+      if (!a.is_string()) throw InputError(o.where("global"), "expected algorithm names");
       po.global_algorithms.push_back(a.get<std::string>());
     }
   }
@@ -148,7 +151,8 @@ OptimiserSpec load_optimiser(JsonObject o) {
     if (std::find(names.begin(), names.end(), name) != names.end()) return;
     std::string list;
     for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
-    throw InputError(o.where(key) + " = '" + excerpt(name) + "' is not one of " + list);
+    throw InputError(o.where(key), "'" + excerpt(name) + "' is not one of " + list,
+                     InputError::Form::equals);
   };
   check(s.algorithm, "algorithm");
   if (o.has("global"))
@@ -160,23 +164,25 @@ std::vector<TunedParameter> load_parameter_list(JsonObject& root) {
   const json& list = root.require("parameters");
   if (list.is_string()) {
     if (list.get<std::string>() != "default") {
-      throw InputError(root.where("parameters") + " = '" + excerpt(list.get<std::string>()) +
-                       "': expected a list of parameters or \"default\"");
+      throw InputError(root.where("parameters"),
+                       "'" + excerpt(list.get<std::string>()) +
+                           "': expected a list of parameters or \"default\"",
+                       InputError::Form::equals);
     }
     return {};  // filled by the caller from the resolved document
   }
   if (!list.is_array() || list.empty()) {
-    throw InputError(root.where("parameters") +
-                     ": expected a non-empty array of {path, min, max} or \"default\"");
+    throw InputError(root.where("parameters"),
+                     "expected a non-empty array of {path, min, max} or \"default\"");
   }
   std::vector<TunedParameter> out;
   for (std::size_t i = 0; i < list.size(); ++i) {
     JsonObject p(list[i], root.source(), root.child_path("parameters[" + std::to_string(i) + "]"));
     TunedParameter t;
     t.path = p.string("path", "");
-    if (t.path.empty()) throw InputError(p.where("path") + ": missing (e.g. \"controller.c1\")");
+    if (t.path.empty()) throw InputError(p.where("path"), "missing (e.g. \"controller.c1\")");
     const auto lo = p.optional_number("min"), hi = p.optional_number("max");
-    if (!lo || !hi) throw InputError(p.where() + ": give min and max");
+    if (!lo || !hi) throw InputError(p.where(), "give min and max");
     t.min = *lo;
     t.max = *hi;
     t.scale = p.choice("scale", "linear", {"linear", "log"}) == "log" ? ParameterScale::log
@@ -199,39 +205,49 @@ Experiment load_base_experiment(JsonObject& root, const std::filesystem::path& d
     try {
       spec.base = read_json_file(p);
     } catch (const InputError& e) {
-      throw InputError(root.where("experiment") + ": " + e.what());
+      throw e.within(root.where("experiment"));
     }
     spec.base_source = p.filename().string();
   } else if (ex.is_object()) {
     spec.base = ex;
     spec.base_source = source + ": experiment";
   } else {
-    throw InputError(root.where("experiment") +
-                     ": expected a path (string) or an inline experiment (object)");
+    throw InputError(root.where("experiment"),
+                     "expected a path (string) or an inline experiment (object)");
   }
   if (const json* patch = root.get("experiment_patch")) {
-    if (!patch->is_object())
-      throw InputError(root.where("experiment_patch") + ": expected an object");
+    if (!patch->is_object()) throw InputError(root.where("experiment_patch"), "expected an object");
     spec.base.merge_patch(*patch);
   }
   return [&] {
     try {
       return spec.load(spec.base, spec.base_source);
     } catch (const InputError& e) {
-      throw InputError(std::string(e.what()) + " (the base experiment of " + source + ")");
+      throw e.noted(" (the base experiment of " + source + ")");
     }
   }();
 }
 
-// Each scenario is loaded once here, so that a bad patch is an input error now.
+// Each scenario is loaded once here, so that a bad patch is an input error now, named at
+// its entry: the patch's keys are the scenario section's, so an error at scenario.KEY of
+// the patched experiment is at LIST[i].KEY of the tuning file.
 void check_scenarios(const TuningSpec& spec) {
   const std::string& source = spec.source;
-  for (const auto* list : {&spec.scenarios, &spec.holdout}) {
-    for (const ScenarioSpec& s : *list) {
+  for (const auto& [list, name] :
+       {std::pair{&spec.scenarios, "scenarios"}, std::pair{&spec.holdout, "holdout"}}) {
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      const ScenarioSpec& s = (*list)[i];
+      const std::string patched = source + ": scenario '" + s.name + "'";
       try {
-        (void)spec.load(spec.scenario_document(s), source + ": scenario '" + s.name + "'");
+        (void)spec.load(spec.scenario_document(s), patched);
       } catch (const InputError& e) {
-        throw InputError(std::string(e.what()) + " (a scenario patch of " + source + ")");
+        const Location entry = Location(source, name).index(i);
+        const std::string& path = e.where().path;
+        const std::string section = "scenario";
+        if (e.where().source == patched && path.rfind(section + ".", 0) == 0) {
+          throw e.relocated(entry.key(path.substr(section.size() + 1)));
+        }
+        throw e.within(entry).noted(" (a scenario patch of " + source + ")");
       }
     }
   }
@@ -249,23 +265,29 @@ void load_space(JsonObject& root, const Experiment& base, TuningSpec& spec) {
   // a bound the loader would refuse is an input error now, not a failed search later
   const std::vector<double> start = spec.space.start_values();
   const std::vector<int> orders = base.plant->shape().channel_orders;
-  const auto check = [&](const std::vector<double>& values, const std::string& what) {
+  struct Probe {
+    std::string path;    ///< where in the tuning file the values come from
+    std::string detail;  ///< which values
+    InputError::Form form = InputError::Form::colon;
+  };
+  const auto check = [&](const std::vector<double>& values, const Probe& what) {
     json doc = spec.experiment_with(values);
     try {
       JsonObject c(doc["controller"], source, "controller");
       (void)load_controller(c, orders);
     } catch (const InputError& e) {
-      throw InputError(source + ": " + what + ": the loader refuses it: " + e.what());
+      throw InputError(Location(source, what.path),
+                       what.detail + ": the loader refuses it: " + e.what(), what.form);
     }
   };
-  check(start, "the start values");
+  check(start, {"parameters", "the start values"});
   if (defaults) {
     // a default range is clipped to what the loader accepts with the others at their start
     // (e.g. alpha1 for n >= 3, whose alpha chain must stay in (1, 2)): bisection between
     // the start and the refused bound
     const auto accepted = [&](const std::vector<double>& v) {
       try {
-        check(v, "");
+        check(v, {});
         return true;
       } catch (const InputError&) {
         return false;
@@ -293,8 +315,9 @@ void load_space(JsonObject& root, const Experiment& base, TuningSpec& spec) {
       std::vector<double> v = start;
       const TunedParameter& p = spec.space.parameters()[i];
       v[i] = upper ? p.max : p.min;
-      check(v, "parameters[" + std::to_string(i) + "]." + (upper ? "max" : "min") + " = " +
-                   std::to_string(v[i]) + " (" + p.path + ", others at their start)");
+      check(v, {"parameters[" + std::to_string(i) + "]." + (upper ? "max" : "min"),
+                std::to_string(v[i]) + " (" + p.path + ", others at their start)",
+                InputError::Form::equals});
     }
   }
 }
@@ -303,8 +326,7 @@ void load_space(JsonObject& root, const Experiment& base, TuningSpec& spec) {
 void load_warm_start(JsonObject& root, const std::filesystem::path& directory, TuningSpec& spec) {
   const std::string& source = spec.source;
   if (const json* w = root.get("warm_start")) {
-    if (!w->is_string())
-      throw InputError(root.where("warm_start") + ": expected a gains file path");
+    if (!w->is_string()) throw InputError(root.where("warm_start"), "expected a gains file path");
     const std::filesystem::path p = directory / w->get<std::string>();
     // errors about the gains file name it; the prefix says which key of this file led there
     json expanded;
@@ -315,7 +337,7 @@ void load_warm_start(JsonObject& root, const std::filesystem::path& directory, T
       expanded = spec.load(applied, p.filename().string()).resolved;
       ParameterSpace probe(spec.space.parameters(), expanded, spec.channels, source);
     } catch (const InputError& e) {
-      throw InputError(root.where("warm_start") + ": " + e.what());
+      throw e.within(root.where("warm_start"));
     }
     std::vector<double> values;
     for (std::size_t i = 0; i < spec.space.size(); ++i) {
@@ -323,9 +345,10 @@ void load_warm_start(JsonObject& root, const std::filesystem::path& directory, T
       const json* node = DocumentPath::parse(tp.path).find(expanded);
       const double v = node->is_number() ? node->get<double>() : (*node)[0].get<double>();
       if (v < tp.min || v > tp.max) {
-        throw InputError(root.where("warm_start") + ": " + tp.path + " = " + std::to_string(v) +
-                         " in " + p.filename().string() + " lies outside [" +
-                         std::to_string(tp.min) + ", " + std::to_string(tp.max) + "]");
+        throw InputError(root.where("warm_start"), tp.path + " = " + std::to_string(v) + " in " +
+                                                       p.filename().string() + " lies outside [" +
+                                                       std::to_string(tp.min) + ", " +
+                                                       std::to_string(tp.max) + "]");
       }
       values.push_back(v);
     }

@@ -48,7 +48,7 @@ void stage_table(std::ostream& rep, const std::vector<StageSummary>& stages) {
         << s.algorithm << std::right << std::setw(13)
         << (std::isfinite(s.best_cost) ? short_number(s.best_cost) : std::string("-"))
         << std::setw(7) << s.evaluations << std::setw(7) << s.simulations << std::setw(8)
-        << s.status_counts.pruned << "  " << s.stop_reason << "\n";
+        << s.status_counts.pruned << "  " << s.stop_reason.text() << "\n";
   }
 }
 
@@ -180,7 +180,7 @@ json stages_json(const std::vector<StageSummary>& stages) {
               {"best_cost", finite_or_null(s.best_cost)},
               {"evaluations", s.evaluations},
               {"simulations", s.simulations},
-              {"stop_reason", s.stop_reason},
+              {"stop_reason", s.stop_reason.text()},
               {"status_counts",
                {{"ok", s.status_counts.ok},
                 {"diverged", s.status_counts.diverged},

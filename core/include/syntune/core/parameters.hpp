@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "syntune/core/errors.hpp"
+
 namespace syntune {
 
 struct Parameter {
@@ -26,7 +28,7 @@ class ParameterTable {
   /// @throws InputError if the name is unknown.
   double get(const std::string& name) const;
   /// @throws InputError naming `context` if the name is unknown or the value out of range.
-  void set(const std::string& name, double value, const std::string& context);
+  void set(const std::string& name, double value, const Location& context);
   const std::vector<Parameter>& entries() const { return parameters_; }
   std::string names() const;  ///< comma-separated, for error messages
 

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "syntune/core/controllers/controller.hpp"
+#include "syntune/core/errors.hpp"
 #include "syntune/core/integrators/dormand_prince.hpp"
 #include "syntune/core/metrics.hpp"
 #include "syntune/core/plant.hpp"
@@ -61,7 +62,7 @@ struct Scenario {
   std::uint64_t seed = 1;
 
   /// @throws InputError if the sizes do not fit the plant or a value is out of range.
-  void validate(const class Plant& plant, const std::string& context) const;
+  void validate(const class Plant& plant, const Location& context) const;
   /// The samples of a run, N = ceil(horizon/Ts) and at least 1; a horizon within 1e-9
   /// samples of a whole number counts that number (20 s at 1 ms is 20 000 samples, though
   /// 20/0.001 is 19999.999999999996 in doubles).

@@ -5,6 +5,8 @@
 #include <string>
 #include <string_view>
 
+#include "syntune/core/errors.hpp"
+
 namespace syntune {
 
 struct Range {
@@ -28,6 +30,6 @@ struct Range {
 };
 
 /// @throws InputError "<context>.<key> = <value> is outside the allowed range <range>".
-void require_in(double value, const Range& range, const std::string& context, std::string_view key);
+void require_in(double value, const Range& range, const Location& context, std::string_view key);
 
 }  // namespace syntune

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "syntune/core/errors.hpp"
 #include "syntune/core/plant.hpp"
 
 namespace syntune {
@@ -38,7 +39,7 @@ class ExpressionPlant final : public Plant {
   /// @throws InputError (prefixed by `context`, e.g. "file.json: plant") for a malformed
   /// expression, an unknown symbol, or inconsistent channels.
   ExpressionPlant(std::string name, std::vector<ExpressionChannel> channels,
-                  const ParameterTable& parameters, const std::string& context);
+                  const ParameterTable& parameters, const Location& context);
   ~ExpressionPlant() override;
 
   std::string_view type_name() const override { return "expression"; }
@@ -58,7 +59,7 @@ class ExpressionPlant final : public Plant {
   void evaluate(double t, const StateVector& x, NormalForm& nf) const;
 
   std::string name_;
-  std::string context_;
+  Location context_;
   std::vector<ExpressionChannel> channels_;
   std::vector<int> offset_;  ///< first state of each channel
   std::uint64_t id_;         ///< key of the per-thread compiled copies

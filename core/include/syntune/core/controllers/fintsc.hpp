@@ -22,6 +22,7 @@
 
 #include "syntune/core/controllers/channel_law.hpp"
 #include "syntune/core/controllers/mu_schedule.hpp"
+#include "syntune/core/errors.hpp"
 
 namespace syntune {
 
@@ -35,7 +36,7 @@ struct FintscGains {
 
   double alpha2() const { return alpha1 / (2.0 - alpha1); }
   /// @throws InputError naming `context` and the key when a gain is out of range.
-  void validate(const std::string& context) const;
+  void validate(const Location& context) const;
 };
 
 class Fintsc final : public ChannelLaw {

@@ -33,6 +33,7 @@
 
 #include "syntune/core/controllers/channel_law.hpp"
 #include "syntune/core/controllers/mu_schedule.hpp"
+#include "syntune/core/errors.hpp"
 
 namespace syntune {
 
@@ -57,8 +58,8 @@ struct FintscNGains {
 
   int order() const { return static_cast<int>(c.size()); }
   /// α1..αn. @throws InputError naming `context`.alpha1 if the chain leaves (1, 2).
-  std::vector<double> alphas(const std::string& context) const;
-  void validate(const std::string& context) const;
+  std::vector<double> alphas(const Location& context) const;
+  void validate(const Location& context) const;
 };
 
 DesignPolynomials design_polynomials(const FintscNGains& gains);

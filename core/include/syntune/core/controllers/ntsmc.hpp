@@ -18,6 +18,7 @@
 //
 // Logged signals: s.
 #include "syntune/core/controllers/channel_law.hpp"
+#include "syntune/core/errors.hpp"
 
 namespace syntune {
 
@@ -39,7 +40,7 @@ struct NtsmcGains {
   double p3_over_q3 = 1.10;  ///< third order only, in (1, 2)
   double epsilon = 1e-3;     ///< third order: floor of (r3/β3)|ë|^(r3−1), > 0
 
-  void validate(const std::string& context) const;
+  void validate(const Location& context) const;
 };
 
 class Ntsmc final : public ChannelLaw {

@@ -13,13 +13,14 @@
 #include <vector>
 
 #include "syntune/core/controllers/channel_law.hpp"
+#include "syntune/core/errors.hpp"
 
 namespace syntune {
 
 struct SynergeticGains {
   double lambda = 5.0;  ///< 1/s, > 0
   double T = 0.05;      ///< s, > 0
-  void validate(const std::string& context) const;
+  void validate(const Location& context) const;
 };
 
 class Synergetic final : public ChannelLaw {

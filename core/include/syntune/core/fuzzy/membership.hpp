@@ -27,6 +27,8 @@
 #include <array>
 #include <string>
 
+#include "syntune/core/errors.hpp"
+
 namespace syntune {
 
 enum class MembershipShape { gaussian, triangular, trapezoidal };
@@ -67,16 +69,16 @@ class IntervalMembership {
   /// @throws InputError naming `context` for invalid parameters.
   static IntervalMembership gaussian_uncertain_sigma(double mean, double sigma_lo, double sigma_hi,
                                                      double height = 1.0,
-                                                     const std::string& context = "mf");
+                                                     const Location& context = "mf");
   static IntervalMembership gaussian_uncertain_mean(double mean_lo, double mean_hi, double sigma,
                                                     double height = 1.0,
-                                                    const std::string& context = "mf");
+                                                    const Location& context = "mf");
   static IntervalMembership triangular(double a, double b, double c, double lower_scale,
                                        double lag_left, double lag_right, double height = 1.0,
-                                       const std::string& context = "mf");
+                                       const Location& context = "mf");
   static IntervalMembership trapezoidal(double a, double b, double c, double d, double lower_scale,
                                         double lag_left, double lag_right, double height = 1.0,
-                                        const std::string& context = "mf");
+                                        const Location& context = "mf");
 
   MembershipInterval operator()(double x) const;
   Type1Membership principal() const;

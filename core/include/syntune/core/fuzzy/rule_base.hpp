@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "syntune/core/errors.hpp"
 #include "syntune/core/fuzzy/membership.hpp"
 
 namespace syntune {
@@ -50,7 +51,7 @@ struct FuzzyRuleBase {
 
   int rule_count() const;
   /// @throws InputError naming `context` if sizes disagree or an index is out of range.
-  void validate(const std::string& context) const;
+  void validate(const Location& context) const;
 
   /// Table 1 with the consequents of eq. (21) scaled by γ; fallback = the M centre, γ/2.
   static FuzzyRuleBase paper_default(double gamma);

@@ -21,6 +21,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "syntune/core/errors.hpp"
+
 namespace syntune {
 
 class JsonObject {
@@ -68,8 +70,8 @@ class JsonObject {
   const std::string& source() const { return source_; }
   const nlohmann::json& raw() const { return value_; }
   const std::string& path() const { return path_; }
-  /// "file: path.key"
-  std::string where(const std::string& key = "") const;
+  /// The file and the path of `key` (of this object when empty), for errors.
+  Location where(const std::string& key = "") const;
   std::string child_path(const std::string& key) const;
 
  private:
@@ -81,6 +83,9 @@ class JsonObject {
   std::set<std::string> known_;
   nlohmann::json* resolved_ = nullptr;
 };
+
+/// "FILE: PATH: missing required key 'KEY'", located at the key.
+InputError missing_key_error(const Location& object, const std::string& key);
 
 /// Documents nested deeper than this are refused while parsing.
 constexpr int kMaxJsonDepth = 64;

@@ -53,6 +53,7 @@
 #include <vector>
 
 #include "syntune/optimisers/evaluation_backend.hpp"
+#include "syntune/optimisers/stop_reason.hpp"
 #include "syntune/optimisers/objective.hpp"
 
 namespace syntune::tuner {
@@ -102,9 +103,10 @@ struct SearchOutcome {
   std::int64_t evaluations = 0;  ///< objective calls (evaluate or residuals)
   std::int64_t simulations = 0;  ///< what the budget counts
   StatusCounts status_counts;
-  /// "budget", "deadline", "interrupted", "xtol reached", "ftol reached", "roundoff
-  /// limited", "NLopt failure: …", "error: …", or the polish's own (see there).
-  std::string stop_reason;
+  /// Why it stopped (stop_reason.hpp): its text is "budget", "deadline", "interrupted",
+  /// "xtol reached", "ftol reached", "roundoff limited", "NLopt failure: …", "error: …",
+  /// or the polish's own (see there).
+  StopReason stop_reason;
   std::vector<HistoryPoint> history;
 
   /// Counts one evaluation (evaluations, simulations, status).

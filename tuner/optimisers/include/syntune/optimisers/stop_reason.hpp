@@ -1,19 +1,39 @@
 #pragma once
-// Why a search stopped on its own account, before its algorithm said so: the budget, the
-// deadline, the stop flag (interrupted) or an exception in the objective or an observer.
-// A search's stop_reason (nlopt_search.hpp) is to_string() of it, or else the algorithm's
-// own reason ("xtol reached", "converged", …).
+// Why a search stopped, as a value (Ceres' TerminationType is the model): a kind, which
+// code tests, and the text a report prints, made from the kind at the edge.
+//
+//   kind          text()                      who decided
+//   budget        "budget"                    the search: its evaluation budget is spent
+//   deadline      "deadline"                  the search: the job's time limit passed
+//   interrupted   "interrupted"               the search: the stop flag (Ctrl-C) was set
+//   error         "error: <what>"             the search: the objective or an observer threw
+//   converged     "xtol reached", "converged" the algorithm: its own tolerance
+//   limit         "iteration limit", …        the algorithm: its own iteration limit
+//   failed        "NLopt failure: …", "start failed", "Ceres failure: …"
+//   skipped       "nothing left to continue with"  the portfolio did not run it
 #include <string>
 
 namespace syntune::tuner {
 
+/// A search's own reason to stop before its algorithm says so (while it runs).
 enum class OwnStop { none, budget, deadline, interrupted, error };
 
-/// "budget", "deadline", "interrupted", "error: <error>"; empty for none.
-std::string to_string(OwnStop stop, const std::string& error = "");
+struct StopReason {
+  enum class Kind { none, budget, deadline, interrupted, error, converged, limit, failed, skipped };
 
-/// Whether a stop reason says the search was cut short from outside (the stop flag or the
-/// deadline), so that its result is the best so far rather than where it would end.
-bool stopped_from_outside(const std::string& stop_reason);
+  Kind kind = Kind::none;
+  std::string detail;  ///< the error, or the algorithm's words for converged/limit/failed/skipped
+
+  static StopReason own(OwnStop stop, const std::string& error = "");
+  static StopReason of(Kind kind, std::string detail = "") { return {kind, std::move(detail)}; }
+
+  /// The words of the table above (empty for none).
+  std::string text() const;
+  /// Cut short from outside (the stop flag or the deadline): the result is the best so far
+  /// rather than where the search would end.
+  bool from_outside() const { return kind == Kind::interrupted || kind == Kind::deadline; }
+
+  friend bool operator==(const StopReason&, const StopReason&) = default;
+};
 
 }  // namespace syntune::tuner

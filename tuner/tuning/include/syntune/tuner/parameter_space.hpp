@@ -22,6 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "syntune/core/errors.hpp"
 #include "syntune/optimisers/objective.hpp"
 #include "syntune/tuner/document_path.hpp"
 
@@ -77,7 +78,7 @@ class ParameterSpace {
 /// Each law's documented default space over `resolved` (see README "Default spaces").
 /// @throws InputError if the law has none.
 std::vector<TunedParameter> default_parameters(const nlohmann::json& resolved,
-                                               const std::string& where);
+                                               const Location& where);
 
 const char* to_string(ParameterScale s);
 

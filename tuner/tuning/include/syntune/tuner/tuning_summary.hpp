@@ -36,7 +36,7 @@ struct StageSummary {
   std::int64_t evaluations = 0;
   std::int64_t simulations = 0;
   StatusCounts status_counts;
-  std::string stop_reason;
+  StopReason stop_reason;
   /// A polish: the candidate it started from (a search index, or the warm start) and
   /// that candidate's cost.
   bool polish_from_warm_start = false;
