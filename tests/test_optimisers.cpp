@@ -268,7 +268,8 @@ TEST_P(EachAlgorithmOnRosenbrock, ReachesOneOne) {
   const Analytic f = rosenbrock();
   const NloptSearchResult r = search(f, c.algorithm, c.budget);
   EXPECT_LE(r.simulations, c.budget);
-  EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), c.z_tolerance) << r.stop_reason.text();
+  EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), c.z_tolerance)
+      << r.stop_reason.text();
 }
 
 // GN_ESCH is left out: with 10⁴ evaluations it stalls near cost 0.2 in the curved valley.

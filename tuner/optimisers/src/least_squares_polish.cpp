@@ -393,9 +393,8 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
       (options.stop != nullptr && options.stop->load(std::memory_order_relaxed)) ||
       (options.deadline && Clock::now() >= *options.deadline);
   if (fired_before) {
-    result.stop_reason = StopReason::own(options.stop != nullptr && options.stop->load()
-                                             ? OwnStop::interrupted
-                                             : OwnStop::deadline);
+    result.stop_reason = StopReason::own(
+        options.stop != nullptr && options.stop->load() ? OwnStop::interrupted : OwnStop::deadline);
     result.message = "stopped before the first iteration";
   } else if (state.remaining() < state.iteration_cost()) {
     result.stop_reason = StopReason::own(OwnStop::budget);
@@ -403,9 +402,9 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
   } else if (!state.prime(x)) {
     // a start whose run fails gives Ceres nothing to work with (and Ceres would log
     // the failure to stderr)
-    result.stop_reason =
-        state.stop() != OwnStop::none ? StopReason::own(state.stop(), state.error())
-                                      : StopReason::of(StopReason::Kind::failed, "start failed");
+    result.stop_reason = state.stop() != OwnStop::none
+                             ? StopReason::own(state.stop(), state.error())
+                             : StopReason::of(StopReason::Kind::failed, "start failed");
     result.message = "no residuals at the start";
   } else {
     ProbeCostFunction cost(state);

@@ -409,8 +409,8 @@ std::string PortfolioResult::brief_report() const {
   auto line = [&report](const std::string& stage, const SearchOutcome& o) {
     report += stage + " #" + std::to_string(o.search_index) + " " + o.algorithm + ": best " +
               format_cost(o.best_cost) + " after " + std::to_string(o.evaluations) +
-              " evaluations, " + std::to_string(o.simulations) + " simulations (" + o.stop_reason.text() +
-              ")\n";
+              " evaluations, " + std::to_string(o.simulations) + " simulations (" +
+              o.stop_reason.text() + ")\n";
   };
   if (warm_start)
     report += "warm start: cost " + format_cost(warm_start->cost) + " (" +

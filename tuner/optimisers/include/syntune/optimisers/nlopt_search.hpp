@@ -53,8 +53,8 @@
 #include <vector>
 
 #include "syntune/optimisers/evaluation_backend.hpp"
-#include "syntune/optimisers/stop_reason.hpp"
 #include "syntune/optimisers/objective.hpp"
+#include "syntune/optimisers/stop_reason.hpp"
 
 namespace syntune::tuner {
 
