@@ -16,6 +16,7 @@ syntune_add_library(syntune_tuner tuner
     src/gains_file.cpp
     src/parameter_space.cpp
     src/checkpoint.cpp
+    src/trial_log.cpp
     src/tuning_job.cpp
     src/tuning_summary.cpp
     src/tuning_plots.cpp

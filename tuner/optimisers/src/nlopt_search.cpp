@@ -167,7 +167,8 @@ double objective_callback(unsigned n, const double* x, double* /*gradient*/, voi
     state.result.offer(state.point[0], e);
     state.last_cost = e.cost;
     if (state.options.observer)
-      state.options.observer({state.options.search_index, sequence, state.point[0], e});
+      state.options.observer(
+          {state.options.search_index, sequence, state.point[0], e, prune_above});
     return e.cost;
   } catch (const std::exception& ex) {
     state.error = ex.what();

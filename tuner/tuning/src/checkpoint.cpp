@@ -13,32 +13,23 @@ namespace syntune::tuner {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-RecordingObjective::RecordingObjective(const Objective& inner, const std::vector<Entry>& cached)
+ReplayingObjective::ReplayingObjective(const Objective& inner, const std::vector<Trial>& cached)
     : ForwardingObjective(inner) {
-  for (const Entry& e : cached) cache_.emplace(evaluation_key(e.z, e.prune_above), e.evaluation);
-  entries_ = cached;
+  for (const Trial& t : cached) cache_.emplace(evaluation_key(t.z, t.prune_above), t.evaluation);
 }
 
-Evaluation RecordingObjective::evaluate(std::span<const double> z, double prune_above) const {
+Evaluation ReplayingObjective::evaluate(std::span<const double> z, double prune_above) const {
   const auto it = cache_.find(evaluation_key(z, prune_above));
   if (it != cache_.end()) {
     replayed_.fetch_add(1);
     return it->second;
   }
-  const Evaluation e = inner_.evaluate(z, prune_above);
-  std::lock_guard lock(mutex_);
-  entries_.push_back({std::vector<double>(z.begin(), z.end()), prune_above, e});
-  return e;
+  return inner_.evaluate(z, prune_above);
 }
 
-std::vector<RecordingObjective::Entry> RecordingObjective::snapshot() const {
-  std::lock_guard lock(mutex_);
-  return entries_;
-}
-
-json checkpoint_json(const json& job, const std::vector<RecordingObjective::Entry>& entries) {
+json checkpoint_json(const json& job, const std::vector<Trial>& trials) {
   json list = json::array();
-  for (const auto& e : entries) {
+  for (const Trial& e : trials) {
     list.push_back({e.z, std::isfinite(e.prune_above) ? json(e.prune_above) : json(nullptr),
                     e.evaluation.cost, to_string(e.evaluation.status), e.evaluation.simulations});
   }
@@ -50,13 +41,13 @@ namespace {
 // One entry [z, prune_above | null, cost, status, simulations], every field checked:
 // z a point of the box, a prune bound finite or null, a cost finite and ≥ 0 (and, when
 // pruned, at least the bound), a known status, simulations in [0, per evaluation].
-RecordingObjective::Entry read_entry(const json& e, const std::string& at, const Box& box,
-                                     int simulations_per_evaluation) {
+Trial read_entry(const json& e, const std::string& at, const Box& box,
+                 int simulations_per_evaluation) {
   const auto bad = [&](const std::string& why) { return InputError(at + ": " + why); };
   if (!e.is_array() || e.size() != 5) {
     throw bad("expected [z, prune_above, cost, status, simulations], got " + excerpt(e.dump(), 80));
   }
-  RecordingObjective::Entry entry;
+  Trial entry;
   if (!e[0].is_array() || e[0].size() != box.lower.size())
     throw bad("z: expected " + std::to_string(box.lower.size()) + " numbers");
   for (std::size_t i = 0; i < e[0].size(); ++i) {
@@ -99,8 +90,8 @@ RecordingObjective::Entry read_entry(const json& e, const std::string& at, const
 
 }  // namespace
 
-std::vector<RecordingObjective::Entry> read_checkpoint(const fs::path& dir, const json& job,
-                                                       const Objective& objective) {
+std::vector<Trial> read_checkpoint(const fs::path& dir, const json& job,
+                                   const Objective& objective) {
   const fs::path path = dir / "checkpoint.json";
   if (!fs::exists(path)) {
     throw InputError("--resume " + dir.string() + ": no checkpoint.json in that folder");
@@ -116,7 +107,7 @@ std::vector<RecordingObjective::Entry> read_checkpoint(const fs::path& dir, cons
                      ": written by another job (tuning file, base experiment, budget, seed or "
                      "optimiser differ); resume with the same settings");
   }
-  std::vector<RecordingObjective::Entry> out;
+  std::vector<Trial> out;
   const json& list = doc["evaluations"];
   std::size_t best = list.size();
   for (std::size_t k = 0; k < list.size(); ++k) {
@@ -128,7 +119,7 @@ std::vector<RecordingObjective::Entry> read_checkpoint(const fs::path& dir, cons
   }
   // the point the checkpoint claims as best is evaluated again before its cost is trusted
   if (best < out.size()) {
-    const RecordingObjective::Entry& claim = out[best];
+    const Trial& claim = out[best];
     const Evaluation again = objective.evaluate(claim.z, claim.prune_above);
     if (again.cost != claim.evaluation.cost || again.status != claim.evaluation.status) {
       std::ostringstream os;

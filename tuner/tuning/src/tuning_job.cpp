@@ -31,14 +31,6 @@ namespace {
 
 using Seconds = std::chrono::duration<double>;
 
-// One evaluation a search asked for and that ran (a row of evaluations.csv).
-struct Row {
-  std::size_t search;
-  std::int64_t sequence;
-  std::vector<double> z;
-  Evaluation evaluation;
-};
-
 std::string number(double v) {
   std::ostringstream os;
   os << std::setprecision(17) << v;
@@ -77,14 +69,13 @@ PortfolioOptions portfolio_options(const TuningSpec& spec, Clock::time_point t0,
   return po;
 }
 
-// The observer of every evaluation: the rows of evaluations.csv, the progress line and
-// the periodic checkpoint. Called from several threads at once.
+// The observer of every evaluation: the trial log, the progress line and the periodic
+// checkpoint written from the log. Called from several threads at once.
 class JobRecorder {
  public:
-  JobRecorder(const TuningJobOptions& options, const RecordingObjective& objective, json identity,
-              long budget, std::size_t global_count, Clock::time_point t0)
+  JobRecorder(const TuningJobOptions& options, json identity, long budget, std::size_t global_count,
+              Clock::time_point t0)
       : options_(options),
-        objective_(objective),
         identity_(std::move(identity)),
         budget_(budget),
         global_count_(global_count),
@@ -93,11 +84,10 @@ class JobRecorder {
 
   void observe(const EvaluationRecord& r) {
     // a continued search replays its race from memory: those calls ran no simulation
-    // and are already in the file under the race's search
-    if (r.evaluation.simulations == 0 && r.evaluation.status != EvaluationStatus::failed) return;
+    // and are in the log already under the race's search
+    if (!Trial::is_trial(r)) return;
     std::lock_guard guard(mutex_);
-    rows_.push_back(
-        {r.search_index, r.sequence, std::vector<double>(r.z.begin(), r.z.end()), r.evaluation});
+    trials_.push_back(Trial::from(r));
     simulations_ += r.evaluation.simulations;
     if (r.evaluation.status != EvaluationStatus::pruned) best_ = std::min(best_, r.evaluation.cost);
     if (r.search_index != Candidate::warm_start && r.search_index >= global_count_) {
@@ -109,9 +99,10 @@ class JobRecorder {
       write_checkpoint();
     }
   }
+  // while the searches run, under the mutex (from observe); after them, from the one thread
   void write_checkpoint() const {
     write_file_atomically(options_.out_dir / "checkpoint.json",
-                          checkpoint_json(identity_, objective_.snapshot()).dump() + "\n");
+                          checkpoint_json(identity_, trials_).dump() + "\n");
   }
   void enter_report_stage() {
     std::lock_guard guard(mutex_);
@@ -119,7 +110,7 @@ class JobRecorder {
     progress(true);
   }
   // after the searches: no other thread calls any more
-  std::vector<Row>& rows() { return rows_; }
+  std::vector<Trial>& trials() { return trials_; }
   long simulations() const { return simulations_; }
 
  private:
@@ -132,13 +123,12 @@ class JobRecorder {
   }
 
   const TuningJobOptions& options_;
-  const RecordingObjective& objective_;
   const json identity_;
   const long budget_;
   const std::size_t global_count_;
   const Clock::time_point t0_;
   std::mutex mutex_;
-  std::vector<Row> rows_;
+  std::vector<Trial> trials_;
   long simulations_ = 0;
   double best_ = INFINITY;
   std::string stage_ = "global";
@@ -205,34 +195,24 @@ SearchStages run_searches(const TuningSpec& spec, const Objective& objective,
   return out;
 }
 
-// The rows in the order of evaluations.csv, (search, sequence) with the warm start first,
-// so that nothing written depends on scheduling.
-void sort_rows(std::vector<Row>& rows) {
-  std::sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
-    const auto sa = a.search == Candidate::warm_start ? 0 : a.search + 1;
-    const auto sb = b.search == Candidate::warm_start ? 0 : b.search + 1;
-    return sa != sb ? sa < sb : a.sequence < b.sequence;
-  });
-}
-
 // The evaluations and their pruned, failed and diverged counts.
-void count_rows(const std::vector<Row>& rows, TuningSummary& summary) {
-  for (const Row& r : rows) {
+void count_trials(const std::vector<Trial>& trials, TuningSummary& summary) {
+  for (const Trial& r : trials) {
     summary.pruned += r.evaluation.status == EvaluationStatus::pruned;
     summary.failed += r.evaluation.status == EvaluationStatus::failed;
     summary.diverged += r.evaluation.status == EvaluationStatus::diverged;
   }
-  summary.evaluations = static_cast<std::int64_t>(rows.size());
+  summary.evaluations = static_cast<std::int64_t>(trials.size());
 }
 
-// The convergence log, from the sorted rows: per search, each improvement of its best
+// The convergence log, from the sorted trials: per search, each improvement of its best
 // exact cost with the simulations it had spent by then.
-std::vector<ConvergencePoint> convergence_log(const std::vector<Row>& rows,
+std::vector<ConvergencePoint> convergence_log(const std::vector<Trial>& trials,
                                               const SearchStages& searches) {
   const std::size_t global_count = searches.algorithm_of.size();
   std::vector<ConvergencePoint> log;
   std::unordered_map<std::size_t, std::pair<std::int64_t, double>> state;
-  for (const Row& r : rows) {
+  for (const Trial& r : trials) {
     if (r.search == Candidate::warm_start) continue;
     auto [it, fresh] = state.try_emplace(r.search, 0, INFINITY);
     it->second.first += r.evaluation.simulations;
@@ -247,15 +227,15 @@ std::vector<ConvergencePoint> convergence_log(const std::vector<Row>& rows,
   return log;
 }
 
-// evaluations.csv: every evaluation that ran, in the order of the sorted rows.
-void write_evaluations(const fs::path& out, const TuningSpec& spec, const std::vector<Row>& rows,
-                       const SearchStages& searches) {
+// evaluations.csv: every trial, in the order of the sorted log.
+void write_evaluations(const fs::path& out, const TuningSpec& spec,
+                       const std::vector<Trial>& trials, const SearchStages& searches) {
   const std::size_t global_count = searches.algorithm_of.size();
   std::ostringstream csv;
   csv << "stage,search,algorithm,sequence";
   for (const TunedParameter& p : spec.space.parameters()) csv << "," << csv_field(p.path);
   csv << ",cost,status\n";
-  for (const Row& r : rows) {
+  for (const Trial& r : trials) {
     const bool warm = r.search == Candidate::warm_start;
     const bool global = !warm && r.search < global_count;
     csv << (warm     ? "warm_start"
@@ -394,9 +374,9 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   if (!spec.holdout.empty()) holdout.emplace(spec, spec.holdout);
 
   const json identity = job_identity(spec);
-  std::vector<RecordingObjective::Entry> cached;
+  std::vector<Trial> cached;
   if (options.resume_dir) cached = read_checkpoint(*options.resume_dir, identity, training);
-  RecordingObjective objective(training, cached);
+  const ReplayingObjective objective(training, cached);
 
   PortfolioOptions po = portfolio_options(spec, t0, options.stop);
   // search indices below global_count are the global stage (racers and continuation)
@@ -406,8 +386,8 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
         plan_portfolio(objective, po, po.start ? objective.simulations_per_evaluation() : 0);
     return plan.racers + (plan.continues ? 1 : 0);
   }();
-  JobRecorder recorder(options, objective, identity, static_cast<long>(opt.portfolio.budget),
-                       global_count, t0);
+  JobRecorder recorder(options, identity, static_cast<long>(opt.portfolio.budget), global_count,
+                       t0);
   po.observer = [&](const EvaluationRecord& r) { recorder.observe(r); };
 
   const SearchStages searches = run_searches(spec, objective, po, global_count);
@@ -433,10 +413,10 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
 
   report_runs(spec, training, holdout, searches.best_z, summary);
   summary.warnings = result_warnings(summary, training.simulations_per_evaluation());
-  sort_rows(recorder.rows());
-  count_rows(recorder.rows(), summary);
-  summary.convergence = convergence_log(recorder.rows(), searches);
-  write_evaluations(out, spec, recorder.rows(), searches);
+  sort_trials(recorder.trials());
+  count_trials(recorder.trials(), summary);
+  summary.convergence = convergence_log(recorder.trials(), searches);
+  write_evaluations(out, spec, recorder.trials(), searches);
   write_convergence(out, summary.convergence);
   Results results = write_results(spec, options, summary);
   summary.seconds = Seconds(Clock::now() - t0).count();

@@ -87,6 +87,7 @@ struct EvaluationRecord {
   std::int64_t sequence = 0;  ///< 0, 1, 2, … within the search
   std::span<const double> z;
   Evaluation evaluation;
+  double prune_above = INFINITY;  ///< the bound it was evaluated under (+inf: exact)
 };
 
 /// Called on the search's own thread after every evaluation; when searches run

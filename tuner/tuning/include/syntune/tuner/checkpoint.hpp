@@ -1,13 +1,12 @@
 #pragma once
-// A tuning job's checkpoint: every objective call the job has computed, so that a resumed
-// job answers those calls from memory and follows the same path as the uninterrupted one
-// (the objective is a pure function of (z, prune bound)).
+// A tuning job's checkpoint: the trial log so far (trial_log.hpp), so that a resumed job
+// answers those calls from memory and follows the same path as the uninterrupted one (the
+// objective is a pure function of (z, prune bound)).
 //
 //   checkpoint.json  {"syntune_checkpoint": 1, "job": {what must match to resume},
 //                     "evaluations": [[z, prune_above | null, cost, status, simulations]]}
 #include <atomic>
 #include <filesystem>
-#include <mutex>
 #include <span>
 #include <string>
 #include <unordered_map>
@@ -16,49 +15,38 @@
 #include <nlohmann/json.hpp>
 
 #include "syntune/optimisers/objective.hpp"
+#include "syntune/tuner/trial_log.hpp"
 
 namespace syntune::tuner {
 
-/// The objective the optimisers see in a tuning job: answers calls computed before (a
-/// checkpoint) from its cache, and records every call it computes, for the next
-/// checkpoint. Thread-safe like the objective it wraps.
-class RecordingObjective final : public ForwardingObjective {
+/// The objective the optimisers see in a tuning job: answers the calls a checkpoint holds
+/// from memory and passes every other call on. Thread-safe like the objective it wraps.
+class ReplayingObjective final : public ForwardingObjective {
  public:
-  struct Entry {
-    std::vector<double> z;
-    double prune_above;
-    Evaluation evaluation;
-  };
-
-  RecordingObjective(const Objective& inner, const std::vector<Entry>& cached);
+  ReplayingObjective(const Objective& inner, const std::vector<Trial>& cached);
   Evaluation evaluate(std::span<const double> z, double prune_above) const override;
-  /// Every entry so far: the cached ones, then those computed, in the order computed.
-  std::vector<Entry> snapshot() const;
-  /// Calls answered from the cache.
+  /// Calls answered from the checkpoint.
   long replayed() const { return replayed_.load(); }
 
  private:
   std::unordered_map<std::string, Evaluation> cache_;  // read-only once built
-  mutable std::mutex mutex_;
-  mutable std::vector<Entry> entries_;
   mutable std::atomic<long> replayed_{0};
 };
 
-/// The checkpoint document of `job` (the settings a resume must match) and its entries.
-nlohmann::json checkpoint_json(const nlohmann::json& job,
-                               const std::vector<RecordingObjective::Entry>& entries);
+/// The checkpoint document of `job` (the settings a resume must match) with the trials so
+/// far: each trial's point, prune bound and evaluation.
+nlohmann::json checkpoint_json(const nlohmann::json& job, const std::vector<Trial>& trials);
 
-/// The entries of dir/checkpoint.json, written by the same `job` for `objective`. A
-/// checkpoint is data from outside: every field is checked (a point of the objective's box,
-/// a finite prune bound or null, a finite cost >= 0 and, when pruned, at least the bound, a
-/// known status, simulations within one evaluation's), and the entry it claims as best (the
-/// lowest exact cost) is evaluated again and must give the same cost and status bit for
-/// bit before any of it is trusted.
+/// The trials of dir/checkpoint.json (their points, bounds and evaluations), written by the
+/// same `job` for `objective`. A checkpoint is data from outside: every field is checked (a
+/// point of the objective's box, a finite prune bound or null, a finite cost >= 0 and,
+/// when pruned, at least the bound, a known status, simulations within one evaluation's),
+/// and the entry it claims as best (the lowest exact cost) is evaluated again and must give
+/// the same cost and status bit for bit before any of it is trusted.
 /// @throws InputError naming the file (and the entry and field) when it is missing, not a
 /// checkpoint, written by another job, malformed, out of range, or its best claim does not
 /// hold.
-std::vector<RecordingObjective::Entry> read_checkpoint(const std::filesystem::path& dir,
-                                                       const nlohmann::json& job,
-                                                       const Objective& objective);
+std::vector<Trial> read_checkpoint(const std::filesystem::path& dir, const nlohmann::json& job,
+                                   const Objective& objective);
 
 }  // namespace syntune::tuner
