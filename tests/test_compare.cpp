@@ -28,7 +28,9 @@
 namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace syntune;
+using namespace syntune::optimisers;
 using namespace syntune::tuner;
+using namespace syntune::studies;
 
 namespace {
 

@@ -25,7 +25,7 @@
 #include "syntune/optimisers/nlopt_search.hpp"
 #include "syntune/optimisers/portfolio.hpp"
 
-using namespace syntune::tuner;
+using namespace syntune::optimisers;
 
 namespace {
 

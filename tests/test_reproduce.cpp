@@ -25,7 +25,7 @@
 namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace syntune;
-using namespace syntune::tuner;
+using namespace syntune::studies;
 
 namespace {
 

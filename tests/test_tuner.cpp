@@ -28,6 +28,7 @@
 namespace fs = std::filesystem;
 using nlohmann::json;
 using namespace syntune;
+using namespace syntune::optimisers;
 using namespace syntune::tuner;
 
 namespace {

@@ -19,6 +19,7 @@
 #include "test_support.hpp"
 
 using namespace syntune;
+using namespace syntune::tuner;
 namespace fs = std::filesystem;
 
 namespace {

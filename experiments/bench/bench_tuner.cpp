@@ -28,6 +28,7 @@
 #include "syntune/tuner/tuning_spec.hpp"
 
 using namespace syntune;
+using namespace syntune::optimisers;
 using namespace syntune::tuner;
 
 namespace {

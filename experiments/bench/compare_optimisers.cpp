@@ -38,6 +38,7 @@
 
 namespace fs = std::filesystem;
 using namespace syntune;
+using namespace syntune::optimisers;
 using namespace syntune::tuner;
 
 namespace {

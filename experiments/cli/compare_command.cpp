@@ -25,7 +25,9 @@ CLI::App* add_compare_subcommand(CLI::App& app, CompareArgs& args) {
 }
 
 int compare_command(const CompareArgs& args, const std::atomic<bool>* stop) {
+  using namespace syntune::optimisers;
   using namespace syntune::tuner;
+  using namespace syntune::studies;
   ComparisonOverrides overrides;
   overrides.budget = args.budget;
   overrides.seeds = args.seeds;

@@ -36,7 +36,7 @@ CLI::App* add_reproduce_subcommand(CLI::App& app, ReproduceArgs& args) {
 }
 
 int reproduce_command(const ReproduceArgs& args, const std::atomic<bool>* stop) {
-  using namespace syntune::tuner;
+  using namespace syntune::studies;
   fs::path folder = args.folder.empty() ? fs::path(SYNTUNE_PAPER_DIR) : fs::path(args.folder);
   if (args.folder.empty() && !fs::is_directory(folder) && fs::is_directory("experiments/paper")) {
     folder = "experiments/paper";

@@ -23,6 +23,7 @@ namespace syntune::cli {
 
 namespace {
 
+using namespace syntune::optimisers;
 using namespace syntune::tuner;
 
 std::string format_seconds(double s) {

@@ -536,7 +536,7 @@ void check_compare(const json& document, const std::string& source, const fs::pa
   }
   Pass pass;
   pass.source = source;
-  pass.load = [&](const json& d) { (void)tuner::load_comparison(d, source, dir); };
+  pass.load = [&](const json& d) { (void)studies::load_comparison(d, source, dir); };
   pass.embedded = with_problems;
   pass.follows = [&with_problems](const Path& error, const std::vector<Path>&) {
     return std::any_of(with_problems.begin(), with_problems.end(), [&](const Path& v) {
@@ -552,7 +552,7 @@ void check_compare(const json& document, const std::string& source, const fs::pa
 void check_reproduction(json doc, const std::string& source, const fs::path& dir, Report& report) {
   Pass pass;
   pass.source = source;
-  pass.load = [&](const json& d) { (void)tuner::load_reproduction(d, source, dir); };
+  pass.load = [&](const json& d) { (void)studies::load_reproduction(d, source, dir); };
   const PassResult r = run_pass(doc, pass);
   for (const Located& p : r.problems) report.add(to_text(p.path), p.message);
   report.failed |= r.failed;

@@ -9,7 +9,7 @@
 #include <exception>
 #include <stdexcept>
 
-namespace syntune::tuner {
+namespace syntune::optimisers {
 
 namespace {
 
@@ -493,4 +493,4 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
   return result;
 }
 
-}  // namespace syntune::tuner
+}  // namespace syntune::optimisers

@@ -7,7 +7,7 @@
 #include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
 
-namespace syntune::tuner {
+namespace syntune::optimisers {
 
 namespace {
 
@@ -62,4 +62,4 @@ void LocalBackend::residuals(const Objective& objective,
   });
 }
 
-}  // namespace syntune::tuner
+}  // namespace syntune::optimisers

@@ -12,7 +12,7 @@
 
 #include <tbb/task_arena.h>
 
-namespace syntune::tuner {
+namespace syntune::optimisers {
 
 // ---- shared records ----
 
@@ -351,4 +351,4 @@ NloptSearchResult run_nlopt_search(const Objective& objective, EvaluationBackend
   return result;
 }
 
-}  // namespace syntune::tuner
+}  // namespace syntune::optimisers

@@ -2,7 +2,7 @@
 
 #include <cstring>
 
-namespace syntune::tuner {
+namespace syntune::optimisers {
 
 Evaluation Objective::residuals(std::span<const double>, std::span<double>) const {
   return {INFINITY, EvaluationStatus::failed, 0};
@@ -29,4 +29,4 @@ const char* to_string(EvaluationStatus status) {
   return "?";
 }
 
-}  // namespace syntune::tuner
+}  // namespace syntune::optimisers

@@ -14,7 +14,7 @@
 #include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
-namespace syntune::tuner {
+namespace syntune::optimisers {
 
 namespace {
 
@@ -432,4 +432,4 @@ NloptSearchResult run_single_algorithm(const Objective& objective, EvaluationBac
   return run_nlopt_search(objective, backend, search);
 }
 
-}  // namespace syntune::tuner
+}  // namespace syntune::optimisers

@@ -1,6 +1,6 @@
 #include "syntune/optimisers/stop_reason.hpp"
 
-namespace syntune::tuner {
+namespace syntune::optimisers {
 
 StopReason StopReason::own(OwnStop stop, const std::string& error) {
   switch (stop) {
@@ -39,4 +39,4 @@ std::string StopReason::text() const {
   return detail;
 }
 
-}  // namespace syntune::tuner
+}  // namespace syntune::optimisers

@@ -22,7 +22,10 @@
 
 #include "report_format.hpp"
 
-namespace syntune::tuner {
+namespace syntune::studies {
+
+using namespace syntune::optimisers;
+using namespace syntune::tuner;
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -993,4 +996,4 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
   return result;
 }
 
-}  // namespace syntune::tuner
+}  // namespace syntune::studies

@@ -13,7 +13,7 @@
 
 #include "report_format.hpp"
 
-namespace syntune {
+namespace syntune::studies {
 
 namespace {
 
@@ -354,4 +354,4 @@ void write_comparison_report(const ComparisonReport& r, const fs::path& out_dir)
   write_file_atomically(out_dir / "pairwise.csv", pairwise_csv(r));
 }
 
-}  // namespace syntune
+}  // namespace syntune::studies

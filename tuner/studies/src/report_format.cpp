@@ -7,7 +7,7 @@
 
 #include "syntune/io/report_table.hpp"
 
-namespace syntune::report_format {
+namespace syntune::studies::report_format {
 
 std::string printf_number(const char* format, double v) {
   char buf[40];
@@ -86,4 +86,4 @@ std::string html_page_start(const std::string& title, const std::string& style) 
          html_escape(title) + "</title>\n<style>" + style + "</style>\n</head>\n<body>\n";
 }
 
-}  // namespace syntune::report_format
+}  // namespace syntune::studies::report_format

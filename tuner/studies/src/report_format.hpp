@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace syntune::report_format {
+namespace syntune::studies::report_format {
 
 /// The style sheet of every study's report.html.
 inline constexpr const char* kReportStyle =
@@ -51,4 +51,4 @@ std::string plot_html(const std::string& title, const std::string& file,
 /// The start of report.html up to and including <body>: doctype, <title>, the style sheet.
 std::string html_page_start(const std::string& title, const std::string& style);
 
-}  // namespace syntune::report_format
+}  // namespace syntune::studies::report_format

@@ -27,7 +27,10 @@
 #include "report_format.hpp"
 #include "reproduction_claims.hpp"
 
-namespace syntune::tuner {
+namespace syntune::studies {
+
+using namespace syntune::optimisers;
+using namespace syntune::tuner;
 
 namespace {
 
@@ -811,4 +814,4 @@ ReproductionResult run_reproduction(const std::vector<ReproductionSpec>& specs,
   return result;
 }
 
-}  // namespace syntune::tuner
+}  // namespace syntune::studies

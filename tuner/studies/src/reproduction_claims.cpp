@@ -5,7 +5,7 @@
 
 #include "syntune/studies/reproduction.hpp"
 
-namespace syntune::tuner {
+namespace syntune::studies {
 
 const std::vector<ClaimText>& claim_texts() {
   static const std::vector<ClaimText> claims{
@@ -78,4 +78,4 @@ std::vector<ReproductionClaim> decide_claims(const std::vector<CheckResult>& che
 
 }  // namespace reproduction_internal
 
-}  // namespace syntune::tuner
+}  // namespace syntune::studies

@@ -6,7 +6,7 @@
 
 #include "syntune/studies/reproduction_report.hpp"
 
-namespace syntune::tuner::reproduction_internal {
+namespace syntune::studies::reproduction_internal {
 
 /// One check of one reproduction file, with the paper's or the tuned gains.
 struct CheckResult {
@@ -18,4 +18,4 @@ struct CheckResult {
 /// Every claim of claim_texts(), in order, with its evidence and its verdict from `checks`.
 std::vector<ReproductionClaim> decide_claims(const std::vector<CheckResult>& checks);
 
-}  // namespace syntune::tuner::reproduction_internal
+}  // namespace syntune::studies::reproduction_internal

@@ -8,7 +8,7 @@
 #include "syntune/io/json_reader.hpp"
 #include "syntune/studies/reproduction.hpp"
 
-namespace syntune::tuner {
+namespace syntune::studies {
 
 namespace {
 
@@ -354,4 +354,4 @@ ReproductionSpec load_reproduction_file(const fs::path& path) {
   return load_reproduction(doc, path.filename().string(), path.parent_path());
 }
 
-}  // namespace syntune::tuner
+}  // namespace syntune::studies

@@ -15,7 +15,7 @@
 
 #include "report_format.hpp"
 
-namespace syntune {
+namespace syntune::studies {
 
 namespace {
 
@@ -221,4 +221,4 @@ void write_reproduction_report(const ReproductionReport& r, const fs::path& out_
   write_file_atomically(out_dir / "claims.csv", to_csv(claim_header(), claim_rows(r)));
 }
 
-}  // namespace syntune
+}  // namespace syntune::studies

@@ -10,6 +10,8 @@
 
 namespace syntune::tuner {
 
+using namespace syntune::optimisers;
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 

@@ -8,6 +8,8 @@
 
 namespace syntune::tuner {
 
+using namespace syntune::optimisers;
+
 using nlohmann::json;
 
 ExperimentObjective::ExperimentObjective(const TuningSpec& spec,

@@ -9,6 +9,8 @@
 
 namespace syntune::tuner {
 
+using namespace syntune::optimisers;
+
 using nlohmann::json;
 
 const char* to_string(ParameterScale s) {

@@ -6,6 +6,8 @@
 
 namespace syntune::tuner {
 
+using namespace syntune::optimisers;
+
 void sort_trials(std::vector<Trial>& trials) {
   std::sort(trials.begin(), trials.end(), [](const Trial& a, const Trial& b) {
     const auto sa = a.search == Candidate::warm_start ? 0 : a.search + 1;

@@ -24,6 +24,8 @@
 
 namespace syntune::tuner {
 
+using namespace syntune::optimisers;
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -138,14 +140,8 @@ class JobRecorder {
 
 StageSummary stage_summary(const SearchOutcome& o, const std::string& stage) {
   StageSummary s;
+  static_cast<SearchTotals&>(s) = o;
   s.stage = stage;
-  s.search = o.search_index;
-  s.algorithm = o.algorithm;
-  s.best_cost = o.best_cost;
-  s.evaluations = o.evaluations;
-  s.simulations = o.simulations;
-  s.status_counts = o.status_counts;
-  s.stop_reason = o.stop_reason;
   return s;
 }
 
@@ -406,7 +402,7 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   summary.simulations = recorder.simulations();
   summary.replayed_from_checkpoint = objective.replayed();
   std::map<std::size_t, long> per_search;
-  for (const StageSummary& s : summary.stages) per_search[s.search] += s.simulations;
+  for (const StageSummary& s : summary.stages) per_search[s.search_index] += s.simulations;
   summary.search_simulations.assign(per_search.begin(), per_search.end());
   recorder.enter_report_stage();
   recorder.write_checkpoint();

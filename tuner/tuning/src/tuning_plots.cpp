@@ -15,7 +15,9 @@
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/gnuplot.hpp"
 
-namespace syntune {
+namespace syntune::tuner {
+
+using namespace syntune::optimisers;
 
 namespace {
 
@@ -275,4 +277,4 @@ fs::path plot_convergence(const fs::path& out_dir,
   return draw_convergence(out_dir, std::move(searches), "the convergence log");
 }
 
-}  // namespace syntune
+}  // namespace syntune::tuner

@@ -12,6 +12,8 @@
 
 namespace syntune::tuner {
 
+using namespace syntune::optimisers;
+
 using nlohmann::json;
 
 extern const char* default_tuning_json();  // default_tuning.cpp (generated)

@@ -6,6 +6,8 @@
 
 namespace syntune::tuner {
 
+using namespace syntune::optimisers;
+
 using nlohmann::json;
 
 namespace {
@@ -44,7 +46,7 @@ void stage_table(std::ostream& rep, const std::vector<StageSummary>& stages) {
       << std::setw(7) << "sims" << std::setw(8) << "pruned"
       << "  stop\n";
   for (const StageSummary& s : stages) {
-    rep << std::left << std::setw(8) << s.stage << std::setw(7) << s.search << std::setw(16)
+    rep << std::left << std::setw(8) << s.stage << std::setw(7) << s.search_index << std::setw(16)
         << s.algorithm << std::right << std::setw(13)
         << (std::isfinite(s.best_cost) ? short_number(s.best_cost) : std::string("-"))
         << std::setw(7) << s.evaluations << std::setw(7) << s.simulations << std::setw(8)
@@ -175,7 +177,7 @@ json stages_json(const std::vector<StageSummary>& stages) {
   json out = json::array();
   for (const StageSummary& s : stages) {
     json j = {{"stage", s.stage},
-              {"search", s.search},
+              {"search", s.search_index},
               {"algorithm", s.algorithm},
               {"best_cost", finite_or_null(s.best_cost)},
               {"evaluations", s.evaluations},

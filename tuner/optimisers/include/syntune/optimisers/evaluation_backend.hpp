@@ -12,7 +12,7 @@
 
 #include "syntune/optimisers/objective.hpp"
 
-namespace syntune::tuner {
+namespace syntune::optimisers {
 
 class EvaluationBackend {
  public:
@@ -26,4 +26,4 @@ class EvaluationBackend {
                          std::span<Evaluation> out) = 0;
 };
 
-}  // namespace syntune::tuner
+}  // namespace syntune::optimisers

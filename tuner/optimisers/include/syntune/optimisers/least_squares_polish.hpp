@@ -51,7 +51,7 @@
 #include "syntune/optimisers/nlopt_search.hpp"
 #include "syntune/optimisers/objective.hpp"
 
-namespace syntune::tuner {
+namespace syntune::optimisers {
 
 struct LeastSquaresPolishOptions {
   /// Where the polish starts; must lie in the box.
@@ -109,4 +109,4 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
                                                   EvaluationBackend& backend,
                                                   const LeastSquaresPolishOptions& options);
 
-}  // namespace syntune::tuner
+}  // namespace syntune::optimisers

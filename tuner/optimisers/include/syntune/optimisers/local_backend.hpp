@@ -20,7 +20,7 @@
 
 #include "syntune/optimisers/evaluation_backend.hpp"
 
-namespace syntune::tuner {
+namespace syntune::optimisers {
 
 class LocalBackend final : public EvaluationBackend {
  public:
@@ -32,4 +32,4 @@ class LocalBackend final : public EvaluationBackend {
                  std::vector<std::vector<double>>& residuals, std::span<Evaluation> out) override;
 };
 
-}  // namespace syntune::tuner
+}  // namespace syntune::optimisers

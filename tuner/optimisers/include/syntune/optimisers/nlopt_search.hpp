@@ -56,7 +56,7 @@
 #include "syntune/optimisers/objective.hpp"
 #include "syntune/optimisers/stop_reason.hpp"
 
-namespace syntune::tuner {
+namespace syntune::optimisers {
 
 using Clock = std::chrono::steady_clock;
 
@@ -94,13 +94,12 @@ struct EvaluationRecord {
 /// concurrently, the caller makes it thread-safe. An exception from it stops the search.
 using EvaluationObserver = std::function<void(const EvaluationRecord&)>;
 
-/// What every search reports.
-struct SearchOutcome {
+/// A search's totals: what it was, what it spent, how far it got and why it stopped (a
+/// job's summary keeps these of every search; the points stay with the outcome).
+struct SearchTotals {
   std::string algorithm;
   std::size_t search_index = 0;
-  std::vector<double> best_z;
-  double best_cost = INFINITY;  ///< +inf when nothing was evaluated
-  EvaluationStatus best_status = EvaluationStatus::ok;
+  double best_cost = INFINITY;   ///< +inf when nothing was evaluated
   std::int64_t evaluations = 0;  ///< objective calls (evaluate or residuals)
   std::int64_t simulations = 0;  ///< what the budget counts
   StatusCounts status_counts;
@@ -108,6 +107,12 @@ struct SearchOutcome {
   /// "xtol reached", "ftol reached", "roundoff limited", "NLopt failure: …", "error: …",
   /// or the polish's own (see there).
   StopReason stop_reason;
+};
+
+/// What every search reports: its totals, its best point and its history.
+struct SearchOutcome : SearchTotals {
+  std::vector<double> best_z;
+  EvaluationStatus best_status = EvaluationStatus::ok;
   std::vector<HistoryPoint> history;
 
   /// Counts one evaluation (evaluations, simulations, status).
@@ -182,4 +187,4 @@ NloptSearchResult run_nlopt_search(const Objective& objective, EvaluationBackend
 /// The centre of the box.
 std::vector<double> box_centre(const Box& box);
 
-}  // namespace syntune::tuner
+}  // namespace syntune::optimisers

@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-namespace syntune::tuner {
+namespace syntune::optimisers {
 
 /// Lower and upper bounds per coordinate, lower[i] ≤ upper[i], all finite.
 struct Box {
@@ -88,4 +88,4 @@ class ForwardingObjective : public Objective {
 /// (a pure function of these, see above) may be cached and replayed.
 std::string evaluation_key(std::span<const double> z, double prune_above);
 
-}  // namespace syntune::tuner
+}  // namespace syntune::optimisers

@@ -52,7 +52,7 @@
 #include "syntune/optimisers/nlopt_search.hpp"
 #include "syntune/optimisers/objective.hpp"
 
-namespace syntune::tuner {
+namespace syntune::optimisers {
 
 struct PortfolioOptions {
   /// Stage 1 searches, NLopt names (global ones; a local name runs from the start point).
@@ -160,4 +160,4 @@ NloptSearchResult run_single_algorithm(const Objective& objective, EvaluationBac
                                        const std::string& algorithm,
                                        const PortfolioOptions& options);
 
-}  // namespace syntune::tuner
+}  // namespace syntune::optimisers

@@ -13,7 +13,7 @@
 //   skipped       "nothing left to continue with"  the portfolio did not run it
 #include <string>
 
-namespace syntune::tuner {
+namespace syntune::optimisers {
 
 /// A search's own reason to stop before its algorithm says so (while it runs).
 enum class OwnStop { none, budget, deadline, interrupted, error };
@@ -36,4 +36,4 @@ struct StopReason {
   friend bool operator==(const StopReason&, const StopReason&) = default;
 };
 
-}  // namespace syntune::tuner
+}  // namespace syntune::optimisers

@@ -40,11 +40,11 @@
 #include "syntune/studies/comparison_report.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 
-namespace syntune::tuner {
+namespace syntune::studies {
 
 struct ComparisonVariant {
   std::string name;
-  TuningSpec spec;  ///< holdout, budget, seed-independent settings already applied
+  tuner::TuningSpec spec;  ///< holdout, budget, seed-independent settings already applied
   bool untuned = false;
 };
 
@@ -60,7 +60,7 @@ struct ComparisonSpec {
   std::string description;
   nlohmann::json document;
   std::vector<ComparisonVariant> variants;
-  std::vector<ScenarioSpec> holdout;
+  std::vector<tuner::ScenarioSpec> holdout;
   long budget = 400;
   int seeds = 5;
   int threads = 0;
@@ -118,4 +118,4 @@ ComparisonStat statistic(std::span<const double> values);
 /// from report.runs.
 void compute_statistics(ComparisonReport& report);
 
-}  // namespace syntune::tuner
+}  // namespace syntune::studies

@@ -22,7 +22,7 @@
 
 #include "syntune/io/report_table.hpp"
 
-namespace syntune {
+namespace syntune::studies {
 
 /// One compared figure. Every figure is better when lower.
 struct ComparisonFigure {
@@ -119,4 +119,4 @@ std::string comparison_headline(const ComparisonReport& report);
 /// @throws std::runtime_error if out_dir is not writable.
 void write_comparison_report(const ComparisonReport& report, const std::filesystem::path& out_dir);
 
-}  // namespace syntune
+}  // namespace syntune::studies

@@ -56,7 +56,7 @@
 
 #include "syntune/studies/reproduction_report.hpp"
 
-namespace syntune::tuner {
+namespace syntune::studies {
 
 constexpr int kReproduceFormat = 1;
 
@@ -137,4 +137,4 @@ struct ReproductionResult {
 ReproductionResult run_reproduction(const std::vector<ReproductionSpec>& specs,
                                     const ReproductionOptions& options);
 
-}  // namespace syntune::tuner
+}  // namespace syntune::studies

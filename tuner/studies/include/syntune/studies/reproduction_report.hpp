@@ -15,7 +15,7 @@
 #include <vector>
 #include "syntune/io/report_table.hpp"
 
-namespace syntune {
+namespace syntune::studies {
 
 /// A table of text cells. `id` names its CSV file and its HTML id: [A-Za-z0-9_-] only
 /// (the writer refuses others), unique in the report.
@@ -68,4 +68,4 @@ struct ReproductionReport {
 void write_reproduction_report(const ReproductionReport& report,
                                const std::filesystem::path& out_dir);
 
-}  // namespace syntune
+}  // namespace syntune::studies

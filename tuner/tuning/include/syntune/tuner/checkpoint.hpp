@@ -21,15 +21,15 @@ namespace syntune::tuner {
 
 /// The objective the optimisers see in a tuning job: answers the calls a checkpoint holds
 /// from memory and passes every other call on. Thread-safe like the objective it wraps.
-class ReplayingObjective final : public ForwardingObjective {
+class ReplayingObjective final : public optimisers::ForwardingObjective {
  public:
-  ReplayingObjective(const Objective& inner, const std::vector<Trial>& cached);
-  Evaluation evaluate(std::span<const double> z, double prune_above) const override;
+  ReplayingObjective(const optimisers::Objective& inner, const std::vector<Trial>& cached);
+  optimisers::Evaluation evaluate(std::span<const double> z, double prune_above) const override;
   /// Calls answered from the checkpoint.
   long replayed() const { return replayed_.load(); }
 
  private:
-  std::unordered_map<std::string, Evaluation> cache_;  // read-only once built
+  std::unordered_map<std::string, optimisers::Evaluation> cache_;  // read-only once built
   mutable std::atomic<long> replayed_{0};
 };
 
@@ -47,6 +47,6 @@ nlohmann::json checkpoint_json(const nlohmann::json& job, const std::vector<Tria
 /// checkpoint, written by another job, malformed, out of range, or its best claim does not
 /// hold.
 std::vector<Trial> read_checkpoint(const std::filesystem::path& dir, const nlohmann::json& job,
-                                   const Objective& objective);
+                                   const optimisers::Objective& objective);
 
 }  // namespace syntune::tuner

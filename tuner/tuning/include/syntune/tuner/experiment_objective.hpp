@@ -28,17 +28,17 @@ struct ScenarioRun {
   SimulationResult result;  ///< no trace
 };
 
-class ExperimentObjective final : public Objective {
+class ExperimentObjective final : public optimisers::Objective {
  public:
   /// @throws InputError if a scenario cannot be built.
   ExperimentObjective(const TuningSpec& spec, const std::vector<ScenarioSpec>& scenarios);
 
   std::size_t dimension() const override { return spec_.space.size(); }
-  const Box& box() const override { return spec_.space.box(); }
+  const optimisers::Box& box() const override { return spec_.space.box(); }
   int simulations_per_evaluation() const override { return static_cast<int>(runs_.size()); }
-  Evaluation evaluate(std::span<const double> z, double prune_above) const override;
+  optimisers::Evaluation evaluate(std::span<const double> z, double prune_above) const override;
   std::size_t residual_count() const override { return residual_count_; }
-  Evaluation residuals(std::span<const double> z, std::span<double> r) const override;
+  optimisers::Evaluation residuals(std::span<const double> z, std::span<double> r) const override;
 
   /// The controller of physical values `values`. @throws InputError if the loader
   /// refuses them.

@@ -49,7 +49,7 @@ class ParameterSpace {
 
   std::size_t size() const { return parameters_.size(); }
   const std::vector<TunedParameter>& parameters() const { return parameters_; }
-  const Box& box() const { return box_; }
+  const optimisers::Box& box() const { return box_; }
 
   double to_internal(std::size_t i, double value) const;
   /// The physical value of coordinate z. A log scale does not round-trip in doubles
@@ -70,7 +70,7 @@ class ParameterSpace {
  private:
   std::vector<TunedParameter> parameters_;
   std::vector<DocumentPath> paths_;
-  Box box_;
+  optimisers::Box box_;
   /// Per coordinate of a log-scaled parameter: (internal, physical) pairs of exact points.
   std::vector<std::vector<std::pair<double, double>>> exact_;
 };

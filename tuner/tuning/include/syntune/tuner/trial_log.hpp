@@ -18,14 +18,15 @@ struct Trial {
   std::int64_t sequence = 0;  ///< 0, 1, 2, … within the search
   std::vector<double> z;      ///< internal coordinates
   double prune_above = INFINITY;
-  Evaluation evaluation;
+  optimisers::Evaluation evaluation;
 
   /// The trial an observer saw, or nothing for a replay from a search's memory (no
   /// simulation ran and the evaluation did not fail: the original is a trial already).
-  static bool is_trial(const EvaluationRecord& r) {
-    return r.evaluation.simulations > 0 || r.evaluation.status == EvaluationStatus::failed;
+  static bool is_trial(const optimisers::EvaluationRecord& r) {
+    return r.evaluation.simulations > 0 ||
+           r.evaluation.status == optimisers::EvaluationStatus::failed;
   }
-  static Trial from(const EvaluationRecord& r) {
+  static Trial from(const optimisers::EvaluationRecord& r) {
     return {r.search_index, r.sequence, std::vector<double>(r.z.begin(), r.z.end()), r.prune_above,
             r.evaluation};
   }

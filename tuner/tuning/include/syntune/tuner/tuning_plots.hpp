@@ -9,7 +9,7 @@
 #include "syntune/experiment/experiment.hpp"
 #include "syntune/tuner/tuning_summary.hpp"
 
-namespace syntune {
+namespace syntune::tuner {
 
 /// Renders, from out_dir/trace_start.csv and out_dir/trace_tuned.csv (trace_to_csv of the
 /// same experiment under the start and the tuned controller), per channel
@@ -41,4 +41,4 @@ std::filesystem::path plot_convergence(const std::filesystem::path& out_dir);
 std::filesystem::path plot_convergence(const std::filesystem::path& out_dir,
                                        const std::vector<tuner::ConvergencePoint>& points);
 
-}  // namespace syntune
+}  // namespace syntune::tuner

@@ -49,7 +49,7 @@ struct ScenarioSpec {
 
 /// The portfolio options a tuning file starts from: the library's (portfolio.hpp) with a
 /// budget of 400 simulations and seed 1.
-PortfolioOptions tuning_portfolio_defaults();
+optimisers::PortfolioOptions tuning_portfolio_defaults();
 
 /// The tuning file's "optimiser" section. The portfolio's options are the portfolio's own
 /// struct, filled from the file (global → global_algorithms, seeds_per_algorithm,
@@ -59,7 +59,7 @@ PortfolioOptions tuning_portfolio_defaults();
 struct OptimiserSpec {
   std::string pipeline = "portfolio";     ///< portfolio | single
   std::string algorithm = "GN_DIRECT_L";  ///< for single
-  PortfolioOptions portfolio = tuning_portfolio_defaults();
+  optimisers::PortfolioOptions portfolio = tuning_portfolio_defaults();
   double time_limit = 0.0;  ///< s of wall time, 0 for none
   int threads = 0;          ///< 0: every core
 };

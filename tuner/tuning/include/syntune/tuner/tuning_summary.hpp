@@ -28,15 +28,8 @@ const char* to_string(TuningOutcome outcome);
 
 /// One search of the job as it ended: a global search (a racer or the continuation of
 /// the race's winner), a polish, or the single search of the "single" pipeline.
-struct StageSummary {
+struct StageSummary : optimisers::SearchTotals {
   std::string stage;  ///< "global", "polish" or "single"
-  std::size_t search = 0;
-  std::string algorithm;
-  double best_cost = INFINITY;  ///< +inf when it evaluated nothing
-  std::int64_t evaluations = 0;
-  std::int64_t simulations = 0;
-  StatusCounts status_counts;
-  StopReason stop_reason;
   /// A polish: the candidate it started from (a search index, or the warm start) and
   /// that candidate's cost.
   bool polish_from_warm_start = false;
