@@ -480,6 +480,44 @@ TEST(NloptSearch, PruningKeepsTheMinimiserForLessWork) {
   }
 }
 
+// The default pipeline's searches take the path of the unpruned objective: pruning is
+// off by default because NLopt's algorithms act on the values they are told, and a pruned
+// candidate tells a lower bound. DIRECT-L and Nelder–Mead on a problem where pruning
+// bites (four "scenarios"): the points the default portfolio evaluates, bit for bit, are
+// those it evaluates on the same objective with prune bounds ignored; with pruning on,
+// the paths part (which is why it is off).
+TEST(Portfolio, TheDefaultSearchesTakeTheUnprunedPath) {
+  const auto path_of = [](const Objective& f, const char* algorithm, bool pruning) {
+    PortfolioOptions po;  // the defaults, one search, no polish
+    if (pruning) po.pruning = true;
+    po.global_algorithms = {algorithm};
+    po.global_share = 1.0;
+    po.race_share = 1.0;
+    po.polish_count = 0;
+    po.budget = 600;
+    po.seed = 7;
+    std::vector<std::vector<double>> points;
+    po.observer = [&](const EvaluationRecord& r) { points.emplace_back(r.z.begin(), r.z.end()); };
+    LocalBackend backend;
+    (void)run_portfolio(f, backend, po);
+    return points;
+  };
+  bool some_path_parts = false;
+  for (const char* algorithm : {"GN_DIRECT_L", "LN_NELDERMEAD"}) {
+    SCOPED_TRACE(algorithm);
+    Analytic honours = rosenbrock();
+    honours.spe = 4;
+    honours.honour_prune = true;
+    Analytic ignores = rosenbrock();
+    ignores.spe = 4;
+    const auto by_default = path_of(honours, algorithm, false);
+    ASSERT_GT(by_default.size(), 50u);
+    EXPECT_EQ(by_default, path_of(ignores, algorithm, false));
+    some_path_parts |= path_of(honours, algorithm, true) != by_default;
+  }
+  EXPECT_TRUE(some_path_parts) << "pruning no longer changes a search's path: README says it does";
+}
+
 // ---- the Ceres least-squares polish
 
 LeastSquaresPolishResult polish(const Objective& f, std::vector<double> start, std::int64_t budget,

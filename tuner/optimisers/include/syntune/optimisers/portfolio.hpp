@@ -75,8 +75,12 @@ struct PortfolioOptions {
   std::uint64_t seed = 0;
   std::optional<Clock::time_point> deadline;
   const std::atomic<bool>* stop = nullptr;
-  /// Each search prunes against its own best so far.
-  bool pruning = true;
+  /// Each search prunes against its own best so far. Off by default: a pruned candidate
+  /// reports a lower bound, not its cost, and NLopt's algorithms act on the values they
+  /// are told (DIRECT-L's rectangles, Nelder–Mead's reflections), so pruning changes
+  /// their path. On, a job is faster in wall time and still deterministic, but not the
+  /// search the algorithms would make.
+  bool pruning = false;
   /// Warm start: evaluated first, a candidate, and the start of the searches.
   std::optional<std::vector<double>> start;
   /// The polish when the objective has no residual form (an LN_ name).
