@@ -112,18 +112,18 @@ TEST(CompareStatistics, WinnersPairsAndTheVariantThatWinsNothing) {
   EXPECT_EQ(r.winners[0].runner_up, 1u);
   EXPECT_NEAR(r.winners[0].margin, 0.19, 1e-12);
   EXPECT_NEAR(r.winners[0].spread, 0.2, 1e-12);
-  EXPECT_FALSE(r.winners[0].clear);
+  EXPECT_EQ(r.winners[0].verdict, NoiseVerdict::within);
   // divergences: good and noisy tie at 0
-  EXPECT_TRUE(r.winners[1].tie);
+  EXPECT_TRUE(r.winners[1].tie());
   // convergence time: good 1.1 [1.0, 1.2] vs noisy 1.0 [0.5, 1.5]: noisy wins, in the noise
   EXPECT_EQ(r.winners[3].row, 1u);
-  EXPECT_FALSE(r.winners[3].clear);
+  EXPECT_EQ(r.winners[3].verdict, NoiseVerdict::within);
   // a pair beyond the noise: good against the untuned row on RMSE (0.11 vs 0.5, spread 0.02)
   bool found = false;
   for (const ComparisonPair& p : r.pairs) {
     if (p.a == 0 && p.b == 3 && p.figure == 2) {
       found = true;
-      EXPECT_TRUE(p.exceeds);
+      EXPECT_EQ(p.verdict, NoiseVerdict::beyond);
       EXPECT_NEAR(p.difference, -0.39, 1e-12);
     }
   }
@@ -137,6 +137,41 @@ TEST(CompareStatistics, WinnersPairsAndTheVariantThatWinsNothing) {
   EXPECT_NE(all.find("within the noise"), std::string::npos) << all;
   EXPECT_NE(all.find("tie at 0"), std::string::npos) << all;
   EXPECT_NE(all.find("Win nothing: <script>alert('nothing')</script>."), std::string::npos) << all;
+}
+
+// A difference is weighed against the noise only where the seeds measured some: with a
+// spread of 0 (every seed gave the same result) no difference is "beyond the noise",
+// however large; a difference within 0.1 % of the larger median is a tie.
+TEST(CompareStatistics, ASpreadOfZeroIsNeverEvidence) {
+  for (const double d : {0.01, 0.5, 10.0, kInf}) {
+    EXPECT_EQ(judge_difference(d, 0.0, 1.0, 1.0 + d), NoiseVerdict::unmeasured) << d;
+    if (std::isfinite(d)) {
+      EXPECT_EQ(judge_difference(d, 0.0, 1e9, 1e9 + d), NoiseVerdict::tie) << d;  // ≤ 1e-8 of it
+    }
+  }
+  EXPECT_EQ(judge_difference(0.0, 0.0, 0.0, 0.0), NoiseVerdict::tie);
+  EXPECT_EQ(judge_difference(0.5, 0.1, 1.0, 1.5), NoiseVerdict::beyond);
+  EXPECT_EQ(judge_difference(0.5, 0.5, 1.0, 1.5), NoiseVerdict::within);
+  EXPECT_EQ(judge_difference(0.5, kInf, 1.0, 1.5), NoiseVerdict::within);
+  EXPECT_EQ(judge_difference(0.0009, 1.0, 1.0, 1.0009), NoiseVerdict::tie);
+
+  // two variants whose seeds all agree: the winner's line says so instead of claiming a win
+  ComparisonReport r;
+  r.name = "seeds";
+  r.figures = {{"cost", "held-out cost", "", ""}};
+  r.rows = {{"a", true, {}, 0}, {"b", true, {}, 0}};
+  r.runs = {{0, 1, {0.10}, 0.1, 20, "runs/a/seed1"},
+            {0, 2, {0.10}, 0.1, 20, "runs/a/seed2"},
+            {1, 1, {0.30}, 0.3, 20, "runs/b/seed1"},
+            {1, 2, {0.30}, 0.3, 20, "runs/b/seed2"}};
+  compute_statistics(r);
+  ASSERT_EQ(r.winners.size(), 1u);
+  EXPECT_EQ(r.winners[0].verdict, NoiseVerdict::unmeasured);
+  EXPECT_EQ(r.pairs.at(0).verdict, NoiseVerdict::unmeasured);
+  std::string all;
+  for (const std::string& v : comparison_verdict(r)) all += v + "\n";
+  EXPECT_NE(all.find("the seeds did not change either result"), std::string::npos) << all;
+  EXPECT_EQ(all.find("exceeds the spread"), std::string::npos) << all;
 }
 
 TEST(CompareReport, SyntheticResultGivesParsableHtmlWithEmbeddedImagesAndAllRows) {

@@ -485,11 +485,11 @@ void compute_statistics(ComparisonReport& r) {
       for (std::size_t f = 0; f < nf; ++f) {
         const ComparisonStat& sa = r.rows[a].stats[f];
         const ComparisonStat& sb = r.rows[b].stats[f];
-        ComparisonPair p{a, b, f, kNaN, kNaN, false};
+        ComparisonPair p{a, b, f, kNaN, kNaN, NoiseVerdict::unmeasured};
         if (sa.available() && sb.available()) {
           p.difference = sa.median == sb.median ? 0.0 : sa.median - sb.median;
           p.spread = std::max(spread(sa), spread(sb));
-          p.exceeds = !std::isnan(p.difference) && std::abs(p.difference) > p.spread;
+          p.verdict = judge_difference(p.difference, p.spread, sa.median, sb.median);
         }
         r.pairs.push_back(p);
       }
@@ -516,13 +516,12 @@ void compute_statistics(ComparisonReport& r) {
       w.runner_up = candidates[1];
       const ComparisonStat& s0 = r.rows[w.row].stats[f];
       const ComparisonStat& s1 = r.rows[w.runner_up].stats[f];
-      w.tie = s0.median == s1.median;
-      w.margin = w.tie ? 0.0 : s1.median - s0.median;
+      w.margin = s0.median == s1.median ? 0.0 : s1.median - s0.median;
       w.relative = std::isfinite(s1.median) && s1.median != 0 && std::isfinite(w.margin)
                        ? w.margin / std::abs(s1.median)
                        : kNaN;
       w.spread = std::max(spread(s0), spread(s1));
-      w.clear = !w.tie && w.margin > w.spread;
+      w.verdict = judge_difference(w.margin, w.spread, s0.median, s1.median);
     }
     r.winners.push_back(w);
   }

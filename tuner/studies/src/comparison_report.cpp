@@ -15,7 +15,45 @@
 
 namespace syntune::studies {
 
+NoiseVerdict judge_difference(double difference, double spread, double a, double b) {
+  const double d = std::abs(difference);
+  if (std::isnan(d)) return NoiseVerdict::unmeasured;
+  const double scale = std::max(std::abs(a), std::abs(b));
+  if (d == 0.0 || (std::isfinite(scale) && d <= kTieTolerance * scale)) return NoiseVerdict::tie;
+  if (spread == 0.0) return NoiseVerdict::unmeasured;
+  return d > spread ? NoiseVerdict::beyond : NoiseVerdict::within;
+}
+
+const char* to_string(NoiseVerdict verdict) {
+  switch (verdict) {
+    case NoiseVerdict::tie:
+      return "tie";
+    case NoiseVerdict::beyond:
+      return "beyond the noise";
+    case NoiseVerdict::within:
+      return "within the noise";
+    case NoiseVerdict::unmeasured:
+      break;
+  }
+  return "noise not measured";
+}
+
 namespace {
+
+// The pairs table's mark of a verdict.
+const char* pair_mark(NoiseVerdict verdict) {
+  switch (verdict) {
+    case NoiseVerdict::tie:
+      return "=";
+    case NoiseVerdict::beyond:
+      return "*";
+    case NoiseVerdict::within:
+      return "~";
+    case NoiseVerdict::unmeasured:
+      break;
+  }
+  return "?";
+}
 
 namespace fs = std::filesystem;
 using report_format::join;
@@ -98,7 +136,7 @@ std::vector<ReportTable> all_tables(const ComparisonReport& r) {
     for (const ComparisonWinner& w : r.winners) {
       const ComparisonFigure& f = r.figures[w.figure];
       const ComparisonRow& win = r.rows[w.row];
-      std::vector<std::string> cells{figure_title(f), w.tie ? "tie" : row_title(win),
+      std::vector<std::string> cells{figure_title(f), w.tie() ? "tie" : row_title(win),
                                      readable_number(win.stats[w.figure].median)};
       if (w.has_runner_up) {
         const ComparisonRow& ru = r.rows[w.runner_up];
@@ -108,7 +146,7 @@ std::vector<ReportTable> all_tables(const ComparisonReport& r) {
             readable_number(w.margin) +
             (std::isfinite(w.relative) ? " (" + readable_number(100 * w.relative) + " %)" : ""));
         cells.push_back(readable_number(w.spread));
-        cells.push_back(w.tie ? "tie" : w.clear ? "beyond the noise" : "within the noise");
+        cells.push_back(to_string(w.verdict));
       } else {
         for (const char* s : {"-", "-", "-", "-", "only one"}) cells.push_back(s);
       }
@@ -120,7 +158,8 @@ std::vector<ReportTable> all_tables(const ComparisonReport& r) {
     ReportTable t{
         "pairwise",
         "Pairs: median(A) − median(B) per figure; * when it exceeds the larger spread over "
-        "the seeds of A and B, ~ when it is within the noise",
+        "the seeds of A and B, ~ when it is within that noise, = for a tie (within 0.1 %), "
+        "? when neither row's seeds changed it (spread 0: no noise measured)",
         {"A", "B"},
         {}};
     for (const ComparisonFigure& f : r.figures) t.header.push_back(figure_title(f));
@@ -132,7 +171,7 @@ std::vector<ReportTable> all_tables(const ComparisonReport& r) {
         const ComparisonPair& q = r.pairs[p + f];
         cells.push_back(std::isnan(q.difference)
                             ? "n/a"
-                            : readable_number(q.difference) + (q.exceeds ? " *" : " ~"));
+                            : readable_number(q.difference) + " " + pair_mark(q.verdict));
       }
       t.rows.push_back(std::move(cells));
     }
@@ -183,9 +222,10 @@ std::vector<std::string> comparison_verdict(const ComparisonReport& r) {
     std::ostringstream s;
     if (!w.has_runner_up) {
       s << what << ": only " << row_title(win) << " has a value (" << readable_number(m) << ").";
-    } else if (w.tie) {
+    } else if (w.tie()) {
       s << what << ": " << row_title(win) << " and " << row_title(r.rows[w.runner_up]) << " tie at "
-        << readable_number(m) << " (median): no winner.";
+        << readable_number(m) << " (median, within " << readable_number(100 * kTieTolerance)
+        << " %): no winner.";
     } else {
       const ComparisonRow& ru = r.rows[w.runner_up];
       wins[w.row] = true;
@@ -194,10 +234,13 @@ std::vector<std::string> comparison_verdict(const ComparisonReport& r) {
         << " (the runner-up)";
       if (std::isfinite(w.margin)) s << ", " << readable_number(w.margin) << " lower";
       if (std::isfinite(w.relative)) s << " (" << readable_number(100 * w.relative) << " %)";
-      if (w.clear) {
+      if (w.verdict == NoiseVerdict::beyond) {
         clear_wins[w.row] = true;
         s << "; the difference exceeds the spread over the seeds (" << readable_number(w.spread)
           << ").";
+      } else if (w.verdict == NoiseVerdict::unmeasured) {
+        s << "; the seeds did not change either result (spread 0), so the tuning's noise is "
+             "not measured and the difference is not evidence of a better law.";
       } else {
         s << "; this is within the noise: the spread over the seeds is "
           << (std::isinf(w.spread) ? std::string("unbounded (some runs never reach it)")
@@ -329,14 +372,15 @@ std::string runs_csv(const ComparisonReport& r) {
 // pairwise.csv: every pair of rows and figure, the difference of medians against the spread.
 std::string pairwise_csv(const ComparisonReport& r) {
   std::ostringstream s;
-  s << "a,a_tuned,b,b_tuned,figure,channel,difference,spread,exceeds\n";
+  s << "a,a_tuned,b,b_tuned,figure,channel,difference,spread,exceeds,verdict\n";
   for (const ComparisonPair& p : r.pairs) {
     const ComparisonRow& a = r.rows[p.a];
     const ComparisonRow& b = r.rows[p.b];
     s << csv_field(a.name) << "," << (a.tuned ? 1 : 0) << "," << csv_field(b.name) << ","
       << (b.tuned ? 1 : 0) << "," << r.figures[p.figure].key << ","
       << csv_field(r.figures[p.figure].channel) << "," << csv_number(p.difference) << ","
-      << csv_number(p.spread) << "," << (p.exceeds ? 1 : 0) << "\n";
+      << csv_number(p.spread) << "," << (p.verdict == NoiseVerdict::beyond ? 1 : 0) << ","
+      << to_string(p.verdict) << "\n";
   }
   return s.str();
 }

@@ -63,11 +63,27 @@ struct ComparisonRow {
 
 /// Whether two rows differ on one figure by more than the noise: the difference of their
 /// medians against the larger of their two spreads (max − min over the seeds).
+/// Two medians differ by less than this share of the larger one: a tie (the report prints
+/// four significant digits, so a smaller difference is not one a reader can see).
+inline constexpr double kTieTolerance = 1e-3;
+
+/// A difference of two medians weighed against the noise of the tuning: the larger of the
+/// two rows' spreads (max − min) over the seeds.
+enum class NoiseVerdict {
+  tie,         ///< |difference| ≤ kTieTolerance · max(|median|): neither is better
+  beyond,      ///< |difference| > spread > 0: the difference exceeds the measured noise
+  within,      ///< |difference| ≤ spread (an unbounded spread included)
+  unmeasured,  ///< spread 0: the seeds did not change the result, so there is no noise to
+               ///< weigh the difference against; a difference is not evidence then
+};
+NoiseVerdict judge_difference(double difference, double spread, double a, double b);
+const char* to_string(NoiseVerdict verdict);
+
 struct ComparisonPair {
   std::size_t a = 0, b = 0, figure = 0;
   double difference = 0.0;  ///< median(a) − median(b); NaN when either is unavailable
   double spread = 0.0;
-  bool exceeds = false;  ///< |difference| > spread
+  NoiseVerdict verdict = NoiseVerdict::unmeasured;  ///< meaningless when difference is NaN
 };
 
 /// The best tuned row on one figure, against the runner-up.
@@ -75,11 +91,11 @@ struct ComparisonWinner {
   std::size_t figure = 0;
   std::size_t row = 0, runner_up = 0;
   bool has_runner_up = false;
-  bool tie = false;       ///< equal medians: nobody wins
   double margin = 0.0;    ///< median(runner-up) − median(winner) ≥ 0
   double relative = 0.0;  ///< margin / |median(runner-up)|, NaN when that is 0 or inf
   double spread = 0.0;    ///< the larger of their spreads
-  bool clear = false;     ///< margin > spread
+  NoiseVerdict verdict = NoiseVerdict::unmeasured;
+  bool tie() const { return verdict == NoiseVerdict::tie; }
 };
 
 struct ComparisonPlot {
