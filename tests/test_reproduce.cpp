@@ -160,6 +160,21 @@ TEST(Reproduce, Fig5MistunedMuDivergesAtOnceWithThePapersGains) {
     }
   }
   EXPECT_TRUE(found);
+  // "µ matters" cannot hold on that divergence: a spread over one completed run is not
+  // decided, and the claim says so instead of counting it as a held check
+  bool checked = false;
+  for (const ReproductionClaim& c : r.report.claims) {
+    if (c.id != "mu_matters") continue;
+    for (const std::string& e : c.evidence) {
+      checked = true;
+      EXPECT_EQ(e.find(": holds"), std::string::npos) << e;
+      EXPECT_NE(e.find("1 of 2 runs completed"), std::string::npos) << e;
+      EXPECT_NE(e.find("not decided"), std::string::npos) << e;
+    }
+    EXPECT_EQ(c.verdict, ClaimVerdict::cannot_be_checked) << c.summary;
+    EXPECT_NE(c.summary.find("not decided"), std::string::npos) << c.summary;
+  }
+  EXPECT_TRUE(checked);
   fs::remove_all(dir);
 }
 

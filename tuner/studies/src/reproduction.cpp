@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <map>
 #include <set>
@@ -603,35 +604,69 @@ std::string check_label(const ReproductionCheckSpec& c, const ReproductionSpec& 
   return l;
 }
 
+// How a check came out. A check that compares with a run that did not complete is not
+// decided: "lower than a run that diverged" or "a spread that counts a divergence" would
+// hold vacuously.
+enum class CheckOutcome { holds, fails, undecided };
+
+// One channel of a comparative check: the claimed row's side fails it when its own run
+// did not complete; the other side's failure leaves it undecided.
+CheckOutcome compare_channel(const ReproductionCheckSpec& c,
+                             const std::function<double(std::size_t)>& V, std::ostream& detail) {
+  if (c.kind == "lower" || c.kind == "lowest") {
+    const double a = V(c.rows[0]);
+    double best_other = kInf;
+    for (std::size_t i : c.than) best_other = std::min(best_other, V(i));
+    detail << fmt_check(a) << " vs " << fmt_check(best_other);
+    if (!std::isfinite(a)) return CheckOutcome::fails;
+    if (!std::isfinite(best_other)) return CheckOutcome::undecided;
+    return a < (1.0 - kMargin) * best_other ? CheckOutcome::holds : CheckOutcome::fails;
+  }
+  if (c.kind == "growth_lower") {
+    const double ga = V(c.rows[1]) - V(c.rows[0]);
+    const double gb = V(c.than[1]) - V(c.than[0]);
+    detail << fmt_growth(ga) << " vs " << fmt_growth(gb);
+    if (!std::isfinite(ga)) return CheckOutcome::fails;
+    if (!std::isfinite(gb)) return CheckOutcome::undecided;
+    // less by more than kMargin of the larger growth: 155 against 154.9 is no difference
+    const double margin = kMargin * std::max(std::abs(ga), std::abs(gb));
+    return ga < gb - margin ? CheckOutcome::holds : CheckOutcome::fails;
+  }
+  // spread: over the runs that completed; fewer than two of them decide nothing
+  double lo = kInf, hi = 0.0;
+  int completed = 0;
+  for (std::size_t i : c.rows) {
+    const double v = V(i);
+    if (!std::isfinite(v)) continue;
+    ++completed;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  const int incomplete = static_cast<int>(c.rows.size()) - completed;
+  if (completed < 2) {
+    detail << completed << " of " << c.rows.size() << " runs completed";
+    return CheckOutcome::undecided;
+  }
+  detail << "from " << fmt_check(lo) << " to " << fmt_check(hi);
+  if (incomplete > 0) detail << " (" << incomplete << " run(s) that did not complete left out)";
+  return lo > 0 && hi >= c.ratio * lo ? CheckOutcome::holds : CheckOutcome::fails;
+}
+
 // Decides check c on every channel with the tuned or the paper's gains; the values it
-// compared go to `detail`.
-bool check_holds(const ReproductionCheckSpec& c, const SectionRuns& runs, bool tuned,
-                 const std::vector<std::string>& channels, std::ostringstream& detail) {
-  const auto V = [&](std::size_t i, std::size_t j) {
-    return checked_value(runs.of(i, tuned), c.metric, j);
-  };
-  bool holds = c.kind != "spread";
+// compared go to `detail`. Every channel must hold (for a spread: one channel must); a
+// channel that fails decides before one that is undecided.
+CheckOutcome check_outcome(const ReproductionCheckSpec& c, const SectionRuns& runs, bool tuned,
+                           const std::vector<std::string>& channels, std::ostringstream& detail) {
+  const bool any_channel = c.kind == "spread";
+  bool holds = !any_channel, undecided = false, fails = false;
   for (std::size_t j = 0; j < channels.size(); ++j) {
     detail << (j ? "; " : "") << channels[j] << " ";
-    if (c.kind == "lower" || c.kind == "lowest") {
-      const double a = V(c.rows[0], j);
-      double best_other = kInf;
-      for (std::size_t i : c.than) best_other = std::min(best_other, V(i, j));
-      detail << fmt_check(a) << " vs " << fmt_check(best_other);
-      holds = holds && a < (1.0 - kMargin) * best_other;
-    } else if (c.kind == "growth_lower") {
-      const double ga = V(c.rows[1], j) - V(c.rows[0], j);
-      const double gb = V(c.than[1], j) - V(c.than[0], j);
-      detail << fmt_growth(ga) << " vs " << fmt_growth(gb);
-      holds = holds && (ga < gb || (std::isnan(gb) && std::isfinite(ga)));
-    } else if (c.kind == "spread") {
-      double lo = kInf, hi = 0.0;
-      for (std::size_t i : c.rows) {
-        lo = std::min(lo, V(i, j));
-        hi = std::max(hi, V(i, j));
-      }
-      detail << "from " << fmt_check(lo) << " to " << fmt_check(hi);
-      holds = holds || (lo > 0 && hi >= c.ratio * lo);
+    if (c.kind != "converges") {
+      const CheckOutcome o = compare_channel(
+          c, [&](std::size_t i) { return checked_value(runs.of(i, tuned), c.metric, j); }, detail);
+      undecided |= o == CheckOutcome::undecided;
+      fails |= o == CheckOutcome::fails;
+      holds = any_channel ? holds || o == CheckOutcome::holds : holds && o == CheckOutcome::holds;
     } else {  // converges
       bool all = true;
       for (std::size_t i : c.rows) {
@@ -642,9 +677,12 @@ bool check_holds(const ReproductionCheckSpec& c, const SectionRuns& runs, bool t
         all = all && std::isfinite(tc);
       }
       holds = holds && all;
+      fails |= !all;
     }
   }
-  return holds;
+  if (holds) return CheckOutcome::holds;
+  if (any_channel ? undecided : (undecided && !fails)) return CheckOutcome::undecided;
+  return CheckOutcome::fails;
 }
 
 // Every check of a spec with the gains it asks for: appended to `checks`, each also a
@@ -676,9 +714,13 @@ void evaluate_checks(const ReproductionSpec& s, const SectionRuns& runs,
         continue;
       }
       std::ostringstream detail;
-      const bool holds = check_holds(c, runs, tuned != 0, channels, detail);
-      cr.verdict = holds ? 1 : 0;
-      cr.evidence = prefix + detail.str() + ": " + (holds ? "holds" : "does not hold");
+      const CheckOutcome outcome = check_outcome(c, runs, tuned != 0, channels, detail);
+      cr.verdict = outcome == CheckOutcome::holds ? 1 : outcome == CheckOutcome::fails ? 0 : -1;
+      cr.evidence = prefix + detail.str() + ": " +
+                    (outcome == CheckOutcome::holds   ? "holds"
+                     : outcome == CheckOutcome::fails ? "does not hold"
+                                                      : "not decided (a run it compares with did "
+                                                        "not complete)");
       checks.push_back(cr);
       findings.push_back("check " + cr.evidence);
     }

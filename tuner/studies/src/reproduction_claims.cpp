@@ -29,7 +29,7 @@ ReproductionClaim decide_claim(const ClaimText& ct, const std::vector<CheckResul
   ReproductionClaim claim;
   claim.id = ct.id;
   claim.claim = ct.text;
-  int held[2] = {0, 0}, failed[2] = {0, 0};
+  int held[2] = {0, 0}, failed[2] = {0, 0}, undecided[2] = {0, 0};
   for (const CheckResult& c : checks) {
     if (c.claim != ct.id) continue;
     claim.evidence.push_back(c.evidence);
@@ -38,13 +38,17 @@ ReproductionClaim decide_claim(const ClaimText& ct, const std::vector<CheckResul
     }
     held[c.tuned] += c.verdict == 1;
     failed[c.tuned] += c.verdict == 0;
+    undecided[c.tuned] += c.verdict < 0;
   }
   // The verdict is the paper's claim under the paper's settings: its printed gains. The
   // tuned gains' checks are reported beside it.
   const auto count = [&](int k, const std::string& what) {
     const int n = held[k] + failed[k];
-    if (n == 0) return "no check with " + what;
-    return std::to_string(held[k]) + " of " + std::to_string(n) + " checks hold with " + what;
+    const std::string open =
+        undecided[k] > 0 ? " (" + std::to_string(undecided[k]) + " not decided)" : "";
+    if (n == 0) return "no check with " + what + open;
+    return std::to_string(held[k]) + " of " + std::to_string(n) + " checks hold with " + what +
+           open;
   };
   const std::string counts =
       count(0, "the paper's gains") + "; " + count(1, "syntune's tuned gains");
