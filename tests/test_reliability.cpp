@@ -15,9 +15,11 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -277,7 +279,12 @@ TEST(Interrupt, ProgressLineOnATerminal) {
   const fs::path out = dir / "out";
   int master = -1;
   const pid_t pid = ::forkpty(&master, nullptr, nullptr, nullptr);
-  ASSERT_GE(pid, 0);
+  if (pid < 0) {  // a container without /dev/pts: no terminal to test on, not a failure
+    const int error = errno;
+    fs::remove_all(dir);
+    GTEST_SKIP() << "forkpty failed (" << std::strerror(error)
+                 << "): this machine offers no pseudo-terminal";
+  }
   if (pid == 0) {
     ::execl(SYNTUNE_BINARY, SYNTUNE_BINARY, "simulate", file.c_str(), "-o", out.c_str(),
             static_cast<char*>(nullptr));

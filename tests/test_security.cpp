@@ -20,6 +20,7 @@
 #include "syntune/experiment/run_report.hpp"
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/gnuplot.hpp"
+#include "syntune/io/report_table.hpp"
 #include "test_support.hpp"
 
 using namespace syntune;
@@ -221,7 +222,57 @@ TEST(CsvHeader, QuotedPerRfc4180AndReadBack) {
   fs::remove_all(dir);
 }
 
+// CSV injection (OWASP): a table cell a spreadsheet would take for a formula is prefixed
+// with ', so it is read as text; numbers, signed ones included, stay numbers.
+TEST(CsvText, FormulaCellsAreNeutralisedAndNumbersKept) {
+  for (const char* formula :
+       {"=1+2", "+cmd|' /C calc'!A0", "-2+3", "@SUM(A1)", "\tx", "\rx", "-", "+"}) {
+    const std::string cell = csv_text(formula);
+    const std::string text = cell.front() == '"' ? cell.substr(1) : cell;
+    EXPECT_EQ(text.front(), '\'') << formula << " -> " << cell;
+  }
+  for (const char* number : {"-1.5", "+2", "-1e-300", "0.25", "-inf"}) {
+    EXPECT_EQ(csv_text(number), number);
+  }
+  EXPECT_EQ(csv_text("=a,b"), "\"'=a,b\"");  // prefixed, then quoted as any field
+  EXPECT_EQ(csv_text("plain"), "plain");
+  EXPECT_EQ(csv_text(""), "");
+}
+
+// Markdown from user text: a link or an image stays text, and a backslash cannot undo it.
+TEST(MarkdownEscape, LinksImagesAndTablesStayText) {
+  const std::string md =
+      markdown_escape("[x](javascript:alert(1)) ![i](http://evil/x.png) \\[y](z) a|b <b>");
+  EXPECT_EQ(md.find("[x]"), std::string::npos) << md;
+  EXPECT_NE(md.find("\\[x\\](javascript"), std::string::npos) << md;
+  EXPECT_NE(md.find("!\\[i\\]"), std::string::npos) << md;
+  EXPECT_NE(md.find("\\\\\\[y\\]"), std::string::npos) << md;  // \\ then \[
+  EXPECT_NE(md.find("a\\|b"), std::string::npos) << md;
+  EXPECT_NE(md.find("&lt;b&gt;"), std::string::npos) << md;
+}
+
 // ---- through the command line
+
+// Control characters from a path or a file's text reach the terminal as \xHH, not as
+// escape sequences (an ESC could recolour, retitle or rewrite the user's terminal).
+TEST(Terminal, ControlCharactersAreShownNotSent) {
+  const fs::path dir = fresh_dir("terminal");
+  const fs::path file = dir / "bad\x1b]0;pwned\x07\x1b[31mname.json";
+  std::ofstream(file) << "{\"plant\": {\"type\": \"no\x1b[2Jsuch\"}}";
+  for (const char* command : {"validate", "simulate"}) {
+    const std::vector<std::string> args =
+        command == std::string("validate")
+            ? std::vector<std::string>{SYNTUNE_BINARY, command, file.string()}
+            : std::vector<std::string>{SYNTUNE_BINARY, command, file.string(), "-o",
+                                       (dir / "out").string()};
+    EXPECT_EQ(run(args, dir / "log.txt"), 2) << command;
+    const std::string log = read_text(dir / "log.txt");
+    EXPECT_EQ(log.find('\x1b'), std::string::npos) << command << ": " << log;
+    EXPECT_EQ(log.find('\x07'), std::string::npos) << command << ": " << log;
+    EXPECT_NE(log.find("\\x1b"), std::string::npos) << command << ": " << log;
+  }
+  fs::remove_all(dir);
+}
 
 TEST(Injection, SimulatePlotRunsNothingAndStillPlots) {
   if (!on_path("gnuplot")) GTEST_SKIP() << "gnuplot is not installed (apt-get install gnuplot-nox)";

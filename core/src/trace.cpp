@@ -1,6 +1,7 @@
 #include "syntune/core/trace.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <stdexcept>
 
 namespace syntune {
@@ -25,6 +26,19 @@ std::string Trace::csv_header() const {
     out += csv_field(columns_[c]);
   }
   return out + '\n';
+}
+
+std::string csv_text(std::string_view text) {
+  if (text.empty()) return {};
+  const char first = text.front();
+  bool formula = first == '=' || first == '@' || first == '\t' || first == '\r';
+  if (first == '+' || first == '-') {
+    const std::string s(text);
+    char* end = nullptr;
+    (void)std::strtod(s.c_str(), &end);
+    formula = s.size() == 1 || end != s.c_str() + s.size();  // not a number as a whole
+  }
+  return formula ? csv_field("'" + std::string(text)) : csv_field(text);
 }
 
 std::string csv_field(std::string_view text) {

@@ -22,6 +22,30 @@ extern "C" void on_stop_signal(int) {
 
 }  // namespace
 
+std::string terminal_safe(std::string_view text) {
+  static const char* hex = "0123456789abcdef";
+  const auto shown = [&](std::string& out, unsigned char c) {
+    out += "\\x";
+    out += hex[c >> 4];
+    out += hex[c & 15];
+  };
+  std::string out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if ((c < 0x20 && c != '\n') || c == 0x7f) {
+      shown(out, c);
+    } else if (c == 0xc2 && i + 1 < text.size() &&
+               static_cast<unsigned char>(text[i + 1]) >= 0x80 &&
+               static_cast<unsigned char>(text[i + 1]) <= 0x9f) {
+      shown(out, c);
+      shown(out, static_cast<unsigned char>(text[++i]));
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out;
+}
+
 const std::atomic<bool>& stop_flag() {
   return g_stop;
 }

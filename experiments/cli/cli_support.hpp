@@ -3,6 +3,7 @@
 // and the "a FILE or --default" check of simulate, tune and resolve.
 #include <atomic>
 #include <string>
+#include <string_view>
 
 namespace syntune::cli {
 
@@ -16,6 +17,11 @@ const std::atomic<bool>& stop_flag();
 
 /// SIGINT and SIGTERM set stop_flag(); a second signal ends the process at once.
 void install_stop_handlers();
+
+/// `text` as it may reach a terminal: control characters from input files and paths (ESC,
+/// BEL, CR, … and the C1 controls U+0080–U+009F) shown as \xHH instead of sent; line
+/// breaks kept.
+std::string terminal_safe(std::string_view text);
 
 /// True when stderr is a terminal (progress lines redraw in place).
 bool stderr_is_terminal();

@@ -205,7 +205,7 @@ int simulate_command(const SimulateArgs& a) {
     }
   }
   write_file_atomically(out / "metrics.json", metrics.dump(2) + "\n");
-  if (!a.quiet) std::cout << metrics_table(ex, result);
+  if (!a.quiet) std::cout << terminal_safe(metrics_table(ex, result));
   std::cout << "wrote " << (out / "metrics.json").string();
   if (want_trace) std::cout << ", " << (out / "trace.csv").string();
   std::cout << "\n";

@@ -124,7 +124,7 @@ int tune_command(const TuneArgs& a) {
   options.progress = progress_printer();
   install_stop_handlers();
   const TuningJobResult r = run_tuning_job(spec, options);
-  std::cout << r.report;
+  std::cout << terminal_safe(r.report);
   std::cout << "wrote " << (fs::path(options.out_dir) / "gains.json").string() << ", "
             << "tuned_experiment.json, base_experiment.json, evaluations.csv, summary.json\n";
   if (r.outcome == TuningOutcome::interrupted) {

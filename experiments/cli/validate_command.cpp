@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_support.hpp"
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
 #include "syntune/io/json_reader.hpp"
@@ -606,15 +607,16 @@ int validate_file(const std::string& path, std::ostream& out, std::ostream& err)
     report.add("", std::string("the check itself failed: ") + e.what());
   }
   for (const Problem& p : report.problems) {
-    err << path << ": " << (p.path.empty() ? "(document)" : p.path) << ": " << p.message << "\n";
+    err << terminal_safe(path + ": " + (p.path.empty() ? "(document)" : p.path) + ": " + p.message)
+        << "\n";
   }
   if (report.problems.empty()) {
-    out << path << ": valid " << format << " file\n";
+    out << terminal_safe(path) << ": valid " << format << " file\n";
     return 0;
   }
   const std::size_t n = report.problems.size();
-  out << path << ": invalid " << format << " file (" << n << (n == 1 ? " problem" : " problems")
-      << ")\n";
+  out << terminal_safe(path) << ": invalid " << format << " file (" << n
+      << (n == 1 ? " problem" : " problems") << ")\n";
   return report.failed ? 1 : 2;
 }
 

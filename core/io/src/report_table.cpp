@@ -70,8 +70,11 @@ std::string base64_encode(const std::string& bytes) {
 std::string markdown_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
-    if (c == '|') {
-      out += "\\|";
+    if (c == '|' || c == '[' || c == ']' || c == '\\') {
+      // a table's cell ends at |; [text](url) and ![alt](url) would be a live link or a
+      // remote image from user text; a backslash could undo either escape
+      out += '\\';
+      out += c;
     } else if (c == '<') {
       out += "&lt;";
     } else if (c == '>') {

@@ -342,8 +342,8 @@ std::string summary_csv(const ComparisonReport& r) {
   for (const ComparisonRow& row : r.rows) {
     for (std::size_t f = 0; f < r.figures.size(); ++f) {
       const ComparisonStat& st = row.stats[f];
-      s << csv_field(row.name) << "," << (row.tuned ? 1 : 0) << "," << r.figures[f].key << ","
-        << csv_field(r.figures[f].channel) << "," << (st.available() ? csv_number(st.median) : "")
+      s << csv_text(row.name) << "," << (row.tuned ? 1 : 0) << "," << r.figures[f].key << ","
+        << csv_text(r.figures[f].channel) << "," << (st.available() ? csv_number(st.median) : "")
         << "," << (st.available() ? csv_number(st.min) : "") << ","
         << (st.available() ? csv_number(st.max) : "") << "," << st.count << "\n";
     }
@@ -356,12 +356,12 @@ std::string runs_csv(const ComparisonReport& r) {
   std::ostringstream s;
   s << "variant,tuned,seed,training_cost,simulations";
   for (const ComparisonFigure& f : r.figures) {
-    s << "," << csv_field(f.channel.empty() ? f.key : f.key + "[" + f.channel + "]");
+    s << "," << csv_text(f.channel.empty() ? f.key : f.key + "[" + f.channel + "]");
   }
   s << "\n";
   for (const ComparisonRun& run : r.runs) {
     const ComparisonRow& row = r.rows[run.row];
-    s << csv_field(row.name) << "," << (row.tuned ? 1 : 0) << "," << run.seed << ","
+    s << csv_text(row.name) << "," << (row.tuned ? 1 : 0) << "," << run.seed << ","
       << csv_number(run.training_cost) << "," << run.simulations;
     for (double v : run.values) s << "," << csv_number(v);
     s << "\n";
@@ -376,9 +376,9 @@ std::string pairwise_csv(const ComparisonReport& r) {
   for (const ComparisonPair& p : r.pairs) {
     const ComparisonRow& a = r.rows[p.a];
     const ComparisonRow& b = r.rows[p.b];
-    s << csv_field(a.name) << "," << (a.tuned ? 1 : 0) << "," << csv_field(b.name) << ","
+    s << csv_text(a.name) << "," << (a.tuned ? 1 : 0) << "," << csv_text(b.name) << ","
       << (b.tuned ? 1 : 0) << "," << r.figures[p.figure].key << ","
-      << csv_field(r.figures[p.figure].channel) << "," << csv_number(p.difference) << ","
+      << csv_text(r.figures[p.figure].channel) << "," << csv_number(p.difference) << ","
       << csv_number(p.spread) << "," << (p.verdict == NoiseVerdict::beyond ? 1 : 0) << ","
       << to_string(p.verdict) << "\n";
   }

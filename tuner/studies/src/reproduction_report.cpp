@@ -50,10 +50,10 @@ void check(const ReproductionReport& r) {
 std::string to_csv(const std::vector<std::string>& header,
                    const std::vector<std::vector<std::string>>& rows) {
   std::ostringstream s;
-  for (std::size_t i = 0; i < header.size(); ++i) s << (i ? "," : "") << csv_field(header[i]);
+  for (std::size_t i = 0; i < header.size(); ++i) s << (i ? "," : "") << csv_text(header[i]);
   s << "\n";
   for (const auto& r : rows) {
-    for (std::size_t i = 0; i < r.size(); ++i) s << (i ? "," : "") << csv_field(r[i]);
+    for (std::size_t i = 0; i < r.size(); ++i) s << (i ? "," : "") << csv_text(r[i]);
     s << "\n";
   }
   return s.str();

@@ -229,7 +229,7 @@ void write_evaluations(const fs::path& out, const TuningSpec& spec,
   const std::size_t global_count = searches.algorithm_of.size();
   std::ostringstream csv;
   csv << "stage,search,algorithm,sequence";
-  for (const TunedParameter& p : spec.space.parameters()) csv << "," << csv_field(p.path);
+  for (const TunedParameter& p : spec.space.parameters()) csv << "," << csv_text(p.path);
   csv << ",cost,status\n";
   for (const Trial& r : trials) {
     const bool warm = r.search == Candidate::warm_start;
@@ -253,7 +253,7 @@ void write_convergence(const fs::path& out, const std::vector<ConvergencePoint>&
   std::ostringstream csv;
   csv << "search,label,simulations,best_cost\n";
   for (const ConvergencePoint& p : log) {
-    csv << p.search << "," << csv_field(p.label) << "," << p.simulations << ","
+    csv << p.search << "," << csv_text(p.label) << "," << p.simulations << ","
         << number(p.best_cost) << "\n";
   }
   write_file_atomically(out / "convergence.csv", csv.str());

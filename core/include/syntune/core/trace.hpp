@@ -39,4 +39,10 @@ class Trace {
 /// CR or LF, in double quotes with each double quote doubled ("a,b" -> "\"a,b\"").
 std::string csv_field(std::string_view text);
 
+/// A text cell of a CSV table a person opens in a spreadsheet (names, labels, paths):
+/// csv_field of `text`, with a leading ' when a spreadsheet would take the text for a
+/// formula (it starts with =, +, -, @, tab or CR, and is not a number such as "-1.5"), as
+/// OWASP's rule for CSV injection says. csv_field alone is for headers syntune reads back.
+std::string csv_text(std::string_view text);
+
 }  // namespace syntune
