@@ -296,6 +296,31 @@ TEST(TuningJob, LowersTheCostAndTheGainsReplayBitForBit) {
   fs::remove_all(dir);
 }
 
+TEST(TuningJob, ABudgetThatCannotPayForOneEvaluationIsRefusedBeforeAnyFileIsWritten) {
+  const fs::path dir = fresh_dir("tiny_budget");
+  json doc = {
+      {"syntune_tuning", 1},
+      {"experiment", std::string(SYNTUNE_SOURCE_DIR) + "/experiments/robot2dof/fintsc.json"},
+      {"parameters", "default"},
+      {"scenarios", {{{"name", "a"}}, {{"name", "b"}}, {{"name", "c"}}}},
+      {"optimiser", {{"budget", 2}}}};
+  const TuningSpec spec = load_tuning(doc, "t.json", "/");
+  TuningJobOptions options;
+  options.out_dir = dir / "out";
+  try {
+    (void)run_tuning_job(spec, options);
+    ADD_FAILURE() << "a budget of 2 for 3 scenarios was run";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().source, "t.json");
+    EXPECT_EQ(e.where().path, "optimiser.budget");
+    EXPECT_NE(std::string(e.what()).find("one evaluation of the 3 training scenarios"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
+}
+
 TEST(TuningJob, OneAndTwoThreadsGiveIdenticalResults) {
   const fs::path dir = fresh_dir("threads");
   TuningSpec spec = spec_of(short_job(90));
@@ -527,6 +552,11 @@ TEST(TuningFiles, BadFilesGiveClearErrorsNamingTheKey) {
       {"start outside", "start", [](json& d) { d["parameters"][1]["start"] = 500; }},
       {"index beyond the channels", "beyond the 2 channel",
        [](json& d) { d["parameters"][0]["path"] = "controller.c1[5]"; }},
+      {"a gain and one of its entries", "overlaps parameters[0] ('controller.c1')",
+       [](json& d) {
+         d["parameters"] = {{{"path", "controller.c1"}, {"min", 0}, {"max", 50}},
+                            {{"path", "controller.c1[0]"}, {"min", 0}, {"max", 50}}};
+       }},
       {"bound the loader refuses", "loader refuses",
        [](json& d) {
          d["parameters"][0] = {{"path", "controller.alpha1"}, {"min", 1.01}, {"max", 2.5}};

@@ -69,8 +69,16 @@ ParameterSpace::ParameterSpace(std::vector<TunedParameter> parameters, json& res
                        InputError::Form::equals);
     }
     for (std::size_t k = 0; k < i; ++k) {
-      if (parameters_[k].path == p.path) {
-        throw InputError(at_path, quoted + " is already parameters[" + std::to_string(k) + "]",
+      // the same value twice, or a whole per-channel gain and one of its entries
+      // (controller.c1 and controller.c1[0]): the later would silently overwrite the other
+      const DocumentPath other = DocumentPath::parse(parameters_[k].path);
+      const bool same = other.segments() == path.segments();
+      const bool overlaps = other.without_trailing_index().segments() == path.segments() ||
+                            path.without_trailing_index().segments() == other.segments();
+      if (same || overlaps) {
+        throw InputError(at_path,
+                         quoted + (same ? " is already parameters[" : " overlaps parameters[") +
+                             std::to_string(k) + "] ('" + parameters_[k].path + "')",
                          InputError::Form::equals);
       }
     }

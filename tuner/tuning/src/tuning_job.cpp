@@ -355,6 +355,16 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   const auto t0 = Clock::now();
   const OptimiserSpec& opt = spec.optimiser;
   const fs::path out = options.out_dir;
+  // a budget that cannot pay for one evaluation (one simulation per training scenario)
+  // would "complete" and return the start as tuned
+  if (opt.portfolio.budget < static_cast<std::int64_t>(spec.scenarios.size())) {
+    throw InputError(Location(spec.source, "optimiser.budget"),
+                     std::to_string(opt.portfolio.budget) +
+                         " simulations cannot pay for one evaluation of the " +
+                         std::to_string(spec.scenarios.size()) +
+                         " training scenarios (one simulation each)",
+                     InputError::Form::equals);
+  }
   if (fs::exists(out) && !fs::is_directory(out)) {
     throw InputError("-o " + out.string() + ": exists and is not a folder");
   }
