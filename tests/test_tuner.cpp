@@ -534,6 +534,22 @@ TEST(TuningFiles, RangesAreTheSchemasAndTheCommandLineKeepsThem) {
   fs::remove_all(dir);
 }
 
+// A job that meets its own time limit is not a Ctrl-C: it says so and exits with 5; its
+// best gains so far are written, marked as stopped early, and its checkpoint is kept.
+TEST(TuningJob, ATimeLimitEndsWithItsOwnExitCode) {
+  const fs::path dir = fresh_dir("time_limit");
+  const syntune::testing::Outcome r =
+      run_cli("tune --default --no-plot --budget 100000 --time 0.3 -o " + (dir / "out").string());
+  EXPECT_EQ(r.status, 5) << r.output;
+  EXPECT_NE(r.output.find("stopped at optimiser.time_limit"), std::string::npos) << r.output;
+  const json summary = parse_json(read_text(dir / "out/summary.json"), "summary.json");
+  EXPECT_EQ(summary["outcome"], "time limit");
+  const json gains = parse_json(read_text(dir / "out/gains.json"), "gains.json");
+  EXPECT_EQ(gains["interrupted"], true);
+  EXPECT_TRUE(fs::exists(dir / "out/checkpoint.json"));
+  fs::remove_all(dir);
+}
+
 TEST(TuningFiles, BadFilesGiveClearErrorsNamingTheKey) {
   struct Case {
     std::string what, needle;

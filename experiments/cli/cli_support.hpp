@@ -11,6 +11,7 @@ inline constexpr int kExitFailure = 1;      ///< any other failure
 inline constexpr int kExitBadInput = 2;     ///< bad input: the message names the file and key
 inline constexpr int kExitDiverged = 3;     ///< the run diverged (results still written)
 inline constexpr int kExitInterrupted = 4;  ///< Ctrl-C or SIGTERM
+inline constexpr int kExitTimeLimit = 5;    ///< a job stopped at its own time limit
 
 /// Becomes true on SIGINT/SIGTERM once install_stop_handlers() ran; a run polls it.
 const std::atomic<bool>& stop_flag();

@@ -127,11 +127,14 @@ int tune_command(const TuneArgs& a) {
   std::cout << terminal_safe(r.report);
   std::cout << "wrote " << (fs::path(options.out_dir) / "gains.json").string() << ", "
             << "tuned_experiment.json, base_experiment.json, evaluations.csv, summary.json\n";
-  if (r.outcome == TuningOutcome::interrupted) {
-    std::cerr << "syntune: interrupted; the best so far is written. Continue with: syntune tune "
-              << (a.file.empty() ? std::string("--default") : a.file) << " --resume "
-              << options.out_dir.string() << "\n";
-    return kExitInterrupted;
+  if (r.outcome != TuningOutcome::completed) {
+    const bool interrupted = r.outcome == TuningOutcome::interrupted;
+    std::cerr << "syntune: " << (interrupted ? "interrupted" : "stopped at optimiser.time_limit")
+              << "; the best so far is written. Continue with: syntune tune "
+              << terminal_safe(a.file.empty() ? std::string("--default") : a.file) << " --resume "
+              << terminal_safe(options.out_dir.string())
+              << (interrupted ? "" : " (with a longer --time)") << "\n";
+    return interrupted ? kExitInterrupted : kExitTimeLimit;
   }
   return 0;
 }

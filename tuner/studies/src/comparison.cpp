@@ -847,7 +847,7 @@ TuningRuns run_tunings(const ComparisonSpec& spec, const ComparisonOptions& opti
       jo.plots = false;
       jo.syntune_version = options.syntune_version;
       const TuningJobResult r = run_tuning_job(job, jo);
-      if (r.outcome == TuningOutcome::interrupted) {
+      if (r.outcome != TuningOutcome::completed) {
         result.interrupted = true;
         break;
       }

@@ -371,7 +371,7 @@ bool retune_gains(std::map<fs::path, fs::path>& gains_in_use, const Reproduction
     jo.plots = false;
     if (options.progress) options.progress("retune " + tuning.filename().string());
     const TuningJobResult tr = run_tuning_job(t, jo);
-    if (tr.outcome == TuningOutcome::interrupted) return false;
+    if (tr.outcome != TuningOutcome::completed) return false;
     path = jo.out_dir / "gains.json";
     retuned[key] = tr.gains;
     notes.push_back("re-tuned " + tuning.filename().string() + " (budget " +

@@ -299,7 +299,7 @@ json gains_json(const TuningSpec& spec, const TuningSummary& summary, const json
           {"seed", spec.optimiser.portfolio.seed},
           {"evaluations", summary.evaluations},
           {"simulations", summary.simulations},
-          {"interrupted", summary.outcome == TuningOutcome::interrupted},
+          {"interrupted", summary.outcome != TuningOutcome::completed},
           {"base_experiment", {{"source", spec.base_source}, {"document", spec.base}}},
           {"tuning_file", {{"source", spec.source}, {"document", spec.document}}}};
 }
@@ -399,9 +399,10 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   const SearchStages searches = run_searches(spec, objective, po, global_count);
   TuningSummary summary;
   summary.name = spec.name;
-  summary.outcome = searches.interrupted || (options.stop && options.stop->load())
-                        ? TuningOutcome::interrupted
-                        : TuningOutcome::completed;
+  // the stop flag first: a search cut short with it unset met the job's own deadline
+  summary.outcome = options.stop && options.stop->load() ? TuningOutcome::interrupted
+                    : searches.interrupted               ? TuningOutcome::time_limit
+                                                         : TuningOutcome::completed;
   summary.training_scenarios = spec.scenarios.size();
   summary.holdout_scenarios = spec.holdout.size();
   summary.budget = static_cast<long>(opt.portfolio.budget);

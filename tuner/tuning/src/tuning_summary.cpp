@@ -109,7 +109,15 @@ std::vector<std::string> result_warnings(const TuningSummary& s,
 }
 
 const char* to_string(TuningOutcome outcome) {
-  return outcome == TuningOutcome::interrupted ? "interrupted" : "completed";
+  switch (outcome) {
+    case TuningOutcome::interrupted:
+      return "interrupted";
+    case TuningOutcome::time_limit:
+      return "time limit";
+    case TuningOutcome::completed:
+      break;
+  }
+  return "completed";
 }
 
 std::vector<double> TuningSummary::start_values() const {
@@ -143,7 +151,10 @@ std::string TuningSummary::brief_report() const {
       << " simulations/s); pruned " << pruned << ", diverged " << diverged << ", failed " << failed;
   if (replayed_from_checkpoint > 0)
     rep << "; " << replayed_from_checkpoint << " from the checkpoint";
-  rep << (outcome == TuningOutcome::interrupted ? "; INTERRUPTED: best so far" : "") << "\n";
+  rep << (outcome == TuningOutcome::interrupted  ? "; INTERRUPTED: best so far"
+          : outcome == TuningOutcome::time_limit ? "; TIME LIMIT reached: best so far"
+                                                 : "")
+      << "\n";
   parameter_table(rep, parameters);
   for (const std::string& w : warnings) rep << "warning: " << w << "\n";
   for (const std::string& m : plots) rep << "plot " << m << "\n";

@@ -23,7 +23,10 @@
 
 namespace syntune::tuner {
 
-enum class TuningOutcome { completed, interrupted };
+/// How a job ended: it spent its budget (or its searches converged); the stop flag
+/// (Ctrl-C, SIGTERM) cut it short; or its own optimiser.time_limit did. Both early ends
+/// export the best gains so far and keep the checkpoint.
+enum class TuningOutcome { completed, interrupted, time_limit };
 const char* to_string(TuningOutcome outcome);
 
 /// One search of the job as it ended: a global search (a racer or the continuation of
