@@ -216,6 +216,12 @@ TEST(Reproduce, LoaderErrorsNameTheFileAndTheKey) {
   d["plots"] = {{{"kind", "control"}, {"window", {2, 1}}}};
   EXPECT_NE(message(d).find("plots[0].window"), std::string::npos);
   d = minimal();
+  d["rows"][0]["patch"] = {
+      {"scenario", {{"horizon", 1e12}}}};  // refused at load, not in the report
+  EXPECT_NE(message(d).find("r.json: rows[0].patch: ntsmc.json with its patches: scenario.horizon"),
+            std::string::npos)
+      << message(d);
+  d = minimal();
   d["name"] = "../x";
   EXPECT_NE(message(d).find("name"), std::string::npos);
 }

@@ -5,6 +5,7 @@
 
 #include "syntune/core/errors.hpp"
 #include "syntune/core/validation.hpp"
+#include "syntune/experiment/experiment.hpp"
 #include "syntune/io/json_reader.hpp"
 #include "syntune/studies/reproduction.hpp"
 
@@ -185,6 +186,18 @@ ReproductionRowSpec load_row(JsonObject r, std::size_t i, const fs::path& dir,
   }
   if (!file_patch.empty()) row.patches.push_back(file_patch);
   load_row_patches(r, row);
+  // the experiment as the row runs it, checked now: a bad patch is an input error of this
+  // file, not a failed run inside the report
+  json patched = row.experiment_document;
+  for (const json& p : row.patches) patched.merge_patch(p);
+  try {
+    (void)load_experiment(patched, row.experiment.filename().string() + " with its patches");
+  } catch (const InputError& e) {
+    const bool own_patch = r.has("patch");
+    throw e.within(own_patch            ? r.where("patch")
+                   : file_patch.empty() ? r.where("experiment")
+                                        : Location(r.source(), "patch"));
+  }
   if (r.has("gains")) {
     row.gains = dir / required_string(r, "gains");
     if (!fs::is_regular_file(*row.gains)) {
