@@ -26,7 +26,8 @@ endif()
 
 set(SYNTUNE_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined
                             -fno-omit-frame-pointer -g)
-foreach(lib syntune_core syntune_io syntune_plants syntune_experiment syntune_optimisers syntune_tuner)
+foreach(lib syntune_core syntune_io syntune_plants syntune_experiment syntune_optimisers syntune_tuner
+    syntune_studies)
   target_compile_options(${lib} PRIVATE ${SYNTUNE_FUZZ_SANITIZERS} -fsanitize=fuzzer-no-link)
   target_link_options(${lib} INTERFACE $<BUILD_INTERFACE:-fsanitize=address,undefined>)
 endforeach()
@@ -49,4 +50,6 @@ target_compile_definitions(fuzz_tuning PRIVATE
   SYNTUNE_FUZZ_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/fuzz_tuning_files")
 syntune_add_fuzzer(fuzz_gains syntune::tuner)
 syntune_add_fuzzer(fuzz_expression syntune::plants)
-# No comparison loader exists yet: its target comes with it.
+syntune_add_fuzzer(fuzz_checkpoint syntune::tuner)
+syntune_add_fuzzer(fuzz_comparison syntune::studies)
+syntune_add_fuzzer(fuzz_reproduction syntune::studies)

@@ -39,8 +39,9 @@ std::string number(double v) {
   return os.str();
 }
 
-// What must match for a checkpoint to be resumed.
-json job_identity(const TuningSpec& spec) {
+}  // namespace
+
+json tuning_job_identity(const TuningSpec& spec) {
   const OptimiserSpec& opt = spec.optimiser;
   const PortfolioOptions& po = opt.portfolio;
   return {{"tuning", spec.document},
@@ -56,6 +57,8 @@ json job_identity(const TuningSpec& spec) {
           {"polish", po.polish_count},
           {"pruning", po.pruning}};
 }
+
+namespace {
 
 PortfolioOptions portfolio_options(const TuningSpec& spec, Clock::time_point t0,
                                    const std::atomic<bool>* stop) {
@@ -379,7 +382,7 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   std::optional<ExperimentObjective> holdout;
   if (!spec.holdout.empty()) holdout.emplace(spec, spec.holdout);
 
-  const json identity = job_identity(spec);
+  const json identity = tuning_job_identity(spec);
   std::vector<Trial> cached;
   if (options.resume_dir) cached = read_checkpoint(*options.resume_dir, identity, training);
   const ReplayingObjective objective(training, cached);

@@ -55,6 +55,10 @@ struct TuningJobOptions {
   std::string syntune_version = "0.1.0";
 };
 
+/// What must match for a checkpoint of `spec`'s job to be resumed: the tuning and base
+/// documents and every optimiser setting that decides the searches (the checkpoint's "job").
+nlohmann::json tuning_job_identity(const TuningSpec& spec);
+
 struct TuningJobResult {
   TuningOutcome outcome = TuningOutcome::completed;
   /// Everything the job found, as values; summary.json is summary_json(summary, …).
