@@ -35,6 +35,7 @@
 #include "syntune/io/folder_lock.hpp"
 #include "syntune/io/gnuplot.hpp"
 #include "syntune/io/json_reader.hpp"
+#include "syntune/io/result_set.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -270,6 +271,65 @@ TEST(Interrupt, SigintStopsTheRunWritesNothingExitsFour) {
   if (fs::exists(out)) {
     EXPECT_TRUE(temporary_files(out).empty());
   }
+  fs::remove_all(dir);
+}
+
+// A tuning folder holds one complete set or a visibly incomplete one. summary.json, written
+// last, lists every file of the set with its size and hash; a new run first removes the
+// earlier summary and the files it listed (the user's own files stay). Killed at any
+// instant, the folder has no summary or an intact one, never an old summary beside new
+// files, and a run over the remains completes.
+TEST(ResultSets, ATuningFolderIsCompleteOrVisiblyIncompleteWhateverTheKill) {
+  const fs::path dir = fresh_dir("result_set");
+  const fs::path out = dir / "out";
+  const auto tune = [&](const std::vector<std::string>& extra) {
+    std::vector<std::string> args{SYNTUNE_BINARY, "tune", "--default", "--budget",
+                                  "60",           "-o",   out.string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      const int fd = ::open((dir / "log.txt").c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
+      if (fd >= 0) {
+        ::dup2(fd, 1);
+        ::dup2(fd, 2);
+      }
+      std::vector<char*> argv;
+      for (std::string& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(SYNTUNE_BINARY, argv.data());
+      ::_exit(127);
+    }
+    return pid;
+  };
+  // a run with its traces (and plots where gnuplot is), then one without, over it
+  ASSERT_EQ(wait_for(tune({}), 120.0), 0) << read_text(dir / "log.txt");
+  ASSERT_TRUE(result_set_is_intact(out, "summary.json"));
+  ASSERT_TRUE(fs::exists(out / "trace_start.csv"));
+  std::ofstream(out / "notes.txt") << "the user's own file";
+  ASSERT_EQ(wait_for(tune({"--no-plot"}), 120.0), 0) << read_text(dir / "log.txt");
+  EXPECT_TRUE(result_set_is_intact(out, "summary.json"));
+  EXPECT_FALSE(fs::exists(out / "trace_start.csv")) << "a file of the earlier set stayed";
+  EXPECT_TRUE(fs::exists(out / "notes.txt"));
+  const nlohmann::json summary = nlohmann::json::parse(read_text(out / "summary.json"));
+  std::vector<std::string> listed;
+  for (const auto& f : summary["files"]) listed.push_back(f["file"]);
+  for (const char* name : {"gains.json", "tuned_experiment.json", "base_experiment.json",
+                           "evaluations.csv", "convergence.csv"}) {
+    EXPECT_NE(std::find(listed.begin(), listed.end(), name), listed.end()) << name;
+  }
+  // SIGKILL at several instants of a run over that folder
+  for (const int ms : {30, 150, 400, 700, 1000}) {
+    const pid_t pid = tune({});
+    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+    ::kill(pid, SIGKILL);
+    (void)wait_for(pid, 30.0);
+    if (fs::exists(out / "summary.json")) {
+      EXPECT_TRUE(result_set_is_intact(out, "summary.json")) << "killed after " << ms << " ms";
+    }
+  }
+  ASSERT_EQ(wait_for(tune({"--no-plot"}), 120.0), 0) << read_text(dir / "log.txt");
+  EXPECT_TRUE(result_set_is_intact(out, "summary.json"));
+  EXPECT_TRUE(fs::exists(out / "notes.txt"));
   fs::remove_all(dir);
 }
 

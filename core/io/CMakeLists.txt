@@ -9,4 +9,5 @@ syntune_add_library(syntune_io io
     src/gnuplot.cpp
     src/json_reader.cpp
     src/report_table.cpp
+    src/result_set.cpp
   DEPENDS syntune::core nlohmann_json::nlohmann_json)

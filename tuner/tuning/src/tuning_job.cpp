@@ -15,6 +15,7 @@
 #include "syntune/experiment/run_report.hpp"
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/folder_lock.hpp"
+#include "syntune/io/result_set.hpp"
 #include "syntune/optimisers/local_backend.hpp"
 #include "syntune/optimisers/portfolio.hpp"
 #include "syntune/optimisers/stop_reason.hpp"
@@ -227,8 +228,8 @@ std::vector<ConvergencePoint> convergence_log(const std::vector<Trial>& trials,
 }
 
 // evaluations.csv: every trial, in the order of the sorted log.
-void write_evaluations(const fs::path& out, const TuningSpec& spec,
-                       const std::vector<Trial>& trials, const SearchStages& searches) {
+void write_evaluations(ResultSet& set, const TuningSpec& spec, const std::vector<Trial>& trials,
+                       const SearchStages& searches) {
   const std::size_t global_count = searches.algorithm_of.size();
   std::ostringstream csv;
   csv << "stage,search,algorithm,sequence";
@@ -248,18 +249,18 @@ void write_evaluations(const fs::path& out, const TuningSpec& spec,
     for (double v : spec.space.to_physical(r.z)) csv << "," << number(v);
     csv << "," << number(r.evaluation.cost) << "," << to_string(r.evaluation.status) << "\n";
   }
-  write_file_atomically(out / "evaluations.csv", csv.str());
+  set.write("evaluations.csv", csv.str());
 }
 
 // convergence.csv: the convergence log, one row per point.
-void write_convergence(const fs::path& out, const std::vector<ConvergencePoint>& log) {
+void write_convergence(ResultSet& set, const std::vector<ConvergencePoint>& log) {
   std::ostringstream csv;
   csv << "search,label,simulations,best_cost\n";
   for (const ConvergencePoint& p : log) {
     csv << p.search << "," << csv_text(p.label) << "," << p.simulations << ","
         << number(p.best_cost) << "\n";
   }
-  write_file_atomically(out / "convergence.csv", csv.str());
+  set.write("convergence.csv", csv.str());
 }
 
 // The start and the tuned values, every scenario in full (no pruning).
@@ -317,8 +318,8 @@ struct Results {
 // Nominal runs of the base experiment with the start and the tuned values (exactly what
 // `simulate` runs), the experiment files, gains.json and the plots.
 Results write_results(const TuningSpec& spec, const TuningJobOptions& options,
-                      TuningSummary& summary) {
-  const fs::path& out = options.out_dir;
+                      TuningSummary& summary, ResultSet& set) {
+  const fs::path& out = set.dir();
   const json tuned_doc = spec.experiment_with(summary.tuned_values());
   const json start_doc = spec.experiment_with(summary.start_values());
   const Experiment tuned_ex = spec.load(tuned_doc, "tuned_experiment.json");
@@ -332,19 +333,27 @@ Results write_results(const TuningSpec& spec, const TuningJobOptions& options,
                         {"end_time", metrics["end_time"]},
                         {"channels", metrics["channels"]}};
 
-  write_file_atomically(out / "tuned_experiment.json", tuned_doc.dump(2) + "\n");
-  write_file_atomically(out / "base_experiment.json", spec.base.dump(2) + "\n");
+  set.write("tuned_experiment.json", tuned_doc.dump(2) + "\n");
+  set.write("base_experiment.json", spec.base.dump(2) + "\n");
   json gains = gains_json(spec, summary, tuned_doc, nominal, options.syntune_version);
-  write_file_atomically(out / "gains.json", gains.dump(2) + "\n");
+  set.write("gains.json", gains.dump(2) + "\n");
 
   // plots: gnuplot missing or failing is reported, not fatal
   if (options.plots) {
     try {
-      write_file_atomically(out / "trace_start.csv", trace_to_csv(start_nominal.trace));
-      write_file_atomically(out / "trace_tuned.csv", trace_to_csv(tuned_nominal.trace));
-      for (const fs::path& p : plot_tuned_against_start(tuned_ex, out))
+      set.write("trace_start.csv", trace_to_csv(start_nominal.trace));
+      set.write("trace_tuned.csv", trace_to_csv(tuned_nominal.trace));
+      // the scripts and the PNGs gnuplot drew join the set as they are on disk
+      const std::vector<fs::path> pngs = plot_tuned_against_start(tuned_ex, out);
+      set.adopt("tuning.gnuplot");
+      for (const fs::path& p : pngs) {
+        set.adopt(p.filename().string());
         summary.plots.push_back(p.string());
-      summary.plots.push_back(plot_convergence(out, summary.convergence).string());
+      }
+      const fs::path convergence = plot_convergence(out, summary.convergence);
+      set.adopt("convergence.gnuplot");
+      set.adopt(convergence.filename().string());
+      summary.plots.push_back(convergence.string());
     } catch (const std::exception& e) {
       summary.plots.push_back(std::string("plots skipped: ") + e.what());
     }
@@ -372,7 +381,8 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
     throw InputError("-o " + out.string() + ": exists and is not a folder");
   }
   fs::create_directories(out);
-  FolderLock lock(out);  // also proves the folder is writable, before any simulation
+  FolderLock lock(out);                // also proves the folder is writable, before any simulation
+  ResultSet set(out, "summary.json");  // the earlier set's files go; none of it stays
 
   const int threads = opt.threads > 0 ? opt.threads : std::max(1, tbb::info::default_concurrency());
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
@@ -431,12 +441,11 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   sort_trials(recorder.trials());
   count_trials(recorder.trials(), summary);
   summary.convergence = convergence_log(recorder.trials(), searches);
-  write_evaluations(out, spec, recorder.trials(), searches);
-  write_convergence(out, summary.convergence);
-  Results results = write_results(spec, options, summary);
+  write_evaluations(set, spec, recorder.trials(), searches);
+  write_convergence(set, summary.convergence);
+  Results results = write_results(spec, options, summary, set);
   summary.seconds = Seconds(Clock::now() - t0).count();
-  write_file_atomically(out / "summary.json",  // last: the set is complete
-                        summary_json(summary, results.nominal).dump(2) + "\n");
+  set.finish(summary_json(summary, results.nominal));  // last: the set is complete
   if (summary.outcome == TuningOutcome::completed) {
     std::error_code ec;
     fs::remove(out / "checkpoint.json", ec);

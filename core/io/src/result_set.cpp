@@ -1,0 +1,106 @@
+#include "syntune/io/result_set.hpp"
+
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "syntune/io/atomic_file.hpp"
+
+namespace syntune {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// A name a manifest may list: relative, non-empty, with no "..", "." or root part.
+bool plain_relative(const std::string& name) {
+  if (name.empty() || name.size() > 4096) return false;
+  const fs::path p(name);
+  if (p.is_absolute() || p.has_root_name() || p.has_root_directory()) return false;
+  for (const fs::path& part : p) {
+    if (part == ".." || part == "." || part.empty()) return false;
+  }
+  return true;
+}
+
+std::string read_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path.string() + ": cannot read");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// The manifest in dir, or null when there is none or it is not JSON.
+json read_manifest(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return nullptr;
+  try {
+    return json::parse(read_bytes(path));
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> manifest_files(const json& manifest) {
+  std::vector<std::string> out;
+  if (!manifest.is_object() || !manifest.contains("files") || !manifest["files"].is_array()) {
+    return out;
+  }
+  for (const json& f : manifest["files"]) {
+    if (!f.is_object() || !f.contains("file") || !f["file"].is_string()) continue;
+    const std::string name = f["file"].get<std::string>();
+    if (plain_relative(name)) out.push_back(name);
+  }
+  return out;
+}
+
+ResultSet::ResultSet(fs::path dir, std::string manifest_name)
+    : dir_(std::move(dir)), manifest_name_(std::move(manifest_name)) {
+  const fs::path manifest = dir_ / manifest_name_;
+  const json earlier = read_manifest(manifest);
+  std::error_code ec;
+  fs::remove(manifest, ec);  // first: the folder is visibly incomplete from here on
+  if (ec) throw std::runtime_error(manifest.string() + ": cannot remove: " + ec.message());
+  for (const std::string& name : manifest_files(earlier)) {
+    const fs::path p = dir_ / name;
+    if (fs::is_regular_file(fs::symlink_status(p, ec))) fs::remove(p, ec);
+  }
+}
+
+void ResultSet::write(const std::string& name, const std::string& content) {
+  write_file_atomically(dir_ / name, content);
+  files_.push_back(file_fingerprint(name, content));
+}
+
+void ResultSet::adopt(const std::string& name) {
+  files_.push_back(file_fingerprint(name, read_bytes(dir_ / name)));
+}
+
+void ResultSet::finish(json document) {
+  document["files"] = files_;
+  write_file_atomically(dir_ / manifest_name_, document.dump(2) + "\n");
+}
+
+bool result_set_is_intact(const fs::path& dir, const std::string& manifest_name) {
+  const json manifest = read_manifest(dir / manifest_name);
+  if (!manifest.is_object() || !manifest.contains("files") || !manifest["files"].is_array()) {
+    return false;
+  }
+  for (const json& f : manifest["files"]) {
+    if (!f.is_object() || !f.contains("file") || !f["file"].is_string()) return false;
+    const std::string name = f["file"].get<std::string>();
+    if (!plain_relative(name)) return false;
+    try {
+      if (file_fingerprint(name, read_bytes(dir / name)) != f) return false;
+    } catch (const std::exception&) {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace syntune
