@@ -212,6 +212,46 @@ TEST(CommandLine, BadInputExitsNonZeroAndWritesNothing) {
   fs::remove_all(dir);
 }
 
+// Messages that say what to fix: the option or key that is wrong, in a bounded form.
+TEST(CommandLine, MessagesSayWhatToFix) {
+  const fs::path dir = fresh_dir("messages");
+  const auto write = [&](const std::string& name, const nlohmann::json& doc) {
+    std::ofstream(dir / name) << doc.dump(2);
+    return (dir / name).string();
+  };
+  const auto expect = [](const syntune::testing::Outcome& r, const std::string& text) {
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find(text), std::string::npos) << "'" << text << "' not in: " << r.output;
+  };
+  // an empty -o names the option
+  expect(run_cli("simulate --default -o ''"), "--out");
+  // Ts above the horizon blames Ts, not the chatter cut-off that depends on it
+  nlohmann::json doc = default_document();
+  doc["scenario"]["Ts"] = 30.0;
+  expect(run_cli("simulate " + write("ts.json", doc) + " -o " + (dir / "o").string()),
+         "scenario.Ts = 30 must not exceed the horizon 20");
+  // a huge value is shown in 6 digits, not 309
+  doc = default_document();
+  doc["scenario"]["horizon"] = -1e308;
+  const syntune::testing::Outcome huge =
+      run_cli("simulate " + write("huge.json", doc) + " -o " + (dir / "o").string());
+  expect(huge, "-1e+308");
+  EXPECT_LT(huge.output.size(), 400u) << huge.output;
+  // an unknown symbol in an expression: the symbols there are
+  doc = {{"plant",
+          {{"type", "expression"},
+           {"parameters", {{"a", 1.0}}},
+           {"channels", {{{"order", 2}, {"f", "-a*y - K*y_d1"}, {"b", "1"}}}}}},
+         {"controller", {{"type", "synergetic"}}}};
+  expect(run_cli("simulate " + write("expr.json", doc) + " -o " + (dir / "o").string()),
+         "the symbols are t, y, y_d1, a");
+  // resolve on a tuning file says what the file is
+  expect(run_cli("resolve " + write("tune.json", {{"syntune_tuning", 1}, {"cost", {}}})),
+         "syntune_tuning: this is not an experiment file");
+  EXPECT_FALSE(fs::exists(dir / "o"));
+  fs::remove_all(dir);
+}
+
 TEST(CommandLine, ExistingResultsSurviveABadRun) {
   const fs::path dir = fresh_dir("keep");
   std::ofstream(dir / "metrics.json") << "user's file";

@@ -33,7 +33,7 @@ void Scenario::validate(const Plant& plant, const Location& context) const {
   require_in(Ts, Range::positive(), context, "Ts");
   if (Ts > horizon) {
     throw InputError(context.key("Ts"),
-                     std::to_string(Ts) + " must not exceed the horizon " + std::to_string(horizon),
+                     message_number(Ts) + " must not exceed the horizon " + message_number(horizon),
                      InputError::Form::equals);
   }
   require_in(integrator.substeps, Range::closed(1, 1e6), context, "integrator.substeps");

@@ -28,6 +28,12 @@ std::string Range::text() const {
   return os.str();
 }
 
+std::string message_number(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
 void require_in(double value, const Range& range, const Location& context, std::string_view key) {
   if (range.contains(value) && std::isfinite(value)) return;
   std::ostringstream os;

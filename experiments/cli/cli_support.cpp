@@ -5,6 +5,8 @@
 
 #include <csignal>
 
+#include <CLI/CLI.hpp>
+
 #include "syntune/core/errors.hpp"
 
 namespace syntune::cli {
@@ -21,6 +23,14 @@ extern "C" void on_stop_signal(int) {
 }
 
 }  // namespace
+
+CLI::Option* add_output_option(CLI::App& command, std::string& out_dir) {
+  return command.add_option("-o,--out", out_dir, "output folder")
+      ->capture_default_str()
+      ->check([](const std::string& path) {
+        return path.empty() ? std::string("an empty path: give the output folder") : std::string();
+      });
+}
 
 std::string terminal_safe(std::string_view text) {
   static const char* hex = "0123456789abcdef";

@@ -5,6 +5,11 @@
 #include <string>
 #include <string_view>
 
+namespace CLI {
+class App;
+class Option;
+}  // namespace CLI
+
 namespace syntune::cli {
 
 inline constexpr int kExitFailure = 1;      ///< any other failure
@@ -23,6 +28,10 @@ void install_stop_handlers();
 /// BEL, CR, … and the C1 controls U+0080–U+009F) shown as \xHH instead of sent; line
 /// breaks kept.
 std::string terminal_safe(std::string_view text);
+
+/// The -o,--out option of a command that writes a folder; an empty path is refused at
+/// parsing (exit 2, naming -o) instead of failing later without the option's name.
+CLI::Option* add_output_option(CLI::App& command, std::string& out_dir);
 
 /// True when stderr is a terminal (progress lines redraw in place).
 bool stderr_is_terminal();

@@ -14,7 +14,7 @@ CLI::App* add_compare_subcommand(CLI::App& app, CompareArgs& args) {
   CLI::App* cmd = app.add_subcommand(
       "compare", "tune several variants over seeds, compare them on held-out scenarios");
   cmd->add_option("file", args.file, "comparison file (JSON, \"syntune_compare\": 1)")->required();
-  cmd->add_option("-o,--out", args.out_dir, "output folder")->capture_default_str();
+  add_output_option(*cmd, args.out_dir);
   cmd->add_option("--budget", args.budget, "simulations per variant and seed");
   cmd->add_option("--seeds", args.seeds, "tuning runs per variant (seeds 1..K)");
   cmd->add_option("--threads", args.threads, "worker threads per tuning job (0: every core)");

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_support.hpp"
 #include "syntune/core/errors.hpp"
 #include "syntune/core/fuzzy/fuzzy_system.hpp"
 #include "syntune/core/fuzzy/wu_mendel.hpp"
@@ -139,7 +140,7 @@ CLI::App* add_fuzzy_subcommand(CLI::App& app, FuzzyArgs& args) {
   }
   eval->add_option("--e", args.e, "|e|, in the channel's output units")->capture_default_str();
   eval->add_option("--de", args.de, "|de|, in output units per second")->capture_default_str();
-  surface->add_option("-o,--out", args.out_dir, "output folder")->capture_default_str();
+  add_output_option(*surface, args.out_dir);
   surface->add_option("--grid", args.grid, "points per axis")->capture_default_str();
   surface->add_flag("--plot", args.plot, "render PNGs with gnuplot");
   return fuzzy;

@@ -9,7 +9,9 @@
 namespace syntune::cli {
 
 CLI::App* add_plants_subcommand(CLI::App& app) {
-  return app.add_subcommand("plants", "list the built-in plants and their parameters");
+  return app.add_subcommand("plants",
+                            "list the built-in plants and their parameters, and the expression "
+                            "plant");
 }
 
 int plants_command() {
@@ -21,6 +23,9 @@ int plants_command() {
                 << ")\n";
     }
   }
+  std::cout << "expression: a plant the experiment file describes (plant.channels: each\n"
+               "  channel's f and b as expressions of t, its states and plant.parameters; see\n"
+               "  README, \"A new plant, from JSON to tuned gains\")\n";
   return 0;
 }
 

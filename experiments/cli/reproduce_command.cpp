@@ -24,7 +24,7 @@ CLI::App* add_reproduce_subcommand(CLI::App& app, ReproduceArgs& args) {
   cmd->add_option("name", args.name,
                   "a reproduction file's name (experiments/paper/NAME.json), a path, or all")
       ->capture_default_str();
-  cmd->add_option("-o,--out", args.out_dir, "output folder")->capture_default_str();
+  add_output_option(*cmd, args.out_dir);
   cmd->add_option("--dir", args.folder,
                   "the folder of the reproduction files (default: the source tree's "
                   "experiments/paper)");

@@ -152,7 +152,7 @@ CLI::App* add_simulate_subcommand(CLI::App& app, SimulateArgs& args) {
   cmd->add_option("file", args.file, "experiment file (JSON)");
   cmd->add_flag("--default", args.use_default,
                 "run the embedded default experiment (the arm under FINTSC)");
-  cmd->add_option("-o,--out", args.out_dir, "output folder")->capture_default_str();
+  add_output_option(*cmd, args.out_dir);
   cmd->add_flag("--plot", args.plot, "render PNG plots with gnuplot");
   cmd->add_flag("--no-trace", args.no_trace, "do not write trace.csv");
   cmd->add_flag("-q,--quiet", args.quiet, "do not print the metrics table");

@@ -100,7 +100,7 @@ CLI::App* add_tune_subcommand(CLI::App& app, TuneArgs& args) {
   cmd->add_option("file", args.file, "tuning file (JSON, \"syntune_tuning\": 1)");
   cmd->add_flag("--default", args.use_default,
                 "the embedded default job (experiments/robot2dof/tune_fintsc.json)");
-  cmd->add_option("-o,--out", args.out_dir, "output folder")->capture_default_str();
+  add_output_option(*cmd, args.out_dir);
   cmd->add_option("--budget", args.budget, "evaluation budget, in simulations");
   cmd->add_option("--time", args.time_limit, "wall-time limit, s (0: none)");
   cmd->add_option("--threads", args.threads, "worker threads (0: every core)");

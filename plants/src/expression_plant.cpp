@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "syntune/core/errors.hpp"
+#include "syntune/core/validation.hpp"
 
 namespace syntune {
 
@@ -44,6 +45,14 @@ struct ExpressionPlant::Compiled {
 
 namespace {
 
+// At most 80 characters of an expression, with its length when cut (a message quotes a
+// bounded excerpt, whatever the file holds).
+std::string bounded(const std::string& expr) {
+  constexpr std::size_t kMax = 80;
+  if (expr.size() <= kMax) return expr;
+  return expr.substr(0, kMax) + "... (" + std::to_string(expr.size()) + " characters)";
+}
+
 mu::Parser make_parser(const std::string& expr, std::vector<double>& vars,
                        const std::vector<std::string>& state_names, const ParameterTable& params,
                        const Location& where) {
@@ -55,9 +64,16 @@ mu::Parser make_parser(const std::string& expr, std::vector<double>& vars,
     p.SetExpr(expr);
     p.Eval();  // parse now, so syntax errors and unknown symbols surface here
   } catch (const mu::Parser::exception_type& e) {
-    throw InputError(
-        where, "\"" + expr + "\": " + e.GetMsg() + " (position " + std::to_string(e.GetPos()) + ")",
-        InputError::Form::equals);
+    std::string known;  // an unknown symbol: say which ones there are
+    if (e.GetCode() == mu::ecUNASSIGNABLE_TOKEN) {
+      known = "; the symbols are t";
+      for (const std::string& s : state_names) known += ", " + s;
+      for (const Parameter& q : params.entries()) known += ", " + q.name;
+    }
+    throw InputError(where,
+                     "\"" + bounded(expr) + "\": " + bounded(e.GetMsg()) + " (position " +
+                         std::to_string(e.GetPos()) + ")" + known,
+                     InputError::Form::equals);
   }
   return p;
 }
@@ -239,7 +255,7 @@ void ExpressionPlant::check_finite(double t, const StateVector& x) const {
     const Location where = context_.key("channels").index(static_cast<std::size_t>(j));
     if (!std::isfinite(nf.f[j])) {
       throw InputError(where.key("f"),
-                       "\"" + channels_[j].f + "\" is " + std::to_string(nf.f[j]) +
+                       "\"" + bounded(channels_[j].f) + "\" is " + message_number(nf.f[j]) +
                            " at the initial state (division by zero?)",
                        InputError::Form::equals);
     }

@@ -47,7 +47,8 @@ const PlantFactory& PlantRegistry::find(const std::string& type) const {
     if (f.type == type) return f;
     known += (known.empty() ? "" : ", ") + f.type;
   }
-  throw InputError("unknown plant type '" + type + "' (known: " + known + ")");
+  throw InputError("unknown plant type '" + type + "' (known: " + known +
+                   ", and expression: a plant whose equations the file gives)");
 }
 
 }  // namespace syntune

@@ -591,6 +591,12 @@ void load_scenario(JsonObject& sc, const Plant& true_plant, const std::vector<do
   s.Ts = sc.number("Ts", 1e-3);
   require_in(s.horizon, Range::open(0.0, 1e7), sc.where(), "horizon");
   require_in(s.Ts, Range::positive(), sc.where(), "Ts");
+  if (s.Ts > s.horizon) {  // before anything that depends on Ts (the chatter cut-off) fails
+    throw InputError(
+        sc.where("Ts"),
+        message_number(s.Ts) + " must not exceed the horizon " + message_number(s.horizon),
+        InputError::Form::equals);
+  }
   if (s.horizon / s.Ts > 1e9) {
     throw InputError(sc.where("Ts"), "horizon/Ts exceeds 1e9 samples");
   }

@@ -71,9 +71,12 @@ CostSpec load_cost(JsonObject c, int channels) {
     out.iae = w.number("iae", 0.0);
     out.itae = w.number("itae", 0.0);
     w.finish();
-    for (double v : {out.rmse_e, out.rmse_de, out.nmse_percent, out.iae, out.itae}) {
-      require_in(v, Range::closed(0.0, 1e12), w.where(), "weight");
-    }
+    const std::pair<double, const char*> weights[] = {{out.rmse_e, "rmse_e"},
+                                                      {out.rmse_de, "rmse_de"},
+                                                      {out.nmse_percent, "nmse_percent"},
+                                                      {out.iae, "iae"},
+                                                      {out.itae, "itae"}};
+    for (const auto& [v, key] : weights) require_in(v, Range::closed(0.0, 1e12), w.where(), key);
     return out;
   };
   const json* ch = c.get("channels");
@@ -318,7 +321,7 @@ void load_space(JsonObject& root, const Experiment& base, TuningSpec& spec) {
       const TunedParameter& p = spec.space.parameters()[i];
       v[i] = upper ? p.max : p.min;
       check(v, {"parameters[" + std::to_string(i) + "]." + (upper ? "max" : "min"),
-                std::to_string(v[i]) + " (" + p.path + ", others at their start)",
+                message_number(v[i]) + " (" + p.path + ", others at their start)",
                 InputError::Form::equals});
     }
   }
@@ -347,10 +350,10 @@ void load_warm_start(JsonObject& root, const std::filesystem::path& directory, T
       const json* node = DocumentPath::parse(tp.path).find(expanded);
       const double v = node->is_number() ? node->get<double>() : (*node)[0].get<double>();
       if (v < tp.min || v > tp.max) {
-        throw InputError(root.where("warm_start"), tp.path + " = " + std::to_string(v) + " in " +
+        throw InputError(root.where("warm_start"), tp.path + " = " + message_number(v) + " in " +
                                                        p.filename().string() + " lies outside [" +
-                                                       std::to_string(tp.min) + ", " +
-                                                       std::to_string(tp.max) + "]");
+                                                       message_number(tp.min) + ", " +
+                                                       message_number(tp.max) + "]");
       }
       values.push_back(v);
     }

@@ -29,6 +29,9 @@ struct Range {
   std::string text() const;  ///< "(1, 2)", "> 0", "≥ 0", "[0, 1]"
 };
 
+/// `v` as messages show a value: 6 significant digits ("-1e+308", not 309 digits).
+std::string message_number(double v);
+
 /// @throws InputError "<context>.<key> = <value> is outside the allowed range <range>".
 void require_in(double value, const Range& range, const Location& context, std::string_view key);
 
