@@ -182,6 +182,25 @@ TEST(OutputFolder, FolderLockIsExclusive) {
 
 // ---- (c) metrics.json last, with the trace's size and hash
 
+// A killed run's half-done atomic writes do not stay for ever: the next run that locks
+// the folder removes them, and only them.
+TEST(OutputFolder, TheNextRunRemovesTheTemporariesOfAKilledOne) {
+  const fs::path dir = fresh_dir("stale_tmp");
+  const std::string dead = ".gains.json.tmp2147483646.0";  // beyond any pid_max: not running
+  const std::string live = ".gains.json.tmp" + std::to_string(::getppid()) + ".3";
+  for (const std::string& name : {dead, live, std::string(".notes.tmp"),
+                                  std::string("trace.csv.tmp12.0"), std::string(".x.tmp12")}) {
+    std::ofstream(dir / name) << "half";
+  }
+  { const FolderLock lock(dir); }
+  EXPECT_FALSE(fs::exists(dir / dead));
+  for (const char* kept : {".notes.tmp", "trace.csv.tmp12.0", ".x.tmp12"}) {
+    EXPECT_TRUE(fs::exists(dir / kept)) << kept;
+  }
+  EXPECT_TRUE(fs::exists(dir / live)) << "a running process's temporary was removed";
+  fs::remove_all(dir);
+}
+
 TEST(Metrics, RecordTheTraceSizeAndHash) {
   EXPECT_EQ(fnv1a64_hex(""), "cbf29ce484222325");
   EXPECT_EQ(fnv1a64_hex("a"), "af63dc4c8601ec8c");

@@ -5,9 +5,13 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace syntune {
 
@@ -48,6 +52,34 @@ void write_file_atomically(const std::filesystem::path& path, const std::string&
   fd = -1;
   if (closed != 0 && errno != EINTR) fail("write failed (close)", errno);
   if (::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot replace the file", errno);
+}
+
+std::size_t remove_stale_temporaries(const std::filesystem::path& dir) {
+  std::size_t removed = 0;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    // ".NAME.tmpPID.N": digits after ".tmp", a dot, digits to the end
+    const std::size_t tmp = name.rfind(".tmp");
+    if (name.size() < 2 || name[0] != '.' || tmp == std::string::npos || tmp == 0) continue;
+    const std::size_t dot = name.find('.', tmp + 4);
+    const auto digits = [&](std::size_t from, std::size_t to) {
+      return to > from && std::all_of(name.begin() + static_cast<std::ptrdiff_t>(from),
+                                      name.begin() + static_cast<std::ptrdiff_t>(to),
+                                      [](char c) { return c >= '0' && c <= '9'; });
+    };
+    if (dot == std::string::npos || !digits(tmp + 4, dot) || !digits(dot + 1, name.size())) {
+      continue;
+    }
+    if (dot - (tmp + 4) > 10) continue;  // longer than any PID
+    const long long number = std::stoll(name.substr(tmp + 4, dot - tmp - 4));
+    if (number <= 0 || number > std::numeric_limits<pid_t>::max()) continue;
+    const auto pid = static_cast<pid_t>(number);
+    const bool running = pid == ::getpid() || ::kill(pid, 0) == 0 || errno == EPERM;
+    if (running || !entry.is_regular_file(ec)) continue;
+    if (std::filesystem::remove(entry.path(), ec)) ++removed;
+  }
+  return removed;
 }
 
 std::uint64_t fnv1a64(std::string_view bytes) {

@@ -9,6 +9,8 @@
 #include <string>
 #include <system_error>
 
+#include "syntune/io/atomic_file.hpp"
+
 namespace syntune {
 
 namespace fs = std::filesystem;
@@ -49,6 +51,8 @@ FolderLock::FolderLock(const fs::path& dir) {
                              ": another syntune run is writing this folder (it holds " +
                              p.filename().string() + "); wait for it to end or use another -o");
   }
+  // the folder is ours: what a killed run's atomic writes left half-done goes
+  (void)remove_stale_temporaries(dir);
 }
 
 FolderLock::~FolderLock() {

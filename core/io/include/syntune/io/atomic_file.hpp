@@ -18,6 +18,11 @@ namespace syntune {
 /// rename fails.
 void write_file_atomically(const std::filesystem::path& path, const std::string& content);
 
+/// Removes from `dir` (not below it) the temporary files write_file_atomically left when
+/// its process was killed: ".NAME.tmpPID.N" of a PID that no longer runs. Returns how many.
+/// Other files, a live process's temporaries included, are left alone.
+std::size_t remove_stale_temporaries(const std::filesystem::path& dir);
+
 /// FNV-1a, 64 bits, of `bytes` (offset basis 0xcbf29ce484222325, prime 0x100000001b3).
 std::uint64_t fnv1a64(std::string_view bytes);
 /// The same as 16 lower-case hex digits, e.g. "af63dc4c8601ec8c" for "a".

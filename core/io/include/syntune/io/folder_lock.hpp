@@ -18,7 +18,8 @@ void prepare_output_folder(const std::filesystem::path& dir);
 
 /// An exclusive advisory lock (flock) on dir/.syntune.lock, held while the object lives
 /// (the kernel drops it when the process ends, however it ends). The lock file stays
-/// in the folder; it holds nothing. `dir` must exist.
+/// in the folder; it holds nothing. `dir` must exist. Once the lock is taken, the
+/// temporaries of killed runs are removed (remove_stale_temporaries).
 class FolderLock {
  public:
   /// @throws std::runtime_error if the lock file cannot be opened, or another process
