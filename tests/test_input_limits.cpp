@@ -33,6 +33,24 @@ Outcome run_cli(const std::string& args, const fs::path& dir) {
 
 }  // namespace
 
+// json_depth counts as the parser does: a document is read exactly when its depth is at
+// most kMaxJsonDepth + 1, so "leave kEmbeddingDepth levels" is a real bound.
+TEST(JsonDepth, CountsAsTheParserDoes) {
+  for (int levels = 1; levels <= kMaxJsonDepth + 3; ++levels) {
+    const std::string text = std::string(static_cast<std::size_t>(levels), '[') +
+                             std::string(static_cast<std::size_t>(levels), ']');
+    bool parsed = true;
+    try {
+      EXPECT_EQ(json_depth(parse_json(text, "nested")), levels);
+    } catch (const InputError&) {
+      parsed = false;
+    }
+    EXPECT_EQ(parsed, levels <= kMaxJsonDepth + 1) << levels;
+  }
+  EXPECT_EQ(json_depth(nlohmann::json(1.5)), 0);
+  EXPECT_EQ(json_depth(nlohmann::json::object()), 1);
+}
+
 TEST(InputLimits, DeeplyNestedDocumentsAreRefusedWhileParsing) {
   const fs::path dir = fresh_dir("deep");
   // 100 000 nested objects under an unknown key, and 300 000 nested arrays

@@ -1,5 +1,6 @@
 #include "syntune/io/json_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
@@ -45,6 +46,13 @@ nlohmann::json parse_json(std::istream& in, const std::string& source) {
 nlohmann::json parse_json(const std::string& text, const std::string& source) {
   std::istringstream in(text);
   return parse_json(in, source);
+}
+
+int json_depth(const nlohmann::json& value) {
+  if (!value.is_structured()) return 0;
+  int deepest = 0;
+  for (const nlohmann::json& member : value) deepest = std::max(deepest, json_depth(member));
+  return 1 + deepest;  // bounded: parse_json refused anything deeper than kMaxJsonDepth + 1
 }
 
 InputError missing_key_error(const Location& object, const std::string& key) {

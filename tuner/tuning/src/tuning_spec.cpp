@@ -413,6 +413,20 @@ TuningSpec load_tuning(const json& document, const std::string& source,
 
   load_warm_start(root, directory, spec);
   root.finish();
+  // gains.json, summary.json and the checkpoint embed these documents kEmbeddingDepth
+  // levels down: refused now if that would give a file syntune cannot read back
+  for (const auto& [what, doc] : {std::pair{"the tuning file", &spec.document},
+                                  std::pair{"the base experiment", &spec.base}}) {
+    const int depth = json_depth(*doc);
+    if (depth + kEmbeddingDepth > kMaxJsonDepth + 1) {
+      throw InputError(Location(source, ""),
+                       std::string(what) + " is nested " + std::to_string(depth) +
+                           " levels deep; the files a job writes embed it " +
+                           std::to_string(kEmbeddingDepth) + " levels deeper and syntune reads " +
+                           std::to_string(kMaxJsonDepth + 1) + " at most, so it may have " +
+                           std::to_string(kMaxJsonDepth + 1 - kEmbeddingDepth));
+    }
+  }
   return spec;
 }
 

@@ -90,6 +90,15 @@ InputError missing_key_error(const Location& object, const std::string& key);
 /// Documents nested deeper than this are refused while parsing.
 constexpr int kMaxJsonDepth = 64;
 
+/// The nesting of a value as parse_json counts it: a number or string 0, an object or
+/// array 1 + its deepest member. parse_json reads documents up to kMaxJsonDepth + 1.
+int json_depth(const nlohmann::json& value);
+
+/// The levels syntune's own files add above a document they embed (gains.json's
+/// base_experiment.document, a checkpoint's job.tuning): an input must leave room for
+/// them, so that syntune never writes a file it would refuse to read.
+constexpr int kEmbeddingDepth = 2;
+
 /// Reads and parses a JSON file: a folder, an unreadable file, invalid JSON, a number
 /// beyond a double's range or nesting deeper than kMaxJsonDepth is an InputError naming
 /// the file.
