@@ -321,6 +321,39 @@ TEST(TuningJob, ABudgetThatCannotPayForOneEvaluationIsRefusedBeforeAnyFileIsWrit
   fs::remove_all(dir);
 }
 
+// Gains tuned for one JSON plant do not replay on another: an expression plant is named by
+// its equations and parameter names, and the gains file records them.
+TEST(GainsFile, GainsOfOneExpressionPlantAreRefusedOnAnother) {
+  const json duffing = read_json_file(std::string(SYNTUNE_SOURCE_DIR) +
+                                      "/experiments/user_plants/duffing_afintsc.json");
+  const Experiment ex = load_experiment(duffing, "duffing");
+  const std::string identity = expression_plant_identity(ex.resolved["plant"]);
+  ASSERT_EQ(identity.size(), 16u);
+  EXPECT_TRUE(expression_plant_identity(
+                  load_experiment(syntune::testing::default_document(), "arm").resolved["plant"])
+                  .empty());  // a built-in plant is named by its type
+  const json gains = {{"syntune_gains", 1},
+                      {"plant_type", "expression"},
+                      {"controller_type", ex.resolved["controller"]["type"]},
+                      {"channels", 1},
+                      {"controller", ex.resolved["controller"]},
+                      {"plant_equations", identity}};
+  // the same equations with other parameter values (a mismatch study): accepted
+  json other_values = duffing;
+  other_values["plant"]["parameters"]["beta"] = 1.5;
+  EXPECT_NO_THROW((void)apply_gains(other_values, "values.json", gains, "gains.json"));
+  // other equations: refused, naming the key
+  json other_plant = duffing;
+  other_plant["plant"]["channels"][0]["f"] = "-delta*x_d1 - alpha*x";
+  try {
+    (void)apply_gains(other_plant, "other.json", gains, "gains.json");
+    ADD_FAILURE() << "gains of another expression plant were applied";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().path, "plant_equations");
+    EXPECT_NE(std::string(e.what()).find("another expression plant"), std::string::npos);
+  }
+}
+
 TEST(TuningJob, OneAndTwoThreadsGiveIdenticalResults) {
   const fs::path dir = fresh_dir("threads");
   TuningSpec spec = spec_of(short_job(90));

@@ -2,11 +2,33 @@
 
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
+#include "syntune/io/atomic_file.hpp"
 #include "syntune/io/json_reader.hpp"
 
 namespace syntune::tuner {
 
 using nlohmann::json;
+
+std::string expression_plant_identity(const json& plant) {
+  if (!plant.is_object() || plant.value("type", json()) != "expression") return {};
+  json equations = json::array();
+  if (plant.contains("channels") && plant["channels"].is_array()) {
+    for (const json& c : plant["channels"]) {
+      json e = json::object();
+      for (const char* key : {"f", "b", "order", "output", "input", "states"}) {
+        if (c.is_object() && c.contains(key)) e[key] = c[key];
+      }
+      equations.push_back(e);
+    }
+  }
+  json names = json::array();
+  if (plant.contains("parameters") && plant["parameters"].is_object()) {
+    for (auto it = plant["parameters"].begin(); it != plant["parameters"].end(); ++it) {
+      names.push_back(it.key());  // sorted: nlohmann's objects are
+    }
+  }
+  return fnv1a64_hex(json{{"channels", equations}, {"parameters", names}}.dump());
+}
 
 void validate_gains(const json& gains, const std::string& source) {
   if (!gains.is_object()) throw InputError(Location(source, ""), "a gains file is a JSON object");
@@ -29,6 +51,11 @@ void validate_gains(const json& gains, const std::string& source) {
   }
   if (!gains.contains("controller") || !gains["controller"].is_object()) {
     throw InputError(Location(source, "controller"), "expected the controller section (an object)");
+  }
+  if (gains.contains("plant_equations") &&
+      !(gains["plant_equations"].is_string() &&
+        gains["plant_equations"].get<std::string>().size() == 16)) {
+    throw InputError(Location(source, "plant_equations"), "expected 16 hex digits");
   }
   if (!gains["controller"].contains("type") ||
       gains["controller"]["type"] != gains["controller_type"]) {
@@ -54,6 +81,18 @@ json apply_gains(const json& experiment, const std::string& experiment_source, c
                      "'" + gains["controller_type"].get<std::string>() + "', but " +
                          experiment_source + " uses controller '" + controller_type + "'",
                      InputError::Form::equals);
+  }
+  if (gains.contains("plant_equations")) {
+    const std::string ours = expression_plant_identity(base.resolved["plant"]);
+    if (!ours.empty() && gains["plant_equations"] != ours) {
+      throw InputError(Location(gains_source, "plant_equations"),
+                       excerpt(gains["plant_equations"].dump()) +
+                           ": the gains were tuned for "
+                           "another expression plant; " +
+                           experiment_source + "'s equations or parameter names differ (" + ours +
+                           ")",
+                       InputError::Form::equals);
+    }
   }
   if (gains["channels"].get<long long>() != base.plant->channel_count()) {
     throw InputError(Location(gains_source, "channels"),

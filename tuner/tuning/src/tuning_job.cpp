@@ -287,25 +287,28 @@ json gains_json(const TuningSpec& spec, const TuningSummary& summary, const json
                 const json& nominal, const std::string& version) {
   json scenarios = scenario_runs_json(summary.training_runs, "training");
   for (const json& h : scenario_runs_json(summary.holdout_runs, "holdout")) scenarios.push_back(h);
-  return {{"syntune_gains", kGainsFormat},
-          {"syntune_version", version},
-          {"name", spec.name},
-          {"plant_type", tuned_doc["plant"]["type"]},
-          {"controller_type", tuned_doc["controller"]["type"]},
-          {"channels", spec.channels},
-          {"controller", tuned_doc["controller"]},
-          {"parameters", parameters_json(summary.parameters)},
-          {"cost", costs_json(summary.cost)},
-          {"scenarios", scenarios},
-          {"nominal", nominal},
-          {"optimiser",
-           {{"pipeline", spec.optimiser.pipeline}, {"stages", stages_json(summary.stages)}}},
-          {"seed", spec.optimiser.portfolio.seed},
-          {"evaluations", summary.evaluations},
-          {"simulations", summary.simulations},
-          {"interrupted", summary.outcome != TuningOutcome::completed},
-          {"base_experiment", {{"source", spec.base_source}, {"document", spec.base}}},
-          {"tuning_file", {{"source", spec.source}, {"document", spec.document}}}};
+  json gains = {{"syntune_gains", kGainsFormat},
+                {"syntune_version", version},
+                {"name", spec.name},
+                {"plant_type", tuned_doc["plant"]["type"]},
+                {"controller_type", tuned_doc["controller"]["type"]},
+                {"channels", spec.channels},
+                {"controller", tuned_doc["controller"]},
+                {"parameters", parameters_json(summary.parameters)},
+                {"cost", costs_json(summary.cost)},
+                {"scenarios", scenarios},
+                {"nominal", nominal},
+                {"optimiser",
+                 {{"pipeline", spec.optimiser.pipeline}, {"stages", stages_json(summary.stages)}}},
+                {"seed", spec.optimiser.portfolio.seed},
+                {"evaluations", summary.evaluations},
+                {"simulations", summary.simulations},
+                {"interrupted", summary.outcome != TuningOutcome::completed},
+                {"base_experiment", {{"source", spec.base_source}, {"document", spec.base}}},
+                {"tuning_file", {{"source", spec.source}, {"document", spec.document}}}};
+  const std::string equations = expression_plant_identity(spec.resolved["plant"]);
+  if (!equations.empty()) gains["plant_equations"] = equations;
+  return gains;
 }
 
 // What write_results wrote: the nominal run's figures as metrics.json writes them, and the
