@@ -37,19 +37,11 @@ using nlohmann::json;
 
 // ---------------------------------------------------------------- paths into a document
 
-using Segment = std::variant<std::string, std::size_t>;  // a key or an index
+using Segment = tuner::DocumentPath::Segment;  // a key or an index
 using Path = std::vector<Segment>;
 
 std::string to_text(const Path& path) {
-  std::string s;
-  for (const Segment& seg : path) {
-    if (const auto* key = std::get_if<std::string>(&seg)) {
-      s += (s.empty() ? "" : ".") + *key;
-    } else {
-      s += "[" + std::to_string(std::get<std::size_t>(seg)) + "]";
-    }
-  }
-  return s;
+  return tuner::DocumentPath::of(path).text();
 }
 
 std::string join(const std::string& prefix, const std::string& path) {
@@ -69,20 +61,7 @@ bool is_prefix(const Path& a, const Path& b) {
 
 template <class J>
 J* find_in(J& document, const Path& path) {
-  J* node = &document;
-  for (const Segment& seg : path) {
-    if (const auto* key = std::get_if<std::string>(&seg)) {
-      if (!node->is_object()) return nullptr;
-      auto it = node->find(*key);
-      if (it == node->end()) return nullptr;
-      node = &*it;
-    } else {
-      const std::size_t i = std::get<std::size_t>(seg);
-      if (!node->is_array() || i >= node->size()) return nullptr;
-      node = &(*node)[i];
-    }
-  }
-  return node;
+  return tuner::DocumentPath::of(path).find(document);
 }
 
 /// A path as the loaders write them (key.key[i]); nothing when a key holds characters a

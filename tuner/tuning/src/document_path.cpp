@@ -6,6 +6,19 @@
 
 namespace syntune::tuner {
 
+DocumentPath DocumentPath::of(std::vector<Segment> segments) {
+  DocumentPath p;
+  for (const Segment& s : segments) {
+    if (const auto* key = std::get_if<std::string>(&s)) {
+      p.text_ += (p.text_.empty() ? "" : ".") + *key;
+    } else {
+      p.text_ += "[" + std::to_string(std::get<std::size_t>(s)) + "]";
+    }
+  }
+  p.segments_ = std::move(segments);
+  return p;
+}
+
 DocumentPath DocumentPath::parse(const std::string& text) {
   DocumentPath p;
   p.text_ = text;

@@ -22,6 +22,8 @@ class DocumentPath {
 
   /// @throws std::invalid_argument with the reason for a malformed path.
   static DocumentPath parse(const std::string& text);
+  /// The path of these segments (keys as they are: a tool walking a document's own keys).
+  static DocumentPath of(std::vector<Segment> segments);
 
   const std::vector<Segment>& segments() const { return segments_; }
   const std::string& text() const { return text_; }
