@@ -6,7 +6,9 @@
 #include <stdexcept>
 #include <vector>
 
+#include "syntune/core/errors.hpp"
 #include "syntune/io/atomic_file.hpp"
+#include "syntune/io/json_reader.hpp"
 
 namespace syntune {
 
@@ -32,13 +34,14 @@ std::string read_bytes(const fs::path& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-// The manifest in dir, or null when there is none or it is not JSON.
+// The manifest in dir, or null when there is none or it is not JSON. Read like any input
+// (read_json_file: bounded depth, numbers in range): a manifest is data from outside.
 json read_manifest(const fs::path& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return nullptr;
   try {
-    return json::parse(read_bytes(path));
-  } catch (const std::exception&) {
+    return read_json_file(path);
+  } catch (const InputError&) {
     return nullptr;
   }
 }
