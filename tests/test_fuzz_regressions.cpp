@@ -7,12 +7,16 @@
 // here once its cause is fixed.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <limits>
 #include <string>
 
 #include "syntune/core/errors.hpp"
 #include "syntune/io/json_reader.hpp"
+#include "syntune/tuner/checkpoint.hpp"
+#include "syntune/tuner/experiment_objective.hpp"
 #include "syntune/tuner/gains_file.hpp"
+#include "syntune/tuner/tuning_job.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 #include "test_support.hpp"
 
@@ -148,4 +152,37 @@ TEST(FuzzRegressions, WarmStartErrorsNameTheTuningFile) {
   msg = refusal_of(doc);
   EXPECT_NE(msg.find("tune.json: warm_start: fintsc.json: not a gains file"), std::string::npos)
       << msg;
+}
+
+// fuzz_checkpoint: a checkpoint without its 'job' key ({"syntune_checkpoint": 1, "jo`": {},
+// "evaluations": []}) reached nlohmann's const operator[] on a missing key, an assertion
+// (undefined behaviour in a release build). Each of the three top-level keys, taken away
+// from a checkpoint that is otherwise right, must be refused naming checkpoint.json.
+TEST(FuzzRegressions, ACheckpointMissingATopLevelKeyIsRefused) {
+  const std::filesystem::path robot = SYNTUNE_SOURCE_DIR "/experiments/robot2dof";
+  json tuning = read_json_file(robot / "tune_fintsc.json");
+  tuning["experiment_patch"]["scenario"]["horizon"] = 0.2;
+  const tuner::TuningSpec spec = tuner::load_tuning(tuning, "tune_fintsc.json", robot);
+  const tuner::ExperimentObjective objective(spec, spec.scenarios);
+  const json identity = tuner::tuning_job_identity(spec);
+  const std::filesystem::path dir =
+      syntune::testing::fresh_dir("fuzz_regressions", "checkpoint_keys");
+  const json whole = {{"syntune_checkpoint", 1}, {"job", identity}, {"evaluations", json::array()}};
+  const auto write = [&](const json& doc) {
+    std::ofstream(dir / "checkpoint.json", std::ios::binary | std::ios::trunc) << doc.dump();
+  };
+  write(whole);
+  EXPECT_TRUE(tuner::read_checkpoint(dir, identity, objective).empty());
+  for (const char* key : {"syntune_checkpoint", "job", "evaluations"}) {
+    json doc = whole;
+    doc.erase(key);
+    write(doc);
+    try {
+      (void)tuner::read_checkpoint(dir, identity, objective);
+      ADD_FAILURE() << "a checkpoint without '" << key << "' was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("checkpoint.json"), std::string::npos) << e.what();
+    }
+  }
+  std::filesystem::remove_all(dir);
 }

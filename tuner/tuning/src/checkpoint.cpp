@@ -104,6 +104,9 @@ std::vector<Trial> read_checkpoint(const fs::path& dir, const json& job,
       !doc["evaluations"].is_array()) {
     throw InputError(where + ": not a syntune checkpoint (format 1)");
   }
+  if (!doc.contains("job")) {
+    throw InputError(where + ": no 'job' key: not a syntune checkpoint (format 1)");
+  }
   if (doc["job"] != job) {
     throw InputError(where +
                      ": written by another job (tuning file, base experiment, budget, seed or "
