@@ -100,7 +100,11 @@ TEST(InputLimits, NumbersBeyondADoubleFoldersAndHugeIntegersExitTwoNamingTheKey)
     return t;
   };
   const std::vector<Case> cases = {
-      {"1e309", with("scenario", "horizon", "1e309"), "experiments.json"},
+      {"1e309", with("scenario", "horizon", "1e309"), "scenario.horizon"},
+      {"-1e309 in a list", with("controller", "c", "[1, -1e309]"), "controller.c[1]"},
+      {"1e309 after a nested list",
+       "{\"plant\": {\"type\": \"robot2dof\", \"initial_outputs\": [[0], [1e400]]}}",
+       "plant.initial_outputs[1][0]"},
       {"huge trace_every", with("outputs", "trace_every", "100000000000000000000"),
        "outputs.trace_every"},
       {"negative huge seed", with("scenario", "seed", "-9223372036854775809"), "scenario.seed"},

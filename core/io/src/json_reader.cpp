@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "syntune/core/errors.hpp"
 
@@ -25,20 +26,79 @@ nlohmann::json read_json_file(const std::filesystem::path& path) {
   return parse_json(in, path.string());
 }
 
+namespace {
+
+// Where the parser is: one frame per open object or array, the key or index being read.
+// Kept from the parser's events, so that an error the lexer raises inside a value (a number
+// beyond a double's range) names the key it belongs to.
+class ParsePosition {
+ public:
+  void on(nlohmann::json::parse_event_t event, const nlohmann::json& parsed) {
+    using Event = nlohmann::json::parse_event_t;
+    switch (event) {
+      case Event::object_start:
+      case Event::array_start:
+        frames_.push_back({event == Event::array_start, "", 0});
+        break;
+      case Event::key:
+        frames_.back().key = parsed.get<std::string>();
+        break;
+      case Event::object_end:
+      case Event::array_end:
+        frames_.pop_back();
+        element_done();
+        break;
+      case Event::value:
+        element_done();
+        break;
+    }
+  }
+
+  /// The path of the value being read ("scenario.Ts", "c[1]"), "" at the top.
+  Location location(const std::string& source) const {
+    Location at(source, "");
+    for (const Frame& f : frames_) {
+      if (f.is_array) at = at.index(f.read);
+      if (!f.is_array && !f.key.empty()) at = at.key(f.key);
+    }
+    return at;
+  }
+
+ private:
+  struct Frame {
+    bool is_array;
+    std::string key;
+    std::size_t read;  ///< an array: elements read so far, the index of the one being read
+  };
+  void element_done() {
+    if (!frames_.empty() && frames_.back().is_array) ++frames_.back().read;
+  }
+  std::vector<Frame> frames_;
+};
+
+}  // namespace
+
 nlohmann::json parse_json(std::istream& in, const std::string& source) {
   // The nesting depth is bounded while parsing (the parser itself is iterative), so no
   // later recursive copy, walk or destruction of the document can exhaust the stack.
-  const auto depth_guard = [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+  ParsePosition position;
+  const auto depth_guard = [&](int depth, nlohmann::json::parse_event_t event,
+                               nlohmann::json& parsed) {
     if (depth > kMaxJsonDepth) {
       throw InputError(Location(source, ""),
                        "JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
     }
+    position.on(event, parsed);
     return true;
   };
   try {
     return nlohmann::json::parse(in, depth_guard);
+  } catch (const nlohmann::json::out_of_range& e) {
+    // a number beyond a double's range (1e309): the lexer's words, at the key it was read for
+    const Location at = position.location(source);
+    if (at.path.empty()) throw InputError(at, "not valid JSON: " + excerpt(e.what()));
+    throw InputError(at, "a number beyond a double's range (|x| <= 1.8e308): " + excerpt(e.what()));
   } catch (const nlohmann::json::exception& e) {
-    // parse errors, and numbers beyond a double's range (1e309)
     throw InputError(Location(source, ""), "not valid JSON: " + excerpt(e.what()));
   }
 }
