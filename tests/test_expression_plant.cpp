@@ -70,19 +70,33 @@ TEST(ExpressionPlant, ErrorsNameTheKeyAndPosition) {
   msg = error_of(json_chain("-a1*y - gamma*y_d1", "b"));
   EXPECT_NE(msg.find("plant.channels[0].f"), std::string::npos) << msg;
   EXPECT_NE(msg.find("gamma"), std::string::npos) << msg;
-  msg = error_of(json_chain("-a1*y", "b/(y - 0.5)"));  // division by zero at y(0) = 0.5
+  msg = error_of(
+      json_chain("-a1*y - a2*y_d1 - a3*y_d2", "b/(y - 0.5)"));  // division by zero at y(0) = 0.5
   EXPECT_NE(msg.find("plant.channels[0].b"), std::string::npos) << msg;
   EXPECT_NE(msg.find("initial state"), std::string::npos) << msg;
-  msg = error_of(json_chain("-a1*y", "0"));
+  msg = error_of(json_chain("-a1*y - a2*y_d1 - a3*y_d2", "0*b"));
   EXPECT_NE(msg.find("no effect"), std::string::npos) << msg;
   nlohmann::json bad = json_chain();
   bad["plant"]["channels"][0]["order"] = 9;
   EXPECT_NE(error_of(bad).find("plant.channels[0].order"), std::string::npos);
 }
 
+// A parameter that no expression reads has no effect; most often its name is misspelt in
+// the expression or in "parameters". It is refused at its key. One read only by the true
+// dynamics has an effect, and is accepted.
+TEST(ExpressionPlant, AParameterNoExpressionReadsIsRefusedAtItsKey) {
+  std::string msg = error_of(json_chain("-a1*y - a2*y_d1", "b"));
+  EXPECT_NE(msg.find("user.json: plant.parameters.a3: no expression reads it"), std::string::npos)
+      << msg;
+  nlohmann::json doc = json_chain("-a1*y - a2*y_d1", "b");
+  doc["plant"]["true_dynamics"] = {{"channels", {{{"f", "-a1*y - a2*y_d1 - a3*y_d2"}}}}};
+  EXPECT_EQ(error_of(doc), "");
+}
+
 TEST(ExpressionPlant, DivisionByZeroDuringARunIsDivergenceNotACrash) {
   // f blows up when y crosses 0.9 (the reference takes it there)
-  const SimulationResult r = run(load_experiment(json_chain("-a1*y + 1/(y - 0.9)", "b"), "json"));
+  const SimulationResult r =
+      run(load_experiment(json_chain("-a1*y - a2*y_d1 - a3*y_d2 + 1/(y - 0.9)", "b"), "json"));
   EXPECT_TRUE(r.diverged());
   EXPECT_FALSE(r.reason.empty());
 }

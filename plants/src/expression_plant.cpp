@@ -202,6 +202,28 @@ const ExpressionPlant::Compiled& ExpressionPlant::compiled() const {
   return *static_cast<const Compiled*>(tc.last);
 }
 
+std::set<std::string> ExpressionPlant::parameters_read() const {
+  // parameters are compiled as constants (folded away), so each expression is parsed again
+  // with them as variables, which muParser lists when they are read
+  std::set<std::string> read;
+  double slot = 0.0;
+  const auto scan = [&](const std::string& expr) {
+    mu::Parser p;
+    p.DefineVar("t", &slot);
+    for (const std::string& s : shape().state_names) p.DefineVar(s, &slot);
+    for (const Parameter& q : parameters().entries()) p.DefineVar(q.name, &slot);
+    p.SetExpr(expr);
+    for (const auto& [name, address] : p.GetUsedVar()) {
+      if (parameters().contains(name)) read.insert(name);
+    }
+  };
+  for (const ExpressionChannel& c : channels_) {
+    scan(c.f);
+    for (const std::string& b : c.b) scan(b);
+  }
+  return read;
+}
+
 void ExpressionPlant::evaluate(double t, const StateVector& x, NormalForm& nf) const {
   const Compiled& c = compiled();
   double* vars = const_cast<double*>(c.vars.data());  // this thread's private copy

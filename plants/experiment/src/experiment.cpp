@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
+#include <set>
 #include <sstream>
 
 #include "syntune/core/controllers/fintsc.hpp"
@@ -482,9 +483,22 @@ void build_plants(JsonObject& plant, JsonObject& sc, const PlantFactory* factory
       true_channels = load_expression_channels(*truth_section, &model_channels);
       truth_section->finish();
     }
-    ex.model = std::make_shared<ExpressionPlant>(name, model_channels, nominal, plant.where());
-    ex.plant =
+    const auto model =
+        std::make_shared<ExpressionPlant>(name, model_channels, nominal, plant.where());
+    const auto real =
         std::make_shared<ExpressionPlant>(name, true_channels, truth, plant.where("true_dynamics"));
+    // a parameter no expression reads has no effect: most often a misspelt name
+    std::set<std::string> read = model->parameters_read();
+    read.merge(real->parameters_read());
+    for (const Parameter& q : nominal.entries()) {
+      if (!read.contains(q.name)) {
+        throw InputError(plant.where("parameters").key(q.name),
+                         "no expression reads it (the f and b of channels and of "
+                         "true_dynamics); remove it, or check the names the expressions use");
+      }
+    }
+    ex.model = model;
+    ex.plant = real;
   } else {
     ex.model = in_context(plant.where("parameters"), [&] { return factory->make(nominal); });
     ex.plant = in_context(

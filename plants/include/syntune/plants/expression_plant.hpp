@@ -16,6 +16,7 @@
 // muParser's evaluator keeps a private stack, so each thread gets its own compiled
 // copy (created on first use): the plant object itself stays const and shareable.
 #include <cstdint>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,9 @@ class ExpressionPlant final : public Plant {
                 StateVector& xdot) const override;
   void output_derivatives(const StateVector& x, OutputDerivatives& y) const override;
   void normal_form(double t, const StateVector& x, NormalForm& nf) const override;
+
+  /// The parameters that at least one of its expressions (f or b) reads.
+  std::set<std::string> parameters_read() const;
 
   /// @throws InputError naming the expression whose value at (t, x) is not finite.
   void check_finite(double t, const StateVector& x) const;
