@@ -245,6 +245,11 @@ TEST(CommandLine, MessagesSayWhatToFix) {
          {"controller", {{"type", "synergetic"}}}};
   expect(run_cli("simulate " + write("expr.json", doc) + " -o " + (dir / "o").string()),
          "the symbols are t, y, y_d1, a");
+  // a law that cannot serve the plant's relative degree names the file and controller.type
+  doc = {{"plant", {{"type", "integrator_chain"}, {"parameters", {{"n", 4}}}}},
+         {"controller", {{"type", "ntsmc"}}}};
+  expect(run_cli("simulate " + write("n4.json", doc) + " -o " + (dir / "o").string()),
+         "n4.json: controller.type: ntsmc is defined for channels of relative degree 2 or 3");
   // resolve on a tuning file says what the file is
   expect(run_cli("resolve " + write("tune.json", {{"syntune_tuning", 1}, {"cost", {}}})),
          "syntune_tuning: this is not an experiment file");
@@ -346,9 +351,15 @@ TEST(CommandLine, OversizedTraceIsRefusedUpFront) {
   nlohmann::json doc = default_document();
   doc["scenario"]["horizon"] = 1e6;  // 1e9 samples of 27 columns
   std::ofstream(dir / "huge.json") << doc.dump();
-  EXPECT_EQ(
-      run_cli("simulate " + (dir / "huge.json").string() + " -o " + (dir / "out").string()).status,
-      2);
+  const syntune::testing::Outcome r =
+      run_cli("simulate " + (dir / "huge.json").string() + " -o " + (dir / "out").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  // named by the file and the key, at load (validate sees it too)
+  EXPECT_NE(r.output.find("huge.json: outputs.trace_every = 1: the trace would hold"),
+            std::string::npos)
+      << r.output;
   EXPECT_FALSE(fs::exists(dir / "out"));
+  doc["outputs"]["trace"] = false;  // without a trace the same horizon is not refused
+  EXPECT_NO_THROW((void)syntune::load_experiment(doc, "huge.json"));
   fs::remove_all(dir);
 }

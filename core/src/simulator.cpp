@@ -486,6 +486,19 @@ bool Run::advance_sample(StateVector& X, StateVector& z, const std::array<double
 
 }  // namespace
 
+void require_trace_fits(const Plant& plant, const Scenario& scenario, int trace_every) {
+  const double rows = std::ceil(scenario.horizon / scenario.Ts) / trace_every;
+  const double values =
+      rows * (1.0 + plant.state_dim() + plant.channel_count() * (5 + kMaxLawSignals));
+  if (values > 2e8) {
+    throw InputError(Location("outputs.trace_every"),
+                     std::to_string(trace_every) + ": the trace would hold " +
+                         std::to_string(static_cast<long>(rows)) +
+                         " rows; raise trace_every or set outputs.trace to false",
+                     InputError::Form::equals);
+  }
+}
+
 SimulationResult simulate(const ClosedLoop& loop, const Scenario& scenario,
                           const RunOptions& options) {
   SYNTUNE_DEMAND(loop.plant && loop.model && loop.controller);
@@ -504,17 +517,7 @@ SimulationResult simulate(const ClosedLoop& loop, const Scenario& scenario,
   }
   if (options.trace_every < 1) throw InputError("trace_every must be >= 1");
   scenario.validate(plant, "scenario");
-  if (options.record_trace) {
-    // a trace beyond ~1.6 GB would exhaust memory instead of failing clearly
-    const double rows = std::ceil(scenario.horizon / scenario.Ts) / options.trace_every;
-    const double values =
-        rows * (1.0 + plant.state_dim() + plant.channel_count() * (5 + kMaxLawSignals));
-    if (values > 2e8) {
-      throw InputError("outputs.trace_every = " + std::to_string(options.trace_every) +
-                       ": the trace would hold " + std::to_string(static_cast<long>(rows)) +
-                       " rows; raise trace_every or set outputs.trace to false");
-    }
-  }
+  if (options.record_trace) require_trace_fits(plant, scenario, options.trace_every);
   Run run(loop, scenario, options);
   return run.execute();
 }

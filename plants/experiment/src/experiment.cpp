@@ -229,9 +229,15 @@ std::vector<std::shared_ptr<const ChannelLaw>> load_synergetic_laws(
 std::shared_ptr<const Controller> load_controller(JsonObject& c, const std::vector<int>& orders) {
   auto controller = std::make_shared<Controller>();
   controller->name = c.choice("type", "fintsc", {"fintsc", "ntsmc", "synergetic"});
-  controller->laws = controller->name == "fintsc"  ? load_fintsc_laws(c, orders)
-                     : controller->name == "ntsmc" ? load_ntsmc_laws(c, orders)
-                                                   : load_synergetic_laws(c, orders);
+  try {
+    controller->laws = controller->name == "fintsc"  ? load_fintsc_laws(c, orders)
+                       : controller->name == "ntsmc" ? load_ntsmc_laws(c, orders)
+                                                     : load_synergetic_laws(c, orders);
+  } catch (const InputError& e) {
+    // a law that refuses the plant's relative degree names no key: it is the type's
+    if (e.located()) throw;
+    throw e.within(c.where("type"));
+  }
   return controller;
 }
 
@@ -728,6 +734,13 @@ Experiment load_experiment(const json& document, const std::string& source,
   root.finish();
 
   ex.scenario.validate(*ex.plant, source + ": scenario");
+  if (ex.outputs.trace) {
+    try {
+      require_trace_fits(*ex.plant, ex.scenario, ex.run_options.trace_every);
+    } catch (const InputError& e) {
+      throw e.within(root.where());
+    }
+  }
   return ex;
 }
 

@@ -124,6 +124,11 @@ struct SimulationResult {
   bool diverged() const { return status == RunStatus::diverged; }
 };
 
+/// Refuses a trace too large for memory (about 1.6 GB of values: N/trace_every rows of t,
+/// the state and each channel's signals).
+/// @throws InputError at outputs.trace_every, naming the rows it would hold.
+void require_trace_fits(const Plant& plant, const Scenario& scenario, int trace_every);
+
 /// @throws InputError for inconsistent inputs (sizes, orders); never for divergence.
 SimulationResult simulate(const ClosedLoop& loop, const Scenario& scenario,
                           const RunOptions& options);
