@@ -21,6 +21,8 @@
 #include <nlohmann/json.hpp>
 
 #include "syntune/core/errors.hpp"
+#include "syntune/io/json_reader.hpp"
+#include "syntune/io/result_set.hpp"
 #include "syntune/studies/comparison.hpp"
 #include "syntune/studies/comparison_report.hpp"
 #include "test_support.hpp"
@@ -391,6 +393,30 @@ TEST(CompareCli, SmokeModeThroughTheCommandLine) {
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("held-out cost"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(dir / "out" / "report.html"));
+  // manifest.json vouches for every file of the study, the tuning runs under runs/ too
+  EXPECT_TRUE(syntune::result_set_is_intact(dir / "out", "manifest.json"));
+  const auto listed = [&] {
+    return syntune::manifest_files(syntune::read_json_file(dir / "out" / "manifest.json"));
+  };
+  std::vector<std::string> files = listed();
+  EXPECT_NE(std::find(files.begin(), files.end(), "report.html"), files.end());
+  EXPECT_TRUE(std::any_of(files.begin(), files.end(), [](const std::string& f) {
+    return f.rfind("runs/", 0) == 0 && fs::path(f).filename() == "summary.json";
+  }));
+  // an earlier study's run of a variant this one does not have goes, with its folders
+  fs::create_directories(dir / "out" / "runs" / "gone" / "seed1");
+  std::ofstream(dir / "out" / "runs" / "gone" / "seed1" / "gains.json") << "{}";
+  nlohmann::json earlier = syntune::read_json_file(dir / "out" / "manifest.json");
+  earlier["files"].push_back({{"file", "runs/gone/seed1/gains.json"}});
+  std::ofstream(dir / "out" / "manifest.json") << earlier.dump();
+  const Outcome again =
+      run_command(std::string("'") + SYNTUNE_BINARY + "' compare '" + file.string() +
+                      "' --smoke --no-plot -o '" + (dir / "out").string() + "'",
+                  dir / "log");
+  EXPECT_EQ(again.status, 0) << again.output;
+  EXPECT_FALSE(fs::exists(dir / "out" / "runs" / "gone"));
+  EXPECT_TRUE(syntune::result_set_is_intact(dir / "out", "manifest.json"));
+  EXPECT_EQ(listed(), files);
   const Outcome bad =
       run_command(std::string("'") + SYNTUNE_BINARY + "' compare '" +
                       (dir / "missing.json").string() + "' -o '" + (dir / "out2").string() + "'",

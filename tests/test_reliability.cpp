@@ -249,14 +249,39 @@ TEST(AtomicWrite, FailedRenameLeavesNoTemporaryFile) {
   fs::remove_all(dir);
 }
 
-TEST(AtomicWrite, FailedRunLeavesNoTemporaryFileAndKeepsOldMetrics) {
+// A run that fails while it writes leaves no complete set: the earlier run's manifest
+// (metrics.json) went first, so a new trace.csv never sits beside an old metrics.json.
+TEST(AtomicWrite, FailedRunLeavesNoTemporaryFileAndNoManifest) {
   const fs::path dir = fresh_dir("failed_run");
   std::ofstream(dir / "metrics.json") << "previous run";
   fs::create_directories(dir / "trace.csv" / "blocker");  // trace.csv cannot be replaced
   const Outcome r = run_cli("simulate --default -q -o " + dir.string());
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_TRUE(temporary_files(dir).empty());
-  EXPECT_EQ(read_text(dir / "metrics.json"), "previous run");  // nothing mixed in
+  EXPECT_FALSE(fs::exists(dir / "metrics.json"));  // visibly incomplete, nothing mixed
+  fs::remove_all(dir);
+}
+
+// simulate's metrics.json is the manifest of its result set: it lists every file of the
+// run with its hash, and a second run into the folder removes the first run's files (here
+// its plots, which the second run does not make) before it writes its own.
+TEST(AtomicWrite, SimulateRerunLeavesNoFileOfTheEarlierRun) {
+  const fs::path dir = fresh_dir("rerun");
+  ASSERT_EQ(run_cli("simulate --default -q --plot -o " + dir.string()).status, 0);
+  const nlohmann::json first = nlohmann::json::parse(read_text(dir / "metrics.json"));
+  std::vector<std::string> pngs;
+  for (const std::string& f : syntune::manifest_files(first)) {
+    if (fs::path(f).extension() == ".png") pngs.push_back(f);
+  }
+  ASSERT_FALSE(pngs.empty()) << first["files"].dump();
+  EXPECT_TRUE(syntune::result_set_is_intact(dir, "metrics.json"));
+  std::ofstream(dir / "notes.txt") << "the user's own file";
+  ASSERT_EQ(run_cli("simulate --default -q -o " + dir.string()).status, 0);
+  for (const std::string& f : pngs) EXPECT_FALSE(fs::exists(dir / f)) << f;
+  EXPECT_TRUE(syntune::result_set_is_intact(dir, "metrics.json"));
+  EXPECT_EQ(read_text(dir / "notes.txt"), "the user's own file");
+  const nlohmann::json second = nlohmann::json::parse(read_text(dir / "metrics.json"));
+  EXPECT_EQ(syntune::manifest_files(second), std::vector<std::string>{"trace.csv"});
   fs::remove_all(dir);
 }
 

@@ -4,6 +4,7 @@
 // loader's errors, and the errata's finding that Fig. 5's µ = 10 diverges at once.
 #include <sys/wait.h>
 #include <unistd.h>
+#include <algorithm>
 
 #include <gtest/gtest.h>
 
@@ -18,6 +19,8 @@
 #include <nlohmann/json.hpp>
 
 #include "syntune/core/errors.hpp"
+#include "syntune/io/json_reader.hpp"
+#include "syntune/io/result_set.hpp"
 #include "syntune/studies/reproduction.hpp"
 #include "syntune/studies/reproduction_report.hpp"
 #include "test_support.hpp"
@@ -290,6 +293,10 @@ TEST(Reproduce, CommandLineSmoke) {
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("wall time"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::is_regular_file(dir / "out" / "report.html"));
+  EXPECT_TRUE(syntune::result_set_is_intact(dir / "out", "manifest.json"));
+  const std::vector<std::string> files =
+      syntune::manifest_files(syntune::read_json_file(dir / "out" / "manifest.json"));
+  EXPECT_NE(std::find(files.begin(), files.end(), "claims.csv"), files.end());
   const Outcome bad = run_command(
       "'" + bin + "' reproduce no_such_table -o '" + (dir / "o2").string() + "'", dir / "log2");
   EXPECT_EQ(bad.status, 2) << bad.output;

@@ -21,6 +21,7 @@
 #include "syntune/io/folder_lock.hpp"
 #include "syntune/io/gnuplot.hpp"
 #include "syntune/io/json_reader.hpp"
+#include "syntune/io/result_set.hpp"
 #include "syntune/tuner/gains_file.hpp"
 
 namespace fs = std::filesystem;
@@ -185,26 +186,36 @@ int simulate_command(const SimulateArgs& a) {
     return kExitInterrupted;
   }
 
-  // trace.csv, then the plots, then metrics.json LAST with the trace's size and hash: a
-  // folder whose metrics.json exists and matches its trace.csv holds one complete run.
+  // A result set (metrics.json its manifest): the earlier run's files go first, then
+  // trace.csv, the plots, and metrics.json LAST with the size and hash of each file, so a
+  // folder with a metrics.json holds one complete run.
+  ResultSet set(out, "metrics.json");
   nlohmann::json metrics = result_to_json(ex, result);
   metrics["trace"] = nullptr;
   if (want_trace) {
     const std::string csv = trace_to_csv(result.trace);
     result.trace = Trace();  // the text alone from here
-    write_file_atomically(out / "trace.csv", csv);
+    set.write("trace.csv", csv);
     metrics["trace"] = file_fingerprint("trace.csv", csv);
   }
   std::vector<fs::path> pngs;
   std::string plot_error;
-  if (want_plot) {
+  if (want_plot && !stop_flag().load()) {
     try {
       pngs = plot_run(ex, out / "trace.csv", out);
     } catch (const std::exception& e) {
       plot_error = e.what();  // the results are still written; the exit status says it
     }
   }
-  write_file_atomically(out / "metrics.json", metrics.dump(2) + "\n");
+  if (stop_flag().load()) {  // Ctrl-C while the files were written: no complete run
+    std::error_code ec;
+    fs::remove(out / "trace.csv", ec);
+    std::cerr << "syntune: interrupted while writing the results; " << out.string()
+              << " holds no complete run (no metrics.json)\n";
+    return kExitInterrupted;
+  }
+  set.adopt_new_files();  // the plots and their gnuplot scripts
+  set.finish(metrics);
   if (!a.quiet) std::cout << terminal_safe(metrics_table(ex, result));
   std::cout << "wrote " << (out / "metrics.json").string();
   if (want_trace) std::cout << ", " << (out / "trace.csv").string();

@@ -2,6 +2,8 @@
 
 #include <fstream>
 #include <iterator>
+#include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -46,6 +48,27 @@ json read_manifest(const fs::path& path) {
   }
 }
 
+// The regular files under dir, by relative name (generic form, in name order), with their
+// modification times. Dot-files and dot-folders (the lock, temporaries) are left out, and
+// symbolic links are not followed.
+std::map<std::string, fs::file_time_type> listing(const fs::path& dir) {
+  std::map<std::string, fs::file_time_type> out;
+  std::error_code ec;
+  fs::recursive_directory_iterator it(dir, ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    const std::string leaf = it->path().filename().string();
+    if (!leaf.empty() && leaf[0] == '.') {
+      if (it->is_directory(ec)) it.disable_recursion_pending();
+      continue;
+    }
+    if (!it->is_regular_file(ec) || it->is_symlink(ec)) continue;
+    const auto time = fs::last_write_time(it->path(), ec);
+    if (ec) continue;
+    out.emplace(fs::relative(it->path(), dir, ec).generic_string(), time);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<std::string> manifest_files(const json& manifest) {
@@ -71,7 +94,29 @@ ResultSet::ResultSet(fs::path dir, std::string manifest_name)
   for (const std::string& name : manifest_files(earlier)) {
     const fs::path p = dir_ / name;
     if (fs::is_regular_file(fs::symlink_status(p, ec))) fs::remove(p, ec);
+    // the subfolders it leaves empty (runs/<variant>/seed1/) go too
+    for (fs::path up = fs::path(name).parent_path(); !up.empty(); up = up.parent_path()) {
+      if (!fs::is_directory(fs::symlink_status(dir_ / up, ec)) || !fs::is_empty(dir_ / up, ec)) {
+        break;
+      }
+      fs::remove(dir_ / up, ec);
+    }
   }
+  for (const auto& [name, time] : listing(dir_)) before_.emplace(name, time);
+}
+
+std::size_t ResultSet::adopt_new_files() {
+  std::set<std::string> recorded;
+  for (const json& f : files_) recorded.insert(f["file"].get<std::string>());
+  std::size_t n = 0;
+  for (const auto& [name, time] : listing(dir_)) {
+    if (name == manifest_name_ || recorded.contains(name)) continue;
+    const auto it = before_.find(name);
+    if (it != before_.end() && it->second == time) continue;  // the folder's own, untouched
+    adopt(name);
+    ++n;
+  }
+  return n;
 }
 
 void ResultSet::write(const std::string& name, const std::string& content) {

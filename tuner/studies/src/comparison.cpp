@@ -17,6 +17,7 @@
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/gnuplot.hpp"
 #include "syntune/io/json_reader.hpp"
+#include "syntune/io/result_set.hpp"
 #include "syntune/tuner/experiment_objective.hpp"
 #include "syntune/tuner/tuning_job.hpp"
 
@@ -977,7 +978,8 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
     throw InputError("-o " + out.string() + ": exists and is not a folder");
   }
   fs::create_directories(out);
-  const FolderLock lock(out);  // two comparisons into one folder would mix their files
+  const FolderLock lock(out);           // two comparisons into one folder would mix their files
+  ResultSet set(out, "manifest.json");  // the earlier set's files go; none of it stays
 
   ComparisonResult result;
   result.report = new_report(spec);
@@ -992,6 +994,8 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
   }
   rep.seconds = Seconds(std::chrono::steady_clock::now() - t0).count();
   write_comparison_report(rep, out);
+  set.adopt_new_files();  // reports, plots and every tuning run under runs/
+  set.finish({{"syntune_results", 1}, {"command", "compare"}, {"interrupted", result.interrupted}});
   return result;
 }
 

@@ -21,6 +21,7 @@
 #include "syntune/io/folder_lock.hpp"
 #include "syntune/io/gnuplot.hpp"
 #include "syntune/io/json_reader.hpp"
+#include "syntune/io/result_set.hpp"
 #include "syntune/tuner/gains_file.hpp"
 #include "syntune/tuner/tuning_job.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
@@ -822,6 +823,7 @@ ReproductionResult run_reproduction(const std::vector<ReproductionSpec>& specs,
   const fs::path out = options.out_dir;
   prepare_output_folder(out);
   const FolderLock lock(out);
+  ResultSet set(out, "manifest.json");  // the earlier set's files go; none of it stays
   ReproductionResult result;
   ReproductionReport& report = result.report;
   report = new_report(options);
@@ -853,6 +855,9 @@ ReproductionResult run_reproduction(const std::vector<ReproductionSpec>& specs,
   report.claims = reproduction_internal::decide_claims(checks);
   report.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   write_reproduction_report(report, out);
+  set.adopt_new_files();  // reports, tables, plots and the re-tuning jobs under retune/
+  set.finish(
+      {{"syntune_results", 1}, {"command", "reproduce"}, {"interrupted", result.interrupted}});
   return result;
 }
 

@@ -15,7 +15,12 @@
 //   set.write("gains.json", gains.dump(2));   // atomically, fingerprinted
 //   set.adopt("control.png");                 // written by another program (gnuplot)
 //   set.finish(summary);                      // summary + {"files": [...]} as summary.json
+//
+// A study whose files are written by many parts (reports, plots, tuning jobs in runs/)
+// lists them with adopt_new_files(): every file of the folder's tree created or changed
+// since the set was opened. The folder lock (FolderLock) makes this run the only writer.
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -33,6 +38,10 @@ class ResultSet {
   /// Records the fingerprint of dir/name as it is now (a file another program wrote).
   /// @throws std::runtime_error if it cannot be read.
   void adopt(const std::string& name);
+  /// Records every regular file under dir (its subfolders too) created or modified since
+  /// the set was opened and not yet recorded, in name order; dot-files (the folder lock,
+  /// temporaries) and the manifest are left out. Returns how many it recorded.
+  std::size_t adopt_new_files();
   /// Writes the manifest: `document` with "files", the fingerprints in the order written.
   void finish(nlohmann::json document);
 
@@ -43,6 +52,8 @@ class ResultSet {
   std::filesystem::path dir_;
   std::string manifest_name_;
   nlohmann::json files_ = nlohmann::json::array();
+  /// The files the folder held once the earlier set was cleared, with their times.
+  std::map<std::string, std::filesystem::file_time_type> before_;
 };
 
 /// The names a manifest (a JSON document with "files": [{"file": name, …}]) lists, each
