@@ -249,16 +249,44 @@ TEST(AtomicWrite, FailedRenameLeavesNoTemporaryFile) {
   fs::remove_all(dir);
 }
 
-// A run that fails while it writes leaves no complete set: the earlier run's manifest
-// (metrics.json) went first, so a new trace.csv never sits beside an old metrics.json.
-TEST(AtomicWrite, FailedRunLeavesNoTemporaryFileAndNoManifest) {
+// A result name that is a folder is refused before the run spends any work (exit 2), and
+// the earlier run's files stay as they were.
+TEST(AtomicWrite, AFolderWhereAResultGoesIsRefusedBeforeTheRun) {
   const fs::path dir = fresh_dir("failed_run");
   std::ofstream(dir / "metrics.json") << "previous run";
   fs::create_directories(dir / "trace.csv" / "blocker");  // trace.csv cannot be replaced
   const Outcome r = run_cli("simulate --default -q -o " + dir.string());
-  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("trace.csv: is a folder"), std::string::npos) << r.output;
   EXPECT_TRUE(temporary_files(dir).empty());
-  EXPECT_FALSE(fs::exists(dir / "metrics.json"));  // visibly incomplete, nothing mixed
+  EXPECT_EQ(read_text(dir / "metrics.json"), "previous run");
+  // tune likewise, before its search: no evaluations.csv of a run that would fail at its end
+  const fs::path tuned = dir / "tuned";
+  fs::create_directories(tuned / "gains.json" / "blocker");
+  const Outcome t = run_cli("tune --default --budget 20 --no-plot -o " + tuned.string());
+  EXPECT_EQ(t.status, 2) << t.output;
+  EXPECT_NE(t.output.find("gains.json: is a folder"), std::string::npos) << t.output;
+  EXPECT_FALSE(fs::exists(tuned / "evaluations.csv"));
+  fs::remove_all(dir);
+}
+
+// A set whose writing fails part-way is visibly incomplete: the earlier manifest went when
+// the set was opened, so the new file never sits beside the old manifest.
+TEST(ResultSets, AWriteThatFailsLeavesNoManifest) {
+  const fs::path dir = fresh_dir("failed_write");
+  {
+    syntune::ResultSet first(dir, "metrics.json");
+    first.write("trace.csv", "t\n0\n");
+    first.finish({{"run", 1}});
+  }
+  ASSERT_TRUE(syntune::result_set_is_intact(dir, "metrics.json"));
+  syntune::ResultSet second(dir, "metrics.json");
+  EXPECT_FALSE(fs::exists(dir / "metrics.json"));
+  EXPECT_FALSE(fs::exists(dir / "trace.csv"));  // the earlier set's file went with it
+  fs::create_directories(dir / "plot.png" / "blocker");
+  EXPECT_THROW(second.write("plot.png", "png"), std::exception);
+  EXPECT_FALSE(fs::exists(dir / "metrics.json"));
+  EXPECT_TRUE(temporary_files(dir).empty());
   fs::remove_all(dir);
 }
 

@@ -87,6 +87,7 @@ std::vector<std::string> manifest_files(const json& manifest) {
 ResultSet::ResultSet(fs::path dir, std::string manifest_name)
     : dir_(std::move(dir)), manifest_name_(std::move(manifest_name)) {
   const fs::path manifest = dir_ / manifest_name_;
+  refuse_folders_at(dir_, {manifest_name_});
   const json earlier = read_manifest(manifest);
   std::error_code ec;
   fs::remove(manifest, ec);  // first: the folder is visibly incomplete from here on
@@ -117,6 +118,17 @@ std::size_t ResultSet::adopt_new_files() {
     ++n;
   }
   return n;
+}
+
+void refuse_folders_at(const fs::path& dir, const std::vector<std::string>& names) {
+  std::error_code ec;
+  for (const std::string& name : names) {
+    if (fs::is_directory(fs::symlink_status(dir / name, ec))) {
+      throw InputError(Location((dir / name).string(), ""),
+                       "is a folder, and this run writes a file of that name there; move it, "
+                       "or choose another output folder");
+    }
+  }
 }
 
 void ResultSet::write(const std::string& name, const std::string& content) {

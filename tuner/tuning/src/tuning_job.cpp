@@ -386,6 +386,9 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   fs::create_directories(out);
   FolderLock lock(out);                // also proves the folder is writable, before any simulation
   ResultSet set(out, "summary.json");  // the earlier set's files go; none of it stays
+  refuse_folders_at(
+      out, {"checkpoint.json", "evaluations.csv", "convergence.csv", "gains.json",
+            "tuned_experiment.json", "base_experiment.json", "trace_start.csv", "trace_tuned.csv"});
 
   const int threads = opt.threads > 0 ? opt.threads : std::max(1, tbb::info::default_concurrency());
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,

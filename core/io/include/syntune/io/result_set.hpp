@@ -31,6 +31,7 @@ namespace syntune {
 class ResultSet {
  public:
   /// Opens the set in `dir` (which must exist) and clears the earlier one, as above.
+  /// @throws InputError if dir/manifest_name is a folder.
   ResultSet(std::filesystem::path dir, std::string manifest_name);
 
   /// Writes `content` to dir/name atomically and records its fingerprint.
@@ -59,6 +60,11 @@ class ResultSet {
 /// The names a manifest (a JSON document with "files": [{"file": name, …}]) lists, each
 /// a plain relative path; others are left out.
 std::vector<std::string> manifest_files(const nlohmann::json& manifest);
+
+/// Refuses, before a run spends any work, file names it will write in `dir` that are
+/// folders there (the run would fail at its end, after its work).
+/// @throws InputError naming dir/name.
+void refuse_folders_at(const std::filesystem::path& dir, const std::vector<std::string>& names);
 
 /// Whether every file the manifest in `dir` lists has the size and hash it records.
 bool result_set_is_intact(const std::filesystem::path& dir, const std::string& manifest_name);
