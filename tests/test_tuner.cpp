@@ -465,6 +465,33 @@ TEST(TuningJob, AnInterruptedAndResumedJobEndsWhereTheUninterruptedOneEnds) {
 // A checkpoint is data from outside: a field out of its range, a status or a bound of the
 // wrong kind, and a best cost edited to look better are refused, naming the file and the
 // entry, before anything is resumed from it.
+// The checkpoint's job holds the hash of the resolved problem. A warm start's gains file
+// changed at the same path leaves the tuning document as it was, but not the problem: the
+// hash differs, so a checkpoint of the first job is not resumed by the second. Loading the
+// same files twice gives the same hash.
+TEST(TuningJob, TheProblemHashFollowsWhatTheJobTunesNotTheFileText) {
+  const fs::path dir = fresh_dir("problem_hash");
+  TuningJobOptions options;
+  options.plots = false;
+  options.out_dir = dir / "first";
+  ASSERT_EQ(run_tuning_job(spec_of(short_job(10)), options).outcome, TuningOutcome::completed);
+  json gains = read_json_file(dir / "first" / "gains.json");
+  std::ofstream(dir / "warm.json") << gains.dump();
+  json doc = short_job(10);
+  doc["warm_start"] = "warm.json";
+  const auto load = [&] { return load_tuning(doc, "test.json", dir); };
+  const std::string first = tuning_problem_hash(load());
+  EXPECT_EQ(first.size(), 16u);
+  EXPECT_EQ(tuning_problem_hash(load()), first);
+  gains["controller"]["c1"] = 7.25;  // another start, the tuning file unchanged
+  std::ofstream(dir / "warm.json") << gains.dump();
+  const TuningSpec changed = load();
+  EXPECT_EQ(changed.document, doc);
+  EXPECT_NE(tuning_problem_hash(changed), first);
+  EXPECT_EQ(tuning_job_identity(changed)["problem_fnv1a64"], tuning_problem_hash(changed));
+  fs::remove_all(dir);
+}
+
 TEST(TuningJob, ACheckpointThatLiesIsRefused) {
   const fs::path dir = fresh_dir("lying_checkpoint");
   const TuningSpec spec = spec_of(short_job(120));

@@ -42,10 +42,31 @@ std::string number(double v) {
 
 }  // namespace
 
+std::string tuning_problem_hash(const TuningSpec& spec) {
+  json space = json::array();
+  for (const TunedParameter& p : spec.space.parameters()) {
+    space.push_back({p.path, p.min, p.max, p.scale == ParameterScale::log ? "log" : "linear"});
+  }
+  const auto resolved = [&](const std::vector<ScenarioSpec>& list) {
+    json out = json::array();
+    for (const ScenarioSpec& s : list) {
+      out.push_back({s.name, s.weight, spec.load(spec.scenario_document(s), s.name).resolved});
+    }
+    return out;
+  };
+  const json problem = {{"base", spec.resolved},
+                        {"space", space},
+                        {"start", spec.warm_start ? *spec.warm_start : spec.space.start_values()},
+                        {"training", resolved(spec.scenarios)},
+                        {"holdout", resolved(spec.holdout)}};
+  return fnv1a64_hex(problem.dump());
+}
+
 json tuning_job_identity(const TuningSpec& spec) {
   const OptimiserSpec& opt = spec.optimiser;
   const PortfolioOptions& po = opt.portfolio;
-  return {{"tuning", spec.document},
+  return {{"problem_fnv1a64", tuning_problem_hash(spec)},
+          {"tuning", spec.document},
           {"base", spec.base},
           {"budget", po.budget},
           {"seed", po.seed},

@@ -55,8 +55,15 @@ struct TuningJobOptions {
   std::string syntune_version = "0.1.0";
 };
 
-/// What must match for a checkpoint of `spec`'s job to be resumed: the tuning and base
-/// documents and every optimiser setting that decides the searches (the checkpoint's "job").
+/// The FNV-1a 64 hash (16 hex digits) of the resolved tuning problem: the resolved base
+/// experiment, the parameter space (paths, bounds, scales), the start (a warm start's
+/// values included), and every training and held-out scenario as the loader resolved it.
+/// A change to any file the job reads that changes what it tunes changes the hash.
+std::string tuning_problem_hash(const TuningSpec& spec);
+
+/// What must match for a checkpoint of `spec`'s job to be resumed: the resolved problem's
+/// hash, the tuning and base documents and every optimiser setting that decides the
+/// searches (the checkpoint's "job").
 nlohmann::json tuning_job_identity(const TuningSpec& spec);
 
 struct TuningJobResult {
