@@ -105,6 +105,15 @@ find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME layers_check COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py
                                    ${PROJECT_SOURCE_DIR})
 
+# Every numeric bound of the experiment and tuning schemas, tried on the loader at the
+# bound and just beyond it, in every shipped file (schema and loader must agree); skipped
+# (exit 3) without python3-jsonschema.
+add_test(NAME schema_bounds
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/schema_bounds.py $<TARGET_FILE:syntune>
+                 ${PROJECT_SOURCE_DIR}/experiments/schema ${CMAKE_CURRENT_BINARY_DIR}/schema_bounds
+                 ${PROJECT_SOURCE_DIR}/experiments)
+set_tests_properties(schema_bounds PROPERTIES SKIP_RETURN_CODE 3 TIMEOUT 600)
+
 # The outside example project (experiments/examples/cpp_plant) built against this build
 # INSTALLED into a fresh prefix, with find_package(syntune): it tunes a C++ plant through
 # syntune::tuner and checks the tuned cost and the bit-for-bit replay of its gains.
