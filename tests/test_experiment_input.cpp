@@ -250,6 +250,17 @@ TEST(CommandLine, MessagesSayWhatToFix) {
          {"controller", {{"type", "ntsmc"}}}};
   expect(run_cli("simulate " + write("n4.json", doc) + " -o " + (dir / "o").string()),
          "n4.json: controller.type: ntsmc is defined for channels of relative degree 2 or 3");
+  // a 2 MB expression with an unknown symbol at its end: the message quotes an excerpt
+  std::string huge_f;
+  for (int k = 0; k < 1000000; ++k) huge_f += "y+";
+  doc = {
+      {"plant",
+       {{"type", "expression"}, {"channels", {{{"order", 2}, {"f", huge_f + "K"}, {"b", "1"}}}}}},
+      {"controller", {{"type", "synergetic"}}}};
+  const syntune::testing::Outcome long_expr =
+      run_cli("simulate " + write("long.json", doc) + " -o " + (dir / "o").string());
+  expect(long_expr, "long.json: plant.channels[0].f");
+  EXPECT_LT(long_expr.output.size(), 2000u) << long_expr.output.substr(0, 300);
   // resolve on a tuning file says what the file is
   expect(run_cli("resolve " + write("tune.json", {{"syntune_tuning", 1}, {"cost", {}}})),
          "syntune_tuning: this is not an experiment file");
@@ -319,7 +330,9 @@ TEST(CommandLine, FuzzyEvalAndSurface) {
 }
 
 TEST(CommandLine, InformationCommandsSucceed) {
-  EXPECT_EQ(run_cli("plants").status, 0);
+  const syntune::testing::Outcome plants = run_cli("plants");
+  EXPECT_EQ(plants.status, 0);
+  EXPECT_NE(plants.output.find("expression:"), std::string::npos) << plants.output;
   EXPECT_EQ(run_cli("default-experiment").status, 0);
   EXPECT_EQ(run_cli("--help").status, 0);
   EXPECT_NE(run_cli("simulate").status, 0);  // neither a file nor --default

@@ -653,6 +653,14 @@ TEST(TuningFiles, BadFilesGiveClearErrorsNamingTheKey) {
       {"duplicate parameter", "already parameters[0]",
        [](json& d) { d["parameters"][1]["path"] = "controller.c1"; }},
       {"budget not an integer", "budget", [](json& d) { d["optimiser"]["budget"] = 10.5; }},
+      {"a negative weight, named as written", "cost.channels.rmse_e = -1",
+       [](json& d) {
+         d["cost"] = {{"channels", {{"rmse_e", -1}}}};
+       }},
+      {"a channel's negative weight", "cost.channels[1].rmse_e = -1",
+       [](json& d) {
+         d["cost"] = {{"channels", {{{"rmse_e", 1}}, {{"rmse_e", -1}}}}};
+       }},
   };
   const fs::path dir = fresh_dir("bad");
   for (const Case& c : cases) {
