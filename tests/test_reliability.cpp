@@ -346,6 +346,52 @@ TEST(Interrupt, SigintStopsTheRunWritesNothingExitsFour) {
   fs::remove_all(dir);
 }
 
+// Ctrl-C once the simulation has ended, while simulate writes its trace and plots: exit 4
+// and no complete run in the folder (no metrics.json, no trace.csv, no temporary file).
+// The signal goes as soon as the trace's temporary file (or trace.csv) appears; the plots
+// that follow keep the window open for about a second.
+TEST(Interrupt, SigintWhileTheResultsAreWrittenExitsFourWithNoCompleteRun) {
+  const fs::path dir = fresh_dir("sigint_write");
+  nlohmann::json doc = default_document();
+  doc["scenario"]["horizon"] = 60.0;  // 60 000 rows, about 20 MB of trace
+  std::ofstream(dir / "write.json") << doc.dump();
+  const fs::path out = dir / "out";
+  const fs::path log = dir / "stderr.txt";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+    }
+    ::execl(SYNTUNE_BINARY, SYNTUNE_BINARY, "simulate", (dir / "write.json").c_str(), "--plot",
+            "-q", "-o", out.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  const auto writing = [&] {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(out, ec)) {
+      if (e.path().filename().string().find("trace.csv") != std::string::npos) return true;
+    }
+    return false;
+  };
+  const auto deadline = Clock::now() + std::chrono::seconds(60);
+  while (!writing() && Clock::now() < deadline && ::waitpid(pid, nullptr, WNOHANG) == 0) {
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  ASSERT_TRUE(writing()) << read_text(log);
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  const int status = wait_for(pid, 60.0);
+  const std::string text = read_text(log);
+  EXPECT_EQ(status, 4) << text;
+  EXPECT_NE(text.find("interrupted while writing the results"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(out / "metrics.json"));
+  EXPECT_FALSE(fs::exists(out / "trace.csv"));
+  EXPECT_TRUE(temporary_files(out).empty());
+  fs::remove_all(dir);
+}
+
 // A tuning folder holds one complete set or a visibly incomplete one. summary.json, written
 // last, lists every file of the set with its size and hash; a new run first removes the
 // earlier summary and the files it listed (the user's own files stay). Killed at any
