@@ -7,6 +7,10 @@ add_executable(syntune cli/main.cpp cli/cli_support.cpp cli/simulate_command.cpp
                cli/validate_command.cpp cli/compare_command.cpp cli/reproduce_command.cpp
                cli/plants_command.cpp cli/default_experiment_command.cpp)
 target_link_libraries(syntune PRIVATE syntune::studies CLI11::CLI11)
+if(SYNTUNE_MPI)  # tune --backend mpi
+  target_link_libraries(syntune PRIVATE syntune::distributed)
+  target_compile_definitions(syntune PRIVATE SYNTUNE_WITH_MPI=1)
+endif()
 syntune_set_warnings(syntune)
 # `syntune reproduce` finds experiments/paper/ of the source tree unless given --dir.
 target_compile_definitions(syntune PRIVATE

@@ -114,6 +114,14 @@ add_test(NAME schema_bounds
                  ${PROJECT_SOURCE_DIR}/experiments)
 set_tests_properties(schema_bounds PROPERTIES SKIP_RETURN_CODE 3 TIMEOUT 600)
 
+# tune --backend mpi under mpirun -np 3 (and a resume with 2 ranks) against the local run.
+if(SYNTUNE_MPI)
+  add_test(NAME mpi_tune
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_tune.sh $<TARGET_FILE:syntune>
+                   ${CMAKE_CURRENT_BINARY_DIR}/mpi_tune)
+  set_tests_properties(mpi_tune PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+endif()
+
 # The outside example project (experiments/examples/cpp_plant) built against this build
 # INSTALLED into a fresh prefix, with find_package(syntune): it tunes a C++ plant through
 # syntune::tuner and checks the tuned cost and the bit-for-bit replay of its gains.

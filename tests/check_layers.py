@@ -2,7 +2,8 @@
 """The layers, read off the includes: no file includes a header of a library above its own.
 
     core/  <  core/io/  <  plants/  <  plants/experiment/  <  tuner/optimisers/
-           <  tuner/tuning/  <  tuner/studies/  <  experiments/  <  tests/
+           <  tuner/tuning/  <  tuner/studies/  <  tuner/distributed/  <  experiments/
+           <  tests/
 
 Each library's public headers live in <library folder>/include/syntune/<name>/. A file's
 library is the deepest folder of the list above that holds it; a header's library is the
@@ -16,7 +17,7 @@ import sys
 
 ROOT = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), ".."))
 LIBRARIES = ["core", "core/io", "plants", "plants/experiment", "tuner/optimisers",
-             "tuner/tuning", "tuner/studies", "experiments", "tests"]
+             "tuner/tuning", "tuner/studies", "tuner/distributed", "experiments", "tests"]
 RANK = {lib: k for k, lib in enumerate(LIBRARIES)}
 SOURCE = re.compile(r"\.(cpp|hpp|h|cc)(\.in)?$")
 INCLUDE = re.compile(r'\s*#\s*include\s*[<"](syntune/[^">]+)[">]')

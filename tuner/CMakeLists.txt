@@ -8,6 +8,8 @@
 #                                     checkpoints, gains files, the tuning plots.
 #   studies/     syntune::studies     studies built on tuning: `compare` and `reproduce`,
 #                                     with their report models and writers.
+#   distributed/ syntune::distributed tuning on MPI ranks (-DSYNTUNE_MPI=ON): the MPI
+#                                     backend and the problem every rank rebuilds.
 # The tuner never includes CLI code (experiments/).
 find_package(NLopt 2.7 REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
@@ -16,3 +18,6 @@ find_package(TBB 2021 REQUIRED)
 add_subdirectory(optimisers)
 add_subdirectory(tuning)
 add_subdirectory(studies)
+if(SYNTUNE_MPI)
+  add_subdirectory(distributed)
+endif()

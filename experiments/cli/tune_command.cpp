@@ -10,11 +10,17 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "cli_support.hpp"
 #include "syntune/core/errors.hpp"
+#include "syntune/tuner/experiment_objective.hpp"
 #include "syntune/tuner/tuning_job.hpp"
+#ifdef SYNTUNE_WITH_MPI
+#include "syntune/distributed/mpi_objective.hpp"
+#include "syntune/distributed/mpi_tuning.hpp"
+#endif
 #include "syntune/tuner/tuning_spec.hpp"
 
 namespace fs = std::filesystem;
@@ -107,12 +113,19 @@ CLI::App* add_tune_subcommand(CLI::App& app, TuneArgs& args) {
   cmd->add_option("--seed", args.seed, "job seed");
   cmd->add_option("--resume", args.resume, "continue the interrupted job of this folder");
   cmd->add_flag("--no-plot", args.no_plot, "do not render PNGs");
+  cmd->add_option("--backend", args.backend,
+                  "where evaluations run: local (this machine's threads) or mpi (the other "
+                  "ranks of mpirun -np N; rank 0 runs the searches)")
+      ->check(CLI::IsMember({"local", "mpi"}));
   return cmd;
 }
 
-int tune_command(const TuneArgs& a) {
-  require_file_or_default("tune", "a tuning", a.file, a.use_default);
-  const TuningSpec spec = load_for_tune(a);
+namespace {
+
+// The job of `spec`, its searches evaluating `evaluator` (null: the job's own training
+// objective, on this machine), and what the command prints and returns.
+int run_tune(const TuneArgs& a, const TuningSpec& spec, const Objective* evaluator,
+             int min_threads) {
   TuningJobOptions options;
   options.out_dir = a.out_dir;
   if (!a.resume.empty()) {
@@ -122,6 +135,8 @@ int tune_command(const TuneArgs& a) {
   options.stop = &stop_flag();
   options.plots = !a.no_plot;
   options.progress = progress_printer();
+  options.training_evaluator = evaluator;
+  options.min_threads = min_threads;
   install_stop_handlers();
   const TuningJobResult r = run_tuning_job(spec, options);
   std::cout << terminal_safe(r.report);
@@ -137,6 +152,44 @@ int tune_command(const TuneArgs& a) {
     return interrupted ? kExitInterrupted : kExitTimeLimit;
   }
   return 0;
+}
+
+#ifdef SYNTUNE_WITH_MPI
+// Under mpirun: rank 0 loads the job, shares its problem and runs the searches; the other
+// ranks rebuild the problem and evaluate (mpi_tuning.hpp).
+int tune_over_mpi(const TuneArgs& a) {
+  distributed::MpiRuntime mpi;
+  if (mpi.rank() != 0) return distributed::serve_tuning_problem(mpi);
+  std::optional<TuningSpec> spec;
+  try {
+    spec = load_for_tune(a);
+  } catch (...) {
+    distributed::cancel_tuning_problem(mpi);
+    throw;
+  }
+  distributed::share_tuning_problem(mpi, *spec);
+  const ExperimentObjective local(*spec, spec->scenarios);
+  const distributed::MpiObjective remote(mpi, local);
+  std::cerr << "syntune: MPI: rank 0 runs the searches, " << remote.workers()
+            << " worker rank(s) the simulations\n";
+  return run_tune(a, *spec, &remote, remote.workers());
+}
+#endif
+
+}  // namespace
+
+int tune_command(const TuneArgs& a) {
+  require_file_or_default("tune", "a tuning", a.file, a.use_default);
+  if (a.backend == "mpi") {
+#ifdef SYNTUNE_WITH_MPI
+    return tune_over_mpi(a);
+#else
+    throw InputError(
+        "--backend mpi: this syntune was built without MPI (configure with -DSYNTUNE_MPI=ON; "
+        "Debian: libopenmpi-dev openmpi-bin)");
+#endif
+  }
+  return run_tune(a, load_for_tune(a), nullptr, 0);
 }
 
 }  // namespace syntune::cli

@@ -27,6 +27,7 @@ struct TuneArgs {
   std::optional<long> seed;
   std::string resume;
   bool no_plot = false;
+  std::string backend = "local";  ///< local | mpi
 };
 
 /// Adds the `tune` subcommand, its options bound to `args`.

@@ -42,7 +42,7 @@ std::string number(double v) {
 
 }  // namespace
 
-std::string tuning_problem_hash(const TuningSpec& spec) {
+std::string tuning_objective_hash(const TuningSpec& spec) {
   json space = json::array();
   for (const TunedParameter& p : spec.space.parameters()) {
     space.push_back({p.path, p.min, p.max, p.scale == ParameterScale::log ? "log" : "linear"});
@@ -54,11 +54,17 @@ std::string tuning_problem_hash(const TuningSpec& spec) {
     }
     return out;
   };
-  const json problem = {{"base", spec.resolved},
-                        {"space", space},
-                        {"start", spec.warm_start ? *spec.warm_start : spec.space.start_values()},
-                        {"training", resolved(spec.scenarios)},
-                        {"holdout", resolved(spec.holdout)}};
+  const json objective = {{"base", spec.resolved},
+                          {"space", space},
+                          {"cost", spec.document.value("cost", json::object())},
+                          {"training", resolved(spec.scenarios)},
+                          {"holdout", resolved(spec.holdout)}};
+  return fnv1a64_hex(objective.dump());
+}
+
+std::string tuning_problem_hash(const TuningSpec& spec) {
+  const json problem = {{"objective", tuning_objective_hash(spec)},
+                        {"start", spec.warm_start ? *spec.warm_start : spec.space.start_values()}};
   return fnv1a64_hex(problem.dump());
 }
 
@@ -411,7 +417,9 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
       out, {"checkpoint.json", "evaluations.csv", "convergence.csv", "gains.json",
             "tuned_experiment.json", "base_experiment.json", "trace_start.csv", "trace_tuned.csv"});
 
-  const int threads = opt.threads > 0 ? opt.threads : std::max(1, tbb::info::default_concurrency());
+  const int threads =
+      std::max(options.min_threads,
+               opt.threads > 0 ? opt.threads : std::max(1, tbb::info::default_concurrency()));
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
                                   static_cast<std::size_t>(threads));
 
@@ -422,7 +430,13 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   const json identity = tuning_job_identity(spec);
   std::vector<Trial> cached;
   if (options.resume_dir) cached = read_checkpoint(*options.resume_dir, identity, training);
-  const ReplayingObjective objective(training, cached);
+  const Objective& evaluator = options.training_evaluator ? *options.training_evaluator : training;
+  if (evaluator.dimension() != training.dimension() ||
+      evaluator.simulations_per_evaluation() != training.simulations_per_evaluation() ||
+      evaluator.residual_count() != training.residual_count()) {
+    throw std::logic_error("TuningJobOptions::training_evaluator: not this job's objective");
+  }
+  const ReplayingObjective objective(evaluator, cached);
 
   PortfolioOptions po = portfolio_options(spec, t0, options.stop);
   // search indices below global_count are the global stage (racers and continuation)

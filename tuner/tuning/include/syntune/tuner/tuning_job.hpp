@@ -29,6 +29,7 @@
 #include <utility>
 #include <vector>
 
+#include "syntune/optimisers/objective.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 #include "syntune/tuner/tuning_summary.hpp"
 
@@ -53,12 +54,24 @@ struct TuningJobOptions {
   double checkpoint_interval = 3.0;  ///< s
   bool plots = true;
   std::string syntune_version = "0.1.0";
+  /// What the searches evaluate in place of the job's training objective: one that
+  /// computes the same costs elsewhere (MpiObjective: on other processes); null: the
+  /// training objective itself. Its sizes must be the training objective's.
+  const optimisers::Objective* training_evaluator = nullptr;
+  /// At least this many threads for the searches (a call to a remote evaluator waits
+  /// without computing: one thread per MPI worker keeps every worker busy).
+  int min_threads = 0;
 };
 
-/// The FNV-1a 64 hash (16 hex digits) of the resolved tuning problem: the resolved base
-/// experiment, the parameter space (paths, bounds, scales), the start (a warm start's
-/// values included), and every training and held-out scenario as the loader resolved it.
-/// A change to any file the job reads that changes what it tunes changes the hash.
+/// The FNV-1a 64 hash (16 hex digits) of what the job's objectives compute: the resolved
+/// base experiment, the parameter space (paths, bounds, scales), the cost section, and
+/// every training and held-out scenario as the loader resolved it. Two specs with the
+/// same hash give the same cost for every point (what the ranks of an MPI job check).
+std::string tuning_objective_hash(const TuningSpec& spec);
+
+/// The FNV-1a 64 hash of the resolved tuning problem: the objective's hash and the start
+/// (a warm start's values included). A change to any file the job reads that changes what
+/// it tunes changes the hash.
 std::string tuning_problem_hash(const TuningSpec& spec);
 
 /// What must match for a checkpoint of `spec`'s job to be resumed: the resolved problem's

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# `syntune tune --backend mpi` under mpirun against the same job on one machine (ctest
+# test mpi_tune, built with -DSYNTUNE_MPI=ON):
+#   1. mpirun -np 3: gains.json and evaluations.csv bit for bit those of the local run;
+#   2. a job stopped at its time limit with 3 ranks, resumed with 2: the local run's gains;
+#   3. bad input: exit 2 from mpirun, every rank ended (no hang).
+#
+#   mpi_tune.sh SYNTUNE WORK_DIR
+set -euo pipefail
+bin=$1
+work=$2
+rm -rf "$work"
+mkdir -p "$work"
+mpi=(mpirun --allow-run-as-root --oversubscribe)
+fail() {
+  echo "mpi_tune.sh: FAILED: $*" >&2
+  exit 1
+}
+same() {  # same FILE in two folders, byte for byte
+  cmp "$2/$1" "$3/$1" || fail "$1 differs between $2 and $3"
+}
+
+"$bin" tune --default --no-plot -o "$work/local" >"$work/local.log" 2>&1 || fail "local run"
+"${mpi[@]}" -np 3 "$bin" tune --default --no-plot --backend mpi -o "$work/mpi3" \
+  >"$work/mpi3.log" 2>&1 || { cat "$work/mpi3.log"; fail "mpirun -np 3"; }
+grep -q "2 worker rank(s)" "$work/mpi3.log" || fail "rank 0 did not see 2 workers"
+same gains.json "$work/local" "$work/mpi3"
+same evaluations.csv "$work/local" "$work/mpi3"
+echo "mpi_tune.sh: -np 3 gives the local run's gains.json and evaluations.csv"
+
+set +e
+"${mpi[@]}" -np 3 "$bin" tune --default --no-plot --backend mpi --time 0.5 -o "$work/cut" \
+  >"$work/cut.log" 2>&1
+status=$?
+set -e
+[ "$status" = 5 ] || { cat "$work/cut.log"; fail "a job with --time 0.5 exited $status, not 5"; }
+[ -f "$work/cut/checkpoint.json" ] || fail "no checkpoint after the time limit"
+"${mpi[@]}" -np 2 "$bin" tune --default --no-plot --backend mpi --resume "$work/cut" \
+  -o "$work/resumed" >"$work/resumed.log" 2>&1 || { cat "$work/resumed.log"; fail "resume, -np 2"; }
+same gains.json "$work/local" "$work/resumed"
+echo "mpi_tune.sh: stopped with 3 ranks, resumed with 2: the local run's gains.json"
+
+set +e
+timeout 120 "${mpi[@]}" -np 3 "$bin" tune "$work/missing.json" --backend mpi -o "$work/bad" \
+  >"$work/bad.log" 2>&1
+status=$?
+set -e
+[ "$status" = 2 ] || { cat "$work/bad.log"; fail "bad input exited $status, not 2"; }
+grep -q "missing.json" "$work/bad.log" || fail "the message does not name the file"
+echo "mpi_tune.sh: bad input exits 2 and ends every rank"
