@@ -120,6 +120,14 @@ if(SYNTUNE_MPI)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_tune.sh $<TARGET_FILE:syntune>
                    ${CMAKE_CURRENT_BINARY_DIR}/mpi_tune)
   set_tests_properties(mpi_tune PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  # MpiObjective against its objective: answers, a worker's exception, a portfolio's path
+  add_executable(test_mpi_objective test_mpi_objective.cpp)
+  target_link_libraries(test_mpi_objective PRIVATE syntune::distributed GTest::gtest)
+  syntune_set_warnings(test_mpi_objective)
+  add_test(NAME mpi_objective
+           COMMAND mpirun --allow-run-as-root --oversubscribe -np 3
+                   $<TARGET_FILE:test_mpi_objective>)
+  set_tests_properties(mpi_objective PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 
 # The outside example project (experiments/examples/cpp_plant) built against this build

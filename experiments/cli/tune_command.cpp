@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -159,7 +160,13 @@ int run_tune(const TuneArgs& a, const TuningSpec& spec, const Objective* evaluat
 // ranks rebuild the problem and evaluate (mpi_tuning.hpp).
 int tune_over_mpi(const TuneArgs& a) {
   distributed::MpiRuntime mpi;
-  if (mpi.rank() != 0) return distributed::serve_tuning_problem(mpi);
+  if (mpi.rank() != 0) {
+    // Ctrl-C reaches every rank (mpirun forwards it): a worker keeps serving until rank 0,
+    // which stops its searches and writes the best so far, tells it to end
+    std::signal(SIGINT, SIG_IGN);
+    std::signal(SIGTERM, SIG_IGN);
+    return distributed::serve_tuning_problem(mpi);
+  }
   std::optional<TuningSpec> spec;
   try {
     spec = load_for_tune(a);
