@@ -125,7 +125,7 @@ if(SYNTUNE_MPI)
   target_link_libraries(test_mpi_objective PRIVATE syntune::distributed GTest::gtest)
   syntune_set_warnings(test_mpi_objective)
   add_test(NAME mpi_objective
-           COMMAND mpirun --allow-run-as-root --oversubscribe -np 3
+           COMMAND mpirun --allow-run-as-root --oversubscribe --bind-to none -np 3
                    $<TARGET_FILE:test_mpi_objective>)
   set_tests_properties(mpi_objective PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()

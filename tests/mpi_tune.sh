@@ -11,7 +11,7 @@ bin=$1
 work=$2
 rm -rf "$work"
 mkdir -p "$work"
-mpi=(mpirun --allow-run-as-root --oversubscribe)
+mpi=(mpirun --allow-run-as-root --oversubscribe --bind-to none)
 fail() {
   echo "mpi_tune.sh: FAILED: $*" >&2
   exit 1

@@ -179,7 +179,11 @@ int tune_over_mpi(const TuneArgs& a) {
   const distributed::MpiObjective remote(mpi, local);
   std::cerr << "syntune: MPI: rank 0 runs the searches, " << remote.workers()
             << " worker rank(s) the simulations\n";
-  return run_tune(a, *spec, &remote, remote.workers());
+  const int status = run_tune(a, *spec, &remote, remote.workers());
+  std::cerr << "syntune: MPI: " << remote.dispatched() << " evaluations on the workers, busy "
+            << std::fixed << std::setprecision(0) << 100.0 * remote.utilisation()
+            << " % of their time\n";
+  return status;
 }
 #endif
 

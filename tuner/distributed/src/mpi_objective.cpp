@@ -93,6 +93,13 @@ long MpiObjective::dispatched() const {
   return dispatched_;
 }
 
+double MpiObjective::utilisation() const {
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  const std::lock_guard lock(mutex_);
+  return workers_ > 0 && elapsed > 0 ? busy_seconds_ / (workers_ * elapsed) : 0.0;
+}
+
 Evaluation MpiObjective::evaluate(std::span<const double> z, double prune_above) const {
   if (workers_ == 0) return local_.evaluate(z, prune_above);
   Call call(z, prune_above, false, {});
@@ -114,7 +121,9 @@ Evaluation MpiObjective::run(Call& call) const {
 }
 
 void MpiObjective::dispatcher() {
+  using Clock = std::chrono::steady_clock;
   std::vector<Call*> busy(static_cast<std::size_t>(workers_) + 1, nullptr);  // by rank
+  std::vector<Clock::time_point> sent(busy.size());
   int in_flight = 0;
   std::vector<int> to_send;
   std::vector<double> message;
@@ -136,6 +145,7 @@ void MpiObjective::dispatcher() {
       message.insert(message.end(), call.z.begin(), call.z.end());
       MPI_Send(message.data(), static_cast<int>(message.size()), MPI_DOUBLE, w, kWorkTag,
                MPI_COMM_WORLD);
+      sent[w] = Clock::now();
       ++in_flight;
     }
     to_send.clear();
@@ -158,8 +168,11 @@ void MpiObjective::dispatcher() {
         call.r[k] = answer[4 + k];
       }
     }
+    const double busy_for =
+        std::chrono::duration<double>(Clock::now() - sent[status.MPI_SOURCE]).count();
     const std::lock_guard lock(mutex_);
     ++dispatched_;
+    busy_seconds_ += busy_for;
     call.done = true;
     call.finished.notify_all();
   }

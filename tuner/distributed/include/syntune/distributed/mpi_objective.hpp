@@ -21,6 +21,7 @@
 //
 // A worker's objective that throws (which an Objective must not do) is contained there:
 // the answer is `failed` with the largest finite cost, as a failed candidate is.
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <mutex>
@@ -53,6 +54,9 @@ class MpiObjective final : public optimisers::Objective {
   int workers() const { return workers_; }
   /// Calls answered by workers so far.
   long dispatched() const;
+  /// The workers' busy share since construction: the time from each work item's send to
+  /// its answer, summed, over workers × the time elapsed (1: every worker always busy).
+  double utilisation() const;
 
  private:
   struct Call;
@@ -66,6 +70,8 @@ class MpiObjective final : public optimisers::Objective {
   mutable std::deque<Call*> queue_;
   bool stopping_ = false;
   mutable long dispatched_ = 0;
+  double busy_seconds_ = 0.0;  ///< guarded by mutex_
+  std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
   std::thread thread_;
 };
 
