@@ -3,7 +3,7 @@
 
 # One file per command (cli/<name>_command.cpp), what they share in cli/cli_support.cpp.
 add_executable(syntune cli/main.cpp cli/cli_support.cpp cli/simulate_command.cpp
-               cli/tune_command.cpp cli/fuzzy_commands.cpp cli/resolve_command.cpp
+               cli/tune_command.cpp cli/backend_option.cpp cli/fuzzy_commands.cpp cli/resolve_command.cpp
                cli/validate_command.cpp cli/compare_command.cpp cli/reproduce_command.cpp
                cli/plants_command.cpp cli/default_experiment_command.cpp)
 target_link_libraries(syntune PRIVATE syntune::studies CLI11::CLI11)

@@ -114,11 +114,12 @@ add_test(NAME schema_bounds
                  ${PROJECT_SOURCE_DIR}/experiments)
 set_tests_properties(schema_bounds PROPERTIES SKIP_RETURN_CODE 3 TIMEOUT 600)
 
-# tune --backend mpi under mpirun -np 3 (and a resume with 2 ranks) against the local run.
+# tune, compare and reproduce --retune with --backend mpi under mpirun -np 3 (and a resume
+# with 2 ranks) against the local runs.
 if(SYNTUNE_MPI)
   add_test(NAME mpi_tune
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_tune.sh $<TARGET_FILE:syntune>
-                   ${CMAKE_CURRENT_BINARY_DIR}/mpi_tune)
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/mpi_tune)
   set_tests_properties(mpi_tune PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
   # MpiObjective against its objective: answers, a worker's exception, a portfolio's path
   add_executable(test_mpi_objective test_mpi_objective.cpp)

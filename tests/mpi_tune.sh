@@ -3,12 +3,15 @@
 # test mpi_tune, built with -DSYNTUNE_MPI=ON):
 #   1. mpirun -np 3: gains.json and evaluations.csv bit for bit those of the local run;
 #   2. a job stopped at its time limit with 3 ranks, resumed with 2: the local run's gains;
-#   3. bad input: exit 2 from mpirun, every rank ended (no hang).
+#   3. bad input: exit 2 from mpirun, every rank ended (no hang);
+#   4. compare (smoke) and reproduce --retune (smoke): one job after another over the same
+#      workers, each tuning run's gains.json and the tables those of the local run.
 #
-#   mpi_tune.sh SYNTUNE WORK_DIR
+#   mpi_tune.sh SYNTUNE SOURCE_DIR WORK_DIR
 set -euo pipefail
 bin=$1
-work=$2
+source=$2
+work=$3
 rm -rf "$work"
 mkdir -p "$work"
 mpi=(mpirun --allow-run-as-root --oversubscribe --bind-to none)
@@ -48,3 +51,26 @@ set -e
 [ "$status" = 2 ] || { cat "$work/bad.log"; fail "bad input exited $status, not 2"; }
 grep -q "missing.json" "$work/bad.log" || fail "the message does not name the file"
 echo "mpi_tune.sh: bad input exits 2 and ends every rank"
+
+compare=$source/experiments/compare/arm_mu_variants.json
+"$bin" compare "$compare" --smoke --no-plot -o "$work/compare_local" >"$work/cl.log" 2>&1 ||
+  fail "local compare"
+"${mpi[@]}" -np 3 "$bin" compare "$compare" --smoke --no-plot --backend mpi \
+  -o "$work/compare_mpi" >"$work/cm.log" 2>&1 || { cat "$work/cm.log"; fail "compare, -np 3"; }
+same runs.csv "$work/compare_local" "$work/compare_mpi"
+jobs=0
+for f in $(cd "$work/compare_local" && find runs -name gains.json | sort); do
+  same "$f" "$work/compare_local" "$work/compare_mpi"
+  jobs=$((jobs + 1))
+done
+[ "$jobs" -ge 2 ] || fail "compare ran $jobs tuning jobs"
+"$bin" reproduce hyd_table7 --dir "$source/experiments/paper" --retune --smoke --no-plot \
+  -o "$work/reproduce_local" >"$work/rl.log" 2>&1 || fail "local reproduce --retune"
+"${mpi[@]}" -np 3 "$bin" reproduce hyd_table7 --dir "$source/experiments/paper" --retune \
+  --smoke --no-plot --backend mpi -o "$work/reproduce_mpi" >"$work/rm.log" 2>&1 ||
+  { cat "$work/rm.log"; fail "reproduce --retune, -np 3"; }
+same claims.csv "$work/reproduce_local" "$work/reproduce_mpi"
+for f in $(cd "$work/reproduce_local" && find retune -name gains.json | sort); do
+  same "$f" "$work/reproduce_local" "$work/reproduce_mpi"
+done
+echo "mpi_tune.sh: compare ($jobs tuning runs) and reproduce --retune over MPI: the local results"

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "backend_option.hpp"
 #include "cli_support.hpp"
 #include "syntune/studies/comparison.hpp"
 #include "syntune/studies/comparison_report.hpp"
@@ -21,10 +22,14 @@ CLI::App* add_compare_subcommand(CLI::App& app, CompareArgs& args) {
   cmd->add_flag("--smoke", args.smoke,
                 "smoke mode: the file's \"smoke\" settings (horizon 1 s, budget 20, 2 seeds)");
   cmd->add_flag("--no-plot", args.no_plot, "do not render PNGs");
+  add_backend_option(*cmd, args.backend);
   return cmd;
 }
 
-int compare_command(const CompareArgs& args, const std::atomic<bool>* stop) {
+namespace {
+
+int run_compare(const CompareArgs& args, const std::atomic<bool>* stop,
+                const tuner::EvaluatorFactory& evaluators, int min_threads) {
   using namespace syntune::optimisers;
   using namespace syntune::tuner;
   using namespace syntune::studies;
@@ -41,6 +46,8 @@ int compare_command(const CompareArgs& args, const std::atomic<bool>* stop) {
   options.out_dir = args.out_dir;
   options.plots = !args.no_plot;
   options.stop = stop;
+  options.evaluator_for = evaluators;
+  options.min_threads = min_threads;
   options.progress = [](const std::string& variant, std::uint64_t seed, int done, int total) {
     std::cerr << "compare: " << done << "/" << total << " tuning runs (" << variant << ", seed "
               << seed << ")\n";
@@ -58,6 +65,14 @@ int compare_command(const CompareArgs& args, const std::atomic<bool>* stop) {
     return kExitInterrupted;
   }
   return 0;
+}
+
+}  // namespace
+
+int compare_command(const CompareArgs& args, const std::atomic<bool>* stop) {
+  return run_with_backend(args.backend, [&](const tuner::EvaluatorFactory& e, int threads) {
+    return run_compare(args, stop, e, threads);
+  });
 }
 
 }  // namespace syntune::cli

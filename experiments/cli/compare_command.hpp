@@ -30,6 +30,7 @@ struct CompareArgs {
   std::optional<int> threads;
   bool smoke = false;
   bool no_plot = false;
+  std::string backend = "local";  ///< local | mpi (where the tuning runs evaluate)
 };
 
 /// Adds the `compare` subcommand, its options bound to `args`.

@@ -6,6 +6,7 @@
 #include <iomanip>
 #include <iostream>
 
+#include "backend_option.hpp"
 #include "cli_support.hpp"
 #include "syntune/core/errors.hpp"
 #include "syntune/studies/reproduction.hpp"
@@ -32,10 +33,14 @@ CLI::App* add_reproduce_subcommand(CLI::App& app, ReproduceArgs& args) {
   cmd->add_flag("--smoke", args.smoke, "smoke mode: every run cut to the file's smoke horizon");
   cmd->add_flag("--no-plot", args.no_plot, "do not render PNGs");
   cmd->add_option("--threads", args.threads, "worker threads (0: every core)");
+  add_backend_option(*cmd, args.backend);
   return cmd;
 }
 
-int reproduce_command(const ReproduceArgs& args, const std::atomic<bool>* stop) {
+namespace {
+
+int run_reproduce(const ReproduceArgs& args, const std::atomic<bool>* stop,
+                  const tuner::EvaluatorFactory& evaluators, int min_threads) {
   using namespace syntune::studies;
   fs::path folder = args.folder.empty() ? fs::path(SYNTUNE_PAPER_DIR) : fs::path(args.folder);
   if (args.folder.empty() && !fs::is_directory(folder) && fs::is_directory("experiments/paper")) {
@@ -71,6 +76,8 @@ int reproduce_command(const ReproduceArgs& args, const std::atomic<bool>* stop) 
   options.plots = !args.no_plot;
   options.threads = args.threads.value_or(0);
   options.stop = stop;
+  options.evaluator_for = evaluators;
+  options.min_threads = min_threads;
   options.progress = [](const std::string& what) { std::cerr << "reproduce: " << what << "\n"; };
   std::cerr << "syntune reproduce: " << specs.size() << " result(s) of the paper"
             << (args.smoke ? " (smoke mode)" : "") << (args.retune ? ", re-tuning the gains" : "")
@@ -89,6 +96,14 @@ int reproduce_command(const ReproduceArgs& args, const std::atomic<bool>* stop) 
   std::cout << "wrote " << (fs::path(args.out_dir) / "report.html").string()
             << ", report.md, claims.csv and one CSV per table\n";
   return 0;
+}
+
+}  // namespace
+
+int reproduce_command(const ReproduceArgs& args, const std::atomic<bool>* stop) {
+  return run_with_backend(args.backend, [&](const tuner::EvaluatorFactory& e, int threads) {
+    return run_reproduce(args, stop, e, threads);
+  });
 }
 
 }  // namespace syntune::cli

@@ -31,6 +31,7 @@ struct ReproduceArgs {
   bool retune = false;
   bool smoke = false;
   bool no_plot = false;
+  std::string backend = "local";  ///< local | mpi (the re-tuning jobs' evaluations)
   std::optional<int> threads;
 };
 

@@ -4,7 +4,6 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
-#include <csignal>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -14,14 +13,10 @@
 #include <optional>
 #include <sstream>
 
+#include "backend_option.hpp"
 #include "cli_support.hpp"
 #include "syntune/core/errors.hpp"
-#include "syntune/tuner/experiment_objective.hpp"
 #include "syntune/tuner/tuning_job.hpp"
-#ifdef SYNTUNE_WITH_MPI
-#include "syntune/distributed/mpi_objective.hpp"
-#include "syntune/distributed/mpi_tuning.hpp"
-#endif
 #include "syntune/tuner/tuning_spec.hpp"
 
 namespace fs = std::filesystem;
@@ -114,18 +109,15 @@ CLI::App* add_tune_subcommand(CLI::App& app, TuneArgs& args) {
   cmd->add_option("--seed", args.seed, "job seed");
   cmd->add_option("--resume", args.resume, "continue the interrupted job of this folder");
   cmd->add_flag("--no-plot", args.no_plot, "do not render PNGs");
-  cmd->add_option("--backend", args.backend,
-                  "where evaluations run: local (this machine's threads) or mpi (the other "
-                  "ranks of mpirun -np N; rank 0 runs the searches)")
-      ->check(CLI::IsMember({"local", "mpi"}));
+  add_backend_option(*cmd, args.backend);
   return cmd;
 }
 
 namespace {
 
-// The job of `spec`, its searches evaluating `evaluator` (null: the job's own training
-// objective, on this machine), and what the command prints and returns.
-int run_tune(const TuneArgs& a, const TuningSpec& spec, const Objective* evaluator,
+// The job of `spec`, its evaluations where `evaluators` makes them (empty: this
+// machine), and what the command prints and returns.
+int run_tune(const TuneArgs& a, const TuningSpec& spec, const EvaluatorFactory& evaluators,
              int min_threads) {
   TuningJobOptions options;
   options.out_dir = a.out_dir;
@@ -136,7 +128,7 @@ int run_tune(const TuneArgs& a, const TuningSpec& spec, const Objective* evaluat
   options.stop = &stop_flag();
   options.plots = !a.no_plot;
   options.progress = progress_printer();
-  options.training_evaluator = evaluator;
+  options.evaluator_for = evaluators;
   options.min_threads = min_threads;
   install_stop_handlers();
   const TuningJobResult r = run_tuning_job(spec, options);
@@ -155,52 +147,13 @@ int run_tune(const TuneArgs& a, const TuningSpec& spec, const Objective* evaluat
   return 0;
 }
 
-#ifdef SYNTUNE_WITH_MPI
-// Under mpirun: rank 0 loads the job, shares its problem and runs the searches; the other
-// ranks rebuild the problem and evaluate (mpi_tuning.hpp).
-int tune_over_mpi(const TuneArgs& a) {
-  distributed::MpiRuntime mpi;
-  if (mpi.rank() != 0) {
-    // Ctrl-C reaches every rank (mpirun forwards it): a worker keeps serving until rank 0,
-    // which stops its searches and writes the best so far, tells it to end
-    std::signal(SIGINT, SIG_IGN);
-    std::signal(SIGTERM, SIG_IGN);
-    return distributed::serve_tuning_problem(mpi);
-  }
-  std::optional<TuningSpec> spec;
-  try {
-    spec = load_for_tune(a);
-  } catch (...) {
-    distributed::cancel_tuning_problem(mpi);
-    throw;
-  }
-  distributed::share_tuning_problem(mpi, *spec);
-  const ExperimentObjective local(*spec, spec->scenarios);
-  const distributed::MpiObjective remote(mpi, local);
-  std::cerr << "syntune: MPI: rank 0 runs the searches, " << remote.workers()
-            << " worker rank(s) the simulations\n";
-  const int status = run_tune(a, *spec, &remote, remote.workers());
-  std::cerr << "syntune: MPI: " << remote.dispatched() << " evaluations on the workers, busy "
-            << std::fixed << std::setprecision(0) << 100.0 * remote.utilisation()
-            << " % of their time\n";
-  return status;
-}
-#endif
-
 }  // namespace
 
 int tune_command(const TuneArgs& a) {
   require_file_or_default("tune", "a tuning", a.file, a.use_default);
-  if (a.backend == "mpi") {
-#ifdef SYNTUNE_WITH_MPI
-    return tune_over_mpi(a);
-#else
-    throw InputError(
-        "--backend mpi: this syntune was built without MPI (configure with -DSYNTUNE_MPI=ON; "
-        "Debian: libopenmpi-dev openmpi-bin)");
-#endif
-  }
-  return run_tune(a, load_for_tune(a), nullptr, 0);
+  return run_with_backend(a.backend, [&](const EvaluatorFactory& evaluators, int min_threads) {
+    return run_tune(a, load_for_tune(a), evaluators, min_threads);
+  });
 }
 
 }  // namespace syntune::cli

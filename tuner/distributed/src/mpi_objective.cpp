@@ -93,6 +93,11 @@ long MpiObjective::dispatched() const {
   return dispatched_;
 }
 
+double MpiObjective::busy_seconds() const {
+  const std::lock_guard lock(mutex_);
+  return busy_seconds_;
+}
+
 double MpiObjective::utilisation() const {
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();

@@ -2,14 +2,15 @@
 
 #include <mpi.h>
 
+#include <algorithm>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "syntune/distributed/mpi_objective.hpp"
 #include "syntune/tuner/experiment_objective.hpp"
-#include "syntune/tuner/tuning_job.hpp"
 
 namespace syntune::distributed {
 
@@ -19,7 +20,7 @@ namespace {
 
 constexpr int kReportSize = 256;  // a worker's report: its hash, or why it has none
 
-// The document, or "" for no job; every rank calls it (rank 0 sends, the others receive).
+// The document, or "" for no further job; every rank calls it (rank 0 sends).
 std::string broadcast_text(std::string text) {
   long long size = static_cast<long long>(text.size());
   MPI_Bcast(&size, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
@@ -33,18 +34,8 @@ int broadcast_go(int go) {
   return go;
 }
 
-}  // namespace
-
-json tuning_problem_document(const tuner::TuningSpec& spec) {
-  json doc = spec.document;
-  doc["experiment"] = spec.base;  // the patch is already applied
-  doc.erase("experiment_patch");
-  doc.erase("warm_start");  // the start is rank 0's business
-  return doc;
-}
-
+// Rank 0: sends the problem, gathers every worker's hash, and tells them whether to serve.
 void share_tuning_problem(const MpiRuntime& mpi, const tuner::TuningSpec& spec) {
-  if (mpi.size() == 1) return;
   (void)broadcast_text(tuning_problem_document(spec).dump());
   const std::string expected = tuner::tuning_objective_hash(spec);
   std::vector<char> reports(static_cast<std::size_t>(mpi.size()) * kReportSize, '\0');
@@ -66,28 +57,75 @@ void share_tuning_problem(const MpiRuntime& mpi, const tuner::TuningSpec& spec) 
   broadcast_go(1);
 }
 
-void cancel_tuning_problem(const MpiRuntime& mpi) {
-  if (mpi.size() > 1) (void)broadcast_text("");
+}  // namespace
+
+json tuning_problem_document(const tuner::TuningSpec& spec) {
+  json doc = spec.document;
+  doc["experiment"] = spec.base;  // the patch is already applied
+  doc.erase("experiment_patch");
+  doc.erase("warm_start");  // the start is rank 0's business
+  return doc;
 }
 
-int serve_tuning_problem(const MpiRuntime& mpi) {
-  const std::string text = broadcast_text("");
-  if (text.empty()) return 0;  // no job: rank 0 says why, and its exit status is the job's
-  std::string report;
-  std::optional<tuner::TuningSpec> spec;
-  try {
-    spec = tuner::load_tuning(json::parse(text), "the problem rank 0 sent", ".");
-    report = tuner::tuning_objective_hash(*spec);
-  } catch (const std::exception& e) {
-    report = e.what();
+MpiTuningSession::MpiTuningSession(const MpiRuntime& mpi) : mpi_(mpi) {
+  if (mpi.rank() != 0) throw std::logic_error("MpiTuningSession runs on rank 0 only");
+}
+
+MpiTuningSession::~MpiTuningSession() {
+  if (mpi_.size() > 1) (void)broadcast_text("");
+}
+
+tuner::EvaluatorFactory MpiTuningSession::evaluators() {
+  return [this](const tuner::TuningSpec& spec, const optimisers::Objective& training)
+             -> std::shared_ptr<const optimisers::Objective> {
+    if (workers() == 0) return nullptr;  // the job's own objective, here
+    share_tuning_problem(mpi_, spec);
+    // when the job lets it go: its figures join the session's, then the workers are freed
+    return std::shared_ptr<const MpiObjective>(new MpiObjective(mpi_, training),
+                                               [this](const MpiObjective* remote) {
+                                                 {
+                                                   const std::lock_guard lock(mutex_);
+                                                   dispatched_ += remote->dispatched();
+                                                   busy_seconds_ += remote->busy_seconds();
+                                                 }
+                                                 delete remote;
+                                               });
+  };
+}
+
+long MpiTuningSession::dispatched() const {
+  const std::lock_guard lock(mutex_);
+  return dispatched_;
+}
+
+double MpiTuningSession::utilisation() const {
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  const std::lock_guard lock(mutex_);
+  return workers() > 0 && elapsed > 0 ? busy_seconds_ / (workers() * elapsed) : 0.0;
+}
+
+int serve_tuning_problems(const MpiRuntime& mpi) {
+  for (;;) {
+    const std::string text = broadcast_text("");
+    if (text.empty()) return 0;  // the session ended
+    std::string report;
+    std::optional<tuner::TuningSpec> spec;
+    try {
+      spec = tuner::load_tuning(json::parse(text), "the problem rank 0 sent", ".");
+      report = tuner::tuning_objective_hash(*spec);
+    } catch (const std::exception& e) {
+      report = e.what();
+      spec.reset();
+    }
+    std::vector<char> mine(kReportSize, '\0');
+    std::memcpy(mine.data(), report.data(), std::min<std::size_t>(report.size(), kReportSize - 1));
+    MPI_Gather(mine.data(), kReportSize, MPI_CHAR, nullptr, kReportSize, MPI_CHAR, 0,
+               MPI_COMM_WORLD);
+    if (!broadcast_go(0) || !spec) continue;  // rank 0 reports it; the session goes on or ends
+    const tuner::ExperimentObjective training(*spec, spec->scenarios);
+    serve_evaluations(mpi, training);
   }
-  std::vector<char> mine(kReportSize, '\0');
-  std::memcpy(mine.data(), report.data(), std::min<std::size_t>(report.size(), kReportSize - 1));
-  MPI_Gather(mine.data(), kReportSize, MPI_CHAR, nullptr, kReportSize, MPI_CHAR, 0, MPI_COMM_WORLD);
-  if (!broadcast_go(0) || !spec) return 0;  // rank 0 reports the rank that failed
-  const tuner::ExperimentObjective training(*spec, spec->scenarios);
-  serve_evaluations(mpi, training);
-  return 0;
 }
 
 }  // namespace syntune::distributed

@@ -847,6 +847,8 @@ TuningRuns run_tunings(const ComparisonSpec& spec, const ComparisonOptions& opti
       jo.stop = options.stop;
       jo.plots = false;
       jo.syntune_version = options.syntune_version;
+      jo.evaluator_for = options.evaluator_for;
+      jo.min_threads = options.min_threads;
       const TuningJobResult r = run_tuning_job(job, jo);
       if (r.outcome != TuningOutcome::completed) {
         result.interrupted = true;

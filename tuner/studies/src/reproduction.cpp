@@ -370,6 +370,8 @@ bool retune_gains(std::map<fs::path, fs::path>& gains_in_use, const Reproduction
     jo.out_dir = out / "retune" / stem;
     jo.stop = options.stop;
     jo.plots = false;
+    jo.evaluator_for = options.evaluator_for;
+    jo.min_threads = options.min_threads;
     if (options.progress) options.progress("retune " + tuning.filename().string());
     const TuningJobResult tr = run_tuning_job(t, jo);
     if (tr.outcome != TuningOutcome::completed) return false;

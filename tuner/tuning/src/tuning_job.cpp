@@ -430,11 +430,13 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   const json identity = tuning_job_identity(spec);
   std::vector<Trial> cached;
   if (options.resume_dir) cached = read_checkpoint(*options.resume_dir, identity, training);
-  const Objective& evaluator = options.training_evaluator ? *options.training_evaluator : training;
+  const std::shared_ptr<const Objective> remote =
+      options.evaluator_for ? options.evaluator_for(spec, training) : nullptr;
+  const Objective& evaluator = remote ? *remote : training;
   if (evaluator.dimension() != training.dimension() ||
       evaluator.simulations_per_evaluation() != training.simulations_per_evaluation() ||
       evaluator.residual_count() != training.residual_count()) {
-    throw std::logic_error("TuningJobOptions::training_evaluator: not this job's objective");
+    throw std::logic_error("TuningJobOptions::evaluator_for: not this job's objective");
   }
   const ReplayingObjective objective(evaluator, cached);
 

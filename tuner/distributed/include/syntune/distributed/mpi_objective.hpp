@@ -57,6 +57,8 @@ class MpiObjective final : public optimisers::Objective {
   /// The workers' busy share since construction: the time from each work item's send to
   /// its answer, summed, over workers × the time elapsed (1: every worker always busy).
   double utilisation() const;
+  /// The sum of each work item's time from send to answer, s.
+  double busy_seconds() const;
 
  private:
   struct Call;

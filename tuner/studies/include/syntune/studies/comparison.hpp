@@ -38,6 +38,7 @@
 #include <nlohmann/json.hpp>
 
 #include "syntune/studies/comparison_report.hpp"
+#include "syntune/tuner/tuning_job.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 
 namespace syntune::studies {
@@ -92,6 +93,10 @@ struct ComparisonOptions {
   /// After each tuning run: (variant, seed, runs done, runs in all).
   std::function<void(const std::string&, std::uint64_t, int, int)> progress;
   std::string syntune_version = "0.1.0";
+  /// Where each tuning run's evaluations run (TuningJobOptions::evaluator_for, e.g. the
+  /// workers of an MPI job) and the threads it needs at least; empty: this machine.
+  tuner::EvaluatorFactory evaluator_for;
+  int min_threads = 0;
 };
 
 struct ComparisonResult {

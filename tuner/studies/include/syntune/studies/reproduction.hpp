@@ -55,6 +55,7 @@
 #include <nlohmann/json.hpp>
 
 #include "syntune/studies/reproduction_report.hpp"
+#include "syntune/tuner/tuning_job.hpp"
 
 namespace syntune::studies {
 
@@ -124,6 +125,10 @@ struct ReproductionOptions {
   const std::atomic<bool>* stop = nullptr;
   /// Called as sections finish (from the calling thread).
   std::function<void(const std::string& what)> progress;
+  /// Where the re-tuning jobs' evaluations run (TuningJobOptions::evaluator_for, e.g. the
+  /// workers of an MPI job) and the threads they need at least; empty: this machine.
+  tuner::EvaluatorFactory evaluator_for;
+  int min_threads = 0;
 };
 
 struct ReproductionResult {

@@ -24,6 +24,7 @@
 #include <atomic>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -43,6 +44,11 @@ struct TuningProgress {
   double elapsed = 0.0;  ///< s
 };
 
+/// Makes, for one job, what its searches evaluate in place of `training` (the job's own
+/// training objective, which it must equal point for point; its sizes are checked).
+using EvaluatorFactory = std::function<std::shared_ptr<const optimisers::Objective>(
+    const TuningSpec& spec, const optimisers::Objective& training)>;
+
 struct TuningJobOptions {
   std::filesystem::path out_dir = "out";
   /// A folder with the checkpoint.json of an earlier run of the same job.
@@ -54,10 +60,10 @@ struct TuningJobOptions {
   double checkpoint_interval = 3.0;  ///< s
   bool plots = true;
   std::string syntune_version = "0.1.0";
-  /// What the searches evaluate in place of the job's training objective: one that
-  /// computes the same costs elsewhere (MpiObjective: on other processes); null: the
-  /// training objective itself. Its sizes must be the training objective's.
-  const optimisers::Objective* training_evaluator = nullptr;
+  /// Where the searches' evaluations run: an evaluator of the job's training objective
+  /// that computes the same costs elsewhere (an MPI job's workers, see
+  /// syntune/distributed/), made for each job; empty: the training objective itself.
+  EvaluatorFactory evaluator_for;
   /// At least this many threads for the searches (a call to a remote evaluator waits
   /// without computing: one thread per MPI worker keeps every worker busy).
   int min_threads = 0;
