@@ -5,7 +5,8 @@
 #   2. a job stopped at its time limit with 3 ranks, resumed with 2: the local run's gains;
 #   3. bad input: exit 2 from mpirun, every rank ended (no hang);
 #   4. compare (smoke) and reproduce --retune (smoke): one job after another over the same
-#      workers, each tuning run's gains.json and the tables those of the local run.
+#      workers, each tuning run's gains.json and the tables those of the local run;
+#   5. SIGUSR1 to mpirun (which forwards it to every rank): exit 4, the best so far written.
 #
 #   mpi_tune.sh SYNTUNE SOURCE_DIR WORK_DIR
 set -euo pipefail
@@ -74,3 +75,21 @@ for f in $(cd "$work/reproduce_local" && find retune -name gains.json | sort); d
   same "$f" "$work/reproduce_local" "$work/reproduce_mpi"
 done
 echo "mpi_tune.sh: compare ($jobs tuning runs) and reproduce --retune over MPI: the local results"
+
+"${mpi[@]}" -np 3 "$bin" tune --default --no-plot --backend mpi --budget 100000 \
+  -o "$work/signalled" >"$work/signalled.log" 2>&1 &
+runner=$!
+for _ in $(seq 1 200); do  # until the job has evaluated (its first checkpoint), at most 20 s
+  [ -f "$work/signalled/checkpoint.json" ] && break
+  sleep 0.1
+done
+sleep 1
+kill -USR1 "$runner"
+set +e
+wait "$runner"
+status=$?
+set -e
+[ "$status" = 4 ] || { cat "$work/signalled.log"; fail "SIGUSR1 to mpirun: exit $status, not 4"; }
+[ -f "$work/signalled/gains.json" ] || fail "no gains.json after SIGUSR1"
+grep -q '"outcome": "interrupted"' "$work/signalled/summary.json" || fail "summary not interrupted"
+echo "mpi_tune.sh: SIGUSR1 to mpirun: exit 4 with the best so far"

@@ -29,6 +29,7 @@ int run_with_backend(const std::string& backend, const CommandBody& body) {
     // which stops its searches and writes the best so far, ends the session
     std::signal(SIGINT, SIG_IGN);
     std::signal(SIGTERM, SIG_IGN);
+    std::signal(SIGUSR1, SIG_IGN);
     return distributed::serve_tuning_problems(mpi);
   }
   distributed::MpiTuningSession session(mpi);  // its end releases the workers, however

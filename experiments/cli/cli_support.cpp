@@ -67,6 +67,9 @@ void install_stop_handlers() {
   sa.sa_flags = SA_RESETHAND;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  // mpirun forwards SIGUSR1 to every rank without ending the job (it ends a job on SIGINT
+  // or SIGTERM itself), so `kill -USR1 <mpirun>` stops an MPI job as Ctrl-C stops one here
+  sigaction(SIGUSR1, &sa, nullptr);
 }
 
 bool stderr_is_terminal() {

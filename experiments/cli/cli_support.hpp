@@ -21,7 +21,7 @@ inline constexpr int kExitTimeLimit = 5;    ///< a job stopped at its own time l
 /// Becomes true on SIGINT/SIGTERM once install_stop_handlers() ran; a run polls it.
 const std::atomic<bool>& stop_flag();
 
-/// SIGINT and SIGTERM set stop_flag(); a second signal ends the process at once.
+/// SIGINT, SIGTERM and SIGUSR1 set stop_flag(); a second signal ends the process at once.
 void install_stop_handlers();
 
 /// `text` as it may reach a terminal: control characters from input files and paths (ESC,
