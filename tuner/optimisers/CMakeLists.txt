@@ -3,6 +3,7 @@
 syntune_add_library(syntune_optimisers optimisers
   SOURCES
     src/objective.cpp
+    src/parted_objective.cpp
     src/local_backend.cpp
     src/nlopt_search.cpp
     src/least_squares_polish.cpp

@@ -67,58 +67,72 @@ std::shared_ptr<const Controller> ExperimentObjective::controller(
   return load_controller(c, orders_);
 }
 
-Evaluation ExperimentObjective::evaluate(std::span<const double> z, double prune_above) const {
-  Evaluation out;
+PartResult ExperimentObjective::evaluate_part(std::span<const double> z, std::size_t k,
+                                              double prune_above,
+                                              std::span<const double> earlier) const {
   std::shared_ptr<const Controller> ctrl;
   try {
     ctrl = controller(spec_.space.to_physical(z));
   } catch (const std::exception&) {
-    out.cost = spec_.cost.failed_cost();
-    out.status = EvaluationStatus::failed;
-    return out;
+    return {0.0, PartStatus::refused};
   }
   const CostSpec& cost = spec_.cost;
-  const bool prune = std::isfinite(prune_above);
-  std::vector<double> costs(runs_.size(), 0.0);
-  double accumulated = 0.0;  // what the scenarios before this one contribute (mean, cvar)
-  double worst = 0.0;        // max
+  // what the scenarios before this one contribute (mean, cvar) and the worst of them (max),
+  // summed in their order
+  double accumulated = 0.0, worst = 0.0;
+  for (std::size_t j = 0; j < earlier.size(); ++j) {
+    accumulated += runs_[j].spec.weight / total_weight_ * earlier[j];
+    worst = std::max(worst, earlier[j]);
+  }
+  const Built& b = runs_[k];
+  const double share = b.spec.weight / total_weight_;
+  RunOptions options = b.experiment.run_options;
+  options.record_trace = false;
+  double bound = 0.0;
+  if (std::isfinite(prune_above)) {
+    const long N = b.experiment.scenario.sample_count();
+    const double Ts = b.experiment.scenario.Ts;
+    options.stop_when = [&, N, Ts, share](std::span<const PartialSums> partial) {
+      bound = std::min(cost.lower_bound(partial, N, Ts), cost.divergence_penalty);
+      return cost.aggregation == Aggregation::max ? std::max(worst, bound) >= prune_above
+                                                  : accumulated + share * bound >= prune_above;
+    };
+  }
+  ClosedLoop loop = b.experiment.closed_loop();
+  loop.controller = ctrl.get();
+  try {
+    const SimulationResult r = simulate(loop, b.experiment.scenario, options);
+    if (r.status == RunStatus::stopped) return {bound, PartStatus::stopped};
+    return {cost.scenario_cost(r, b.experiment.scenario.horizon),
+            r.diverged() ? PartStatus::diverged : PartStatus::completed};
+  } catch (const std::exception&) {
+    return {0.0, PartStatus::threw};
+  }
+}
+
+Evaluation ExperimentObjective::combine(std::span<const PartResult> parts,
+                                        double prune_above) const {
+  const CostSpec& cost = spec_.cost;
+  Evaluation out;
+  std::vector<double> costs(runs_.size(), 0.0);  // scenarios not run contribute their bound 0
   bool diverged = false, pruned = false;
-  for (std::size_t s = 0; s < runs_.size() && !pruned; ++s) {
-    const Built& b = runs_[s];
-    const double share = b.spec.weight / total_weight_;
-    RunOptions options = b.experiment.run_options;
-    options.record_trace = false;
-    double bound = 0.0;
-    if (prune) {
-      const long N = b.experiment.scenario.sample_count();
-      const double Ts = b.experiment.scenario.Ts;
-      options.stop_when = [&, N, Ts, share](std::span<const PartialSums> partial) {
-        bound = std::min(cost.lower_bound(partial, N, Ts), cost.divergence_penalty);
-        return cost.aggregation == Aggregation::max ? std::max(worst, bound) >= prune_above
-                                                    : accumulated + share * bound >= prune_above;
-      };
-    }
-    ClosedLoop loop = b.experiment.closed_loop();
-    loop.controller = ctrl.get();
-    ++out.simulations;
-    try {
-      const SimulationResult r = simulate(loop, b.experiment.scenario, options);
-      if (r.status == RunStatus::stopped) {
-        costs[s] = bound;
-        pruned = true;
-      } else {
-        costs[s] = cost.scenario_cost(r, b.experiment.scenario.horizon);
-        diverged |= r.diverged();
-      }
-    } catch (const std::exception&) {
+  for (std::size_t s = 0; s < parts.size(); ++s) {
+    const PartResult& p = parts[s];
+    if (p.status == PartStatus::refused) {  // the candidate's controller cannot be built
       out.cost = cost.failed_cost();
       out.status = EvaluationStatus::failed;
       return out;
     }
-    accumulated += share * costs[s];
-    worst = std::max(worst, costs[s]);
+    ++out.simulations;
+    if (p.status == PartStatus::threw) {
+      out.cost = cost.failed_cost();
+      out.status = EvaluationStatus::failed;
+      return out;
+    }
+    costs[s] = p.cost;
+    pruned |= p.status == PartStatus::stopped;
+    diverged |= p.status == PartStatus::diverged;
   }
-  // scenarios not run after a prune contribute their lower bound 0
   out.cost = cost.aggregate(costs, weights_);
   if (!std::isfinite(out.cost)) {
     out.cost = cost.failed_cost();

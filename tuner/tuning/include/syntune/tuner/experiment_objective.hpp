@@ -7,7 +7,8 @@
 // Per candidate: only the controller is rebuilt, from the resolved controller section
 // with the candidate's values written in (load_controller); nothing else is parsed or
 // compiled. Scenarios run in order, so pruning (cost.hpp) can count what the earlier
-// ones cost. evaluate() and residuals() are const and thread-safe, and never throw.
+// ones cost; each is a part (parted_objective.hpp), which an MPI job runs on any rank. evaluate()
+// and residuals() are const and thread-safe, and never throw.
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,7 +17,7 @@
 
 #include "syntune/core/controllers/controller.hpp"
 #include "syntune/experiment/experiment.hpp"
-#include "syntune/optimisers/objective.hpp"
+#include "syntune/optimisers/parted_objective.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 
 namespace syntune::tuner {
@@ -28,7 +29,7 @@ struct ScenarioRun {
   SimulationResult result;  ///< no trace
 };
 
-class ExperimentObjective final : public optimisers::Objective {
+class ExperimentObjective final : public optimisers::PartedObjective {
  public:
   /// @throws InputError if a scenario cannot be built.
   ExperimentObjective(const TuningSpec& spec, const std::vector<ScenarioSpec>& scenarios);
@@ -36,7 +37,12 @@ class ExperimentObjective final : public optimisers::Objective {
   std::size_t dimension() const override { return spec_.space.size(); }
   const optimisers::Box& box() const override { return spec_.space.box(); }
   int simulations_per_evaluation() const override { return static_cast<int>(runs_.size()); }
-  optimisers::Evaluation evaluate(std::span<const double> z, double prune_above) const override;
+  /// One scenario of z's evaluation (parted_objective.hpp): the parts are the scenarios.
+  std::size_t part_count() const override { return runs_.size(); }
+  optimisers::PartResult evaluate_part(std::span<const double> z, std::size_t k, double prune_above,
+                                       std::span<const double> earlier) const override;
+  optimisers::Evaluation combine(std::span<const optimisers::PartResult> parts,
+                                 double prune_above) const override;
   std::size_t residual_count() const override { return residual_count_; }
   optimisers::Evaluation residuals(std::span<const double> z, std::span<double> r) const override;
 
