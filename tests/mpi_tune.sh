@@ -6,7 +6,9 @@
 #   3. bad input: exit 2 from mpirun, every rank ended (no hang);
 #   4. compare (smoke) and reproduce --retune (smoke): one job after another over the same
 #      workers, each tuning run's gains.json and the tables those of the local run;
-#   5. SIGUSR1 to mpirun (which forwards it to every rank): exit 4, the best so far written.
+#   5. SIGUSR1 to mpirun (which forwards it to every rank): exit 4, the best so far written;
+#   6. a job of 4 scenarios, whose (candidate, scenario) pairs are the work items, with and
+#      without pruning (scenarios one after another, or all at once): the local results.
 #
 #   mpi_tune.sh SYNTUNE SOURCE_DIR WORK_DIR
 set -euo pipefail
@@ -93,3 +95,17 @@ set -e
 [ -f "$work/signalled/gains.json" ] || fail "no gains.json after SIGUSR1"
 grep -q '"outcome": "interrupted"' "$work/signalled/summary.json" || fail "summary not interrupted"
 echo "mpi_tune.sh: SIGUSR1 to mpirun: exit 4 with the best so far"
+
+tuning=$source/experiments/robot2dof/tune_afintsc.json
+jq --arg dir "$source/experiments/robot2dof/" '.experiment = $dir + .experiment
+  | .optimiser.pruning = true' "$tuning" >"$work/pruned.json"
+for job in "$tuning" "$work/pruned.json"; do
+  name=$(basename "$job" .json)
+  "$bin" tune "$job" --budget 120 --no-plot -o "$work/local_$name" >"$work/l_$name.log" 2>&1 ||
+    fail "local $name"
+  "${mpi[@]}" -np 3 "$bin" tune "$job" --budget 120 --no-plot --backend mpi \
+    -o "$work/mpi_$name" >"$work/m_$name.log" 2>&1 || { cat "$work/m_$name.log"; fail "$name"; }
+  same gains.json "$work/local_$name" "$work/mpi_$name"
+  same evaluations.csv "$work/local_$name" "$work/mpi_$name"
+done
+echo "mpi_tune.sh: 4 scenarios as work items, with and without pruning: the local results"

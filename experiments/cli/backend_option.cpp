@@ -36,7 +36,7 @@ int run_with_backend(const std::string& backend, const CommandBody& body) {
   std::cerr << "syntune: MPI: rank 0 runs the searches, " << session.workers()
             << " worker rank(s) the simulations\n";
   const int status = body(session.evaluators(), session.workers());
-  std::cerr << "syntune: MPI: " << session.dispatched() << " evaluations on the workers, busy "
+  std::cerr << "syntune: MPI: " << session.dispatched() << " work items on the workers, busy "
             << std::fixed << std::setprecision(0) << 100.0 * session.utilisation()
             << " % of their time\n";
   return status;

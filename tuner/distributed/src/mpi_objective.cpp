@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -50,6 +51,37 @@ double code_of(EvaluationStatus status) {
   return 3;
 }
 
+optimisers::PartStatus part_status_of(double code) {
+  switch (static_cast<int>(code)) {
+    case 0:
+      return optimisers::PartStatus::completed;
+    case 1:
+      return optimisers::PartStatus::diverged;
+    case 2:
+      return optimisers::PartStatus::stopped;
+    case 3:
+      return optimisers::PartStatus::refused;
+    default:
+      return optimisers::PartStatus::threw;
+  }
+}
+
+double part_code_of(optimisers::PartStatus status) {
+  switch (status) {
+    case optimisers::PartStatus::completed:
+      return 0;
+    case optimisers::PartStatus::diverged:
+      return 1;
+    case optimisers::PartStatus::stopped:
+      return 2;
+    case optimisers::PartStatus::refused:
+      return 3;
+    case optimisers::PartStatus::threw:
+      return 4;
+  }
+  return 4;
+}
+
 std::vector<double> receive(const MPI_Status& status) {
   int count = 0;
   MPI_Get_count(&status, MPI_DOUBLE, &count);
@@ -62,19 +94,25 @@ std::vector<double> receive(const MPI_Status& status) {
 }  // namespace
 
 struct MpiObjective::Call {
-  Call(std::span<const double> z_, double prune, bool residuals_, std::span<double> r_)
-      : z(z_), prune_above(prune), residuals(residuals_), r(r_) {}
+  enum class Kind { whole = 0, residuals = 1, part = 2 };
+  Call(Kind kind_, std::span<const double> z_, double prune, std::span<double> r_)
+      : kind(kind_), z(z_), prune_above(prune), r(r_) {}
+  Kind kind;
   std::span<const double> z;
   double prune_above;
-  bool residuals;
-  std::span<double> r;
-  Evaluation answer;
+  std::span<double> r;                 ///< residuals: where they go
+  std::size_t part = 0;                ///< part: which one
+  std::vector<double> earlier;         ///< part: the costs of the parts before it
+  Evaluation answer;                   ///< whole, residuals
+  optimisers::PartResult part_answer;  ///< part
   bool done = false;
   std::condition_variable finished;
 };
 
 MpiObjective::MpiObjective(const MpiRuntime& mpi, const Objective& local)
-    : local_(local), workers_(mpi.size() - 1) {
+    : local_(local),
+      parted_(dynamic_cast<const optimisers::PartedObjective*>(&local)),
+      workers_(mpi.size() - 1) {
   if (mpi.rank() != 0) throw std::logic_error("MpiObjective runs on rank 0 only");
   if (workers_ > 0) thread_ = std::thread([this] { dispatcher(); });
 }
@@ -107,22 +145,57 @@ double MpiObjective::utilisation() const {
 
 Evaluation MpiObjective::evaluate(std::span<const double> z, double prune_above) const {
   if (workers_ == 0) return local_.evaluate(z, prune_above);
-  Call call(z, prune_above, false, {});
-  return run(call);
+  if (!parted_ || parted_->part_count() < 2) {
+    Call call(Call::Kind::whole, z, prune_above, {});
+    run({&call});
+    return call.answer;
+  }
+  // the parts (scenarios) of one candidate: all at once on idle workers when none depends
+  // on another, else one after another, each with the costs before it; then combined here,
+  // in order, as PartedObjective::evaluate combines them
+  const std::size_t n = parted_->part_count();
+  std::vector<optimisers::PartResult> parts;
+  if (!optimisers::PartedObjective::parts_depend_on_earlier(prune_above)) {
+    std::vector<std::unique_ptr<Call>> calls;
+    std::vector<Call*> batch;
+    for (std::size_t k = 0; k < n; ++k) {
+      calls.push_back(
+          std::make_unique<Call>(Call::Kind::part, z, prune_above, std::span<double>()));
+      calls.back()->part = k;
+      batch.push_back(calls.back().get());
+    }
+    run(batch);
+    for (const auto& c : calls) {
+      parts.push_back(c->part_answer);
+      if (optimisers::ends_evaluation(parts.back().status)) break;
+    }
+  } else {
+    std::vector<double> earlier;
+    for (std::size_t k = 0; k < n; ++k) {
+      Call call(Call::Kind::part, z, prune_above, {});
+      call.part = k;
+      call.earlier = earlier;
+      run({&call});
+      parts.push_back(call.part_answer);
+      if (optimisers::ends_evaluation(parts.back().status)) break;
+      earlier.push_back(parts.back().cost);
+    }
+  }
+  return parted_->combine(parts, prune_above);
 }
 
 Evaluation MpiObjective::residuals(std::span<const double> z, std::span<double> r) const {
   if (workers_ == 0) return local_.residuals(z, r);
-  Call call(z, INFINITY, true, r);
-  return run(call);
+  Call call(Call::Kind::residuals, z, INFINITY, r);
+  run({&call});
+  return call.answer;
 }
 
-Evaluation MpiObjective::run(Call& call) const {
+void MpiObjective::run(const std::vector<Call*>& calls) const {
   std::unique_lock lock(mutex_);
-  queue_.push_back(&call);
+  for (Call* call : calls) queue_.push_back(call);
   wake_.notify_all();
-  call.finished.wait(lock, [&] { return call.done; });
-  return call.answer;
+  for (Call* call : calls) call->finished.wait(lock, [&] { return call->done; });
 }
 
 void MpiObjective::dispatcher() {
@@ -146,7 +219,9 @@ void MpiObjective::dispatcher() {
     }
     for (const int w : to_send) {  // a call's fields are its caller's until it is done
       const Call& call = *busy[w];
-      message.assign({call.residuals ? 1.0 : 0.0, call.prune_above});
+      message.assign({static_cast<double>(call.kind), call.prune_above,
+                      static_cast<double>(call.part), static_cast<double>(call.earlier.size())});
+      message.insert(message.end(), call.earlier.begin(), call.earlier.end());
       message.insert(message.end(), call.z.begin(), call.z.end());
       MPI_Send(message.data(), static_cast<int>(message.size()), MPI_DOUBLE, w, kWorkTag,
                MPI_COMM_WORLD);
@@ -165,10 +240,13 @@ void MpiObjective::dispatcher() {
     Call& call = *busy[status.MPI_SOURCE];
     busy[status.MPI_SOURCE] = nullptr;
     --in_flight;
+    if (call.kind == Call::Kind::part) {
+      call.part_answer = {answer.at(0), part_status_of(answer.at(1))};
+    }
     call.answer.cost = answer.at(0);
     call.answer.status = status_of(answer.at(1));
     call.answer.simulations = static_cast<int>(answer.at(2));
-    if (call.residuals) {
+    if (call.kind == Call::Kind::residuals) {
       for (std::size_t k = 0; k < call.r.size() && 4 + k < answer.size(); ++k) {
         call.r[k] = answer[4 + k];
       }
@@ -190,6 +268,7 @@ void serve_evaluations(const MpiRuntime& mpi, const Objective& objective) {
   if (mpi.rank() == 0) throw std::logic_error("serve_evaluations runs on the workers only");
   std::vector<double> r(objective.residual_count());
   std::vector<double> answer;
+  const auto* parted = dynamic_cast<const optimisers::PartedObjective*>(&objective);
   for (;;) {
     MPI_Status status;
     for (int flag = 0; !flag;) {
@@ -198,21 +277,36 @@ void serve_evaluations(const MpiRuntime& mpi, const Objective& objective) {
     }
     const std::vector<double> item = receive(status);
     if (status.MPI_TAG == kStopTag) return;
-    const bool residuals = item.at(0) != 0.0;
-    const std::span<const double> z(item.data() + 2, item.size() - 2);
+    const int kind = static_cast<int>(item.at(0));
+    const double prune_above = item.at(1);
+    const auto part = static_cast<std::size_t>(item.at(2));
+    const auto n_earlier = static_cast<std::size_t>(item.at(3));
+    const std::span<const double> earlier(item.data() + 4, n_earlier);
+    const std::span<const double> z(item.data() + 4 + n_earlier, item.size() - 4 - n_earlier);
     Evaluation e;
     bool threw = false;
     try {
-      e = residuals ? objective.residuals(z, r) : objective.evaluate(z, item.at(1));
+      if (kind == 2) {
+        if (!parted) throw std::logic_error("a part asked of an objective without parts");
+        const optimisers::PartResult p = parted->evaluate_part(z, part, prune_above, earlier);
+        e.cost = p.cost;
+        answer.assign({p.cost, part_code_of(p.status), 0.0, 0.0});
+      } else {
+        e = kind == 1 ? objective.residuals(z, r) : objective.evaluate(z, prune_above);
+      }
     } catch (...) {  // contained here, as the Objective contract asks of the objective
       threw = true;
       e.cost = std::numeric_limits<double>::max();
       e.status = EvaluationStatus::failed;
       e.simulations = objective.simulations_per_evaluation();
     }
-    answer.assign(
-        {e.cost, code_of(e.status), static_cast<double>(e.simulations), threw ? 1.0 : 0.0});
-    if (residuals) answer.insert(answer.end(), r.begin(), r.end());
+    if (kind == 2 && threw) {
+      answer.assign({0.0, part_code_of(optimisers::PartStatus::threw), 0.0, 1.0});
+    } else if (kind != 2) {
+      answer.assign(
+          {e.cost, code_of(e.status), static_cast<double>(e.simulations), threw ? 1.0 : 0.0});
+      if (kind == 1) answer.insert(answer.end(), r.begin(), r.end());
+    }
     MPI_Send(answer.data(), static_cast<int>(answer.size()), MPI_DOUBLE, 0, kAnswerTag,
              MPI_COMM_WORLD);
   }

@@ -4,13 +4,20 @@
 // Rank 0 runs the optimisers; ranks 1 .. N-1 each hold the same objective (rebuilt from
 // the same document, see mpi_tuning.hpp) and run serve_evaluations(). It sits where the
 // computation is, under every wrapper (a replayed checkpoint, a search's memo), so those
-// behave exactly as on one machine; only the simulations move. Each call's point goes to
-// whichever worker is idle (a slow point holds up no other) and its answer returns to
-// that call, so the optimisers get the same answers, bit for bit, as from `local`: the
+// behave exactly as on one machine; only the simulations move. A work item goes to
+// whichever worker is idle (a slow one holds up no other) and its answer returns to its
+// own call, so the optimisers get the same answers, bit for bit, as from `local`: the
 // objective is a pure function of (z, prune_above), and nothing here depends on which rank
 // computed what or in which order answers arrive.
 //
-//   work item  (to a worker)   doubles: kind (0 evaluate, 1 residuals), prune_above, z
+// A work item is one (candidate, part) pair when `local` is a PartedObjective with several
+// parts (a tuning objective's scenarios): with no prune bound all parts of a candidate go
+// out at once, with one they go one after another, each with the costs before it (what
+// pruning decides on); rank 0 combines them in order, as PartedObjective::evaluate does.
+// Otherwise (and for residuals) an item is a whole candidate.
+//
+//   work item  (to a worker)   doubles: kind (0 whole, 1 residuals, 2 part), prune_above,
+//                              part, n, the n earlier parts' costs, z
 //   answer     (to rank 0)     doubles: cost, status, simulations, threw (0/1), residuals
 //
 // evaluate() and residuals() may be called from any number of threads at once (the
@@ -31,6 +38,7 @@
 
 #include "syntune/distributed/mpi_runtime.hpp"
 #include "syntune/optimisers/objective.hpp"
+#include "syntune/optimisers/parted_objective.hpp"
 
 namespace syntune::distributed {
 
@@ -62,10 +70,11 @@ class MpiObjective final : public optimisers::Objective {
 
  private:
   struct Call;
-  optimisers::Evaluation run(Call& call) const;
+  void run(const std::vector<Call*>& calls) const;
   void dispatcher();
 
   const optimisers::Objective& local_;
+  const optimisers::PartedObjective* parted_;  ///< local_ in parts, or null
   int workers_ = 0;
   mutable std::mutex mutex_;
   mutable std::condition_variable wake_;
