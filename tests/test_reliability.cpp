@@ -86,6 +86,25 @@ std::string fnv1a64_reference(const std::string& bytes) {
 }
 
 // Waits up to `seconds` for `pid`; kills it (and fails) if it is still running.
+// Starts `syntune args...` with stdout and stderr to `log`; returns its pid.
+pid_t spawn_syntune(std::vector<std::string> args, const fs::path& log) {
+  args.insert(args.begin(), SYNTUNE_BINARY);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+    }
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(SYNTUNE_BINARY, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
 int wait_for(pid_t pid, double seconds) {
   const auto deadline = Clock::now() + std::chrono::duration<double>(seconds);
   int status = 0;
@@ -320,18 +339,8 @@ TEST(Interrupt, SigintStopsTheRunWritesNothingExitsFour) {
   const fs::path file = write_long_experiment(dir);
   const fs::path out = dir / "out";
   const fs::path log = dir / "stderr.txt";
-  const pid_t pid = ::fork();
+  const pid_t pid = spawn_syntune({"simulate", file.string(), "-o", out.string()}, log);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-    }
-    ::execl(SYNTUNE_BINARY, SYNTUNE_BINARY, "simulate", file.c_str(), "-o", out.c_str(),
-            static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
   std::this_thread::sleep_for(std::chrono::seconds(1));
   ASSERT_EQ(::kill(pid, SIGINT), 0);
   const int status = wait_for(pid, 20.0);
@@ -357,18 +366,9 @@ TEST(Interrupt, SigintWhileTheResultsAreWrittenExitsFourWithNoCompleteRun) {
   std::ofstream(dir / "write.json") << doc.dump();
   const fs::path out = dir / "out";
   const fs::path log = dir / "stderr.txt";
-  const pid_t pid = ::fork();
+  const pid_t pid = spawn_syntune(
+      {"simulate", (dir / "write.json").string(), "--plot", "-q", "-o", out.string()}, log);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
-    if (fd >= 0) {
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-    }
-    ::execl(SYNTUNE_BINARY, SYNTUNE_BINARY, "simulate", (dir / "write.json").c_str(), "--plot",
-            "-q", "-o", out.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
   const auto writing = [&] {
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(out, ec)) {
@@ -401,23 +401,9 @@ TEST(ResultSets, ATuningFolderIsCompleteOrVisiblyIncompleteWhateverTheKill) {
   const fs::path dir = fresh_dir("result_set");
   const fs::path out = dir / "out";
   const auto tune = [&](const std::vector<std::string>& extra) {
-    std::vector<std::string> args{SYNTUNE_BINARY, "tune", "--default", "--budget",
-                                  "60",           "-o",   out.string()};
+    std::vector<std::string> args{"tune", "--default", "--budget", "60", "-o", out.string()};
     args.insert(args.end(), extra.begin(), extra.end());
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-      const int fd = ::open((dir / "log.txt").c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
-      if (fd >= 0) {
-        ::dup2(fd, 1);
-        ::dup2(fd, 2);
-      }
-      std::vector<char*> argv;
-      for (std::string& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(SYNTUNE_BINARY, argv.data());
-      ::_exit(127);
-    }
-    return pid;
+    return spawn_syntune(args, dir / "log.txt");
   };
   // a run with its traces (and plots where gnuplot is), then one without, over it
   ASSERT_EQ(wait_for(tune({}), 120.0), 0) << read_text(dir / "log.txt");
