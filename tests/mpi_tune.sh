@@ -8,7 +8,8 @@
 #      workers, each tuning run's gains.json and the tables those of the local run;
 #   5. SIGUSR1 to mpirun (which forwards it to every rank): exit 4, the best so far written;
 #   6. a job of 4 scenarios, whose (candidate, scenario) pairs are the work items, with and
-#      without pruning (scenarios one after another, or all at once): the local results.
+#      without pruning (scenarios one after another, or all at once): the local results;
+#   7. a warm start (its log-scaled values exact on every rank): the local results.
 #
 #   mpi_tune.sh SYNTUNE SOURCE_DIR WORK_DIR
 set -euo pipefail
@@ -109,3 +110,14 @@ for job in "$tuning" "$work/pruned.json"; do
   same evaluations.csv "$work/local_$name" "$work/mpi_$name"
 done
 echo "mpi_tune.sh: 4 scenarios as work items, with and without pruning: the local results"
+
+jq --arg dir "$source/experiments/robot2dof/" --arg gains "$work/local/gains.json" \
+  '.experiment = $dir + .experiment | .warm_start = $gains' \
+  "$source/experiments/robot2dof/tune_fintsc.json" >"$work/warm.json"
+"$bin" tune "$work/warm.json" --budget 60 --no-plot -o "$work/local_warm" >"$work/lw.log" 2>&1 ||
+  { cat "$work/lw.log"; fail "local warm start"; }
+"${mpi[@]}" -np 3 "$bin" tune "$work/warm.json" --budget 60 --no-plot --backend mpi \
+  -o "$work/mpi_warm" >"$work/mw.log" 2>&1 || { cat "$work/mw.log"; fail "warm start, -np 3"; }
+same gains.json "$work/local_warm" "$work/mpi_warm"
+same evaluations.csv "$work/local_warm" "$work/mpi_warm"
+echo "mpi_tune.sh: a warm start over MPI: the local results"

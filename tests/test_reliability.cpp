@@ -309,6 +309,25 @@ TEST(ResultSets, AWriteThatFailsLeavesNoManifest) {
   fs::remove_all(dir);
 }
 
+// A manifest is data from outside: a listed name under a symlinked folder is not removed,
+// so an edited manifest cannot reach files outside the result folder.
+TEST(ResultSets, AnEarlierManifestCannotRemoveFilesThroughASymlinkedFolder) {
+  const fs::path dir = fresh_dir("symlinked");
+  fs::create_directories(dir / "set");
+  fs::create_directories(dir / "elsewhere" / "x");
+  std::ofstream(dir / "elsewhere" / "x" / "keep.csv") << "the user's";
+  fs::create_directory_symlink(dir / "elsewhere", dir / "set" / "runs");
+  fs::create_directories(dir / "set" / "own");
+  std::ofstream(dir / "set" / "own" / "old.csv") << "an earlier run's";
+  std::ofstream(dir / "set" / "summary.json")
+      << R"({"files": [{"file": "runs/x/keep.csv"}, {"file": "own/old.csv"}]})";
+  const syntune::ResultSet set(dir / "set", "summary.json");
+  EXPECT_EQ(read_text(dir / "elsewhere" / "x" / "keep.csv"), "the user's");
+  EXPECT_FALSE(fs::exists(dir / "set" / "own" / "old.csv"));  // a real folder's file goes
+  EXPECT_FALSE(fs::exists(dir / "set" / "own"));              // and the folder it leaves empty
+  fs::remove_all(dir);
+}
+
 // simulate's metrics.json is the manifest of its result set: it lists every file of the
 // run with its hash, and a second run into the folder removes the first run's files (here
 // its plots, which the second run does not make) before it writes its own.

@@ -48,6 +48,20 @@ json read_manifest(const fs::path& path) {
   }
 }
 
+// Whether every folder on the way from dir to dir/name is a real folder (no symbolic
+// link), so that removing dir/name cannot reach outside dir.
+bool inside_by_real_folders(const fs::path& dir, const std::string& name) {
+  std::error_code ec;
+  fs::path at = dir;
+  const fs::path rel(name);
+  for (auto it = rel.begin(); it != rel.end() && std::next(it) != rel.end(); ++it) {
+    at /= *it;
+    const fs::file_status s = fs::symlink_status(at, ec);
+    if (ec || fs::is_symlink(s) || !fs::is_directory(s)) return false;
+  }
+  return true;
+}
+
 // The regular files under dir, by relative name (generic form, in name order), with their
 // modification times. Dot-files and dot-folders (the lock, temporaries) are left out, and
 // symbolic links are not followed.
@@ -94,6 +108,7 @@ ResultSet::ResultSet(fs::path dir, std::string manifest_name)
   if (ec) throw std::runtime_error(manifest.string() + ": cannot remove: " + ec.message());
   for (const std::string& name : manifest_files(earlier)) {
     const fs::path p = dir_ / name;
+    if (!inside_by_real_folders(dir_, name)) continue;  // never through a symlinked folder
     if (fs::is_regular_file(fs::symlink_status(p, ec))) fs::remove(p, ec);
     // the subfolders it leaves empty (runs/<variant>/seed1/) go too
     for (fs::path up = fs::path(name).parent_path(); !up.empty(); up = up.parent_path()) {

@@ -2,6 +2,7 @@
 
 #include <mpi.h>
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 #include <memory>
@@ -296,6 +297,7 @@ void serve_evaluations(const MpiRuntime& mpi, const Objective& objective) {
       }
     } catch (...) {  // contained here, as the Objective contract asks of the objective
       threw = true;
+      std::fill(r.begin(), r.end(), 0.0);
       e.cost = std::numeric_limits<double>::max();
       e.status = EvaluationStatus::failed;
       e.simulations = objective.simulations_per_evaluation();

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -35,9 +36,17 @@ int broadcast_go(int go) {
 }
 
 // Rank 0: sends the problem, gathers every worker's hash, and tells them whether to serve.
+// What a worker receives: the problem document and the warm start's values, which make
+// their log-scaled coordinates exact (ParameterSpace::add_exact_point) on every rank.
+std::string problem_message(const tuner::TuningSpec& spec) {
+  const json warm = spec.warm_start ? json(*spec.warm_start) : json(nullptr);
+  return json{{"problem", tuning_problem_document(spec)}, {"warm_start", warm}}.dump();
+}
+
 void share_tuning_problem(const MpiRuntime& mpi, const tuner::TuningSpec& spec) {
-  (void)broadcast_text(tuning_problem_document(spec).dump());
+  // everything that can throw comes before the first collective call
   const std::string expected = tuner::tuning_objective_hash(spec);
+  (void)broadcast_text(problem_message(spec));
   std::vector<char> reports(static_cast<std::size_t>(mpi.size()) * kReportSize, '\0');
   std::vector<char> mine(kReportSize, '\0');
   MPI_Gather(mine.data(), kReportSize, MPI_CHAR, reports.data(), kReportSize, MPI_CHAR, 0,
@@ -111,20 +120,26 @@ int serve_tuning_problems(const MpiRuntime& mpi) {
     if (text.empty()) return 0;  // the session ended
     std::string report;
     std::optional<tuner::TuningSpec> spec;
+    std::unique_ptr<tuner::ExperimentObjective> training;
     try {
-      spec = tuner::load_tuning(json::parse(text), "the problem rank 0 sent", ".");
+      const json message = json::parse(text);
+      spec = tuner::load_tuning(message.at("problem"), "the problem rank 0 sent", ".");
+      if (!message.at("warm_start").is_null()) {
+        spec->warm_start = message.at("warm_start").get<std::vector<double>>();
+        spec->space.add_exact_point(*spec->warm_start);
+      }
       report = tuner::tuning_objective_hash(*spec);
+      training = std::make_unique<tuner::ExperimentObjective>(*spec, spec->scenarios);
     } catch (const std::exception& e) {
       report = e.what();
-      spec.reset();
+      training.reset();
     }
     std::vector<char> mine(kReportSize, '\0');
     std::memcpy(mine.data(), report.data(), std::min<std::size_t>(report.size(), kReportSize - 1));
     MPI_Gather(mine.data(), kReportSize, MPI_CHAR, nullptr, kReportSize, MPI_CHAR, 0,
                MPI_COMM_WORLD);
-    if (!broadcast_go(0) || !spec) continue;  // rank 0 reports it; the session goes on or ends
-    const tuner::ExperimentObjective training(*spec, spec->scenarios);
-    serve_evaluations(mpi, training);
+    if (!broadcast_go(0) || !training) continue;  // rank 0 reports it; the session goes on or ends
+    serve_evaluations(mpi, *training);
   }
 }
 

@@ -57,6 +57,9 @@ std::string tuning_objective_hash(const TuningSpec& spec) {
   const json objective = {{"base", spec.resolved},
                           {"space", space},
                           {"cost", spec.document.value("cost", json::object())},
+                          // a warm start's values are exact points of the space (a log
+                          // scale maps back to them bit for bit)
+                          {"exact_points", spec.warm_start ? json(*spec.warm_start) : json()},
                           {"training", resolved(spec.scenarios)},
                           {"holdout", resolved(spec.holdout)}};
   return fnv1a64_hex(objective.dump());
