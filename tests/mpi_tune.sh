@@ -111,7 +111,9 @@ for job in "$tuning" "$work/pruned.json"; do
 done
 echo "mpi_tune.sh: 4 scenarios as work items, with and without pruning: the local results"
 
-jq --arg dir "$source/experiments/robot2dof/" --arg gains "$work/local/gains.json" \
+# µ = 0.003 does not survive 10^log10 (0.0030000000000000009): only an exact point gives it
+jq '.controller.mu.value = 0.003' "$work/local/gains.json" >"$work/warm_gains.json"
+jq --arg dir "$source/experiments/robot2dof/" --arg gains "$work/warm_gains.json" \
   '.experiment = $dir + .experiment | .warm_start = $gains' \
   "$source/experiments/robot2dof/tune_fintsc.json" >"$work/warm.json"
 "$bin" tune "$work/warm.json" --budget 60 --no-plot -o "$work/local_warm" >"$work/lw.log" 2>&1 ||
