@@ -137,13 +137,6 @@ double MpiObjective::busy_seconds() const {
   return busy_seconds_;
 }
 
-double MpiObjective::utilisation() const {
-  const double elapsed =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
-  const std::lock_guard lock(mutex_);
-  return workers_ > 0 && elapsed > 0 ? busy_seconds_ / (workers_ * elapsed) : 0.0;
-}
-
 Evaluation MpiObjective::evaluate(std::span<const double> z, double prune_above) const {
   if (workers_ == 0) return local_.evaluate(z, prune_above);
   if (!parted_ || parted_->part_count() < 2) {

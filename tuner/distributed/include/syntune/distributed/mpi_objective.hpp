@@ -28,7 +28,6 @@
 //
 // A worker's objective that throws (which an Objective must not do) is contained there:
 // the answer is `failed` with the largest finite cost, as a failed candidate is.
-#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <mutex>
@@ -62,9 +61,6 @@ class MpiObjective final : public optimisers::Objective {
   int workers() const { return workers_; }
   /// Calls answered by workers so far.
   long dispatched() const;
-  /// The workers' busy share since construction: the time from each work item's send to
-  /// its answer, summed, over workers × the time elapsed (1: every worker always busy).
-  double utilisation() const;
   /// The sum of each work item's time from send to answer, s.
   double busy_seconds() const;
 
@@ -82,7 +78,6 @@ class MpiObjective final : public optimisers::Objective {
   bool stopping_ = false;
   mutable long dispatched_ = 0;
   double busy_seconds_ = 0.0;  ///< guarded by mutex_
-  std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
   std::thread thread_;
 };
 

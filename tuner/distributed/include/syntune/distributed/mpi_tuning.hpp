@@ -43,8 +43,8 @@ class MpiTuningSession {
   int workers() const { return mpi_.size() - 1; }
   /// Evaluations the workers answered, over every job so far.
   long dispatched() const;
-  /// The workers' busy share since the session began (MpiObjective::utilisation's
-  /// measure, summed over the jobs).
+  /// The workers' busy share since the session began: each work item's time from send
+  /// to answer (MpiObjective::busy_seconds), summed over the jobs, over workers x elapsed.
   double utilisation() const;
 
  private:
