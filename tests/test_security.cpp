@@ -219,6 +219,16 @@ TEST(CsvHeader, QuotedPerRfc4180AndReadBack) {
   for (const std::string& n : names)
     newlines += static_cast<int>(std::count(n.begin(), n.end(), '\n'));
   EXPECT_EQ(back.lines, newlines);
+  // what a writer that holds the trace uses instead of reading its file back: the same record
+  const CsvHeader in_memory = csv_header_of(trace.columns());
+  EXPECT_EQ(in_memory.fields, back.fields);
+  EXPECT_EQ(in_memory.lines, back.lines);
+  for (const char* name : {"a\r\nb", "\n\n", "\"\n\""}) {
+    write_file_atomically(dir / "one.csv", Trace({"t", name}).csv_header() + "0,1\n");
+    const CsvHeader read = read_csv_header(dir / "one.csv");
+    EXPECT_EQ(csv_header_of({"t", name}).fields, read.fields);
+    EXPECT_EQ(csv_header_of({"t", name}).lines, read.lines) << name;
+  }
   fs::remove_all(dir);
 }
 

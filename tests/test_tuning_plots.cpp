@@ -111,6 +111,12 @@ TEST(TunedAgainstStart, WritesTrackingAndControlPngs) {
   EXPECT_NE(script.find("'trace_start.csv' skip 1 using 1:($"), std::string::npos) << script;
   for (const char* legend : {"title 'reference'", "title 'start'", "title 'tuned'"})
     EXPECT_NE(script.find(legend), std::string::npos) << legend;
+
+  // as the job draws it, from the traces' columns in memory: the same script
+  const Experiment start = short_experiment(4.0);
+  const CsvHeader columns = csv_header_of(syntune::testing::run(start).trace.columns());
+  EXPECT_EQ(plot_tuned_against_start(ex, dir, columns, columns), pngs);
+  EXPECT_EQ(read_text(dir / "tuning.gnuplot"), script);
   fs::remove_all(dir);
 }
 

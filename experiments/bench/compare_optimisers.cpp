@@ -21,6 +21,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -28,6 +29,7 @@
 
 #include <tbb/task_arena.h>
 
+#include "syntune/core/trace.hpp"
 #include "syntune/experiment/run_report.hpp"
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/gnuplot.hpp"
@@ -89,13 +91,6 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
-
 std::string number(double x) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.10g", x);
@@ -108,13 +103,16 @@ int usage() {
   return 2;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) try {
+struct Arguments {
   std::string file;
   std::vector<long> budgets = {100, 400, 1600};
   int seeds = 5, jobs = 2;
   fs::path out = "compare_out";
+};
+
+/// The arguments, or nothing when they ask for the usage (or are not understood).
+std::optional<Arguments> parse_arguments(int argc, char** argv) {
+  Arguments args;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const auto value = [&]() -> std::string {
@@ -122,39 +120,69 @@ int main(int argc, char** argv) try {
       return argv[++i];
     };
     if (a == "--budgets") {
-      budgets = parse_budgets(value());
+      args.budgets = parse_budgets(value());
     } else if (a == "--seeds") {
-      seeds = std::stoi(value());
+      args.seeds = std::stoi(value());
     } else if (a == "--jobs") {
-      jobs = std::stoi(value());
+      args.jobs = std::stoi(value());
     } else if (a == "-o") {
-      out = value();
+      args.out = value();
     } else if (a == "-h" || a == "--help") {
-      return usage();
-    } else if (file.empty() && !a.starts_with("-")) {
-      file = a;
+      return std::nullopt;
+    } else if (args.file.empty() && !a.starts_with("-")) {
+      args.file = a;
     } else {
       std::cerr << "unknown argument: " << a << "\n";
-      return usage();
+      return std::nullopt;
     }
   }
-  if (file.empty() || seeds < 1 || jobs < 1) return usage();
+  if (args.file.empty() || args.seeds < 1 || args.jobs < 1) return std::nullopt;
+  return args;
+}
 
-  const TuningSpec spec = load_tuning_file(file);
-  const ExperimentObjective objective(spec, spec.scenarios);
-  fs::create_directories(out);
-
+/// Every (method, budget, seed), in that order.
+std::vector<Run> plan_runs(const Arguments& args) {
   std::vector<Run> runs;
   for (std::size_t m = 0; m < kMethods.size(); ++m)
-    for (long b : budgets)
-      for (int s = 1; s <= seeds; ++s) {
+    for (long b : args.budgets)
+      for (int s = 1; s <= args.seeds; ++s) {
         Run r;
         r.method = m;
         r.budget = b;
         r.seed = s;
         runs.push_back(r);
       }
-  // largest budgets first, so the last runs to finish are short ones
+  return runs;
+}
+
+/// One run, in `arena` (one thread): its best cost, simulations and seconds, or its error.
+void execute(Run& r, const TuningSpec& spec, const ExperimentObjective& objective,
+             LocalBackend& backend, tbb::task_arena& arena) {
+  const PortfolioOptions po = options_for(spec, r.budget, r.seed);
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    arena.execute([&] {
+      if (kMethods[r.method] == "portfolio") {
+        const PortfolioResult res = run_portfolio(objective, backend, po);
+        r.best_cost = res.best_cost;
+        r.simulations = static_cast<long>(res.simulations);
+      } else {
+        const NloptSearchResult res =
+            run_single_algorithm(objective, backend, kMethods[r.method], po);
+        r.best_cost = res.best_cost;
+        r.simulations = static_cast<long>(res.simulations);
+      }
+    });
+  } catch (const std::exception& e) {
+    r.error = e.what();
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Runs them all on `jobs` threads, largest budgets first so the last to finish are short
+/// ones; returns the wall time, s.
+double execute_all(std::vector<Run>& runs, const TuningSpec& spec, int jobs) {
+  const ExperimentObjective objective(spec, spec.scenarios);
   std::vector<std::size_t> order(runs.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(),
@@ -167,26 +195,7 @@ int main(int argc, char** argv) try {
     tbb::task_arena arena(1);  // this run's searches, polishes and batches: one thread
     LocalBackend backend;
     for (std::size_t k; (k = next.fetch_add(1)) < order.size();) {
-      Run& r = runs[order[k]];
-      const PortfolioOptions po = options_for(spec, r.budget, r.seed);
-      const auto t0 = std::chrono::steady_clock::now();
-      try {
-        arena.execute([&] {
-          if (kMethods[r.method] == "portfolio") {
-            const PortfolioResult res = run_portfolio(objective, backend, po);
-            r.best_cost = res.best_cost;
-            r.simulations = static_cast<long>(res.simulations);
-          } else {
-            const NloptSearchResult res =
-                run_single_algorithm(objective, backend, kMethods[r.method], po);
-            r.best_cost = res.best_cost;
-            r.simulations = static_cast<long>(res.simulations);
-          }
-        });
-      } catch (const std::exception& e) {
-        r.error = e.what();
-      }
-      r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      execute(runs[order[k]], spec, objective, backend, arena);
       const std::size_t d = ++done;
       if (d % 10 == 0 || d == runs.size())
         std::cerr << "\r" << d << "/" << runs.size() << " runs" << std::flush;
@@ -195,68 +204,77 @@ int main(int argc, char** argv) try {
   std::vector<std::thread> threads;
   for (int t = 0; t < jobs; ++t) threads.emplace_back(worker);
   for (auto& t : threads) t.join();
-  const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_all).count();
   std::cerr << "\n";
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_all).count();
+}
 
-  {
-    std::ofstream csv(out / "compare.csv");
-    csv << "file,method,budget,seed,best_cost,simulations,seconds\n";
-    for (const Run& r : runs) {
-      csv << csv_field(file) << "," << kMethods[r.method] << "," << r.budget << "," << r.seed << ","
-          << number(r.best_cost) << "," << r.simulations << "," << number(r.seconds) << "\n";
-      if (!r.error.empty())
-        std::cerr << kMethods[r.method] << " budget " << r.budget << " seed " << r.seed << ": "
-                  << r.error << "\n";
-    }
-  }
-
-  // medians: [method][budget]
-  std::map<std::pair<std::size_t, long>, std::vector<double>> costs, secs, sims;
+void write_runs_csv(const Arguments& args, const std::vector<Run>& runs) {
+  std::ofstream csv(args.out / "compare.csv");
+  csv << "file,method,budget,seed,best_cost,simulations,seconds\n";
   for (const Run& r : runs) {
-    costs[{r.method, r.budget}].push_back(r.best_cost);
-    secs[{r.method, r.budget}].push_back(r.seconds);
-    sims[{r.method, r.budget}].push_back(static_cast<double>(r.simulations));
+    csv << csv_text(args.file) << "," << kMethods[r.method] << "," << r.budget << "," << r.seed
+        << "," << number(r.best_cost) << "," << r.simulations << "," << number(r.seconds) << "\n";
+    if (!r.error.empty())
+      std::cerr << kMethods[r.method] << " budget " << r.budget << " seed " << r.seed << ": "
+                << r.error << "\n";
   }
+}
+
+/// Per (method, budget), the runs' figures.
+struct Medians {
+  std::map<std::pair<std::size_t, long>, std::vector<double>> costs, secs, sims;
+  double cost(std::size_t m, long b) const { return median(costs.at({m, b})); }
+  double seconds(std::size_t m, long b) const { return median(secs.at({m, b})); }
+  double simulations(std::size_t m, long b) const { return median(sims.at({m, b})); }
+};
+
+Medians medians_of(const std::vector<Run>& runs) {
+  Medians m;
+  for (const Run& r : runs) {
+    m.costs[{r.method, r.budget}].push_back(r.best_cost);
+    m.secs[{r.method, r.budget}].push_back(r.seconds);
+    m.sims[{r.method, r.budget}].push_back(static_cast<double>(r.simulations));
+  }
+  return m;
+}
+
+/// The table of medians on stdout, and compare_medians.csv.
+void report_medians(const Arguments& args, const Medians& med) {
   std::map<long, double> best_of_budget;
-  for (long b : budgets) {
+  for (long b : args.budgets) {
     best_of_budget[b] = INFINITY;
     for (std::size_t m = 0; m < kMethods.size(); ++m)
-      best_of_budget[b] = std::min(best_of_budget[b], median(costs[{m, b}]));
+      best_of_budget[b] = std::min(best_of_budget[b], med.cost(m, b));
   }
-
-  std::cout << spec.name << " (" << file << "): " << spec.space.size() << " parameters, "
-            << spec.scenarios.size() << " training scenario(s); " << seeds << " seeds; "
-            << runs.size() << " runs in " << std::fixed << std::setprecision(1) << wall << " s on "
-            << jobs << " threads\n"
-            << std::defaultfloat;
   std::cout << "median best cost (* = lowest median at that budget); [median seconds per run]\n";
   std::cout << std::left << std::setw(15) << "method" << std::right;
-  for (long b : budgets) std::cout << std::setw(22) << ("budget " + std::to_string(b));
+  for (long b : args.budgets) std::cout << std::setw(22) << ("budget " + std::to_string(b));
   std::cout << "\n";
-  std::ofstream mcsv(out / "compare_medians.csv");
+  std::ofstream mcsv(args.out / "compare_medians.csv");
   mcsv << "method,budget,median_best_cost,median_simulations,median_seconds\n";
   for (std::size_t m = 0; m < kMethods.size(); ++m) {
     std::cout << std::left << std::setw(15) << kMethods[m] << std::right;
-    for (long b : budgets) {
-      const double c = median(costs[{m, b}]);
-      const double t = median(secs[{m, b}]);
+    for (long b : args.budgets) {
+      const double c = med.cost(m, b);
+      const double t = med.seconds(m, b);
       char cell[64];
       std::snprintf(cell, sizeof cell, "%.5g%s [%.2f]", c, c == best_of_budget[b] ? "*" : " ", t);
       std::cout << std::setw(22) << cell;
-      mcsv << kMethods[m] << "," << b << "," << number(c) << "," << number(median(sims[{m, b}]))
+      mcsv << kMethods[m] << "," << b << "," << number(c) << "," << number(med.simulations(m, b))
            << "," << number(t) << "\n";
     }
     std::cout << "\n";
   }
-  mcsv.close();
+}
 
-  // the plot: fixed file names, one inline data block per method, titles via gnuplot_string
+/// compare.png: fixed file names, one inline data block per method, titles via gnuplot_string.
+void plot_medians(const Arguments& args, const TuningSpec& spec, const Medians& med) {
   std::ostringstream gp;
   gp << "set terminal pngcairo size 1000,700 noenhanced font 'Sans,10'\n"
      << "set output 'compare.png'\n"
      << "set title "
-     << gnuplot_string(spec.name + ": median best cost over " + std::to_string(seeds) + " seeds")
+     << gnuplot_string(spec.name + ": median best cost over " + std::to_string(args.seeds) +
+                       " seeds")
      << " noenhanced\n"
      << "set grid\nset key outside right top noenhanced\n"
      << "set xlabel 'budget (simulations)'\nset ylabel 'median best cost'\n"
@@ -266,8 +284,8 @@ int main(int argc, char** argv) try {
   for (std::size_t m = 0; m < kMethods.size(); ++m) {
     std::string block = "$m" + std::to_string(m);
     std::string data;
-    for (long b : budgets) {
-      const double c = median(costs[{m, b}]);
+    for (long b : args.budgets) {
+      const double c = med.cost(m, b);
       if (std::isfinite(c) && c > 0) data += std::to_string(b) + " " + number(c) + "\n";
     }
     if (data.empty()) continue;
@@ -279,17 +297,38 @@ int main(int argc, char** argv) try {
                " title " + gnuplot_string(pipeline ? "portfolio (default)" : kMethods[m]) +
                " noenhanced";
   }
-  if (drawn > 0) {
-    gp << "plot " << clauses << "\nset output\n";
-    try {
-      run_gnuplot(out / "compare.gnuplot", gp.str());
-      std::cout << "plot: " << (out / "compare.png").string() << "\n";
-    } catch (const std::exception& e) {
-      std::cerr << "plot: " << e.what() << "\n";
-    }
+  if (drawn == 0) return;
+  gp << "plot " << clauses << "\nset output\n";
+  try {
+    run_gnuplot(args.out / "compare.gnuplot", gp.str());
+    std::cout << "plot: " << (args.out / "compare.png").string() << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "plot: " << e.what() << "\n";
   }
-  std::cout << "csv: " << (out / "compare.csv").string() << ", "
-            << (out / "compare_medians.csv").string() << "\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  const std::optional<Arguments> args = parse_arguments(argc, argv);
+  if (!args) return usage();
+  const TuningSpec spec = load_tuning_file(args->file);
+  fs::create_directories(args->out);
+
+  std::vector<Run> runs = plan_runs(*args);
+  const double wall = execute_all(runs, spec, args->jobs);
+  write_runs_csv(*args, runs);
+
+  std::cout << spec.name << " (" << args->file << "): " << spec.space.size() << " parameters, "
+            << spec.scenarios.size() << " training scenario(s); " << args->seeds << " seeds; "
+            << runs.size() << " runs in " << std::fixed << std::setprecision(1) << wall << " s on "
+            << args->jobs << " threads\n"
+            << std::defaultfloat;
+  const Medians med = medians_of(runs);
+  report_medians(*args, med);
+  plot_medians(*args, spec, med);
+  std::cout << "csv: " << (args->out / "compare.csv").string() << ", "
+            << (args->out / "compare_medians.csv").string() << "\n";
   return 0;
 } catch (const std::exception& e) {
   std::cerr << "syntune_compare_optimisers: " << e.what() << "\n";

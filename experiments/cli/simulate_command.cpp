@@ -18,6 +18,7 @@
 #include "syntune/experiment/experiment.hpp"
 #include "syntune/experiment/run_report.hpp"
 #include "syntune/io/atomic_file.hpp"
+#include "syntune/io/csv.hpp"
 #include "syntune/io/folder_lock.hpp"
 #include "syntune/io/gnuplot.hpp"
 #include "syntune/io/json_reader.hpp"
@@ -193,6 +194,7 @@ int simulate_command(const SimulateArgs& a) {
   ResultSet set(out, "metrics.json");
   nlohmann::json metrics = result_to_json(ex, result);
   metrics["trace"] = nullptr;
+  const CsvHeader trace_header = csv_header_of(result.trace.columns());
   if (want_trace) {
     const std::string csv = trace_to_csv(result.trace);
     result.trace = Trace();  // the text alone from here
@@ -203,7 +205,7 @@ int simulate_command(const SimulateArgs& a) {
   std::string plot_error;
   if (want_plot && !stop_flag().load()) {
     try {
-      pngs = plot_run(ex, out / "trace.csv", out);
+      pngs = plot_run(ex, out / "trace.csv", trace_header, out);
     } catch (const std::exception& e) {
       plot_error = e.what();  // the results are still written; the exit status says it
     }

@@ -5,6 +5,14 @@
 
 namespace syntune {
 
+CsvHeader csv_header_of(const std::vector<std::string>& columns) {
+  CsvHeader h{columns, 1};
+  for (const std::string& name : columns) {
+    for (char c : name) h.lines += c == '\n' ? 1 : 0;  // csv_field keeps it inside quotes
+  }
+  return h;
+}
+
 CsvHeader read_csv_header(const std::filesystem::path& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw std::runtime_error(path.string() + ": cannot read");

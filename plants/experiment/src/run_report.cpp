@@ -161,6 +161,13 @@ std::string trace_to_csv(const Trace& trace) {
 std::vector<std::filesystem::path> plot_run(const Experiment& ex,
                                             const std::filesystem::path& trace_csv,
                                             const std::filesystem::path& out_dir) {
+  return plot_run(ex, trace_csv, read_csv_header(trace_csv), out_dir);
+}
+
+std::vector<std::filesystem::path> plot_run(const Experiment& ex,
+                                            const std::filesystem::path& trace_csv,
+                                            const CsvHeader& header,
+                                            const std::filesystem::path& out_dir) {
   namespace fs = std::filesystem;
   const fs::path folder = out_dir.empty() ? fs::path(".") : out_dir;
   const fs::path data_folder = trace_csv.has_parent_path() ? trace_csv.parent_path() : ".";
@@ -171,7 +178,6 @@ std::vector<std::filesystem::path> plot_run(const Experiment& ex,
   }
   // Columns by number, found in the header as written: no name reaches the script as a
   // column reference, and `skip` passes over the header however many lines it spans.
-  const CsvHeader header = read_csv_header(trace_csv);
   const PlantShape& shape = ex.plant->shape();
   const std::string data = gnuplot_string(data_name) + " skip " + std::to_string(header.lines);
   const auto col = [](std::size_t k) { return std::to_string(k + 1); };  // gnuplot's are 1-based

@@ -14,6 +14,7 @@
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/run_report.hpp"
 #include "syntune/io/atomic_file.hpp"
+#include "syntune/io/csv.hpp"
 #include "syntune/io/folder_lock.hpp"
 #include "syntune/io/result_set.hpp"
 #include "syntune/optimisers/local_backend.hpp"
@@ -377,7 +378,9 @@ Results write_results(const TuningSpec& spec, const TuningJobOptions& options,
       set.write("trace_start.csv", trace_to_csv(start_nominal.trace));
       set.write("trace_tuned.csv", trace_to_csv(tuned_nominal.trace));
       // the scripts and the PNGs gnuplot drew join the set as they are on disk
-      const std::vector<fs::path> pngs = plot_tuned_against_start(tuned_ex, out);
+      const std::vector<fs::path> pngs =
+          plot_tuned_against_start(tuned_ex, out, csv_header_of(start_nominal.trace.columns()),
+                                   csv_header_of(tuned_nominal.trace.columns()));
       set.adopt("tuning.gnuplot");
       for (const fs::path& p : pngs) {
         set.adopt(p.filename().string());

@@ -168,11 +168,17 @@ fs::path draw_convergence(const fs::path& out_dir, ConvergenceLines searches,
 
 std::vector<fs::path> plot_tuned_against_start(const Experiment& ex, const fs::path& out_dir) {
   const fs::path folder = out_dir.empty() ? fs::path(".") : out_dir;
+  return plot_tuned_against_start(ex, out_dir, read_csv_header(folder / "trace_start.csv"),
+                                  read_csv_header(folder / "trace_tuned.csv"));
+}
+
+std::vector<fs::path> plot_tuned_against_start(const Experiment& ex, const fs::path& out_dir,
+                                               const CsvHeader& start_header,
+                                               const CsvHeader& header) {
+  const fs::path folder = out_dir.empty() ? fs::path(".") : out_dir;
   const std::string start_name = "trace_start.csv", tuned_name = "trace_tuned.csv";
   // Columns by number, found in the header as written; `skip` passes over each header
   // however many lines it spans.
-  const CsvHeader start_header = read_csv_header(folder / start_name);
-  const CsvHeader header = read_csv_header(folder / tuned_name);
   if (start_header.fields != header.fields) {
     throw std::runtime_error(folder.string() + ": " + start_name + " and " + tuned_name +
                              " do not have the same columns");

@@ -15,4 +15,9 @@ struct CsvHeader {
 };
 CsvHeader read_csv_header(const std::filesystem::path& path);
 
+/// The header record Trace::csv_header() writes for `columns`, as read_csv_header would
+/// read it back (the fields, and the lines a name with a line break makes it span): what a
+/// writer that still holds the trace uses, instead of reading its own file back.
+CsvHeader csv_header_of(const std::vector<std::string>& columns);
+
 }  // namespace syntune

@@ -40,9 +40,15 @@ std::string trace_plot_preamble();
 
 /// Renders tracking_<output>.png per channel and control.png from `trace_csv` into
 /// `out_dir` with gnuplot (script kept as out_dir/plot.gnuplot); file names follow
-/// plot_file_names. Returns the PNG paths. `trace_csv` must lie in `out_dir`.
-/// @throws std::invalid_argument if it does not; std::runtime_error if gnuplot is missing
-/// or fails.
+/// plot_file_names. Returns the PNG paths. `trace_csv` must lie in `out_dir`; `header` is
+/// its header record (csv_header_of the trace's columns, as the writer of the file knows
+/// them). @throws std::invalid_argument if it does not lie there; std::runtime_error if a
+/// channel's columns are missing, or gnuplot is missing or fails.
+std::vector<std::filesystem::path> plot_run(const Experiment& experiment,
+                                            const std::filesystem::path& trace_csv,
+                                            const CsvHeader& header,
+                                            const std::filesystem::path& out_dir);
+/// The same, for a trace file written earlier: its header is read from the file.
 std::vector<std::filesystem::path> plot_run(const Experiment& experiment,
                                             const std::filesystem::path& trace_csv,
                                             const std::filesystem::path& out_dir);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "syntune/experiment/experiment.hpp"
+#include "syntune/io/csv.hpp"
 #include "syntune/tuner/tuning_summary.hpp"
 
 namespace syntune::tuner {
@@ -21,6 +22,12 @@ namespace syntune::tuner {
 /// channel's columns, or gnuplot is missing or fails.
 std::vector<std::filesystem::path> plot_tuned_against_start(const Experiment& experiment,
                                                             const std::filesystem::path& out_dir);
+/// The same, as the tuning job draws it: the two files' header records are given (csv_header_of
+/// the traces it wrote), so nothing it wrote is read back.
+std::vector<std::filesystem::path> plot_tuned_against_start(const Experiment& experiment,
+                                                            const std::filesystem::path& out_dir,
+                                                            const CsvHeader& start_header,
+                                                            const CsvHeader& tuned_header);
 
 /// Renders out_dir/convergence.png from out_dir/convergence.csv (RFC 4180, header
 /// `search,label,simulations,best_cost`, in any column order): the best cost (log scale)
