@@ -2,7 +2,8 @@
 // each NLopt algorithm alone (run_single_algorithm, same options), at several budgets and
 // seeds, on one tuning file.
 //
-//   syntune_compare_optimisers FILE [--budgets 100,400,1600] [--seeds 5] [--jobs 2] [-o DIR]
+//   syntune_compare_optimisers FILE [--budgets 100,400,1600] [--seeds 5] [--jobs 2]
+//                              [--methods portfolio,GN_DIRECT_L,...] [-o DIR]
 //
 // Writes DIR/compare.csv (file, method, budget, seed, best_cost, simulations, seconds),
 // DIR/compare_medians.csv and DIR/compare.png (median best cost against budget, log-log,
@@ -45,9 +46,12 @@ using namespace syntune::tuner;
 
 namespace {
 
-const std::vector<std::string> kMethods = {"portfolio",     "GN_DIRECT_L", "GN_CRS2_LM", "GN_ISRES",
-                                           "GN_ESCH",       "G_MLSL_LDS",  "LN_BOBYQA",  "LN_SBPLX",
-                                           "LN_NELDERMEAD", "LN_COBYLA"};
+const std::vector<std::string> kAllMethods = {
+    "portfolio",  "GN_DIRECT_L", "GN_CRS2_LM", "GN_ISRES",      "GN_ESCH",
+    "G_MLSL_LDS", "LN_BOBYQA",   "LN_SBPLX",   "LN_NELDERMEAD", "LN_COBYLA"};
+
+/// The methods compared (--methods; set once, before any run starts).
+std::vector<std::string> kMethods = kAllMethods;
 
 struct Run {
   std::size_t method = 0;
@@ -75,6 +79,19 @@ std::vector<long> parse_budgets(const std::string& s) {
   return out;
 }
 
+std::vector<std::string> parse_methods(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (item.find('+') == std::string::npos &&
+        std::find(kAllMethods.begin(), kAllMethods.end(), item) == kAllMethods.end())
+      throw std::invalid_argument("--methods: '" + item + "' is not portfolio or an NLopt name");
+    out.push_back(item);
+  }
+  if (out.empty()) throw std::invalid_argument("--methods: empty");
+  return out;
+}
+
 PortfolioOptions options_for(const TuningSpec& spec, long budget, int seed) {
   PortfolioOptions po = spec.optimiser.portfolio;  // the tuning file's own
   po.budget = budget;
@@ -99,7 +116,7 @@ std::string number(double x) {
 
 int usage() {
   std::cerr << "usage: syntune_compare_optimisers FILE [--budgets 100,400,1600] [--seeds 5] "
-               "[--jobs 2] [-o DIR]\n";
+               "[--jobs 2] [--methods portfolio,GN_DIRECT_L,...] [-o DIR]\n";
   return 2;
 }
 
@@ -121,6 +138,8 @@ std::optional<Arguments> parse_arguments(int argc, char** argv) {
     };
     if (a == "--budgets") {
       args.budgets = parse_budgets(value());
+    } else if (a == "--methods") {
+      kMethods = parse_methods(value());
     } else if (a == "--seeds") {
       args.seeds = std::stoi(value());
     } else if (a == "--jobs") {
@@ -166,6 +185,21 @@ void execute(Run& r, const TuningSpec& spec, const ExperimentObjective& objectiv
         const PortfolioResult res = run_portfolio(objective, backend, po);
         r.best_cost = res.best_cost;
         r.simulations = static_cast<long>(res.simulations);
+      } else if (const auto plus = kMethods[r.method].find('+'); plus != std::string::npos) {
+        // A+B@f: A with the share f of the budget, then B from A's best with the rest
+        const std::string& m = kMethods[r.method];
+        const auto at = m.find('@');
+        const std::string a = m.substr(0, plus), b = m.substr(plus + 1, at - plus - 1);
+        const double f = at == std::string::npos ? 0.5 : std::stod(m.substr(at + 1));
+        PortfolioOptions first = po;
+        first.budget = static_cast<std::int64_t>(f * static_cast<double>(po.budget));
+        const NloptSearchResult ra = run_single_algorithm(objective, backend, a, first);
+        PortfolioOptions second = po;
+        second.budget = po.budget - ra.simulations;
+        second.start = ra.best_z;
+        const NloptSearchResult rb = run_single_algorithm(objective, backend, b, second);
+        r.best_cost = std::min(ra.best_cost, rb.best_cost);
+        r.simulations = static_cast<long>(ra.simulations + rb.simulations);
       } else {
         const NloptSearchResult res =
             run_single_algorithm(objective, backend, kMethods[r.method], po);
