@@ -718,9 +718,19 @@ TEST(Portfolio, TheContinuedWinnerEqualsTheAlgorithmRunAloneWithItsWholeBudget) 
   EXPECT_EQ(single.simulations, r.global[winner].simulations + continued.simulations);
 }
 
+// Race mode as it was the default: four racers, the winner continued, Ceres polishes.
+PortfolioOptions race_mode() {
+  PortfolioOptions options;
+  options.global_algorithms = {"LN_NELDERMEAD", "GN_DIRECT_L", "GN_CRS2_LM", "G_MLSL_LDS"};
+  options.global_share = 0.7;
+  options.race_share = 0.5;
+  options.polish_algorithm = kCeresPolish;
+  return options;
+}
+
 TEST(Portfolio, RosenbrockWithCeresPolish) {
   const Analytic f = rosenbrock();
-  const PortfolioResult r = portfolio(f, 4000);
+  const PortfolioResult r = portfolio(f, 4000, race_mode());
   EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), 1e-6) << r.brief_report();
   EXPECT_LE(r.simulations, 4000);
   ASSERT_EQ(r.global.size(), 5u);  // four racers and the continued winner
@@ -745,12 +755,121 @@ TEST(Portfolio, RosenbrockWithCeresPolish) {
 
 TEST(Portfolio, BraninWithoutResidualsPolishesWithBobyqa) {
   const Analytic f = branin();
-  const PortfolioResult r = portfolio(f, 3000);
+  const PortfolioResult r = portfolio(f, 3000, race_mode());
   EXPECT_LT(distance_to_nearest(r.best_z, kBraninMinima), 1e-5) << r.brief_report();
   EXPECT_NEAR(r.best_cost, kBraninMin, 1e-9);
   EXPECT_LE(r.simulations, 3000);
   ASSERT_FALSE(r.polish.empty());
   for (const auto& run : r.polish) EXPECT_EQ(run.outcome().algorithm, "LN_BOBYQA");
+}
+
+// Chain mode (the default): each chain is its search run alone with its share, then the
+// polish run alone from that search's best point with the rest: bit for bit.
+TEST(PortfolioChains, EachChainIsItsSearchThenItsPolishRunAlone) {
+  const Analytic f = rosenbrock();
+  PortfolioOptions options;  // GN_DIRECT_L and GN_CRS2_LM chains, NM polishes
+  const PortfolioResult r = portfolio(f, 4000, options);
+  options.budget = 4000;
+  options.seed = 42;
+  const std::vector<ChainPlan> plan = plan_chains(f, options, 0);
+  ASSERT_EQ(plan.size(), 2u);
+  ASSERT_EQ(r.global.size(), 2u);
+  ASSERT_EQ(r.polish.size(), 2u);
+  EXPECT_LE(r.simulations, 4000);
+  for (std::size_t i = 0; i < 2; ++i) {
+    SCOPED_TRACE(plan[i].algorithm);
+    EXPECT_EQ(plan[i].budget, 2000);
+    EXPECT_EQ(plan[i].search_budget, i == 0 ? 1000 : 1500);  // global_share, population_share
+    LocalBackend backend;
+    NloptSearchOptions alone;
+    alone.algorithm = plan[i].algorithm;
+    alone.budget = plan[i].search_budget;
+    alone.job_seed = 42;
+    alone.search_index = i;
+    const NloptSearchResult search = run_nlopt_search(f, backend, alone);
+    EXPECT_EQ(search.best_z, r.global[i].best_z);
+    EXPECT_EQ(search.best_cost, r.global[i].best_cost);
+    EXPECT_EQ(search.simulations, r.global[i].simulations);
+    // the polish starts at the search's best and spends what the search left of the chain
+    const PolishRun& run = r.polish[i];
+    EXPECT_EQ(run.candidate.z, search.best_z);
+    EXPECT_EQ(run.outcome().search_index, 2 + i);
+    NloptSearchOptions polish;
+    polish.algorithm = "LN_NELDERMEAD";
+    polish.start = search.best_z;
+    polish.budget = plan[i].budget - search.simulations;
+    polish.job_seed = 42;
+    polish.search_index = 2 + i;
+    polish.initial_step_jitter = options.polish_step_jitter;  // its first simplex: its seed's
+    const NloptSearchResult local = run_nlopt_search(f, backend, polish);
+    EXPECT_EQ(local.best_z, run.outcome().best_z);
+    EXPECT_EQ(local.best_cost, run.outcome().best_cost);
+    EXPECT_LE(run.outcome().best_cost, search.best_cost);
+  }
+  EXPECT_EQ(r.best_cost,
+            std::min(r.polish[0].outcome().best_cost, r.polish[1].outcome().best_cost));
+  EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), 1e-4) << r.brief_report();
+}
+
+TEST(PortfolioChains, ASearchTheBudgetCannotPayForIsALocalSearchFromTheStart) {
+  Analytic f = rosenbrock();  // p = 2: DIRECT needs 2(2p + 1) = 10, CRS2 20(p + 1) = 60
+  PortfolioOptions options;
+  options.budget = 80;  // chains of 40: DIRECT's 20 pays, CRS2's 30 does not
+  std::vector<ChainPlan> plan = plan_chains(f, options, 0);
+  ASSERT_EQ(plan.size(), 2u);
+  EXPECT_EQ(plan[0].algorithm, "GN_DIRECT_L");
+  EXPECT_TRUE(plan[0].polishes);
+  EXPECT_EQ(plan[1].algorithm, "LN_NELDERMEAD");  // the stand-in, with the whole chain
+  EXPECT_EQ(plan[1].search_budget, 40);
+  EXPECT_FALSE(plan[1].polishes);
+  // three population chains that cannot pay, even alone (0.75 × 70 < 60): one
+  // Nelder–Mead from the start with the whole budget; the others are dropped
+  options.global_algorithms = {"GN_CRS2_LM", "GN_ISRES", "GN_ESCH"};
+  options.budget = 70;
+  plan = plan_chains(f, options, 0);
+  ASSERT_EQ(plan.size(), 1u);
+  EXPECT_EQ(plan[0].algorithm, "LN_NELDERMEAD");
+  EXPECT_EQ(plan[0].budget, 70);
+  const PortfolioResult r = portfolio(f, 70, options);
+  ASSERT_EQ(r.global.size(), 1u);
+  EXPECT_LE(r.simulations, 70);
+  // a dropped chain's budget goes to the others: alone, CRS2 can pay at 90 (0.75 × 90 ≥ 60)
+  options.budget = 90;
+  plan = plan_chains(f, options, 0);
+  ASSERT_EQ(plan.size(), 1u);
+  EXPECT_EQ(plan[0].algorithm, "GN_CRS2_LM");
+  EXPECT_EQ(plan[0].search_budget, 67);
+  EXPECT_TRUE(plan[0].polishes);
+  options.budget = 70;
+  // ... and that is Nelder–Mead alone with the whole budget, bit for bit
+  options.seed = 42;
+  LocalBackend backend;
+  const NloptSearchResult alone = run_single_algorithm(f, backend, "LN_NELDERMEAD", options);
+  EXPECT_EQ(alone.best_z, r.best_z);
+  EXPECT_EQ(alone.best_cost, r.best_cost);
+  // a spe of 3 counts in simulations
+  f.spe = 3;
+  options.budget = 900;
+  plan = plan_chains(f, options, 3);
+  for (const ChainPlan& c : plan) EXPECT_LE(c.budget * 2, 897);
+}
+
+TEST(PortfolioChains, ADifferentSeedExploresDifferently) {
+  const Analytic f = branin();
+  PortfolioOptions options;
+  options.budget = 400;
+  LocalBackend backend;
+  std::vector<std::vector<double>> population_bests;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    options.seed = seed;
+    const PortfolioResult r = run_portfolio(f, backend, options);
+    population_bests.push_back(r.global[1].best_z);  // the GN_CRS2_LM chain
+    const PortfolioResult again = run_portfolio(f, backend, options);
+    EXPECT_EQ(again.global[1].best_z, r.global[1].best_z);  // a seed is a seed
+    EXPECT_EQ(again.best_z, r.best_z);
+  }
+  EXPECT_NE(population_bests[0], population_bests[1]);
+  EXPECT_NE(population_bests[1], population_bests[2]);
 }
 
 TEST(Portfolio, OrderedQuadratic) {

@@ -259,6 +259,10 @@ void NloptSearchOptions::validate(const Objective& objective) const {
     throw std::invalid_argument(where + "budget = " + std::to_string(budget) + " must be ≥ 0");
   if (!(xtol_rel >= 0.0) || !(ftol_rel >= 0.0))
     throw std::invalid_argument(where + "xtol_rel and ftol_rel must be ≥ 0");
+  if (!(initial_step_jitter >= 0.0 && initial_step_jitter <= 8.0))
+    throw std::invalid_argument(where +
+                                "initial_step_jitter = " + std::to_string(initial_step_jitter) +
+                                " is outside the allowed range [0, 8]");
   if (population < 0)
     throw std::invalid_argument(where + "population = " + std::to_string(population) +
                                 " must be ≥ 0");
@@ -337,6 +341,17 @@ NloptSearchResult run_nlopt_search(const Objective& objective, EvaluationBackend
     check(nlopt_set_local_optimizer(opt.get(), local.get()), "nlopt_set_local_optimizer");
   }  // nlopt_set_local_optimizer keeps its own copy: `local` is destroyed here
 
+  if (!algorithm.global && options.initial_step_jitter > 0) {
+    std::vector<double> step(n);
+    check(nlopt_get_initial_step(opt.get(), x.data(), step.data()), "nlopt_get_initial_step");
+    std::uint64_t state = result.seed;
+    for (unsigned i = 0; i < n; ++i) {
+      state = splitmix64(state);
+      const double u = static_cast<double>(state >> 11) * 0x1.0p-53;  // [0, 1)
+      step[i] *= std::exp2(options.initial_step_jitter * (2.0 * u - 1.0));
+    }
+    check(nlopt_set_initial_step(opt.get(), step.data()), "nlopt_set_initial_step");
+  }
   SearchState state(objective, backend, options, opt.get(), evaluation_cap, result);
   check(nlopt_set_min_objective(opt.get(), &objective_callback, &state), "nlopt_set_min_objective");
 

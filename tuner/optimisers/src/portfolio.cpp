@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -111,6 +112,20 @@ class MemoObjective final : public ForwardingObjective {
   mutable std::unordered_map<std::string, Evaluation> memo_;
 };
 
+// Wall and process CPU time from construction to stop().
+class StageClock {
+ public:
+  StageClock() : wall_(Clock::now()), cpu_(process_cpu_seconds()) {}
+  StageTiming stop(std::string stage) const {
+    return {std::move(stage), std::chrono::duration<double>(Clock::now() - wall_).count(),
+            process_cpu_seconds() - cpu_};
+  }
+
+ private:
+  Clock::time_point wall_;
+  double cpu_;
+};
+
 std::string format_cost(double cost) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.6g", cost);
@@ -118,6 +133,12 @@ std::string format_cost(double cost) {
 }
 
 }  // namespace
+
+double process_cpu_seconds() {
+  timespec t{};
+  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 PortfolioPlan plan_portfolio(const Objective& objective, const PortfolioOptions& options,
                              std::int64_t used) {
@@ -151,6 +172,59 @@ PortfolioPlan plan_portfolio(const Objective& objective, const PortfolioOptions&
   return plan;
 }
 
+namespace {
+
+bool keeps_population(const std::string& algorithm) {
+  return algorithm == "GN_CRS2_LM" || algorithm == "GN_ISRES" || algorithm == "GN_ESCH" ||
+         algorithm == "G_MLSL_LDS";
+}
+
+// The evaluations a search needs to leave its first sample (see plan_chains).
+std::int64_t minimum_evaluations(const std::string& algorithm, std::int64_t p) {
+  if (!is_global_algorithm(algorithm)) return p + 1;
+  return keeps_population(algorithm) ? 20 * (p + 1) : 2 * (2 * p + 1);
+}
+
+}  // namespace
+
+std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOptions& options,
+                                   std::int64_t used) {
+  const auto spe = static_cast<std::int64_t>(objective.simulations_per_evaluation());
+  const auto p = static_cast<std::int64_t>(objective.dimension());
+  const std::int64_t left = std::max<std::int64_t>(options.budget - used, 0);
+  std::vector<std::string> listed;
+  for (const std::string& a : options.global_algorithms)
+    for (int k = 0; k < options.seeds_per_algorithm; ++k) listed.push_back(a);
+  static const char* const stand_ins[] = {"LN_NELDERMEAD"};
+  std::vector<ChainPlan> chains;
+  // dropping a chain gives the others more: plan again until every chain is kept
+  for (std::size_t count = listed.size(); count > 0;) {
+    chains.clear();
+    const std::int64_t per_chain = left / static_cast<std::int64_t>(count);
+    std::size_t stand_in = 0;
+    for (const std::string& algorithm : listed) {
+      if (chains.size() == count) break;
+      const double share =
+          keeps_population(algorithm) ? options.population_share : options.global_share;
+      ChainPlan c{algorithm, per_chain,
+                  static_cast<std::int64_t>(std::floor(share * static_cast<double>(per_chain)))};
+      if (c.search_budget < minimum_evaluations(algorithm, p) * spe) {
+        if (stand_in == std::size(stand_ins)) continue;  // dropped
+        c.algorithm = stand_ins[stand_in++];
+        c.search_budget = per_chain;
+      }
+      c.polishes = options.polish_count > 0 && c.search_budget < per_chain &&
+                   per_chain - c.search_budget >= 2 * (p + 1) * spe;
+      if (!c.polishes) c.search_budget = per_chain;
+      chains.push_back(std::move(c));
+    }
+    if (chains.size() == count || chains.empty()) break;
+    count = chains.size();
+  }
+  if (chains.empty()) chains.push_back({stand_ins[0], left, left, false});
+  return chains;
+}
+
 const SearchOutcome& PolishRun::outcome() const {
   return std::visit([](const auto& r) -> const SearchOutcome& { return r; }, result);
 }
@@ -168,11 +242,18 @@ void PortfolioOptions::validate(const Objective& objective) const {
   if (!known_algorithm(local_algorithm) || is_global_algorithm(local_algorithm))
     throw std::invalid_argument(where + "local_algorithm = \"" + local_algorithm +
                                 "\" is not one of " + join(names, true));
+  if (polish_algorithm != kCeresPolish &&
+      (!known_algorithm(polish_algorithm) || is_global_algorithm(polish_algorithm)))
+    throw std::invalid_argument(where + "polish_algorithm = \"" + polish_algorithm +
+                                "\" is not one of " + join(names, true) + ", " + kCeresPolish);
   if (seeds_per_algorithm < 1)
     throw std::invalid_argument(
         where + "seeds_per_algorithm = " + std::to_string(seeds_per_algorithm) + " must be ≥ 1");
   if (!(global_share > 0.0 && global_share <= 1.0))
     throw std::invalid_argument(where + "global_share = " + std::to_string(global_share) +
+                                " is outside the allowed range (0, 1]");
+  if (!(population_share > 0.0 && population_share <= 1.0))
+    throw std::invalid_argument(where + "population_share = " + std::to_string(population_share) +
                                 " is outside the allowed range (0, 1]");
   if (!(race_share > 0.0 && race_share <= 1.0))
     throw std::invalid_argument(where + "race_share = " + std::to_string(race_share) +
@@ -238,6 +319,7 @@ std::int64_t run_global_stage(const Objective& objective, EvaluationBackend& bac
     };
     result.global[i] = run_nlopt_search(target, backend, search);
   };
+  const StageClock race_clock;
   {
     tbb::task_group group;
     for (std::size_t i = 0; i < racers; ++i) {
@@ -253,7 +335,9 @@ std::int64_t run_global_stage(const Objective& objective, EvaluationBackend& bac
     result.evaluations += result.global[i].evaluations;
     result.interrupted = result.interrupted || stopped_early(result.global[i]);
   }
+  result.timings.push_back(race_clock.stop(plan.continues ? "race" : "global"));
   if (!plan.continues) return used;
+  const StageClock continuation_clock;
   // the winner: lowest best cost, ties to the lowest index (decided after the race)
   std::size_t winner = 0;
   for (std::size_t i = 1; i < racers; ++i)
@@ -272,6 +356,7 @@ std::int64_t run_global_stage(const Objective& objective, EvaluationBackend& bac
     result.global[racers].stop_reason =
         StopReason::of(StopReason::Kind::skipped, "nothing left to continue with");
   }
+  result.timings.push_back(continuation_clock.stop("continuation"));
   result.global[racers].algorithm += " (continued)";
   used += result.global[racers].simulations;
   result.evaluations += result.global[racers].evaluations;
@@ -312,47 +397,105 @@ std::vector<Candidate> select_candidates(const Box& box, const PortfolioOptions&
   return candidates;
 }
 
+// One polish run from `candidate` with `budget` (Ceres on the residuals, or NLopt).
+void polish_from(const Objective& objective, EvaluationBackend& backend,
+                 const PortfolioOptions& options, const Candidate& candidate, std::size_t index,
+                 std::int64_t budget, PolishRun& run) {
+  run.candidate = candidate;
+  const bool ceres = options.polish_algorithm == kCeresPolish;
+  if (ceres && objective.residual_count() > 0) {
+    LeastSquaresPolishOptions polish;
+    polish.start = candidate.z;
+    polish.start_cost = candidate.cost;
+    polish.budget = budget;
+    polish.deadline = options.deadline;
+    polish.stop = options.stop;
+    polish.rel_step = options.rel_step;
+    polish.search_index = index;
+    polish.observer = options.observer;
+    run.result = run_least_squares_polish(objective, backend, polish);
+    return;
+  }
+  NloptSearchOptions search = search_options(
+      options, ceres ? options.local_algorithm : options.polish_algorithm, index, budget);
+  search.start = candidate.z;
+  search.initial_step_jitter = options.polish_step_jitter;
+  run.result = run_nlopt_search(objective, backend, search);
+}
+
 // Stage 2: polish the candidates concurrently, the rest of the budget split evenly.
 // Returns the simulations spent.
 std::int64_t run_polish_stage(const Objective& objective, EvaluationBackend& backend,
                               const PortfolioOptions& options, std::size_t searches,
                               std::int64_t left, PortfolioResult& result) {
   if (result.candidates.empty() || fired(options)) return 0;
+  const StageClock clock;
   const std::int64_t per_polish = left / static_cast<std::int64_t>(result.candidates.size());
-  const bool least_squares = objective.residual_count() > 0;
   result.polish.resize(result.candidates.size());
   tbb::task_group group;
   for (std::size_t j = 0; j < result.candidates.size(); ++j) {
     group.run([&, j] {
-      const Candidate& candidate = result.candidates[j];
-      PolishRun& run = result.polish[j];
-      run.candidate = candidate;
-      const std::size_t index = searches + j;
-      if (least_squares) {
-        LeastSquaresPolishOptions polish;
-        polish.start = candidate.z;
-        polish.start_cost = candidate.cost;
-        polish.budget = per_polish;
-        polish.deadline = options.deadline;
-        polish.stop = options.stop;
-        polish.rel_step = options.rel_step;
-        polish.search_index = index;
-        polish.observer = options.observer;
-        run.result = run_least_squares_polish(objective, backend, polish);
-      } else {
-        NloptSearchOptions local =
-            search_options(options, options.local_algorithm, index, per_polish);
-        local.start = candidate.z;
-        run.result = run_nlopt_search(objective, backend, local);
-      }
+      polish_from(objective, backend, options, result.candidates[j], searches + j, per_polish,
+                  result.polish[j]);
     });
   }
   group.wait();
+  result.timings.push_back(clock.stop("polish"));
   std::int64_t used = 0;
   for (const auto& run : result.polish) {
     used += run.outcome().simulations;
     result.evaluations += run.outcome().evaluations;
     result.interrupted = result.interrupted || stopped_early(run.outcome());
+  }
+  return used;
+}
+
+// Chain mode: every chain runs concurrently, its search and then its polish from the
+// search's best exactly evaluated point (or the warm start, when lower). Returns the
+// simulations spent.
+std::int64_t run_chains(const Objective& objective, EvaluationBackend& backend,
+                        const PortfolioOptions& options, const std::vector<ChainPlan>& chains,
+                        const std::optional<Candidate>& warm, PortfolioResult& result) {
+  const std::size_t n = chains.size();
+  result.global.resize(n);
+  std::vector<std::optional<PolishRun>> polishes(n);
+  std::vector<std::optional<Candidate>> starts(n);
+  const StageClock clock;
+  tbb::task_group group;
+  for (std::size_t i = 0; i < n; ++i) {
+    group.run([&, i] {
+      const ChainPlan& chain = chains[i];
+      NloptSearchOptions search = search_options(options, chain.algorithm, i, chain.search_budget);
+      std::optional<Candidate> best = warm;  // the lowest exact point: the polish's start
+      search.observer = [&best, &options, i](const EvaluationRecord& record) {
+        if (exact(record.evaluation) && (!best || record.evaluation.cost < best->cost))
+          best = Candidate{std::vector<double>(record.z.begin(), record.z.end()),
+                           record.evaluation.cost, i, record.sequence};
+        if (options.observer) options.observer(record);
+      };
+      tbb::this_task_arena::isolate(
+          [&] { result.global[i] = run_nlopt_search(objective, backend, search); });
+      const std::int64_t rest = chain.budget - result.global[i].simulations;
+      if (!chain.polishes || !best || fired(options) || rest <= 0) return;
+      starts[i] = best;
+      polishes[i].emplace();
+      tbb::this_task_arena::isolate(
+          [&] { polish_from(objective, backend, options, *best, n + i, rest, *polishes[i]); });
+    });
+  }
+  group.wait();
+  result.timings.push_back(clock.stop("chains"));
+  std::int64_t used = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    used += result.global[i].simulations;
+    result.evaluations += result.global[i].evaluations;
+    result.interrupted = result.interrupted || stopped_early(result.global[i]);
+    if (!polishes[i]) continue;
+    result.candidates.push_back(*starts[i]);
+    used += polishes[i]->outcome().simulations;
+    result.evaluations += polishes[i]->outcome().evaluations;
+    result.interrupted = result.interrupted || stopped_early(polishes[i]->outcome());
+    result.polish.push_back(std::move(*polishes[i]));
   }
   return used;
 }
@@ -389,7 +532,17 @@ PortfolioResult run_portfolio(const Objective& objective, EvaluationBackend& bac
   options.validate(objective);
   PortfolioResult result;
   std::optional<Candidate> warm;
+  const StageClock warm_clock;
   std::int64_t used = run_warm_start(objective, backend, options, result, warm);
+  if (result.warm_start) result.timings.push_back(warm_clock.stop("warm start"));
+  if (options.race_share >= 1.0) {  // chain mode
+    used += run_chains(objective, backend, options, plan_chains(objective, options, used), warm,
+                       result);
+    result.simulations = used;
+    result.interrupted = result.interrupted || fired(options);
+    choose_best(objective.box(), options, result);
+    return result;
+  }
   const PortfolioPlan plan = plan_portfolio(objective, options, used);
   std::vector<std::vector<PoolEntry>> pools;
   used += run_global_stage(objective, backend, options, plan, result, pools);

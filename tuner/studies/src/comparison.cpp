@@ -67,6 +67,9 @@ json pipeline_of(const OptimiserSpec& o) {
           {"global", o.portfolio.global_algorithms},
           {"seeds_per_algorithm", o.portfolio.seeds_per_algorithm},
           {"global_share", o.portfolio.global_share},
+          {"population_share", o.portfolio.population_share},
+          {"race_share", o.portfolio.race_share},
+          {"polish", o.portfolio.polish_algorithm},
           {"polish_candidates", o.portfolio.polish_count},
           {"pruning", o.portfolio.pruning}};
 }

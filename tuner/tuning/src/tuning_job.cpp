@@ -85,6 +85,8 @@ json tuning_job_identity(const TuningSpec& spec) {
           {"global", po.global_algorithms},
           {"seeds", po.seeds_per_algorithm},
           {"share", po.global_share},
+          {"population_share", po.population_share},
+          {"polish_algorithm", po.polish_algorithm},
           {"race", po.race_share},
           {"polish", po.polish_count},
           {"pruning", po.pruning}};
@@ -187,6 +189,7 @@ struct SearchStages {
   double best_cost = INFINITY;
   bool interrupted = false;
   std::vector<std::string> algorithm_of;  // per global search index
+  std::vector<StageTiming> timings;
 };
 
 SearchStages run_searches(const TuningSpec& spec, const Objective& objective,
@@ -196,8 +199,12 @@ SearchStages run_searches(const TuningSpec& spec, const Objective& objective,
   out.algorithm_of.resize(global_count);
   try {
     if (spec.optimiser.pipeline == "single") {
+      const auto wall = Clock::now();
+      const double cpu = process_cpu_seconds();
       const NloptSearchResult r =
           run_single_algorithm(objective, backend, spec.optimiser.algorithm, po);
+      out.timings.push_back(
+          {"single", Seconds(Clock::now() - wall).count(), process_cpu_seconds() - cpu});
       out.stages.push_back(stage_summary(r, "single"));
       out.best_z = r.best_z;
       out.best_cost = r.best_cost;
@@ -220,6 +227,7 @@ SearchStages run_searches(const TuningSpec& spec, const Objective& objective,
     out.best_z = r.best_z;
     out.best_cost = r.best_cost;
     out.interrupted = r.interrupted;
+    out.timings = r.timings;
   } catch (const std::invalid_argument& e) {
     throw InputError(Location(spec.source, "optimiser"), e.what());
   }
@@ -450,6 +458,8 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   // search indices below global_count are the global stage (racers and continuation)
   const std::size_t global_count = [&] {
     if (opt.pipeline == "single") return std::size_t{1};
+    const std::int64_t warm = po.start ? objective.simulations_per_evaluation() : 0;
+    if (po.race_share >= 1.0) return plan_chains(objective, po, warm).size();
     const PortfolioPlan plan =
         plan_portfolio(objective, po, po.start ? objective.simulations_per_evaluation() : 0);
     return plan.racers + (plan.continues ? 1 : 0);
@@ -470,6 +480,7 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   summary.budget = static_cast<long>(opt.portfolio.budget);
   summary.threads = threads;
   summary.stages = searches.stages;
+  summary.timings = searches.timings;
   summary.cost.search_best = searches.best_cost;
   summary.search_seconds = Seconds(Clock::now() - t0).count();
   summary.simulations = recorder.simulations();

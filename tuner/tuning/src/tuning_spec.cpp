@@ -140,9 +140,12 @@ OptimiserSpec load_optimiser(JsonObject o) {
       static_cast<int>(o.integer("seeds_per_algorithm", po.seeds_per_algorithm, 1, 64));
   po.global_share = o.number("global_share", po.global_share);
   require_in(po.global_share, Range{0.0, 1.0, true, false}, o.where(), "global_share");
+  po.population_share = o.number("population_share", po.population_share);
+  require_in(po.population_share, Range{0.0, 1.0, true, false}, o.where(), "population_share");
   po.race_share = o.number("race_share", po.race_share);
   require_in(po.race_share, Range{0.0, 1.0, true, false}, o.where(), "race_share");
   po.polish_count = static_cast<int>(o.integer("polish_candidates", po.polish_count, 0, 64));
+  po.polish_algorithm = o.string("polish", po.polish_algorithm);
   po.budget = o.integer("budget", static_cast<long>(po.budget), 1, 100000000);
   s.time_limit = o.number("time_limit", 0.0);
   require_in(s.time_limit, Range::closed(0.0, 1e7), o.where(), "time_limit");
@@ -160,6 +163,16 @@ OptimiserSpec load_optimiser(JsonObject o) {
                      InputError::Form::equals);
   };
   check(s.algorithm, "algorithm");
+  if (po.polish_algorithm != kCeresPolish &&
+      (!std::count(names.begin(), names.end(), po.polish_algorithm) ||
+       is_global_algorithm(po.polish_algorithm))) {
+    std::string list;
+    for (const std::string& n : names)
+      if (!is_global_algorithm(n)) list += n + ", ";
+    throw InputError(o.where("polish"),
+                     "'" + excerpt(po.polish_algorithm) + "' is not one of " + list + kCeresPolish,
+                     InputError::Form::equals);
+  }
   if (o.has("global"))
     for (const std::string& g : po.global_algorithms) check(g, "global");
   return s;

@@ -151,6 +151,14 @@ std::string TuningSummary::brief_report() const {
       << " simulations/s); pruned " << pruned << ", diverged " << diverged << ", failed " << failed;
   if (replayed_from_checkpoint > 0)
     rep << "; " << replayed_from_checkpoint << " from the checkpoint";
+  if (!timings.empty()) {
+    rep << "\nworkers busy (CPU time / wall time x " << threads << " threads):";
+    for (std::size_t i = 0; i < timings.size(); ++i) {
+      rep << (i ? "," : "") << " " << timings[i].stage << " "
+          << static_cast<int>(std::lround(100.0 * timings[i].utilisation(threads))) << " % of "
+          << short_number(timings[i].wall_seconds) << " s";
+    }
+  }
   rep << (outcome == TuningOutcome::interrupted  ? "; INTERRUPTED: best so far"
           : outcome == TuningOutcome::time_limit ? "; TIME LIMIT reached: best so far"
                                                  : "")
@@ -229,6 +237,17 @@ json costs_json(const TuningCosts& cost) {
           {"search_best", finite_or_null(cost.search_best)}};
 }
 
+json timings_json(const TuningSummary& s) {
+  json out = json::array();
+  for (const optimisers::StageTiming& t : s.timings) {
+    out.push_back({{"stage", t.stage},
+                   {"wall_seconds", t.wall_seconds},
+                   {"cpu_seconds", t.cpu_seconds},
+                   {"utilisation", t.utilisation(s.threads)}});
+  }
+  return out;
+}
+
 json summary_json(const TuningSummary& s, const json& nominal) {
   json scenarios = scenario_runs_json(s.training_runs, "training");
   for (const json& h : scenario_runs_json(s.holdout_runs, "holdout")) scenarios.push_back(h);
@@ -251,6 +270,7 @@ json summary_json(const TuningSummary& s, const json& nominal) {
           {"replayed_from_checkpoint", s.replayed_from_checkpoint},
           {"threads", s.threads},
           {"search_seconds", s.search_seconds},
+          {"stage_timings", timings_json(s)},
           {"seconds", s.seconds},
           {"simulations_per_second",
            static_cast<double>(s.simulations) / std::max(s.search_seconds, 1e-9)},

@@ -160,6 +160,11 @@ struct NloptSearchOptions {
   /// maxeval each local search may use (at least 2p + 3 evaluations), in (0, 1].
   std::string local_algorithm = "LN_BOBYQA";
   double local_budget_fraction = 0.1;
+  /// Local algorithms: 0 keeps NLopt's initial step (the first simplex, trust region);
+  /// j > 0 scales each coordinate's default step by 2^u, u uniform in [−j, j] drawn from
+  /// the search's seed, so a local search explores differently per seed (and the same
+  /// for a given one). ≥ 0.
+  double initial_step_jitter = 0.0;
   /// Population of CRS2, ISRES, ESCH and samples per MLSL iteration; 0: NLopt's default.
   int population = 0;
   std::uint64_t job_seed = 0;

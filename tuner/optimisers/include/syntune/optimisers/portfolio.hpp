@@ -1,7 +1,25 @@
 #pragma once
-// Portfolio: the default tuning pipeline, global searches then local polishing.
+// Portfolio: the default tuning pipeline, global searches then local polishing, in one of
+// two modes.
 //
-//  Stage 0  (warm start only) the given start is evaluated once and becomes a candidate.
+// Chain mode (race_share = 1, the default): one CHAIN per core's worth of work.
+//  Stage 0  (a start given) the start is evaluated once; it is the searches' start.
+//  Chains   every algorithm × seeds_per_algorithm is a chain, and the chains run
+//           CONCURRENTLY on TBB, each with an equal share of the budget left (plan_chains).
+//           A chain runs its search (seeded with search_seed(seed, i)) with
+//           global_share of the chain (DIRECT, a local one) or population_share (CRS2,
+//           ISRES, ESCH, MLSL), then polishes its own best exactly evaluated point (or
+//           the start, when lower) with the rest: polish_algorithm on the true cost
+//           (LN_NELDERMEAD, its first simplex drawn from its seed, polish_step_jitter),
+//           or ceres_lm. A chain is a pure function of its plan and seed, so the chains
+//           need no synchronisation and keep both cores busy to the end; a search its
+//           share cannot pay for is replaced by a local search from the start.
+//           Why (experiments/bench, syntune_compare_optimisers on tune_fintsc.json):
+//           DIRECT-L finds the right basin early and then stalls, Nelder–Mead from a
+//           good point descends fast, CRS2 needs its budget but reaches the lowest
+//           basins, and its seed makes the chains explore differently per seed.
+//
+// Race mode (race_share < 1):
 //  Stage 1  a race, then a continuation. Every search (each algorithm ×
 //           seeds_per_algorithm) runs CONCURRENTLY on TBB with a FIXED, equal share of
 //           race_share × global_share × budget decided in advance. Searches share
@@ -10,8 +28,7 @@
 //           race's winner (lowest best cost, ties to the lowest index) is run again with
 //           its seed and the rest of the stage's budget: it replays its race from its
 //           own memory at no simulation (the objective is a pure function), then goes
-//           on. So small budgets are not split thin among searches that lose; with
-//           race_share = 1 there is no continuation.
+//           on.
 //  Stage 2  the polish_count best DISTINCT candidates are polished concurrently with
 //           the rest of the budget (what stage 0 and 1 did not use), split evenly.
 //           Candidates are all exactly evaluated points of stage 1 (status ok or
@@ -19,20 +36,12 @@
 //           warm start, sorted by (cost, search index, sequence), the warm start first on
 //           ties; a candidate is taken if its Euclidean distance in the box scaled to
 //           [0, 1]^p from every candidate already taken exceeds distinct_distance.
-//           Polish: Ceres Levenberg–Marquardt on the residuals (least_squares_polish.hpp)
-//           when the objective has a residual form, else local_algorithm (LN_BOBYQA) by
-//           NLopt from the candidate.
-//  Best     the lowest cost over the warm start, every search's best and every polish's
-//           best; ties go to the lowest (stage, search index).
+//           Polish: polish_algorithm as above (ceres_lm: Levenberg–Marquardt on the
+//           residuals, least_squares_polish.hpp, when the objective has a residual form,
+//           else local_algorithm).
 //
-// The default searches, and why (experiments/bench/results: the comparison at equal
-// budgets on the arm's tuning files):
-//   GN_DIRECT_L    deterministic space-covering; the best alone at small budgets in 5-D;
-//   GN_CRS2_LM     population search; the best alone at large budgets in 5-D;
-//   G_MLSL_LDS     Sobol multistart with BOBYQA local searches: exploits smoothness;
-//   LN_NELDERMEAD  a local search from the start: the best alone in 13-D, where the
-//                  global searches are still sampling at these budgets.
-// GN_ISRES and GN_ESCH are accepted but not defaults: never the best in the comparison.
+//  Best     the lowest cost over the start, every search's best and every polish's
+//           best; ties go to the lowest (stage, search index).
 //
 // Determinism: the result is BIT-IDENTICAL whatever the number of TBB threads (set by
 // the caller with tbb::global_control), given no deadline or stop fires: every search is
@@ -54,17 +63,24 @@
 
 namespace syntune::optimisers {
 
+/// PortfolioOptions::polish_algorithm's name of the Ceres polish.
+inline constexpr const char* kCeresPolish = "ceres_lm";
+
 struct PortfolioOptions {
   /// Stage 1 searches, NLopt names (global ones; a local name runs from the start point).
-  std::vector<std::string> global_algorithms = {"LN_NELDERMEAD", "GN_DIRECT_L", "GN_CRS2_LM",
-                                                "G_MLSL_LDS"};
+  std::vector<std::string> global_algorithms = {"GN_DIRECT_L", "GN_CRS2_LM"};
   /// Independent runs of each algorithm (different seeds), ≥ 1.
   int seeds_per_algorithm = 1;
-  /// Share of the budget for stage 1, in (0, 1].
-  double global_share = 0.7;
-  /// Share of stage 1 for the race, in (0, 1]; the rest continues the race's winner
-  /// (1: no continuation, every search gets an equal share of the whole stage).
-  double race_share = 0.5;
+  /// Race mode: the share of the budget for stage 1. Chain mode: the share of a chain's
+  /// budget for its search when that search is DIRECT or a local one. In (0, 1].
+  double global_share = 0.5;
+  /// Chain mode: the share of a chain's budget for its search when that search keeps a
+  /// population (GN_CRS2_LM, GN_ISRES, GN_ESCH, G_MLSL_LDS), which needs its budget to
+  /// leave its first random sample. In (0, 1].
+  double population_share = 0.75;
+  /// 1 (the default): chain mode. Below 1: race mode, with this share of stage 1 for the
+  /// race and the rest for the race's winner. In (0, 1].
+  double race_share = 1.0;
   /// Distinct candidates to polish, ≥ 0.
   int polish_count = 2;
   /// Minimal distance between polished candidates in the box scaled to [0, 1]^p, ≥ 0.
@@ -83,7 +99,16 @@ struct PortfolioOptions {
   bool pruning = false;
   /// Warm start: evaluated first, a candidate, and the start of the searches.
   std::optional<std::vector<double>> start;
-  /// The polish when the objective has no residual form (an LN_ name).
+  /// Stage 2's method: an LN_ name (NLopt on the true cost, the default), or
+  /// "ceres_lm" (Levenberg–Marquardt on the residuals, least_squares_polish.hpp; an
+  /// objective without a residual form is polished with local_algorithm instead).
+  std::string polish_algorithm = "LN_NELDERMEAD";
+  /// The NLopt polish's initial_step_jitter (nlopt_search.hpp): its first simplex or trust
+  /// region is drawn from its seed, so that seeds explore differently where the chains'
+  /// searches are deterministic (DIRECT). ≥ 0.
+  double polish_step_jitter = 1.0;
+  /// G_MLSL_LDS's local searches, and the ceres_lm polish of an objective that has no
+  /// residual form (an LN_ name).
   std::string local_algorithm = "LN_BOBYQA";
   /// Finite-difference step of the least-squares polish (see least_squares_polish.hpp).
   double rel_step = 1e-3;
@@ -114,6 +139,21 @@ struct PolishRun {
   const SearchOutcome& outcome() const;
 };
 
+/// How busy one stage kept the machine: its wall time and the CPU time the process spent
+/// meanwhile (every thread's: the searches, the objective's own parallel work, and TBB's
+/// short spin-waits, which make it an upper bound). utilisation = cpu / (wall × threads).
+/// The CPU time this process has spent so far, every thread's (CLOCK_PROCESS_CPUTIME_ID), s.
+double process_cpu_seconds();
+
+struct StageTiming {
+  std::string stage;  ///< "warm start", "global" (or "race" and "continuation"), "polish"
+  double wall_seconds = 0.0;
+  double cpu_seconds = 0.0;
+  double utilisation(int threads) const {
+    return wall_seconds > 0 && threads > 0 ? cpu_seconds / (wall_seconds * threads) : 0.0;
+  }
+};
+
 struct PortfolioResult {
   std::optional<Evaluation> warm_start;   ///< stage 0
   std::vector<NloptSearchResult> global;  ///< stage 1, by search index
@@ -126,7 +166,8 @@ struct PortfolioResult {
   std::size_t best_search = Candidate::warm_start;
   std::int64_t evaluations = 0;
   std::int64_t simulations = 0;
-  bool interrupted = false;  ///< a stop flag or deadline ended a search
+  bool interrupted = false;          ///< a stop flag or deadline ended a search
+  std::vector<StageTiming> timings;  ///< the stages that ran, in order
 
   /// One line per search and the overall best.
   std::string brief_report() const;
@@ -150,6 +191,25 @@ struct PortfolioPlan {
 };
 PortfolioPlan plan_portfolio(const Objective& objective, const PortfolioOptions& options,
                              std::int64_t used);
+
+/// Chain mode's plan for one chain (search index i; its polish has index chains + i).
+struct ChainPlan {
+  std::string algorithm;           ///< its search: a global_algorithms entry, or its stand-in
+  std::int64_t budget = 0;         ///< the chain's, simulations
+  std::int64_t search_budget = 0;  ///< of which its search's; the polish gets what it leaves
+  bool polishes = false;
+};
+/// Chain mode: every chain's plan (decided before any search runs). The budget left after
+/// the warm start is split evenly among algorithms × seeds chains. A chain's search gets
+/// population_share or global_share of it; the polish the rest, if it affords 2(p + 1)
+/// evaluations (else the search gets it all). A search whose share cannot afford its
+/// minimum (DIRECT: 2(2p + 1) evaluations, a population: 20(p + 1)) cannot leave its first
+/// sample: the first such chain runs LN_NELDERMEAD from the start with its whole budget
+/// instead; further ones are dropped and their budget shared (a local search from the
+/// start is sequential, and two of them at half the depth each do worse than one: in
+/// 13-D at 25 evaluations, 0.119 against 0.0643 on tune_afintsc.json).
+std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOptions& options,
+                                   std::int64_t used);
 
 /// Runs the pipeline; searches and polishes run on the calling thread's task arena.
 /// @throws std::invalid_argument from options.validate().

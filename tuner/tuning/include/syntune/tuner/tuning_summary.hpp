@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "syntune/optimisers/nlopt_search.hpp"
+#include "syntune/optimisers/portfolio.hpp"
 #include "syntune/tuner/experiment_objective.hpp"
 #include "syntune/tuner/parameter_space.hpp"
 
@@ -84,6 +85,8 @@ struct TuningSummary {
   std::int64_t pruned = 0, diverged = 0, failed = 0;
   long replayed_from_checkpoint = 0;
   double search_seconds = 0.0, seconds = 0.0;  ///< wall time of the searches, of the job
+  /// Per stage of the searches, its wall and CPU time (utilisation over `threads`).
+  std::vector<optimisers::StageTiming> timings;
 
   std::vector<ConvergencePoint> convergence;  ///< in the order of convergence.csv
   /// (search index, simulations it spent), in the order of the index; the start's
@@ -120,6 +123,10 @@ nlohmann::json scenario_runs_json(const std::vector<ScenarioRun>& runs, const st
 
 /// The "stages" entries of summary.json and gains.json.
 nlohmann::json stages_json(const std::vector<StageSummary>& stages);
+
+/// The "stage_timings" entries of summary.json: stage, wall_seconds, cpu_seconds and
+/// utilisation (CPU time over wall time × threads).
+nlohmann::json timings_json(const TuningSummary& summary);
 
 /// The "parameters" entries: path, value (tuned), start, min, max, scale.
 nlohmann::json parameters_json(const std::vector<TunedValue>& parameters);
