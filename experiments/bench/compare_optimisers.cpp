@@ -1,11 +1,13 @@
 // The default pipeline (run_portfolio, options built as tuning_job.cpp builds them) against
 // each NLopt algorithm alone (run_single_algorithm, same options), at several budgets and
-// seeds, on one tuning file.
+// seeds, on tuning files.
 //
-//   syntune_compare_optimisers FILE [--budgets 100,400,1600] [--seeds 5] [--jobs 2]
+//   syntune_compare_optimisers FILE... [--budgets 100,400,1600] [--seeds 5] [--jobs 2]
 //                              [--methods portfolio,GN_DIRECT_L,...] [-o DIR]
 //
-// Writes DIR/compare.csv (file, method, budget, seed, best_cost, simulations, seconds),
+// Several FILEs are compared one after another, each into DIR/<file's stem>/.
+// Writes DIR/compare.csv (file, method, budget, seed, best_cost, simulations, seconds,
+// best_stage: where the portfolio's best came from, 2 a polish),
 // DIR/compare_medians.csv and DIR/compare.png (median best cost against budget, log-log,
 // one line per method), and prints the table of medians. Runs go concurrently on --jobs
 // threads; each run is confined to a TBB arena of ONE thread, so every result is a pure
@@ -61,6 +63,8 @@ struct Run {
   long simulations = 0;
   double seconds = 0.0;
   std::string error;
+  /// The portfolio: where its best came from (0 the start, 1 a search, 2 a polish).
+  int best_stage = -1;
 };
 
 std::vector<long> parse_budgets(const std::string& s) {
@@ -115,13 +119,14 @@ std::string number(double x) {
 }
 
 int usage() {
-  std::cerr << "usage: syntune_compare_optimisers FILE [--budgets 100,400,1600] [--seeds 5] "
+  std::cerr << "usage: syntune_compare_optimisers FILE... [--budgets 100,400,1600] [--seeds 5] "
                "[--jobs 2] [--methods portfolio,GN_DIRECT_L,...] [-o DIR]\n";
   return 2;
 }
 
 struct Arguments {
-  std::string file;
+  std::string file;                ///< the one compared now
+  std::vector<std::string> files;  ///< every FILE given
   std::vector<long> budgets = {100, 400, 1600};
   int seeds = 5, jobs = 2;
   fs::path out = "compare_out";
@@ -148,14 +153,14 @@ std::optional<Arguments> parse_arguments(int argc, char** argv) {
       args.out = value();
     } else if (a == "-h" || a == "--help") {
       return std::nullopt;
-    } else if (args.file.empty() && !a.starts_with("-")) {
-      args.file = a;
+    } else if (!a.starts_with("-")) {
+      args.files.push_back(a);
     } else {
       std::cerr << "unknown argument: " << a << "\n";
       return std::nullopt;
     }
   }
-  if (args.file.empty() || args.seeds < 1 || args.jobs < 1) return std::nullopt;
+  if (args.files.empty() || args.seeds < 1 || args.jobs < 1) return std::nullopt;
   return args;
 }
 
@@ -183,6 +188,7 @@ void execute(Run& r, const TuningSpec& spec, const ExperimentObjective& objectiv
     arena.execute([&] {
       if (kMethods[r.method] == "portfolio") {
         const PortfolioResult res = run_portfolio(objective, backend, po);
+        r.best_stage = res.best_stage;
         r.best_cost = res.best_cost;
         r.simulations = static_cast<long>(res.simulations);
       } else if (const auto plus = kMethods[r.method].find('+'); plus != std::string::npos) {
@@ -244,10 +250,11 @@ double execute_all(std::vector<Run>& runs, const TuningSpec& spec, int jobs) {
 
 void write_runs_csv(const Arguments& args, const std::vector<Run>& runs) {
   std::ofstream csv(args.out / "compare.csv");
-  csv << "file,method,budget,seed,best_cost,simulations,seconds\n";
+  csv << "file,method,budget,seed,best_cost,simulations,seconds,best_stage\n";
   for (const Run& r : runs) {
     csv << csv_text(args.file) << "," << kMethods[r.method] << "," << r.budget << "," << r.seed
-        << "," << number(r.best_cost) << "," << r.simulations << "," << number(r.seconds) << "\n";
+        << "," << number(r.best_cost) << "," << r.simulations << "," << number(r.seconds) << ","
+        << (r.best_stage < 0 ? std::string() : std::to_string(r.best_stage)) << "\n";
     if (!r.error.empty())
       std::cerr << kMethods[r.method] << " budget " << r.budget << " seed " << r.seed << ": "
                 << r.error << "\n";
@@ -257,6 +264,8 @@ void write_runs_csv(const Arguments& args, const std::vector<Run>& runs) {
 /// Per (method, budget), the runs' figures.
 struct Medians {
   std::map<std::pair<std::size_t, long>, std::vector<double>> costs, secs, sims;
+  /// The portfolio's runs whose best came from a polish, and its runs.
+  std::map<long, std::pair<int, int>> polished;
   double cost(std::size_t m, long b) const { return median(costs.at({m, b})); }
   double seconds(std::size_t m, long b) const { return median(secs.at({m, b})); }
   double simulations(std::size_t m, long b) const { return median(sims.at({m, b})); }
@@ -268,6 +277,10 @@ Medians medians_of(const std::vector<Run>& runs) {
     m.costs[{r.method, r.budget}].push_back(r.best_cost);
     m.secs[{r.method, r.budget}].push_back(r.seconds);
     m.sims[{r.method, r.budget}].push_back(static_cast<double>(r.simulations));
+    if (r.best_stage >= 0) {
+      m.polished[r.budget].first += r.best_stage == 2;
+      ++m.polished[r.budget].second;
+    }
   }
   return m;
 }
@@ -299,6 +312,9 @@ void report_medians(const Arguments& args, const Medians& med) {
     }
     std::cout << "\n";
   }
+  for (const auto& [budget, count] : med.polished)
+    std::cout << "portfolio, budget " << budget << ": the polish improved on the searches in "
+              << count.first << " of " << count.second << " runs\n";
 }
 
 /// compare.png: fixed file names, one inline data block per method, titles via gnuplot_string.
@@ -341,28 +357,39 @@ void plot_medians(const Arguments& args, const TuningSpec& spec, const Medians& 
   }
 }
 
+/// One file's comparison into args.out.
+void compare_file(const Arguments& args) {
+  const TuningSpec spec = load_tuning_file(args.file);
+  fs::create_directories(args.out);
+
+  std::vector<Run> runs = plan_runs(args);
+  const double wall = execute_all(runs, spec, args.jobs);
+  write_runs_csv(args, runs);
+
+  std::cout << spec.name << " (" << args.file << "): " << spec.space.size() << " parameters, "
+            << spec.scenarios.size() << " training scenario(s); " << args.seeds << " seeds; "
+            << runs.size() << " runs in " << std::fixed << std::setprecision(1) << wall << " s on "
+            << args.jobs << " threads\n"
+            << std::defaultfloat;
+  const Medians med = medians_of(runs);
+  report_medians(args, med);
+  plot_medians(args, spec, med);
+  std::cout << "csv: " << (args.out / "compare.csv").string() << ", "
+            << (args.out / "compare_medians.csv").string() << "\n";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) try {
   const std::optional<Arguments> args = parse_arguments(argc, argv);
   if (!args) return usage();
-  const TuningSpec spec = load_tuning_file(args->file);
-  fs::create_directories(args->out);
-
-  std::vector<Run> runs = plan_runs(*args);
-  const double wall = execute_all(runs, spec, args->jobs);
-  write_runs_csv(*args, runs);
-
-  std::cout << spec.name << " (" << args->file << "): " << spec.space.size() << " parameters, "
-            << spec.scenarios.size() << " training scenario(s); " << args->seeds << " seeds; "
-            << runs.size() << " runs in " << std::fixed << std::setprecision(1) << wall << " s on "
-            << args->jobs << " threads\n"
-            << std::defaultfloat;
-  const Medians med = medians_of(runs);
-  report_medians(*args, med);
-  plot_medians(*args, spec, med);
-  std::cout << "csv: " << (args->out / "compare.csv").string() << ", "
-            << (args->out / "compare_medians.csv").string() << "\n";
+  // several files: each into its own subfolder, named after the file
+  for (const std::string& file : args->files) {
+    Arguments one = *args;
+    one.file = file;
+    if (args->files.size() > 1) one.out = args->out / fs::path(file).stem();
+    compare_file(one);
+  }
   return 0;
 } catch (const std::exception& e) {
   std::cerr << "syntune_compare_optimisers: " << e.what() << "\n";
