@@ -561,11 +561,12 @@ TEST(TuningJob, ACheckpointThatLiesIsRefused) {
   fs::remove_all(dir);
 }
 
-// The ranges of code, docs and schema agree: cvar_alpha, global_share and race_share are in
-// (0, 1] (cvar at 1 is the mean), and the command line's overrides are refused beyond the
-// file's own ranges instead of being clamped or taken for "no limit".
+// The ranges of code, docs and schema agree: cvar_alpha, global_share, race_share and
+// population_share are in (0, 1] (cvar at 1 is the mean), the polish is a local algorithm
+// or ceres_lm, and the command line's overrides are refused beyond the file's own ranges
+// instead of being clamped or taken for "no limit".
 TEST(TuningFiles, RangesAreTheSchemasAndTheCommandLineKeepsThem) {
-  for (const char* key : {"cvar_alpha", "global_share", "race_share"}) {
+  for (const char* key : {"cvar_alpha", "global_share", "race_share", "population_share"}) {
     SCOPED_TRACE(key);
     json doc = short_job(20);
     json& section = std::string(key) == "cvar_alpha" ? doc["cost"] : doc["optimiser"];
@@ -574,6 +575,23 @@ TEST(TuningFiles, RangesAreTheSchemasAndTheCommandLineKeepsThem) {
     EXPECT_THROW((void)spec_of(doc), InputError);
     section[key] = 1.0;
     EXPECT_NO_THROW((void)spec_of(doc));
+  }
+  // the polish is a local NLopt algorithm or ceres_lm: anything else is named at its key
+  for (const char* polish : {"GN_DIRECT_L", "LN_NOPE", "ceres"}) {
+    json bad = short_job(20);
+    bad["optimiser"]["polish"] = polish;
+    try {
+      (void)spec_of(bad);
+      ADD_FAILURE() << polish << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("optimiser.polish"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("ceres_lm"), std::string::npos) << e.what();
+    }
+  }
+  for (const char* polish : {"LN_SBPLX", "ceres_lm"}) {
+    json good = short_job(20);
+    good["optimiser"]["polish"] = polish;
+    EXPECT_EQ(spec_of(good).optimiser.portfolio.polish_algorithm, polish);
   }
   json doc = short_job(20);
   doc["cost"] = {{"aggregate", "cvar"}, {"cvar_alpha", 1.0}};
