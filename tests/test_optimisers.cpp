@@ -822,6 +822,12 @@ TEST(PortfolioChains, ASearchTheBudgetCannotPayForIsALocalSearchFromTheStart) {
   EXPECT_EQ(plan[1].algorithm, "LN_NELDERMEAD");  // the stand-in, with the whole chain
   EXPECT_EQ(plan[1].search_budget, 40);
   EXPECT_FALSE(plan[1].polishes);
+  // the list's order does not decide who runs: the searches that can pay come first
+  options.global_algorithms = {"GN_CRS2_LM", "GN_DIRECT_L"};
+  plan = plan_chains(f, options, 0);
+  ASSERT_EQ(plan.size(), 2u);
+  EXPECT_EQ(plan[0].algorithm, "GN_DIRECT_L");
+  EXPECT_EQ(plan[1].algorithm, "LN_NELDERMEAD");
   // three population chains that cannot pay, even alone (0.75 × 70 < 60): one
   // Nelder–Mead from the start with the whole budget; the others are dropped
   options.global_algorithms = {"GN_CRS2_LM", "GN_ISRES", "GN_ESCH"};
@@ -949,37 +955,43 @@ TEST(Portfolio, SameBitsOnOneAndTwoThreads) {
   bran.nested_parallel = true;
   bran.fails = [](Point z) { return z[0] > 8.0 && z[1] < 5.0; };
   for (const Analytic* f : {&rosen, &bran}) {
-    PortfolioOptions options;
-    options.global_algorithms = {"GN_DIRECT_L", "GN_CRS2_LM", "GN_ISRES", "GN_ESCH", "G_MLSL_LDS"};
-    options.seeds_per_algorithm = 2;
-    options.polish_count = 3;
-    std::vector<PortfolioResult> runs;
-    for (int threads : {1, 2, 1, 2}) {
-      tbb::global_control control(tbb::global_control::max_allowed_parallelism,
-                                  static_cast<std::size_t>(threads));
-      runs.push_back(portfolio(*f, 6000, options));
-    }
-    for (std::size_t k = 1; k < runs.size(); ++k) {
-      SCOPED_TRACE("run " + std::to_string(k));
-      const PortfolioResult& a = runs[0];
-      const PortfolioResult& b = runs[k];
-      EXPECT_EQ(a.best_z, b.best_z);
-      EXPECT_EQ(a.best_cost, b.best_cost);
-      EXPECT_EQ(a.best_stage, b.best_stage);
-      EXPECT_EQ(a.best_search, b.best_search);
-      EXPECT_EQ(a.simulations, b.simulations);
-      EXPECT_EQ(a.evaluations, b.evaluations);
-      ASSERT_EQ(a.global.size(), b.global.size());
-      for (std::size_t i = 0; i < a.global.size(); ++i)
-        expect_same(a.global[i], b.global[i], "global " + std::to_string(i));
-      ASSERT_EQ(a.candidates.size(), b.candidates.size());
-      for (std::size_t j = 0; j < a.candidates.size(); ++j) {
-        EXPECT_EQ(a.candidates[j].z, b.candidates[j].z);
-        EXPECT_EQ(a.candidates[j].search_index, b.candidates[j].search_index);
+    for (const double race_share : {1.0, 0.5}) {  // chain mode, race mode
+      SCOPED_TRACE(race_share);
+      PortfolioOptions options;
+      options.global_algorithms = {"GN_DIRECT_L", "GN_CRS2_LM", "GN_ISRES", "GN_ESCH",
+                                   "G_MLSL_LDS"};
+      options.seeds_per_algorithm = 2;
+      options.polish_count = 3;
+      options.race_share = race_share;
+      options.start = std::vector<double>(f->box().size(), 0.5);
+      std::vector<PortfolioResult> runs;
+      for (int threads : {1, 2, 1, 2}) {
+        tbb::global_control control(tbb::global_control::max_allowed_parallelism,
+                                    static_cast<std::size_t>(threads));
+        runs.push_back(portfolio(*f, 6000, options));
       }
-      ASSERT_EQ(a.polish.size(), b.polish.size());
-      for (std::size_t j = 0; j < a.polish.size(); ++j)
-        expect_same(a.polish[j].outcome(), b.polish[j].outcome(), "polish " + std::to_string(j));
+      for (std::size_t k = 1; k < runs.size(); ++k) {
+        SCOPED_TRACE("run " + std::to_string(k));
+        const PortfolioResult& a = runs[0];
+        const PortfolioResult& b = runs[k];
+        EXPECT_EQ(a.best_z, b.best_z);
+        EXPECT_EQ(a.best_cost, b.best_cost);
+        EXPECT_EQ(a.best_stage, b.best_stage);
+        EXPECT_EQ(a.best_search, b.best_search);
+        EXPECT_EQ(a.simulations, b.simulations);
+        EXPECT_EQ(a.evaluations, b.evaluations);
+        ASSERT_EQ(a.global.size(), b.global.size());
+        for (std::size_t i = 0; i < a.global.size(); ++i)
+          expect_same(a.global[i], b.global[i], "global " + std::to_string(i));
+        ASSERT_EQ(a.candidates.size(), b.candidates.size());
+        for (std::size_t j = 0; j < a.candidates.size(); ++j) {
+          EXPECT_EQ(a.candidates[j].z, b.candidates[j].z);
+          EXPECT_EQ(a.candidates[j].search_index, b.candidates[j].search_index);
+        }
+        ASSERT_EQ(a.polish.size(), b.polish.size());
+        for (std::size_t j = 0; j < a.polish.size(); ++j)
+          expect_same(a.polish[j].outcome(), b.polish[j].outcome(), "polish " + std::to_string(j));
+      }
     }
   }
 }

@@ -203,7 +203,9 @@ int simulate_command(const SimulateArgs& a) {
   }
   std::vector<fs::path> pngs;
   std::string plot_error;
-  if (want_plot && !stop_flag().load()) {
+  if (want_plot && !want_trace) {
+    plot_error = "--no-trace: no trace was recorded, so there is nothing to plot";
+  } else if (want_plot && !stop_flag().load()) {
     try {
       pngs = plot_run(ex, out / "trace.csv", trace_header, out);
     } catch (const std::exception& e) {

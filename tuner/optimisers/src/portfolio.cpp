@@ -195,28 +195,36 @@ std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOp
   std::vector<std::string> listed;
   for (const std::string& a : options.global_algorithms)
     for (int k = 0; k < options.seeds_per_algorithm; ++k) listed.push_back(a);
-  static const char* const stand_ins[] = {"LN_NELDERMEAD"};
+  static const char* const stand_ins[] = {"LN_NELDERMEAD"};  // one: see portfolio.hpp
   std::vector<ChainPlan> chains;
-  // dropping a chain gives the others more: plan again until every chain is kept
+  // the searches that can pay for their share first (in the list's order), then at most
+  // one stand-in in a slot left; dropping a chain gives the others more, so plan again
+  // with as many chains as were placed until every one is kept
   for (std::size_t count = listed.size(); count > 0;) {
     chains.clear();
     const std::int64_t per_chain = left / static_cast<std::int64_t>(count);
-    std::size_t stand_in = 0;
-    for (const std::string& algorithm : listed) {
-      if (chains.size() == count) break;
+    const auto plan_of = [&](const std::string& algorithm) {
       const double share =
           keeps_population(algorithm) ? options.population_share : options.global_share;
-      ChainPlan c{algorithm, per_chain,
-                  static_cast<std::int64_t>(std::floor(share * static_cast<double>(per_chain)))};
+      return ChainPlan{
+          algorithm, per_chain,
+          static_cast<std::int64_t>(std::floor(share * static_cast<double>(per_chain)))};
+    };
+    bool some_cannot_pay = false;
+    for (const std::string& algorithm : listed) {
+      ChainPlan c = plan_of(algorithm);
       if (c.search_budget < minimum_evaluations(algorithm, p) * spe) {
-        if (stand_in == std::size(stand_ins)) continue;  // dropped
-        c.algorithm = stand_ins[stand_in++];
-        c.search_budget = per_chain;
+        some_cannot_pay = true;
+      } else if (chains.size() < count) {
+        chains.push_back(std::move(c));
       }
+    }
+    if (some_cannot_pay && chains.size() < count)
+      chains.push_back({stand_ins[0], per_chain, per_chain, false});
+    for (ChainPlan& c : chains) {
       c.polishes = options.polish_count > 0 && c.search_budget < per_chain &&
                    per_chain - c.search_budget >= 2 * (p + 1) * spe;
       if (!c.polishes) c.search_budget = per_chain;
-      chains.push_back(std::move(c));
     }
     if (chains.size() == count || chains.empty()) break;
     count = chains.size();
@@ -252,6 +260,10 @@ void PortfolioOptions::validate(const Objective& objective) const {
   if (!(global_share > 0.0 && global_share <= 1.0))
     throw std::invalid_argument(where + "global_share = " + std::to_string(global_share) +
                                 " is outside the allowed range (0, 1]");
+  if (!(polish_step_jitter >= 0.0 && polish_step_jitter <= 8.0))
+    throw std::invalid_argument(where +
+                                "polish_step_jitter = " + std::to_string(polish_step_jitter) +
+                                " is outside the allowed range [0, 8]");
   if (!(population_share > 0.0 && population_share <= 1.0))
     throw std::invalid_argument(where + "population_share = " + std::to_string(population_share) +
                                 " is outside the allowed range (0, 1]");
@@ -419,7 +431,7 @@ void polish_from(const Objective& objective, EvaluationBackend& backend,
   NloptSearchOptions search = search_options(
       options, ceres ? options.local_algorithm : options.polish_algorithm, index, budget);
   search.start = candidate.z;
-  search.initial_step_jitter = options.polish_step_jitter;
+  search.initial_step_jitter = options.race_share >= 1.0 ? options.polish_step_jitter : 0.0;
   run.result = run_nlopt_search(objective, backend, search);
 }
 

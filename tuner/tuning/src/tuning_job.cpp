@@ -87,6 +87,7 @@ json tuning_job_identity(const TuningSpec& spec) {
           {"share", po.global_share},
           {"population_share", po.population_share},
           {"polish_algorithm", po.polish_algorithm},
+          {"polish_step_jitter", po.polish_step_jitter},
           {"race", po.race_share},
           {"polish", po.polish_count},
           {"pruning", po.pruning}};
@@ -213,6 +214,8 @@ SearchStages run_searches(const TuningSpec& spec, const Objective& objective,
       return out;
     }
     const PortfolioResult r = run_portfolio(objective, backend, po);
+    // what ran (the plan the job made beforehand assumed the start cost a full evaluation)
+    out.algorithm_of.assign(r.global.size(), std::string());
     for (const NloptSearchResult& g : r.global) {
       out.stages.push_back(stage_summary(g, "global"));
       if (g.search_index < out.algorithm_of.size()) out.algorithm_of[g.search_index] = g.algorithm;

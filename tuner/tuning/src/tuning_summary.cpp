@@ -151,18 +151,19 @@ std::string TuningSummary::brief_report() const {
       << " simulations/s); pruned " << pruned << ", diverged " << diverged << ", failed " << failed;
   if (replayed_from_checkpoint > 0)
     rep << "; " << replayed_from_checkpoint << " from the checkpoint";
+  rep << (outcome == TuningOutcome::interrupted  ? "; INTERRUPTED: best so far"
+          : outcome == TuningOutcome::time_limit ? "; TIME LIMIT reached: best so far"
+                                                 : "")
+      << "\n";
   if (!timings.empty()) {
-    rep << "\nworkers busy (CPU time / wall time x " << threads << " threads):";
+    rep << "threads busy (this process's CPU time / wall time x " << threads << " threads):";
     for (std::size_t i = 0; i < timings.size(); ++i) {
       rep << (i ? "," : "") << " " << timings[i].stage << " "
           << static_cast<int>(std::lround(100.0 * timings[i].utilisation(threads))) << " % of "
           << short_number(timings[i].wall_seconds) << " s";
     }
+    rep << "\n";
   }
-  rep << (outcome == TuningOutcome::interrupted  ? "; INTERRUPTED: best so far"
-          : outcome == TuningOutcome::time_limit ? "; TIME LIMIT reached: best so far"
-                                                 : "")
-      << "\n";
   parameter_table(rep, parameters);
   for (const std::string& w : warnings) rep << "warning: " << w << "\n";
   for (const std::string& m : plots) rep << "plot " << m << "\n";

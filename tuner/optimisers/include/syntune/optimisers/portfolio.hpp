@@ -2,14 +2,17 @@
 // Portfolio: the default tuning pipeline, global searches then local polishing, in one of
 // two modes.
 //
-// Chain mode (race_share = 1, the default): one CHAIN per core's worth of work.
-//  Stage 0  (a start given) the start is evaluated once; it is the searches' start.
+// Chain mode (race_share = 1, the default): chains side by side.
+//  Stage 0  (a start given) the start is evaluated; it is the searches' start (a
+//           population search, Nelder–Mead and each NLopt polish evaluate their start
+//           point again: about one simulation per search, counted in the budget).
 //  Chains   every algorithm × seeds_per_algorithm is a chain, and the chains run
 //           CONCURRENTLY on TBB, each with an equal share of the budget left (plan_chains).
 //           A chain runs its search (seeded with search_seed(seed, i)) with
 //           global_share of the chain (DIRECT, a local one) or population_share (CRS2,
 //           ISRES, ESCH, MLSL), then polishes its own best exactly evaluated point (or
-//           the start, when lower) with the rest: polish_algorithm on the true cost
+//           the start, when lower) with the rest (polish_count 0: no polish; chain mode
+//           ignores distinct_distance): polish_algorithm on the true cost
 //           (LN_NELDERMEAD, its first simplex drawn from its seed, polish_step_jitter),
 //           or ceres_lm. A chain is a pure function of its plan and seed, so the chains
 //           need no synchronisation and keep both cores busy to the end; a search its
@@ -81,7 +84,8 @@ struct PortfolioOptions {
   /// 1 (the default): chain mode. Below 1: race mode, with this share of stage 1 for the
   /// race and the rest for the race's winner. In (0, 1].
   double race_share = 1.0;
-  /// Distinct candidates to polish, ≥ 0.
+  /// Race mode: distinct candidates to polish; chain mode: 0 no polish, else each chain
+  /// polishes its own best. ≥ 0.
   int polish_count = 2;
   /// Minimal distance between polished candidates in the box scaled to [0, 1]^p, ≥ 0.
   double distinct_distance = 0.05;
@@ -142,11 +146,9 @@ struct PolishRun {
 /// How busy one stage kept the machine: its wall time and the CPU time the process spent
 /// meanwhile (every thread's: the searches, the objective's own parallel work, and TBB's
 /// short spin-waits, which make it an upper bound). utilisation = cpu / (wall × threads).
-/// The CPU time this process has spent so far, every thread's (CLOCK_PROCESS_CPUTIME_ID), s.
-double process_cpu_seconds();
-
 struct StageTiming {
-  std::string stage;  ///< "warm start", "global" (or "race" and "continuation"), "polish"
+  std::string stage;  ///< "warm start", then "chains"; or "global" (or "race" and "continuation")
+                      ///< and "polish"
   double wall_seconds = 0.0;
   double cpu_seconds = 0.0;
   double utilisation(int threads) const {
@@ -154,11 +156,16 @@ struct StageTiming {
   }
 };
 
+/// The CPU time this process has spent so far, every thread's (CLOCK_PROCESS_CPUTIME_ID), s.
+double process_cpu_seconds();
+
 struct PortfolioResult {
   std::optional<Evaluation> warm_start;   ///< stage 0
   std::vector<NloptSearchResult> global;  ///< stage 1, by search index
   std::vector<Candidate> candidates;      ///< chosen for stage 2, in order
-  std::vector<PolishRun> polish;          ///< stage 2; search index global.size() + j
+  /// Stage 2. Race mode: search index global.size() + j. Chain mode: chain i's polish has
+  /// index global.size() + i (a chain that does not polish leaves its index unused).
+  std::vector<PolishRun> polish;
   std::vector<double> best_z;
   double best_cost = INFINITY;
   EvaluationStatus best_status = EvaluationStatus::ok;
