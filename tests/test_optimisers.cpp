@@ -812,15 +812,15 @@ TEST(PortfolioChains, EachChainIsItsSearchThenItsPolishRunAlone) {
 }
 
 TEST(PortfolioChains, ASearchTheBudgetCannotPayForIsALocalSearchFromTheStart) {
-  Analytic f = rosenbrock();  // p = 2: DIRECT needs 2(2p + 1) = 10, CRS2 20(p + 1) = 60
+  Analytic f = rosenbrock();  // p = 2: DIRECT needs 2(2p + 1) = 10, CRS2 6(p + 1) = 18
   PortfolioOptions options;
-  options.budget = 80;  // chains of 40: DIRECT's 20 pays, CRS2's 30 does not
+  options.budget = 40;  // chains of 20: DIRECT's 10 pays, CRS2's 15 does not
   std::vector<ChainPlan> plan = plan_chains(f, options, 0);
   ASSERT_EQ(plan.size(), 2u);
   EXPECT_EQ(plan[0].algorithm, "GN_DIRECT_L");
   EXPECT_TRUE(plan[0].polishes);
   EXPECT_EQ(plan[1].algorithm, "LN_NELDERMEAD");  // the stand-in, with the whole chain
-  EXPECT_EQ(plan[1].search_budget, 40);
+  EXPECT_EQ(plan[1].search_budget, 20);
   EXPECT_FALSE(plan[1].polishes);
   // the list's order does not decide who runs: the searches that can pay come first
   options.global_algorithms = {"GN_CRS2_LM", "GN_DIRECT_L"};
@@ -828,25 +828,25 @@ TEST(PortfolioChains, ASearchTheBudgetCannotPayForIsALocalSearchFromTheStart) {
   ASSERT_EQ(plan.size(), 2u);
   EXPECT_EQ(plan[0].algorithm, "GN_DIRECT_L");
   EXPECT_EQ(plan[1].algorithm, "LN_NELDERMEAD");
-  // three population chains that cannot pay, even alone (0.75 × 70 < 60): one
+  // three population chains that cannot pay, even alone (0.75 × 20 < 18): one
   // Nelder–Mead from the start with the whole budget; the others are dropped
   options.global_algorithms = {"GN_CRS2_LM", "GN_ISRES", "GN_ESCH"};
-  options.budget = 70;
+  options.budget = 20;
   plan = plan_chains(f, options, 0);
   ASSERT_EQ(plan.size(), 1u);
   EXPECT_EQ(plan[0].algorithm, "LN_NELDERMEAD");
-  EXPECT_EQ(plan[0].budget, 70);
-  const PortfolioResult r = portfolio(f, 70, options);
+  EXPECT_EQ(plan[0].budget, 20);
+  const PortfolioResult r = portfolio(f, 20, options);
   ASSERT_EQ(r.global.size(), 1u);
-  EXPECT_LE(r.simulations, 70);
-  // a dropped chain's budget goes to the others: alone, CRS2 can pay at 90 (0.75 × 90 ≥ 60)
-  options.budget = 90;
+  EXPECT_LE(r.simulations, 20);
+  // a dropped chain's budget goes to the others: alone, CRS2 can pay at 30 (0.75 × 30 ≥ 18)
+  options.budget = 30;
   plan = plan_chains(f, options, 0);
   ASSERT_EQ(plan.size(), 1u);
   EXPECT_EQ(plan[0].algorithm, "GN_CRS2_LM");
-  EXPECT_EQ(plan[0].search_budget, 67);
+  EXPECT_EQ(plan[0].search_budget, 22);
   EXPECT_TRUE(plan[0].polishes);
-  options.budget = 70;
+  options.budget = 20;
   // ... and that is Nelder–Mead alone with the whole budget, bit for bit
   options.seed = 42;
   LocalBackend backend;

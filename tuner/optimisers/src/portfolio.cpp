@@ -182,7 +182,7 @@ bool keeps_population(const std::string& algorithm) {
 // The evaluations a search needs to leave its first sample (see plan_chains).
 std::int64_t minimum_evaluations(const std::string& algorithm, std::int64_t p) {
   if (!is_global_algorithm(algorithm)) return p + 1;
-  return keeps_population(algorithm) ? 20 * (p + 1) : 2 * (2 * p + 1);
+  return keeps_population(algorithm) ? 6 * (p + 1) : 2 * (2 * p + 1);
 }
 
 }  // namespace

@@ -210,8 +210,10 @@ struct ChainPlan {
 /// the warm start is split evenly among algorithms × seeds chains. A chain's search gets
 /// population_share or global_share of it; the polish the rest, if it affords 2(p + 1)
 /// evaluations (else the search gets it all). A search whose share cannot afford its
-/// minimum (DIRECT: 2(2p + 1) evaluations, a population: 20(p + 1)) cannot leave its first
-/// sample: the first such chain runs LN_NELDERMEAD from the start with its whole budget
+/// minimum (DIRECT: 2(2p + 1) evaluations, two of its iterations; a population: 6(p + 1),
+/// a random sample dense enough to beat a local search from the start in 8-D (the
+/// actuator's file) but not yet in 13-D (the arm's AFINTSC file, at 75 evaluations)) cannot leave
+/// its first sample: the first such chain runs LN_NELDERMEAD from the start with its whole budget
 /// instead; further ones are dropped and their budget shared (a local search from the
 /// start is sequential, and two of them at half the depth each do worse than one: in
 /// 13-D at 25 evaluations, 0.119 against 0.0643 on tune_afintsc.json).
