@@ -112,20 +112,6 @@ class MemoObjective final : public ForwardingObjective {
   mutable std::unordered_map<std::string, Evaluation> memo_;
 };
 
-// Wall and process CPU time from construction to stop().
-class StageClock {
- public:
-  StageClock() : wall_(Clock::now()), cpu_(process_cpu_seconds()) {}
-  StageTiming stop(std::string stage) const {
-    return {std::move(stage), std::chrono::duration<double>(Clock::now() - wall_).count(),
-            process_cpu_seconds() - cpu_};
-  }
-
- private:
-  Clock::time_point wall_;
-  double cpu_;
-};
-
 std::string format_cost(double cost) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.6g", cost);
@@ -195,7 +181,7 @@ std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOp
   std::vector<std::string> listed;
   for (const std::string& a : options.global_algorithms)
     for (int k = 0; k < options.seeds_per_algorithm; ++k) listed.push_back(a);
-  static const char* const stand_ins[] = {"LN_NELDERMEAD"};  // one: see portfolio.hpp
+  const std::string stand_in = "LN_NELDERMEAD";  // one at most: see portfolio.hpp
   std::vector<ChainPlan> chains;
   // the searches that can pay for their share first (in the list's order), then at most
   // one stand-in in a slot left; dropping a chain gives the others more, so plan again
@@ -220,7 +206,7 @@ std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOp
       }
     }
     if (some_cannot_pay && chains.size() < count)
-      chains.push_back({stand_ins[0], per_chain, per_chain, false});
+      chains.push_back({stand_in, per_chain, per_chain, false});
     for (ChainPlan& c : chains) {
       c.polishes = options.polish_count > 0 && c.search_budget < per_chain &&
                    per_chain - c.search_budget >= 2 * (p + 1) * spe;
@@ -229,7 +215,7 @@ std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOp
     if (chains.size() == count || chains.empty()) break;
     count = chains.size();
   }
-  if (chains.empty()) chains.push_back({stand_ins[0], left, left, false});
+  if (chains.empty()) chains.push_back({stand_in, left, left, false});
   return chains;
 }
 

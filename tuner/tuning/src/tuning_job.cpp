@@ -200,12 +200,10 @@ SearchStages run_searches(const TuningSpec& spec, const Objective& objective,
   out.algorithm_of.resize(global_count);
   try {
     if (spec.optimiser.pipeline == "single") {
-      const auto wall = Clock::now();
-      const double cpu = process_cpu_seconds();
+      const StageClock clock;
       const NloptSearchResult r =
           run_single_algorithm(objective, backend, spec.optimiser.algorithm, po);
-      out.timings.push_back(
-          {"single", Seconds(Clock::now() - wall).count(), process_cpu_seconds() - cpu});
+      out.timings.push_back(clock.stop("single"));
       out.stages.push_back(stage_summary(r, "single"));
       out.best_z = r.best_z;
       out.best_cost = r.best_cost;

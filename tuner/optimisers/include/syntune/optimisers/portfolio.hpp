@@ -53,6 +53,7 @@
 // fixed slots, budgets are fixed in advance, and every choice across searches (the
 // candidates, the overall best) is made after a stage ends, in index order.
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -158,6 +159,20 @@ struct StageTiming {
 
 /// The CPU time this process has spent so far, every thread's (CLOCK_PROCESS_CPUTIME_ID), s.
 double process_cpu_seconds();
+
+/// A stage's wall and process CPU time, from construction to stop().
+class StageClock {
+ public:
+  StageClock() : wall_(Clock::now()), cpu_(process_cpu_seconds()) {}
+  StageTiming stop(std::string stage) const {
+    return {std::move(stage), std::chrono::duration<double>(Clock::now() - wall_).count(),
+            process_cpu_seconds() - cpu_};
+  }
+
+ private:
+  Clock::time_point wall_;
+  double cpu_;
+};
 
 struct PortfolioResult {
   std::optional<Evaluation> warm_start;   ///< stage 0
