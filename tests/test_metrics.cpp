@@ -97,3 +97,145 @@ TEST(Metrics, ChatterWindowSkipsTheTransient) {
   EXPECT_DOUBLE_EQ(late.finish().total_variation, 200.0);        // 200 alternations after 1 s
   EXPECT_DOUBLE_EQ(all.finish().total_variation, 10.0 + 249.0);  // the step, then 249 changes
 }
+
+// ---- time-domain figures against an analytic second-order step -------------------------
+
+namespace {
+
+// y(t) of ÿ + 2ζω ẏ + ω² y = ω²·Δ from rest at y0: the textbook underdamped step.
+struct SecondOrderStep {
+  double zeta = 0.3, omega = 2.0, y0 = 0.0, delta = 1.0;
+  double wd() const { return omega * std::sqrt(1 - zeta * zeta); }
+  double y(double t) const {
+    const double s = zeta / std::sqrt(1 - zeta * zeta);
+    return y0 + delta * (1 - std::exp(-zeta * omega * t) *
+                                 (std::cos(wd() * t) + s * std::sin(wd() * t)));
+  }
+  double error(double t) const { return y(t) - (y0 + delta); }
+  // first t in [0, π/ω_d] (y is monotone there) where (y − y0)/Δ = p, by bisection
+  double crossing(double p) const {
+    double lo = 0.0, hi = std::numbers::pi / wd();
+    for (int i = 0; i < 200; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      ((y(mid) - y0) / delta < p ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  }
+  // the last time |e| = band: |e| has its local maxima at t_k = kπ/ω_d; the last one
+  // above the band, then bisection to the next one (|e| falls monotonically between)
+  double last_exit(double band) const {
+    int k = 1;
+    while (std::abs(error((k + 1) * std::numbers::pi / wd())) > band) ++k;
+    double lo = k * std::numbers::pi / wd(), hi = (k + 1) * std::numbers::pi / wd();
+    // between two extrema |e| first falls to 0 then rises: find the fall through the band
+    const double zero_guess = 0.5 * (lo + hi);
+    hi = zero_guess;
+    for (int i = 0; i < 200; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (std::abs(error(mid)) > band ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  }
+};
+
+ChannelMetrics run_step(const SecondOrderStep& s, double Ts, long N, MetricsOptions opt = {}) {
+  opt.chatter_cutoff_hz = 10.0;
+  ChannelMetricsAccumulator acc(opt, Ts, ChannelTarget{N, s.y0 + s.delta, 0.0});
+  for (long k = 0; k < N; ++k) {
+    const double t = static_cast<double>(k) * Ts;
+    acc.add(t, s.error(t), 0.0, s.y0 + s.delta, 0.0, false);
+  }
+  return acc.finish();
+}
+
+}  // namespace
+
+TEST(TimeDomainMetrics, SecondOrderStepHasItsAnalyticOvershootRiseAndSettling) {
+  for (const SecondOrderStep s : {SecondOrderStep{0.3, 2.0, 0.0, 1.0},
+                                  SecondOrderStep{0.5, 5.0, 2.0, -0.002},  // falling, 2 mm
+                                  SecondOrderStep{0.7, 1.0, -1.0, 3.0}}) {
+    const double Ts = 1e-3;
+    const long N = 20000;
+    const ChannelMetrics m = run_step(s, Ts, N);
+    const double analytic_overshoot =
+        100.0 * std::exp(-s.zeta * std::numbers::pi / std::sqrt(1 - s.zeta * s.zeta));
+    ASSERT_TRUE(m.overshoot_percent && m.rise_time && m.settling_time && m.steady_state_error);
+    // the sampled peak misses the true one by at most ½·|ÿ|·(Ts/2)² relative
+    EXPECT_NEAR(*m.overshoot_percent, analytic_overshoot, 1e-4) << s.zeta;
+    // linear interpolation between samples: error O(Ts²·|ÿ|/|ẏ|)
+    EXPECT_NEAR(*m.rise_time, s.crossing(0.9) - s.crossing(0.1), 1e-5) << s.zeta;
+    // settling is sample-based: within one sample of the exact last exit from the 2 % band
+    const double exact = s.last_exit(0.02 * std::abs(s.delta));
+    EXPECT_GE(*m.settling_time, exact - 1e-12) << s.zeta;
+    EXPECT_LE(*m.settling_time, exact + Ts + 1e-12) << s.zeta;
+    // steady-state error: mean |e| over the last 10 % (t ≥ 18 s), against Simpson's rule
+    const int intervals = 20000;
+    const double a = 18.0, b = 20.0, h = (b - a) / intervals;
+    double integral = std::abs(s.error(a)) + std::abs(s.error(b));
+    for (int i = 1; i < intervals; ++i) integral += (i % 2 ? 4 : 2) * std::abs(s.error(a + i * h));
+    integral *= h / 3;
+    EXPECT_NEAR(*m.steady_state_error, integral / (b - a), 2e-3 * integral / (b - a) + 1e-15);
+  }
+}
+
+TEST(TimeDomainMetrics, ARelativeBandFollowsTheStepsSizeNotAnAbsoluteOne) {
+  // a 2 mm step: the absolute convergence band of 0.01 is never left, the 2 % band is
+  const SecondOrderStep s{0.3, 2.0, 0.0, 0.002};
+  const ChannelMetrics m = run_step(s, 1e-3, 20000);
+  ASSERT_TRUE(m.convergence_time && m.settling_time);
+  EXPECT_EQ(*m.convergence_time, 0.0);
+  EXPECT_GT(*m.settling_time, 1.0);
+  MetricsOptions five;
+  five.settling_percent = 5.0;
+  const ChannelMetrics m5 = run_step(s, 1e-3, 20000, five);
+  EXPECT_NEAR(*m5.settling_time, s.last_exit(0.05 * 0.002), 1e-3 + 1e-12);
+}
+
+TEST(TimeDomainMetrics, UnsetWhereUndefined) {
+  MetricsOptions opt;
+  opt.chatter_cutoff_hz = 1.0;
+  // not step-like, scale 0: no overshoot, rise or settling; the window is never reached
+  ChannelMetricsAccumulator acc(opt, 0.1, ChannelTarget{100, std::nullopt, 0.0});
+  for (int k = 0; k < 50; ++k) acc.add(0.1 * k, 0.5, 0, std::sin(0.1 * k), 0, false);
+  const ChannelMetrics m = acc.finish();
+  EXPECT_FALSE(m.overshoot_percent || m.rise_time || m.settling_time || m.steady_state_error);
+  // a step-like target the output already sits on: Δ = 0, no overshoot or rise
+  ChannelMetricsAccumulator still(opt, 0.1, ChannelTarget{10, 1.0, 0.0});
+  for (int k = 0; k < 10; ++k) still.add(0.1 * k, 0.0, 0, 1.0, 0, false);
+  const ChannelMetrics s = still.finish();
+  EXPECT_FALSE(s.overshoot_percent || s.rise_time);
+  ASSERT_TRUE(s.steady_state_error);
+  EXPECT_EQ(*s.steady_state_error, 0.0);
+}
+
+TEST(TimeDomainMetrics, RippleOfASampleRateLimitCycleIsItsAmplitude) {
+  // u = c + a·(−1)^k: the low-pass has a zero at Nyquist, so r = u − l → ±a exactly; the HF
+  // share a²/(c² + a²) is tiny for a small cycle on a large input, the ripple is not
+  const double Ts = 1e-3, c = 100.0, a = 0.006;
+  MetricsOptions opt;
+  opt.chatter_from = 1.0;  // past the filter's transient
+  ChannelMetricsAccumulator acc(opt, Ts);
+  for (int k = 0; k < 4000; ++k) acc.add(k * Ts, 0, 0, 0, c + (k % 2 ? -a : a), false);
+  const ChannelMetrics m = acc.finish();
+  EXPECT_NEAR(m.ripple_rms, a, 1e-9);
+  EXPECT_NEAR(m.ripple_peak_to_peak, 2 * a, 1e-9);
+  EXPECT_LT(m.hf_power_share, 1e-8);
+}
+
+TEST(TimeDomainMetrics, RippleOfAFastSineAndNoneOfAConstant) {
+  // 250 Hz, far above f_c = 10 Hz: l keeps the mean and (10/250)² of the sine
+  const double Ts = 1e-3, a = 2.0;
+  MetricsOptions opt;
+  opt.chatter_from = 1.0;
+  ChannelMetricsAccumulator acc(opt, Ts), flat(opt, Ts);
+  for (int k = 0; k < 5000; ++k) {
+    acc.add(k * Ts, 0, 0, 0, 3.0 + a * std::sin(2 * std::numbers::pi * 250 * k * Ts), false);
+    flat.add(k * Ts, 0, 0, 0, 3.0, k % 4 == 0);
+  }
+  const ChannelMetrics m = acc.finish(), f = flat.finish();
+  EXPECT_NEAR(m.ripple_rms, a / std::sqrt(2.0), 2e-3 * a);
+  EXPECT_NEAR(m.ripple_peak_to_peak, 2 * a, 5e-3 * a);
+  EXPECT_LT(f.ripple_rms, 1e-12);  // the filter's DC gain is 1 to rounding
+  EXPECT_LT(f.ripple_peak_to_peak, 1e-12);
+  EXPECT_DOUBLE_EQ(f.saturation_share, 0.25);
+}

@@ -75,4 +75,24 @@ void Reference::evaluate(double t, int n, double* out) const {
   }
 }
 
+std::optional<double> Reference::step_target(double horizon) const {
+  bool rising = false, falling = false;
+  for (const Sine& s : sines_) {
+    if (s.amplitude != 0.0) return std::nullopt;
+  }
+  for (const SmoothStep& step : steps_) {
+    rising = rising || step.height > 0.0;
+    falling = falling || step.height < 0.0;
+  }
+  if (rising && falling) return std::nullopt;
+  return derivative(horizon, 0);
+}
+
+double Reference::scale() const {
+  double r = 0.0;
+  for (const Sine& s : sines_) r += std::abs(s.amplitude);
+  for (const SmoothStep& step : steps_) r += std::abs(step.height);
+  return r;
+}
+
 }  // namespace syntune

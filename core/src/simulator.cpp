@@ -315,7 +315,14 @@ SimulationResult Run::execute() {
   const long N = sc_.sample_count();
   const bool continuous = sc_.mode == ControlMode::continuous;
 
-  std::vector<ChannelMetricsAccumulator> metrics(m_, ChannelMetricsAccumulator(opt_.metrics, Ts));
+  std::vector<ChannelMetricsAccumulator> metrics;
+  metrics.reserve(static_cast<std::size_t>(m_));
+  for (int j = 0; j < m_; ++j) {
+    const Reference& ref = sc_.references[static_cast<std::size_t>(j)];
+    metrics.emplace_back(
+        opt_.metrics, Ts,
+        ChannelTarget{N, ref.step_target(static_cast<double>(N - 1) * Ts), ref.scale()});
+  }
   result.events.assign(m_, LawEvents{});
   result.saturated_samples.assign(m_, 0);
   result.plant_events.assign(plant_.event_names().size(), 0);

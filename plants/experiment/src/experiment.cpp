@@ -672,8 +672,16 @@ void load_outputs(JsonObject& out, double Ts, Experiment& ex) {
   ex.run_options.metrics.convergence_band = out.number("convergence_band", 0.01);
   ex.run_options.metrics.chatter_cutoff_hz = out.number("chatter_cutoff_hz", 10.0);
   ex.run_options.metrics.chatter_from = out.number("chatter_from", 0.0);
+  ex.run_options.metrics.settling_percent = out.number("settling_percent", 2.0);
+  ex.run_options.metrics.steady_state_window = out.optional_number("steady_state_window");
   require_in(ex.run_options.metrics.chatter_from, Range::non_negative(), out.where(),
              "chatter_from");
+  require_in(ex.run_options.metrics.settling_percent, Range{0.0, 100.0, true, false}, out.where(),
+             "settling_percent");
+  if (ex.run_options.metrics.steady_state_window) {
+    require_in(*ex.run_options.metrics.steady_state_window, Range::positive(), out.where(),
+               "steady_state_window");
+  }
   require_in(ex.run_options.metrics.convergence_band, Range::positive(), out.where(),
              "convergence_band");
   require_in(ex.run_options.metrics.chatter_cutoff_hz, Range::open(0.0, 0.5 / Ts), out.where(),

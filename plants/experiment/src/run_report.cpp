@@ -18,6 +18,10 @@ nlohmann::json number_or_null(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
 
+nlohmann::json optional_json(const std::optional<double>& v) {
+  return v ? number_or_null(*v) : nlohmann::json(nullptr);
+}
+
 // Text for the terminal: control characters (line breaks, escape sequences) become '?'.
 std::string printable(const std::string& s) {
   std::string out = s;
@@ -63,8 +67,14 @@ nlohmann::json result_to_json(const Experiment& ex, const SimulationResult& r) {
     ch["hf_power_share"] = number_or_null(m.hf_power_share);
     ch["max_abs_u"] = number_or_null(m.max_abs_u);
     ch["time_saturated"] = m.time_saturated;
-    ch["convergence_time"] =
-        m.convergence_time ? nlohmann::json(*m.convergence_time) : nlohmann::json(nullptr);
+    ch["convergence_time"] = optional_json(m.convergence_time);
+    ch["overshoot_percent"] = optional_json(m.overshoot_percent);
+    ch["rise_time"] = optional_json(m.rise_time);
+    ch["settling_time"] = optional_json(m.settling_time);
+    ch["steady_state_error"] = optional_json(m.steady_state_error);
+    ch["saturation_share"] = number_or_null(m.saturation_share);
+    ch["ripple_rms"] = number_or_null(m.ripple_rms);
+    ch["ripple_peak_to_peak"] = number_or_null(m.ripple_peak_to_peak);
     ch["samples"] = m.samples;
     ch["guard_hits"] = r.events[c].guard_hits;
     ch["fuzzy_fallbacks"] = r.events[c].fuzzy_fallbacks;
@@ -87,9 +97,12 @@ nlohmann::json result_to_json(const Experiment& ex, const SimulationResult& r) {
     j["integrator"] = {{"accepted_steps", r.integrator_steps.accepted},
                        {"rejected_steps", r.integrator_steps.rejected}};
   }
-  j["metric_options"] = {{"convergence_band", ex.run_options.metrics.convergence_band},
-                         {"chatter_cutoff_hz", ex.run_options.metrics.chatter_cutoff_hz},
-                         {"chatter_from", ex.run_options.metrics.chatter_from}};
+  j["metric_options"] = {
+      {"convergence_band", ex.run_options.metrics.convergence_band},
+      {"chatter_cutoff_hz", ex.run_options.metrics.chatter_cutoff_hz},
+      {"chatter_from", ex.run_options.metrics.chatter_from},
+      {"settling_percent", ex.run_options.metrics.settling_percent},
+      {"steady_state_window", optional_json(ex.run_options.metrics.steady_state_window)}};
   j["input"] = ex.document;
   return j;
 }
@@ -118,6 +131,27 @@ std::string metrics_table(const Experiment& ex, const SimulationResult& r) {
     else
       os << " " << std::setw(10) << "-";
     os << " " << std::setw(10) << r.events[c].guard_hits << "\n";
+  }
+  const char* time_headers[] = {"overshoot%", "rise",   "settling", "ss error",
+                                "sat%",       "ripple", "ripple pp"};
+  os << std::left << std::setw(10) << "channel" << std::right;
+  for (const char* h : time_headers) os << " " << std::setw(10) << h;
+  os << "\n";
+  auto optional_cell = [&](const std::optional<double>& v) {
+    if (v)
+      cell(*v);
+    else
+      os << " " << std::setw(10) << "-";
+  };
+  for (std::size_t c = 0; c < r.channels.size(); ++c) {
+    const ChannelMetrics& m = r.channels[c];
+    os << std::left << std::setw(10) << printable(shape.output_names[c]) << std::right;
+    for (const std::optional<double>& v :
+         {m.overshoot_percent, m.rise_time, m.settling_time, m.steady_state_error}) {
+      optional_cell(v);
+    }
+    for (double v : {100.0 * m.saturation_share, m.ripple_rms, m.ripple_peak_to_peak}) cell(v);
+    os << "\n";
   }
   for (std::size_t c = 0; c < r.channels.size(); ++c) {
     if (auto poly = ex.controller->laws[c]->design_polynomials()) {

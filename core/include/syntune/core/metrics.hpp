@@ -18,6 +18,28 @@
 //   max |u|, time in saturation (samples where the actuator clipped u, times Ts)
 //   convergence time = first t after which |e| ≤ band at every later sample
 //               (0 if never outside, unset if outside at the last sample)
+//
+// Time-domain figures. They need what the channel is asked to do (ChannelTarget): the
+// horizon's sample count N and, for a step-like reference (monotone, no sines: a
+// constant or steps of one sign), its value y_f at the last sample. With y_0 the output
+// at t = 0,
+// Δ = y_f − y_0 and σ = sign Δ (all unset when |Δ| ≤ 1e-12·max(1, |y_f|), or when the
+// reference is not step-like):
+//   overshoot %   = 100·max(0, max_k σ·(y_k − y_f)) / |Δ|
+//   rise time     = t_90 − t_10, t_p the first time σ·(y − y_0) reaches p % of |Δ|
+//                   (linear interpolation between samples; unset if 90 % is never reached)
+// and for every reference, with the reference scale R = |Δ| (step-like) or
+// Σ|A_k| + Σ|h_j| (its sines' amplitudes and steps' heights, see reference.hpp):
+//   settling time = first t after which |e| ≤ (settling_percent/100)·R at every later
+//                   sample (0 if never outside; unset if outside at the last sample, or
+//                   R = 0)
+//   steady-state error = mean |e_k| over the final window t_k ≥ (N·Ts − window)
+//                   (window = steady_state_window s, or the last 10 % of the horizon)
+//   saturation share = saturated samples / samples run, in [0, 1]
+//   ripple: r = u − l, l the low-pass above (cut-off f_c); over t ≥ chatter_from,
+//                   ripple RMS = sqrt(Σ r²/n), ripple peak-to-peak = max r − min r,
+//                   in the input's unit: a sample-rate limit cycle of amplitude a gives
+//                   RMS a/√2 and peak-to-peak 2a however small its share of the power.
 #include <optional>
 
 namespace syntune {
@@ -29,6 +51,17 @@ struct MetricsOptions {
   /// reaching transient does not hide steady-state chattering. The filters still run
   /// from t = 0.
   double chatter_from = 0.0;
+  /// settling band in % of the reference scale R (see above), > 0
+  double settling_percent = 2.0;
+  /// s, > 0; unset: the last 10 % of the horizon
+  std::optional<double> steady_state_window;
+};
+
+/// What a channel is asked to do, for the time-domain figures (see above).
+struct ChannelTarget {
+  long horizon_samples = 0;           ///< N; 0: unknown (no steady-state error)
+  std::optional<double> step_target;  ///< y_f of a step-like reference, else unset
+  double reference_scale = 0.0;       ///< R of a non-step-like reference (output units)
 };
 
 struct ChannelMetrics {
@@ -43,6 +76,13 @@ struct ChannelMetrics {
   double max_abs_u = 0.0;
   double time_saturated = 0.0;
   std::optional<double> convergence_time;
+  std::optional<double> overshoot_percent;
+  std::optional<double> rise_time;
+  std::optional<double> settling_time;
+  std::optional<double> steady_state_error;
+  double saturation_share = 0.0;
+  double ripple_rms = 0.0;
+  double ripple_peak_to_peak = 0.0;
   long samples = 0;
 };
 
@@ -62,7 +102,8 @@ struct PartialSums {
 class ChannelMetricsAccumulator {
  public:
   /// @throws InputError if the cut-off is not below the Nyquist frequency 1/(2·Ts).
-  ChannelMetricsAccumulator(const MetricsOptions& options, double Ts);
+  ChannelMetricsAccumulator(const MetricsOptions& options, double Ts,
+                            const ChannelTarget& target = {});
 
   void add(double t, double e, double de, double yd, double u, bool saturated);
   ChannelMetrics finish() const;
@@ -71,6 +112,9 @@ class ChannelMetricsAccumulator {
   }
 
  private:
+  void start_time_domain(double y0);
+  void add_time_domain(long k, double t, double e, double y);
+
   MetricsOptions options_;
   double Ts_;
   struct Biquad {
@@ -89,6 +133,17 @@ class ChannelMetricsAccumulator {
   double yd_first_ = 0, yd_sum_ = 0, yd_sum2_ = 0;  // shifted by the first y_d: no cancellation
   double last_outside_ = -1.0;
   bool outside_at_end_ = false;
+  // time-domain figures
+  ChannelTarget target_;
+  long steady_from_ = -1;  ///< first sample of the steady-state window; −1: none
+  double y0_ = 0, delta_ = 0, peak_excess_ = 0, t_prev_ = 0, rise_prev_ = 0;
+  std::optional<double> t10_, t90_;
+  double settling_band_ = 0, last_unsettled_ = -1.0;
+  bool unsettled_at_end_ = false;
+  double sum_steady_abs_e_ = 0;
+  long steady_n_ = 0;
+  double sum_r2_ = 0, r_min_ = 0, r_max_ = 0;
+  long ripple_n_ = 0;
 };
 
 }  // namespace syntune

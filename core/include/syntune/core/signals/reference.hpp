@@ -7,6 +7,7 @@
 // s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ on [0, 1] (0 before, 1 after), so a step from y0 to y1
 // between t0 and t1 is offset = y0 plus one step of height y1 − y0. A constant is an
 // offset alone. Derivative k of a sine is A·ω^k·sin(ωt + φ + kπ/2).
+#include <optional>
 #include <vector>
 
 namespace syntune {
@@ -35,6 +36,12 @@ class Reference {
   double derivative(double t, int k) const;
   /// out[0..n] = y_d, ẏ_d, …, y_d^(n).
   void evaluate(double t, int n, double* out) const;
+
+  /// Step-like (no sine of nonzero amplitude, every step's height of one sign, so y_d is
+  /// monotone): y_d at the horizon. Otherwise unset.
+  std::optional<double> step_target(double horizon) const;
+  /// Σ|A_k| + Σ|h_j| (output units): a bound on |y_d − offset|.
+  double scale() const;
 
   bool operator==(const Reference&) const = default;
 
