@@ -15,6 +15,7 @@ syntune_add_library(syntune_tuner tuner
     src/experiment_objective.cpp
     src/gains_file.cpp
     src/parameter_space.cpp
+    src/requirement.cpp
     src/checkpoint.cpp
     src/trial_log.cpp
     src/tuning_job.cpp

@@ -235,7 +235,7 @@ void MpiObjective::dispatcher() {
     busy[status.MPI_SOURCE] = nullptr;
     --in_flight;
     if (call.kind == Call::Kind::part) {
-      call.part_answer = {answer.at(0), part_status_of(answer.at(1))};
+      call.part_answer = {answer.at(0), part_status_of(answer.at(1)), answer.at(2)};
     }
     call.answer.cost = answer.at(0);
     call.answer.status = status_of(answer.at(1));
@@ -284,7 +284,7 @@ void serve_evaluations(const MpiRuntime& mpi, const Objective& objective) {
         if (!parted) throw std::logic_error("a part asked of an objective without parts");
         const optimisers::PartResult p = parted->evaluate_part(z, part, prune_above, earlier);
         e.cost = p.cost;
-        answer.assign({p.cost, part_code_of(p.status), 0.0, 0.0});
+        answer.assign({p.cost, part_code_of(p.status), p.violation, 0.0});
       } else {
         e = kind == 1 ? objective.residuals(z, r) : objective.evaluate(z, prune_above);
       }

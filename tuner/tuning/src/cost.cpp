@@ -34,6 +34,7 @@ double CostSpec::scenario_cost(const SimulationResult& r, double horizon) const 
     J += effort * m.effort + total_variation * m.total_variation;
     if (max_u_weight != 0.0) J += max_u_weight * std::max(0.0, m.max_abs_u - max_u_limit);
   }
+  J += soft_requirement_cost(requirements, r, horizon);
   if (!std::isfinite(J)) return failed_cost();
   return std::min(J, P);
 }
@@ -74,6 +75,39 @@ double CostSpec::aggregate(std::span<const double> costs, std::span<const double
     taken += w;
   }
   return std::max(sum / taken, mean);
+}
+
+CostSpec::ScenarioOutcome CostSpec::outcome(const SimulationResult& result, double horizon) const {
+  ScenarioOutcome o;
+  o.cost = scenario_cost(result, horizon);
+  o.diverged = result.status == RunStatus::diverged;
+  if (!o.diverged) o.hard_violation = hard_violation(requirements, result, horizon);
+  return o;
+}
+
+double CostSpec::candidate_cost(std::span<const ScenarioOutcome> outcomes,
+                                std::span<const double> weights) const {
+  std::vector<double> costs;
+  for (const ScenarioOutcome& o : outcomes) costs.push_back(o.cost);
+  const double aggregated = aggregate(costs, weights);
+  if (!has_hard_requirement(requirements) || !std::isfinite(aggregated)) return aggregated;
+  const double P = divergence_penalty;
+  const double W = std::accumulate(weights.begin(), weights.end(), 0.0);
+  double violation = 0.0, cut_short = 0.0;
+  bool diverged = false;
+  for (std::size_t s = 0; s < outcomes.size(); ++s) {
+    const double share = weights[s] / W;
+    if (outcomes[s].diverged) {
+      diverged = true;
+      cut_short += share * std::clamp(outcomes[s].cost / P - 1.0, 0.0, 1.0);  // 1 − t_s/T
+    } else {
+      violation += share * outcomes[s].hard_violation;
+    }
+  }
+  if (!std::isfinite(violation)) return failed_cost();
+  if (diverged) return P * (2.0 + std::min(cut_short, 1.0 - 1e-12));
+  if (violation > 0.0) return P * (1.0 + violation / (1.0 + violation));
+  return aggregated;
 }
 
 }  // namespace syntune::tuner

@@ -26,6 +26,21 @@ ExperimentObjective::ExperimentObjective(const TuningSpec& spec,
     total_weight_ += s.weight;
   }
   orders_ = runs_.front().experiment.plant->shape().channel_orders;
+  for (std::size_t i = 0; i < spec.cost.requirements.size(); ++i) {
+    const Requirement& q = spec.cost.requirements[i];
+    if (!needs_step_reference(q.metric)) continue;
+    for (const Built& b : runs_) {
+      const Scenario& sc = b.experiment.scenario;
+      if (q.channel < sc.references.size() && !sc.references[q.channel].step_target(sc.horizon)) {
+        throw InputError(Location(spec.source, "requirements").index(i).key("metric"),
+                         std::string(to_string(q.metric)) +
+                             " needs a step-like reference (a constant or steps of one sign, "
+                             "no sines); scenario '" +
+                             b.spec.name + "' gives channel " + std::to_string(q.channel + 1) +
+                             " another one");
+      }
+    }
+  }
   // Residual form: e·√(w_s/W · w/N) for RMSE(e) (and NMSE, IAE, ITAE as surrogates),
   // ė·√(w_s/W · w/N), u·√(w_s/W · λ·Ts) for effort, Δu·√(w_s/W · λ_tv) for TV.
   for (Built& b : runs_) {
@@ -103,8 +118,8 @@ PartResult ExperimentObjective::evaluate_part(std::span<const double> z, std::si
   try {
     const SimulationResult r = simulate(loop, b.experiment.scenario, options);
     if (r.status == RunStatus::stopped) return {bound, PartStatus::stopped};
-    return {cost.scenario_cost(r, b.experiment.scenario.horizon),
-            r.diverged() ? PartStatus::diverged : PartStatus::completed};
+    const CostSpec::ScenarioOutcome o = cost.outcome(r, b.experiment.scenario.horizon);
+    return {o.cost, o.diverged ? PartStatus::diverged : PartStatus::completed, o.hard_violation};
   } catch (const std::exception&) {
     return {0.0, PartStatus::threw};
   }
@@ -115,6 +130,7 @@ Evaluation ExperimentObjective::combine(std::span<const PartResult> parts,
   const CostSpec& cost = spec_.cost;
   Evaluation out;
   std::vector<double> costs(runs_.size(), 0.0);  // scenarios not run contribute their bound 0
+  std::vector<CostSpec::ScenarioOutcome> outcomes(runs_.size());
   bool diverged = false, pruned = false;
   for (std::size_t s = 0; s < parts.size(); ++s) {
     const PartResult& p = parts[s];
@@ -130,10 +146,12 @@ Evaluation ExperimentObjective::combine(std::span<const PartResult> parts,
       return out;
     }
     costs[s] = p.cost;
+    outcomes[s] = {p.cost, p.violation, p.status == PartStatus::diverged};
     pruned |= p.status == PartStatus::stopped;
     diverged |= p.status == PartStatus::diverged;
   }
-  out.cost = cost.aggregate(costs, weights_);
+  // pruned: the aggregate with bounds is a lower bound of every case of candidate_cost
+  out.cost = pruned ? cost.aggregate(costs, weights_) : cost.candidate_cost(outcomes, weights_);
   if (!std::isfinite(out.cost)) {
     out.cost = cost.failed_cost();
     out.status = EvaluationStatus::failed;
@@ -161,7 +179,7 @@ Evaluation ExperimentObjective::residuals(std::span<const double> z, std::span<d
   } catch (const std::exception&) {
     return fail();
   }
-  std::vector<double> costs(runs_.size(), 0.0);
+  std::vector<CostSpec::ScenarioOutcome> outcomes(runs_.size());
   std::size_t offset = 0;
   bool diverged = false;
   for (std::size_t s = 0; s < runs_.size(); ++s) {
@@ -179,14 +197,14 @@ Evaluation ExperimentObjective::residuals(std::span<const double> z, std::span<d
         const double v = res.residuals[i];
         r[offset + i] = std::isfinite(v) ? v : b.residuals.fill;
       }
-      costs[s] = spec_.cost.scenario_cost(res, b.experiment.scenario.horizon);
+      outcomes[s] = spec_.cost.outcome(res, b.experiment.scenario.horizon);
       diverged |= res.diverged();
     } catch (const std::exception&) {
       return fail();
     }
     offset += b.residual_size;
   }
-  out.cost = spec_.cost.aggregate(costs, weights_);
+  out.cost = spec_.cost.candidate_cost(outcomes, weights_);
   if (!std::isfinite(out.cost)) return fail();
   if (diverged) out.status = EvaluationStatus::diverged;
   return out;
@@ -196,7 +214,7 @@ std::vector<ScenarioRun> ExperimentObjective::report(const std::vector<double>& 
                                                      double* aggregate) const {
   const std::shared_ptr<const Controller> ctrl = controller(values);
   std::vector<ScenarioRun> out;
-  std::vector<double> costs;
+  std::vector<CostSpec::ScenarioOutcome> outcomes;
   for (const Built& b : runs_) {
     RunOptions options = b.experiment.run_options;
     options.record_trace = false;
@@ -204,11 +222,11 @@ std::vector<ScenarioRun> ExperimentObjective::report(const std::vector<double>& 
     loop.controller = ctrl.get();
     ScenarioRun run{b.spec.name, b.spec.weight, 0.0,
                     simulate(loop, b.experiment.scenario, options)};
-    run.cost = spec_.cost.scenario_cost(run.result, b.experiment.scenario.horizon);
-    costs.push_back(run.cost);
+    outcomes.push_back(spec_.cost.outcome(run.result, b.experiment.scenario.horizon));
+    run.cost = outcomes.back().cost;
     out.push_back(std::move(run));
   }
-  if (aggregate) *aggregate = spec_.cost.aggregate(costs, weights_);
+  if (aggregate) *aggregate = spec_.cost.candidate_cost(outcomes, weights_);
   return out;
 }
 

@@ -321,6 +321,13 @@ void report_runs(const TuningSpec& spec, const ExperimentObjective& training,
     summary.start_holdout_runs = holdout->report(start_values, &summary.cost.start_holdout);
     summary.holdout_runs = holdout->report(tuned_values, &summary.cost.holdout);
   }
+  summary.requirements = spec.cost.requirements;
+  summary.requirement_checks = check_requirements(summary.requirements, summary.start_training_runs,
+                                                  summary.training_runs, "training");
+  for (RequirementCheck& c : check_requirements(summary.requirements, summary.start_holdout_runs,
+                                                summary.holdout_runs, "holdout")) {
+    summary.requirement_checks.push_back(std::move(c));
+  }
 }
 
 json gains_json(const TuningSpec& spec, const TuningSummary& summary, const json& tuned_doc,
@@ -337,6 +344,8 @@ json gains_json(const TuningSpec& spec, const TuningSummary& summary, const json
                 {"parameters", parameters_json(summary.parameters)},
                 {"cost", costs_json(summary.cost)},
                 {"scenarios", scenarios},
+                {"requirements", requirements_json(summary)},
+                {"feasible", summary.feasible()},
                 {"nominal", nominal},
                 {"optimiser",
                  {{"pipeline", spec.optimiser.pipeline}, {"stages", stages_json(summary.stages)}}},

@@ -9,6 +9,7 @@
 #include "syntune/io/json_reader.hpp"
 #include "syntune/optimisers/nlopt_search.hpp"
 #include "syntune/tuner/gains_file.hpp"
+#include "syntune/tuner/requirement.hpp"
 
 namespace syntune::tuner {
 
@@ -61,8 +62,49 @@ std::vector<ScenarioSpec> load_scenarios(JsonObject& root, const std::string& ke
   return out;
 }
 
-CostSpec load_cost(JsonObject c, int channels) {
+// "requirements": [{"metric", "channel" (1-based), "max" | "min", "kind", "weight", "scale"}]
+std::vector<Requirement> load_requirements(JsonObject& root, int channels) {
+  std::vector<Requirement> out;
+  const json* list = root.get("requirements");
+  if (!list) return out;
+  if (!list->is_array()) throw InputError(root.where("requirements"), "expected an array");
+  for (std::size_t i = 0; i < list->size(); ++i) {
+    JsonObject r((*list)[i], root.source(),
+                 root.child_path("requirements[" + std::to_string(i) + "]"));
+    Requirement q;
+    const std::vector<std::string>& names = requirement_metric_names();
+    if (!r.has("metric")) {
+      std::string allowed;
+      for (const std::string& n : names) allowed += (allowed.empty() ? "" : ", ") + n;
+      throw InputError(r.where("metric"), "missing: one of " + allowed);
+    }
+    const std::string metric = r.choice("metric", "", names);
+    q.metric = static_cast<RequirementMetric>(std::find(names.begin(), names.end(), metric) -
+                                              names.begin());
+    q.channel = static_cast<std::size_t>(r.integer("channel", 1, 1, channels) - 1);
+    const std::optional<double> max = r.optional_number("max"), min = r.optional_number("min");
+    if (max.has_value() == min.has_value())
+      throw InputError(r.where(), "give exactly one of \"max\" and \"min\"");
+    q.upper = max.has_value();
+    q.limit = max ? *max : *min;
+    require_in(q.limit, Range::closed(-1e12, 1e12), r.where(), q.upper ? "max" : "min");
+    q.hard = r.choice("kind", "hard", {"hard", "soft"}) == "hard";
+    q.weight = r.number("weight", 1.0);
+    require_in(q.weight, Range{0.0, 1e12, true, false}, r.where(), "weight");
+    if (q.hard && r.has("weight"))
+      throw InputError(r.where("weight"),
+                       "a hard requirement has no weight (\"kind\": \"soft\" has)");
+    q.scale = r.number("scale", q.limit != 0.0 ? std::abs(q.limit) : 1.0);
+    require_in(q.scale, Range{0.0, 1e12, true, false}, r.where(), "scale");
+    r.finish();
+    out.push_back(q);
+  }
+  return out;
+}
+
+CostSpec load_cost(JsonObject c, int channels, std::vector<Requirement> requirements) {
   CostSpec cost;
+  cost.requirements = std::move(requirements);
   const auto load_channel = [&](JsonObject w) {
     ChannelCostWeights out;
     out.rmse_e = w.number("rmse_e", 0.0);
@@ -117,6 +159,7 @@ CostSpec load_cost(JsonObject c, int channels) {
   bool any = cost.effort > 0 || cost.total_variation > 0 || cost.max_u_weight > 0;
   for (const auto& w : cost.channels)
     any |= w.rmse_e > 0 || w.rmse_de > 0 || w.nmse_percent > 0 || w.iae > 0 || w.itae > 0;
+  for (const Requirement& q : cost.requirements) any |= !q.hard;
   if (!any) throw InputError(c.where(), "every cost weight is 0; nothing to minimise");
   return cost;
 }
@@ -421,7 +464,8 @@ TuningSpec load_tuning(const json& document, const std::string& source,
   spec.holdout = load_scenarios(root, "holdout", false);
   check_scenarios(spec);
   load_space(root, base, spec);
-  spec.cost = load_cost(root.section("cost"), spec.channels);
+  std::vector<Requirement> requirements = load_requirements(root, spec.channels);
+  spec.cost = load_cost(root.section("cost"), spec.channels, std::move(requirements));
   spec.optimiser = load_optimiser(root.section("optimiser"));
 
   load_warm_start(root, directory, spec);

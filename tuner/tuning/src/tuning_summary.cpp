@@ -81,6 +81,22 @@ void scenario_table(std::ostream& rep, const char* set, const std::vector<Scenar
   }
 }
 
+void requirement_table(std::ostream& rep, const std::vector<Requirement>& requirements,
+                       const std::vector<RequirementCheck>& checks) {
+  if (requirements.empty()) return;
+  rep << std::left << std::setw(36) << "requirement" << std::setw(10) << "set" << std::setw(16)
+      << "scenario" << std::right << std::setw(13) << "start" << std::setw(13) << "tuned"
+      << std::setw(13) << "margin"
+      << "\n";
+  for (const RequirementCheck& c : checks) {
+    const Requirement& r = requirements[c.requirement];
+    rep << std::left << std::setw(36) << (r.label() + (r.hard ? " (hard)" : " (soft)"))
+        << std::setw(10) << c.set << std::setw(16) << c.scenario << std::right << std::setw(13)
+        << short_number(c.start) << std::setw(13) << short_number(c.tuned) << std::setw(13)
+        << short_number(c.margin) << (c.met ? "  met" : "  NOT MET") << "\n";
+  }
+}
+
 }  // namespace
 
 std::vector<std::string> result_warnings(const TuningSummary& s,
@@ -93,6 +109,18 @@ std::vector<std::string> result_warnings(const TuningSummary& s,
     w << "the budget affords " << affordable << " evaluations for " << p
       << " parameters, below 50 per parameter (" << 50 * p
       << "): the tuned values are unlikely to be converged";
+    out.push_back(w.str());
+  }
+  if (!s.feasible()) {
+    double V = 0.0;
+    for (const RequirementCheck& c : s.requirement_checks) {
+      const Requirement& r = s.requirements[c.requirement];
+      if (c.set == "training" && r.hard) V += r.violation(c.tuned);
+    }
+    std::ostringstream w;
+    w << "no feasible point found: the tuned values are the least-violating candidate the "
+         "searches met (hard requirements NOT MET above; total normalised violation "
+      << short_number(V) << " over the training scenarios)";
     out.push_back(w.str());
   }
   for (const TunedValue& v : s.parameters) {
@@ -165,6 +193,7 @@ std::string TuningSummary::brief_report() const {
     rep << "\n";
   }
   parameter_table(rep, parameters);
+  requirement_table(rep, requirements, requirement_checks);
   for (const std::string& w : warnings) rep << "warning: " << w << "\n";
   for (const std::string& m : plots) rep << "plot " << m << "\n";
   return rep.str();
@@ -249,6 +278,62 @@ json timings_json(const TuningSummary& s) {
   return out;
 }
 
+bool TuningSummary::feasible() const {
+  for (const RequirementCheck& c : requirement_checks) {
+    if (c.set == "training" && requirements[c.requirement].hard && !c.met) return false;
+  }
+  return true;
+}
+
+std::vector<RequirementCheck> check_requirements(const std::vector<Requirement>& requirements,
+                                                 const std::vector<ScenarioRun>& start,
+                                                 const std::vector<ScenarioRun>& tuned,
+                                                 const std::string& set) {
+  std::vector<RequirementCheck> out;
+  for (std::size_t q = 0; q < requirements.size(); ++q) {
+    const Requirement& r = requirements[q];
+    for (std::size_t s = 0; s < tuned.size(); ++s) {
+      RequirementCheck c;
+      c.requirement = q;
+      c.set = set;
+      c.scenario = tuned[s].name;
+      const SimulationResult& t = tuned[s].result;
+      c.tuned = r.value(t, t.end_time);
+      if (s < start.size()) c.start = r.value(start[s].result, start[s].result.end_time);
+      c.margin = r.margin(c.tuned);
+      c.met = !t.diverged() && c.margin >= 0.0;
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
+json requirements_json(const TuningSummary& s) {
+  json out = json::array();
+  for (std::size_t q = 0; q < s.requirements.size(); ++q) {
+    const Requirement& r = s.requirements[q];
+    json checks = json::array();
+    for (const RequirementCheck& c : s.requirement_checks) {
+      if (c.requirement != q) continue;
+      checks.push_back({{"set", c.set},
+                        {"scenario", c.scenario},
+                        {"start", finite_or_null(c.start)},
+                        {"tuned", finite_or_null(c.tuned)},
+                        {"margin", finite_or_null(c.margin)},
+                        {"met", c.met}});
+    }
+    out.push_back({{"requirement", r.label()},
+                   {"metric", to_string(r.metric)},
+                   {"channel", r.channel + 1},
+                   {r.upper ? "max" : "min", r.limit},
+                   {"kind", r.hard ? "hard" : "soft"},
+                   {"weight", r.hard ? json(nullptr) : json(r.weight)},
+                   {"scale", r.scale},
+                   {"checks", checks}});
+  }
+  return out;
+}
+
 json summary_json(const TuningSummary& s, const json& nominal) {
   json scenarios = scenario_runs_json(s.training_runs, "training");
   for (const json& h : scenario_runs_json(s.holdout_runs, "holdout")) scenarios.push_back(h);
@@ -276,6 +361,8 @@ json summary_json(const TuningSummary& s, const json& nominal) {
           {"simulations_per_second",
            static_cast<double>(s.simulations) / std::max(s.search_seconds, 1e-9)},
           {"nominal", nominal},
+          {"requirements", requirements_json(s)},
+          {"feasible", s.feasible()},
           {"warnings", s.warnings}};
 }
 

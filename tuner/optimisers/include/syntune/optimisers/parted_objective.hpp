@@ -29,6 +29,9 @@ enum class PartStatus {
 struct PartResult {
   double cost = 0.0;
   PartStatus status = PartStatus::completed;
+  /// What combine() needs beyond the cost: a tuning job's Σ of hard-requirement violations
+  /// on this part (requirement.hpp), ≥ 0; 0 where there are none.
+  double violation = 0.0;
 };
 
 /// Whether a part ends the evaluation (stopped, refused, threw).

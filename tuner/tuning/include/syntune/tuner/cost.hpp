@@ -6,6 +6,7 @@
 //   J_s = Σ_j [ w_rmse_e,j·RMSE(e_j) + w_rmse_de,j·RMSE(ė_j) + w_nmse,j·NMSE%_j
 //               + w_iae,j·IAE_j + w_itae,j·ITAE_j ]
 //         + λ_effort·Σ_j effort_j + λ_tv·Σ_j TV(u_j) + w_umax·Σ_j max(0, max|u_j| − u_limit)
+//         + Σ_soft weight_r·δ_r                  (soft requirements, requirement.hpp)
 //
 // All weights are ≥ 0. A completed run costs min(J_s, P), with P the divergence penalty
 // (default 1000). A diverged run costs
@@ -21,19 +22,31 @@
 //   cvar(α): the weighted mean of the worst α-fraction of the weight (the conditional
 //            value at risk; cvar(1) = mean, cvar(→0) = max).
 //
+// Feasibility first. With hard requirements (requirement.hpp), V = Σ_s (w_s/W)·Σ_hard δ
+// and the candidate's cost is
+//   aggregate(J_s)                          ∈ [0, P]    feasible: no δ > 0, nothing diverged
+//   P·(1 + V/(1 + V))                       ∈ (P, 2P)   completed everywhere, some δ > 0
+//   P·(2 + Σ_s (w_s/W)·(1 − t_s/T)·[s diverged]) ∈ [2P, 3P)  some scenario diverged
+//   3P                                                  failed (threw, NaN, refused)
+// so every feasible candidate beats every infeasible one, infeasible ones are ranked by
+// their total normalised violation, and no penalty weight is involved. Without hard
+// requirements the cost is aggregate(J_s), and a failure costs 2P.
+//
 // Early stop (pruning): each term is non-decreasing in the samples run, so at any sample
 // k the partial sums give an exact lower bound B_s(k) ≤ J_s (the NMSE and max|u| terms
 // are bounded below by 0). Scenarios are evaluated in order; once
 // A + (w_s/W)·min(B_s(k), P) ≥ best (mean, cvar) or min(B_s(k), P) ≥ best (max), where A
 // is what the scenarios before s already contribute, the candidate cannot beat the best
 // and the run stops. Its reported cost is the aggregate with B in place of the J not
-// computed: a valid lower bound, and ≥ best.
+// computed: a valid lower bound, and ≥ best. With hard requirements it stays one: every
+// infeasible candidate costs more than P ≥ any aggregate of capped J_s.
 #include <span>
 #include <string>
 #include <vector>
 
 #include "syntune/core/metrics.hpp"
 #include "syntune/core/simulator.hpp"
+#include "syntune/tuner/requirement.hpp"
 
 namespace syntune::tuner {
 
@@ -56,6 +69,7 @@ struct CostSpec {
   Aggregation aggregation = Aggregation::mean;
   double cvar_alpha = 0.2;             ///< in (0, 1]
   double divergence_penalty = 1000.0;  ///< P > 0
+  std::vector<Requirement> requirements;
 
   /// J_s of a finished run (completed or diverged), P-capped, as documented above.
   double scenario_cost(const SimulationResult& result, double horizon) const;
@@ -63,7 +77,20 @@ struct CostSpec {
   double lower_bound(std::span<const PartialSums> partial, long horizon_samples, double Ts) const;
   /// The aggregate of per-scenario costs with their weights.
   double aggregate(std::span<const double> costs, std::span<const double> weights) const;
-  double failed_cost() const { return 2.0 * divergence_penalty; }
+  double failed_cost() const {
+    return (has_hard_requirement(requirements) ? 3.0 : 2.0) * divergence_penalty;
+  }
+
+  /// One scenario's part in a candidate's cost.
+  struct ScenarioOutcome {
+    double cost = 0.0;            ///< J_s (scenario_cost)
+    double hard_violation = 0.0;  ///< Σ_hard δ on the scenario (hard_violation)
+    bool diverged = false;
+  };
+  ScenarioOutcome outcome(const SimulationResult& result, double horizon) const;
+  /// The candidate's cost from every scenario's outcome: feasibility first (above).
+  double candidate_cost(std::span<const ScenarioOutcome> outcomes,
+                        std::span<const double> weights) const;
 };
 
 const char* to_string(Aggregation a);

@@ -66,6 +66,16 @@ struct ConvergencePoint {
   double best_cost = 0.0;
 };
 
+/// One requirement (requirement.hpp) on one scenario's full run, start and tuned values.
+struct RequirementCheck {
+  std::size_t requirement = 0;  ///< index into TuningSummary::requirements
+  std::string set;              ///< "training" or "holdout"
+  std::string scenario;
+  double start = NAN, tuned = NAN;  ///< the figure's value
+  double margin = NAN;              ///< tuned: ≥ 0 met
+  bool met = false;                 ///< tuned, and the run did not diverge
+};
+
 struct TuningSummary {
   std::string name;
   TuningOutcome outcome = TuningOutcome::completed;
@@ -79,6 +89,13 @@ struct TuningSummary {
   /// Every scenario in full (no pruning), tuned and start values.
   std::vector<ScenarioRun> training_runs, holdout_runs;
   std::vector<ScenarioRun> start_training_runs, start_holdout_runs;
+  /// The tuning file's requirements and their checks on every scenario, in the order of
+  /// the requirements, training then held-out.
+  std::vector<Requirement> requirements;
+  std::vector<RequirementCheck> requirement_checks;
+  /// Whether the tuned values meet every hard requirement on every training scenario
+  /// (and none diverged); true when there is no hard requirement.
+  bool feasible() const;
 
   std::int64_t evaluations = 0;  ///< rows of evaluations.csv
   std::int64_t simulations = 0;  ///< what the budget counts
@@ -111,6 +128,16 @@ struct TuningSummary {
 /// `simulations_per_evaluation` simulations per evaluation.
 std::vector<std::string> result_warnings(const TuningSummary& summary,
                                          std::int64_t simulations_per_evaluation);
+
+/// The checks of `requirements` on the runs of one set (start and tuned, in order).
+std::vector<RequirementCheck> check_requirements(const std::vector<Requirement>& requirements,
+                                                 const std::vector<ScenarioRun>& start,
+                                                 const std::vector<ScenarioRun>& tuned,
+                                                 const std::string& set);
+
+/// The "requirements" entries of summary.json and gains.json: each requirement with its
+/// checks.
+nlohmann::json requirements_json(const TuningSummary& summary);
 
 /// summary.json: the summary with `nominal` (the nominal run as metrics.json writes its
 /// status, end time and channels).

@@ -1,0 +1,251 @@
+// Requirements (requirement.hpp) and the feasibility-first cost (cost.hpp): the ranking
+// against its definition, pruning with hard requirements against the unpruned cost, a
+// constrained job against the unconstrained one, an impossible requirement, and bad
+// requirement entries.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "syntune/core/errors.hpp"
+#include "syntune/tuner/cost.hpp"
+#include "syntune/tuner/experiment_objective.hpp"
+#include "syntune/tuner/tuning_job.hpp"
+#include "syntune/tuner/tuning_spec.hpp"
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace syntune;
+using namespace syntune::optimisers;
+using namespace syntune::tuner;
+
+namespace {
+
+// The short arm job of test_tuner (2 s horizon, inline base).
+json short_job(long budget) {
+  json base = syntune::testing::default_document();
+  base["scenario"]["horizon"] = 2.0;
+  base["plant"]["limits"] = {{"input_min", -50}, {"input_max", 50}};
+  return {{"syntune_tuning", 1},
+          {"name", "short-arm"},
+          {"experiment", base},
+          {"parameters",
+           {{{"path", "controller.c1"}, {"min", 0}, {"max", 50}},
+            {{"path", "controller.c2"}, {"min", 0.1}, {"max", 100}},
+            {{"path", "controller.mu.value"}, {"min", 1e-4}, {"max", 1}, {"scale", "log"}}}},
+          {"optimiser", {{"budget", budget}, {"seed", 3}}}};
+}
+
+TuningSpec spec_of(const json& doc) {
+  return load_tuning(doc, "test.json", fs::temp_directory_path());
+}
+
+TuningSummary run_job(const TuningSpec& spec, const std::string& name) {
+  const fs::path dir = syntune::testing::fresh_dir("requirements", name);
+  TuningJobOptions options;
+  options.out_dir = dir;
+  options.plots = false;
+  TuningSummary s = run_tuning_job(spec, options).summary;
+  fs::remove_all(dir);
+  return s;
+}
+
+SimulationResult run_with(double value) {
+  SimulationResult r;
+  r.channels.resize(1);
+  r.channels[0].max_abs_u = value;
+  r.channels[0].rmse_e = 0.1;
+  r.end_time = 1.0;
+  return r;
+}
+
+}  // namespace
+
+TEST(Requirement, ViolationAndMarginFollowTheirDefinition) {
+  Requirement q;
+  q.metric = RequirementMetric::max_abs_u;
+  q.limit = 10.0;
+  q.scale = 10.0;
+  const SimulationResult r = run_with(15.0);
+  EXPECT_EQ(q.value(r, 1.0), 15.0);
+  EXPECT_EQ(q.margin(15.0), -5.0);
+  EXPECT_EQ(q.violation(15.0), 0.5);
+  EXPECT_EQ(q.violation(9.0), 0.0);
+  q.upper = false;  // at least 10
+  EXPECT_EQ(q.margin(15.0), 5.0);
+  EXPECT_EQ(q.violation(4.0), 0.6);
+  // an unset settling time counts as the horizon; a channel that does not exist is NaN
+  Requirement s;
+  s.metric = RequirementMetric::settling_time;
+  EXPECT_EQ(s.value(r, 7.0), 7.0);
+  s.channel = 3;
+  EXPECT_TRUE(std::isnan(s.value(r, 7.0)));
+}
+
+TEST(FeasibilityFirst, EveryFeasibleCandidateBeatsEveryInfeasibleOne) {
+  CostSpec c;
+  c.channels = {ChannelCostWeights{1.0}};
+  Requirement q;
+  q.metric = RequirementMetric::max_abs_u;
+  q.limit = 10.0;
+  q.scale = 10.0;
+  c.requirements = {q};
+  const double P = c.divergence_penalty;
+  const std::vector<double> w = {1.0, 3.0};
+  using O = CostSpec::ScenarioOutcome;
+  // feasible: the aggregate itself, however large (capped at P)
+  const std::vector<O> feasible = {{P, 0.0, false}, {P, 0.0, false}};
+  EXPECT_EQ(c.candidate_cost(feasible, w), P);
+  // infeasible by a hair, with a tiny tracking cost: above every feasible candidate
+  const std::vector<O> hair = {{1e-9, 1e-12, false}, {1e-9, 0.0, false}};
+  EXPECT_GT(c.candidate_cost(hair, w), P);
+  // ranked by the weighted violation V = Σ (w_s/W)·δ_s: P·(1 + V/(1 + V))
+  const std::vector<O> more = {{0.0, 0.0, false}, {0.0, 2.0, false}};
+  const double V = 0.75 * 2.0;
+  EXPECT_DOUBLE_EQ(c.candidate_cost(more, w), P * (1.0 + V / (1.0 + V)));
+  EXPECT_GT(c.candidate_cost(more, w), c.candidate_cost(hair, w));
+  // a diverged scenario: above every completed candidate, less so the longer it survived
+  const std::vector<O> late = {{P * 1.1, 0.0, true}, {0.0, 0.0, false}};  // t/T = 0.9
+  const std::vector<O> early = {{P * 1.9, 0.0, true}, {0.0, 0.0, false}};
+  const std::vector<O> huge = {{0.0, 1e300, false}, {0.0, 0.0, false}};
+  EXPECT_GE(c.candidate_cost(late, w), c.candidate_cost(huge, w));
+  EXPECT_GT(c.candidate_cost(early, w), c.candidate_cost(late, w));
+  EXPECT_LT(c.candidate_cost(early, w), c.failed_cost());
+  EXPECT_EQ(c.failed_cost(), 3 * P);
+  // without a hard requirement: the plain aggregate, and a failure costs 2P
+  c.requirements[0].hard = false;
+  EXPECT_DOUBLE_EQ(c.candidate_cost(more, w), 0.0);
+  EXPECT_EQ(c.failed_cost(), 2 * P);
+}
+
+TEST(FeasibilityFirst, ASoftRequirementAddsItsWeightedViolationToTheScenarioCost) {
+  CostSpec c;
+  c.channels = {ChannelCostWeights{1.0}};
+  Requirement q;
+  q.metric = RequirementMetric::max_abs_u;
+  q.limit = 10.0;
+  q.scale = 10.0;
+  q.hard = false;
+  q.weight = 4.0;
+  c.requirements = {q};
+  EXPECT_DOUBLE_EQ(c.scenario_cost(run_with(15.0), 1.0), 0.1 + 4.0 * 0.5);
+  EXPECT_DOUBLE_EQ(c.scenario_cost(run_with(5.0), 1.0), 0.1);
+}
+
+TEST(FeasibilityFirst, PrunedCostsStayLowerBoundsWithHardRequirements) {
+  json doc = short_job(10);
+  doc["requirements"] = {{{"metric", "total_variation"}, {"channel", 1}, {"max", 300}}};
+  const TuningSpec spec = spec_of(doc);
+  const ExperimentObjective objective(spec, spec.scenarios);
+  int infeasible = 0, feasible = 0;
+  for (double c1 : {2.0, 11.0, 40.0}) {
+    for (double mu : {-3.0, -1.0}) {
+      const std::vector<double> z = {c1, 10.1, mu};
+      const Evaluation full = objective.evaluate(z, INFINITY);
+      ASSERT_NE(full.status, EvaluationStatus::pruned);
+      (full.cost > spec.cost.divergence_penalty ? infeasible : feasible) += 1;
+      for (double bound : {0.5 * full.cost, 0.9 * full.cost, 1.1 * full.cost, 0.01}) {
+        const Evaluation p = objective.evaluate(z, bound);
+        if (p.status == EvaluationStatus::pruned) {
+          EXPECT_LE(p.cost, full.cost) << c1 << " " << mu << " " << bound;
+          EXPECT_GE(p.cost, bound);
+        } else {
+          EXPECT_EQ(p.cost, full.cost);
+        }
+      }
+    }
+  }
+  // the grid holds both kinds, so both branches of the ranking were met
+  EXPECT_GT(infeasible, 0);
+  EXPECT_GT(feasible, 0);
+}
+
+// Tracking costs effort: the unconstrained optimum of the short arm job spends more
+// effort on u1 (∫u² dt) than the start. A hard limit between the two must give a feasible
+// point with margins ≥ 0 on every training scenario, whose effort is within the limit,
+// while the unconstrained result violates it.
+TEST(RequirementsJob, AHardLimitTheUnconstrainedOptimumViolatesIsMet) {
+  const json free_doc = short_job(60);
+  const TuningSummary free = run_job(spec_of(free_doc), "free");
+  const double start = free.start_training_runs.at(0).result.channels.at(0).effort;
+  const double unconstrained = free.training_runs.at(0).result.channels.at(0).effort;
+  ASSERT_LT(start, unconstrained) << "the test needs an unconstrained optimum of more effort";
+  const double limit = 0.5 * (start + unconstrained);
+
+  json doc = free_doc;
+  doc["requirements"] = {{{"metric", "effort"}, {"channel", 1}, {"max", limit}}};
+  const TuningSpec spec = spec_of(doc);
+  const TuningSummary s = run_job(spec, "hard");
+  EXPECT_TRUE(s.feasible());
+  ASSERT_EQ(s.requirement_checks.size(), 1u);
+  const RequirementCheck& c = s.requirement_checks[0];
+  EXPECT_GE(c.margin, 0.0);
+  EXPECT_TRUE(c.met);
+  EXPECT_LE(c.tuned, limit);
+  EXPECT_EQ(c.tuned, s.training_runs.at(0).result.channels.at(0).effort);
+  EXPECT_EQ(c.start, start);
+  EXPECT_LE(s.cost.training, s.cost.start_training);         // the start is feasible
+  EXPECT_LE(s.cost.training, spec.cost.divergence_penalty);  // feasible: a cost, not a rank
+  for (const std::string& w : s.warnings) EXPECT_EQ(w.find("no feasible point"), std::string::npos);
+}
+
+TEST(RequirementsJob, AnImpossibleRequirementIsReportedWithTheLeastViolatingPoint) {
+  json doc = short_job(30);
+  // the arm cannot hold its links against gravity with a micro-newton-metre of torque
+  doc["requirements"] = {{{"metric", "max_abs_u"}, {"channel", 1}, {"max", 1e-6}}};
+  const TuningSpec spec = spec_of(doc);
+  const TuningSummary s = run_job(spec, "impossible");
+  EXPECT_FALSE(s.feasible());
+  bool warned = false;
+  for (const std::string& w : s.warnings)
+    warned |= w.find("no feasible point") != std::string::npos;
+  EXPECT_TRUE(warned);
+  EXPECT_GT(s.cost.training, spec.cost.divergence_penalty);  // ranked after every feasible one
+  // the least violating: no worse than the start on the requirement's own figure
+  const RequirementCheck& c = s.requirement_checks.at(0);
+  EXPECT_LT(c.margin, 0.0);
+  EXPECT_FALSE(c.met);
+  EXPECT_LE(c.tuned, c.start);
+  EXPECT_NE(s.brief_report().find("NOT MET"), std::string::npos);
+}
+
+TEST(RequirementsFile, BadEntriesNameTheKeyAndTheAllowedValues) {
+  const auto error_of = [](const json& requirements) {
+    json doc = short_job(10);
+    doc["requirements"] = requirements;
+    try {
+      (void)spec_of(doc);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(error_of({{{"metric", "overshot"}, {"max", 1}}}).find("requirements[0].metric"),
+            std::string::npos);
+  EXPECT_NE(error_of({{{"metric", "rmse_e"}}}).find("exactly one of"), std::string::npos);
+  EXPECT_NE(error_of({{{"metric", "rmse_e"}, {"max", 1}, {"min", 0}}}).find("exactly one of"),
+            std::string::npos);
+  EXPECT_NE(error_of({{{"metric", "rmse_e"}, {"max", 1}, {"channel", 3}}}).find("channel"),
+            std::string::npos);
+  EXPECT_NE(error_of({{{"metric", "rmse_e"}, {"max", 1}, {"weight", 2}}}).find("weight"),
+            std::string::npos);
+  EXPECT_NE(error_of({{{"metric", "rmse_e"}, {"max", 1}, {"kind", "soft"}, {"weight", 0}}})
+                .find("weight"),
+            std::string::npos);
+  EXPECT_NE(error_of({{{"metric", "rmse_e"}, {"max", 1}, {"scale", -1}}}).find("scale"),
+            std::string::npos);
+  EXPECT_NE(error_of({{{"metric", "rmse_e"}, {"max", 1}, {"typo", 1}}}).find("typo"),
+            std::string::npos);
+  // the arm's reference is a sine: overshoot has no meaning there, and the job says so
+  json doc = short_job(10);
+  doc["requirements"] = {{{"metric", "overshoot_percent"}, {"max", 5}}};
+  const TuningSpec spec = spec_of(doc);
+  try {
+    const ExperimentObjective objective(spec, spec.scenarios);
+    ADD_FAILURE() << "an overshoot requirement on a sine reference was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("step-like"), std::string::npos) << e.what();
+  }
+}
