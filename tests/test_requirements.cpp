@@ -179,6 +179,7 @@ TEST(RequirementsJob, AHardLimitTheUnconstrainedOptimumViolatesIsMet) {
   const TuningSpec spec = spec_of(doc);
   const TuningSummary s = run_job(spec, "hard");
   EXPECT_TRUE(s.feasible());
+  EXPECT_TRUE(s.start_feasible());
   ASSERT_EQ(s.requirement_checks.size(), 1u);
   const RequirementCheck& c = s.requirement_checks[0];
   EXPECT_GE(c.margin, 0.0);
@@ -198,6 +199,7 @@ TEST(RequirementsJob, AnImpossibleRequirementIsReportedWithTheLeastViolatingPoin
   const TuningSpec spec = spec_of(doc);
   const TuningSummary s = run_job(spec, "impossible");
   EXPECT_FALSE(s.feasible());
+  EXPECT_FALSE(s.start_feasible());
   bool warned = false;
   for (const std::string& w : s.warnings)
     warned |= w.find("no feasible point") != std::string::npos;

@@ -167,8 +167,18 @@ std::string TuningSummary::brief_report() const {
       << " held-out scenario(s), budget " << budget << " simulations, " << threads
       << " thread(s)\n";
   stage_table(rep, stages);
-  rep << "cost on the training scenarios: " << short_number(cost.start_training) << " (start) -> "
-      << short_number(cost.training) << " (tuned)\n";
+  if (has_hard_requirement(requirements)) {
+    // an infeasible candidate's "cost" is its rank (cost.hpp), above the divergence penalty
+    const auto state = [](bool ok) {
+      return ok ? ", feasible" : ", INFEASIBLE: a rank, not a cost";
+    };
+    rep << "cost on the training scenarios: " << short_number(cost.start_training) << " (start"
+        << state(start_feasible()) << ") -> " << short_number(cost.training) << " (tuned"
+        << state(feasible()) << ")\n";
+  } else {
+    rep << "cost on the training scenarios: " << short_number(cost.start_training) << " (start) -> "
+        << short_number(cost.training) << " (tuned)\n";
+  }
   if (holdout_scenarios > 0) {
     rep << "cost on the held-out scenarios: " << short_number(cost.start_holdout) << " (start) -> "
         << short_number(cost.holdout) << " (tuned)\n";
@@ -285,6 +295,13 @@ bool TuningSummary::feasible() const {
   return true;
 }
 
+bool TuningSummary::start_feasible() const {
+  for (const RequirementCheck& c : requirement_checks) {
+    if (c.set == "training" && requirements[c.requirement].hard && !c.start_met) return false;
+  }
+  return true;
+}
+
 std::vector<RequirementCheck> check_requirements(const std::vector<Requirement>& requirements,
                                                  const std::vector<ScenarioRun>& start,
                                                  const std::vector<ScenarioRun>& tuned,
@@ -299,7 +316,10 @@ std::vector<RequirementCheck> check_requirements(const std::vector<Requirement>&
       c.scenario = tuned[s].name;
       const SimulationResult& t = tuned[s].result;
       c.tuned = r.value(t, t.end_time);
-      if (s < start.size()) c.start = r.value(start[s].result, start[s].result.end_time);
+      if (s < start.size()) {
+        c.start = r.value(start[s].result, start[s].result.end_time);
+        c.start_met = !start[s].result.diverged() && r.margin(c.start) >= 0.0;
+      }
       c.margin = r.margin(c.tuned);
       c.met = !t.diverged() && c.margin >= 0.0;
       out.push_back(c);
@@ -320,7 +340,8 @@ json requirements_json(const TuningSummary& s) {
                         {"start", finite_or_null(c.start)},
                         {"tuned", finite_or_null(c.tuned)},
                         {"margin", finite_or_null(c.margin)},
-                        {"met", c.met}});
+                        {"met", c.met},
+                        {"start_met", c.start_met}});
     }
     out.push_back({{"requirement", r.label()},
                    {"metric", to_string(r.metric)},
@@ -363,6 +384,7 @@ json summary_json(const TuningSummary& s, const json& nominal) {
           {"nominal", nominal},
           {"requirements", requirements_json(s)},
           {"feasible", s.feasible()},
+          {"start_feasible", s.start_feasible()},
           {"warnings", s.warnings}};
 }
 

@@ -74,6 +74,7 @@ struct RequirementCheck {
   double start = NAN, tuned = NAN;  ///< the figure's value
   double margin = NAN;              ///< tuned: ≥ 0 met
   bool met = false;                 ///< tuned, and the run did not diverge
+  bool start_met = false;           ///< the same for the start
 };
 
 struct TuningSummary {
@@ -96,6 +97,8 @@ struct TuningSummary {
   /// Whether the tuned values meet every hard requirement on every training scenario
   /// (and none diverged); true when there is no hard requirement.
   bool feasible() const;
+  /// The same for the start values.
+  bool start_feasible() const;
 
   std::int64_t evaluations = 0;  ///< rows of evaluations.csv
   std::int64_t simulations = 0;  ///< what the budget counts
