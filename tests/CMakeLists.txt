@@ -36,6 +36,8 @@ add_dependencies(test_tuner syntune)
 add_dependencies(test_security syntune)
 syntune_add_test(test_requirements test_requirements.cpp)
 target_link_libraries(test_requirements PRIVATE syntune::tuner)
+syntune_add_test(test_monte_carlo test_monte_carlo.cpp)
+target_link_libraries(test_monte_carlo PRIVATE syntune::tuner)
 syntune_add_test(test_tuning_plots test_tuning_plots.cpp)
 target_link_libraries(test_tuning_plots PRIVATE syntune::tuner)
 # syntune compare: the comparison library, the report writer (synthetic results) and the

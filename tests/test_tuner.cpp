@@ -779,8 +779,9 @@ TEST(Regression, FewerConsequentsThanTable1WithoutRulesIsAnInputError) {
 }
 
 TEST(Stress, RandomCandidatesThroughTheEvaluatorOfEveryShippedTuningFile) {
-  // the whole box, corners included: every evaluation is finite, within (0, 2P], with a
-  // status, and never throws; the residual form is finite too
+  // the whole box, corners included: every evaluation is finite, within (0, failed cost]
+  // (2P, or 3P with hard requirements), with a status, and never throws; the residual
+  // form is finite too
   int files = 0;
   for (const auto& entry :
        fs::recursive_directory_iterator(std::string(SYNTUNE_SOURCE_DIR) + "/experiments")) {
@@ -810,7 +811,7 @@ TEST(Stress, RandomCandidatesThroughTheEvaluatorOfEveryShippedTuningFile) {
       const Evaluation e = objective.evaluate(z, k % 3 == 0 ? 0.05 : INFINITY);
       EXPECT_TRUE(std::isfinite(e.cost)) << entry.path() << " " << k;
       EXPECT_GE(e.cost, 0.0);
-      EXPECT_LE(e.cost, 2.0 * spec.cost.divergence_penalty);
+      EXPECT_LE(e.cost, spec.cost.failed_cost());
       const Evaluation er = objective.residuals(z, r);
       EXPECT_TRUE(std::isfinite(er.cost));
       for (double v : r) ASSERT_TRUE(std::isfinite(v)) << entry.path() << " " << k;

@@ -14,6 +14,7 @@ syntune_add_library(syntune_tuner tuner
     src/document_path.cpp
     src/experiment_objective.cpp
     src/gains_file.cpp
+    src/monte_carlo.cpp
     src/parameter_space.cpp
     src/requirement.cpp
     src/checkpoint.cpp

@@ -9,6 +9,7 @@
 #include "syntune/io/json_reader.hpp"
 #include "syntune/optimisers/nlopt_search.hpp"
 #include "syntune/tuner/gains_file.hpp"
+#include "syntune/tuner/monte_carlo.hpp"
 #include "syntune/tuner/requirement.hpp"
 
 namespace syntune::tuner {
@@ -39,8 +40,11 @@ std::vector<ScenarioSpec> load_scenarios(JsonObject& root, const std::string& ke
     if (!e.is_object()) throw InputError(at, "expected an object");
     ScenarioSpec s;
     s.name = key + std::to_string(i + 1);
+    const json* monte_carlo = nullptr;
     for (auto it = e.begin(); it != e.end(); ++it) {
-      if (it.key() == "name") {
+      if (it.key() == "monte_carlo") {
+        monte_carlo = &*it;
+      } else if (it.key() == "name") {
         if (!it->is_string()) throw InputError(at.key("name"), "expected a string");
         s.name = it->get<std::string>();
       } else if (it.key() == "weight") {
@@ -51,13 +55,27 @@ std::vector<ScenarioSpec> load_scenarios(JsonObject& root, const std::string& ke
         s.patch[it.key()] = *it;
       }
     }
-    for (const ScenarioSpec& other : out) {
-      if (other.name == s.name) {
-        throw InputError(at.key("name"), "'" + s.name + "' is used twice",
-                         InputError::Form::equals);
+    std::vector<ScenarioSpec> entries;
+    if (monte_carlo) {  // monte_carlo.hpp: `count` draws named name#k, weight/count each
+      JsonObject mc(*monte_carlo, root.source(), at.key("monte_carlo").path);
+      const MonteCarloSpec spec = load_monte_carlo(mc);
+      const std::vector<json> patches = monte_carlo_patches(spec, s.patch);
+      for (std::size_t k = 0; k < patches.size(); ++k) {
+        entries.push_back({s.name + "#" + std::to_string(k + 1),
+                           s.weight / static_cast<double>(spec.count), patches[k]});
       }
+    } else {
+      entries.push_back(std::move(s));
     }
-    out.push_back(std::move(s));
+    for (ScenarioSpec& entry : entries) {
+      for (const ScenarioSpec& other : out) {
+        if (other.name == entry.name) {
+          throw InputError(at.key("name"), "'" + entry.name + "' is used twice",
+                           InputError::Form::equals);
+        }
+      }
+      out.push_back(std::move(entry));
+    }
   }
   return out;
 }

@@ -1,6 +1,7 @@
 #include "syntune/tuner/tuning_summary.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <iomanip>
 #include <sstream>
 
@@ -81,6 +82,11 @@ void scenario_table(std::ostream& rep, const char* set, const std::vector<Scenar
   }
 }
 
+// A set of more than kListedScenarios scenarios (a Monte-Carlo draw) is summarised: per
+// requirement its worst scenario (least margin) and how many met it; the costs by their
+// median, 90th percentile (nearest rank) and worst.
+constexpr std::size_t kListedScenarios = 4;
+
 void requirement_table(std::ostream& rep, const std::vector<Requirement>& requirements,
                        const std::vector<RequirementCheck>& checks) {
   if (requirements.empty()) return;
@@ -88,13 +94,55 @@ void requirement_table(std::ostream& rep, const std::vector<Requirement>& requir
       << "scenario" << std::right << std::setw(13) << "start" << std::setw(13) << "tuned"
       << std::setw(13) << "margin"
       << "\n";
-  for (const RequirementCheck& c : checks) {
+  const auto row = [&](const RequirementCheck& c, const std::string& scenario,
+                       const std::string& verdict) {
     const Requirement& r = requirements[c.requirement];
     rep << std::left << std::setw(36) << (r.label() + (r.hard ? " (hard)" : " (soft)"))
-        << std::setw(10) << c.set << std::setw(16) << c.scenario << std::right << std::setw(13)
+        << std::setw(10) << c.set << std::setw(16) << scenario << std::right << std::setw(13)
         << short_number(c.start) << std::setw(13) << short_number(c.tuned) << std::setw(13)
-        << short_number(c.margin) << (c.met ? "  met" : "  NOT MET") << "\n";
+        << short_number(c.margin) << "  " << verdict << "\n";
+  };
+  for (std::size_t i = 0; i < checks.size();) {
+    std::size_t j = i;
+    while (j < checks.size() && checks[j].requirement == checks[i].requirement &&
+           checks[j].set == checks[i].set)
+      ++j;
+    if (j - i <= kListedScenarios) {
+      for (std::size_t k = i; k < j; ++k)
+        row(checks[k], checks[k].scenario, checks[k].met ? "met" : "NOT MET");
+    } else {
+      std::size_t worst = i, met = 0;
+      for (std::size_t k = i; k < j; ++k) {
+        met += checks[k].met;
+        if (!(checks[k].margin >= checks[worst].margin)) worst = k;
+      }
+      row(checks[worst], "worst: " + checks[worst].scenario,
+          "met on " + std::to_string(met) + " of " + std::to_string(j - i));
+    }
+    i = j;
   }
+}
+
+std::string cost_distribution(const std::vector<ScenarioRun>& runs) {
+  std::vector<std::pair<double, std::string>> costs;
+  for (const ScenarioRun& r : runs) costs.emplace_back(r.cost, r.name);
+  std::stable_sort(costs.begin(), costs.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  const std::size_t n = costs.size();
+  const double median =
+      n % 2 ? costs[n / 2].first : 0.5 * (costs[n / 2 - 1].first + costs[n / 2].first);
+  const std::size_t p90 = static_cast<std::size_t>(std::ceil(0.9 * static_cast<double>(n))) - 1;
+  std::ostringstream os;
+  os << "median " << short_number(median) << ", 90th percentile " << short_number(costs[p90].first)
+     << ", worst " << short_number(costs.back().first) << " (" << costs.back().second << ")";
+  return os.str();
+}
+
+void distribution_lines(std::ostream& rep, const char* set, const std::vector<ScenarioRun>& start,
+                        const std::vector<ScenarioRun>& tuned) {
+  if (tuned.size() <= kListedScenarios || start.size() != tuned.size()) return;
+  rep << set << " scenarios' costs (" << tuned.size() << "): start " << cost_distribution(start)
+      << "; tuned " << cost_distribution(tuned) << "\n";
 }
 
 }  // namespace
@@ -167,21 +215,20 @@ std::string TuningSummary::brief_report() const {
       << " held-out scenario(s), budget " << budget << " simulations, " << threads
       << " thread(s)\n";
   stage_table(rep, stages);
-  if (has_hard_requirement(requirements)) {
-    // an infeasible candidate's "cost" is its rank (cost.hpp), above the divergence penalty
-    const auto state = [](bool ok) {
-      return ok ? ", feasible" : ", INFEASIBLE: a rank, not a cost";
-    };
-    rep << "cost on the training scenarios: " << short_number(cost.start_training) << " (start"
-        << state(start_feasible()) << ") -> " << short_number(cost.training) << " (tuned"
-        << state(feasible()) << ")\n";
-  } else {
-    rep << "cost on the training scenarios: " << short_number(cost.start_training) << " (start) -> "
-        << short_number(cost.training) << " (tuned)\n";
-  }
+  // with hard requirements an infeasible candidate's "cost" is its rank (cost.hpp), above
+  // the divergence penalty
+  const bool ranked = has_hard_requirement(requirements);
+  const auto state = [&](const char* set, bool tuned) {
+    if (!ranked) return "";
+    return feasible_on(set, tuned) ? ", feasible" : ", INFEASIBLE: a rank, not a cost";
+  };
+  rep << "cost on the training scenarios: " << short_number(cost.start_training) << " (start"
+      << state("training", false) << ") -> " << short_number(cost.training) << " (tuned"
+      << state("training", true) << ")\n";
   if (holdout_scenarios > 0) {
-    rep << "cost on the held-out scenarios: " << short_number(cost.start_holdout) << " (start) -> "
-        << short_number(cost.holdout) << " (tuned)\n";
+    rep << "cost on the held-out scenarios: " << short_number(cost.start_holdout) << " (start"
+        << state("holdout", false) << ") -> " << short_number(cost.holdout) << " (tuned"
+        << state("holdout", true) << ")\n";
   }
   rep << evaluations << " evaluations, " << simulations << " simulations in "
       << short_number(search_seconds) << " s ("
@@ -202,6 +249,8 @@ std::string TuningSummary::brief_report() const {
     }
     rep << "\n";
   }
+  distribution_lines(rep, "training", start_training_runs, training_runs);
+  distribution_lines(rep, "held-out", start_holdout_runs, holdout_runs);
   parameter_table(rep, parameters);
   requirement_table(rep, requirements, requirement_checks);
   for (const std::string& w : warnings) rep << "warning: " << w << "\n";
@@ -288,16 +337,10 @@ json timings_json(const TuningSummary& s) {
   return out;
 }
 
-bool TuningSummary::feasible() const {
+bool TuningSummary::feasible_on(const std::string& set, bool tuned) const {
   for (const RequirementCheck& c : requirement_checks) {
-    if (c.set == "training" && requirements[c.requirement].hard && !c.met) return false;
-  }
-  return true;
-}
-
-bool TuningSummary::start_feasible() const {
-  for (const RequirementCheck& c : requirement_checks) {
-    if (c.set == "training" && requirements[c.requirement].hard && !c.start_met) return false;
+    if (c.set == set && requirements[c.requirement].hard && !(tuned ? c.met : c.start_met))
+      return false;
   }
   return true;
 }
@@ -385,6 +428,8 @@ json summary_json(const TuningSummary& s, const json& nominal) {
           {"requirements", requirements_json(s)},
           {"feasible", s.feasible()},
           {"start_feasible", s.start_feasible()},
+          {"holdout_feasible",
+           s.holdout_scenarios > 0 ? json(s.feasible_on("holdout", true)) : json(nullptr)},
           {"warnings", s.warnings}};
 }
 

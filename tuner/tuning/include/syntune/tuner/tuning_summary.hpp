@@ -96,9 +96,11 @@ struct TuningSummary {
   std::vector<RequirementCheck> requirement_checks;
   /// Whether the tuned values meet every hard requirement on every training scenario
   /// (and none diverged); true when there is no hard requirement.
-  bool feasible() const;
+  bool feasible() const { return feasible_on("training", true); }
   /// The same for the start values.
-  bool start_feasible() const;
+  bool start_feasible() const { return feasible_on("training", false); }
+  /// The same on one set ("training", "holdout"), tuned or start values.
+  bool feasible_on(const std::string& set, bool tuned) const;
 
   std::int64_t evaluations = 0;  ///< rows of evaluations.csv
   std::int64_t simulations = 0;  ///< what the budget counts
