@@ -251,3 +251,23 @@ TEST(RequirementsFile, BadEntriesNameTheKeyAndTheAllowedValues) {
     EXPECT_NE(std::string(e.what()).find("step-like"), std::string::npos) << e.what();
   }
 }
+
+// A checkpoint or an MPI rank is bound to its problem by the hash: requirements change what
+// the objective computes, so they change it (and a Monte-Carlo seed changes the scenarios).
+TEST(RequirementsFile, RequirementsAndDrawsArePartOfTheProblemHash) {
+  json doc = short_job(10);
+  const std::string plain = tuning_problem_hash(spec_of(doc));
+  doc["requirements"] = {{{"metric", "effort"}, {"max", 100}}};
+  const std::string with = tuning_problem_hash(spec_of(doc));
+  EXPECT_NE(plain, with);
+  doc["requirements"][0]["max"] = 101;
+  EXPECT_NE(tuning_problem_hash(spec_of(doc)), with);
+  json mc = short_job(10);
+  mc["scenarios"] = {
+      {{"name", "k"},
+       {"monte_carlo",
+        {{"count", 2}, {"seed", 1}, {"draws", {{"mismatch.m2", {{"uniform", {0.9, 1.1}}}}}}}}}};
+  const std::string one = tuning_problem_hash(spec_of(mc));
+  mc["scenarios"][0]["monte_carlo"]["seed"] = 2;
+  EXPECT_NE(tuning_problem_hash(spec_of(mc)), one);
+}

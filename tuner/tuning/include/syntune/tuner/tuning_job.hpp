@@ -71,7 +71,7 @@ struct TuningJobOptions {
 
 /// The FNV-1a 64 hash (16 hex digits) of what the job's objectives compute: the resolved
 /// base experiment, the parameter space (paths, bounds, scales, a warm start's exact
-/// points), the cost section, and
+/// points), the cost section, the requirements, and
 /// every training and held-out scenario as the loader resolved it. Two specs with the
 /// same hash give the same cost for every point (what the ranks of an MPI job check).
 std::string tuning_objective_hash(const TuningSpec& spec);
