@@ -239,3 +239,22 @@ TEST(TimeDomainMetrics, RippleOfAFastSineAndNoneOfAConstant) {
   EXPECT_LT(f.ripple_peak_to_peak, 1e-12);
   EXPECT_DOUBLE_EQ(f.saturation_share, 0.25);
 }
+
+TEST(TimeDomainMetrics, RegulationSettlesIntoTheAbsoluteBand) {
+  // a constant reference the output starts on (Δ = 0, R = 0): a disturbance pushes e to
+  // 0.05 at t = 1 s, decaying as 0.05·exp(−(t − 1)); settling uses convergence_band 0.01,
+  // left for the last time at t = 1 + ln 5
+  MetricsOptions opt;
+  opt.chatter_cutoff_hz = 1.0;
+  const double Ts = 1e-3;
+  ChannelMetricsAccumulator acc(opt, Ts, ChannelTarget{5000, 0.0, 0.0});
+  for (int k = 0; k < 5000; ++k) {
+    const double t = k * Ts, e = t < 1.0 ? 0.0 : 0.05 * std::exp(-(t - 1.0));
+    acc.add(t, e, 0, 0.0, 0, false);
+  }
+  const ChannelMetrics m = acc.finish();
+  ASSERT_TRUE(m.settling_time && m.convergence_time);
+  EXPECT_NEAR(*m.settling_time, 1.0 + std::log(5.0), Ts + 1e-12);
+  EXPECT_EQ(*m.settling_time, *m.convergence_time);
+  EXPECT_FALSE(m.overshoot_percent);
+}

@@ -201,15 +201,19 @@ TEST(MonteCarlo, BadSpecificationsNameTheKey) {
   EXPECT_NE(error_of({{"draws", {{"a..b", {{"uniform", {0, 1}}}}}}}).find("joined by"),
             std::string::npos);
   EXPECT_NE(error_of({{"draws", draws}, {"typo", 1}}).find("typo"), std::string::npos);
-  // a drawn value the scenario loader refuses is named at the entry's draw
+  // a drawn value the scenario loader refuses is named at its entry of the file (the
+  // second, after a plain one) and its draw
   const json doc = arm_job(
       10,
-      {{{"name", "mc"},
+      {{{"name", "nominal"}},
+       {{"name", "mc"},
         {"monte_carlo", {{"count", 3}, {"draws", {{"mismatch.m2", {{"uniform", {-2, -1}}}}}}}}}});
   try {
     (void)load_tuning(doc, "test.json", fs::temp_directory_path());
     ADD_FAILURE() << "a negative mass factor was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("m2"), std::string::npos) << e.what();
+    const std::string what = e.what();
+    EXPECT_NE(what.find("scenarios[1].mismatch.m2"), std::string::npos) << what;
+    EXPECT_NE(what.find("draw #1"), std::string::npos) << what;
   }
 }

@@ -11,6 +11,7 @@
 #include "syntune/core/errors.hpp"
 #include "syntune/tuner/cost.hpp"
 #include "syntune/tuner/experiment_objective.hpp"
+#include "syntune/tuner/sensitivity.hpp"
 #include "syntune/tuner/tuning_job.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 #include "test_support.hpp"
@@ -118,6 +119,28 @@ TEST(FeasibilityFirst, EveryFeasibleCandidateBeatsEveryInfeasibleOne) {
   c.requirements[0].hard = false;
   EXPECT_DOUBLE_EQ(c.candidate_cost(more, w), 0.0);
   EXPECT_EQ(c.failed_cost(), 2 * P);
+}
+
+TEST(FeasibilityFirst, AScenarioThatFailedFailsTheCandidate) {
+  CostSpec c;
+  c.channels = {ChannelCostWeights{1.0}};
+  SimulationResult nan_run = run_with(1.0);
+  nan_run.channels[0].rmse_e = NAN;
+  const std::vector<double> w = {1.0, 1.0};
+  for (bool hard : {false, true}) {
+    c.requirements.clear();
+    if (hard) {
+      Requirement q;
+      q.metric = RequirementMetric::max_abs_u;
+      q.limit = 10.0;
+      c.requirements = {q};
+    }
+    const CostSpec::ScenarioOutcome failed = c.outcome(nan_run, 1.0);
+    EXPECT_TRUE(failed.failed);
+    const std::vector<CostSpec::ScenarioOutcome> both = {failed, c.outcome(run_with(1.0), 1.0)};
+    EXPECT_EQ(c.candidate_cost(both, w), c.failed_cost()) << hard;
+    EXPECT_FALSE(both[1].failed);
+  }
 }
 
 TEST(FeasibilityFirst, ASoftRequirementAddsItsWeightedViolationToTheScenarioCost) {
@@ -270,4 +293,46 @@ TEST(RequirementsFile, RequirementsAndDrawsArePartOfTheProblemHash) {
   const std::string one = tuning_problem_hash(spec_of(mc));
   mc["scenarios"][0]["monte_carlo"]["seed"] = 2;
   EXPECT_NE(tuning_problem_hash(spec_of(mc)), one);
+}
+
+// The drifted points are the tuned values moved by ±5 % one at a time (±5 % of the range
+// for a value of 0), clamped to the range; each is priced by the objective's own full
+// report, bit for bit; a drift that breaks a hard requirement the tuned point meets warns.
+TEST(Sensitivity, DriftsAreTheStatedPointsPricedByTheObjective) {
+  json doc = short_job(10);
+  doc["requirements"] = {{{"metric", "effort"}, {"max", 1e9}}};
+  const TuningSpec spec = spec_of(doc);
+  const ExperimentObjective objective(spec, spec.scenarios);
+  const std::vector<double> tuned = {0.0, 99.0, 0.01}, min = {0, 0.1, 1e-4}, max = {50, 100, 1};
+  const Sensitivity s = sensitivity_at(objective, spec.cost.requirements, tuned, min, max);
+  ASSERT_EQ(s.drifts.size(), 6u);
+  const double expected[6] = {0.0, 2.5, 94.05, 100.0, 0.0095, 0.0105};  // c1 = 0: ±5 % of 50
+  for (std::size_t k = 0; k < 6; ++k) {
+    const ParameterDrift& d = s.drifts[k];
+    EXPECT_EQ(d.parameter, k / 2);
+    EXPECT_DOUBLE_EQ(d.value, expected[k]) << k;
+    std::vector<double> values = tuned;
+    values[d.parameter] = d.value;
+    double cost = 0.0;
+    (void)objective.report(values, &cost);
+    EXPECT_EQ(d.cost, cost) << k;
+  }
+  EXPECT_TRUE(s.drifts[0].clamped);  // c1 = 0 − 2.5 stops at 0
+  EXPECT_TRUE(s.drifts[3].clamped);  // c2 = 99·1.05 stops at 100
+  EXPECT_FALSE(s.drifts[2].clamped);
+  EXPECT_EQ(s.simulations, 7);  // the tuned point and six drifts, one scenario each
+
+  // a summary whose +5 % drift of the first value loses a margin the tuned point has
+  TuningSummary summary;
+  summary.parameters = {{"controller.c1", 1.0, 1.0, 0.0, 2.0, ParameterScale::linear}};
+  summary.requirements = spec.cost.requirements;
+  Sensitivity broken;
+  broken.worst_margins = {0.5};
+  broken.drifts = {ParameterDrift{0, -0.05, 0.95, false, 1.0, {0.4}},
+                   ParameterDrift{0, 0.05, 1.05, false, 1.0, {-0.1}}};
+  summary.sensitivity = broken;
+  int breaks = 0;
+  for (const std::string& w : result_warnings(summary, 1))
+    breaks += w.find("+5 % drift") != std::string::npos && w.find("breaks") != std::string::npos;
+  EXPECT_EQ(breaks, 1);
 }

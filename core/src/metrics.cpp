@@ -103,7 +103,9 @@ void ChannelMetricsAccumulator::start_time_domain(double y0) {
     if (!(std::abs(delta_) > 1e-12 * std::max(1.0, std::abs(yf)))) delta_ = 0.0;
   }
   const double scale = target_.step_target ? std::abs(delta_) : target_.reference_scale;
-  settling_band_ = options_.settling_percent / 100.0 * scale;
+  // R = 0 (a constant reference the output starts on: regulation): the absolute band
+  settling_band_ =
+      scale > 0.0 ? options_.settling_percent / 100.0 * scale : options_.convergence_band;
 }
 
 void ChannelMetricsAccumulator::add_time_domain(long k, double t, double e, double y) {

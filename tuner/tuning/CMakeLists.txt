@@ -17,6 +17,7 @@ syntune_add_library(syntune_tuner tuner
     src/monte_carlo.cpp
     src/parameter_space.cpp
     src/requirement.cpp
+    src/sensitivity.cpp
     src/checkpoint.cpp
     src/trial_log.cpp
     src/tuning_job.cpp

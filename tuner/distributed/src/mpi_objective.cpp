@@ -234,12 +234,13 @@ void MpiObjective::dispatcher() {
     Call& call = *busy[status.MPI_SOURCE];
     busy[status.MPI_SOURCE] = nullptr;
     --in_flight;
-    if (call.kind == Call::Kind::part) {
+    if (call.kind == Call::Kind::part) {  // {cost, part status, violation, threw}
       call.part_answer = {answer.at(0), part_status_of(answer.at(1)), answer.at(2)};
+    } else {  // {cost, status, simulations, threw, residuals …}
+      call.answer.cost = answer.at(0);
+      call.answer.status = status_of(answer.at(1));
+      call.answer.simulations = static_cast<int>(answer.at(2));
     }
-    call.answer.cost = answer.at(0);
-    call.answer.status = status_of(answer.at(1));
-    call.answer.simulations = static_cast<int>(answer.at(2));
     if (call.kind == Call::Kind::residuals) {
       for (std::size_t k = 0; k < call.r.size() && 4 + k < answer.size(); ++k) {
         call.r[k] = answer[4 + k];

@@ -81,14 +81,18 @@ CostSpec::ScenarioOutcome CostSpec::outcome(const SimulationResult& result, doub
   ScenarioOutcome o;
   o.cost = scenario_cost(result, horizon);
   o.diverged = result.status == RunStatus::diverged;
-  if (!o.diverged) o.hard_violation = hard_violation(requirements, result, horizon);
+  o.failed = !o.diverged && o.cost >= failed_cost();  // scenario_cost's mark of a NaN J_s
+  if (!o.diverged && !o.failed) o.hard_violation = hard_violation(requirements, result, horizon);
   return o;
 }
 
 double CostSpec::candidate_cost(std::span<const ScenarioOutcome> outcomes,
                                 std::span<const double> weights) const {
   std::vector<double> costs;
-  for (const ScenarioOutcome& o : outcomes) costs.push_back(o.cost);
+  for (const ScenarioOutcome& o : outcomes) {
+    if (o.failed) return failed_cost();
+    costs.push_back(o.cost);
+  }
   const double aggregated = aggregate(costs, weights);
   if (!has_hard_requirement(requirements) || !std::isfinite(aggregated)) return aggregated;
   const double P = divergence_penalty;
@@ -106,7 +110,8 @@ double CostSpec::candidate_cost(std::span<const ScenarioOutcome> outcomes,
   }
   if (!std::isfinite(violation)) return failed_cost();
   if (diverged) return P * (2.0 + std::min(cut_short, 1.0 - 1e-12));
-  if (violation > 0.0) return P * (1.0 + violation / (1.0 + violation));
+  // capped below 1 as the diverged branch is: a huge V never ties with a diverged candidate
+  if (violation > 0.0) return P * (1.0 + std::min(violation / (1.0 + violation), 1.0 - 1e-12));
   return aggregated;
 }
 

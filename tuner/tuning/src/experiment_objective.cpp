@@ -146,13 +146,14 @@ Evaluation ExperimentObjective::combine(std::span<const PartResult> parts,
       return out;
     }
     costs[s] = p.cost;
-    outcomes[s] = {p.cost, p.violation, p.status == PartStatus::diverged};
+    outcomes[s] = {p.cost, p.violation, p.status == PartStatus::diverged,
+                   p.status == PartStatus::completed && p.cost >= cost.failed_cost()};
     pruned |= p.status == PartStatus::stopped;
     diverged |= p.status == PartStatus::diverged;
   }
   // pruned: the aggregate with bounds is a lower bound of every case of candidate_cost
   out.cost = pruned ? cost.aggregate(costs, weights_) : cost.candidate_cost(outcomes, weights_);
-  if (!std::isfinite(out.cost)) {
+  if (!std::isfinite(out.cost) || (!pruned && out.cost >= cost.failed_cost())) {
     out.cost = cost.failed_cost();
     out.status = EvaluationStatus::failed;
   } else if (pruned) {

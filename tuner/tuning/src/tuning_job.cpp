@@ -503,6 +503,15 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   recorder.write_checkpoint();
 
   report_runs(spec, training, holdout, searches.best_z, summary);
+  if (summary.outcome == TuningOutcome::completed) {
+    std::vector<double> min, max;
+    for (const TunedValue& v : summary.parameters) {
+      min.push_back(v.min);
+      max.push_back(v.max);
+    }
+    summary.sensitivity =
+        sensitivity_at(training, spec.cost.requirements, summary.tuned_values(), min, max);
+  }
   summary.warnings = result_warnings(summary, training.simulations_per_evaluation());
   if (po.pruning) {
     summary.warnings.push_back(

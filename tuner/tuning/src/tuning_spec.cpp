@@ -62,9 +62,11 @@ std::vector<ScenarioSpec> load_scenarios(JsonObject& root, const std::string& ke
       const std::vector<json> patches = monte_carlo_patches(spec, s.patch);
       for (std::size_t k = 0; k < patches.size(); ++k) {
         entries.push_back({s.name + "#" + std::to_string(k + 1),
-                           s.weight / static_cast<double>(spec.count), patches[k]});
+                           s.weight / static_cast<double>(spec.count), patches[k], i,
+                           static_cast<long>(k + 1)});
       }
     } else {
+      s.entry = i;
       entries.push_back(std::move(s));
     }
     for (ScenarioSpec& entry : entries) {
@@ -314,19 +316,20 @@ void check_scenarios(const TuningSpec& spec) {
   const std::string& source = spec.source;
   for (const auto& [list, name] :
        {std::pair{&spec.scenarios, "scenarios"}, std::pair{&spec.holdout, "holdout"}}) {
-    for (std::size_t i = 0; i < list->size(); ++i) {
-      const ScenarioSpec& s = (*list)[i];
+    for (const ScenarioSpec& s : *list) {
       const std::string patched = source + ": scenario '" + s.name + "'";
       try {
         (void)spec.load(spec.scenario_document(s), patched);
       } catch (const InputError& e) {
-        const Location entry = Location(source, name).index(i);
+        const Location entry = Location(source, name).index(s.entry);
         const std::string& path = e.where().path;
         const std::string section = "scenario";
+        const std::string draw =
+            s.draw > 0 ? " (Monte-Carlo draw #" + std::to_string(s.draw) + " of this entry)" : "";
         if (e.where().source == patched && path.rfind(section + ".", 0) == 0) {
-          throw e.relocated(entry.key(path.substr(section.size() + 1)));
+          throw e.relocated(entry.key(path.substr(section.size() + 1))).noted(draw);
         }
-        throw e.within(entry).noted(" (a scenario patch of " + source + ")");
+        throw e.within(entry).noted(" (a scenario patch of " + source + ")" + draw);
       }
     }
   }

@@ -145,6 +145,133 @@ void distribution_lines(std::ostream& rep, const char* set, const std::vector<Sc
       << "; tuned " << cost_distribution(tuned) << "\n";
 }
 
+void diverging_start_warnings(const TuningSummary& s, std::vector<std::string>& out) {
+  for (const auto& [set, runs] : {std::pair{"training", &s.start_training_runs},
+                                  std::pair{"held-out", &s.start_holdout_runs}}) {
+    std::size_t diverged = 0;
+    const ScenarioRun* first = nullptr;
+    for (const ScenarioRun& r : *runs) {
+      if (!r.result.diverged()) continue;
+      ++diverged;
+      if (!first) first = &r;
+    }
+    if (!first) continue;
+    std::ostringstream w;
+    w << "the start diverges on " << diverged << " of " << runs->size() << " " << set
+      << " scenario(s) (first '" << first->name
+      << "' at t = " << short_number(first->result.end_time)
+      << " s): its costs are penalties, not figures to compare with";
+    out.push_back(w.str());
+  }
+}
+
+void chattering_warnings(const TuningSummary& s, std::vector<std::string>& out) {
+  const std::size_t channels =
+      s.training_runs.empty() ? 0 : s.training_runs[0].result.channels.size();
+  for (std::size_t c = 0; c < channels; ++c) {
+    // a smoothness requirement on the channel already bounds what it may do
+    const bool bounded =
+        std::any_of(s.requirements.begin(), s.requirements.end(), [&](const Requirement& r) {
+          return r.channel == c && (r.metric == RequirementMetric::ripple_rms ||
+                                    r.metric == RequirementMetric::ripple_peak_to_peak ||
+                                    r.metric == RequirementMetric::total_variation ||
+                                    r.metric == RequirementMetric::hf_power_share);
+        });
+    if (bounded) continue;
+    const ScenarioRun* worst = nullptr;
+    const ScenarioRun* worst_start = nullptr;
+    double worst_ratio = 0.0;
+    for (std::size_t k = 0; k < s.training_runs.size() && k < s.start_training_runs.size(); ++k) {
+      const auto& tuned = s.training_runs[k].result.channels;
+      const auto& start = s.start_training_runs[k].result.channels;
+      // a start that diverged has partial metrics: no comparison
+      if (c >= tuned.size() || c >= start.size() || s.start_training_runs[k].result.diverged())
+        continue;
+      const double tv = tuned[c].total_variation, tv0 = start[c].total_variation;
+      const double rip = tuned[c].ripple_rms, rip0 = start[c].ripple_rms;
+      if (!(tv > 2.0 * tv0 && rip > 2.0 * rip0)) continue;
+      const double ratio = rip0 > 0.0 ? rip / rip0 : INFINITY;
+      if (!worst || ratio > worst_ratio) {
+        worst = &s.training_runs[k];
+        worst_start = &s.start_training_runs[k];
+        worst_ratio = ratio;
+      }
+    }
+    if (!worst) continue;
+    const ChannelMetrics& t = worst->result.channels[c];
+    const ChannelMetrics& b = worst_start->result.channels[c];
+    std::ostringstream w;
+    w << "input " << c + 1 << " chatters more than at the start on scenario '" << worst->name
+      << "': TV(u) " << short_number(b.total_variation) << " -> " << short_number(t.total_variation)
+      << ", ripple RMS " << short_number(b.ripple_rms) << " -> " << short_number(t.ripple_rms)
+      << " (input units), HF share " << short_number(100.0 * b.hf_power_share) << " % -> "
+      << short_number(100.0 * t.hf_power_share)
+      << " %; a ripple_rms or total_variation requirement keeps it smooth";
+    out.push_back(w.str());
+  }
+}
+
+std::string drift_text(const TuningSummary& s, const ParameterDrift& d) {
+  std::ostringstream w;
+  w << "a " << (d.drift > 0 ? "+" : "") << short_number(100.0 * d.drift) << " % drift of "
+    << s.parameters[d.parameter].path;
+  return w.str();
+}
+
+// One warning per drift that diverges or breaks a hard requirement the tuned point meets.
+void drift_warnings(const TuningSummary& s, std::vector<std::string>& out) {
+  if (!s.sensitivity) return;
+  const Sensitivity& sens = *s.sensitivity;
+  for (const ParameterDrift& d : sens.drifts) {
+    if (d.diverged) {
+      out.push_back(drift_text(s, d) +
+                    " diverges on a training scenario: the tuned point sits close to a "
+                    "stability limit");
+      continue;
+    }
+    std::ostringstream broken;
+    for (std::size_t q = 0; q < s.requirements.size() && q < d.worst_margins.size(); ++q) {
+      if (!s.requirements[q].hard || !(sens.worst_margins[q] >= 0.0) || d.worst_margins[q] >= 0.0)
+        continue;
+      broken << (broken.tellp() > 0 ? ", " : "") << s.requirements[q].label() << " (worst margin "
+             << short_number(sens.worst_margins[q]) << " -> " << short_number(d.worst_margins[q])
+             << ")";
+    }
+    if (broken.tellp() > 0)
+      out.push_back(drift_text(s, d) + " breaks " + broken.str() + ": the margin is thin");
+  }
+}
+
+void sensitivity_table(std::ostream& rep, const TuningSummary& s) {
+  if (!s.sensitivity) return;
+  const Sensitivity& sens = *s.sensitivity;
+  rep << "sensitivity: training cost after a drift of each tuned value by -/+"
+      << short_number(100.0 * sens.drift) << " % (" << sens.simulations
+      << " simulations beyond the budget), tuned " << short_number(sens.cost) << "\n";
+  const bool ranked = has_hard_requirement(s.requirements);
+  for (std::size_t i = 0; i + 1 < sens.drifts.size(); i += 2) {
+    rep << "  " << std::left << std::setw(40) << s.parameters[sens.drifts[i].parameter].path
+        << std::right;
+    for (std::size_t k = i; k < i + 2; ++k) {
+      const ParameterDrift& d = sens.drifts[k];
+      std::ostringstream cell;
+      if (d.diverged) {
+        cell << "diverges";
+      } else if (ranked && !d.feasible) {
+        cell << "infeasible";
+      } else {
+        double change = std::round(1000.0 * (d.cost - sens.cost) / std::abs(sens.cost)) / 10.0;
+        if (change == 0.0) change = 0.0;  // no "-0.0"
+        cell << short_number(d.cost) << " (" << (change >= 0 ? "+" : "") << std::fixed
+             << std::setprecision(1) << change << " %)";
+      }
+      if (d.clamped) cell << " at bound";
+      rep << " " << std::setw(26) << cell.str();
+    }
+    rep << "\n";
+  }
+}
+
 }  // namespace
 
 std::vector<std::string> result_warnings(const TuningSummary& s,
@@ -171,6 +298,9 @@ std::vector<std::string> result_warnings(const TuningSummary& s,
       << short_number(V) << " over the training scenarios)";
     out.push_back(w.str());
   }
+  diverging_start_warnings(s, out);
+  chattering_warnings(s, out);
+  drift_warnings(s, out);
   for (const TunedValue& v : s.parameters) {
     const double tolerance = 1e-9 * (v.max - v.min);
     const bool low = v.tuned - v.min <= tolerance, high = v.max - v.tuned <= tolerance;
@@ -253,6 +383,7 @@ std::string TuningSummary::brief_report() const {
   distribution_lines(rep, "held-out", start_holdout_runs, holdout_runs);
   parameter_table(rep, parameters);
   requirement_table(rep, requirements, requirement_checks);
+  sensitivity_table(rep, *this);
   for (const std::string& w : warnings) rep << "warning: " << w << "\n";
   for (const std::string& m : plots) rep << "plot " << m << "\n";
   return rep.str();
@@ -398,6 +529,31 @@ json requirements_json(const TuningSummary& s) {
   return out;
 }
 
+json sensitivity_json(const TuningSummary& s) {
+  if (!s.sensitivity) return nullptr;
+  const Sensitivity& sens = *s.sensitivity;
+  json drifts = json::array();
+  for (const ParameterDrift& d : sens.drifts) {
+    json margins = json::array();
+    for (double m : d.worst_margins) margins.push_back(finite_or_null(m));
+    drifts.push_back({{"parameter", s.parameters[d.parameter].path},
+                      {"drift", d.drift},
+                      {"diverged", d.diverged},
+                      {"feasible", d.feasible},
+                      {"value", d.value},
+                      {"clamped", d.clamped},
+                      {"cost", finite_or_null(d.cost)},
+                      {"worst_margins", margins}});
+  }
+  json margins = json::array();
+  for (double m : sens.worst_margins) margins.push_back(finite_or_null(m));
+  return {{"drift", sens.drift},
+          {"cost", finite_or_null(sens.cost)},
+          {"worst_margins", margins},
+          {"simulations", sens.simulations},
+          {"drifts", drifts}};
+}
+
 json summary_json(const TuningSummary& s, const json& nominal) {
   json scenarios = scenario_runs_json(s.training_runs, "training");
   for (const json& h : scenario_runs_json(s.holdout_runs, "holdout")) scenarios.push_back(h);
@@ -426,6 +582,7 @@ json summary_json(const TuningSummary& s, const json& nominal) {
            static_cast<double>(s.simulations) / std::max(s.search_seconds, 1e-9)},
           {"nominal", nominal},
           {"requirements", requirements_json(s)},
+          {"sensitivity", sensitivity_json(s)},
           {"feasible", s.feasible()},
           {"start_feasible", s.start_feasible()},
           {"holdout_feasible",

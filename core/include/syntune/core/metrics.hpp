@@ -31,15 +31,16 @@
 // and for every reference, with the reference scale R = |Δ| (step-like) or
 // Σ|A_k| + Σ|h_j| (its sines' amplitudes and steps' heights, see reference.hpp):
 //   settling time = first t after which |e| ≤ (settling_percent/100)·R at every later
-//                   sample (0 if never outside; unset if outside at the last sample, or
-//                   R = 0)
+//                   sample (0 if never outside; unset if outside at the last sample). For
+//                   R = 0 (regulation: a constant reference the output starts on) the band
+//                   is the absolute convergence_band, so settling = convergence time.
 //   steady-state error = mean |e_k| over the final window t_k ≥ (N·Ts − window)
 //                   (window = steady_state_window s, or the last 10 % of the horizon)
 //   saturation share = saturated samples / samples run, in [0, 1]
 //   ripple: r = u − l, l the low-pass above (cut-off f_c); over t ≥ chatter_from,
 //                   ripple RMS = sqrt(Σ r²/n), ripple peak-to-peak = max r − min r,
-//                   in the input's unit: a sample-rate limit cycle of amplitude a gives
-//                   RMS a/√2 and peak-to-peak 2a however small its share of the power.
+//                   in the input's unit: a sample-rate limit cycle u = c ± a gives RMS a
+//                   and peak-to-peak 2a however small its share of the power.
 #include <optional>
 
 namespace syntune {

@@ -30,7 +30,8 @@
 //   3P                                                  failed (threw, NaN, refused)
 // so every feasible candidate beats every infeasible one, infeasible ones are ranked by
 // their total normalised violation, and no penalty weight is involved. Without hard
-// requirements the cost is aggregate(J_s), and a failure costs 2P.
+// requirements the cost is aggregate(J_s), and a failure costs 2P. Either way a scenario
+// whose J_s is not finite fails the whole candidate.
 //
 // Early stop (pruning): each term is non-decreasing in the samples run, so at any sample
 // k the partial sums give an exact lower bound B_s(k) ≤ J_s (the NMSE and max|u| terms
@@ -86,6 +87,7 @@ struct CostSpec {
     double cost = 0.0;            ///< J_s (scenario_cost)
     double hard_violation = 0.0;  ///< Σ_hard δ on the scenario (hard_violation)
     bool diverged = false;
+    bool failed = false;  ///< J_s not finite: the candidate costs failed_cost()
   };
   ScenarioOutcome outcome(const SimulationResult& result, double horizon) const;
   /// The candidate's cost from every scenario's outcome: feasibility first (above).

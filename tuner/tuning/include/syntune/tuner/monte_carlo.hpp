@@ -10,10 +10,10 @@
 //
 // Draw k (1 … count) is the scenario "mc#k" of weight weight/count: the common patch with
 // each drawn value written at its path (dot-separated keys of the `scenario` section,
-// taken in the keys' sorted order), and its own noise seed (the scenario's "seed",
-// unless the common patch or the draws set it). The draws are made once, when the file
-// is read, so every candidate of a job meets the same scenarios (common random numbers)
-// and the set does not depend on the thread count.
+// taken in the keys' sorted order; object keys only, a path cannot enter an array), and its own
+// noise seed (the scenario's "seed", unless the common patch or the draws set it). The draws are
+// made once, when the file is read, so every candidate of a job meets the same scenarios (common
+// random numbers) and the set does not depend on the thread count.
 //
 // Random numbers: std::mt19937_64 (fully specified by the standard) seeded with `seed`;
 // u = (x >> 11)·2⁻⁵³ ∈ [0, 1); uniform [a, b): a + (b − a)·u; normal (m, s): Box–Muller,

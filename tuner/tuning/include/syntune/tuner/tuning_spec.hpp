@@ -45,6 +45,8 @@ struct ScenarioSpec {
   std::string name;
   double weight = 1.0;
   nlohmann::json patch = nlohmann::json::object();  ///< merge patch on `scenario`
+  std::size_t entry = 0;                            ///< its entry in the file's list (messages)
+  long draw = 0;  ///< 1 … count for a Monte-Carlo draw (monte_carlo.hpp), else 0
 };
 
 /// The portfolio options a tuning file starts from: the library's (portfolio.hpp) with a

@@ -11,6 +11,7 @@
 // full_report() adds the per-scenario costs and each channel's RMSE, start against tuned.
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -21,6 +22,7 @@
 #include "syntune/optimisers/portfolio.hpp"
 #include "syntune/tuner/experiment_objective.hpp"
 #include "syntune/tuner/parameter_space.hpp"
+#include "syntune/tuner/sensitivity.hpp"
 
 namespace syntune::tuner {
 
@@ -94,6 +96,9 @@ struct TuningSummary {
   /// the requirements, training then held-out.
   std::vector<Requirement> requirements;
   std::vector<RequirementCheck> requirement_checks;
+  /// The tuned point under ±5 % drifts of each value (sensitivity.hpp); unset when the job
+  /// was cut short.
+  std::optional<Sensitivity> sensitivity;
   /// Whether the tuned values meet every hard requirement on every training scenario
   /// (and none diverged); true when there is no hard requirement.
   bool feasible() const { return feasible_on("training", true); }
@@ -116,7 +121,10 @@ struct TuningSummary {
   std::vector<std::pair<std::size_t, long>> search_simulations;
   std::vector<std::string> plots;  ///< the PNGs written, or why they were skipped
   /// Why the result may not be trusted as it stands: a budget small for the dimension
-  /// (fewer than 50 evaluations per parameter), tuned values on a bound of their range.
+  /// (fewer than 50 evaluations per parameter), tuned values on a bound of their range,
+  /// no feasible point, a start that diverges, a tuned input that chatters more than the
+  /// start's (TV(u) and ripple RMS both more than doubled), a 5 % drift that breaks a hard
+  /// requirement.
   std::vector<std::string> warnings;
 
   std::vector<double> start_values() const;
@@ -143,6 +151,11 @@ std::vector<RequirementCheck> check_requirements(const std::vector<Requirement>&
 /// The "requirements" entries of summary.json and gains.json: each requirement with its
 /// checks.
 nlohmann::json requirements_json(const TuningSummary& summary);
+
+/// The "sensitivity" object of summary.json (null when the job was cut short): the drift,
+/// the tuned cost and worst margins, and per drift the parameter, drift, value, clamped,
+/// cost and worst margins (non-finite as null).
+nlohmann::json sensitivity_json(const TuningSummary& summary);
 
 /// summary.json: the summary with `nominal` (the nominal run as metrics.json writes its
 /// status, end time and channels).
