@@ -62,10 +62,10 @@ json arm_job(long budget, const json& scenarios) {
 }  // namespace
 
 TEST(MonteCarlo, DrawsHaveTheirDistributionsMoments) {
-  // ten sets of 2000 draws (the largest count), seeds 1 … 10
+  // ten sets of 1000 draws (the largest count), seeds 1 … 10
   std::vector<json> p;
   for (int seed = 1; seed <= 10; ++seed) {
-    const MonteCarloSpec s = spec_of({{"count", 2000},
+    const MonteCarloSpec s = spec_of({{"count", 1000},
                                       {"seed", seed},
                                       {"draws",
                                        {{"mismatch.m2", {{"uniform", {0.8, 1.2}}}},
@@ -73,7 +73,7 @@ TEST(MonteCarlo, DrawsHaveTheirDistributionsMoments) {
                                         {"disturbance.frequency", {{"choice", {1, 3, 5}}}}}}});
     for (json& patch : monte_carlo_patches(s, json::object())) p.push_back(std::move(patch));
   }
-  const int n = 20000;
+  const int n = 10000;
   ASSERT_EQ(p.size(), static_cast<std::size_t>(n));
   // uniform [a, b): mean (a+b)/2, sd (b−a)/√12; within 4 standard errors
   const std::vector<double> u = values_at(p, json::json_pointer("/mismatch/m2"));
@@ -99,7 +99,7 @@ TEST(MonteCarlo, DrawsHaveTheirDistributionsMoments) {
 
 TEST(MonteCarlo, ClipBoundsANormalDraw) {
   const MonteCarloSpec s =
-      spec_of({{"count", 2000},
+      spec_of({{"count", 1000},
                {"draws", {{"mismatch.k", {{"normal", {1.0, 1.0}}, {"clip", {0.5, 1.5}}}}}}});
   int at_bounds = 0;
   for (double x :
@@ -109,7 +109,7 @@ TEST(MonteCarlo, ClipBoundsANormalDraw) {
     at_bounds += x == 0.5 || x == 1.5;
   }
   // P(|N(0,1)| > 0.5) = 0.617: most draws are clipped
-  EXPECT_NEAR(at_bounds / 2000.0, 0.617, 0.05);
+  EXPECT_NEAR(at_bounds / 1000.0, 0.617, 0.05);
 }
 
 TEST(MonteCarlo, TheSameSeedGivesTheSameBitsAndDrawKDoesNotDependOnTheCount) {
@@ -189,6 +189,7 @@ TEST(MonteCarlo, BadSpecificationsNameTheKey) {
   const json draws = {{"mismatch.m2", {{"uniform", {0.8, 1.2}}}}};
   EXPECT_NE(error_of({{"count", 0}, {"draws", draws}}).find("count"), std::string::npos);
   EXPECT_NE(error_of({{"count", 3}}).find("draws"), std::string::npos);
+  EXPECT_NE(error_of({{"count", 1001}, {"draws", draws}}).find("count"), std::string::npos);
   EXPECT_NE(error_of({{"draws", {{"m", {{"uniform", {1.2, 0.8}}}}}}}).find("a < b"),
             std::string::npos);
   EXPECT_NE(error_of({{"draws", {{"m", {{"normal", {1, -1}}}}}}}).find("sd >= 0"),
@@ -201,6 +202,16 @@ TEST(MonteCarlo, BadSpecificationsNameTheKey) {
   EXPECT_NE(error_of({{"draws", {{"a..b", {{"uniform", {0, 1}}}}}}}).find("joined by"),
             std::string::npos);
   EXPECT_NE(error_of({{"draws", draws}, {"typo", 1}}).find("typo"), std::string::npos);
+  // two entries of 600 draws: more than the job's 1000 scenarios, refused before loading
+  const json big = {{"count", 600}, {"draws", draws}};
+  try {
+    (void)load_tuning(
+        arm_job(10, {{{"name", "a"}, {"monte_carlo", big}}, {{"name", "b"}, {"monte_carlo", big}}}),
+        "test.json", fs::temp_directory_path());
+    ADD_FAILURE() << "1200 scenarios were accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("at most 1000"), std::string::npos) << e.what();
+  }
   // a drawn value the scenario loader refuses is named at its entry of the file (the
   // second, after a plain one) and its draw
   const json doc = arm_job(

@@ -111,7 +111,7 @@ void write_at(json& patch, const std::string& path, json value) {
 
 MonteCarloSpec load_monte_carlo(JsonObject& mc) {
   MonteCarloSpec out;
-  out.count = mc.integer("count", 1, 1, 2000);
+  out.count = mc.integer("count", 1, 1, 1000);
   out.seed = static_cast<std::uint64_t>(mc.integer("seed", 1, 0, 9000000000000000L));
   const json* draws = mc.get("draws");
   if (!draws || !draws->is_object() || draws->empty())

@@ -22,6 +22,8 @@ extern const char* default_tuning_json();  // default_tuning.cpp (generated)
 
 namespace {
 
+constexpr std::size_t kMaxScenarios = 1000;
+
 std::vector<ScenarioSpec> load_scenarios(JsonObject& root, const std::string& key,
                                          bool default_nominal) {
   const json* list = root.get(key);
@@ -483,6 +485,16 @@ TuningSpec load_tuning(const json& document, const std::string& source,
   spec.channels = base.plant->channel_count();
   spec.scenarios = load_scenarios(root, "scenarios", true);
   spec.holdout = load_scenarios(root, "holdout", false);
+  // every scenario is built (and run per evaluation): a bound on the whole job, checked
+  // before any is loaded
+  if (const std::size_t total = spec.scenarios.size() + spec.holdout.size();
+      total > kMaxScenarios) {
+    throw InputError(
+        root.where(spec.holdout.size() > spec.scenarios.size() ? "holdout" : "scenarios"),
+        "the training and held-out scenarios number " + std::to_string(total) +
+            " with their Monte-Carlo draws; at most " + std::to_string(kMaxScenarios) +
+            " together are allowed");
+  }
   check_scenarios(spec);
   load_space(root, base, spec);
   std::vector<Requirement> requirements = load_requirements(root, spec.channels);
