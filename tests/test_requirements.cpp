@@ -10,6 +10,7 @@
 
 #include "syntune/core/errors.hpp"
 #include "syntune/tuner/cost.hpp"
+#include "syntune/tuner/cost_scaling.hpp"
 #include "syntune/tuner/experiment_objective.hpp"
 #include "syntune/tuner/sensitivity.hpp"
 #include "syntune/tuner/tuning_job.hpp"
@@ -335,4 +336,38 @@ TEST(Sensitivity, DriftsAreTheStatedPointsPricedByTheObjective) {
   for (const std::string& w : result_warnings(summary, 1))
     breaks += w.find("+5 % drift") != std::string::npos && w.find("breaks") != std::string::npos;
   EXPECT_EQ(breaks, 1);
+}
+
+// "normalise": "start" divides each weight by its term's start value: the start then
+// costs Σ weights (here 1 + 1 + 0.5), and each scale is the term the plain job reports
+// at the start.
+TEST(CostScaling, TheStartCostsTheSumOfTheWeights) {
+  json doc = short_job(10);
+  doc["cost"] = {{"channels", {{"rmse_e", 1}}}, {"effort", 0.5}, {"normalise", "start"}};
+  TuningSpec spec = spec_of(doc);
+  const std::vector<CostScale> scales = normalise_cost_at_start(spec);
+  ASSERT_EQ(scales.size(), 3u);
+  const ExperimentObjective objective(spec, spec.scenarios);
+  double start_cost = 0.0;
+  const std::vector<ScenarioRun> runs = objective.report(spec.space.start_values(), &start_cost);
+  EXPECT_NEAR(start_cost, 2.5, 1e-12);
+  const SimulationResult& r = runs.at(0).result;
+  EXPECT_EQ(scales[0].first, "rmse_e[1]");
+  EXPECT_DOUBLE_EQ(scales[0].second, r.channels[0].rmse_e);
+  EXPECT_DOUBLE_EQ(scales[1].second, r.channels[1].rmse_e);
+  EXPECT_EQ(scales[2].first, "effort");
+  EXPECT_DOUBLE_EQ(scales[2].second, r.channels[0].effort + r.channels[1].effort);
+  // a start that diverges cannot scale anything: without torque limits, mu = 1 diverges on
+  // the arm (test_tuner's penalised candidate)
+  json bad = doc;
+  bad["experiment"]["plant"].erase("limits");
+  bad["parameters"][2]["start"] = 1.0;
+  TuningSpec diverging = spec_of(bad);
+  try {
+    (void)normalise_cost_at_start(diverging);
+    ADD_FAILURE() << "a diverging start scaled the cost";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cost.normalise"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("diverges"), std::string::npos) << e.what();
+  }
 }

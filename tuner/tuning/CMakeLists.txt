@@ -11,6 +11,7 @@ configure_file(src/default_tuning.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_tun
 syntune_add_library(syntune_tuner tuner
   SOURCES
     src/cost.cpp
+    src/cost_scaling.cpp
     src/document_path.cpp
     src/experiment_objective.cpp
     src/gains_file.cpp

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "syntune/distributed/mpi_objective.hpp"
+#include "syntune/tuner/cost_scaling.hpp"
 #include "syntune/tuner/experiment_objective.hpp"
 
 namespace syntune::distributed {
@@ -128,6 +129,7 @@ int serve_tuning_problems(const MpiRuntime& mpi) {
         spec->warm_start = message.at("warm_start").get<std::vector<double>>();
         spec->space.add_exact_point(*spec->warm_start);
       }
+      (void)tuner::normalise_cost_at_start(*spec);  // as rank 0's job does: the same weights
       report = tuner::tuning_objective_hash(*spec);
       training = std::make_unique<tuner::ExperimentObjective>(*spec, spec->scenarios);
     } catch (const std::exception& e) {

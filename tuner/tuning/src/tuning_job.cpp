@@ -21,6 +21,7 @@
 #include "syntune/optimisers/portfolio.hpp"
 #include "syntune/optimisers/stop_reason.hpp"
 #include "syntune/tuner/checkpoint.hpp"
+#include "syntune/tuner/cost_scaling.hpp"
 #include "syntune/tuner/gains_file.hpp"
 #include "syntune/tuner/tuning_plots.hpp"
 
@@ -418,8 +419,10 @@ Results write_results(const TuningSpec& spec, const TuningJobOptions& options,
 
 }  // namespace
 
-TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& options) {
+TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& options) {
   const auto t0 = Clock::now();
+  TuningSpec spec = input;  // "normalise": "start" scales its weights (cost_scaling.hpp)
+  const std::vector<CostScale> cost_scales = normalise_cost_at_start(spec);
   const OptimiserSpec& opt = spec.optimiser;
   const fs::path out = options.out_dir;
   // a budget that cannot pay for one evaluation (one simulation per training scenario)
@@ -482,6 +485,7 @@ TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& o
   const SearchStages searches = run_searches(spec, objective, po, global_count);
   TuningSummary summary;
   summary.name = spec.name;
+  summary.cost_scales = cost_scales;
   // the stop flag first: a search cut short with it unset met the job's own deadline
   summary.outcome = options.stop && options.stop->load() ? TuningOutcome::interrupted
                     : searches.interrupted               ? TuningOutcome::time_limit

@@ -175,6 +175,7 @@ CostSpec load_cost(JsonObject c, int channels, std::vector<Requirement> requirem
                                     : Aggregation::cvar;
   cost.cvar_alpha = c.number("cvar_alpha", 0.2);
   require_in(cost.cvar_alpha, Range{0.0, 1.0, true, false}, c.where(), "cvar_alpha");
+  cost.normalise_at_start = c.choice("normalise", "none", {"none", "start"}) == "start";
   cost.divergence_penalty = c.number("divergence_penalty", 1000.0);
   require_in(cost.divergence_penalty, Range::closed(1e-6, 1e12), c.where(), "divergence_penalty");
   c.finish();

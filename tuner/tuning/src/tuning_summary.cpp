@@ -345,6 +345,15 @@ std::string TuningSummary::brief_report() const {
       << " held-out scenario(s), budget " << budget << " simulations, " << threads
       << " thread(s)\n";
   stage_table(rep, stages);
+  if (!cost_scales.empty()) {
+    rep << "cost terms divided by their start values (normalise: start):";
+    for (std::size_t i = 0; i < cost_scales.size(); ++i) {
+      rep << (i ? "," : "") << " " << cost_scales[i].first << " "
+          << (cost_scales[i].second > 0.0 ? short_number(cost_scales[i].second)
+                                          : std::string("(0 at the start: not scaled)"));
+    }
+    rep << "\n";
+  }
   // with hard requirements an infeasible candidate's "cost" is its rank (cost.hpp), above
   // the divergence penalty
   const bool ranked = has_hard_requirement(requirements);
@@ -583,6 +592,12 @@ json summary_json(const TuningSummary& s, const json& nominal) {
           {"nominal", nominal},
           {"requirements", requirements_json(s)},
           {"sensitivity", sensitivity_json(s)},
+          {"cost_scales",
+           [&] {
+             json scales = json::object();
+             for (const auto& [term, value] : s.cost_scales) scales[term] = value;
+             return scales;
+           }()},
           {"feasible", s.feasible()},
           {"start_feasible", s.start_feasible()},
           {"holdout_feasible",

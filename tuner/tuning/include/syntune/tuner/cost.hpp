@@ -71,6 +71,9 @@ struct CostSpec {
   double cvar_alpha = 0.2;             ///< in (0, 1]
   double divergence_penalty = 1000.0;  ///< P > 0
   std::vector<Requirement> requirements;
+  /// "normalise": "start" (cost_scaling.hpp): the job divides each weight by its term's
+  /// value at the start before any search
+  bool normalise_at_start = false;
 
   /// J_s of a finished run (completed or diverged), P-capped, as documented above.
   double scenario_cost(const SimulationResult& result, double horizon) const;

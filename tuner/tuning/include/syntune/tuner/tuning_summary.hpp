@@ -87,6 +87,9 @@ struct TuningSummary {
   int threads = 0;
 
   std::vector<StageSummary> stages;
+  /// "normalise": "start": each term's value at the start that divided its weight
+  /// (cost_scaling.hpp); empty otherwise.
+  std::vector<std::pair<std::string, double>> cost_scales;
   std::vector<TunedValue> parameters;
   TuningCosts cost;
   /// Every scenario in full (no pruning), tuned and start values.
