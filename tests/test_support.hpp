@@ -20,6 +20,22 @@ inline nlohmann::json default_document() {
   return nlohmann::json::parse(default_experiment_json());
 }
 
+/// A short arm tuning job (2 s horizon, torque within ±50 N·m, inline base) over c1, c2
+/// and a log-scaled µ: fast enough for unit tests.
+inline nlohmann::json short_arm_job(long budget) {
+  nlohmann::json base = default_document();
+  base["scenario"]["horizon"] = 2.0;
+  base["plant"]["limits"] = {{"input_min", -50}, {"input_max", 50}};
+  return {{"syntune_tuning", 1},
+          {"name", "short-arm"},
+          {"experiment", base},
+          {"parameters",
+           {{{"path", "controller.c1"}, {"min", 0}, {"max", 50}},
+            {{"path", "controller.c2"}, {"min", 0.1}, {"max", 100}},
+            {{"path", "controller.mu.value"}, {"min", 1e-4}, {"max", 1}, {"scale", "log"}}}},
+          {"optimiser", {{"budget", budget}, {"seed", 3}}}};
+}
+
 /// An empty folder of its own for one test: <tmp>/syntune_<suite>_<name>_<pid>, removed and
 /// made anew.
 inline std::filesystem::path fresh_dir(const std::string& suite, const std::string& name) {

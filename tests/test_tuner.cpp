@@ -41,19 +41,8 @@ fs::path fresh_dir(const std::string& name) {
 
 using syntune::testing::run_cli;
 
-// A short arm job (2 s horizon) with an inline base: fast enough for unit tests.
 json short_job(long budget) {
-  json base = syntune::testing::default_document();
-  base["scenario"]["horizon"] = 2.0;
-  base["plant"]["limits"] = {{"input_min", -50}, {"input_max", 50}};
-  return {{"syntune_tuning", 1},
-          {"name", "short-arm"},
-          {"experiment", base},
-          {"parameters",
-           {{{"path", "controller.c1"}, {"min", 0}, {"max", 50}},
-            {{"path", "controller.c2"}, {"min", 0.1}, {"max", 100}},
-            {{"path", "controller.mu.value"}, {"min", 1e-4}, {"max", 1}, {"scale", "log"}}}},
-          {"optimiser", {{"budget", budget}, {"seed", 3}}}};
+  return syntune::testing::short_arm_job(budget);
 }
 
 TuningSpec spec_of(const json& doc) {
