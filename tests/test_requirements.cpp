@@ -67,10 +67,22 @@ TEST(Requirement, ViolationAndMarginFollowTheirDefinition) {
   q.upper = false;  // at least 10
   EXPECT_EQ(q.margin(15.0), 5.0);
   EXPECT_EQ(q.violation(4.0), 0.6);
-  // an unset settling time counts as the horizon; a channel that does not exist is NaN
+  // an unset settling time counts as the horizon, and violates even a limit beyond it;
+  // a channel that does not exist is NaN
   Requirement s;
   s.metric = RequirementMetric::settling_time;
+  s.limit = 10.0;
+  s.scale = 10.0;
   EXPECT_EQ(s.value(r, 7.0), 7.0);
+  EXPECT_FALSE(s.defined(r));
+  EXPECT_EQ(s.violation_on(r, 7.0), 1.0);  // 0 beyond the limit, plus one scale
+  EXPECT_EQ(s.margin_on(r, 7.0), -10.0);
+  s.limit = 5.0;
+  EXPECT_EQ(s.violation_on(r, 7.0), 1.2);  // (7 − 5)/10 + 1
+  SimulationResult settled = r;
+  settled.channels[0].settling_time = 3.0;
+  EXPECT_EQ(s.violation_on(settled, 7.0), 0.0);
+  EXPECT_EQ(s.margin_on(settled, 7.0), 2.0);
   s.channel = 3;
   EXPECT_TRUE(std::isnan(s.value(r, 7.0)));
 }
@@ -253,16 +265,17 @@ TEST(RequirementsFile, BadEntriesNameTheKeyAndTheAllowedValues) {
             std::string::npos);
   EXPECT_NE(error_of({{{"metric", "rmse_e"}, {"max", 1}, {"typo", 1}}}).find("typo"),
             std::string::npos);
-  // the arm's reference is a sine: overshoot has no meaning there, and the job says so
+  // the arm's reference is a sine: overshoot has no meaning there, and the loader (so
+  // `validate` too) says so, naming the requirement and the scenario
   json doc = short_job(10);
   doc["requirements"] = {{{"metric", "overshoot_percent"}, {"max", 5}}};
-  const TuningSpec spec = spec_of(doc);
-  try {
-    const ExperimentObjective objective(spec, spec.scenarios);
-    ADD_FAILURE() << "an overshoot requirement on a sine reference was accepted";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("step-like"), std::string::npos) << e.what();
-  }
+  const std::string sine = error_of(doc["requirements"]);
+  EXPECT_NE(sine.find("requirements[0].metric"), std::string::npos) << sine;
+  EXPECT_NE(sine.find("step-like"), std::string::npos) << sine;
+  EXPECT_NE(sine.find("'nominal'"), std::string::npos) << sine;
+  // a scale so small that violations overflow is refused
+  EXPECT_NE(error_of({{{"metric", "rmse_e"}, {"max", 1}, {"scale", 1e-310}}}).find("scale"),
+            std::string::npos);
 }
 
 // A checkpoint or an MPI rank is bound to its problem by the hash: requirements change what

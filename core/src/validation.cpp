@@ -1,6 +1,7 @@
 #include "syntune/core/validation.hpp"
 
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 
 #include "syntune/core/errors.hpp"
@@ -37,7 +38,18 @@ std::string message_number(double v) {
 void require_in(double value, const Range& range, const Location& context, std::string_view key) {
   if (range.contains(value) && std::isfinite(value)) return;
   std::ostringstream os;
-  os << value << " is outside the allowed range " << range.text();
+  os << value;
+  // a value that rounds to a bound's text (1e12 + 1 against 1e+12) is shown in full, so
+  // the message never contradicts itself
+  for (double bound : {range.lo, range.hi}) {
+    std::ostringstream b;
+    b << bound;
+    if (b.str() == os.str() && bound != value) {
+      os.str("");
+      os << std::setprecision(17) << value;
+    }
+  }
+  os << " is outside the allowed range " << range.text();
   throw InputError(context.key(key), os.str(), InputError::Form::equals);
 }
 

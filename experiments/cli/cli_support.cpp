@@ -44,6 +44,17 @@ std::string terminal_safe(std::string_view text) {
     const auto c = static_cast<unsigned char>(text[i]);
     if ((c < 0x20 && c != '\n') || c == 0x7f) {
       shown(out, c);
+    } else if (c == 0xe2 && i + 2 < text.size() &&
+               ((static_cast<unsigned char>(text[i + 1]) == 0x80 &&
+                 static_cast<unsigned char>(text[i + 2]) >= 0xaa &&
+                 static_cast<unsigned char>(text[i + 2]) <= 0xae) ||
+                (static_cast<unsigned char>(text[i + 1]) == 0x81 &&
+                 static_cast<unsigned char>(text[i + 2]) >= 0xa6 &&
+                 static_cast<unsigned char>(text[i + 2]) <= 0xa9))) {
+      // the bidirectional overrides and isolates (U+202A–U+202E, U+2066–U+2069) reorder
+      // what the terminal shows
+      for (int k = 0; k < 3; ++k) shown(out, static_cast<unsigned char>(text[i + k]));
+      i += 2;
     } else if (c == 0xc2 && i + 1 < text.size() &&
                static_cast<unsigned char>(text[i + 1]) >= 0x80 &&
                static_cast<unsigned char>(text[i + 1]) <= 0x9f) {

@@ -39,10 +39,6 @@ std::pair<double, double> two_numbers(JsonObject& d, const std::string& key) {
 MonteCarloDraw load_draw(JsonObject& d, const std::string& path) {
   MonteCarloDraw out;
   out.path = path;
-  for (const std::string& k : split_path(path)) {
-    if (k.empty())
-      throw InputError(d.where(), "a draw's path is keys of the scenario section joined by '.'");
-  }
   const int kinds = d.has("uniform") + d.has("normal") + d.has("choice");
   if (kinds != 1)
     throw InputError(d.where(),
@@ -117,6 +113,14 @@ MonteCarloSpec load_monte_carlo(JsonObject& mc) {
   if (!draws || !draws->is_object() || draws->empty())
     throw InputError(mc.where("draws"), "expected an object of paths and distributions");
   for (auto it = draws->begin(); it != draws->end(); ++it) {  // sorted keys
+    for (const std::string& k : split_path(it.key())) {
+      if (k.empty()) {
+        throw InputError(mc.where("draws"),
+                         "'" + it.key() +
+                             "': a draw's path is keys of the scenario section joined by '.', "
+                             "none of them empty (array entries cannot be drawn)");
+      }
+    }
     JsonObject d(*it, mc.source(), mc.child_path("draws") + "." + it.key());
     out.draws.push_back(load_draw(d, it.key()));
   }

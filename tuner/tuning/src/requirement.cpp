@@ -80,7 +80,33 @@ double Requirement::value(const SimulationResult& r, double horizon) const {
 
 double Requirement::violation(double v) const {
   if (std::isnan(v)) return 1.0;
-  return std::max(0.0, -margin(v)) / scale;
+  // bounded, so that sums over requirements and scenarios (and weight·δ) stay finite and
+  // keep their order
+  return std::min(std::max(0.0, -margin(v)) / scale, 1e100);
+}
+
+bool Requirement::defined(const SimulationResult& r) const {
+  if (channel >= r.channels.size()) return true;  // NaN: counted as one scale
+  const ChannelMetrics& c = r.channels[channel];
+  switch (metric) {
+    case RequirementMetric::settling_time:
+      return c.settling_time.has_value();
+    case RequirementMetric::convergence_time:
+      return c.convergence_time.has_value();
+    case RequirementMetric::rise_time:
+      return c.rise_time.has_value() || !c.overshoot_percent.has_value();
+    default:
+      return true;
+  }
+}
+
+double Requirement::violation_on(const SimulationResult& r, double horizon) const {
+  const double d = violation(value(r, horizon));
+  return defined(r) ? d : std::min(d + 1.0, 1e100);
+}
+
+double Requirement::margin_on(const SimulationResult& r, double horizon) const {
+  return defined(r) ? margin(value(r, horizon)) : -violation_on(r, horizon) * scale;
 }
 
 std::string Requirement::label() const {
@@ -93,7 +119,7 @@ double soft_requirement_cost(const std::vector<Requirement>& rs, const Simulatio
                              double horizon) {
   double J = 0.0;
   for (const Requirement& q : rs) {
-    if (!q.hard) J += q.weight * q.violation(q.value(r, horizon));
+    if (!q.hard) J += q.weight * q.violation_on(r, horizon);
   }
   return J;
 }
@@ -102,7 +128,7 @@ double hard_violation(const std::vector<Requirement>& rs, const SimulationResult
                       double horizon) {
   double V = 0.0;
   for (const Requirement& q : rs) {
-    if (q.hard) V += q.violation(q.value(r, horizon));
+    if (q.hard) V += q.violation_on(r, horizon);
   }
   return V;
 }

@@ -15,7 +15,7 @@ std::vector<double> worst_margins(const std::vector<Requirement>& requirements,
     double worst = std::numeric_limits<double>::infinity();
     for (const ScenarioRun& run : runs) {
       const double m = run.result.diverged() ? -std::numeric_limits<double>::infinity()
-                                             : r.margin(r.value(run.result, run.result.end_time));
+                                             : r.margin_on(run.result, run.result.end_time);
       worst = std::isnan(m) ? m : std::min(worst, m);
       if (std::isnan(worst)) break;
     }

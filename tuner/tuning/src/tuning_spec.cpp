@@ -52,7 +52,8 @@ std::vector<ScenarioSpec> load_scenarios(JsonObject& root, const std::string& ke
       } else if (it.key() == "weight") {
         if (!it->is_number()) throw InputError(at.key("weight"), "expected a number");
         s.weight = it->get<double>();
-        require_in(s.weight, Range::positive(), at, "weight");
+        // bounded so that sums and shares over up to 1000 scenarios stay finite and > 0
+        require_in(s.weight, Range::closed(1e-9, 1e9), at, "weight");
       } else {
         s.patch[it.key()] = *it;
       }
@@ -117,7 +118,7 @@ std::vector<Requirement> load_requirements(JsonObject& root, int channels) {
       throw InputError(r.where("weight"),
                        "a hard requirement has no weight (\"kind\": \"soft\" has)");
     q.scale = r.number("scale", q.limit != 0.0 ? std::abs(q.limit) : 1.0);
-    require_in(q.scale, Range{0.0, 1e12, true, false}, r.where(), "scale");
+    require_in(q.scale, Range::closed(1e-12, 1e12), r.where(), "scale");
     r.finish();
     out.push_back(q);
   }
@@ -315,15 +316,30 @@ Experiment load_base_experiment(JsonObject& root, const std::filesystem::path& d
 // Each scenario is loaded once here, so that a bad patch is an input error now, named at
 // its entry: the patch's keys are the scenario section's, so an error at scenario.KEY of
 // the patched experiment is at LIST[i].KEY of the tuning file.
-void check_scenarios(const TuningSpec& spec) {
+// Every scenario loads; and where a requirement needs a step-like reference (overshoot,
+// rise time), every scenario gives its channel one.
+void check_scenarios(const TuningSpec& spec, const std::vector<Requirement>& requirements) {
   const std::string& source = spec.source;
   for (const auto& [list, name] :
        {std::pair{&spec.scenarios, "scenarios"}, std::pair{&spec.holdout, "holdout"}}) {
     for (const ScenarioSpec& s : *list) {
       const std::string patched = source + ": scenario '" + s.name + "'";
       try {
-        (void)spec.load(spec.scenario_document(s), patched);
+        const Experiment ex = spec.load(spec.scenario_document(s), patched);
+        for (std::size_t q = 0; q < requirements.size(); ++q) {
+          const std::size_t c = requirements[q].channel;
+          if (!needs_step_reference(requirements[q].metric) || c >= ex.scenario.references.size() ||
+              ex.scenario.references[c].step_target(ex.scenario.horizon))
+            continue;
+          throw InputError(Location(source, "requirements").index(q).key("metric"),
+                           std::string(to_string(requirements[q].metric)) +
+                               " needs a step-like reference (a constant or steps of one sign, "
+                               "no sines); " +
+                               name + " scenario '" + s.name + "' gives channel " +
+                               std::to_string(c + 1) + " another one");
+        }
       } catch (const InputError& e) {
+        if (e.where().source == source) throw;  // a requirement's, already located
         const Location entry = Location(source, name).index(s.entry);
         const std::string& path = e.where().path;
         const std::string section = "scenario";
@@ -496,9 +512,9 @@ TuningSpec load_tuning(const json& document, const std::string& source,
             " with their Monte-Carlo draws; at most " + std::to_string(kMaxScenarios) +
             " together are allowed");
   }
-  check_scenarios(spec);
-  load_space(root, base, spec);
   std::vector<Requirement> requirements = load_requirements(root, spec.channels);
+  check_scenarios(spec, requirements);
+  load_space(root, base, spec);
   spec.cost = load_cost(root.section("cost"), spec.channels, std::move(requirements));
   spec.optimiser = load_optimiser(root.section("optimiser"));
 

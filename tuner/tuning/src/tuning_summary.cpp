@@ -19,6 +19,21 @@ std::string short_number(double v) {
   return os.str();
 }
 
+// A name from an input file on one line of the report: a line break in it would forge
+// report lines (the CLI escapes the other control characters).
+std::string one_line(const std::string& name) {
+  std::string out;
+  for (char ch : name) {
+    if (ch == '\n')
+      out += "\\n";
+    else if (ch == '\r')
+      out += "\\r";
+    else
+      out += ch;
+  }
+  return out;
+}
+
 json finite_or_null(double v) {
   return std::isfinite(v) ? json(v) : json(nullptr);
 }
@@ -69,9 +84,9 @@ void parameter_table(std::ostream& rep, const std::vector<TunedValue>& parameter
 void scenario_table(std::ostream& rep, const char* set, const std::vector<ScenarioRun>& start,
                     const std::vector<ScenarioRun>& tuned) {
   for (std::size_t s = 0; s < tuned.size() && s < start.size(); ++s) {
-    rep << set << " scenario " << tuned[s].name << ": cost " << short_number(start[s].cost)
-        << " (start) -> " << short_number(tuned[s].cost) << " (tuned), "
-        << to_string(tuned[s].result.status);
+    rep << set << " scenario " << one_line(tuned[s].name) << ": cost "
+        << short_number(start[s].cost) << " (start) -> " << short_number(tuned[s].cost)
+        << " (tuned), " << to_string(tuned[s].result.status);
     for (std::size_t c = 0; c < tuned[s].result.channels.size(); ++c) {
       const double before =
           c < start[s].result.channels.size() ? start[s].result.channels[c].rmse_e : NAN;
@@ -98,9 +113,9 @@ void requirement_table(std::ostream& rep, const std::vector<Requirement>& requir
                        const std::string& verdict) {
     const Requirement& r = requirements[c.requirement];
     rep << std::left << std::setw(36) << (r.label() + (r.hard ? " (hard)" : " (soft)"))
-        << std::setw(10) << c.set << std::setw(16) << scenario << std::right << std::setw(13)
-        << short_number(c.start) << std::setw(13) << short_number(c.tuned) << std::setw(13)
-        << short_number(c.margin) << "  " << verdict << "\n";
+        << std::setw(10) << c.set << std::setw(16) << one_line(scenario) << std::right
+        << std::setw(13) << short_number(c.start) << std::setw(13) << short_number(c.tuned)
+        << std::setw(13) << short_number(c.margin) << "  " << verdict << "\n";
   };
   for (std::size_t i = 0; i < checks.size();) {
     std::size_t j = i;
@@ -134,7 +149,8 @@ std::string cost_distribution(const std::vector<ScenarioRun>& runs) {
   const std::size_t p90 = static_cast<std::size_t>(std::ceil(0.9 * static_cast<double>(n))) - 1;
   std::ostringstream os;
   os << "median " << short_number(median) << ", 90th percentile " << short_number(costs[p90].first)
-     << ", worst " << short_number(costs.back().first) << " (" << costs.back().second << ")";
+     << ", worst " << short_number(costs.back().first) << " (" << one_line(costs.back().second)
+     << ")";
   return os.str();
 }
 
@@ -158,7 +174,7 @@ void diverging_start_warnings(const TuningSummary& s, std::vector<std::string>& 
     if (!first) continue;
     std::ostringstream w;
     w << "the start diverges on " << diverged << " of " << runs->size() << " " << set
-      << " scenario(s) (first '" << first->name
+      << " scenario(s) (first '" << one_line(first->name)
       << "' at t = " << short_number(first->result.end_time)
       << " s): its costs are penalties, not figures to compare with";
     out.push_back(w.str());
@@ -201,10 +217,11 @@ void chattering_warnings(const TuningSummary& s, std::vector<std::string>& out) 
     const ChannelMetrics& t = worst->result.channels[c];
     const ChannelMetrics& b = worst_start->result.channels[c];
     std::ostringstream w;
-    w << "input " << c + 1 << " chatters more than at the start on scenario '" << worst->name
-      << "': TV(u) " << short_number(b.total_variation) << " -> " << short_number(t.total_variation)
-      << ", ripple RMS " << short_number(b.ripple_rms) << " -> " << short_number(t.ripple_rms)
-      << " (input units), HF share " << short_number(100.0 * b.hf_power_share) << " % -> "
+    w << "input " << c + 1 << " chatters more than at the start on scenario '"
+      << one_line(worst->name) << "': TV(u) " << short_number(b.total_variation) << " -> "
+      << short_number(t.total_variation) << ", ripple RMS " << short_number(b.ripple_rms) << " -> "
+      << short_number(t.ripple_rms) << " (input units), HF share "
+      << short_number(100.0 * b.hf_power_share) << " % -> "
       << short_number(100.0 * t.hf_power_share)
       << " %; a ripple_rms or total_variation requirement keeps it smooth";
     out.push_back(w.str());
@@ -290,7 +307,7 @@ std::vector<std::string> result_warnings(const TuningSummary& s,
     double V = 0.0;
     for (const RequirementCheck& c : s.requirement_checks) {
       const Requirement& r = s.requirements[c.requirement];
-      if (c.set == "training" && r.hard) V += r.violation(c.tuned);
+      if (c.set == "training" && r.hard) V += std::max(0.0, -c.margin) / r.scale;
     }
     std::ostringstream w;
     w << "no feasible point found: the tuned values are the least-violating candidate the "
@@ -340,7 +357,7 @@ std::vector<double> TuningSummary::tuned_values() const {
 
 std::string TuningSummary::brief_report() const {
   std::ostringstream rep;
-  rep << "syntune tune: " << name << ": " << parameters.size() << " parameters, "
+  rep << "syntune tune: " << one_line(name) << ": " << parameters.size() << " parameters, "
       << training_scenarios << " training and " << holdout_scenarios
       << " held-out scenario(s), budget " << budget << " simulations, " << threads
       << " thread(s)\n";
@@ -500,10 +517,11 @@ std::vector<RequirementCheck> check_requirements(const std::vector<Requirement>&
       const SimulationResult& t = tuned[s].result;
       c.tuned = r.value(t, t.end_time);
       if (s < start.size()) {
-        c.start = r.value(start[s].result, start[s].result.end_time);
-        c.start_met = !start[s].result.diverged() && r.margin(c.start) >= 0.0;
+        const SimulationResult& b = start[s].result;
+        c.start = r.value(b, b.end_time);
+        c.start_met = !b.diverged() && r.margin_on(b, b.end_time) >= 0.0;
       }
-      c.margin = r.margin(c.tuned);
+      c.margin = r.margin_on(t, t.end_time);
       c.met = !t.diverged() && c.margin >= 0.0;
       out.push_back(c);
     }

@@ -16,8 +16,10 @@
 // candidate before every infeasible one, so no penalty weight has to be guessed.
 //
 // A figure the run does not define is priced by a bound: settling, convergence and rise
-// time count as the horizon when the run never settles (or never reaches 90 %) within it;
-// overshoot and rise time count as 0 when the output starts on the step's target.
+// time count as the horizon T when the run never settles (or never reaches 90 %) within
+// it, and such a run violates the requirement whatever its limit, by
+// δ = max(0, T − L)/S + 1 (the margin is −δ·S); overshoot and rise time count as 0 when
+// the output starts on the step's target.
 // Overshoot and rise time need a step-like reference (metrics.hpp) on every scenario: a
 // tuning job refuses them otherwise.
 #include <cstddef>
@@ -68,8 +70,13 @@ struct Requirement {
   double value(const SimulationResult& r, double horizon) const;
   /// m (≥ 0: met), in the figure's unit.
   double margin(double value) const { return upper ? limit - value : value - limit; }
-  /// δ ≥ 0 (0: met); NaN values count as one scale.
+  /// δ ≥ 0 (0: met), at most 1e100; NaN values count as one scale.
   double violation(double value) const;
+  /// Whether the run defines the figure (false: a time it never reached in the horizon).
+  bool defined(const SimulationResult& r) const;
+  /// δ and the margin on a run, with an undefined figure priced as above.
+  double violation_on(const SimulationResult& r, double horizon) const;
+  double margin_on(const SimulationResult& r, double horizon) const;
   /// "overshoot_percent[1] <= 5" (channel 1-based)
   std::string label() const;
 };
