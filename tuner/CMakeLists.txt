@@ -14,6 +14,7 @@
 find_package(NLopt 2.7 REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
 find_package(TBB 2021 REQUIRED)
+find_package(Pagmo 2.18 REQUIRED)
 
 add_subdirectory(optimisers)
 add_subdirectory(tuning)

@@ -22,3 +22,9 @@ target_link_libraries(syntune_compare_optimisers PRIVATE syntune::tuner TBB::tbb
 syntune_set_warnings(syntune_compare_optimisers)
 set_target_properties(syntune_compare_optimisers PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                                                             ${PROJECT_BINARY_DIR})
+
+add_executable(syntune_pareto_vs_sweep pareto_vs_sweep.cpp)
+target_link_libraries(syntune_pareto_vs_sweep PRIVATE syntune::studies)
+syntune_set_warnings(syntune_pareto_vs_sweep)
+set_target_properties(syntune_pareto_vs_sweep PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+                                                         ${PROJECT_BINARY_DIR})

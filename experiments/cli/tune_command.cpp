@@ -16,6 +16,7 @@
 #include "backend_option.hpp"
 #include "cli_support.hpp"
 #include "syntune/core/errors.hpp"
+#include "syntune/tuner/pareto_job.hpp"
 #include "syntune/tuner/tuning_job.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 
@@ -131,6 +132,19 @@ int run_tune(const TuneArgs& a, const TuningSpec& spec, const EvaluatorFactory& 
   options.evaluator_for = evaluators;
   options.min_threads = min_threads;
   install_stop_handlers();
+  if (!spec.objectives.empty()) {
+    const ParetoJobResult p = run_pareto_job(spec, options);
+    std::cout << terminal_safe(p.report);
+    std::cout << "wrote " << (fs::path(options.out_dir) / "pareto.csv").string()
+              << ", gains.json (the knee), gains_point_N.json (every front point), "
+                 "tuned_experiment.json, base_experiment.json, evaluations.csv, summary.json\n";
+    if (p.outcome == TuningOutcome::completed) return 0;
+    std::cerr << "syntune: "
+              << (p.outcome == TuningOutcome::interrupted ? "interrupted"
+                                                          : "stopped at optimiser.time_limit")
+              << "; the front so far is written (a Pareto job cannot be resumed)\n";
+    return p.outcome == TuningOutcome::interrupted ? kExitInterrupted : kExitTimeLimit;
+  }
   const TuningJobResult r = run_tuning_job(spec, options);
   std::cout << terminal_safe(r.report);
   std::cout << "wrote " << (fs::path(options.out_dir) / "gains.json").string() << ", "

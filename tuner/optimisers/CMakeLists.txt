@@ -1,5 +1,6 @@
 # syntune::optimisers — the evaluator interface and the optimiser drivers (NLopt global
-# and local searches, Ceres least squares), run in parallel on TBB.
+# and local searches, Ceres least squares), run in parallel on TBB; pagmo2's NSGA-II for
+# multi-objective jobs (Pareto fronts, hypervolumes).
 syntune_add_library(syntune_optimisers optimisers
   SOURCES
     src/objective.cpp
@@ -9,4 +10,6 @@ syntune_add_library(syntune_optimisers optimisers
     src/least_squares_polish.cpp
     src/portfolio.cpp
     src/stop_reason.cpp
-  DEPENDS NLopt::nlopt Ceres::ceres TBB::tbb)
+    src/pareto_front.cpp
+    src/nsga2_search.cpp
+  DEPENDS NLopt::nlopt Ceres::ceres TBB::tbb Pagmo::pagmo)

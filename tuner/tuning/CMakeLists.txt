@@ -16,6 +16,11 @@ syntune_add_library(syntune_tuner tuner
     src/experiment_objective.cpp
     src/gains_file.cpp
     src/monte_carlo.cpp
+    src/objective_spec.cpp
+    src/pareto_job.cpp
+    src/pareto_objective.cpp
+    src/pareto_plot.cpp
+    src/pareto_summary.cpp
     src/parameter_space.cpp
     src/requirement.cpp
     src/sensitivity.cpp

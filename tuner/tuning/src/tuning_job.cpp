@@ -60,6 +60,7 @@ std::string tuning_objective_hash(const TuningSpec& spec) {
                           {"space", space},
                           {"cost", spec.document.value("cost", json::object())},
                           {"requirements", spec.document.value("requirements", json::array())},
+                          {"objectives", spec.document.value("objectives", json::array())},
                           // a warm start's values are exact points of the space (a log
                           // scale maps back to them bit for bit)
                           {"exact_points", spec.warm_start ? json(*spec.warm_start) : json()},

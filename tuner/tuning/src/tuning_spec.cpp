@@ -125,7 +125,72 @@ std::vector<Requirement> load_requirements(JsonObject& root, int channels) {
   return out;
 }
 
-CostSpec load_cost(JsonObject c, int channels, std::vector<Requirement> requirements) {
+// "objectives": [{"name", "metric", "channels" (1-based, default all), "aggregate",
+// "reference"}] (objective_spec.hpp)
+std::vector<ObjectiveSpec> load_objectives(JsonObject& root, int channels) {
+  std::vector<ObjectiveSpec> out;
+  const json* list = root.get("objectives");
+  if (!list) return out;
+  if (!list->is_array() || list->size() < 2 || list->size() > 3)
+    throw InputError(root.where("objectives"), "expected an array of 2 or 3 objectives");
+  const std::vector<std::string>& names = requirement_metric_names();
+  for (std::size_t i = 0; i < list->size(); ++i) {
+    JsonObject o((*list)[i], root.source(),
+                 root.child_path("objectives[" + std::to_string(i) + "]"));
+    ObjectiveSpec f;
+    if (!o.has("metric")) {
+      std::string allowed;
+      for (const std::string& n : names) allowed += (allowed.empty() ? "" : ", ") + n;
+      throw InputError(o.where("metric"), "missing: one of " + allowed);
+    }
+    const std::string metric = o.choice("metric", "", names);
+    f.metric = static_cast<RequirementMetric>(std::find(names.begin(), names.end(), metric) -
+                                              names.begin());
+    f.name = o.string("name", metric);
+    if (f.name.empty() || f.name.size() > 64)
+      throw InputError(o.where("name"), "expected 1 to 64 characters");
+    for (const ObjectiveSpec& e : out) {
+      if (e.name == f.name)
+        throw InputError(o.where("name"), "'" + excerpt(f.name) + "' names an earlier objective");
+    }
+    if (const json* ch = o.get("channels")) {
+      const std::vector<json> items =
+          ch->is_array() ? ch->get<std::vector<json>>() : std::vector<json>{*ch};
+      if (items.empty()) throw InputError(o.where("channels"), "expected at least one channel");
+      for (const json& c : items) {
+        if (!c.is_number_integer() || c.get<long long>() < 1 || c.get<long long>() > channels)
+          throw InputError(o.where("channels"),
+                           "expected channel numbers in [1, " + std::to_string(channels) + "]");
+        const auto k = static_cast<std::size_t>(c.get<long long>() - 1);
+        if (std::count(f.channels.begin(), f.channels.end(), k))
+          throw InputError(o.where("channels"), "channel " + std::to_string(k + 1) + " twice");
+        f.channels.push_back(k);
+      }
+    } else {
+      for (int c = 0; c < channels; ++c) f.channels.push_back(static_cast<std::size_t>(c));
+    }
+    f.worst_case = o.choice("aggregate", "mean", {"mean", "max"}) == "max";
+    if (const std::optional<double> r = o.optional_number("reference")) {
+      require_in(*r, Range::closed(-1e12, 1e12), o.where(), "reference");
+      f.reference = *r;
+    }
+    if (needs_step_reference(f.metric))
+      throw InputError(o.where("metric"), metric +
+                                              " is a requirement, not an objective: it "
+                                              "needs a step-like reference on every scenario");
+    o.finish();
+    out.push_back(f);
+  }
+  const std::size_t given = static_cast<std::size_t>(std::count_if(
+      out.begin(), out.end(), [](const ObjectiveSpec& f) { return f.reference.has_value(); }));
+  if (given != 0 && given != out.size())
+    throw InputError(root.where("objectives"),
+                     "give a \"reference\" for every objective or for none");
+  return out;
+}
+
+CostSpec load_cost(JsonObject c, int channels, std::vector<Requirement> requirements,
+                   bool objectives_given) {
   CostSpec cost;
   cost.requirements = std::move(requirements);
   const auto load_channel = [&](JsonObject w) {
@@ -184,14 +249,24 @@ CostSpec load_cost(JsonObject c, int channels, std::vector<Requirement> requirem
   for (const auto& w : cost.channels)
     any |= w.rmse_e > 0 || w.rmse_de > 0 || w.nmse_percent > 0 || w.iae > 0 || w.itae > 0;
   for (const Requirement& q : cost.requirements) any |= !q.hard;
-  if (!any) throw InputError(c.where(), "every cost weight is 0; nothing to minimise");
+  if (!any && !objectives_given)
+    throw InputError(c.where(), "every cost weight is 0; nothing to minimise");
   return cost;
 }
 
-OptimiserSpec load_optimiser(JsonObject o) {
+OptimiserSpec load_optimiser(JsonObject o, bool objectives_given) {
   OptimiserSpec s;
   PortfolioOptions& po = s.portfolio;
-  s.pipeline = o.choice("pipeline", "portfolio", {"portfolio", "single"});
+  if (objectives_given) {
+    s.pipeline = o.choice("pipeline", "nsga2", {"nsga2"});
+    const long n = o.integer("population", 0, 0, 1000);
+    if (n != 0 && (n < 8 || n % 4 != 0))
+      throw InputError(o.where("population"),
+                       "expected 0 (from the budget) or a multiple of 4 in [8, 1000]");
+    s.population = static_cast<int>(n);
+  } else {
+    s.pipeline = o.choice("pipeline", "portfolio", {"portfolio", "single"});
+  }
   s.algorithm = o.string("algorithm", s.algorithm);
   if (const json* g = o.get("global")) {
     if (!g->is_array() || g->empty()) {
@@ -515,8 +590,10 @@ TuningSpec load_tuning(const json& document, const std::string& source,
   std::vector<Requirement> requirements = load_requirements(root, spec.channels);
   check_scenarios(spec, requirements);
   load_space(root, base, spec);
-  spec.cost = load_cost(root.section("cost"), spec.channels, std::move(requirements));
-  spec.optimiser = load_optimiser(root.section("optimiser"));
+  spec.objectives = load_objectives(root, spec.channels);
+  spec.cost = load_cost(root.section("cost"), spec.channels, std::move(requirements),
+                        !spec.objectives.empty());
+  spec.optimiser = load_optimiser(root.section("optimiser"), !spec.objectives.empty());
 
   load_warm_start(root, directory, spec);
   root.finish();

@@ -1,5 +1,7 @@
 #include "syntune/tuner/tuning_summary.hpp"
 
+#include "report_text.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -13,26 +15,8 @@ using nlohmann::json;
 
 namespace {
 
-std::string short_number(double v) {
-  std::ostringstream os;
-  os << std::setprecision(6) << v;
-  return os.str();
-}
-
-// A name from an input file on one line of the report: a line break in it would forge
-// report lines (the CLI escapes the other control characters).
-std::string one_line(const std::string& name) {
-  std::string out;
-  for (char ch : name) {
-    if (ch == '\n')
-      out += "\\n";
-    else if (ch == '\r')
-      out += "\\r";
-    else
-      out += ch;
-  }
-  return out;
-}
+using report_text::one_line;
+using report_text::short_number;
 
 json finite_or_null(double v) {
   return std::isfinite(v) ? json(v) : json(nullptr);

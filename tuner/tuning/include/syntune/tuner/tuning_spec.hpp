@@ -19,6 +19,10 @@
 //                 "global_share": 0.7, "race_share": 0.5, "polish_candidates": 2, "budget": 400,
 //                 "time_limit": 0, "seed": 1, "threads": 0, "pruning": true},
 //   "warm_start": "gains.json"              // optional: start from a gains file's values
+//   "objectives": [...]                     // optional: 2 or 3 objectives make it a Pareto
+//                                           // job (objective_spec.hpp, pareto_job.hpp);
+//                                           // the optimiser is then "pipeline": "nsga2"
+//                                           // with "population", budget, seed, threads
 // }
 //
 // A scenario entry's keys other than name and weight are a merge patch on the base
@@ -37,6 +41,7 @@
 #include "syntune/optimisers/portfolio.hpp"
 #include "syntune/plants/plant_registry.hpp"
 #include "syntune/tuner/cost.hpp"
+#include "syntune/tuner/objective_spec.hpp"
 #include "syntune/tuner/parameter_space.hpp"
 
 namespace syntune::tuner {
@@ -59,11 +64,12 @@ optimisers::PortfolioOptions tuning_portfolio_defaults();
 /// job adds the start, the stop flag, the deadline and its observer. The single pipeline
 /// runs `algorithm` with the same budget, seed and pruning.
 struct OptimiserSpec {
-  std::string pipeline = "portfolio";     ///< portfolio | single
+  std::string pipeline = "portfolio";     ///< portfolio | single | nsga2 (with objectives)
   std::string algorithm = "GN_DIRECT_L";  ///< for single
   optimisers::PortfolioOptions portfolio = tuning_portfolio_defaults();
   double time_limit = 0.0;  ///< s of wall time, 0 for none
   int threads = 0;          ///< 0: every core
+  int population = 0;       ///< nsga2: N (nsga2_search.hpp), 0: from the budget
 };
 
 struct TuningSpec {
@@ -79,6 +85,8 @@ struct TuningSpec {
   std::vector<ScenarioSpec> scenarios;
   std::vector<ScenarioSpec> holdout;
   CostSpec cost;
+  /// 2 or 3 for a Pareto job (pareto_job.hpp), else empty
+  std::vector<ObjectiveSpec> objectives;
   OptimiserSpec optimiser;
   std::optional<std::vector<double>> warm_start;  ///< physical values, one per parameter
   /// The plant types the experiments may use; null: PlantRegistry::builtin().

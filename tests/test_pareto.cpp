@@ -1,0 +1,300 @@
+// Pareto fronts: dominance, hypervolume and knee against exhaustive counts and geometry;
+// NSGA-II on ZDT1 against its analytic front, bit-identical for 1 and 2 threads; the Pareto
+// job on the arm (gains that replay, the weighted-sum identity of the sweep baseline) and
+// the loader's errors.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "syntune/core/errors.hpp"
+#include "syntune/optimisers/nsga2_search.hpp"
+#include "syntune/optimisers/pareto_front.hpp"
+#include "syntune/studies/weight_sweep.hpp"
+#include "syntune/tuner/experiment_objective.hpp"
+#include "syntune/tuner/gains_file.hpp"
+#include "syntune/tuner/pareto_job.hpp"
+#include "syntune/tuner/pareto_objective.hpp"
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+using namespace syntune;
+using namespace syntune::optimisers;
+using namespace syntune::tuner;
+using nlohmann::json;
+
+namespace {
+
+// The exact HV of points on an integer grid: the unit cells [i, i+1] × … below the
+// reference that some point dominates (its lower corner ≥ the point), counted one by one.
+double grid_hypervolume(const std::vector<ObjectiveVector>& points, const ObjectiveVector& ref) {
+  const int m = static_cast<int>(ref.size());
+  long cells = 0;
+  const int R0 = static_cast<int>(ref[0]), R1 = static_cast<int>(ref[1]);
+  const int R2 = m == 3 ? static_cast<int>(ref[2]) : 1;
+  for (int i = 0; i < R0; ++i)
+    for (int j = 0; j < R1; ++j)
+      for (int k = 0; k < R2; ++k) {
+        for (const ObjectiveVector& p : points) {
+          if (p[0] <= i && p[1] <= j && (m == 2 || p[2] <= k)) {
+            ++cells;
+            break;
+          }
+        }
+      }
+  return static_cast<double>(cells);
+}
+
+TEST(ParetoFront, HypervolumeEqualsTheExhaustiveCellCountIn2dAnd3d) {
+  std::mt19937_64 rng(7);
+  std::uniform_int_distribution<int> coordinate(0, 11);
+  for (int m : {2, 3}) {
+    for (int trial = 0; trial < 40; ++trial) {
+      std::vector<ObjectiveVector> points(1 + trial % 9);
+      for (ObjectiveVector& p : points) {
+        p.clear();
+        for (int k = 0; k < m; ++k) p.push_back(coordinate(rng));
+      }
+      const ObjectiveVector ref(static_cast<std::size_t>(m), 10.0);  // some points beyond it
+      EXPECT_DOUBLE_EQ(hypervolume(points, ref), grid_hypervolume(points, ref))
+          << m << " objectives, trial " << trial;
+    }
+  }
+}
+
+TEST(ParetoFront, NonDominatedKeepsExactlyThePointsNoOtherDominates) {
+  const std::vector<ObjectiveVector> p = {{1, 5}, {2, 2}, {3, 3}, {2, 2}, {5, 1}, {1, 6}, {4, 1}};
+  // {3,3} is dominated by {2,2}; the second {2,2} is a duplicate; {1,6} by {1,5}; {5,1} by {4,1}
+  EXPECT_EQ(non_dominated(p), (std::vector<std::size_t>{0, 1, 6}));
+  EXPECT_TRUE(dominates({1, 2}, {1, 3}));
+  EXPECT_FALSE(dominates({1, 2}, {1, 2}));
+  EXPECT_FALSE(dominates({0, 3}, {1, 2}));
+}
+
+TEST(ParetoFront, KneeOfASymmetricConvexFrontIsItsMiddle) {
+  // the quarter circle (1 − cos θ, 1 − sin θ): scaled to [0, 1]², the point closest to the
+  // ideal (0, 0) is θ = 45°
+  std::vector<ObjectiveVector> front;
+  for (int k = 0; k <= 20; ++k) {
+    const double t = M_PI / 2 * k / 20.0;
+    front.push_back({1 - std::cos(t), 1 - std::sin(t)});
+  }
+  EXPECT_EQ(knee_index(front), 10u);
+  // an objective on which all points agree does not move the knee
+  for (ObjectiveVector& f : front) f.push_back(3.0);
+  EXPECT_EQ(knee_index(front), 10u);
+}
+
+// ZDT1 with p variables in [0, 1]: f1 = x1, g = 1 + 9·Σ_{i>1} x_i/(p − 1),
+// f2 = g·(1 − √(f1/g)); its front is g = 1: f2 = 1 − √f1. Optionally infeasible for x1 > 0.6.
+class Zdt1 final : public VectorObjective {
+ public:
+  Zdt1(std::size_t p, bool constrained) : constrained_(constrained) {
+    box_.lower.assign(p, 0.0);
+    box_.upper.assign(p, 1.0);
+  }
+  std::size_t dimension() const override { return box_.size(); }
+  const Box& box() const override { return box_; }
+  std::size_t objective_count() const override { return 2; }
+  int simulations_per_evaluation() const override { return 1; }
+  VectorEvaluation evaluate(std::span<const double> x) const override {
+    VectorEvaluation e;
+    e.simulations = 1;
+    if (constrained_ && x[0] > 0.6) {
+      e.rank = x[0] - 0.6;
+      return e;
+    }
+    double s = 0.0;
+    for (std::size_t i = 1; i < x.size(); ++i) s += x[i];
+    const double g = 1.0 + 9.0 * s / static_cast<double>(x.size() - 1);
+    e.values = {x[0], g * (1.0 - std::sqrt(x[0] / g))};
+    e.feasible = true;
+    return e;
+  }
+
+ private:
+  Box box_;
+  bool constrained_;
+};
+
+std::vector<ObjectiveVector> front_values(const Nsga2Result& r) {
+  std::vector<ObjectiveVector> out;
+  for (std::size_t i : r.front) out.push_back(r.archive[i].evaluation.values);
+  return out;
+}
+
+TEST(Nsga2Search, ApproachesTheAnalyticZdt1FrontAndNeverPassesIt) {
+  const Zdt1 zdt(5, false);
+  Nsga2Options o;
+  o.budget = 6000;
+  o.population = 60;
+  const Nsga2Result r = run_nsga2(zdt, o);
+  EXPECT_EQ(r.archive.size(), 6000u);
+  EXPECT_EQ(r.generations, 99);
+  // HV of the analytic front up to (1.1, 1.1): ∫0^1 (1.1 − (1 − √x)) dx + 0.1·1.1
+  const double analytic = 0.1 + 2.0 / 3.0 + 0.11;
+  const double hv = hypervolume(front_values(r), {1.1, 1.1});
+  EXPECT_LE(hv, analytic);
+  EXPECT_GE(hv, 0.97 * analytic);
+  for (const ObjectiveVector& f : front_values(r)) EXPECT_GE(f[1], 1 - std::sqrt(f[0]) - 1e-12);
+}
+
+TEST(Nsga2Search, BitIdenticalForOneAndTwoThreadsAndSeedsDiffer) {
+  const Zdt1 zdt(4, true);
+  Nsga2Options o;
+  o.budget = 800;
+  o.start = std::vector<double>{0.5, 0.5, 0.5, 0.5};
+  const auto run = [&](int threads, std::uint64_t seed) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                              static_cast<std::size_t>(threads));
+    Nsga2Options s = o;
+    s.seed = seed;
+    return run_nsga2(zdt, s);
+  };
+  const Nsga2Result a = run(1, 5), b = run(2, 5), c = run(2, 6);
+  ASSERT_EQ(a.archive.size(), b.archive.size());
+  for (std::size_t i = 0; i < a.archive.size(); ++i) {
+    EXPECT_EQ(a.archive[i].z, b.archive[i].z) << i;
+    EXPECT_EQ(a.archive[i].evaluation.values, b.archive[i].evaluation.values) << i;
+  }
+  EXPECT_EQ(a.front, b.front);
+  EXPECT_NE(a.archive.back().z, c.archive.back().z);
+  // the start is evaluated, in the first population
+  bool start_seen = false;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(a.population); ++i)
+    start_seen |= a.archive[i].z == *o.start;
+  EXPECT_TRUE(start_seen);
+  // only feasible points reach the front, and the constraint holds on them
+  for (std::size_t i : a.front) {
+    EXPECT_TRUE(a.archive[i].evaluation.feasible);
+    EXPECT_LE(a.archive[i].z[0], 0.6);
+  }
+}
+
+TEST(Nsga2Search, ABudgetBelowTwoGenerationsIsRefused) {
+  const Zdt1 zdt(3, false);
+  Nsga2Options o;
+  o.budget = 15;
+  EXPECT_THROW(run_nsga2(zdt, o), std::invalid_argument);
+  o.budget = 100;
+  o.population = 10;
+  EXPECT_THROW(run_nsga2(zdt, o), std::invalid_argument);
+}
+
+json pareto_job_document(long budget) {
+  json doc = syntune::testing::short_arm_job(budget);
+  doc["name"] = "short-arm-pareto";
+  doc["scenarios"] = {{{"name", "nominal"}}};
+  doc["holdout"] = {{{"name", "m2x0.8"}, {"mismatch", {{"m2", 0.8}}}}};
+  doc["objectives"] = {{{"name", "tracking"}, {"metric", "rmse_e"}},
+                       {{"name", "ripple"}, {"metric", "ripple_rms"}}};
+  return doc;
+}
+
+TEST(ParetoJob, EveryFrontPointReplaysThroughItsGainsFileAndTheFrontIsNonDominated) {
+  const TuningSpec spec = load_tuning(pareto_job_document(96), "pareto.json", ".");
+  const fs::path out = syntune::testing::fresh_dir("pareto", "job");
+  TuningJobOptions options;
+  options.out_dir = out;
+  options.plots = false;
+  const ParetoJobResult r = run_pareto_job(spec, options);
+  ASSERT_FALSE(r.summary.front.empty());
+  EXPECT_EQ(r.summary.population, 8);
+  EXPECT_EQ(r.summary.evaluations, 96);
+  std::vector<ObjectiveVector> front;
+  for (const ParetoPoint& p : r.summary.front) front.push_back(p.training);
+  EXPECT_EQ(non_dominated(front).size(), front.size());
+  EXPECT_DOUBLE_EQ(r.summary.hypervolume, hypervolume(front, r.summary.reference));
+  EXPECT_TRUE(fs::exists(out / "pareto.csv"));
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+
+  // each gains file, applied to the base experiment and simulated as `simulate --gains`
+  // does, gives the front point's objectives: Σ_c RMSE(e_c) and Σ_c ripple RMS
+  for (std::size_t i = 0; i < r.summary.front.size(); ++i) {
+    const json gains = json::parse(
+        syntune::testing::read_text(out / ("gains_point_" + std::to_string(i + 1) + ".json")));
+    const json doc = apply_gains(spec.base, "base", gains, "gains");
+    const Experiment ex = spec.load(doc, "replay");
+    RunOptions ro = ex.run_options;
+    ro.record_trace = false;
+    const SimulationResult run = simulate(ex.closed_loop(), ex.scenario, ro);
+    double tracking = 0.0, ripple = 0.0;
+    for (const ChannelMetrics& c : run.channels) {
+      tracking += c.rmse_e;
+      ripple += c.ripple_rms;
+    }
+    EXPECT_EQ(tracking, r.summary.front[i].training[0]) << "point " << i + 1;
+    EXPECT_EQ(ripple, r.summary.front[i].training[1]) << "point " << i + 1;
+  }
+  const json knee = json::parse(syntune::testing::read_text(out / "gains.json"));
+  EXPECT_EQ(knee["pareto"]["point"], r.summary.knee + 1);
+  EXPECT_EQ(knee["controller"], r.gains["controller"]);
+  fs::remove_all(out);
+}
+
+TEST(ParetoJob, TheScalarisedSpecCostsTrackingPlusWeightTimesRipple) {
+  const TuningSpec spec = load_tuning(pareto_job_document(96), "pareto.json", ".");
+  const ParetoObjective objectives(spec, spec.scenarios);
+  for (double w : {0.0, 0.01, 3.0}) {
+    const TuningSpec scalar = studies::scalarised_spec(spec, w, 100, 1);
+    const ExperimentObjective cost(scalar, scalar.scenarios);
+    for (const std::vector<double>& values :
+         {spec.space.start_values(), std::vector<double>{20.0, 40.0, 0.01}}) {
+      const VectorEvaluation f = objectives.values_of(values).evaluation;
+      ASSERT_TRUE(f.feasible);
+      const Evaluation J = cost.evaluate(scalar.space.to_internal(values), INFINITY);
+      EXPECT_NEAR(J.cost, f.values[0] + w * f.values[1], 1e-12 * (1 + J.cost)) << w;
+    }
+  }
+}
+
+TEST(ParetoJob, TheLoaderNamesTheKeyOfEveryBadObjective) {
+  const auto error_of = [](const json& doc) {
+    try {
+      load_tuning(doc, "p.json", ".");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  json doc = pareto_job_document(96);
+  json one = doc;
+  one["objectives"].erase(1);
+  EXPECT_NE(error_of(one).find("objectives"), std::string::npos);
+  json bad_metric = doc;
+  bad_metric["objectives"][1]["metric"] = "smoothness";
+  EXPECT_NE(error_of(bad_metric).find("objectives[1].metric"), std::string::npos);
+  json bad_channel = doc;
+  bad_channel["objectives"][0]["channels"] = {3};
+  EXPECT_NE(error_of(bad_channel).find("[1, 2]"), std::string::npos);
+  json partial = doc;
+  partial["objectives"][0]["reference"] = 1.0;
+  EXPECT_NE(error_of(partial).find("every objective or for none"), std::string::npos);
+  json twice = doc;
+  twice["objectives"][1]["name"] = "tracking";
+  EXPECT_NE(error_of(twice).find("earlier objective"), std::string::npos);
+  json population = doc;
+  population["optimiser"]["population"] = 10;
+  EXPECT_NE(error_of(population).find("optimiser.population"), std::string::npos);
+  json portfolio = doc;
+  portfolio["optimiser"]["pipeline"] = "portfolio";
+  EXPECT_NE(error_of(portfolio).find("optimiser.pipeline"), std::string::npos);
+  json no_objectives = syntune::testing::short_arm_job(96);
+  no_objectives["optimiser"]["pipeline"] = "nsga2";
+  EXPECT_NE(error_of(no_objectives).find("optimiser.pipeline"), std::string::npos);
+  json overshoot = doc;
+  overshoot["objectives"][0]["metric"] = "overshoot_percent";
+  EXPECT_NE(error_of(overshoot).find("objectives[0].metric"), std::string::npos);
+  EXPECT_EQ(error_of(doc), "no error");
+
+  // a budget that cannot pay for two generations: the job says so before any simulation
+  const TuningSpec small = load_tuning(pareto_job_document(10), "p.json", ".");
+  TuningJobOptions options;
+  options.out_dir = syntune::testing::fresh_dir("pareto", "small");
+  EXPECT_THROW(run_pareto_job(small, options), InputError);
+  fs::remove_all(options.out_dir);
+}
+
+}  // namespace

@@ -1,0 +1,41 @@
+#pragma once
+// A multi-objective tuning job: a tuning file with "objectives" (objective_spec.hpp). NSGA-II
+// (nsga2_search.hpp, pagmo2) runs on the training scenarios with the job's budget and seed;
+// every front point is then run on the held-out scenarios. The output folder gets:
+//
+//   pareto.csv             the front: point, knee, each parameter (physical units), each
+//                          objective on the training and on the held-out set,
+//                          on_holdout_front
+//   gains.json             the knee's controller (a gains file simulate --gains reads)
+//   gains_point_NN.json    every front point's controller, NN its row in pareto.csv
+//   tuned_experiment.json  the resolved base experiment with the knee's controller
+//   base_experiment.json   the base experiment (patch applied)
+//   evaluations.csv        every evaluation: sequence, generation, parameters, objectives,
+//                          feasible, rank, status (in the order NSGA-II asked)
+//   pareto.png             the front (pareto_plot.hpp), unless plots are off
+//   summary.json           written last (pareto_summary.hpp, with the set's file list)
+//
+// Why NSGA-II: pagmo2's implementation evaluates a generation as one batch (both cores
+// busy), keeps a population of mutually non-dominated points, and its crowding distance
+// spreads the front; the archive of every evaluation is filtered again at the end, so a
+// point found early and lost by the population is kept. The result is bit-identical for
+// any thread count. There is no checkpoint: --resume and the MPI backend are refused.
+#include <nlohmann/json.hpp>
+
+#include "syntune/tuner/pareto_summary.hpp"
+#include "syntune/tuner/tuning_job.hpp"
+
+namespace syntune::tuner {
+
+struct ParetoJobResult {
+  TuningOutcome outcome = TuningOutcome::completed;
+  ParetoSummary summary;
+  std::string report;    ///< summary.brief_report()
+  nlohmann::json gains;  ///< the knee's gains document (gains.json); null without a front
+};
+
+/// @throws InputError for a budget that cannot pay for two generations, a resume folder or
+/// a remote evaluator; std::runtime_error for unwritable output.
+ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& options);
+
+}  // namespace syntune::tuner

@@ -1,0 +1,344 @@
+#include "syntune/tuner/pareto_job.hpp"
+
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <numeric>
+#include <sstream>
+
+#include "syntune/core/errors.hpp"
+#include "syntune/core/trace.hpp"
+#include "syntune/io/folder_lock.hpp"
+#include "syntune/io/result_set.hpp"
+#include "syntune/optimisers/nsga2_search.hpp"
+#include "syntune/tuner/gains_file.hpp"
+#include "syntune/tuner/pareto_objective.hpp"
+#include "syntune/tuner/pareto_plot.hpp"
+
+namespace syntune::tuner {
+
+using namespace syntune::optimisers;
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Seconds = std::chrono::duration<double>;
+
+std::string number(double v) {
+  std::ostringstream os;
+  os << std::setprecision(17) << v;
+  return os.str();
+}
+
+// evaluations.csv: every evaluation in the order NSGA-II asked for it.
+std::string evaluations_csv(const TuningSpec& spec, const Nsga2Result& r) {
+  std::ostringstream csv;
+  csv << "sequence,generation";
+  for (const TunedParameter& p : spec.space.parameters()) csv << "," << csv_text(p.path);
+  for (const ObjectiveSpec& f : spec.objectives) csv << "," << csv_text(f.name);
+  csv << ",feasible,rank,status\n";
+  for (std::size_t i = 0; i < r.archive.size(); ++i) {
+    const ParetoEvaluation& e = r.archive[i];
+    csv << i << "," << e.generation;
+    for (double v : spec.space.to_physical(e.z)) csv << "," << number(v);
+    for (std::size_t k = 0; k < spec.objectives.size(); ++k)
+      csv << "," << (e.evaluation.feasible ? number(e.evaluation.values[k]) : std::string());
+    csv << "," << (e.evaluation.feasible ? 1 : 0) << ","
+        << (e.evaluation.feasible ? std::string() : number(e.evaluation.rank)) << ","
+        << to_string(e.evaluation.status) << "\n";
+  }
+  return csv.str();
+}
+
+// pareto.csv: the front, one row per point.
+std::string pareto_csv(const TuningSpec& spec, const ParetoSummary& s) {
+  std::ostringstream csv;
+  csv << "point,knee";
+  for (const TunedParameter& p : spec.space.parameters()) csv << "," << csv_text(p.path);
+  for (const ObjectiveSpec& f : spec.objectives) csv << "," << csv_text(f.name);
+  for (const ObjectiveSpec& f : spec.objectives) csv << "," << csv_text("holdout " + f.name);
+  csv << ",on_holdout_front,evaluation,generation\n";
+  for (std::size_t i = 0; i < s.front.size(); ++i) {
+    const ParetoPoint& p = s.front[i];
+    csv << i + 1 << "," << (i == s.knee ? 1 : 0);
+    for (double v : p.values) csv << "," << number(v);
+    for (double v : p.training) csv << "," << number(v);
+    for (std::size_t k = 0; k < spec.objectives.size(); ++k)
+      csv << "," << (p.holdout.empty() ? std::string() : number(p.holdout[k]));
+    csv << "," << (p.on_holdout_front ? 1 : 0) << "," << p.evaluation << "," << p.generation
+        << "\n";
+  }
+  return csv.str();
+}
+
+// A front point's gains document: what simulate --gains replays.
+json point_gains(const TuningSpec& spec, const ParetoSummary& s, std::size_t i,
+                 const json& experiment, const std::string& version) {
+  const ParetoPoint& p = s.front[i];
+  std::vector<TunedValue> parameters = s.parameters;
+  for (std::size_t k = 0; k < parameters.size(); ++k) parameters[k].tuned = p.values[k];
+  json names = json::array();
+  for (const ObjectiveSpec& f : s.objectives) names.push_back(f.name);
+  json gains = {{"syntune_gains", kGainsFormat},
+                {"syntune_version", version},
+                {"name", spec.name},
+                {"plant_type", experiment["plant"]["type"]},
+                {"controller_type", experiment["controller"]["type"]},
+                {"channels", spec.channels},
+                {"controller", experiment["controller"]},
+                {"parameters", parameters_json(parameters)},
+                {"pareto",
+                 {{"point", i + 1},
+                  {"knee", i == s.knee},
+                  {"objectives", names},
+                  {"training", p.training},
+                  {"holdout", p.holdout.empty() ? json() : json(p.holdout)}}},
+                {"seed", s.seed},
+                {"evaluations", s.evaluations},
+                {"simulations", s.simulations},
+                {"interrupted", s.outcome != TuningOutcome::completed},
+                {"base_experiment", {{"source", spec.base_source}, {"document", spec.base}}},
+                {"tuning_file", {{"source", spec.source}, {"document", spec.document}}}};
+  const std::string equations = expression_plant_identity(spec.resolved["plant"]);
+  if (!equations.empty()) gains["plant_equations"] = equations;
+  return gains;
+}
+
+std::vector<std::string> pareto_warnings(const ParetoSummary& s, std::size_t dimension) {
+  std::vector<std::string> w;
+  if (s.front.empty()) {
+    w.push_back(
+        "no feasible point: every evaluation diverged or broke a hard requirement; "
+        "gains.json is not written");
+    return w;
+  }
+  if (static_cast<double>(s.evaluations) < 50.0 * static_cast<double>(dimension)) {
+    w.push_back(std::to_string(s.evaluations) + " evaluations for " + std::to_string(dimension) +
+                " parameters (below 50 per parameter): the front is likely far from converged");
+  }
+  for (const TunedValue& v : s.parameters) {
+    const double span = v.max - v.min;
+    if (span > 0 && (v.tuned - v.min <= 1e-6 * span || v.max - v.tuned <= 1e-6 * span)) {
+      w.push_back("the knee's " + v.path + " = " + number(v.tuned) + " sits on its bound [" +
+                  number(v.min) + ", " + number(v.max) + "]");
+    }
+  }
+  if (s.holdout_scenarios > 0 && s.holdout_front_size < s.front.size()) {
+    w.push_back(std::to_string(s.front.size() - s.holdout_front_size) + " of " +
+                std::to_string(s.front.size()) +
+                " front points are infeasible or dominated on the held-out set");
+  }
+  return w;
+}
+
+}  // namespace
+
+ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& options) {
+  const auto t0 = Clock::now();
+  if (spec.objectives.size() < 2)
+    throw InputError(Location(spec.source, "objectives"), "a Pareto job needs 2 or 3 objectives");
+  if (options.resume_dir)
+    throw InputError("--resume: a Pareto job keeps no checkpoint; run it again");
+  if (options.evaluator_for)
+    throw InputError("--backend mpi: a Pareto job runs on this machine only (--backend local)");
+  const OptimiserSpec& opt = spec.optimiser;
+  const fs::path out = options.out_dir;
+
+  const ParetoObjective training(spec, spec.scenarios);
+  std::optional<ParetoObjective> holdout;
+  if (!spec.holdout.empty()) holdout.emplace(spec, spec.holdout);
+  const std::int64_t evaluations = opt.portfolio.budget / training.simulations_per_evaluation();
+  const int population = opt.population > 0 ? opt.population : nsga2_population(evaluations);
+  if (evaluations < 2 * static_cast<std::int64_t>(population)) {
+    throw InputError(Location(spec.source, "optimiser.budget"),
+                     std::to_string(opt.portfolio.budget) + " simulations pay for " +
+                         std::to_string(evaluations) + " evaluations of the " +
+                         std::to_string(spec.scenarios.size()) +
+                         " training scenarios; NSGA-II with a population of " +
+                         std::to_string(population) + " needs at least " +
+                         std::to_string(2 * static_cast<std::int64_t>(population) *
+                                        training.simulations_per_evaluation()),
+                     InputError::Form::equals);
+  }
+
+  if (fs::exists(out) && !fs::is_directory(out))
+    throw InputError("-o " + out.string() + ": exists and is not a folder");
+  fs::create_directories(out);
+  FolderLock lock(out);
+  ResultSet set(out, "summary.json");
+  refuse_folders_at(out, {"evaluations.csv", "pareto.csv", "gains.json", "tuned_experiment.json",
+                          "base_experiment.json"});
+
+  const int threads =
+      std::max(options.min_threads,
+               opt.threads > 0 ? opt.threads : std::max(1, tbb::info::default_concurrency()));
+  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
+                                  static_cast<std::size_t>(threads));
+
+  const std::vector<double> start_values =
+      spec.warm_start ? *spec.warm_start : spec.space.start_values();
+  Nsga2Options no;
+  no.budget = opt.portfolio.budget;
+  no.population = population;
+  no.seed = opt.portfolio.seed;
+  no.start = spec.space.to_internal(start_values);
+  no.stop = options.stop;
+  if (opt.time_limit > 0)
+    no.deadline = t0 + std::chrono::duration_cast<Clock::duration>(Seconds(opt.time_limit));
+  double last_progress = -1e9;
+  no.progress = [&](long simulations) {
+    const double elapsed = Seconds(Clock::now() - t0).count();
+    if (!options.progress || elapsed - last_progress < options.progress_interval) return;
+    last_progress = elapsed;
+    options.progress(
+        {"nsga2", simulations, static_cast<long>(opt.portfolio.budget), INFINITY, elapsed});
+  };
+  const Nsga2Result search = run_nsga2(training, no);
+
+  ParetoSummary s;
+  s.name = spec.name;
+  s.outcome = options.stop && options.stop->load()             ? TuningOutcome::interrupted
+              : search.stop.kind == StopReason::Kind::deadline ? TuningOutcome::time_limit
+                                                               : TuningOutcome::completed;
+  s.stop = search.stop.text();
+  s.objectives = spec.objectives;
+  s.training_scenarios = spec.scenarios.size();
+  s.holdout_scenarios = spec.holdout.size();
+  s.population = search.population;
+  s.generations = search.generations;
+  s.evaluations = static_cast<long>(search.archive.size());
+  s.simulations = search.simulations;
+  s.budget = static_cast<long>(opt.portfolio.budget);
+  s.seed = opt.portfolio.seed;
+  s.threads = threads;
+  std::vector<ObjectiveVector> feasible;
+  for (const ParetoEvaluation& e : search.archive) {
+    if (e.evaluation.feasible)
+      feasible.push_back(e.evaluation.values);
+    else
+      ++s.infeasible;
+  }
+
+  // the front, sorted by objective 1, 2, 3; then every point on the held-out set
+  std::vector<std::size_t> order = search.front;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return search.archive[a].evaluation.values < search.archive[b].evaluation.values;
+  });
+  for (std::size_t i : order) {
+    ParetoPoint p;
+    p.values = spec.space.to_physical(search.archive[i].z);
+    p.training = search.archive[i].evaluation.values;
+    p.evaluation = static_cast<long>(i);
+    p.generation = search.archive[i].generation;
+    s.front.push_back(std::move(p));
+  }
+  if (holdout) {
+    tbb::parallel_for(std::size_t{0}, s.front.size(), [&](std::size_t i) {
+      const VectorEvaluation e = holdout->values_of(s.front[i].values).evaluation;
+      if (e.feasible) s.front[i].holdout = e.values;
+    });
+  }
+  const VectorEvaluation start_training = training.values_of(start_values).evaluation;
+  if (start_training.feasible) s.start_training = start_training.values;
+  if (holdout) {
+    const VectorEvaluation e = holdout->values_of(start_values).evaluation;
+    if (e.feasible) s.start_holdout = e.values;
+  }
+
+  // hypervolumes, references and the knee
+  s.reference_given = spec.objectives.front().reference.has_value();
+  std::vector<ObjectiveVector> training_front, holdout_values;
+  std::vector<std::size_t> holdout_index;
+  for (std::size_t i = 0; i < s.front.size(); ++i) {
+    training_front.push_back(s.front[i].training);
+    if (!s.front[i].holdout.empty()) {
+      holdout_values.push_back(s.front[i].holdout);
+      holdout_index.push_back(i);
+    }
+  }
+  const auto reference_for = [&](std::vector<ObjectiveVector> points,
+                                 const ObjectiveVector& start) {
+    if (s.reference_given) {
+      ObjectiveVector r;
+      for (const ObjectiveSpec& f : spec.objectives) r.push_back(*f.reference);
+      return r;
+    }
+    if (!start.empty()) points.push_back(start);
+    return reference_point(points);
+  };
+  if (!s.front.empty()) {
+    s.knee = knee_index(training_front);
+    s.reference = reference_for(training_front, s.start_training);
+    s.hypervolume = hypervolume(training_front, s.reference);
+  }
+  if (holdout) {
+    const std::vector<std::size_t> kept = non_dominated(holdout_values);
+    std::vector<ObjectiveVector> holdout_front;
+    for (std::size_t k : kept) {
+      s.front[holdout_index[k]].on_holdout_front = true;
+      holdout_front.push_back(holdout_values[k]);
+    }
+    s.holdout_front_size = kept.size();
+    if (!holdout_front.empty()) {
+      s.holdout_reference = reference_for(holdout_front, s.start_holdout);
+      s.holdout_hypervolume = hypervolume(holdout_front, s.holdout_reference);
+    } else {
+      s.holdout_hypervolume = 0.0;
+    }
+  }
+  for (std::size_t i = 0; i < spec.space.size(); ++i) {
+    const TunedParameter& p = spec.space.parameters()[i];
+    const double knee_value = s.front.empty() ? start_values[i] : s.front[s.knee].values[i];
+    s.parameters.push_back({p.path, start_values[i], knee_value, p.min, p.max, p.scale});
+  }
+  s.warnings = pareto_warnings(s, spec.space.size());
+  if (s.outcome != TuningOutcome::completed)
+    s.warnings.push_back("stopped before the budget was spent (" + s.stop + "): the front so far");
+
+  // the files; summary.json last
+  set.write("evaluations.csv", evaluations_csv(spec, search));
+  set.write("pareto.csv", pareto_csv(spec, s));
+  set.write("base_experiment.json", spec.base.dump(2) + "\n");
+  ParetoJobResult result;
+  for (std::size_t i = 0; i < s.front.size(); ++i) {
+    const json experiment = spec.experiment_with(s.front[i].values);
+    const json gains = point_gains(spec, s, i, experiment, options.syntune_version);
+    set.write("gains_point_" + std::to_string(i + 1) + ".json", gains.dump(2) + "\n");
+    if (i == s.knee) {
+      set.write("gains.json", gains.dump(2) + "\n");
+      set.write("tuned_experiment.json", experiment.dump(2) + "\n");
+      result.gains = gains;
+    }
+  }
+  json plots = json::array();
+  if (options.plots && !s.front.empty()) {
+    try {
+      const fs::path png = plot_pareto_front(out, s, feasible);
+      set.adopt("pareto.gnuplot");
+      set.adopt(png.filename().string());
+      plots.push_back(png.string());
+    } catch (const std::exception& e) {
+      plots.push_back(std::string("plots skipped: ") + e.what());
+    }
+  }
+  s.seconds = Seconds(Clock::now() - t0).count();
+  json summary = pareto_summary_json(s);
+  summary["plots"] = plots;
+  summary["problem_fnv1a64"] = tuning_problem_hash(spec);
+  set.finish(summary);
+
+  result.outcome = s.outcome;
+  result.report = s.brief_report();
+  result.summary = std::move(s);
+  return result;
+}
+
+}  // namespace syntune::tuner
