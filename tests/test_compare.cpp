@@ -25,6 +25,7 @@
 #include "syntune/io/result_set.hpp"
 #include "syntune/studies/comparison.hpp"
 #include "syntune/studies/comparison_report.hpp"
+#include "syntune/studies/pareto_comparison.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -343,6 +344,18 @@ TEST(CompareRun, EveryShippedComparisonRunsInSmokeMode) {
     ComparisonOptions options;
     options.out_dir = dir / entry.path().stem();
     options.plots = true;  // for the µ surfaces of the fuzzy variants
+    if (spec.pareto) {     // a comparison of fronts (pareto_comparison.hpp)
+      const ParetoComparison c = run_pareto_comparison(spec, options);
+      EXPECT_FALSE(c.interrupted);
+      EXPECT_EQ(c.runs.size(), spec.variants.size() * 2 +
+                                   static_cast<std::size_t>(std::count_if(
+                                       spec.variants.begin(), spec.variants.end(),
+                                       [](const ComparisonVariant& v) { return v.untuned; })));
+      EXPECT_FALSE(c.levels.empty()) << entry.path();
+      EXPECT_TRUE(fs::exists(options.out_dir / "fronts.png")) << entry.path();
+      EXPECT_TRUE(syntune::result_set_is_intact(options.out_dir, "manifest.json"));
+      continue;
+    }
     const ComparisonResult r = run_comparison(spec, options);
     EXPECT_FALSE(r.interrupted);
     for (const std::string& note : r.report.notes) {

@@ -8,6 +8,7 @@
 #include "cli_support.hpp"
 #include "syntune/studies/comparison.hpp"
 #include "syntune/studies/comparison_report.hpp"
+#include "syntune/studies/pareto_comparison.hpp"
 
 namespace syntune::cli {
 
@@ -52,6 +53,18 @@ int run_compare(const CompareArgs& args, const std::atomic<bool>* stop,
     std::cerr << "compare: " << done << "/" << total << " tuning runs (" << variant << ", seed "
               << seed << ")\n";
   };
+  if (spec.pareto) {
+    const ParetoComparison c = run_pareto_comparison(spec, options);
+    std::cout << terminal_safe(pareto_comparison_text(c));
+    std::cout << "wall time " << c.seconds << " s\n";
+    std::cout << "wrote " << (std::filesystem::path(args.out_dir) / "levels.csv").string()
+              << ", fronts.csv, fronts.png, summary.json, runs/\n";
+    if (c.interrupted) {
+      std::cerr << "syntune: interrupted; the tables cover the runs that finished\n";
+      return kExitInterrupted;
+    }
+    return 0;
+  }
   const ComparisonResult r = run_comparison(spec, options);
   std::cout << terminal_safe(comparison_headline(r.report)) << "\n";
   for (const std::string& line : comparison_verdict(r.report))

@@ -6,6 +6,7 @@ syntune_add_library(syntune_studies studies
     src/comparison.cpp
     src/comparison_report.cpp
     src/report_format.cpp
+    src/pareto_comparison.cpp
     src/weight_sweep.cpp
     src/reproduction.cpp
     src/reproduction_claims.cpp

@@ -640,7 +640,7 @@ JsonObject variant_entry(const json& entry, std::size_t i, const std::string& so
 // Variant i: its tuning spec with the comparison's held-out scenarios, smoke horizon,
 // budget and threads.
 ComparisonVariant load_variant(const JsonObject& v, const fs::path& directory, const json& holdout,
-                               const ComparisonSpec& spec) {
+                               const json* objectives, const ComparisonSpec& spec) {
   const std::string& at = v.path();
   ComparisonVariant out;
   out.name = v.raw()["name"].get<std::string>();
@@ -649,6 +649,12 @@ ComparisonVariant load_variant(const JsonObject& v, const fs::path& directory, c
   fs::path tdir;
   json doc = tuning_document(t, v, at, directory, tsource, tdir);
   doc["holdout"] = holdout;  // the comparison's held-out scenarios replace the variant's
+  if (objectives) {          // a comparison of fronts: every variant is a Pareto job
+    doc["objectives"] = *objectives;
+    if (!doc.contains("optimiser") || !doc["optimiser"].is_object())
+      doc["optimiser"] = json::object();
+    doc["optimiser"]["pipeline"] = "nsga2";
+  }
   if (spec.smoke) {
     if (!doc.contains("experiment_patch") || !doc["experiment_patch"].is_object())
       doc["experiment_patch"] = json::object();
@@ -665,6 +671,9 @@ ComparisonVariant load_variant(const JsonObject& v, const fs::path& directory, c
     const std::string& path = e.where().path;
     if (e.where().source == tsource && (path == "holdout" || path.rfind("holdout[", 0) == 0)) {
       throw e.relocated(Location(v.source(), path));
+    }
+    if (objectives && e.where().source == tsource && path.rfind("objectives", 0) == 0) {
+      throw e.relocated(Location(v.source(), "pareto." + path));
     }
     if (!t.is_string()) throw;
     throw e.within(v.where("tuning"));
@@ -757,8 +766,30 @@ ComparisonSpec load_comparison(const json& document, const std::string& source,
   for (std::size_t i = 0; i < variants.size(); ++i) {
     entries.push_back(variant_entry(variants[i], i, source, names));
   }
+  const json* objectives = nullptr;
+  if (auto pareto = root.object("pareto")) {
+    objectives = &pareto->require("objectives");
+    if (!objectives->is_array() || objectives->size() != 2)
+      throw InputError(pareto->where("objectives"),
+                       "expected 2 objectives: objective 1 is compared at equal levels of "
+                       "objective 2");
+    spec.pareto = true;
+    if (pareto->has("levels")) {
+      const json& levels = pareto->require("levels");
+      if (!levels.is_array() || levels.empty() || levels.size() > 50)
+        throw InputError(pareto->where("levels"), "expected 1 to 50 numbers");
+      for (std::size_t i = 0; i < levels.size(); ++i) {
+        if (!levels[i].is_number() || !std::isfinite(levels[i].get<double>()))
+          throw InputError(pareto->where("levels").index(i), "expected a finite number");
+        spec.pareto_levels.push_back(levels[i].get<double>());
+      }
+      std::sort(spec.pareto_levels.begin(), spec.pareto_levels.end());
+    }
+    spec.pareto_level_count = static_cast<int>(pareto->integer("level_count", 5, 1, 50));
+    pareto->finish();
+  }
   for (const JsonObject& v : entries) {
-    spec.variants.push_back(load_variant(v, directory, holdout, spec));
+    spec.variants.push_back(load_variant(v, directory, holdout, objectives, spec));
   }
   load_untuned(root, spec);
   root.finish();
@@ -976,6 +1007,11 @@ void plot_mu_surfaces(const ComparisonSpec& spec, const TuningRuns& runs, const 
 }  // namespace
 
 ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOptions& options) {
+  if (spec.pareto) {
+    throw InputError(Location(spec.source, "pareto"),
+                     "a comparison of fronts runs with run_pareto_comparison "
+                     "(pareto_comparison.hpp)");
+  }
   using Seconds = std::chrono::duration<double>;
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path out = options.out_dir;

@@ -426,6 +426,11 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
   const std::vector<CostScale> cost_scales = normalise_cost_at_start(spec);
   const OptimiserSpec& opt = spec.optimiser;
   const fs::path out = options.out_dir;
+  if (!spec.objectives.empty()) {
+    throw InputError(Location(spec.source, "objectives"),
+                     "a tuning file with objectives is a Pareto job (run_pareto_job, "
+                     "pareto_job.hpp), not a single-cost one");
+  }
   // a budget that cannot pay for one evaluation (one simulation per training scenario)
   // would "complete" and return the start as tuned
   if (opt.portfolio.budget < static_cast<std::int64_t>(spec.scenarios.size())) {

@@ -14,6 +14,10 @@
 //   "untuned": ["afintsc-it2"] | true | false,   // untuned rows (default: none): the
 //                           // tuning's start values, i.e. the base experiment's gains
 //   "smoke": {"horizon": 1, "budget": 20, "seeds": 2}   // used with --smoke (these defaults)
+//   "pareto": {"objectives": [...], "levels": [1, 2], "level_count": 5}   // optional: a
+//                           // comparison of fronts (pareto_comparison.hpp): every variant
+//                           // runs as a Pareto job with these 2 objectives, and the tables
+//                           // compare objective 1 at equal levels of objective 2
 // }
 //
 // A variant's tuning file is read as written, with its `holdout` replaced by the
@@ -68,6 +72,11 @@ struct ComparisonSpec {
   bool smoke = false;
   SmokeSettings smoke_settings;
   std::vector<std::string> notes;  ///< differences between the variants
+  /// "pareto": the levels of objective 2 at which objective 1 is compared (empty: from the
+  /// fronts), and how many such levels to take from the fronts
+  bool pareto = false;
+  std::vector<double> pareto_levels;
+  int pareto_level_count = 5;
 };
 
 /// Command-line overrides, applied on top of the file (and of its smoke settings).
