@@ -173,6 +173,54 @@ TEST(Nsga2Search, BitIdenticalForOneAndTwoThreadsAndSeedsDiffer) {
   }
 }
 
+TEST(Nsga2Search, ThePolishStartsFromTheFrontsEndsAndKneeWithinTheBudget) {
+  const Zdt1 zdt(4, false);
+  Nsga2Options o;
+  o.budget = 1000;
+  o.polish_share = 0.2;
+  const auto run = [&](int threads) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                              static_cast<std::size_t>(threads));
+    return run_nsga2(zdt, o);
+  };
+  const Nsga2Result r = run(2), again = run(1);
+  EXPECT_EQ(r.polishes, 3);
+  EXPECT_LE(r.simulations, o.budget);
+  EXPECT_EQ(r.simulations, static_cast<long>(r.archive.size()));
+  ASSERT_EQ(r.archive.size(), again.archive.size());
+  for (std::size_t i = 0; i < r.archive.size(); ++i) EXPECT_EQ(r.archive[i].z, again.archive[i].z);
+  // NSGA-II had 800 simulations: N = 32, 24 generations; the polishes the rest
+  std::size_t nsga = 0;
+  while (nsga < r.archive.size() && r.archive[nsga].polish == 0) ++nsga;
+  EXPECT_EQ(nsga, 800u);
+  std::vector<ObjectiveVector> values;
+  std::vector<std::size_t> index;
+  for (std::size_t i = 0; i < nsga; ++i) {
+    values.push_back(r.archive[i].evaluation.values);
+    index.push_back(i);
+  }
+  std::vector<ObjectiveVector> front;
+  std::vector<std::size_t> at;
+  for (std::size_t k : non_dominated(values)) {
+    front.push_back(values[k]);
+    at.push_back(index[k]);
+  }
+  // each polish's first point is its start: the front's lowest f1, lowest f2, the knee
+  const auto first_of = [&](int polish) {
+    for (const ParetoEvaluation& e : r.archive)
+      if (e.polish == polish) return e.z;
+    return std::vector<double>{};
+  };
+  std::size_t lo1 = 0, lo2 = 0;
+  for (std::size_t i = 1; i < front.size(); ++i) {
+    if (front[i][0] < front[lo1][0]) lo1 = i;
+    if (front[i][1] < front[lo2][1]) lo2 = i;
+  }
+  EXPECT_EQ(first_of(1), r.archive[at[lo1]].z);
+  EXPECT_EQ(first_of(2), r.archive[at[lo2]].z);
+  EXPECT_EQ(first_of(3), r.archive[at[knee_index(front)]].z);
+}
+
 TEST(Nsga2Search, ABudgetBelowTwoGenerationsIsRefused) {
   const Zdt1 zdt(3, false);
   Nsga2Options o;

@@ -58,7 +58,8 @@ int run_compare(const CompareArgs& args, const std::atomic<bool>* stop,
     std::cout << terminal_safe(pareto_comparison_text(c));
     std::cout << "wall time " << c.seconds << " s\n";
     std::cout << "wrote " << (std::filesystem::path(args.out_dir) / "levels.csv").string()
-              << ", fronts.csv, fronts.png, summary.json, runs/\n";
+              << ", fronts.csv" << (args.no_plot ? "" : ", fronts.png")
+              << ", summary.json, manifest.json, runs/\n";
     if (c.interrupted) {
       std::cerr << "syntune: interrupted; the tables cover the runs that finished\n";
       return kExitInterrupted;

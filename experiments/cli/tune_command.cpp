@@ -64,6 +64,10 @@ TuningSpec load_for_tune(const TuneArgs& a) {
       throw InputError("--seed: must be an integer in [0, 9000000000000000]");
     spec.optimiser.portfolio.seed = static_cast<std::uint64_t>(*a.seed);
   }
+  if (!spec.objectives.empty()) {
+    check_pareto_budget(
+        spec, a.budget ? Location("--budget", "") : Location(spec.source, "optimiser.budget"));
+  }
   return spec;
 }
 
@@ -135,15 +139,30 @@ int run_tune(const TuneArgs& a, const TuningSpec& spec, const EvaluatorFactory& 
   if (!spec.objectives.empty()) {
     const ParetoJobResult p = run_pareto_job(spec, options);
     std::cout << terminal_safe(p.report);
-    std::cout << "wrote " << (fs::path(options.out_dir) / "pareto.csv").string()
-              << ", gains.json (the knee), gains_point_N.json (every front point), "
-                 "tuned_experiment.json, base_experiment.json, evaluations.csv, summary.json\n";
-    if (p.outcome == TuningOutcome::completed) return 0;
-    std::cerr << "syntune: "
-              << (p.outcome == TuningOutcome::interrupted ? "interrupted"
-                                                          : "stopped at optimiser.time_limit")
-              << "; the front so far is written (a Pareto job cannot be resumed)\n";
-    return p.outcome == TuningOutcome::interrupted ? kExitInterrupted : kExitTimeLimit;
+    const fs::path out = options.out_dir;
+    if (p.summary.front.empty()) {
+      std::cout << "wrote " << (out / "pareto.csv").string()
+                << " (no point), base_experiment.json, evaluations.csv, summary.json\n";
+    } else {
+      std::cout << "wrote " << (out / "pareto.csv").string() << ", gains.json (the knee), "
+                << "gains_point_1.json to gains_point_" << p.summary.front.size()
+                << ".json, tuned_experiment.json, base_experiment.json, evaluations.csv, "
+                   "summary.json"
+                << (p.summary.plotted ? ", pareto.png" : "") << "\n";
+    }
+    if (p.outcome != TuningOutcome::completed) {
+      std::cerr << "syntune: "
+                << (p.outcome == TuningOutcome::interrupted ? "interrupted"
+                                                            : "stopped at the time limit")
+                << "; the front so far is written (a Pareto job cannot be resumed)\n";
+      return p.outcome == TuningOutcome::interrupted ? kExitInterrupted : kExitTimeLimit;
+    }
+    if (p.summary.front.empty()) {
+      std::cerr << "syntune: no feasible point: every evaluation diverged or broke a hard "
+                   "requirement\n";
+      return kExitDiverged;
+    }
+    return 0;
   }
   const TuningJobResult r = run_tuning_job(spec, options);
   std::cout << terminal_safe(r.report);

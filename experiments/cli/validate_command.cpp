@@ -26,6 +26,7 @@
 #include "syntune/studies/reproduction.hpp"
 #include "syntune/tuner/document_path.hpp"
 #include "syntune/tuner/gains_file.hpp"
+#include "syntune/tuner/pareto_job.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 
 namespace syntune::cli {
@@ -391,7 +392,11 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
 
   Pass pass;
   pass.source = source;
-  pass.load = [&](const json& d) { (void)tuner::load_tuning(d, source, dir); };
+  pass.load = [&](const json& d) {
+    const tuner::TuningSpec spec = tuner::load_tuning(d, source, dir);
+    if (!spec.objectives.empty())
+      tuner::check_pareto_budget(spec, Location(source, "optimiser.budget"));
+  };
   pass.embedded = {path_of("experiment")};  // the base, inline by now
   pass.substitute = [](json& d, const Path& path) {
     // "parameters" is required: its stand-in is the law's default space

@@ -2,13 +2,17 @@
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+
 #include <pagmo/algorithms/nsga2.hpp>
 #include <pagmo/bfe.hpp>
 #include <pagmo/population.hpp>
 #include <pagmo/problem.hpp>
+#include "syntune/optimisers/local_backend.hpp"
+#include "syntune/optimisers/nlopt_search.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -55,8 +59,8 @@ class Recorder {
         if (v.feasible && k < v.values.size()) {
           f.push_back(v.values[k]);
         } else {
-          const double r = std::isfinite(v.rank) ? v.rank : 1e300;
-          f.push_back(kInfeasible * (1.0 + r / (1.0 + std::abs(r))));
+          const double r = std::isfinite(v.rank) ? std::max(v.rank, 0.0) : 1e300;
+          f.push_back(kInfeasible * (1.0 + r / (1.0 + r)));
         }
       }
       archive.push_back(std::move(e));
@@ -92,6 +96,130 @@ struct RecordedProblem {
   pagmo::thread_safety get_thread_safety() const { return pagmo::thread_safety::none; }
 };
 
+// One polish's scalar view of the vector objective: the scalarisation of the header, and
+// every evaluation kept (in order; one search evaluates one point at a time).
+class Scalarised final : public Objective {
+ public:
+  Scalarised(const VectorObjective& inner, ObjectiveVector weights, ObjectiveVector ideal,
+             ObjectiveVector span, int polish)
+      : inner_(inner),
+        weights_(std::move(weights)),
+        ideal_(std::move(ideal)),
+        span_(std::move(span)),
+        polish_(polish) {}
+  std::size_t dimension() const override { return inner_.dimension(); }
+  const Box& box() const override { return inner_.box(); }
+  int simulations_per_evaluation() const override { return inner_.simulations_per_evaluation(); }
+  Evaluation evaluate(std::span<const double> z, double) const override {
+    ParetoEvaluation e;
+    e.z.assign(z.begin(), z.end());
+    e.evaluation = inner_.evaluate(z);
+    e.polish = polish_;
+    Evaluation out;
+    out.simulations = e.evaluation.simulations;
+    out.status = e.evaluation.status;
+    if (e.evaluation.feasible) {
+      out.cost = 0.0;
+      for (std::size_t k = 0; k < weights_.size(); ++k)
+        out.cost += weights_[k] * (e.evaluation.values[k] - ideal_[k]) / span_[k];
+      out.cost = std::min(out.cost, 1e5);  // below every infeasible point's
+    } else {
+      const double r = std::isfinite(e.evaluation.rank) ? std::max(e.evaluation.rank, 0.0) : 1e300;
+      out.cost = 1e6 * (1.0 + r / (1.0 + r));
+    }
+    if (!std::isfinite(out.cost)) out.cost = 1e7;
+    records.push_back(std::move(e));
+    return out;
+  }
+  mutable std::vector<ParetoEvaluation> records;
+
+ private:
+  const VectorObjective& inner_;
+  ObjectiveVector weights_, ideal_, span_;
+  int polish_;
+};
+
+// The archive's feasible front: archive indices and values.
+std::vector<std::size_t> front_of(const std::vector<ParetoEvaluation>& archive) {
+  std::vector<std::size_t> feasible, out;
+  std::vector<ObjectiveVector> values;
+  for (std::size_t i = 0; i < archive.size(); ++i) {
+    if (!archive[i].evaluation.feasible) continue;
+    feasible.push_back(i);
+    values.push_back(archive[i].evaluation.values);
+  }
+  for (std::size_t k : non_dominated(values)) out.push_back(feasible[k]);
+  return out;
+}
+
+// The polish of the header: m + 1 Nelder–Mead searches side by side, each with an equal
+// share of `budget`, their evaluations appended to the archive in polish order.
+int polish_front(const VectorObjective& objective, const Nsga2Options& options, std::int64_t budget,
+                 std::vector<ParetoEvaluation>& archive, long& simulations, StopReason& stop) {
+  const std::vector<std::size_t> front = front_of(archive);
+  if (front.empty() || budget <= 0) return 0;
+  const std::size_t m = objective.objective_count();
+  std::vector<ObjectiveVector> values;
+  for (std::size_t i : front) values.push_back(archive[i].evaluation.values);
+  ObjectiveVector ideal(m), span(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    double lo = values.front()[k], hi = lo;
+    for (const ObjectiveVector& v : values) {
+      lo = std::min(lo, v[k]);
+      hi = std::max(hi, v[k]);
+    }
+    ideal[k] = lo;
+    span[k] = hi > lo ? hi - lo : std::max(std::abs(hi), 1e-12);
+  }
+  struct Anchor {
+    std::vector<double> start;
+    ObjectiveVector weights;
+  };
+  std::vector<Anchor> anchors;
+  for (std::size_t k = 0; k < m; ++k) {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < values.size(); ++i) {
+      if (values[i][k] < values[best][k]) best = i;
+    }
+    ObjectiveVector w(m, 0.05);
+    w[k] = 1.0;
+    anchors.push_back({archive[front[best]].z, w});
+  }
+  anchors.push_back({archive[front[knee_index(values)]].z, ObjectiveVector(m, 1.0)});
+  const std::int64_t share = budget / static_cast<std::int64_t>(anchors.size());
+  std::vector<std::unique_ptr<Scalarised>> polishes;
+  for (std::size_t a = 0; a < anchors.size(); ++a) {
+    polishes.push_back(std::make_unique<Scalarised>(objective, anchors[a].weights, ideal, span,
+                                                    static_cast<int>(a + 1)));
+  }
+  std::vector<StopReason> reasons(anchors.size());
+  tbb::parallel_for(std::size_t{0}, anchors.size(), [&](std::size_t a) {
+    LocalBackend backend;
+    NloptSearchOptions o;
+    o.algorithm = "LN_NELDERMEAD";
+    o.start = anchors[a].start;
+    o.budget = share;
+    o.stop = options.stop;
+    o.deadline = options.deadline;
+    o.job_seed = options.seed;
+    o.search_index = 1000 + a;
+    reasons[a] = run_nlopt_search(*polishes[a], backend, o).stop_reason;
+  });
+  for (const StopReason& r : reasons) {
+    if (r.from_outside()) stop = r;  // a deadline or the stop flag cut a polish short
+  }
+  int ran = 0;
+  for (const std::unique_ptr<Scalarised>& p : polishes) {
+    ran += !p->records.empty();
+    for (ParetoEvaluation& e : p->records) {
+      simulations += e.evaluation.simulations;
+      archive.push_back(std::move(e));
+    }
+  }
+  if (options.progress) options.progress(simulations);
+  return ran;
+}
+
 }  // namespace
 
 int nsga2_population(std::int64_t evaluations) {
@@ -99,10 +227,32 @@ int nsga2_population(std::int64_t evaluations) {
   return static_cast<int>(std::clamp<std::int64_t>(n, 8, 200));
 }
 
+std::int64_t nsga2_minimum_budget(int population, int simulations_per_evaluation,
+                                  double polish_share) {
+  const std::int64_t s = std::max(1, simulations_per_evaluation);
+  const auto pays = [&](std::int64_t budget) {
+    const auto nsga =
+        static_cast<std::int64_t>(std::floor((1.0 - polish_share) * static_cast<double>(budget)));
+    const std::int64_t e = nsga / s;
+    const int n = population > 0 ? population : nsga2_population(e);
+    return e >= 2 * static_cast<std::int64_t>(n);
+  };
+  const int n0 = population > 0 ? population : 8;
+  auto budget = static_cast<std::int64_t>(
+      std::floor(2.0 * n0 * static_cast<double>(s) / (1.0 - polish_share)));
+  while (budget > 1 && pays(budget - 1)) --budget;
+  while (!pays(budget)) ++budget;
+  return budget;
+}
+
 Nsga2Result run_nsga2(const VectorObjective& objective, const Nsga2Options& options) {
   const std::size_t p = objective.dimension();
+  if (!(options.polish_share >= 0.0 && options.polish_share <= 0.9))
+    throw std::invalid_argument("NSGA-II: polish_share must be in [0, 0.9]");
+  const auto nsga_budget = static_cast<std::int64_t>(
+      std::floor((1.0 - options.polish_share) * static_cast<double>(options.budget)));
   const std::int64_t evaluations =
-      options.budget / std::max(1, objective.simulations_per_evaluation());
+      nsga_budget / std::max(1, objective.simulations_per_evaluation());
   const int N = options.population > 0 ? options.population : nsga2_population(evaluations);
   if (N < 8 || N % 4 != 0)
     throw std::invalid_argument("NSGA-II: the population must be a multiple of 4, at least 8");
@@ -153,15 +303,14 @@ Nsga2Result run_nsga2(const VectorObjective& objective, const Nsga2Options& opti
   }
   result.archive = std::move(recorder.archive);
   result.simulations = recorder.simulations;
-
-  std::vector<std::size_t> feasible;
-  std::vector<ObjectiveVector> values;
-  for (std::size_t i = 0; i < result.archive.size(); ++i) {
-    if (!result.archive[i].evaluation.feasible) continue;
-    feasible.push_back(i);
-    values.push_back(result.archive[i].evaluation.values);
+  if (options.polish_share > 0.0 && !result.stop.from_outside() &&
+      !(options.stop && options.stop->load())) {
+    const long before = result.simulations;
+    result.polishes = polish_front(objective, options, options.budget - result.simulations,
+                                   result.archive, result.simulations, result.stop);
+    result.polish_simulations = result.simulations - before;
   }
-  for (std::size_t k : non_dominated(values)) result.front.push_back(feasible[k]);
+  result.front = front_of(result.archive);
   return result;
 }
 

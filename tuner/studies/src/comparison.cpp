@@ -1,5 +1,7 @@
 #include "syntune/studies/comparison.hpp"
+
 #include "syntune/io/folder_lock.hpp"
+#include "syntune/tuner/pareto_job.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -555,12 +557,14 @@ void load_settings(JsonObject& root, const ComparisonOverrides& overrides, Compa
   }
   spec.smoke = overrides.smoke;
   if (spec.smoke) {
+    spec.budget_key = "smoke.budget";
     spec.budget = spec.smoke_settings.budget;
     spec.seeds = spec.smoke_settings.seeds;
   }
   if (overrides.budget) {
     if (*overrides.budget < 1) throw InputError("--budget: must be >= 1");
     spec.budget = *overrides.budget;
+    spec.budget_key = "budget (from --budget)";
   }
   if (overrides.seeds) {
     if (*overrides.seeds < 1 || *overrides.seeds > 1000)
@@ -640,7 +644,8 @@ JsonObject variant_entry(const json& entry, std::size_t i, const std::string& so
 // Variant i: its tuning spec with the comparison's held-out scenarios, smoke horizon,
 // budget and threads.
 ComparisonVariant load_variant(const JsonObject& v, const fs::path& directory, const json& holdout,
-                               const json* objectives, const ComparisonSpec& spec) {
+                               const json* objectives, const ComparisonSpec& spec,
+                               std::vector<std::string>& notes) {
   const std::string& at = v.path();
   ComparisonVariant out;
   out.name = v.raw()["name"].get<std::string>();
@@ -650,6 +655,9 @@ ComparisonVariant load_variant(const JsonObject& v, const fs::path& directory, c
   json doc = tuning_document(t, v, at, directory, tsource, tdir);
   doc["holdout"] = holdout;  // the comparison's held-out scenarios replace the variant's
   if (objectives) {          // a comparison of fronts: every variant is a Pareto job
+    if (doc.contains("objectives") && doc["objectives"] != *objectives)
+      notes.push_back("the objectives of " + out.name +
+                      "'s tuning file are replaced by the comparison's (pareto.objectives)");
     doc["objectives"] = *objectives;
     if (!doc.contains("optimiser") || !doc["optimiser"].is_object())
       doc["optimiser"] = json::object();
@@ -680,6 +688,9 @@ ComparisonVariant load_variant(const JsonObject& v, const fs::path& directory, c
   }
   out.spec.optimiser.portfolio.budget = spec.budget;
   out.spec.optimiser.threads = spec.threads;
+  if (objectives) {  // the comparison's budget is the one that must pay
+    check_pareto_budget(out.spec, Location(spec.source, spec.budget_key));
+  }
   out.spec.optimiser.time_limit = 0;  // a deadline would make the tables depend on load
   return out;
 }
@@ -774,22 +785,26 @@ ComparisonSpec load_comparison(const json& document, const std::string& source,
                        "expected 2 objectives: objective 1 is compared at equal levels of "
                        "objective 2");
     spec.pareto = true;
-    if (pareto->has("levels")) {
-      const json& levels = pareto->require("levels");
-      if (!levels.is_array() || levels.empty() || levels.size() > 50)
+    if (const json* levels = pareto->get("levels")) {
+      if (!levels->is_array() || levels->empty() || levels->size() > 50)
         throw InputError(pareto->where("levels"), "expected 1 to 50 numbers");
-      for (std::size_t i = 0; i < levels.size(); ++i) {
-        if (!levels[i].is_number() || !std::isfinite(levels[i].get<double>()))
+      for (std::size_t i = 0; i < levels->size(); ++i) {
+        if (!(*levels)[i].is_number() || !std::isfinite((*levels)[i].get<double>()))
           throw InputError(pareto->where("levels").index(i), "expected a finite number");
-        spec.pareto_levels.push_back(levels[i].get<double>());
+        spec.pareto_levels.push_back((*levels)[i].get<double>());
       }
       std::sort(spec.pareto_levels.begin(), spec.pareto_levels.end());
+      spec.pareto_levels.erase(std::unique(spec.pareto_levels.begin(), spec.pareto_levels.end()),
+                               spec.pareto_levels.end());
+      if (pareto->has("level_count"))
+        throw InputError(pareto->where("level_count"),
+                         "give \"levels\" or \"level_count\", not both");
     }
     spec.pareto_level_count = static_cast<int>(pareto->integer("level_count", 5, 1, 50));
     pareto->finish();
   }
   for (const JsonObject& v : entries) {
-    spec.variants.push_back(load_variant(v, directory, holdout, objectives, spec));
+    spec.variants.push_back(load_variant(v, directory, holdout, objectives, spec, spec.notes));
   }
   load_untuned(root, spec);
   root.finish();

@@ -41,26 +41,40 @@ std::string one_line(const std::string& s) {
 }
 
 // The level range every variant reaches: [max_v min f2, min_v max f2] over its seeds' fronts.
-std::vector<double> levels_from_fronts(const ParetoComparison& c, int count) {
+std::vector<double> levels_from_fronts(ParetoComparison& c, int count) {
+  // per variant, the median over its seeds of each front's smallest and largest f2: the
+  // range its median seed reaches
   double lo = -kInf, hi = kInf;
   for (std::size_t v = 0; v < c.variants.size(); ++v) {
-    double vmin = kInf, vmax = -kInf;
+    std::vector<double> mins, maxs;
     for (const FrontRun& r : c.runs) {
-      if (r.variant != v || r.seed == 0) continue;
+      if (r.variant != v || r.seed == 0 || r.holdout_front.empty()) continue;
+      double a = kInf, b = -kInf;
       for (const ObjectiveVector& f : r.holdout_front) {
-        vmin = std::min(vmin, f[1]);
-        vmax = std::max(vmax, f[1]);
+        a = std::min(a, f[1]);
+        b = std::max(b, f[1]);
       }
+      mins.push_back(a);
+      maxs.push_back(b);
     }
-    if (vmin > vmax) continue;  // no front on the held-out set: it reaches no level
-    lo = std::max(lo, vmin);
-    hi = std::min(hi, vmax);
+    if (mins.empty()) {  // no front on the held-out set: it reaches no level
+      c.notes.push_back(c.variants[v] +
+                        " has no front on the held-out set; the levels span the others'");
+      continue;
+    }
+    lo = std::max(lo, statistic(mins).median);
+    hi = std::min(hi, statistic(maxs).median);
   }
   if (!std::isfinite(lo) || !std::isfinite(hi)) return {};
-  if (lo > hi) std::swap(lo, hi);  // the ranges do not overlap: span the gap between them
+  if (lo > hi) {  // the ranges do not overlap: span the gap between them
+    std::swap(lo, hi);
+    c.notes.push_back("the variants' fronts reach no common range of " + c.objectives[1] +
+                      ": the levels span the gap between them");
+  }
   std::vector<double> out;
   for (int k = 0; k < count; ++k)
     out.push_back(count == 1 ? hi : lo + (hi - lo) * k / static_cast<double>(count - 1));
+  out.erase(std::unique(out.begin(), out.end()), out.end());  // a range of one value
   return out;
 }
 
@@ -76,13 +90,17 @@ LevelVerdict judge(const ParetoComparison& c, double level) {
   }
   std::vector<std::size_t> order(c.variants.size());
   for (std::size_t v = 0; v < order.size(); ++v) order[v] = v;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return out.tracking[a].median < out.tracking[b].median;
-  });
+  // a variant without a finished run sorts last (its statistic is empty, not 0)
+  const auto key = [&](std::size_t v) {
+    return out.tracking[v].available() ? out.tracking[v].median : kInf;
+  };
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
   out.best = order.front();
   const ComparisonStat& best = out.tracking[out.best];
   if (!best.available() || !std::isfinite(best.median)) {
     out.verdict = "no variant reaches it";
+    out.has_best = false;
     return out;
   }
   if (order.size() < 2) {
@@ -175,7 +193,6 @@ ParetoComparison run_pareto_comparison(const ComparisonSpec& spec,
   c.notes = spec.notes;
   c.levels_given = !spec.pareto_levels.empty();
   c.smoke = spec.smoke;
-  std::vector<std::string> names;
   for (const ComparisonVariant& v : spec.variants) c.variants.push_back(v.name);
   const std::vector<std::string> folders = plot_file_names("", c.variants, "");
 
@@ -240,7 +257,13 @@ ParetoComparison run_pareto_comparison(const ComparisonSpec& spec,
   std::vector<ObjectiveVector> all;
   for (const FrontRun& r : c.runs)
     all.insert(all.end(), r.holdout_front.begin(), r.holdout_front.end());
-  if (!all.empty()) c.reference = reference_point(all);
+  const std::vector<ObjectiveSpec>& objectives = spec.variants.front().spec.objectives;
+  if (objectives.front().reference) {  // the file's reference (for all or none)
+    for (const ObjectiveSpec& f : objectives) c.reference.push_back(*f.reference);
+    c.reference_given = true;
+  } else if (!all.empty()) {
+    c.reference = reference_point(all);
+  }
   for (FrontRun& r : c.runs) {
     r.hypervolume = r.holdout_front.empty() || c.reference.empty()
                         ? 0.0
@@ -272,7 +295,9 @@ ParetoComparison run_pareto_comparison(const ComparisonSpec& spec,
   table << "level,variant,median,min,max,seeds_reaching,best,verdict\n";
   json levels_json = json::array();
   for (const LevelVerdict& l : c.levels) {
-    json row = {{"level", l.level}, {"best", c.variants[l.best]}, {"verdict", l.verdict}};
+    json row = {{"level", l.level},
+                {"best", l.has_best ? json(c.variants[l.best]) : json()},
+                {"verdict", l.verdict}};
     json per = json::array();
     for (std::size_t v = 0; v < c.variants.size(); ++v) {
       const ComparisonStat& s = l.tracking[v];
@@ -284,8 +309,10 @@ ParetoComparison run_pareto_comparison(const ComparisonSpec& spec,
       }
       table << num(l.level, 17) << "," << csv_text(c.variants[v]) << "," << num(s.median, 17) << ","
             << num(s.min, 17) << "," << num(s.max, 17) << "," << reaching << ","
-            << (v == l.best ? 1 : 0) << "," << l.verdict << "\n";
-      const auto finite = [](double x) { return std::isfinite(x) ? json(x) : json(); };
+            << (l.has_best && v == l.best ? 1 : 0) << "," << l.verdict << "\n";
+      const auto finite = [&](double x) {
+        return s.available() && std::isfinite(x) ? json(x) : json();
+      };
       per.push_back({{"variant", c.variants[v]},
                      {"median", finite(s.median)},
                      {"min", finite(s.min)},
@@ -330,6 +357,7 @@ ParetoComparison run_pareto_comparison(const ComparisonSpec& spec,
                         {"seeds", c.seeds},
                         {"smoke", c.smoke},
                         {"reference", c.reference},
+                        {"reference_given", c.reference_given},
                         {"hypervolume", hv},
                         {"levels", levels_json},
                         {"levels_given", c.levels_given},
@@ -381,7 +409,8 @@ std::string pareto_comparison_text(const ParetoComparison& c) {
           s.available() ? num(s.median) + " [" + num(s.min, 4) + ", " + num(s.max, 4) + "]" : "-";
       rep << std::setw(30) << cell;
     }
-    rep << "  " << one_line(c.variants[l.best]) << ": " << l.verdict << "\n";
+    rep << "  " << (l.has_best ? one_line(c.variants[l.best]) + ": " : std::string()) << l.verdict
+        << "\n";
   }
   rep << "(\"none\": no seed's front is that smooth; the noise is the seed, a tie is within "
          "0.1 %, \"clear\" means the best variant's worst seed beats every other seed)\n";

@@ -13,6 +13,7 @@
 
 #include "syntune/core/errors.hpp"
 #include "syntune/core/trace.hpp"
+#include "syntune/core/validation.hpp"
 #include "syntune/io/folder_lock.hpp"
 #include "syntune/io/result_set.hpp"
 #include "syntune/optimisers/nsga2_search.hpp"
@@ -41,13 +42,13 @@ std::string number(double v) {
 // evaluations.csv: every evaluation in the order NSGA-II asked for it.
 std::string evaluations_csv(const TuningSpec& spec, const Nsga2Result& r) {
   std::ostringstream csv;
-  csv << "sequence,generation";
+  csv << "sequence,generation,polish";
   for (const TunedParameter& p : spec.space.parameters()) csv << "," << csv_text(p.path);
   for (const ObjectiveSpec& f : spec.objectives) csv << "," << csv_text(f.name);
   csv << ",feasible,rank,status\n";
   for (std::size_t i = 0; i < r.archive.size(); ++i) {
     const ParetoEvaluation& e = r.archive[i];
-    csv << i << "," << e.generation;
+    csv << i << "," << e.generation << "," << e.polish;
     for (double v : spec.space.to_physical(e.z)) csv << "," << number(v);
     for (std::size_t k = 0; k < spec.objectives.size(); ++k)
       csv << "," << (e.evaluation.feasible ? number(e.evaluation.values[k]) : std::string());
@@ -65,7 +66,7 @@ std::string pareto_csv(const TuningSpec& spec, const ParetoSummary& s) {
   for (const TunedParameter& p : spec.space.parameters()) csv << "," << csv_text(p.path);
   for (const ObjectiveSpec& f : spec.objectives) csv << "," << csv_text(f.name);
   for (const ObjectiveSpec& f : spec.objectives) csv << "," << csv_text("holdout " + f.name);
-  csv << ",on_holdout_front,evaluation,generation\n";
+  csv << ",on_holdout_front,evaluation,generation,polish\n";
   for (std::size_t i = 0; i < s.front.size(); ++i) {
     const ParetoPoint& p = s.front[i];
     csv << i + 1 << "," << (i == s.knee ? 1 : 0);
@@ -73,8 +74,8 @@ std::string pareto_csv(const TuningSpec& spec, const ParetoSummary& s) {
     for (double v : p.training) csv << "," << number(v);
     for (std::size_t k = 0; k < spec.objectives.size(); ++k)
       csv << "," << (p.holdout.empty() ? std::string() : number(p.holdout[k]));
-    csv << "," << (p.on_holdout_front ? 1 : 0) << "," << p.evaluation << "," << p.generation
-        << "\n";
+    csv << "," << (p.on_holdout_front ? 1 : 0) << "," << p.evaluation << "," << p.generation << ","
+        << p.polish << "\n";
   }
   return csv.str();
 }
@@ -141,6 +142,23 @@ std::vector<std::string> pareto_warnings(const ParetoSummary& s, std::size_t dim
 
 }  // namespace
 
+void check_pareto_budget(const TuningSpec& spec, const Location& where) {
+  const OptimiserSpec& o = spec.optimiser;
+  const auto s = static_cast<int>(spec.scenarios.size());
+  const std::int64_t least = nsga2_minimum_budget(o.population, s, o.front_polish);
+  if (o.portfolio.budget >= least) return;
+  throw InputError(
+      where,
+      std::to_string(o.portfolio.budget) + " is below the " + std::to_string(least) +
+          " simulations this Pareto job needs: NSGA-II gets (1 - front_polish) = " +
+          std::to_string(static_cast<int>(std::lround(100 * (1 - o.front_polish)))) +
+          " % of the budget and must pay for two populations (the first and one "
+          "generation) of " +
+          (o.population > 0 ? std::to_string(o.population) : std::string("at least 8")) +
+          " evaluations of the " + std::to_string(s) + " training scenario(s), one simulation each",
+      InputError::Form::equals);
+}
+
 ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& options) {
   const auto t0 = Clock::now();
   if (spec.objectives.size() < 2)
@@ -155,20 +173,12 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   const ParetoObjective training(spec, spec.scenarios);
   std::optional<ParetoObjective> holdout;
   if (!spec.holdout.empty()) holdout.emplace(spec, spec.holdout);
-  const std::int64_t evaluations = opt.portfolio.budget / training.simulations_per_evaluation();
+  // NSGA-II's part of the budget (nsga2_search.hpp: the rest polishes the front)
+  const auto nsga_budget = static_cast<std::int64_t>(
+      std::floor((1.0 - opt.front_polish) * static_cast<double>(opt.portfolio.budget)));
+  const std::int64_t evaluations = nsga_budget / training.simulations_per_evaluation();
   const int population = opt.population > 0 ? opt.population : nsga2_population(evaluations);
-  if (evaluations < 2 * static_cast<std::int64_t>(population)) {
-    throw InputError(Location(spec.source, "optimiser.budget"),
-                     std::to_string(opt.portfolio.budget) + " simulations pay for " +
-                         std::to_string(evaluations) + " evaluations of the " +
-                         std::to_string(spec.scenarios.size()) +
-                         " training scenarios; NSGA-II with a population of " +
-                         std::to_string(population) + " needs at least " +
-                         std::to_string(2 * static_cast<std::int64_t>(population) *
-                                        training.simulations_per_evaluation()),
-                     InputError::Form::equals);
-  }
-
+  check_pareto_budget(spec, Location(spec.source, "optimiser.budget"));
   if (fs::exists(out) && !fs::is_directory(out))
     throw InputError("-o " + out.string() + ": exists and is not a folder");
   fs::create_directories(out);
@@ -188,6 +198,7 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   Nsga2Options no;
   no.budget = opt.portfolio.budget;
   no.population = population;
+  no.polish_share = opt.front_polish;
   no.seed = opt.portfolio.seed;
   no.start = spec.space.to_internal(start_values);
   no.stop = options.stop;
@@ -214,6 +225,9 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   s.holdout_scenarios = spec.holdout.size();
   s.population = search.population;
   s.generations = search.generations;
+  s.polishes = search.polishes;
+  s.polish_simulations = search.polish_simulations;
+  s.front_polish = opt.front_polish;
   s.evaluations = static_cast<long>(search.archive.size());
   s.simulations = search.simulations;
   s.budget = static_cast<long>(opt.portfolio.budget);
@@ -238,6 +252,7 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
     p.training = search.archive[i].evaluation.values;
     p.evaluation = static_cast<long>(i);
     p.generation = search.archive[i].generation;
+    p.polish = search.archive[i].polish;
     s.front.push_back(std::move(p));
   }
   if (holdout) {
@@ -301,7 +316,29 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   }
   s.warnings = pareto_warnings(s, spec.space.size());
   if (s.outcome != TuningOutcome::completed)
-    s.warnings.push_back("stopped before the budget was spent (" + s.stop + "): the front so far");
+    s.warnings.push_back("stopped before the budget was spent (" + s.stop +
+                         "): the front is the one found so far");
+  if (!s.front.empty() && s.hypervolume == 0.0)
+    s.warnings.push_back("no front point dominates the reference point: the hypervolume is 0");
+  if (holdout && !s.holdout_reference.empty() && s.holdout_hypervolume == 0.0)
+    s.warnings.push_back(
+        "no held-out front point dominates the held-out reference: its "
+        "hypervolume is 0");
+  // what a Pareto job reads of the optimiser and cost sections; anything else is ignored
+  const auto ignored = [&](const char* section, const std::vector<std::string>& used) {
+    const json& doc = spec.document;
+    if (!doc.contains(section) || !doc[section].is_object()) return;
+    std::string keys;
+    for (auto it = doc[section].begin(); it != doc[section].end(); ++it) {
+      if (std::find(used.begin(), used.end(), it.key()) == used.end())
+        keys += (keys.empty() ? "" : ", ") + it.key();
+    }
+    if (!keys.empty())
+      s.warnings.push_back(std::string(section) + " keys a Pareto job ignores: " + keys);
+  };
+  ignored("optimiser",
+          {"pipeline", "budget", "seed", "threads", "time_limit", "population", "front_polish"});
+  ignored("cost", {"divergence_penalty"});
 
   // the files; summary.json last
   set.write("evaluations.csv", evaluations_csv(spec, search));
@@ -325,6 +362,7 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
       set.adopt("pareto.gnuplot");
       set.adopt(png.filename().string());
       plots.push_back(png.string());
+      s.plotted = true;
     } catch (const std::exception& e) {
       plots.push_back(std::string("plots skipped: ") + e.what());
     }

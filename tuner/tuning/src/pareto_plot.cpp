@@ -59,7 +59,11 @@ fs::path plot_pareto_front(const fs::path& out_dir, const ParetoSummary& s,
   std::ostringstream gp;
   gp << "set terminal pngcairo size 1000,700 noenhanced font 'Sans,10'\n"
      << "set output 'pareto.png'\n"
-     << "set title " << gnuplot_string("Pareto front of " + s.name) << " noenhanced\n"
+     << "set title "
+     << gnuplot_string(
+            "Pareto front of " + s.name +
+            (s.objectives.size() > 2 ? " (objectives 1 and 2; the third is in pareto.csv)" : ""))
+     << " noenhanced\n"
      << "set grid\nset key outside top center horizontal noenhanced\n"
      << "set xlabel "
      << gnuplot_string(s.objectives[0].name + " (" + objective_definition(s.objectives[0]) + ")")

@@ -55,8 +55,11 @@ std::string ParetoSummary::brief_report() const {
   rep << "syntune tune: " << one_line(name) << ": Pareto front of " << objectives.size()
       << " objectives, " << parameters.size() << " parameters, " << training_scenarios
       << " training and " << holdout_scenarios << " held-out scenario(s)\n";
-  rep << "NSGA-II (pagmo2): population " << population << ", " << generations << " generation(s), "
-      << evaluations << " evaluations = " << simulations << " of " << budget
+  rep << "NSGA-II (pagmo2): population " << population << ", " << generations << " generation(s)";
+  if (polishes > 0)
+    rep << ", then " << polishes << " Nelder-Mead polishes of the front's ends and knee ("
+        << polish_simulations << " simulations)";
+  rep << "; " << evaluations << " evaluations = " << simulations << " of " << budget
       << " simulations, seed " << seed << ", " << threads << " thread(s), stop: " << stop << "\n";
   for (const ObjectiveSpec& f : objectives) {
     rep << "  objective " << one_line(f.name) << " = " << objective_definition(f) << "\n";
@@ -138,6 +141,7 @@ json pareto_summary_json(const ParetoSummary& s) {
                      {"on_holdout_front", p.on_holdout_front},
                      {"evaluation", p.evaluation},
                      {"generation", p.generation},
+                     {"polish", p.polish},
                      {"gains", "gains_point_" + std::to_string(i + 1) + ".json"}});
   }
   return {
@@ -162,6 +166,9 @@ json pareto_summary_json(const ParetoSummary& s) {
        {{"algorithm", "nsga2 (pagmo2)"},
         {"population", s.population},
         {"generations", s.generations},
+        {"polishes", s.polishes},
+        {"front_polish", s.front_polish},
+        {"polish_simulations", s.polish_simulations},
         {"seed", s.seed}}},
       {"training_scenarios", s.training_scenarios},
       {"holdout_scenarios", s.holdout_scenarios},

@@ -422,15 +422,15 @@ Results write_results(const TuningSpec& spec, const TuningJobOptions& options,
 
 TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& options) {
   const auto t0 = Clock::now();
+  if (!input.objectives.empty()) {
+    throw InputError(Location(input.source, "objectives"),
+                     "a tuning file with objectives is a Pareto job (run_pareto_job, "
+                     "pareto_job.hpp), not a single-cost one");
+  }
   TuningSpec spec = input;  // "normalise": "start" scales its weights (cost_scaling.hpp)
   const std::vector<CostScale> cost_scales = normalise_cost_at_start(spec);
   const OptimiserSpec& opt = spec.optimiser;
   const fs::path out = options.out_dir;
-  if (!spec.objectives.empty()) {
-    throw InputError(Location(spec.source, "objectives"),
-                     "a tuning file with objectives is a Pareto job (run_pareto_job, "
-                     "pareto_job.hpp), not a single-cost one");
-  }
   // a budget that cannot pay for one evaluation (one simulation per training scenario)
   // would "complete" and return the start as tuned
   if (opt.portfolio.budget < static_cast<std::int64_t>(spec.scenarios.size())) {

@@ -8,6 +8,7 @@
 #include "syntune/experiment/experiment.hpp"
 #include "syntune/io/json_reader.hpp"
 #include "syntune/optimisers/nlopt_search.hpp"
+#include "syntune/optimisers/nsga2_search.hpp"
 #include "syntune/tuner/gains_file.hpp"
 #include "syntune/tuner/monte_carlo.hpp"
 #include "syntune/tuner/requirement.hpp"
@@ -85,6 +86,19 @@ std::vector<ScenarioSpec> load_scenarios(JsonObject& root, const std::string& ke
   return out;
 }
 
+// An entry's "metric": one of requirement_metric_names(), all of them listed when missing.
+RequirementMetric read_metric(JsonObject& entry) {
+  const std::vector<std::string>& names = requirement_metric_names();
+  if (!entry.has("metric")) {
+    std::string allowed;
+    for (const std::string& n : names) allowed += (allowed.empty() ? "" : ", ") + n;
+    throw InputError(entry.where("metric"), "missing: one of " + allowed);
+  }
+  const std::string metric = entry.choice("metric", "", names);
+  return static_cast<RequirementMetric>(std::find(names.begin(), names.end(), metric) -
+                                        names.begin());
+}
+
 // "requirements": [{"metric", "channel" (1-based), "max" | "min", "kind", "weight", "scale"}]
 std::vector<Requirement> load_requirements(JsonObject& root, int channels) {
   std::vector<Requirement> out;
@@ -95,15 +109,7 @@ std::vector<Requirement> load_requirements(JsonObject& root, int channels) {
     JsonObject r((*list)[i], root.source(),
                  root.child_path("requirements[" + std::to_string(i) + "]"));
     Requirement q;
-    const std::vector<std::string>& names = requirement_metric_names();
-    if (!r.has("metric")) {
-      std::string allowed;
-      for (const std::string& n : names) allowed += (allowed.empty() ? "" : ", ") + n;
-      throw InputError(r.where("metric"), "missing: one of " + allowed);
-    }
-    const std::string metric = r.choice("metric", "", names);
-    q.metric = static_cast<RequirementMetric>(std::find(names.begin(), names.end(), metric) -
-                                              names.begin());
+    q.metric = read_metric(r);
     q.channel = static_cast<std::size_t>(r.integer("channel", 1, 1, channels) - 1);
     const std::optional<double> max = r.optional_number("max"), min = r.optional_number("min");
     if (max.has_value() == min.has_value())
@@ -133,22 +139,28 @@ std::vector<ObjectiveSpec> load_objectives(JsonObject& root, int channels) {
   if (!list) return out;
   if (!list->is_array() || list->size() < 2 || list->size() > 3)
     throw InputError(root.where("objectives"), "expected an array of 2 or 3 objectives");
-  const std::vector<std::string>& names = requirement_metric_names();
   for (std::size_t i = 0; i < list->size(); ++i) {
     JsonObject o((*list)[i], root.source(),
                  root.child_path("objectives[" + std::to_string(i) + "]"));
     ObjectiveSpec f;
-    if (!o.has("metric")) {
-      std::string allowed;
-      for (const std::string& n : names) allowed += (allowed.empty() ? "" : ", ") + n;
-      throw InputError(o.where("metric"), "missing: one of " + allowed);
-    }
-    const std::string metric = o.choice("metric", "", names);
-    f.metric = static_cast<RequirementMetric>(std::find(names.begin(), names.end(), metric) -
-                                              names.begin());
+    f.metric = read_metric(o);
+    const std::string metric = to_string(f.metric);
     f.name = o.string("name", metric);
     if (f.name.empty() || f.name.size() > 64)
       throw InputError(o.where("name"), "expected 1 to 64 characters");
+    if (std::any_of(f.name.begin(), f.name.end(),
+                    [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; }))
+      throw InputError(o.where("name"), "a name is one line of text: no control characters");
+    // pareto.csv and evaluations.csv name a column after each objective
+    static const std::vector<std::string> reserved = {
+        "point",    "knee", "sequence", "generation",       "polish",
+        "feasible", "rank", "status",   "on_holdout_front", "evaluation"};
+    if (std::count(reserved.begin(), reserved.end(), f.name) || f.name.rfind("holdout ", 0) == 0)
+      throw InputError(o.where("name"),
+                       "'" + excerpt(f.name) +
+                           "' would repeat a column of pareto.csv or evaluations.csv "
+                           "(reserved: point, knee, sequence, generation, polish, feasible, rank, "
+                           "status, on_holdout_front, evaluation, and names starting 'holdout ')");
     for (const ObjectiveSpec& e : out) {
       if (e.name == f.name)
         throw InputError(o.where("name"), "'" + excerpt(f.name) + "' names an earlier objective");
@@ -264,6 +276,8 @@ OptimiserSpec load_optimiser(JsonObject o, bool objectives_given) {
       throw InputError(o.where("population"),
                        "expected 0 (from the budget) or a multiple of 4 in [8, 1000]");
     s.population = static_cast<int>(n);
+    s.front_polish = o.number("front_polish", s.front_polish);
+    require_in(s.front_polish, Range::closed(0.0, 0.9), o.where(), "front_polish");
   } else {
     s.pipeline = o.choice("pipeline", "portfolio", {"portfolio", "single"});
   }
@@ -591,6 +605,13 @@ TuningSpec load_tuning(const json& document, const std::string& source,
   check_scenarios(spec, requirements);
   load_space(root, base, spec);
   spec.objectives = load_objectives(root, spec.channels);
+  for (std::size_t k = 0; k < spec.objectives.size(); ++k) {
+    for (const TunedParameter& p : spec.space.parameters()) {
+      if (p.path == spec.objectives[k].name)
+        throw InputError(Location(source, "objectives").index(k).key("name"),
+                         "'" + excerpt(p.path) + "' is a tuned parameter's column already");
+    }
+  }
   spec.cost = load_cost(root.section("cost"), spec.channels, std::move(requirements),
                         !spec.objectives.empty());
   spec.optimiser = load_optimiser(root.section("optimiser"), !spec.objectives.empty());

@@ -20,7 +20,7 @@ namespace syntune::optimisers {
 struct VectorEvaluation {
   ObjectiveVector values;  ///< objective_count() finite values; meaningful when feasible
   bool feasible = false;
-  double rank = 0.0;  ///< infeasible only: finite, lower is better
+  double rank = 0.0;  ///< infeasible only: finite and ≥ 0, lower is better
   EvaluationStatus status = EvaluationStatus::ok;
   int simulations = 0;
 };

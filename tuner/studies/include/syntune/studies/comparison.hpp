@@ -67,6 +67,8 @@ struct ComparisonSpec {
   std::vector<ComparisonVariant> variants;
   std::vector<tuner::ScenarioSpec> holdout;
   long budget = 400;
+  std::string budget_key =
+      "budget";  ///< what set the budget (messages): budget, smoke.budget, --budget
   int seeds = 5;
   int threads = 0;
   bool smoke = false;

@@ -13,10 +13,12 @@
 //                   tuning's own randomness), "by median only" when the seed ranges
 //                   overlap, "tie" when the two lowest medians differ by less than 0.1 %
 //   levels          the file's, or level_count levels evenly spaced over the f_2 range
-//                   every variant reaches (from the largest of the variants' smallest f_2
-//                   over seeds to the smallest of their largest)
-//   hypervolume     of each F_v,k, all with one reference point: per objective, the
-//                   maximum over every front and untuned point plus 10 % of the range
+//                   every variant's median seed reaches (from the largest over variants
+//                   of the median over seeds of a front's smallest f_2, to the smallest
+//                   of the medians of its largest); repeated values are dropped
+//   hypervolume     of each F_v,k, all with one reference point: the objectives' given
+//                   `reference`, else per objective the maximum over every front and
+//                   untuned point plus 10 % of the range
 //
 // Untuned variants add their start's held-out point as a one-point front. The jobs run
 // one after another, each bit-identical for any thread count, so the tables are too.
@@ -42,7 +44,8 @@ struct LevelVerdict {
   double level = 0.0;
   std::vector<ComparisonStat> tracking;  ///< per variant (tuned runs), over the seeds
   std::size_t best = 0;
-  std::string verdict;  ///< "clear", "by median only", "tie", "no variant reaches it"
+  bool has_best = true;  ///< false when no variant reaches the level
+  std::string verdict;   ///< "clear", "by median only", "tie", "no variant reaches it"
 };
 
 struct ParetoComparison {
@@ -53,6 +56,7 @@ struct ParetoComparison {
   long budget = 0;
   std::vector<FrontRun> runs;
   optimisers::ObjectiveVector reference;
+  bool reference_given = false;             ///< the objectives' "reference" (else from the fronts)
   std::vector<ComparisonStat> hypervolume;  ///< per variant, over the seeds
   std::vector<LevelVerdict> levels;
   bool levels_given = false;

@@ -10,7 +10,10 @@
 // written as a tuning file with no cost weight and one soft requirement per objective
 // channel (metric, channel, max 0, scale 1, weight 1 or w: weight·max(0, v) = weight·v for
 // the figures, which are ≥ 0), the same hard requirements, scenarios, parameters, start and
-// divergence penalty, and the default portfolio with the given budget and seed. Each tuned
+// divergence penalty, and the default portfolio with the given budget and seed. Two limits
+// of the identity: each scenario's cost is capped at the divergence penalty P (cost.hpp),
+// and a settling or convergence time never reached counts as T + 1 scales in a soft
+// requirement but as T in an objective (requirement.hpp). Each tuned
 // point is then evaluated on the Pareto job's own objectives, on the training and the
 // held-out set; the sweep's front is the non-dominated subset of those points.
 #include <cstdint>

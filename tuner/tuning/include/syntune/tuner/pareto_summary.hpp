@@ -28,6 +28,7 @@ struct ParetoPoint {
   bool on_holdout_front = false;
   long evaluation = 0;  ///< its row in evaluations.csv (0-based)
   int generation = 0;
+  int polish = 0;  ///< 0: found by NSGA-II; k: by the k-th polish (nsga2_search.hpp)
 };
 
 struct ParetoSummary {
@@ -46,10 +47,14 @@ struct ParetoSummary {
   std::size_t holdout_front_size = 0;
   std::size_t training_scenarios = 0, holdout_scenarios = 0;
   int population = 0, generations = 0, threads = 1;
+  int polishes = 0;             ///< polish searches run
+  double front_polish = 0.0;    ///< the budget's share for them (the file's setting)
+  long polish_simulations = 0;  ///< what they ran: the budget NSGA-II left
   long evaluations = 0, infeasible = 0, simulations = 0, budget = 0;
   std::uint64_t seed = 1;
   double seconds = 0.0;
   std::vector<std::string> warnings;
+  bool plotted = false;  ///< pareto.png was drawn
 
   /// The printed summary: the objectives, the front (at most 15 rows, evenly spread, the
   /// knee among them), the hypervolumes, the knee's gains and the warnings.

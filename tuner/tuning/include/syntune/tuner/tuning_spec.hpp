@@ -22,7 +22,8 @@
 //   "objectives": [...]                     // optional: 2 or 3 objectives make it a Pareto
 //                                           // job (objective_spec.hpp, pareto_job.hpp);
 //                                           // the optimiser is then "pipeline": "nsga2"
-//                                           // with "population", budget, seed, threads
+//                                           // with "population", "front_polish", budget,
+//                                           // seed, threads, time_limit
 // }
 //
 // A scenario entry's keys other than name and weight are a merge patch on the base
@@ -67,9 +68,10 @@ struct OptimiserSpec {
   std::string pipeline = "portfolio";     ///< portfolio | single | nsga2 (with objectives)
   std::string algorithm = "GN_DIRECT_L";  ///< for single
   optimisers::PortfolioOptions portfolio = tuning_portfolio_defaults();
-  double time_limit = 0.0;  ///< s of wall time, 0 for none
-  int threads = 0;          ///< 0: every core
-  int population = 0;       ///< nsga2: N (nsga2_search.hpp), 0: from the budget
+  double time_limit = 0.0;    ///< s of wall time, 0 for none
+  int threads = 0;            ///< 0: every core
+  int population = 0;         ///< nsga2: N (nsga2_search.hpp), 0: from the budget
+  double front_polish = 0.2;  ///< nsga2: the budget's share for the front's polish
 };
 
 struct TuningSpec {
