@@ -184,5 +184,22 @@ TEST(FuzzRegressions, ACheckpointMissingATopLevelKeyIsRefused) {
       EXPECT_NE(std::string(e.what()).find("checkpoint.json"), std::string::npos) << e.what();
     }
   }
+
+  // fuzz_checkpoint: {"syntune_checkpoint": 7777777777777777777777777} reached nlohmann's
+  // get<int> with a double far outside int's range (undefined behaviour). A format marker that
+  // is not the integer 1 (too large, fractional, a string, null) is refused as not a checkpoint.
+  for (const json& marker : {json(7777777777777777777777777.0), json(1.5), json(-1), json("1"),
+                             json(nullptr), json(18446744073709551615ULL)}) {
+    json doc = whole;
+    doc["syntune_checkpoint"] = marker;
+    write(doc);
+    try {
+      (void)tuner::read_checkpoint(dir, identity, objective);
+      ADD_FAILURE() << "a checkpoint with marker " << marker.dump() << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("not a syntune checkpoint"), std::string::npos)
+          << e.what();
+    }
+  }
   std::filesystem::remove_all(dir);
 }

@@ -100,8 +100,8 @@ std::vector<Trial> read_checkpoint(const fs::path& dir, const json& job,
   }
   const json doc = read_json_file(path);
   const std::string where = path.string();
-  if (!doc.is_object() || doc.value("syntune_checkpoint", 0) != 1 || !doc.contains("evaluations") ||
-      !doc["evaluations"].is_array()) {
+  if (!doc.is_object() || doc.value("syntune_checkpoint", json()) != json(1) ||
+      !doc.contains("evaluations") || !doc["evaluations"].is_array()) {
     throw InputError(where + ": not a syntune checkpoint (format 1)");
   }
   if (!doc.contains("job")) {
