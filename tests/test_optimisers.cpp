@@ -2,11 +2,12 @@
 // through the Objective / EvaluationBackend interface: every NLopt algorithm, the Ceres
 // least-squares polish and the portfolio reach the minimum within a stated budget; the
 // budget holds; failed regions are survived and counted; a stop flag interrupts and keeps
-// the best; pruning keeps the minimiser; the portfolio gives the same bits on 1 and 2
+// the best; pruning keeps every search's path; the portfolio gives the same bits on 1 and 2
 // threads.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <functional>
@@ -20,6 +21,7 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
+#include "syntune/optimisers/gradient_polish.hpp"
 #include "syntune/optimisers/least_squares_polish.hpp"
 #include "syntune/optimisers/local_backend.hpp"
 #include "syntune/optimisers/nlopt_search.hpp"
@@ -453,39 +455,62 @@ TEST(NloptSearch, DeadlineInThePastStopsBeforeAnyEvaluation) {
   EXPECT_EQ(r.evaluations, 0);
 }
 
-// Pruning: an objective that honours prune_above stops a run once its partial cost
-// reaches the search's best. A pruned value is a lower bound ≥ the best, so it never
-// becomes the best; the search's path may still differ (the algorithm sees the bound
-// instead of the true cost), so the claim is the same minimiser, for less work.
-TEST(NloptSearch, PruningKeepsTheMinimiserForLessWork) {
-  for (const char* name : {"LN_BOBYQA", "LN_NELDERMEAD", "LN_SBPLX"}) {
-    SCOPED_TRACE(name);
-    Analytic f = rosenbrock();
-    f.spe = 4;
-    f.honour_prune = true;
-    LocalBackend backend;
-    NloptSearchOptions options;
-    options.algorithm = name;
-    options.budget = 4000;
-    options.start = std::vector<double>{-1.2, 1.0};
-    const NloptSearchResult plain = run_nlopt_search(f, backend, options);
-    options.pruning = true;
-    const NloptSearchResult pruned = run_nlopt_search(f, backend, options);
-    EXPECT_EQ(plain.status_counts.pruned, 0);
-    EXPECT_GT(pruned.status_counts.pruned, 0);
-    EXPECT_LT(pruned.simulations, 4 * pruned.evaluations);
-    EXPECT_LT(distance(plain.best_z, pruned.best_z), 1e-4);
-    EXPECT_LT(distance(pruned.best_z, std::vector<double>{1.0, 1.0}), 1e-4);
-    EXPECT_EQ(pruned.best_status, EvaluationStatus::ok);
+// Pruning keeps every search's path. An objective that honours prune_above stops a run
+// once its partial cost reaches the bound, and tells a lower bound. For each algorithm, the
+// points it evaluates with pruning on are, bit for bit and in order, those it evaluates
+// without (then, since the budget counts simulations actually run, it goes on further).
+// Only GN_CRS2_LM is pruned at all (against its population's worst, after its first
+// population); in the second box one coordinate has no room, which changes NLopt's
+// population size, 10(n' + 1) with n' the free coordinates.
+TEST(NloptSearch, PruningKeepsEverySearchsPath) {
+  Analytic rosen = rosenbrock();
+  Analytic fixed({{-2.0, 0.5, -2.0}, {2.0, 0.5, 2.0}},
+                 [](Point z) { return 100.0 * sq(z[2] - z[0] * z[0]) + sq(1.0 - z[0]) + z[1]; });
+  Analytic bran = branin();
+  for (Analytic* f : {&rosen, &fixed, &bran}) {
+    f->spe = 4;
+    f->honour_prune = true;
+    for (const char* name : {"GN_CRS2_LM", "GN_DIRECT_L", "GN_ISRES", "GN_ESCH", "LN_BOBYQA",
+                             "LN_NELDERMEAD", "LN_SBPLX", "LN_COBYLA"}) {
+      SCOPED_TRACE(std::string(name) + " in " + std::to_string(f->box().size()) + "-D");
+      const auto run = [&](bool pruning, std::vector<std::vector<double>>& points) {
+        LocalBackend backend;
+        NloptSearchOptions options;
+        options.algorithm = name;
+        options.budget = 4000;
+        options.job_seed = 11;
+        options.pruning = pruning;
+        options.observer = [&](const EvaluationRecord& r) {
+          points.emplace_back(r.z.begin(), r.z.end());
+        };
+        return run_nlopt_search(*f, backend, options);
+      };
+      std::vector<std::vector<double>> plain_path, pruned_path;
+      const NloptSearchResult plain = run(false, plain_path);
+      const NloptSearchResult pruned = run(true, pruned_path);
+      ASSERT_GE(pruned_path.size(), plain_path.size());
+      EXPECT_TRUE(std::equal(plain_path.begin(), plain_path.end(), pruned_path.begin()))
+          << "the paths part";
+      EXPECT_EQ(plain.status_counts.pruned, 0);
+      EXPECT_LE(pruned.best_cost, plain.best_cost);
+      if (std::string(name) == "GN_CRS2_LM") {
+        EXPECT_GT(pruned.status_counts.pruned, 0);
+        EXPECT_GT(pruned.evaluations, plain.evaluations);
+        EXPECT_EQ(pruned.best_status, EvaluationStatus::ok);
+      } else {
+        EXPECT_EQ(pruned.status_counts.pruned, 0);
+        EXPECT_EQ(pruned_path, plain_path);
+        EXPECT_EQ(pruned.best_cost, plain.best_cost);
+      }
+    }
   }
 }
 
-// The default pipeline's searches take the path of the unpruned objective: pruning is
-// off by default because NLopt's algorithms act on the values they are told, and a pruned
-// candidate tells a lower bound. DIRECT-L and Nelder–Mead on a problem where pruning
-// bites (four "scenarios"): the points the default portfolio evaluates, bit for bit, are
-// those it evaluates on the same objective with prune bounds ignored; with pruning on,
-// the paths part (which is why it is off).
+// The default pipeline's searches take the path of the unpruned objective, with pruning
+// off (the default) and on: DIRECT-L, CRS2 and Nelder–Mead on a problem where pruning bites
+// (four "scenarios"), the points the portfolio evaluates, bit for bit, against those it
+// evaluates on the same objective with prune bounds ignored (with pruning on, CRS2's
+// search goes on further in the same budget, so its unpruned path is a prefix).
 TEST(Portfolio, TheDefaultSearchesTakeTheUnprunedPath) {
   const auto path_of = [](const Objective& f, const char* algorithm, bool pruning) {
     PortfolioOptions po;  // the defaults, one search, no polish
@@ -502,8 +527,7 @@ TEST(Portfolio, TheDefaultSearchesTakeTheUnprunedPath) {
     (void)run_portfolio(f, backend, po);
     return points;
   };
-  bool some_path_parts = false;
-  for (const char* algorithm : {"GN_DIRECT_L", "LN_NELDERMEAD"}) {
+  for (const char* algorithm : {"GN_DIRECT_L", "GN_CRS2_LM", "LN_NELDERMEAD"}) {
     SCOPED_TRACE(algorithm);
     Analytic honours = rosenbrock();
     honours.spe = 4;
@@ -513,21 +537,30 @@ TEST(Portfolio, TheDefaultSearchesTakeTheUnprunedPath) {
     const auto by_default = path_of(honours, algorithm, false);
     ASSERT_GT(by_default.size(), 50u);
     EXPECT_EQ(by_default, path_of(ignores, algorithm, false));
-    some_path_parts |= path_of(honours, algorithm, true) != by_default;
+    const auto pruned = path_of(honours, algorithm, true);
+    ASSERT_GE(pruned.size(), by_default.size());
+    EXPECT_TRUE(std::equal(by_default.begin(), by_default.end(), pruned.begin()));
   }
-  EXPECT_TRUE(some_path_parts) << "pruning no longer changes a search's path: README says it does";
 }
 
 // ---- the Ceres least-squares polish
 
-LeastSquaresPolishResult polish(const Objective& f, std::vector<double> start, std::int64_t budget,
-                                CountingBackend* counting = nullptr) {
+// One polish (run_least_squares_polish or run_gradient_polish) with default options.
+template <class Options, class Result>
+Result polish_with(Result (*run)(const Objective&, EvaluationBackend&, const Options&),
+                   const Objective& f, std::vector<double> start, std::int64_t budget,
+                   CountingBackend* counting) {
   LocalBackend local;
-  LeastSquaresPolishOptions options;
+  Options options;
   options.start = std::move(start);
   options.budget = budget;
   EvaluationBackend& backend = counting ? static_cast<EvaluationBackend&>(*counting) : local;
-  return run_least_squares_polish(f, backend, options);
+  return run(f, backend, options);
+}
+
+LeastSquaresPolishResult polish(const Objective& f, std::vector<double> start, std::int64_t budget,
+                                CountingBackend* counting = nullptr) {
+  return polish_with(&run_least_squares_polish, f, std::move(start), budget, counting);
 }
 
 TEST(LeastSquaresPolish, RosenbrockFromTheClassicStart) {
@@ -677,6 +710,150 @@ TEST(LeastSquaresPolish, AStartInTheFailedRegionIsKept) {
 TEST(LeastSquaresPolish, NeedsAResidualForm) {
   const Analytic f = branin();
   EXPECT_THROW(polish(f, {0.0, 0.0}, 100), std::invalid_argument);
+}
+
+// ---- the Ceres L-BFGS polish on the true cost
+
+GradientPolishResult gradient_polish(const Objective& f, std::vector<double> start,
+                                     std::int64_t budget, CountingBackend* counting = nullptr) {
+  return polish_with(&run_gradient_polish, f, std::move(start), budget, counting);
+}
+
+TEST(GradientPolish, RosenbrockFromTheClassicStart) {
+  const Analytic f = rosenbrock();
+  CountingBackend backend;
+  const GradientPolishResult r = gradient_polish(f, {-1.2, 1.0}, 3000, &backend);
+  EXPECT_TRUE(r.improved);
+  EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), 1e-3) << r.message;
+  EXPECT_LT(r.best_cost, 1e-6);
+  EXPECT_EQ(r.start_cost, f.exact(std::vector<double>{-1.2, 1.0}));
+  EXPECT_LE(r.simulations, 3000);
+  EXPECT_EQ(backend.points(), r.evaluations);
+  EXPECT_EQ(backend.max_batch(), 4);  // the 2p probes of a gradient in one batch
+  EXPECT_EQ(r.history.front().best_cost, r.start_cost);
+  EXPECT_EQ(r.history.back().best_cost, r.best_cost);
+}
+
+// The cost is a weighted sum of root-mean-squares, g(x) = Σ a_i √(0.01 + (x − b_i)²), plus
+// (y − 0.3)²: its minimiser (g'(x) = 0, found here by bisection, g being convex) is not the
+// least-squares one, x = Σ a_i b_i / Σ a_i, which a Gauss–Newton polish on the residuals
+// √a_i·(0.1, x − b_i) would approach. The L-BFGS polish minimises the cost itself.
+TEST(GradientPolish, MinimisesASumOfRootMeanSquaresNotItsSquares) {
+  const std::array<double, 3> a = {1.0, 3.0, 0.5};
+  const std::array<double, 3> b = {-2.0, 0.5, 2.5};
+  const auto g_prime = [&](double x) {
+    double d = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      d += a[i] * (x - b[i]) / std::sqrt(0.01 + sq(x - b[i]));
+    return d;
+  };
+  double lo = -3.0, hi = 3.0;
+  for (int k = 0; k < 200; ++k) (g_prime(0.5 * (lo + hi)) > 0.0 ? hi : lo) = 0.5 * (lo + hi);
+  const double x_star = 0.5 * (lo + hi);
+  double sa = 0.0, sab = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    sa += a[i];
+    sab += a[i] * b[i];
+  }
+  const double x_squares = sab / sa;
+  ASSERT_GT(std::abs(x_star - x_squares), 0.05);  // the two minimisers differ
+  const Analytic f({{-3.0, -3.0}, {3.0, 3.0}}, [&](Point z) {
+    double c = sq(z[1] - 0.3);
+    for (std::size_t i = 0; i < a.size(); ++i) c += a[i] * std::sqrt(0.01 + sq(z[0] - b[i]));
+    return c;
+  });
+  const GradientPolishResult r = gradient_polish(f, {-2.0, 2.0}, 2000);
+  EXPECT_NEAR(r.best_z[0], x_star, 1e-4) << r.message;
+  EXPECT_NEAR(r.best_z[1], 0.3, 1e-4) << r.message;
+  EXPECT_LT(r.best_cost, f.exact(std::vector<double>{x_squares, 0.3}));
+}
+
+TEST(GradientPolish, MinimumOnABound) {
+  const Analytic f = ordered_quadratic();
+  const GradientPolishResult r = gradient_polish(f, {4.0, 3.0}, 2000);
+  EXPECT_LT(distance(r.best_z, kOrderedMin), 1e-3) << r.message;
+  EXPECT_NEAR(r.best_cost, kOrderedMinCost, 1e-5);
+  EXPECT_GE(r.best_z[1], 0.5);
+}
+
+TEST(GradientPolish, TheBudgetEndsTheSolveAndTheResultIsNeverWorse) {
+  Analytic f = rosenbrock();
+  f.spe = 2;
+  for (const std::int64_t budget : {0, 9, 11, 24, 40, 61, 100, 150}) {
+    SCOPED_TRACE(budget);
+    CountingBackend backend;
+    const GradientPolishResult r = gradient_polish(f, {-1.2, 1.0}, budget, &backend);
+    EXPECT_EQ(r.stop_reason.kind, StopReason::Kind::budget) << r.stop_reason.text();
+    EXPECT_LE(r.simulations, budget);
+    EXPECT_EQ(backend.points() * 2, r.simulations);
+    if (r.evaluations > 0) {
+      EXPECT_LE(r.best_cost, r.start_cost);
+      EXPECT_EQ(r.best_cost, f.exact(r.best_z));
+    }
+    if (!r.improved && r.evaluations > 0) {
+      EXPECT_EQ(r.best_z, r.start_z);
+    }
+  }
+}
+
+// A cliff: beyond x = 0.8 every run fails, and the minimum of the smooth part lies beyond
+// it, at (1, 1). Trials across the cliff are refused (Ceres shortens its step), gradients
+// at points near it use the one-sided secant away from it, and the polish ends close to
+// the cliff's edge without ever taking a failed point.
+TEST(GradientPolish, StepsBackFromADivergenceCliff) {
+  Analytic f({{-2.0, -2.0}, {2.0, 2.0}}, [](Point z) { return sq(z[0] - 1.0) + sq(z[1] - 1.0); });
+  f.fails = [](Point z) { return z[0] > 0.8; };
+  const GradientPolishResult r = gradient_polish(f, {-1.0, -1.0}, 1000);
+  EXPECT_EQ(r.best_status, EvaluationStatus::ok);
+  EXPECT_LE(r.best_z[0], 0.8);
+  EXPECT_GT(r.best_z[0], 0.75) << r.message;
+  EXPECT_NEAR(r.best_z[1], 1.0, 1e-3) << r.message;
+  EXPECT_GT(r.refused_trials, 0);
+}
+
+TEST(GradientPolish, ItsBestIsTheLowestTrueCostItEvaluated) {
+  for (const std::int64_t budget : {7, 30, 200}) {
+    const Analytic f = rosenbrock();
+    LocalBackend backend;
+    GradientPolishOptions options;
+    options.start = {-1.2, 1.0};
+    options.budget = budget;
+    double lowest = INFINITY;
+    options.observer = [&](const EvaluationRecord& e) {
+      if (e.evaluation.status == EvaluationStatus::ok) lowest = std::min(lowest, e.evaluation.cost);
+    };
+    const GradientPolishResult r = run_gradient_polish(f, backend, options);
+    EXPECT_EQ(r.best_cost, lowest) << "budget " << budget;
+  }
+}
+
+TEST(GradientPolish, AStartInTheFailedRegionIsKept) {
+  Analytic f = rosenbrock();
+  f.fails = [](Point z) { return z[0] < -1.0; };
+  const GradientPolishResult r = gradient_polish(f, {-1.2, 1.0}, 500);
+  EXPECT_EQ(r.stop_reason.text(), "start failed");
+  EXPECT_EQ(r.best_z, r.start_z);
+  EXPECT_EQ(r.best_cost, Analytic::penalty);
+  EXPECT_EQ(r.best_status, EvaluationStatus::failed);
+  EXPECT_EQ(r.evaluations, 1);
+}
+
+TEST(GradientPolish, StopFlagFromTheObserverInterrupts) {
+  const Analytic f = rosenbrock();
+  std::atomic<bool> stop{false};
+  LocalBackend backend;
+  GradientPolishOptions options;
+  options.start = {-1.2, 1.0};
+  options.budget = 5000;
+  options.stop = &stop;
+  int count = 0;
+  options.observer = [&](const EvaluationRecord&) {
+    if (++count == 12) stop = true;
+  };
+  const GradientPolishResult r = run_gradient_polish(f, backend, options);
+  EXPECT_EQ(r.stop_reason.kind, StopReason::Kind::interrupted);
+  EXPECT_LE(r.evaluations, 12 + 4);  // the batch in flight completes
+  EXPECT_LE(r.best_cost, r.start_cost);
 }
 
 // ---- the portfolio
@@ -956,41 +1133,45 @@ TEST(Portfolio, SameBitsOnOneAndTwoThreads) {
   bran.fails = [](Point z) { return z[0] > 8.0 && z[1] < 5.0; };
   for (const Analytic* f : {&rosen, &bran}) {
     for (const double race_share : {1.0, 0.5}) {  // chain mode, race mode
-      SCOPED_TRACE(race_share);
-      PortfolioOptions options;
-      options.global_algorithms = {"GN_DIRECT_L", "GN_CRS2_LM", "GN_ISRES", "GN_ESCH",
-                                   "G_MLSL_LDS"};
-      options.seeds_per_algorithm = 2;
-      options.polish_count = 3;
-      options.race_share = race_share;
-      options.start = std::vector<double>(f->box().size(), 0.5);
-      std::vector<PortfolioResult> runs;
-      for (int threads : {1, 2, 1, 2}) {
-        tbb::global_control control(tbb::global_control::max_allowed_parallelism,
-                                    static_cast<std::size_t>(threads));
-        runs.push_back(portfolio(*f, 6000, options));
-      }
-      for (std::size_t k = 1; k < runs.size(); ++k) {
-        SCOPED_TRACE("run " + std::to_string(k));
-        const PortfolioResult& a = runs[0];
-        const PortfolioResult& b = runs[k];
-        EXPECT_EQ(a.best_z, b.best_z);
-        EXPECT_EQ(a.best_cost, b.best_cost);
-        EXPECT_EQ(a.best_stage, b.best_stage);
-        EXPECT_EQ(a.best_search, b.best_search);
-        EXPECT_EQ(a.simulations, b.simulations);
-        EXPECT_EQ(a.evaluations, b.evaluations);
-        ASSERT_EQ(a.global.size(), b.global.size());
-        for (std::size_t i = 0; i < a.global.size(); ++i)
-          expect_same(a.global[i], b.global[i], "global " + std::to_string(i));
-        ASSERT_EQ(a.candidates.size(), b.candidates.size());
-        for (std::size_t j = 0; j < a.candidates.size(); ++j) {
-          EXPECT_EQ(a.candidates[j].z, b.candidates[j].z);
-          EXPECT_EQ(a.candidates[j].search_index, b.candidates[j].search_index);
+      for (const char* polish : {"LN_NELDERMEAD", kGradientPolish}) {
+        SCOPED_TRACE(std::to_string(race_share) + " " + polish);
+        PortfolioOptions options;
+        options.polish_algorithm = polish;
+        options.global_algorithms = {"GN_DIRECT_L", "GN_CRS2_LM", "GN_ISRES", "GN_ESCH",
+                                     "G_MLSL_LDS"};
+        options.seeds_per_algorithm = 2;
+        options.polish_count = 3;
+        options.race_share = race_share;
+        options.start = std::vector<double>(f->box().size(), 0.5);
+        std::vector<PortfolioResult> runs;
+        for (int threads : {1, 2, 1, 2}) {
+          tbb::global_control control(tbb::global_control::max_allowed_parallelism,
+                                      static_cast<std::size_t>(threads));
+          runs.push_back(portfolio(*f, 6000, options));
         }
-        ASSERT_EQ(a.polish.size(), b.polish.size());
-        for (std::size_t j = 0; j < a.polish.size(); ++j)
-          expect_same(a.polish[j].outcome(), b.polish[j].outcome(), "polish " + std::to_string(j));
+        for (std::size_t k = 1; k < runs.size(); ++k) {
+          SCOPED_TRACE("run " + std::to_string(k));
+          const PortfolioResult& a = runs[0];
+          const PortfolioResult& b = runs[k];
+          EXPECT_EQ(a.best_z, b.best_z);
+          EXPECT_EQ(a.best_cost, b.best_cost);
+          EXPECT_EQ(a.best_stage, b.best_stage);
+          EXPECT_EQ(a.best_search, b.best_search);
+          EXPECT_EQ(a.simulations, b.simulations);
+          EXPECT_EQ(a.evaluations, b.evaluations);
+          ASSERT_EQ(a.global.size(), b.global.size());
+          for (std::size_t i = 0; i < a.global.size(); ++i)
+            expect_same(a.global[i], b.global[i], "global " + std::to_string(i));
+          ASSERT_EQ(a.candidates.size(), b.candidates.size());
+          for (std::size_t j = 0; j < a.candidates.size(); ++j) {
+            EXPECT_EQ(a.candidates[j].z, b.candidates[j].z);
+            EXPECT_EQ(a.candidates[j].search_index, b.candidates[j].search_index);
+          }
+          ASSERT_EQ(a.polish.size(), b.polish.size());
+          for (std::size_t j = 0; j < a.polish.size(); ++j)
+            expect_same(a.polish[j].outcome(), b.polish[j].outcome(),
+                        "polish " + std::to_string(j));
+        }
       }
     }
   }

@@ -2,6 +2,9 @@
 
 #include "syntune/optimisers/stop_reason.hpp"
 
+#include "ceres_stop_reason.hpp"
+#include "finite_difference.hpp"
+
 #include <ceres/ceres.h>
 
 #include <algorithm>
@@ -13,26 +16,8 @@ namespace syntune::optimisers {
 
 namespace {
 
-// The stencil of one coordinate: probes at z + a·e_i and z + b·e_i (a, b ≠ 0, a ≠ b), or
-// none when the box has no width there.
-struct Stencil {
-  bool has_probes = false;
-  double a = 0.0;
-  double b = 0.0;
-};
-
-Stencil stencil(double z, double lower, double upper, double rel_step) {
-  const double h = rel_step * std::max(std::abs(z), 1.0);
-  const double room_below = std::max(0.0, z - lower);
-  const double room_above = std::max(0.0, upper - z);
-  if (room_below >= h && room_above >= h) return {true, -h, h};
-  if (room_above >= 2.0 * h) return {true, h, 2.0 * h};
-  if (room_below >= 2.0 * h) return {true, -h, -2.0 * h};
-  const double room = std::max(room_below, room_above);
-  if (!(room > 0.0)) return {};
-  const double hh = 0.5 * room;
-  return room_above >= room_below ? Stencil{true, hh, 2.0 * hh} : Stencil{true, -hh, -2.0 * hh};
-}
+using detail::Stencil;
+using detail::stencil;
 
 bool all_finite(const std::vector<double>& r) {
   return std::all_of(r.begin(), r.end(), [](double v) { return std::isfinite(v); });
@@ -77,11 +62,7 @@ class PolishState {
 
   /// The stop flag and the deadline.
   void poll() {
-    if (stop_ != OwnStop::none) return;
-    if (options_.stop != nullptr && options_.stop->load(std::memory_order_relaxed))
-      set_stop(OwnStop::interrupted);
-    else if (options_.deadline && Clock::now() >= *options_.deadline)
-      set_stop(OwnStop::deadline);
+    if (stop_ == OwnStop::none) stop_ = options_.fired();
   }
 
   ceres::CallbackReturnType after_iteration() {
@@ -216,33 +197,18 @@ class PolishState {
     std::vector<double> column(m_);
     for (std::size_t i = 0; i < p_; ++i) {
       const Stencil& s = stencils_[i];
-      double ca = 0.0, cb = 0.0, c0 = 0.0;  // d/dz_i r ≈ c0·r0 + ca·r(a) + cb·r(b)
-      const std::vector<double>* ra = nullptr;
-      const std::vector<double>* rb = nullptr;
-      if (s.has_probes) {
-        const std::size_t k = probe_index_[i];
-        const bool ok_a = usable(evaluations_[k], residuals_[k]);
-        const bool ok_b = usable(evaluations_[k + 1], residuals_[k + 1]);
-        if (ok_a && ok_b) {
-          // derivative at 0 of the parabola through (0, r0), (a, ra), (b, rb)
-          ra = &residuals_[k];
-          rb = &residuals_[k + 1];
-          c0 = -(s.a + s.b) / (s.a * s.b);
-          ca = s.b / (s.a * (s.b - s.a));
-          cb = -s.a / (s.b * (s.b - s.a));
-        } else if (ok_a || ok_b) {  // a failed probe: secant to the centre
-          const double o = ok_a ? s.a : s.b;
-          ra = ok_a ? &residuals_[k] : &residuals_[k + 1];
-          c0 = -1.0 / o;
-          ca = 1.0 / o;
-        }
-      }
+      detail::DerivativeWeights w;  // d/dz_i r ≈ c0·r0 + ca·r(a) + cb·r(b)
+      const std::size_t k = probe_index_[i];
+      if (s.has_probes)
+        w = detail::derivative_weights(s, usable(evaluations_[k], residuals_[k]),
+                                       usable(evaluations_[k + 1], residuals_[k + 1]));
       double gradient = 0.0;  // ∂(½Σr²)/∂z_i
       for (std::size_t row = 0; row < m_; ++row) {
         double d = 0.0;
-        if (ra != nullptr) {
-          d = c0 * r0[row] + ca * (*ra)[row];
-          if (rb != nullptr) d += cb * (*rb)[row];
+        if (w.uses_a || w.uses_b) {
+          d = w.c0 * r0[row];
+          if (w.uses_a) d += w.ca * residuals_[k][row];
+          if (w.uses_b) d += w.cb * residuals_[k + 1][row];
         }
         column[row] = d;
         gradient += d * r0[row];
@@ -321,53 +287,13 @@ class StopCallback final : public ceres::IterationCallback {
   PolishState& state_;
 };
 
-StopReason ceres_reason(const ceres::Solver::Summary& summary) {
-  using Kind = StopReason::Kind;
-  switch (summary.termination_type) {
-    case ceres::CONVERGENCE:
-      return StopReason::of(Kind::converged, "converged");
-    case ceres::NO_CONVERGENCE:
-      return StopReason::of(Kind::limit, "iteration limit");
-    case ceres::USER_SUCCESS:
-    case ceres::USER_FAILURE:
-      return StopReason::of(Kind::limit, "user stop");
-    default:
-      break;
-  }
-  return StopReason::of(Kind::failed, "Ceres failure: " + summary.message);
-}
-
 }  // namespace
 
 void LeastSquaresPolishOptions::validate(const Objective& objective) const {
   const std::string where = "least_squares_polish.";
   if (objective.residual_count() == 0)
     throw std::invalid_argument(where + "the objective has no residual form");
-  const Box& box = objective.box();
-  if (objective.dimension() == 0 || box.size() != objective.dimension() ||
-      box.upper.size() != box.size())
-    throw std::invalid_argument(where + "objective box does not match its dimension");
-  if (objective.simulations_per_evaluation() < 1)
-    throw std::invalid_argument(where + "objective.simulations_per_evaluation() must be ≥ 1");
-  if (start.size() != box.size())
-    throw std::invalid_argument(where + "start has " + std::to_string(start.size()) +
-                                " coordinates, the box " + std::to_string(box.size()));
-  for (std::size_t i = 0; i < box.size(); ++i)
-    if (!(start[i] >= box.lower[i] && start[i] <= box.upper[i]))
-      throw std::invalid_argument(where + "start[" + std::to_string(i) +
-                                  "] = " + std::to_string(start[i]) + " is outside the box");
-  if (start_cost && std::isnan(*start_cost))
-    throw std::invalid_argument(where + "start_cost is NaN");
-  if (budget < 0)
-    throw std::invalid_argument(where + "budget = " + std::to_string(budget) + " must be ≥ 0");
-  if (!(rel_step > 0.0 && rel_step < 0.5))
-    throw std::invalid_argument(where + "rel_step = " + std::to_string(rel_step) +
-                                " is outside the allowed range (0, 0.5)");
-  if (max_iterations < 1)
-    throw std::invalid_argument(where + "max_iterations = " + std::to_string(max_iterations) +
-                                " must be ≥ 1");
-  if (!(function_tolerance >= 0.0) || !(gradient_tolerance >= 0.0) || !(parameter_tolerance >= 0.0))
-    throw std::invalid_argument(where + "tolerances must be ≥ 0");
+  validate_common(objective, where);
 }
 
 LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
@@ -389,12 +315,8 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
 
   std::vector<double> x = options.start;
   ceres::Solver::Summary summary;
-  const bool fired_before =
-      (options.stop != nullptr && options.stop->load(std::memory_order_relaxed)) ||
-      (options.deadline && Clock::now() >= *options.deadline);
-  if (fired_before) {
-    result.stop_reason = StopReason::own(
-        options.stop != nullptr && options.stop->load() ? OwnStop::interrupted : OwnStop::deadline);
+  if (const OwnStop fired = options.fired(); fired != OwnStop::none) {
+    result.stop_reason = StopReason::own(fired);
     result.message = "stopped before the first iteration";
   } else if (state.remaining() < state.iteration_cost()) {
     result.stop_reason = StopReason::own(OwnStop::budget);
@@ -439,7 +361,7 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
         std::max(0, summary.num_successful_steps) + std::max(0, summary.num_unsuccessful_steps);
     result.stop_reason = state.stop() != OwnStop::none
                              ? StopReason::own(state.stop(), state.error())
-                             : ceres_reason(summary);
+                             : detail::ceres_stop_reason(summary);
     // after a failure Ceres hands back the start; its best point is still worth a look
     if (!summary.IsSolutionUsable() && !state.best_surrogate_point().empty())
       x = state.best_surrogate_point();

@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <exception>
+#include <iterator>
 #include <memory>
+#include <set>
 #include <stdexcept>
 #include <type_traits>
 
@@ -106,6 +108,42 @@ struct OptDeleter {
 };
 using OptHandle = std::unique_ptr<std::remove_pointer_t<nlopt_opt>, OptDeleter>;
 
+// The bound a search may be pruned against without changing what it does (see
+// nlopt_search.hpp, Pruning). GN_CRS2_LM (NLopt's crs.c, the same in 2.7.1 as today) keeps
+// a population of N = population or 10(n' + 1) points (n' the coordinates with room), the
+// first N evaluations; afterwards a trial's value is used once, in `f < worst`, and
+// replaces the worst when lower. A value ≥ the population's worst is therefore rejected
+// whether exact or a lower bound ≥ that worst: the replica of the population's values
+// below gives that worst without reading NLopt's state. Every other algorithm uses each
+// value it is told (DIRECT's hull of rectangles, a simplex's or model's vertices,
+// stochastic ranking, MLSL's local searches), so none of its evaluations is pruned.
+class PathKeepingBound {
+ public:
+  PathKeepingBound(const std::string& algorithm, const Box& box, int population)
+      : crs_(algorithm == "GN_CRS2_LM") {
+    std::size_t free = 0;
+    for (std::size_t i = 0; i < box.size(); ++i) free += box.lower[i] < box.upper[i] ? 1 : 0;
+    initial_ = population > 0 ? static_cast<std::size_t>(population) : 10 * (free + 1);
+  }
+  double bound() const { return crs_ && told_ >= initial_ ? *population_.rbegin() : INFINITY; }
+  /// After each evaluation: the value NLopt was told.
+  void told(double value) {
+    if (!crs_) return;
+    if (told_++ < initial_) {
+      population_.insert(value);
+    } else if (value < *population_.rbegin()) {
+      population_.erase(std::prev(population_.end()));
+      population_.insert(value);
+    }
+  }
+
+ private:
+  bool crs_;
+  std::size_t initial_ = 0;
+  std::size_t told_ = 0;
+  std::multiset<double> population_;
+};
+
 // Everything the C callback needs; lives on the search's stack.
 struct SearchState {
   SearchState(const Objective& objective_, EvaluationBackend& backend_,
@@ -117,7 +155,8 @@ struct SearchState {
         opt(opt_),
         maxeval(maxeval_),
         result(result_),
-        point(1) {}
+        point(1),
+        prune_bound(options_.algorithm, objective_.box(), options_.population) {}
 
   const Objective& objective;
   EvaluationBackend& backend;
@@ -130,6 +169,7 @@ struct SearchState {
   std::string error;
   std::vector<std::vector<double>> point;  // the one-point batch
   Evaluation evaluation;
+  PathKeepingBound prune_bound;
 };
 
 double stop_search(SearchState& state, OwnStop why) {
@@ -158,7 +198,7 @@ double objective_callback(unsigned n, const double* x, double* /*gradient*/, voi
     state.point[0].assign(x, x + n);
     for (unsigned i = 0; i < n; ++i)
       state.point[0][i] = std::clamp(state.point[0][i], box.lower[i], box.upper[i]);
-    const double prune_above = state.options.pruning ? state.result.best_cost : INFINITY;
+    const double prune_above = state.options.pruning ? state.prune_bound.bound() : INFINITY;
     state.backend.evaluate(state.objective, state.point, prune_above,
                            std::span<Evaluation>(&state.evaluation, 1));
     const Evaluation& e = state.evaluation;
@@ -166,6 +206,7 @@ double objective_callback(unsigned n, const double* x, double* /*gradient*/, voi
     state.result.count(e);
     state.result.offer(state.point[0], e);
     state.last_cost = e.cost;
+    state.prune_bound.told(e.cost);
     if (state.options.observer)
       state.options.observer(
           {state.options.search_index, sequence, state.point[0], e, prune_above});

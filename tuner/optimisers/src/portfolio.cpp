@@ -208,8 +208,11 @@ std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOp
     if (some_cannot_pay && chains.size() < count)
       chains.push_back({stand_in, per_chain, per_chain, false});
     for (ChainPlan& c : chains) {
+      // Nelder–Mead needs its simplex and a step; L-BFGS 3 gradients (2p + 1 each)
+      const std::int64_t polish_minimum =
+          options.polish_algorithm == kGradientPolish ? 3 * (2 * p + 1) : 2 * (p + 1);
       c.polishes = options.polish_count > 0 && c.search_budget < per_chain &&
-                   per_chain - c.search_budget >= 2 * (p + 1) * spe;
+                   per_chain - c.search_budget >= polish_minimum * spe;
       if (!c.polishes) c.search_budget = per_chain;
     }
     if (chains.size() == count || chains.empty()) break;
@@ -236,10 +239,11 @@ void PortfolioOptions::validate(const Objective& objective) const {
   if (!known_algorithm(local_algorithm) || is_global_algorithm(local_algorithm))
     throw std::invalid_argument(where + "local_algorithm = \"" + local_algorithm +
                                 "\" is not one of " + join(names, true));
-  if (polish_algorithm != kCeresPolish &&
+  if (polish_algorithm != kCeresPolish && polish_algorithm != kGradientPolish &&
       (!known_algorithm(polish_algorithm) || is_global_algorithm(polish_algorithm)))
     throw std::invalid_argument(where + "polish_algorithm = \"" + polish_algorithm +
-                                "\" is not one of " + join(names, true) + ", " + kCeresPolish);
+                                "\" is not one of " + join(names, true) + ", " + kGradientPolish +
+                                ", " + kCeresPolish);
   if (seeds_per_algorithm < 1)
     throw std::invalid_argument(
         where + "seeds_per_algorithm = " + std::to_string(seeds_per_algorithm) + " must be ≥ 1");
@@ -395,14 +399,14 @@ std::vector<Candidate> select_candidates(const Box& box, const PortfolioOptions&
   return candidates;
 }
 
-// One polish run from `candidate` with `budget` (Ceres on the residuals, or NLopt).
+// One polish run from `candidate` with `budget` (Ceres on the true cost or on the residuals,
+// or NLopt).
 void polish_from(const Objective& objective, EvaluationBackend& backend,
                  const PortfolioOptions& options, const Candidate& candidate, std::size_t index,
                  std::int64_t budget, PolishRun& run) {
   run.candidate = candidate;
-  const bool ceres = options.polish_algorithm == kCeresPolish;
-  if (ceres && objective.residual_count() > 0) {
-    LeastSquaresPolishOptions polish;
+  // the Ceres polishes' common options
+  const auto from_candidate = [&](PolishOptions& polish) {
     polish.start = candidate.z;
     polish.start_cost = candidate.cost;
     polish.budget = budget;
@@ -411,6 +415,17 @@ void polish_from(const Objective& objective, EvaluationBackend& backend,
     polish.rel_step = options.rel_step;
     polish.search_index = index;
     polish.observer = options.observer;
+  };
+  if (options.polish_algorithm == kGradientPolish) {
+    GradientPolishOptions polish;
+    from_candidate(polish);
+    run.result = run_gradient_polish(objective, backend, polish);
+    return;
+  }
+  const bool ceres = options.polish_algorithm == kCeresPolish;
+  if (ceres && objective.residual_count() > 0) {
+    LeastSquaresPolishOptions polish;
+    from_candidate(polish);
     run.result = run_least_squares_polish(objective, backend, polish);
     return;
   }

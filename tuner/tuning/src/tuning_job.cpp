@@ -523,11 +523,6 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
         sensitivity_at(training, spec.cost.requirements, summary.tuned_values(), min, max);
   }
   summary.warnings = result_warnings(summary, training.simulations_per_evaluation());
-  if (po.pruning) {
-    summary.warnings.push_back(
-        "pruning is on: the searches acted on lower bounds of pruned candidates, not their "
-        "costs, so they took another path than without it (see README, Pruning)");
-  }
   sort_trials(recorder.trials());
   count_trials(recorder.trials(), summary);
   summary.convergence = convergence_log(recorder.trials(), searches);

@@ -319,14 +319,15 @@ OptimiserSpec load_optimiser(JsonObject o, bool objectives_given) {
                      InputError::Form::equals);
   };
   check(s.algorithm, "algorithm");
-  if (po.polish_algorithm != kCeresPolish &&
+  if (po.polish_algorithm != kCeresPolish && po.polish_algorithm != kGradientPolish &&
       (!std::count(names.begin(), names.end(), po.polish_algorithm) ||
        is_global_algorithm(po.polish_algorithm))) {
     std::string list;
     for (const std::string& n : names)
       if (!is_global_algorithm(n)) list += n + ", ";
     throw InputError(o.where("polish"),
-                     "'" + excerpt(po.polish_algorithm) + "' is not one of " + list + kCeresPolish,
+                     "'" + excerpt(po.polish_algorithm) + "' is not one of " + list +
+                         kGradientPolish + ", " + kCeresPolish,
                      InputError::Form::equals);
   }
   if (o.has("global"))

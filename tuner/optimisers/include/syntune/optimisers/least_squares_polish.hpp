@@ -50,34 +50,13 @@
 #include "syntune/optimisers/evaluation_backend.hpp"
 #include "syntune/optimisers/nlopt_search.hpp"
 #include "syntune/optimisers/objective.hpp"
+#include "syntune/optimisers/polish_options.hpp"
 
 namespace syntune::optimisers {
 
-struct LeastSquaresPolishOptions {
-  /// Where the polish starts; must lie in the box.
-  std::vector<double> start;
-  /// The start's true cost, if the caller knows it (e.g. a search's best); else one more
-  /// evaluation is spent on it.
-  std::optional<double> start_cost;
-  /// In simulations, ≥ 0.
-  std::int64_t budget = 1000;
-  std::optional<Clock::time_point> deadline;
-  const std::atomic<bool>* stop = nullptr;
-  /// Relative finite-difference step, in (0, 0.5): h_i = rel_step·max(|z_i|, 1).
-  double rel_step = 1e-3;
-  /// Ceres limits; the budget usually ends the solve first.
-  int max_iterations = 200;
-  /// |Δ(½Σr²)| < function_tolerance·½Σr²  (Ceres' default 1e-6 stops too early here).
-  double function_tolerance = 1e-10;
-  /// max |projected gradient| < gradient_tolerance.
-  double gradient_tolerance = 1e-12;
-  /// |Δz| < parameter_tolerance·(|z| + parameter_tolerance).
-  double parameter_tolerance = 1e-10;
-  std::size_t search_index = 0;
-  /// Sees every residual call (with the Evaluation residuals() returned) and the final
-  /// true-cost evaluations.
-  EvaluationObserver observer;
-
+/// PolishOptions (polish_options.hpp); function_tolerance is on ½Σr², the gradient on it
+/// projected on the box.
+struct LeastSquaresPolishOptions : PolishOptions {
   /// @throws std::invalid_argument naming the option and its allowed range, or if the
   ///         objective has no residual form.
   void validate(const Objective& objective) const;

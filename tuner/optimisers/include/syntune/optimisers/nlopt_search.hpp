@@ -38,9 +38,15 @@
 //    cross NLopt's C frames), stops the search, and is reported as "error: <what>".
 //  - Tolerances: local algorithms stop once converged (xtol_rel); global ones run to their
 //    budget unless asked otherwise (see global_tolerances for why).
-//  - Pruning: when on, each evaluation gets prune_above = the search's own best cost so
-//    far (a pruned evaluation's cost is ≥ that best, so it never becomes the best); when
-//    off, prune_above = +inf.
+//  - Pruning keeps the search's path: an evaluation is pruned only against a bound above
+//    which the search would do the same with the exact value as with the lower bound it
+//    is told (a pruned cost is ≥ its bound). That bound is known only for GN_CRS2_LM:
+//    after its first population, the population's worst, which a trial must beat to
+//    enter it (replicated from the values the search was told, nlopt_search.cpp). Every
+//    other algorithm acts on each value (DIRECT's rectangles, a simplex's vertices, a
+//    model's interpolation points, a ranking), so its evaluations are exact. With pruning
+//    on, a search's evaluations are those of the unpruned search, in the same order;
+//    since the budget counts simulations actually run, it then goes on further.
 #include <atomic>
 #include <chrono>
 #include <cmath>

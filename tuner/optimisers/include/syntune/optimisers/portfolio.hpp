@@ -14,9 +14,9 @@
 //           the start, when lower) with the rest (polish_count 0: no polish; chain mode
 //           ignores distinct_distance): polish_algorithm on the true cost
 //           (LN_NELDERMEAD, its first simplex drawn from its seed, polish_step_jitter),
-//           or ceres_lm. A chain is a pure function of its plan and seed, so the chains
-//           need no synchronisation and keep both cores busy to the end; a search its
-//           share cannot pay for is replaced by a local search from the start.
+//           ceres_lbfgs (L-BFGS on the true cost) or ceres_lm. A chain is a pure function of its
+//           plan and seed, so the chains need no synchronisation and keep both cores busy to the
+//           end; a search its share cannot pay for is replaced by a local search from the start.
 //           Why (experiments/bench, syntune_compare_optimisers on tune_fintsc.json):
 //           DIRECT-L finds the right basin early and then stalls, Nelder–Mead from a
 //           good point descends fast, CRS2 needs its budget but reaches the lowest
@@ -61,6 +61,7 @@
 #include <vector>
 
 #include "syntune/optimisers/evaluation_backend.hpp"
+#include "syntune/optimisers/gradient_polish.hpp"
 #include "syntune/optimisers/least_squares_polish.hpp"
 #include "syntune/optimisers/nlopt_search.hpp"
 #include "syntune/optimisers/objective.hpp"
@@ -69,6 +70,8 @@ namespace syntune::optimisers {
 
 /// PortfolioOptions::polish_algorithm's name of the Ceres polish.
 inline constexpr const char* kCeresPolish = "ceres_lm";
+/// PortfolioOptions::polish_algorithm's name of Ceres' L-BFGS on the true cost.
+inline constexpr const char* kGradientPolish = "ceres_lbfgs";
 
 struct PortfolioOptions {
   /// Stage 1 searches, NLopt names (global ones; a local name runs from the start point).
@@ -104,7 +107,9 @@ struct PortfolioOptions {
   bool pruning = false;
   /// Warm start: evaluated first, a candidate, and the start of the searches.
   std::optional<std::vector<double>> start;
-  /// Stage 2's method: an LN_ name (NLopt on the true cost, the default), or
+  /// Stage 2's method: an LN_ name (NLopt on the true cost, the default),
+  /// "ceres_lbfgs" (Ceres' L-BFGS on the true cost with finite-difference gradients,
+  /// gradient_polish.hpp; chain mode polishes only where the rest pays for 3 gradients), or
   /// "ceres_lm" (Levenberg–Marquardt on the residuals, least_squares_polish.hpp; an
   /// objective without a residual form is polished with local_algorithm instead).
   std::string polish_algorithm = "LN_NELDERMEAD";
@@ -140,7 +145,7 @@ struct Candidate {
 /// One stage 2 run: Ceres on the residuals, or an NLopt local search.
 struct PolishRun {
   Candidate candidate;
-  std::variant<LeastSquaresPolishResult, NloptSearchResult> result;
+  std::variant<LeastSquaresPolishResult, NloptSearchResult, GradientPolishResult> result;
   const SearchOutcome& outcome() const;
 };
 
