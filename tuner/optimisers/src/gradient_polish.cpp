@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <optional>
 #include <stdexcept>
 
 namespace syntune::optimisers {
@@ -89,7 +90,14 @@ class GradientState {
   }
 
   ceres::CallbackReturnType after_iteration(const ceres::IterationSummary& summary) {
-    current_cost_ = summary.cost;  // the iterate Ceres accepted
+    // the iterate Ceres accepted: the last point with a gradient and that cost
+    current_cost_ = summary.cost;
+    for (auto it = recent_.rbegin(); it != recent_.rend(); ++it)
+      if (it->cost == summary.cost) {
+        iterate_ = *it;
+        break;
+      }
+    recent_.clear();
     poll();
     if (stop_ == OwnStop::none && remaining() < gradient_cost()) set_stop(OwnStop::budget);
     return stop_ == OwnStop::none ? ceres::SOLVER_CONTINUE : ceres::SOLVER_TERMINATE_SUCCESSFULLY;
@@ -105,9 +113,12 @@ class GradientState {
   bool evaluate(const double* y, double* cost, double* gradient) {
     const std::vector<double> z = map_.z(y);
     const bool is_start = z == options_.start;
-    if (gradient != nullptr && gradient_valid_ && z == gradient_z_) {
-      *cost = centre_cost_of_gradient_;
-      chain_rule(y, gradient);
+    // a point whose gradient is known: the iterate (Ceres asks for it again when its line
+    // search ends where it began), or one of this iteration's trials
+    for (const GradientAt* known : known_gradients()) {
+      if (known->z != z) continue;
+      *cost = known->cost;
+      if (gradient != nullptr) chain_rule(y, known->dz, gradient);
       return true;
     }
     if (!(centre_valid_ && z == centre_z_)) {
@@ -164,9 +175,7 @@ class GradientState {
     std::vector<Evaluation> e(probes.size());
     run(probes, e);
     ++result_.gradients;
-    gradient_z_ = z;
-    centre_cost_of_gradient_ = centre_cost_;
-    gradient_z_space_.assign(p_, 0.0);
+    GradientAt at{z, centre_cost_, std::vector<double>(p_, 0.0)};
     for (std::size_t i = 0; i < p_; ++i) {
       if (!stencils[i].has_probes) continue;
       const std::size_t k = first[i];
@@ -181,16 +190,30 @@ class GradientState {
       const bool towards_a = -d * stencils[i].a > 0.0;
       const bool towards_b = -d * stencils[i].b > 0.0;
       if ((!a_ok && towards_a) || (!b_ok && towards_b)) d = 0.0;
-      gradient_z_space_[i] = d;
+      at.dz[i] = d;
     }
-    gradient_valid_ = true;
-    chain_rule(y, gradient);
+    chain_rule(y, at.dz, gradient);
+    recent_.push_back(std::move(at));
     return true;
   }
 
  private:
-  void chain_rule(const double* y, double* gradient) const {
-    for (std::size_t i = 0; i < p_; ++i) gradient[i] = gradient_z_space_[i] * map_.slope(y, i);
+  // A point with its cost and its gradient in z.
+  struct GradientAt {
+    std::vector<double> z;
+    double cost = INFINITY;
+    std::vector<double> dz;
+  };
+
+  std::vector<const GradientAt*> known_gradients() const {
+    std::vector<const GradientAt*> out;
+    if (iterate_) out.push_back(&*iterate_);
+    for (const GradientAt& g : recent_) out.push_back(&g);
+    return out;
+  }
+
+  void chain_rule(const double* y, const std::vector<double>& dz, double* gradient) const {
+    for (std::size_t i = 0; i < p_; ++i) gradient[i] = dz[i] * map_.slope(y, i);
   }
 
   void run(const std::vector<std::vector<double>>& points, std::vector<Evaluation>& out) {
@@ -219,10 +242,8 @@ class GradientState {
   std::vector<double> centre_z_;
   double centre_cost_ = INFINITY;
   EvaluationStatus centre_status_ = EvaluationStatus::ok;
-  bool gradient_valid_ = false;
-  std::vector<double> gradient_z_;
-  double centre_cost_of_gradient_ = INFINITY;
-  std::vector<double> gradient_z_space_;
+  std::optional<GradientAt> iterate_;
+  std::vector<GradientAt> recent_;  // since the last iteration
 };
 
 class CostFunction final : public ceres::FirstOrderFunction {

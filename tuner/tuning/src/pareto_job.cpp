@@ -21,6 +21,8 @@
 #include "syntune/tuner/pareto_objective.hpp"
 #include "syntune/tuner/pareto_plot.hpp"
 
+#include "report_text.hpp"
+
 namespace syntune::tuner {
 
 using namespace syntune::optimisers;
@@ -33,12 +35,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using Seconds = std::chrono::duration<double>;
 
-std::string number(double v) {
-  std::ostringstream os;
-  os << std::setprecision(17) << v;
-  return os.str();
-}
-
 // evaluations.csv: every evaluation in the order NSGA-II asked for it.
 std::string evaluations_csv(const TuningSpec& spec, const Nsga2Result& r) {
   std::ostringstream csv;
@@ -49,12 +45,14 @@ std::string evaluations_csv(const TuningSpec& spec, const Nsga2Result& r) {
   for (std::size_t i = 0; i < r.archive.size(); ++i) {
     const ParetoEvaluation& e = r.archive[i];
     csv << i << "," << e.generation << "," << e.polish;
-    for (double v : spec.space.to_physical(e.z)) csv << "," << number(v);
+    for (double v : spec.space.to_physical(e.z)) csv << "," << report_text::exact_number(v);
     for (std::size_t k = 0; k < spec.objectives.size(); ++k)
-      csv << "," << (e.evaluation.feasible ? number(e.evaluation.values[k]) : std::string());
+      csv << ","
+          << (e.evaluation.feasible ? report_text::exact_number(e.evaluation.values[k])
+                                    : std::string());
     csv << "," << (e.evaluation.feasible ? 1 : 0) << ","
-        << (e.evaluation.feasible ? std::string() : number(e.evaluation.rank)) << ","
-        << to_string(e.evaluation.status) << "\n";
+        << (e.evaluation.feasible ? std::string() : report_text::exact_number(e.evaluation.rank))
+        << "," << to_string(e.evaluation.status) << "\n";
   }
   return csv.str();
 }
@@ -70,10 +68,10 @@ std::string pareto_csv(const TuningSpec& spec, const ParetoSummary& s) {
   for (std::size_t i = 0; i < s.front.size(); ++i) {
     const ParetoPoint& p = s.front[i];
     csv << i + 1 << "," << (i == s.knee ? 1 : 0);
-    for (double v : p.values) csv << "," << number(v);
-    for (double v : p.training) csv << "," << number(v);
+    for (double v : p.values) csv << "," << report_text::exact_number(v);
+    for (double v : p.training) csv << "," << report_text::exact_number(v);
     for (std::size_t k = 0; k < spec.objectives.size(); ++k)
-      csv << "," << (p.holdout.empty() ? std::string() : number(p.holdout[k]));
+      csv << "," << (p.holdout.empty() ? std::string() : report_text::exact_number(p.holdout[k]));
     csv << "," << (p.on_holdout_front ? 1 : 0) << "," << p.evaluation << "," << p.generation << ","
         << p.polish << "\n";
   }
@@ -88,28 +86,13 @@ json point_gains(const TuningSpec& spec, const ParetoSummary& s, std::size_t i,
   for (std::size_t k = 0; k < parameters.size(); ++k) parameters[k].tuned = p.values[k];
   json names = json::array();
   for (const ObjectiveSpec& f : s.objectives) names.push_back(f.name);
-  json gains = {{"syntune_gains", kGainsFormat},
-                {"syntune_version", version},
-                {"name", spec.name},
-                {"plant_type", experiment["plant"]["type"]},
-                {"controller_type", experiment["controller"]["type"]},
-                {"channels", spec.channels},
-                {"controller", experiment["controller"]},
-                {"parameters", parameters_json(parameters)},
-                {"pareto",
-                 {{"point", i + 1},
-                  {"knee", i == s.knee},
-                  {"objectives", names},
-                  {"training", p.training},
-                  {"holdout", p.holdout.empty() ? json() : json(p.holdout)}}},
-                {"seed", s.seed},
-                {"evaluations", s.evaluations},
-                {"simulations", s.simulations},
-                {"interrupted", s.outcome != TuningOutcome::completed},
-                {"base_experiment", {{"source", spec.base_source}, {"document", spec.base}}},
-                {"tuning_file", {{"source", spec.source}, {"document", spec.document}}}};
-  const std::string equations = expression_plant_identity(spec.resolved["plant"]);
-  if (!equations.empty()) gains["plant_equations"] = equations;
+  json gains = gains_header(spec, experiment, parameters, s.seed, s.evaluations, s.simulations,
+                            s.outcome != TuningOutcome::completed, version);
+  gains["pareto"] = {{"point", i + 1},
+                     {"knee", i == s.knee},
+                     {"objectives", names},
+                     {"training", p.training},
+                     {"holdout", p.holdout.empty() ? json() : json(p.holdout)}};
   return gains;
 }
 
@@ -128,8 +111,9 @@ std::vector<std::string> pareto_warnings(const ParetoSummary& s, std::size_t dim
   for (const TunedValue& v : s.parameters) {
     const double span = v.max - v.min;
     if (span > 0 && (v.tuned - v.min <= 1e-6 * span || v.max - v.tuned <= 1e-6 * span)) {
-      w.push_back("the knee's " + v.path + " = " + number(v.tuned) + " sits on its bound [" +
-                  number(v.min) + ", " + number(v.max) + "]");
+      w.push_back("the knee's " + v.path + " = " + report_text::short_number(v.tuned) +
+                  " sits on its bound [" + report_text::short_number(v.min) + ", " +
+                  report_text::short_number(v.max) + "]");
     }
   }
   if (s.holdout_scenarios > 0 && s.holdout_front_size < s.front.size()) {

@@ -6,6 +6,13 @@
 
 namespace syntune::tuner::report_text {
 
+/// A figure with 17 significant digits: it reads back as the same double (CSV files).
+inline std::string exact_number(double v) {
+  std::ostringstream os;
+  os << std::setprecision(17) << v;
+  return os.str();
+}
+
 /// A figure with 6 significant digits.
 inline std::string short_number(double v) {
   std::ostringstream os;

@@ -25,6 +25,8 @@
 #include "syntune/tuner/gains_file.hpp"
 #include "syntune/tuner/tuning_plots.hpp"
 
+#include "report_text.hpp"
+
 namespace syntune::tuner {
 
 using namespace syntune::optimisers;
@@ -35,12 +37,6 @@ using nlohmann::json;
 namespace {
 
 using Seconds = std::chrono::duration<double>;
-
-std::string number(double v) {
-  std::ostringstream os;
-  os << std::setprecision(17) << v;
-  return os.str();
-}
 
 }  // namespace
 
@@ -289,8 +285,9 @@ void write_evaluations(ResultSet& set, const TuningSpec& spec, const std::vector
             : warm ? std::string("-")
                    : std::string("polish"))
         << "," << r.sequence;
-    for (double v : spec.space.to_physical(r.z)) csv << "," << number(v);
-    csv << "," << number(r.evaluation.cost) << "," << to_string(r.evaluation.status) << "\n";
+    for (double v : spec.space.to_physical(r.z)) csv << "," << report_text::exact_number(v);
+    csv << "," << report_text::exact_number(r.evaluation.cost) << ","
+        << to_string(r.evaluation.status) << "\n";
   }
   set.write("evaluations.csv", csv.str());
 }
@@ -301,7 +298,7 @@ void write_convergence(ResultSet& set, const std::vector<ConvergencePoint>& log)
   csv << "search,label,simulations,best_cost\n";
   for (const ConvergencePoint& p : log) {
     csv << p.search << "," << csv_text(p.label) << "," << p.simulations << ","
-        << number(p.best_cost) << "\n";
+        << report_text::exact_number(p.best_cost) << "\n";
   }
   set.write("convergence.csv", csv.str());
 }
@@ -337,29 +334,16 @@ json gains_json(const TuningSpec& spec, const TuningSummary& summary, const json
                 const json& nominal, const std::string& version) {
   json scenarios = scenario_runs_json(summary.training_runs, "training");
   for (const json& h : scenario_runs_json(summary.holdout_runs, "holdout")) scenarios.push_back(h);
-  json gains = {{"syntune_gains", kGainsFormat},
-                {"syntune_version", version},
-                {"name", spec.name},
-                {"plant_type", tuned_doc["plant"]["type"]},
-                {"controller_type", tuned_doc["controller"]["type"]},
-                {"channels", spec.channels},
-                {"controller", tuned_doc["controller"]},
-                {"parameters", parameters_json(summary.parameters)},
-                {"cost", costs_json(summary.cost)},
-                {"scenarios", scenarios},
-                {"requirements", requirements_json(summary)},
-                {"feasible", summary.feasible()},
-                {"nominal", nominal},
-                {"optimiser",
-                 {{"pipeline", spec.optimiser.pipeline}, {"stages", stages_json(summary.stages)}}},
-                {"seed", spec.optimiser.portfolio.seed},
-                {"evaluations", summary.evaluations},
-                {"simulations", summary.simulations},
-                {"interrupted", summary.outcome != TuningOutcome::completed},
-                {"base_experiment", {{"source", spec.base_source}, {"document", spec.base}}},
-                {"tuning_file", {{"source", spec.source}, {"document", spec.document}}}};
-  const std::string equations = expression_plant_identity(spec.resolved["plant"]);
-  if (!equations.empty()) gains["plant_equations"] = equations;
+  json gains = gains_header(spec, tuned_doc, summary.parameters, spec.optimiser.portfolio.seed,
+                            summary.evaluations, summary.simulations,
+                            summary.outcome != TuningOutcome::completed, version);
+  gains["cost"] = costs_json(summary.cost);
+  gains["scenarios"] = scenarios;
+  gains["requirements"] = requirements_json(summary);
+  gains["feasible"] = summary.feasible();
+  gains["nominal"] = nominal;
+  gains["optimiser"] = {{"pipeline", spec.optimiser.pipeline},
+                        {"stages", stages_json(summary.stages)}};
   return gains;
 }
 

@@ -1,5 +1,7 @@
 #include "syntune/tuner/tuning_summary.hpp"
 
+#include "syntune/tuner/gains_file.hpp"
+
 #include "report_text.hpp"
 
 #include <algorithm>
@@ -457,6 +459,28 @@ json parameters_json(const std::vector<TunedValue>& parameters) {
                    {"scale", to_string(p.scale)}});
   }
   return out;
+}
+
+json gains_header(const TuningSpec& spec, const json& tuned_doc,
+                  const std::vector<TunedValue>& parameters, std::uint64_t seed, long evaluations,
+                  long simulations, bool interrupted, const std::string& version) {
+  json gains = {{"syntune_gains", kGainsFormat},
+                {"syntune_version", version},
+                {"name", spec.name},
+                {"plant_type", tuned_doc["plant"]["type"]},
+                {"controller_type", tuned_doc["controller"]["type"]},
+                {"channels", spec.channels},
+                {"controller", tuned_doc["controller"]},
+                {"parameters", parameters_json(parameters)},
+                {"seed", seed},
+                {"evaluations", evaluations},
+                {"simulations", simulations},
+                {"interrupted", interrupted},
+                {"base_experiment", {{"source", spec.base_source}, {"document", spec.base}}},
+                {"tuning_file", {{"source", spec.source}, {"document", spec.document}}}};
+  const std::string equations = expression_plant_identity(spec.resolved["plant"]);
+  if (!equations.empty()) gains["plant_equations"] = equations;
+  return gains;
 }
 
 json costs_json(const TuningCosts& cost) {

@@ -179,6 +179,16 @@ nlohmann::json timings_json(const TuningSummary& summary);
 /// The "parameters" entries: path, value (tuned), start, min, max, scale.
 nlohmann::json parameters_json(const std::vector<TunedValue>& parameters);
 
+/// The keys every gains file of a job holds (gains_file.hpp's format): the versions, name,
+/// plant and controller types, channels, the controller section of `tuned_doc`, the
+/// parameters, how the job ran (seed, evaluations, simulations, interrupted), both source
+/// documents, and an expression plant's identity. A tuning job and a Pareto job add their
+/// own keys.
+nlohmann::json gains_header(const TuningSpec& spec, const nlohmann::json& tuned_doc,
+                            const std::vector<TunedValue>& parameters, std::uint64_t seed,
+                            long evaluations, long simulations, bool interrupted,
+                            const std::string& version);
+
 /// The "cost" object: training, holdout, start_training, start_holdout, search_best
 /// (non-finite values as null, training and start_training as they are).
 nlohmann::json costs_json(const TuningCosts& cost);
