@@ -177,6 +177,25 @@ TEST(CompareStatistics, ASpreadOfZeroIsNeverEvidence) {
   EXPECT_EQ(all.find("exceeds the spread"), std::string::npos) << all;
 }
 
+// A pair's outcome for A: better or worse only beyond the noise, in the direction of the
+// difference (lower is better); a tie within 0.1 %; otherwise not decided.
+TEST(CompareStatistics, PairOutcomesFollowTheDifferenceAndTheNoise) {
+  const auto outcome = [](double difference, double spread, double a, double b) {
+    ComparisonPair p;
+    p.difference = difference;
+    p.spread = spread;
+    p.verdict = judge_difference(difference, spread, a, b);
+    return outcome_of(p);
+  };
+  EXPECT_EQ(outcome(-0.5, 0.1, 1.0, 1.5), PairOutcome::better);
+  EXPECT_EQ(outcome(0.5, 0.1, 1.5, 1.0), PairOutcome::worse);
+  EXPECT_EQ(outcome(0.0, 0.0, 1.0, 1.0), PairOutcome::tie);
+  EXPECT_EQ(outcome(0.0009, 1.0, 1.0009, 1.0), PairOutcome::tie);
+  EXPECT_EQ(outcome(0.5, 0.5, 1.5, 1.0), PairOutcome::not_decided);    // within the noise
+  EXPECT_EQ(outcome(0.5, 0.0, 1.5, 1.0), PairOutcome::not_decided);    // no noise measured
+  EXPECT_EQ(outcome(kNaN, 0.1, 1.0, kNaN), PairOutcome::not_decided);  // a median missing
+}
+
 TEST(CompareReport, SyntheticResultGivesParsableHtmlWithEmbeddedImagesAndAllRows) {
   const fs::path dir = fresh_dir("synthetic");
   // a tiny stand-in PNG (the writer embeds bytes; it does not decode them)
@@ -292,6 +311,49 @@ TEST(CompareRun, SameTablesTwiceAndWithOneAndTwoThreads) {
     EXPECT_EQ(f.rows["runs"], 5);
     EXPECT_EQ(f.rows["pairwise"], 3);
   }
+  fs::remove_all(dir);
+}
+
+// A comparison of three variants that are run for real: fintsc, its twin (the same tuning
+// file under another name) and fintsc with its torque limited to ±2 N·m. The twins are the
+// same controllers tuned the same way, so every figure of theirs is a tie; the limited one
+// cannot hold the arm, so on the held-out cost it is worse than fintsc beyond the noise.
+TEST(CompareRun, TwinVariantsTieAndAHandicappedOneIsWorse) {
+  json c = small_comparison();
+  const json fintsc = c["variants"][0]["tuning"];
+  json weak = fintsc;
+  weak["experiment_patch"]["plant"]["limits"] = {{"input_min", -2}, {"input_max", 2}};
+  c["variants"] = {{{"name", "fintsc"}, {"tuning", fintsc}},
+                   {{"name", "twin"}, {"tuning", fintsc}},
+                   {{"name", "weak"}, {"tuning", weak}}};
+  c.erase("untuned");
+  c["budget"] = 80;  // enough for the seeds to change the searches (spread > 0)
+  c["seeds"] = 3;
+  const fs::path dir = fresh_dir("outcomes");
+  ComparisonOptions options;
+  options.out_dir = dir;
+  options.plots = false;
+  const ComparisonResult result = run_comparison(
+      load_comparison(c, "outcomes.json", kSource / "experiments" / "compare", {}), options);
+  const ComparisonReport& r = result.report;
+  ASSERT_EQ(r.rows.size(), 3u);
+  bool saw_twins = false, saw_weak = false;
+  for (const ComparisonPair& p : r.pairs) {
+    const std::string a = r.rows[p.a].name, b = r.rows[p.b].name;
+    if (a == "fintsc" && b == "twin" && r.rows[p.a].stats[p.figure].available()) {
+      saw_twins = true;
+      EXPECT_EQ(outcome_of(p), PairOutcome::tie) << r.figures[p.figure].key;
+    }
+    if (a == "fintsc" && b == "weak" && r.figures[p.figure].key == "cost") {
+      saw_weak = true;
+      EXPECT_EQ(outcome_of(p), PairOutcome::better)
+          << p.difference << " against a spread of " << p.spread;
+    }
+  }
+  EXPECT_TRUE(saw_twins);
+  EXPECT_TRUE(saw_weak);
+  const std::string csv = read_text(dir / "pairwise.csv");
+  EXPECT_NE(csv.find(",outcome\n"), std::string::npos);
   fs::remove_all(dir);
 }
 

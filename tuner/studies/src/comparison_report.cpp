@@ -38,6 +38,34 @@ const char* to_string(NoiseVerdict verdict) {
   return "noise not measured";
 }
 
+PairOutcome outcome_of(const ComparisonPair& pair) {
+  if (std::isnan(pair.difference)) return PairOutcome::not_decided;
+  switch (pair.verdict) {
+    case NoiseVerdict::tie:
+      return PairOutcome::tie;
+    case NoiseVerdict::beyond:
+      return pair.difference < 0.0 ? PairOutcome::better : PairOutcome::worse;
+    case NoiseVerdict::within:
+    case NoiseVerdict::unmeasured:
+      break;
+  }
+  return PairOutcome::not_decided;
+}
+
+const char* to_string(PairOutcome outcome) {
+  switch (outcome) {
+    case PairOutcome::better:
+      return "better";
+    case PairOutcome::worse:
+      return "worse";
+    case PairOutcome::tie:
+      return "tie";
+    case PairOutcome::not_decided:
+      break;
+  }
+  return "not decided";
+}
+
 namespace {
 
 // The pairs table's mark of a verdict.
@@ -372,7 +400,7 @@ std::string runs_csv(const ComparisonReport& r) {
 // pairwise.csv: every pair of rows and figure, the difference of medians against the spread.
 std::string pairwise_csv(const ComparisonReport& r) {
   std::ostringstream s;
-  s << "a,a_tuned,b,b_tuned,figure,channel,difference,spread,exceeds,verdict\n";
+  s << "a,a_tuned,b,b_tuned,figure,channel,difference,spread,exceeds,verdict,outcome\n";
   for (const ComparisonPair& p : r.pairs) {
     const ComparisonRow& a = r.rows[p.a];
     const ComparisonRow& b = r.rows[p.b];
@@ -380,7 +408,7 @@ std::string pairwise_csv(const ComparisonReport& r) {
       << (b.tuned ? 1 : 0) << "," << r.figures[p.figure].key << ","
       << csv_text(r.figures[p.figure].channel) << "," << csv_number(p.difference) << ","
       << csv_number(p.spread) << "," << (p.verdict == NoiseVerdict::beyond ? 1 : 0) << ","
-      << to_string(p.verdict) << "\n";
+      << to_string(p.verdict) << "," << to_string(outcome_of(p)) << "\n";
   }
   return s.str();
 }

@@ -10,7 +10,8 @@
 //   summary.csv    one row per variant and figure: median, min, max, finite runs
 //   runs.csv       one row per run (variant, seed) and figure: the value
 //   pairwise.csv   one row per pair of variants and figure: the difference of the medians,
-//                  the spread it is measured against, and whether it exceeds it
+//                  the spread it is measured against, whether it exceeds it, and the
+//                  outcome for A: better, worse, tie or not decided
 //
 // User text (names, descriptions, scenario names) is HTML-escaped in report.html, and
 // quoted per RFC 4180 in the CSV files. The CSV files hold no timing, so two runs of the
@@ -85,6 +86,14 @@ struct ComparisonPair {
   double spread = 0.0;
   NoiseVerdict verdict = NoiseVerdict::unmeasured;  ///< meaningless when difference is NaN
 };
+
+/// What a pair's verdict says of A against B (every figure is better when lower): better
+/// or worse where the difference of the medians exceeds the noise, a tie within
+/// kTieTolerance, and not decided where the noise covers the difference, was not measured
+/// (spread 0), or a median is missing.
+enum class PairOutcome { better, worse, tie, not_decided };
+PairOutcome outcome_of(const ComparisonPair& pair);
+const char* to_string(PairOutcome outcome);
 
 /// The best tuned row on one figure, against the runner-up.
 struct ComparisonWinner {
