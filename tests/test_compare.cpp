@@ -211,7 +211,12 @@ TEST(CompareReport, SyntheticResultGivesParsableHtmlWithEmbeddedImagesAndAllRows
   EXPECT_NE(html.find("&lt;script&gt;alert(&#39;nothing&#39;)&lt;/script&gt;"), std::string::npos);
   EXPECT_EQ(html.find("missing.png"), std::string::npos);  // never referenced
   const std::string md = read_text(dir / "report.md");
-  EXPECT_EQ(md.find("<script"), std::string::npos);
+  // raw HTML stays text: the user's < is backslash-escaped, and no HTML entity is written
+  EXPECT_NE(md.find("\\<script\\>"), std::string::npos) << md;
+  for (std::size_t at = md.find("<script"); at != std::string::npos;
+       at = md.find("<script", at + 1))
+    EXPECT_TRUE(at > 0 && md[at - 1] == '\\') << "raw <script at " << at;
+  EXPECT_EQ(md.find("&lt;"), std::string::npos);
   EXPECT_NE(md.find("a line break and a \\| pipe"), std::string::npos);
   // CSV: a header and one row per (row, figure) / run / (pair, figure)
   const auto lines = [&](const char* f) {

@@ -163,21 +163,67 @@ TEST(Reproduce, Fig5MistunedMuDivergesAtOnceWithThePapersGains) {
     }
   }
   EXPECT_TRUE(found);
-  // "µ matters" cannot hold on that divergence: a spread over one completed run is not
-  // decided, and the claim says so instead of counting it as a held check
+  // "µ matters" cannot hold on that divergence: in the 1 s smoke run the convergent µ's
+  // NMSE is still above 100 % (its transient), so both runs failed and the check is
+  // inconclusive; the claim says so instead of counting it as a held check
   bool checked = false;
   for (const ReproductionClaim& c : r.report.claims) {
     if (c.id != "mu_matters") continue;
     for (const std::string& e : c.evidence) {
       checked = true;
       EXPECT_EQ(e.find(": holds"), std::string::npos) << e;
-      EXPECT_NE(e.find("1 of 2 runs completed"), std::string::npos) << e;
-      EXPECT_NE(e.find("not decided"), std::string::npos) << e;
+      EXPECT_NE(e.find("inconclusive: every run it compares failed"), std::string::npos) << e;
+      EXPECT_NE(e.find("FINTSC µ = 10 diverged at t = "), std::string::npos) << e;
     }
     EXPECT_EQ(c.verdict, ClaimVerdict::cannot_be_checked) << c.summary;
     EXPECT_NE(c.summary.find("not decided"), std::string::npos) << c.summary;
   }
   EXPECT_TRUE(checked);
+  fs::remove_all(dir);
+}
+
+// A check fed two failed runs is inconclusive, whatever its numbers: two mistuned manual
+// µ that both diverge within milliseconds (errata notes: µ ≥ 0.01), compared on RMSE. With
+// a strict "<" the one that diverged later would "hold"; here neither run stands for the
+// law. The runs table names each run's plant events (none on the arm).
+TEST(Reproduce, ACheckOfTwoFailedRunsIsInconclusive) {
+  json doc = json::parse(read_text(kPaper / "arm_fig5.json"));
+  doc["rows"] = json::array();
+  for (const double mu : {10.0, 20.0})
+    doc["rows"].push_back({{"label", "mu " + std::to_string(static_cast<int>(mu))},
+                           {"experiment", "../robot2dof/fintsc.json"},
+                           {"patch", {{"controller", {{"mu", {{"value", mu}}}}}}}});
+  doc["plots"] = json::array();
+  doc["checks"] = {{{"claim", "mu_matters"},
+                    {"kind", "lower"},
+                    {"metric", "rmse_e"},
+                    {"row", "mu 10"},
+                    {"than", "mu 20"}}};
+  const fs::path dir = fresh_dir("failed_runs");
+  ReproductionOptions options;
+  options.out_dir = dir / "out";
+  options.smoke = true;
+  options.plots = false;
+  const ReproductionResult r =
+      run_reproduction({load_reproduction(doc, "two_failed.json", kPaper)}, options);
+  bool checked = false;
+  for (const ReproductionClaim& c : r.report.claims) {
+    for (const std::string& e : c.evidence) {
+      checked = true;
+      EXPECT_NE(e.find("inconclusive: every run it compares failed (mu 10 diverged at t = "),
+                std::string::npos)
+          << e;
+      EXPECT_EQ(e.find("holds"), std::string::npos) << e;
+    }
+    if (!c.evidence.empty()) {
+      EXPECT_EQ(c.verdict, ClaimVerdict::cannot_be_checked) << c.summary;
+    }
+  }
+  EXPECT_TRUE(checked);
+  const ReproductionTable* runs = table(r.report, "two_failed_runs");
+  ASSERT_NE(runs, nullptr);
+  ASSERT_EQ(runs->header.at(4), "plant events [samples]");
+  for (const auto& row : runs->rows) EXPECT_EQ(row.at(4), "none") << row.at(0);
   fs::remove_all(dir);
 }
 

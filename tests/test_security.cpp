@@ -258,7 +258,8 @@ TEST(MarkdownEscape, LinksImagesAndTablesStayText) {
   EXPECT_NE(md.find("!\\[i\\]"), std::string::npos) << md;
   EXPECT_NE(md.find("\\\\\\[y\\]"), std::string::npos) << md;  // \\ then \[
   EXPECT_NE(md.find("a\\|b"), std::string::npos) << md;
-  EXPECT_NE(md.find("&lt;b&gt;"), std::string::npos) << md;
+  EXPECT_NE(md.find("\\<b\\>"), std::string::npos) << md;    // raw HTML stays text
+  EXPECT_EQ(markdown_escape("a < b & c"), "a \\< b \\& c");  // no HTML entity
 }
 
 // ---- through the command line

@@ -70,15 +70,13 @@ std::string base64_encode(const std::string& bytes) {
 std::string markdown_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
-    if (c == '|' || c == '[' || c == ']' || c == '\\') {
+    if (c == '|' || c == '[' || c == ']' || c == '\\' || c == '<' || c == '>' || c == '&') {
       // a table's cell ends at |; [text](url) and ![alt](url) would be a live link or a
-      // remote image from user text; a backslash could undo either escape
+      // remote image from user text; < and & would start raw HTML or an entity; a
+      // backslash could undo any of these escapes. CommonMark's backslash escapes show
+      // the character itself, so report.md holds no HTML entities.
       out += '\\';
       out += c;
-    } else if (c == '<') {
-      out += "&lt;";
-    } else if (c == '>') {
-      out += "&gt;";
     } else if (c == '\n' || c == '\r' || c == '\t') {
       out += ' ';
     } else {

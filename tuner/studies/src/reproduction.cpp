@@ -81,9 +81,36 @@ struct RunOutcome {
   std::vector<double> rmse_dde;
   Series series;
   std::vector<std::string> outputs, inputs;
+  /// The plant's events that were active, with their sample counts (Plant::event_names:
+  /// the actuator's end stop, cavitation, pressure ceiling).
+  std::vector<std::pair<std::string, long>> events;
 
   bool completed() const { return ran && error.empty() && status == RunStatus::completed; }
+  /// Why the run cannot stand for its law: it did not run, was refused, diverged, its
+  /// NMSE exceeds 100 % on a channel (worse than no control), or the plant hit its end
+  /// stop. Empty for a usable run.
+  std::string failure() const {
+    if (!ran) return "not run";
+    if (!error.empty()) return "refused";
+    if (status != RunStatus::completed)
+      return "diverged at t = " + readable_number(end_time) + " s";
+    for (std::size_t j = 0; j < channels.size(); ++j)
+      if (channels[j].nmse_percent > 100.0)
+        return "NMSE " + readable_number(channels[j].nmse_percent) + " % on " +
+               (j < outputs.size() ? outputs[j] : std::to_string(j + 1));
+    for (const auto& [name, samples] : events)
+      if (name == "end_stop") return "at its end stop for " + std::to_string(samples) + " samples";
+    return {};
+  }
 };
+
+// The events column of a runs table: "end_stop 412, cavitation 3", or "none".
+std::string events_text(const RunOutcome& r) {
+  std::string text;
+  for (const auto& [name, samples] : r.events)
+    text += (text.empty() ? "" : ", ") + name + " " + std::to_string(samples);
+  return text.empty() ? "none" : text;
+}
 
 double metric_of(const RunOutcome& r, const std::string& m, std::size_t j) {
   if (!r.ran || !r.error.empty() || j >= r.channels.size()) return kNaN;
@@ -135,6 +162,9 @@ RunOutcome run_one(const json& document, const std::string& source,
   out.end_time = r.end_time;
   out.reason = r.reason;
   out.channels = r.channels;
+  const auto names = ex.plant->event_names();
+  for (std::size_t k = 0; k < names.size() && k < r.plant_events.size(); ++k)
+    if (r.plant_events[k] > 0) out.events.emplace_back(std::string(names[k]), r.plant_events[k]);
   const PlantShape& shape = ex.plant->shape();
   out.outputs = shape.output_names;
   out.inputs = shape.input_names;
@@ -547,10 +577,11 @@ std::string convergence_summary(const RunOutcome& r) {
 // diverged runs.
 ReproductionTable runs_table(const ReproductionSpec& s, const SectionRuns& runs,
                              std::vector<std::string>& findings, int& diverged_runs) {
-  ReproductionTable table{s.name + "_runs",
-                          s.paper_ref + ": how every run ended",
-                          {"row", "gains", "status", "end time [s]", "reason"},
-                          {}};
+  ReproductionTable table{
+      s.name + "_runs",
+      s.paper_ref + ": how every run ended",
+      {"row", "gains", "status", "end time [s]", "plant events [samples]", "reason"},
+      {}};
   for (std::size_t ri = 0; ri < s.rows.size(); ++ri) {
     for (int tuned = 0; tuned < 2; ++tuned) {
       if (tuned && !s.rows[ri].gains) continue;
@@ -558,17 +589,17 @@ ReproductionTable runs_table(const ReproductionSpec& s, const SectionRuns& runs,
       const std::string& label = s.rows[ri].label;
       const std::string gains = tuned ? "tuned" : "paper";
       if (!r.ran) {
-        table.rows.push_back({label, gains, "not run", "—", "interrupted"});
+        table.rows.push_back({label, gains, "not run", "—", "—", "interrupted"});
         continue;
       }
       if (!r.error.empty()) {
-        table.rows.push_back({label, gains, "input error", "—", r.error});
+        table.rows.push_back({label, gains, "input error", "—", "—", r.error});
         findings.push_back(label + " (" + gains_phrase(tuned) +
                            "): the experiment is refused: " + r.error);
         continue;
       }
-      table.rows.push_back(
-          {label, gains, to_string(r.status), readable_number(r.end_time), r.reason});
+      table.rows.push_back({label, gains, to_string(r.status), readable_number(r.end_time),
+                            events_text(r), r.reason});
       if (r.status == RunStatus::diverged) {
         ++diverged_runs;
         findings.push_back(label + " (" + gains_phrase(tuned) +
@@ -712,6 +743,23 @@ void evaluate_checks(const ReproductionSpec& s, const SectionRuns& runs,
       if (!available) {
         if (tuned) continue;  // no tuned gains for some row: nothing to say
         cr.evidence = prefix + "not available";
+        checks.push_back(cr);
+        findings.push_back("check " + cr.evidence);
+        continue;
+      }
+      // every run it compares failed: whatever the numbers say, they say nothing of the laws
+      std::string failures;
+      for (std::size_t i : involved) {
+        const std::string why = runs.of(i, tuned != 0).failure();
+        if (why.empty()) {
+          failures.clear();
+          break;
+        }
+        failures += (failures.empty() ? "" : "; ") + s.rows[i].label + " " + why;
+      }
+      if (!failures.empty()) {
+        cr.verdict = -1;
+        cr.evidence = prefix + "inconclusive: every run it compares failed (" + failures + ")";
         checks.push_back(cr);
         findings.push_back("check " + cr.evidence);
         continue;

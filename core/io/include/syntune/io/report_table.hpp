@@ -19,8 +19,9 @@ struct ReportTable {
 std::string table_html(const ReportTable& table);
 std::string table_markdown(const ReportTable& table);
 
-/// Text for a Markdown paragraph or table cell: pipes escaped, < and > as entities, line
-/// breaks and tabs as spaces.
+/// Text for a Markdown paragraph or table cell: | [ ] \ < > & backslash-escaped (CommonMark
+/// shows the character itself: no link, no raw HTML, no HTML entity), line breaks and tabs
+/// as spaces.
 std::string markdown_escape(const std::string& text);
 
 /// Text as HTML character data or attribute value: & < > " ' escaped.
