@@ -807,7 +807,9 @@ TEST(GradientPolish, StepsBackFromADivergenceCliff) {
   EXPECT_EQ(r.best_status, EvaluationStatus::ok);
   EXPECT_LE(r.best_z[0], 0.8);
   EXPECT_GT(r.best_z[0], 0.75) << r.message;
-  EXPECT_NEAR(r.best_z[1], 1.0, 1e-3) << r.message;
+  EXPECT_NEAR(r.best_z[1], 1.0, 1e-3)
+      << r.stop_reason.text() << "; " << r.message << "; " << r.evaluations << " evaluations, "
+      << r.gradients << " gradients, " << r.refused_trials << " answered without probes";
   EXPECT_GT(r.refused_trials, 0);
 }
 

@@ -5,7 +5,8 @@
 //   syntune_compare_optimisers FILE... [--budgets 100,400,1600] [--seeds 5] [--jobs 2]
 //                              [--methods portfolio,GN_DIRECT_L,...] [-o DIR]
 //
-// Several FILEs are compared one after another, each into DIR/<file's stem>/.
+// Several FILEs are compared one after another, each into DIR/<file's stem>/ (or
+// DIR/<folder>_<stem>/ where two FILEs share a stem).
 // Writes DIR/compare.csv (file, method, budget, seed, best_cost, simulations, seconds,
 // best_stage: where the portfolio's best came from, 2 a polish),
 // DIR/compare_medians.csv and DIR/compare.png (median best cost against budget, log-log,
@@ -383,11 +384,19 @@ void compare_file(const Arguments& args) {
 int main(int argc, char** argv) try {
   const std::optional<Arguments> args = parse_arguments(argc, argv);
   if (!args) return usage();
-  // several files: each into its own subfolder, named after the file
+  // several files: each into its own subfolder, named after the file, or after its folder
+  // and the file where two files share a name (hydraulic/ and robot2dof/tune_afintsc.json)
+  const auto subfolder = [&](const std::string& file) {
+    const fs::path stem = fs::path(file).stem();
+    const auto same = std::count_if(args->files.begin(), args->files.end(),
+                                    [&](const auto& f) { return fs::path(f).stem() == stem; });
+    if (same < 2) return stem;
+    return fs::path(fs::absolute(file).parent_path().filename().string() + "_" + stem.string());
+  };
   for (const std::string& file : args->files) {
     Arguments one = *args;
     one.file = file;
-    if (args->files.size() > 1) one.out = args->out / fs::path(file).stem();
+    if (args->files.size() > 1) one.out = args->out / subfolder(file);
     compare_file(one);
   }
   return 0;

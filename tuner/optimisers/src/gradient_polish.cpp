@@ -79,6 +79,8 @@ class GradientState {
   }
   /// ok unless the start's own run failed or diverged (then there is nothing to polish).
   EvaluationStatus start_status() const { return start_status_; }
+  /// The last iteration's line search found no point below the iterate.
+  bool stalled() const { return stalled_; }
 
   std::int64_t gradient_cost() const {
     return static_cast<std::int64_t>(2 * p_ + 1) * static_cast<std::int64_t>(spe_);
@@ -90,7 +92,9 @@ class GradientState {
   }
 
   ceres::CallbackReturnType after_iteration(const ceres::IterationSummary& summary) {
-    // the iterate Ceres accepted: the last point with a gradient and that cost
+    // the iterate Ceres accepted: the last point with a gradient and that cost; a step of 0
+    // means its line search found no lower point
+    stalled_ = summary.iteration > 0 && summary.step_norm == 0.0;
     current_cost_ = summary.cost;
     for (auto it = recent_.rbegin(); it != recent_.rend(); ++it)
       if (it->cost == summary.cost) {
@@ -134,16 +138,14 @@ class GradientState {
       centre_valid_ = true;
       if (is_start) result_.start_cost = e[0].cost;
     }
-    if (centre_status_ != EvaluationStatus::ok) {
-      if (is_start)
-        start_status_ = centre_status_;
-      else
-        ++result_.refused_trials;
-      return false;  // a failed or diverged run: Ceres steps back
+    const bool failed_run = centre_status_ != EvaluationStatus::ok;
+    if (is_start && failed_run) {
+      start_status_ = centre_status_;
+      return false;  // nothing to polish from
     }
-    if (!is_start && !(centre_cost_ < current_cost_)) {
+    if (!is_start && (failed_run || !(centre_cost_ < current_cost_))) {
       ++result_.refused_trials;
-      return false;  // fails sufficient decrease whatever its gradient
+      return false;  // fails sufficient decrease whatever its gradient: Ceres steps back
     }
     *cost = centre_cost_;
     if (gradient == nullptr) return true;
@@ -237,6 +239,7 @@ class GradientState {
   OwnStop stop_ = OwnStop::none;
   std::string error_;
   EvaluationStatus start_status_ = EvaluationStatus::ok;
+  bool stalled_ = false;
   double current_cost_ = INFINITY;
   bool centre_valid_ = false;
   std::vector<double> centre_z_;
@@ -331,21 +334,23 @@ GradientPolishResult run_gradient_polish(const Objective& objective, EvaluationB
     ceres::Solve(solver, problem, y.data(), &summary);
     result.termination_type = ceres::TerminationTypeToString(summary.termination_type);
     result.message = summary.message;
-    result.iterations = static_cast<int>(summary.iterations.size());
+    result.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
     if (state.start_status() != EvaluationStatus::ok)
       result.stop_reason = StopReason::of(
           StopReason::Kind::failed,
           state.start_status() == EvaluationStatus::failed ? "start failed" : "start diverged");
     else
-      result.stop_reason = state.stop() != OwnStop::none
-                               ? StopReason::own(state.stop(), state.error())
-                               : detail::ceres_stop_reason(summary);
+      result.stop_reason =
+          state.stop() != OwnStop::none
+              ? StopReason::own(state.stop(), state.error())
+              : (state.stalled()
+                     ? StopReason::of(StopReason::Kind::limit, "line search found no lower point")
+                     : detail::ceres_stop_reason(summary));
   }
   if (result.best_z.empty()) {  // nothing exact: the start, as it was
     result.best_z = options.start;
     result.best_cost = result.start_cost;
-    result.best_status =
-        std::isfinite(result.start_cost) ? EvaluationStatus::failed : EvaluationStatus::ok;
+    result.best_status = state.start_status();
   }
   result.improved = result.best_cost < result.start_cost;
   return result;

@@ -5,6 +5,7 @@
 #include <nlopt.h>
 
 #include <algorithm>
+#include <cmath>
 #include <exception>
 #include <iterator>
 #include <memory>
@@ -125,7 +126,14 @@ class PathKeepingBound {
     for (std::size_t i = 0; i < box.size(); ++i) free += box.lower[i] < box.upper[i] ? 1 : 0;
     initial_ = population > 0 ? static_cast<std::size_t>(population) : 10 * (free + 1);
   }
-  double bound() const { return crs_ && told_ >= initial_ ? *population_.rbegin() : INFINITY; }
+  /// The population's worst, raised by 1e-12 of itself: an objective's partial sums and
+  /// its exact cost round differently, and a trial pruned a few ulps below the worst would
+  /// be one the exact cost lets in.
+  double bound() const {
+    if (!crs_ || told_ < initial_) return INFINITY;
+    const double worst = *population_.rbegin();
+    return worst + 1e-12 * std::abs(worst);
+  }
   /// After each evaluation: the value NLopt was told.
   void told(double value) {
     if (!crs_) return;

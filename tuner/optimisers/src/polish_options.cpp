@@ -24,8 +24,9 @@ void PolishOptions::validate_common(const Objective& objective, const std::strin
     if (!(start[i] >= box.lower[i] && start[i] <= box.upper[i]))
       throw std::invalid_argument(where + "start[" + std::to_string(i) +
                                   "] = " + std::to_string(start[i]) + " is outside the box");
-  if (start_cost && std::isnan(*start_cost))
-    throw std::invalid_argument(where + "start_cost is NaN");
+  if (start_cost && !std::isfinite(*start_cost))
+    throw std::invalid_argument(where + "start_cost = " + std::to_string(*start_cost) +
+                                " must be finite (an objective's costs are)");
   if (budget < 0)
     throw std::invalid_argument(where + "budget = " + std::to_string(budget) + " must be ≥ 0");
   if (!(rel_step > 0.0 && rel_step < 0.5))

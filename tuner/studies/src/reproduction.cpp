@@ -87,8 +87,8 @@ struct RunOutcome {
 
   bool completed() const { return ran && error.empty() && status == RunStatus::completed; }
   /// Why the run cannot stand for its law: it did not run, was refused, diverged, its
-  /// NMSE exceeds 100 % on a channel (worse than no control), or the plant hit its end
-  /// stop. Empty for a usable run.
+  /// NMSE exceeds 100 % on a channel (an error larger than the reference's variation about
+  /// its mean), or the plant hit its end stop. Empty for a usable run.
   std::string failure() const {
     if (!ran) return "not run";
     if (!error.empty()) return "refused";
@@ -99,7 +99,7 @@ struct RunOutcome {
         return "NMSE " + readable_number(channels[j].nmse_percent) + " % on " +
                (j < outputs.size() ? outputs[j] : std::to_string(j + 1));
     for (const auto& [name, samples] : events)
-      if (name == "end_stop") return "at its end stop for " + std::to_string(samples) + " samples";
+      if (name == "end_stop") return "hit its end stop (" + std::to_string(samples) + " samples)";
     return {};
   }
 };

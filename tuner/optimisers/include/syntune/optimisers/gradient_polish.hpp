@@ -14,18 +14,22 @@
 //    bounds). ∂f/∂y_i = ∂f/∂z_i · (u_i − l_i)·sin(y_i)/2: a coordinate that starts ON a
 //    bound (or in a box of no width) stays there.
 //  - ∇f in z by the stencils of finite_difference.hpp (central, one-sided near a bound,
-//    step h_i = rel_step·max(|z_i|, 1)); the 2p probes and the centre go to the backend
-//    as ONE batch, so they run concurrently. A probe whose run failed or diverged drops
-//    its coordinate to the one-sided secant on the other side: the gradient does not see
-//    across a divergence cliff. Where the cost then falls towards the failed probe, that
-//    gradient component is set to 0 (the cliff is held like a bound, and the step goes
-//    along it).
-//  - Trial points of the line search (Wolfe, Ceres' default for L-BFGS) are evaluated
-//    alone first. A trial whose true cost is not below the current iterate's, or whose
-//    run failed or diverged, is reported to Ceres as not evaluable: it fails the
-//    sufficient-decrease condition whatever its gradient, and Ceres then shortens the
-//    step (it steps back from a cliff) without paying 2p probes for a gradient. Only a
-//    lower trial gets its gradient (one more batch of 2p probes).
+//    step h_i = rel_step·max(|z_i|, 1)). A point is evaluated alone first; only a point
+//    Ceres may accept gets its 2p probes, as ONE batch, so they run concurrently. A probe
+//    whose run failed or diverged drops its coordinate to the one-sided secant on the
+//    other side: the gradient does not see across a divergence cliff. Where the cost then
+//    falls towards the failed probe, that gradient component is set to 0 (the cliff is
+//    held like a bound, and the step goes along it).
+//  - Trials of the line search (Wolfe, Ceres' default for L-BFGS): a trial whose run
+//    failed or diverged, or whose cost is not below the current iterate's, fails the
+//    sufficient-decrease condition whatever its gradient. It is refused without probes
+//    (Ceres is told it could not be evaluated). While bracketing, Ceres then shortens its
+//    step (it steps back from a cliff); while zooming, Ceres 2.1 ends the solve
+//    ("Numerical failure in line search"), so the polish stops there with what it has.
+//    (Answering such a trial with a high value and a secant gradient instead keeps the
+//    solve going, but Wolfe's curvature condition then cannot be met on the slope up to a
+//    cliff, and each iteration spends dozens of gradients: measured worse.) A line search
+//    that ends where it began is reported as "line search found no lower point".
 //  - Budget in simulations, counting every evaluation. A ceres::IterationCallback ends
 //    the solve when the rest cannot pay for another gradient (2p probes and a trial),
 //    at the deadline, when the stop flag is set, or after an exception; Evaluate polls
@@ -57,16 +61,16 @@ struct GradientPolishResult : SearchOutcome {
   // SearchOutcome: algorithm "ceres_lbfgs"; best_z/best_cost the lowest true cost
   // evaluated (the start's if nothing was lower); history its improvements. stop_reason:
   // "budget", "deadline", "interrupted", "error: …", "start failed", "start diverged",
-  // "converged", "iteration limit" or "Ceres failure: …" (e.g. a line search that found no lower
-  // point).
+  // "converged", "iteration limit", "line search found no lower point" or "Ceres failure: …".
   std::vector<double> start_z;
   double start_cost = INFINITY;
   bool improved = false;  ///< best_cost < start_cost
   std::string termination_type;
   std::string message;
-  int iterations = 0;  ///< Ceres iterations
+  int iterations = 0;  ///< Ceres iterations after the first evaluation
   int gradients = 0;   ///< gradient batches paid for
-  /// Trial points refused as not lower than the iterate (one evaluation each, no probes).
+  /// Trials answered without probes: their run failed or diverged, or they were not
+  /// below the iterate (one evaluation each).
   int refused_trials = 0;
 };
 

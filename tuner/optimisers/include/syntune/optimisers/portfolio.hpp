@@ -27,7 +27,7 @@
 //           seeds_per_algorithm) runs CONCURRENTLY on TBB with a FIXED, equal share of
 //           race_share × global_share × budget decided in advance. Searches share
 //           nothing: no bound, no best, no budget pool; search i is seeded with
-//           search_seed(seed, i), and pruning uses each search's own best. Then the
+//           search_seed(seed, i), and pruning keeps each search's path. Then the
 //           race's winner (lowest best cost, ties to the lowest index) is run again with
 //           its seed and the rest of the stage's budget: it replays its race from its
 //           own memory at no simulation (the objective is a pure function), then goes
@@ -99,11 +99,10 @@ struct PortfolioOptions {
   std::uint64_t seed = 0;
   std::optional<Clock::time_point> deadline;
   const std::atomic<bool>* stop = nullptr;
-  /// Each search prunes against its own best so far. Off by default: a pruned candidate
-  /// reports a lower bound, not its cost, and NLopt's algorithms act on the values they
-  /// are told (DIRECT-L's rectangles, Nelder–Mead's reflections), so pruning changes
-  /// their path. On, a job is faster in wall time and still deterministic, but not the
-  /// search the algorithms would make.
+  /// Pruning that keeps every search's path (nlopt_search.hpp): GN_CRS2_LM's trials are
+  /// pruned against its population's worst, every other search's evaluations stay exact.
+  /// Off by default; on, a pruned trial costs fewer simulations when there are several
+  /// scenarios, so a CRS2 search goes further in its budget along the same path.
   bool pruning = false;
   /// Warm start: evaluated first, a candidate, and the start of the searches.
   std::optional<std::vector<double>> start;
