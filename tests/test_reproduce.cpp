@@ -121,7 +121,18 @@ TEST(Reproduce, SmokeModeRunsEveryFileAndTheReportParses) {
   }
   EXPECT_EQ(r.report.claims.size(), claim_texts().size());
   EXPECT_TRUE(fs::is_regular_file(dir / "out" / "claims.csv"));
-  EXPECT_NE(read_text(dir / "out" / "report.md").find("The paper's claims"), std::string::npos);
+  const std::string md = read_text(dir / "out" / "report.md");
+  EXPECT_EQ(md.find("## "), md.find("## The paper's claims: what holds")) << "the summary first";
+  // every printed number of the paper is counted once, in the claims that rest on it
+  int printed = 0, counted = 0;
+  for (const ReproductionSpec& s : specs)
+    for (const auto& row : s.rows)
+      for (const auto& [metric, channels] : row.paper.items()) printed += channels.size();
+  for (const auto& section : r.report.sections) {
+    counted += section.paper_numbers;
+    EXPECT_LE(section.reproduced_numbers, section.paper_numbers) << section.id;
+  }
+  EXPECT_EQ(counted, printed);
   if (!syntune::testing::have_python())
     GTEST_SKIP() << "python3 is missing: report.html not parsed";
   syntune::testing::HtmlFacts f = syntune::testing::check_html(dir / "out" / "report.html", dir);
@@ -227,6 +238,61 @@ TEST(Reproduce, ACheckOfTwoFailedRunsIsInconclusive) {
   fs::remove_all(dir);
 }
 
+// Both verdict columns follow one rule, and a sensitivity check decides neither: a
+// "completes" check on the convergent µ holds and decides the claim ("holds"); the same
+// check with "sweep" on a µ that diverges within milliseconds (errata notes: µ >= 0.01)
+// fails, is counted apart under its choice, and leaves the verdict "holds". A check of each
+// run alone is not "inconclusive" on a failed run: the failure is what it asks about.
+TEST(Reproduce, ASweepCheckIsReportedApartAndDecidesNoVerdict) {
+  json doc = json::parse(read_text(kPaper / "arm_fig5.json"));
+  doc["rows"] = json::array();
+  for (const double mu : {0.002, 10.0})
+    doc["rows"].push_back({{"label", "mu " + std::to_string(mu)},
+                           {"experiment", "../robot2dof/fintsc.json"},
+                           {"patch", {{"controller", {{"mu", {{"value", mu}}}}}}}});
+  doc["plots"] = json::array();
+  doc["checks"] = {{{"claim", "non_singular"}, {"kind", "completes"}, {"rows", {"mu 0.002000"}}},
+                   {{"claim", "non_singular"},
+                    {"kind", "completes"},
+                    {"rows", {"mu 10.000000"}},
+                    {"sweep", "µ"}}};
+  const fs::path dir = fresh_dir("sweep");
+  ReproductionOptions options;
+  options.out_dir = dir / "out";
+  options.smoke = true;
+  options.plots = false;
+  const ReproductionResult r =
+      run_reproduction({load_reproduction(doc, "sweep.json", kPaper)}, options);
+  bool found = false;
+  for (const ReproductionClaim& c : r.report.claims) {
+    if (c.id != "non_singular") {
+      EXPECT_EQ(c.verdict, ClaimVerdict::cannot_be_checked) << c.id;  // no checks of its own
+      continue;
+    }
+    found = true;
+    EXPECT_EQ(c.verdict, ClaimVerdict::holds) << c.summary;
+    EXPECT_EQ(c.tuned_verdict, ClaimVerdict::cannot_be_checked) << c.summary;  // no gains
+    ASSERT_EQ(c.evidence.size(), 2u);
+    EXPECT_NE(c.evidence[1].find("sweep over µ: "), std::string::npos) << c.evidence[1];
+    EXPECT_NE(c.evidence[1].find("mu 10.000000 diverged at t = "), std::string::npos)
+        << c.evidence[1];
+    EXPECT_NE(c.evidence[1].find(": does not hold"), std::string::npos) << c.evidence[1];
+    EXPECT_NE(c.summary.find("paper's gains: 1 of 1 held"), std::string::npos) << c.summary;
+    EXPECT_NE(c.summary.find("The sweep over µ (not deciding): paper's gains: 0 of 1 held"),
+              std::string::npos)
+        << c.summary;
+  }
+  EXPECT_TRUE(found);
+  // the report opens on the claims' summary, with both columns
+  const std::string md = read_text(dir / "out" / "report.md");
+  const std::size_t summary = md.find("## The paper's claims: what holds");
+  ASSERT_NE(summary, std::string::npos);
+  EXPECT_EQ(md.find("## "), summary);
+  EXPECT_NE(md.find("| with the paper's gains | with syntune's tuned gains |"), std::string::npos);
+  EXPECT_LT(summary, md.find("## The paper's claims: the evidence"));
+  fs::remove_all(dir);
+}
+
 TEST(Reproduce, LoaderErrorsNameTheFileAndTheKey) {
   const auto message = [](const json& doc) {
     try {
@@ -253,7 +319,7 @@ TEST(Reproduce, LoaderErrorsNameTheFileAndTheKey) {
   d["checks"] = {{{"claim", "smoother"}, {"kind", "lower"}, {"row", "a"}, {"than", "b"}}};
   EXPECT_NE(message(d).find("checks[0].than"), std::string::npos) << message(d);
   d = minimal();
-  d["checks"] = {{{"claim", "faster"}, {"kind", "converges"}, {"rows", {"a"}}}};
+  d["checks"] = {{{"claim", "fastest"}, {"kind", "converges"}, {"rows", {"a"}}}};
   EXPECT_NE(message(d).find("checks[0].claim"), std::string::npos);
   d = minimal();
   d["rows"][0]["gains"] = "gains/none.gains.json";

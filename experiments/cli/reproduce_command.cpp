@@ -88,7 +88,8 @@ int run_reproduce(const ReproduceArgs& args, const std::atomic<bool>* stop,
     return kExitInterrupted;
   }
   for (const ReproductionClaim& c : r.report.claims) {
-    std::cout << "- " << c.claim << ": " << to_string(c.verdict) << ". " << c.summary << "\n";
+    std::cout << "- " << c.claim << ": " << to_string(c.verdict) << " with the paper's gains, "
+              << to_string(c.tuned_verdict) << " with the tuned gains (" << c.summary << ")\n";
   }
   for (const std::string& n : r.report.notes) std::cout << "note: " << n << "\n";
   std::cout << r.diverged_runs << " run(s) diverged (reported in their sections)\n";

@@ -4,6 +4,7 @@
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <algorithm>
 #include <cerrno>
 #include <set>
 #include <stdexcept>
@@ -99,6 +100,11 @@ void run_gnuplot(const std::filesystem::path& script_path, const std::string& sc
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     throw std::runtime_error("gnuplot failed (is gnuplot-nox installed?): " + output);
   }
+}
+
+std::string embedded_png_terminal(int width, int height) {
+  return "set terminal png size " + std::to_string(std::min(width, 1400)) + "," +
+         std::to_string(height) + " noenhanced font 'Sans,10'\n";
 }
 
 }  // namespace syntune

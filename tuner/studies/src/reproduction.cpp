@@ -11,6 +11,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -84,6 +85,7 @@ struct RunOutcome {
   /// The plant's events that were active, with their sample counts (Plant::event_names:
   /// the actuator's end stop, cavitation, pressure ceiling).
   std::vector<std::pair<std::string, long>> events;
+  std::string family;  ///< controller_family(): picks the run's colour in every plot
 
   bool completed() const { return ran && error.empty() && status == RunStatus::completed; }
   /// Why the run cannot stand for its law: it did not run, was refused, diverged, its
@@ -142,10 +144,56 @@ std::size_t column_or(const Trace& trace, const std::string& name, std::size_t f
   return fallback;
 }
 
+// The trace rows a plot keeps: every row inside a plot window, and elsewhere, per bucket
+// of rows/max_points rows, its first row and the rows of the least and the largest value
+// of every column (a min/max envelope): a chattering input keeps its full swing instead
+// of aliasing into a staircase, and a spike is never dropped.
+std::vector<std::size_t> envelope_rows(const Trace& tr, std::size_t rows,
+                                       const std::vector<std::pair<double, double>>& windows,
+                                       std::size_t max_points) {
+  const std::size_t every = std::max<std::size_t>(1, rows / std::max<std::size_t>(1, max_points));
+  const std::size_t columns = tr.columns().size();
+  std::set<std::size_t> keep;
+  for (std::size_t b = 0; b < rows; b += every) {
+    const std::size_t end = std::min(rows, b + every);
+    keep.insert(b);
+    for (std::size_t c = 1; c < columns; ++c) {
+      std::size_t lo = b, hi = b;
+      for (std::size_t i = b; i < end; ++i) {
+        if (tr.at(i, c) < tr.at(lo, c)) lo = i;
+        if (tr.at(i, c) > tr.at(hi, c)) hi = i;
+      }
+      keep.insert(lo);
+      keep.insert(hi);
+    }
+    for (std::size_t i = b; i < end; ++i) {
+      const double t = tr.at(i, 0);
+      for (const auto& [t0, t1] : windows)
+        if (t >= t0 && t <= t1) keep.insert(i);
+    }
+  }
+  if (rows > 0) keep.insert(rows - 1);
+  return {keep.begin(), keep.end()};
+}
+
+// The colour family of a row's controller: its law, and for FINTSC its µ schedule, so each
+// controller keeps one colour across the whole report.
+std::string controller_family(const json& document) {
+  const json c = document.value("controller", json::object());
+  const std::string type = c.is_object() ? c.value("type", std::string()) : std::string();
+  if (type != "fintsc") return type;
+  const json mu = c.value("mu", json::object());
+  const json first = mu.is_array() && !mu.empty() ? mu[0] : mu;
+  const std::string schedule =
+      first.is_object() ? first.value("type", std::string("manual")) : std::string("manual");
+  return "fintsc-" + schedule;
+}
+
 RunOutcome run_one(const json& document, const std::string& source,
                    const std::vector<std::pair<double, double>>& windows, std::size_t max_points) {
   RunOutcome out;
   out.ran = true;
+  out.family = controller_family(document);
   Experiment ex;
   try {
     ex = load_experiment(document, source);
@@ -172,14 +220,7 @@ RunOutcome run_one(const json& document, const std::string& source,
   const std::size_t rows = tr.row_count();
   const std::size_t none = std::numeric_limits<std::size_t>::max();
   const double Ts = ex.scenario.Ts;
-  const std::size_t every = std::max<std::size_t>(1, rows / std::max<std::size_t>(1, max_points));
-  std::vector<std::size_t> keep;
-  for (std::size_t i = 0; i < rows; ++i) {
-    bool k = i % every == 0 || i + 1 == rows;
-    const double t = tr.at(i, 0);
-    for (const auto& [t0, t1] : windows) k = k || (t >= t0 && t <= t1);
-    if (k) keep.push_back(i);
-  }
+  const std::vector<std::size_t> keep = envelope_rows(tr, rows, windows, max_points);
   out.series.t.reserve(keep.size());
   for (std::size_t i : keep) out.series.t.push_back(tr.at(i, 0));
   const std::size_t n = shape.output_names.size();
@@ -263,7 +304,32 @@ struct PlotSeries {
   std::string label;
   std::string file;  ///< data file relative to the output folder (our own names only)
   const Series* series = nullptr;
+  std::string family;  ///< controller_family() of the run
 };
+
+// One colour per controller family across the report (AFINTSC blue, NTSMC red, ...).
+std::string family_colour(const std::string& family) {
+  static const std::map<std::string, std::string> colours{{"fintsc-it2", "#1f77b4"},
+                                                          {"fintsc-type1", "#ff7f0e"},
+                                                          {"fintsc-manual", "#2ca02c"},
+                                                          {"ntsmc", "#d62728"},
+                                                          {"synergetic", "#8c564b"}};
+  const auto it = colours.find(family);
+  return it == colours.end() ? "#7f7f7f" : it->second;
+}
+
+// The line style of each drawn series: its family's colour, and within a family a dash
+// pattern per series (rows of one law at several ζ, γ or µ).
+std::vector<std::string> line_styles(const std::vector<const PlotSeries*>& drawn) {
+  std::map<std::string, int> seen;
+  std::vector<std::string> styles;
+  for (const PlotSeries* s : drawn) {
+    const int k = seen[s->family]++;
+    styles.push_back("lw " + std::string(k == 0 ? "1.5" : "1.2") + " dt " +
+                     std::to_string(1 + k % 5) + " lc rgb '" + family_colour(s->family) + "'");
+  }
+  return styles;
+}
 
 // One PNG: a panel per channel; `kind` picks the column. Returns false if nothing to draw.
 bool plot_script(std::ostringstream& gp, const std::string& png, const std::string& title,
@@ -271,8 +337,10 @@ bool plot_script(std::ostringstream& gp, const std::string& png, const std::stri
                  const std::vector<std::string>& channel_names,
                  const std::optional<std::pair<double, double>>& window) {
   const std::size_t n = channel_names.size();
+  const bool tracking = kind == "tracking";  // tracking beside its error, channel by channel
   gp << "set output " << gnuplot_string(png) << "\n"
-     << "set multiplot layout " << n << ",1 title " << gnuplot_string(title) << " noenhanced\n";
+     << "set multiplot layout " << n << "," << (tracking ? 2 : 1) << " title "
+     << gnuplot_string(title) << " noenhanced\n";
   if (window) {
     gp << "set xrange [" << plot_number(window->first) << ":" << plot_number(window->second)
        << "]\n";
@@ -309,6 +377,13 @@ bool plot_script(std::ostringstream& gp, const std::string& png, const std::stri
     }
     drew = true;
     const auto [lo, hi] = robust_range(values);
+    const auto [lowest, highest] = std::minmax_element(values.begin(), values.end());
+    if (!values.empty() && (*lowest < lo || *highest > hi)) {  // a spike cut: say how far
+      gp << "set label 2 "
+         << gnuplot_string("full range " + readable_number(*lowest) + " to " +
+                           readable_number(*highest))
+         << " at graph 0.01, graph 0.95 left front\n";
+    }
     gp << "set yrange [" << plot_number(lo) << ":" << plot_number(hi) << "]\nplot ";
     bool first = true;
     if (kind == "tracking") {
@@ -321,12 +396,34 @@ bool plot_script(std::ostringstream& gp, const std::string& png, const std::stri
          << " with lines lw 2 dt 2 lc rgb 'black' title 'reference'";
       first = false;
     }
-    for (const PlotSeries* s : drawn) {
-      gp << (first ? "" : ", ") << gnuplot_string(s->file) << " skip 1 using 1:" << col
-         << " with lines lw 1.2 title " << gnuplot_string(s->label) << " noenhanced";
+    // the first row (the law the section is about) drawn last, on top of the others
+    std::reverse(drawn.begin(), drawn.end());
+    const std::vector<std::string> styles = line_styles(drawn);
+    for (std::size_t k = 0; k < drawn.size(); ++k) {
+      gp << (first ? "" : ", ") << gnuplot_string(drawn[k]->file) << " skip 1 using 1:" << col
+         << " with lines " << styles[k] << " title " << gnuplot_string(drawn[k]->label)
+         << " noenhanced";
       first = false;
     }
-    gp << "\n";
+    gp << "\nunset label 2\n";
+    if (tracking) {  // the error e = y - ref, on its own robust range
+      std::vector<double> errors;
+      for (const PlotSeries* s : drawn)
+        for (std::size_t i = 0; i < s->series->t.size(); ++i) {
+          const double t = s->series->t[i];
+          if (!window || (t >= window->first && t <= window->second))
+            errors.push_back(s->series->y[j][i] - s->series->ref[j][i]);
+        }
+      const auto [elo, ehi] = robust_range(errors);
+      gp << "set ylabel " << gnuplot_string("e = y - ref: " + channel_names[j]) << " noenhanced\n"
+         << "set yrange [" << plot_number(elo) << ":" << plot_number(ehi) << "]\nplot ";
+      for (std::size_t k = 0; k < drawn.size(); ++k) {
+        gp << (k ? ", " : "") << gnuplot_string(drawn[k]->file) << " skip 1 using 1:($"
+           << (2 + 4 * j) << "-$" << (3 + 4 * j) << ") with lines " << styles[k] << " title "
+           << gnuplot_string(drawn[k]->label) << " noenhanced";
+      }
+      gp << "\n";
+    }
   }
   gp << "unset multiplot\nset autoscale y\n";
   return drew;
@@ -536,24 +633,48 @@ std::string metric_cell(const RunOutcome& r, const std::string& m, std::size_t j
   return readable_number(metric_of(r, m, j));
 }
 
-// The metrics table: per row, metric and channel the paper's number and syntune's.
+// A paper's number v_p is reproduced by syntune's v_s within ReproductionReport's factor:
+// max(v_s/v_p, v_p/v_s) <= kReproducedFactor, both finite and of one sign.
+constexpr double kReproducedFactor = 2.0;
+
+// syntune's number over the paper's, when both are finite and nonzero.
+std::optional<double> ratio_to_paper(double syntune, double paper) {
+  if (!std::isfinite(syntune) || !std::isfinite(paper) || paper == 0.0) return std::nullopt;
+  return syntune / paper;
+}
+
+bool reproduced(const std::optional<double>& ratio) {
+  return ratio && *ratio > 0.0 && std::max(*ratio, 1.0 / *ratio) <= kReproducedFactor;
+}
+
+// The metrics table: per row, metric and channel the paper's number and syntune's, with
+// the ratio of syntune's (paper's gains) to the paper's; the section's count of the
+// paper's numbers and of those reproduced goes to `sec`.
 ReproductionTable metrics_table(const ReproductionSpec& s, const SectionRuns& runs,
-                                const std::vector<std::string>& channels) {
-  ReproductionTable metrics{
-      s.name + "_metrics",
-      s.paper_ref + ": the paper's number and syntune's",
-      {"row", "channel", "metric", "paper", "syntune, paper's gains", "syntune, tuned gains"},
-      {}};
+                                const std::vector<std::string>& channels,
+                                ReproductionSection& sec) {
+  ReproductionTable metrics{s.name + "_metrics",
+                            s.paper_ref + ": the paper's number and syntune's",
+                            {"row", "channel", "metric", "paper", "syntune, paper's gains",
+                             "syntune / paper", "syntune, tuned gains"},
+                            {}};
   for (std::size_t ri = 0; ri < s.rows.size(); ++ri) {
     const ReproductionRowSpec& row = s.rows[ri];
     for (const std::string& m : s.metrics) {
       for (std::size_t j = 0; j < channels.size(); ++j) {
-        std::string paper = "—";
+        std::string paper = "—", ratio_cell = "—";
         if (row.paper.contains(m) && row.paper[m].contains(channels[j])) {
-          paper = readable_number(row.paper[m][channels[j]].get<double>());
+          const double p = row.paper[m][channels[j]].get<double>();
+          paper = readable_number(p);
+          const RunOutcome& r = runs.of(ri, false);
+          const std::optional<double> ratio =
+              r.completed() ? ratio_to_paper(metric_of(r, m, j), p) : std::nullopt;
+          ratio_cell = ratio ? readable_number(*ratio) : "—";
+          ++sec.paper_numbers;
+          sec.reproduced_numbers += reproduced(ratio);
         }
         metrics.rows.push_back({row.label, channels[j], metric_label(m), paper,
-                                metric_cell(runs.of(ri, false), m, j),
+                                metric_cell(runs.of(ri, false), m, j), ratio_cell,
                                 row.gains ? metric_cell(runs.of(ri, true), m, j) : "—"});
       }
     }
@@ -620,8 +741,8 @@ std::string check_label(const ReproductionCheckSpec& c, const ReproductionSpec& 
   const std::string m = metric_label(c.metric);
   if (c.kind == "lower") return m + " of " + L(c.rows[0]) + " < " + L(c.than[0]);
   if (c.kind == "lowest") {
-    std::string l = m + " of " + L(c.rows[0]) + " lowest among";
-    for (std::size_t i : c.than) l += " " + L(i) + ";";
+    std::string l = m + " of " + L(c.rows[0]) + " lowest among ";
+    for (std::size_t i : c.than) l += (i == c.than.front() ? "" : ", ") + L(i);
     return l;
   }
   if (c.kind == "growth_lower") {
@@ -629,13 +750,20 @@ std::string check_label(const ReproductionCheckSpec& c, const ReproductionSpec& 
            L(c.than[0]) + " to " + L(c.than[1]);
   }
   if (c.kind == "spread") {
-    std::string l = m + " varies by more than x" + readable_number(c.ratio) + " over";
-    for (std::size_t i : c.rows) l += " " + L(i) + ";";
+    std::string l = m + " varies by more than x" + readable_number(c.ratio) + " over ";
+    for (std::size_t i : c.rows) l += (i == c.rows.front() ? "" : ", ") + L(i);
     return l;
   }
-  std::string l = "converges into its band:";
-  for (std::size_t i : c.rows) l += " " + L(i) + ";";
+  std::string l =
+      c.kind == "completes" ? "completes without breaking down: " : "converges into its band: ";
+  for (std::size_t i : c.rows) l += (i == c.rows.front() ? "" : ", ") + L(i);
   return l;
+}
+
+// A check that compares runs with each other (lower, lowest, growth_lower, spread), as
+// against one that asks something of each run alone (converges, completes).
+bool comparative(const ReproductionCheckSpec& c) {
+  return c.kind != "converges" && c.kind != "completes";
 }
 
 // How a check came out. A check that compares with a run that did not complete is not
@@ -689,8 +817,23 @@ CheckOutcome compare_channel(const ReproductionCheckSpec& c,
 // Decides check c on every channel with the tuned or the paper's gains; the values it
 // compared go to `detail`. Every channel must hold (for a spread: one channel must); a
 // channel that fails decides before one that is undecided.
-CheckOutcome check_outcome(const ReproductionCheckSpec& c, const SectionRuns& runs, bool tuned,
+CheckOutcome check_outcome(const ReproductionCheckSpec& c, const ReproductionSpec& s,
+                           const SectionRuns& runs, bool tuned,
                            const std::vector<std::string>& channels, std::ostringstream& detail) {
+  if (c.kind == "completes") {  // of each run: it ended without diverging
+    bool all = true, stopped = false;
+    for (std::size_t i : c.rows) {
+      const RunOutcome& r = runs.of(i, tuned);
+      detail << (i == c.rows.front() ? "" : "; ") << s.rows[i].label << " "
+             << (r.status == RunStatus::diverged
+                     ? "diverged at t = " + readable_number(r.end_time) + " s (" + r.reason + ")"
+                     : to_string(r.status));
+      all = all && r.status == RunStatus::completed;
+      stopped |= r.status == RunStatus::stopped;
+    }
+    if (all) return CheckOutcome::holds;
+    return stopped ? CheckOutcome::undecided : CheckOutcome::fails;
+  }
   const bool any_channel = c.kind == "spread";
   bool holds = !any_channel, undecided = false, fails = false;
   for (std::size_t j = 0; j < channels.size(); ++j) {
@@ -735,8 +878,10 @@ void evaluate_checks(const ReproductionSpec& s, const SectionRuns& runs,
       cr.claim = c.claim;
       cr.figure = s.paper_ref;
       cr.tuned = tuned != 0;
-      const std::string prefix =
-          "[" + s.paper_ref + "] " + check_label(c, s) + " (" + gains_phrase(tuned) + "): ";
+      cr.sweep = c.sweep;
+      const std::string prefix = "[" + s.paper_ref + "] " +
+                                 (c.sweep.empty() ? "" : "sweep over " + c.sweep + ": ") +
+                                 check_label(c, s) + " (" + gains_phrase(tuned) + "): ";
       bool available = true;
       for (std::size_t i : involved)
         available = available && runs.of(i, tuned != 0).ran && runs.of(i, tuned != 0).error.empty();
@@ -748,8 +893,10 @@ void evaluate_checks(const ReproductionSpec& s, const SectionRuns& runs,
         continue;
       }
       // every run it compares failed: whatever the numbers say, they say nothing of the laws
+      // (a check of each run alone, such as "completes", is about exactly such failures)
       std::string failures;
       for (std::size_t i : involved) {
+        if (!comparative(c)) break;
         const std::string why = runs.of(i, tuned != 0).failure();
         if (why.empty()) {
           failures.clear();
@@ -765,7 +912,7 @@ void evaluate_checks(const ReproductionSpec& s, const SectionRuns& runs,
         continue;
       }
       std::ostringstream detail;
-      const CheckOutcome outcome = check_outcome(c, runs, tuned != 0, channels, detail);
+      const CheckOutcome outcome = check_outcome(c, s, runs, tuned != 0, channels, detail);
       cr.verdict = outcome == CheckOutcome::holds ? 1 : outcome == CheckOutcome::fails ? 0 : -1;
       cr.evidence = prefix + detail.str() + ": " +
                     (outcome == CheckOutcome::holds   ? "holds"
@@ -810,8 +957,7 @@ void plot_section(const ReproductionSpec& s, const SectionRuns& runs,
       write_series_files(s, runs, out);
   std::ostringstream gp;
   gp << "set datafile separator ','\n"
-     << "set terminal pngcairo size 1000," << (channels.size() > 1 ? 800 : 500)
-     << " noenhanced font 'Sans,10'\n"
+     << embedded_png_terminal(1200, channels.size() > 1 ? 800 : 500)
      << "set grid\nset key outside top center horizontal noenhanced\nset xlabel 't [s]'\n";
   bool any = false;
   const std::vector<std::string> input_names = first_names(s, runs, &RunOutcome::inputs);
@@ -823,7 +969,12 @@ void plot_section(const ReproductionSpec& s, const SectionRuns& runs,
       for (std::size_t ri : p.rows) {
         const auto it = files.find({ri, tuned != 0});
         if (it == files.end()) continue;
-        series.push_back({s.rows[ri].label, it->second, &runs.of(ri, tuned != 0).series});
+        const RunOutcome& r = runs.of(ri, tuned != 0);
+        const std::string label =
+            r.status == RunStatus::diverged
+                ? s.rows[ri].label + " (diverged at t = " + readable_number(r.end_time) + " s)"
+                : s.rows[ri].label;
+        series.push_back({label, it->second, &r.series, r.family});
       }
       if (series.empty() || channels.empty()) continue;
       const std::string png = "plots/" + s.name + "_" + std::to_string(pi + 1) + "_" + p.kind +
@@ -858,7 +1009,7 @@ ReproductionSection make_section(const ReproductionSpec& s, const SectionRuns& r
   sec.description = s.description;
   sec.choices = s.choices;
   const std::vector<std::string> channels = first_names(s, runs, &RunOutcome::outputs);
-  sec.tables.push_back(metrics_table(s, runs, channels));
+  sec.tables.push_back(metrics_table(s, runs, channels, sec));
   sec.tables.push_back(runs_table(s, runs, sec.findings, result.diverged_runs));
   evaluate_checks(s, runs, channels, checks, sec.findings);
   if (options.plots) plot_section(s, runs, channels, out, sec.plots, result.report.notes);
@@ -877,6 +1028,7 @@ ReproductionResult run_reproduction(const std::vector<ReproductionSpec>& specs,
   ReproductionResult result;
   ReproductionReport& report = result.report;
   report = new_report(options);
+  report.reproduced_factor = kReproducedFactor;
 
   // --- gains: shipped, or re-tuned into <out>/retune/NAME/
   std::map<fs::path, fs::path> gains_in_use = gains_files_in_use(specs);
@@ -902,7 +1054,7 @@ ReproductionResult run_reproduction(const std::vector<ReproductionSpec>& specs,
   }
 
   // --- claims
-  report.claims = reproduction_internal::decide_claims(checks);
+  report.claims = reproduction_internal::decide_claims(checks, report.sections);
   report.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   write_reproduction_report(report, out);
   set.adopt_new_files();  // reports, tables, plots and the re-tuning jobs under retune/

@@ -2,6 +2,8 @@
 #include "reproduction_claims.hpp"
 
 #include <algorithm>
+#include <array>
+#include <map>
 
 #include "syntune/studies/reproduction.hpp"
 
@@ -9,12 +11,23 @@ namespace syntune::studies {
 
 const std::vector<ClaimText>& claim_texts() {
   static const std::vector<ClaimText> claims{
+      {"tracks", "Both controllers track the reference (Figs. 3, 10)"},
+      {"accurate", "AFINTSC tracks more accurately than NTSMC (Tables 3, 7)"},
+      {"faster", "AFINTSC converges faster than NTSMC"},
+      {"less_energy", "NTSMC uses much more control energy than AFINTSC"},
       {"smoother", "AFINTSC gives a smoother (chattering-free) control signal than NTSMC"},
       {"robust", "AFINTSC is more robust than NTSMC as the disturbance size ζ grows"},
+      {"non_singular",
+       "The non-singular terminal synergetic law solves the singularity problem: no run of "
+       "it breaks down"},
       {"it2_better",
        "An interval type-2 fuzzy µ tracks better than a type-1 µ under noise on the "
        "fuzzy inputs"},
+      {"type2_faster", "The type-2 fuzzy µ converges faster than the type-1 µ (Fig. 8)"},
+      {"it2_vs_manual", "The IT2 fuzzy µ tracks better than a well-chosen constant (manual) µ"},
       {"mu_matters", "The value of µ matters: a mistuned µ degrades the response"},
+      {"printed_law",
+       "The nth-order law as printed (eq. 15) makes the actuator track its reference"},
       {"finite_time", "The tracking error converges in finite time"}};
   return claims;
 }
@@ -23,60 +36,76 @@ namespace reproduction_internal {
 
 namespace {
 
-// One claim: its checks' evidence and figures, and the verdict of the checks with the
-// paper's gains (the tuned gains' checks are counted in the summary beside it).
-ReproductionClaim decide_claim(const ClaimText& ct, const std::vector<CheckResult>& checks) {
+// How the checks with one set of gains came out.
+struct CheckCount {
+  int held = 0, failed = 0, undecided = 0;
+
+  // The rule of ReproductionClaim, the same for both sets of gains.
+  ClaimVerdict verdict() const {
+    if (held + failed == 0) return ClaimVerdict::cannot_be_checked;
+    return failed == 0 ? ClaimVerdict::holds : ClaimVerdict::does_not_hold;
+  }
+  std::string text(const std::string& gains) const {
+    const int n = held + failed;
+    std::string t = gains + ": ";
+    if (n == 0 && undecided == 0) return t + "no check";
+    t += n == 0 ? "none decided" : std::to_string(held) + " of " + std::to_string(n) + " held";
+    if (undecided > 0) t += ", " + std::to_string(undecided) + " not decided or inconclusive";
+    return t;
+  }
+};
+
+// One claim: its checks' evidence and figures, both verdicts, and the paper's numbers of
+// the results it rests on.
+ReproductionClaim decide_claim(const ClaimText& ct, const std::vector<CheckResult>& checks,
+                               const std::vector<ReproductionSection>& sections) {
   ReproductionClaim claim;
   claim.id = ct.id;
   claim.claim = ct.text;
-  int held[2] = {0, 0}, failed[2] = {0, 0}, undecided[2] = {0, 0};
+  CheckCount count[2];
+  std::map<std::string, std::array<CheckCount, 2>>
+      sweeps;  // by the choice a sensitivity check varies
   for (const CheckResult& c : checks) {
     if (c.claim != ct.id) continue;
     claim.evidence.push_back(c.evidence);
     if (std::find(claim.figures.begin(), claim.figures.end(), c.figure) == claim.figures.end()) {
       claim.figures.push_back(c.figure);
     }
-    held[c.tuned] += c.verdict == 1;
-    failed[c.tuned] += c.verdict == 0;
-    undecided[c.tuned] += c.verdict < 0;
+    CheckCount& k = c.sweep.empty() ? count[c.tuned] : sweeps[c.sweep][c.tuned];
+    k.held += c.verdict == 1;
+    k.failed += c.verdict == 0;
+    k.undecided += c.verdict < 0;
   }
-  // The verdict is the paper's claim under the paper's settings: its printed gains. The
-  // tuned gains' checks are reported beside it.
-  const auto count = [&](int k, const std::string& what) {
-    const int n = held[k] + failed[k];
-    const std::string open =
-        undecided[k] > 0 ? " (" + std::to_string(undecided[k]) + " not decided)" : "";
-    if (n == 0) return "no check with " + what + open;
-    return std::to_string(held[k]) + " of " + std::to_string(n) + " checks hold with " + what +
-           open;
-  };
-  const std::string counts =
-      count(0, "the paper's gains") + "; " + count(1, "syntune's tuned gains");
+  for (const ReproductionSection& s : sections) {
+    if (std::find(claim.figures.begin(), claim.figures.end(), s.paper_ref) == claim.figures.end())
+      continue;
+    claim.paper_numbers += s.paper_numbers;
+    claim.reproduced_numbers += s.reproduced_numbers;
+  }
+  std::string counts = count[0].text("paper's gains") + "; " + count[1].text("tuned gains") + ".";
+  for (const auto& [choice, k] : sweeps) {
+    counts += " The sweep over " + choice + " (not deciding): " + k[0].text("paper's gains") +
+              "; " + k[1].text("tuned gains") + ".";
+  }
   if (ct.id == "finite_time") {
-    claim.verdict = ClaimVerdict::cannot_be_checked;
-    claim.summary =
-        "A simulation can only show that |e| enters its band and stays there (" + counts +
-        "); it cannot prove finite-time arithmetic, and near e = 0 the linear term of the "
-        "manifold dominates (all αi > 1), so the last approach is asymptotic, not finite-time "
-        "(errata notes).";
-  } else if (held[0] + failed[0] == 0) {
-    claim.verdict = ClaimVerdict::cannot_be_checked;
-    claim.summary = "no check with the paper's gains could be decided (" + counts + ").";
-  } else if (failed[0] == 0) {
-    claim.verdict = ClaimVerdict::holds;
-    claim.summary = counts + ".";
-  } else {
-    claim.verdict = ClaimVerdict::does_not_hold;
-    claim.summary = counts + ".";
+    claim.summary = counts +
+                    " A simulation only shows |e| entering its band and staying; near e = 0 "
+                    "the manifold's linear term dominates (all αi > 1), so the last approach "
+                    "is asymptotic (errata notes).";
+    return claim;  // cannot be checked, with either set of gains
   }
+  claim.verdict = count[0].verdict();
+  claim.tuned_verdict = count[1].verdict();
+  claim.summary = counts;
   return claim;
 }
 
 }  // namespace
 
-std::vector<ReproductionClaim> decide_claims(const std::vector<CheckResult>& checks) {
+std::vector<ReproductionClaim> decide_claims(const std::vector<CheckResult>& checks,
+                                             const std::vector<ReproductionSection>& sections) {
   std::vector<ReproductionClaim> claims;
-  for (const ClaimText& ct : claim_texts()) claims.push_back(decide_claim(ct, checks));
+  for (const ClaimText& ct : claim_texts()) claims.push_back(decide_claim(ct, checks, sections));
   return claims;
 }
 

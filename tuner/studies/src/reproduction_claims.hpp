@@ -13,9 +13,12 @@ struct CheckResult {
   std::string claim, evidence, figure;
   int verdict = -1;  ///< 1 holds, 0 does not hold, -1 undecided
   bool tuned = false;
+  std::string sweep;  ///< the choice a sensitivity check varies; empty for a deciding check
 };
 
-/// Every claim of claim_texts(), in order, with its evidence and its verdict from `checks`.
-std::vector<ReproductionClaim> decide_claims(const std::vector<CheckResult>& checks);
+/// Every claim of claim_texts(), in order, with its evidence and both verdicts from
+/// `checks`, and the paper's numbers counted in the `sections` its checks come from.
+std::vector<ReproductionClaim> decide_claims(const std::vector<CheckResult>& checks,
+                                             const std::vector<ReproductionSection>& sections);
 
 }  // namespace syntune::studies::reproduction_internal

@@ -264,7 +264,7 @@ void load_check_rows(JsonObject& c, const RowLabels& labels, ReproductionCheckSp
   } else if (check.kind == "spread") {
     check.rows = labels.list(c, "among");
     if (check.rows.size() < 2) throw InputError(c.where("among"), "two or more row labels");
-  } else {  // converges
+  } else {  // converges, completes
     check.rows = labels.list(c, "rows");
     if (check.rows.empty()) throw InputError(c.where("rows"), "required, row labels");
   }
@@ -276,10 +276,11 @@ ReproductionCheckSpec load_check(JsonObject c, const RowLabels& labels) {
   std::vector<std::string> claims;
   for (const ClaimText& t : claim_texts()) claims.push_back(t.id);
   check.claim = required_choice(c, "claim", claims);
-  check.kind =
-      required_choice(c, "kind", {"lower", "lowest", "growth_lower", "spread", "converges"});
+  check.kind = required_choice(
+      c, "kind", {"lower", "lowest", "growth_lower", "spread", "converges", "completes"});
   check.metric = c.choice("metric", "rmse_e", metric_names());
   check.gains = c.choice("gains", "both", {"paper", "tuned", "both"});
+  check.sweep = c.string("sweep", "");
   if (const auto ratio = c.optional_number("ratio")) {
     if (!(*ratio > 1.0)) {
       throw InputError(c.where("ratio"),

@@ -70,17 +70,61 @@ std::string settings_line(const ReproductionReport& r) {
   return s.str();
 }
 
-std::vector<std::string> claim_header() {
-  return {"claim", "verdict", "why", "decided by", "evidence"};
+std::string factor_text(double factor) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", factor);
+  return buf;
+}
+
+// "3 of 4", or "none printed" where the results behind a claim print no number.
+std::string reproduced_cell(const ReproductionClaim& c) {
+  if (c.paper_numbers == 0) return "none printed";
+  return std::to_string(c.reproduced_numbers) + " of " + std::to_string(c.paper_numbers);
+}
+
+std::vector<std::string> claim_header(const ReproductionReport& r) {
+  return {"claim",
+          "with the paper's gains",
+          "with syntune's tuned gains",
+          "why",
+          "paper's numbers within x" + factor_text(r.reproduced_factor),
+          "decided by"};
 }
 
 std::vector<std::vector<std::string>> claim_rows(const ReproductionReport& r) {
   std::vector<std::vector<std::string>> rows;
   for (const ReproductionClaim& c : r.claims) {
-    rows.push_back(
-        {c.claim, to_string(c.verdict), c.summary, join(c.figures, ", "), join(c.evidence, "; ")});
+    rows.push_back({c.claim, to_string(c.verdict), to_string(c.tuned_verdict), c.summary,
+                    reproduced_cell(c), join(c.figures, ", ")});
   }
   return rows;
+}
+
+// claims.csv: the summary's columns and every check's evidence.
+std::vector<std::string> claim_csv_header(const ReproductionReport& r) {
+  std::vector<std::string> h = claim_header(r);
+  h.push_back("evidence");
+  return h;
+}
+
+std::vector<std::vector<std::string>> claim_csv_rows(const ReproductionReport& r) {
+  std::vector<std::vector<std::string>> rows = claim_rows(r);
+  for (std::size_t i = 0; i < rows.size(); ++i) rows[i].push_back(join(r.claims[i].evidence, "; "));
+  return rows;
+}
+
+// How the summary's verdicts are reached, in words.
+std::string verdict_rule(const ReproductionReport& r) {
+  return "Each claim is decided twice by one rule: on the checks run with the paper's printed "
+         "gains, and on those run with gains syntune tuned; neither column overrides the "
+         "other. A claim holds when at least one check was decided and every decided check "
+         "holds, does not hold when a decided check fails, and cannot be checked when none "
+         "was decided. A comparative check is inconclusive when every run it compares failed "
+         "(diverged, NMSE above 100 % on a channel, or at the plant's end stop), not decided "
+         "when a run it compares with did not complete, and asks for a 1 % margin (\"lower\" "
+         "means lower by more than 1 %). A paper's number counts as reproduced when "
+         "syntune's, with the paper's gains, is within a factor " +
+         factor_text(r.reproduced_factor) + " of it.";
 }
 
 // The reproduction report's additions to the shared style sheet.
@@ -135,17 +179,23 @@ std::string section_markdown(const ReproductionSection& s, const fs::path& out_d
   return m.str();
 }
 
-// report.md: the settings, the notes, every section, then the paper's claims.
+// report.md: the settings, the notes, the claims' summary, every section, then the claims'
+// evidence.
 std::string reproduction_markdown(const ReproductionReport& r, const fs::path& out_dir) {
   std::ostringstream m;
   m << "# " << markdown_escape(r.title) << "\n\n";
   if (!r.description.empty()) m << markdown_escape(r.description) << "\n\n";
   m << markdown_escape(settings_line(r)) << ".\n\n";
   m << report_format::notes_markdown(r.notes);
+  m << "## The paper's claims: what holds\n\n"
+    << markdown_escape(verdict_rule(r)) << "\n\n"
+    << table_markdown(
+           ReproductionTable{"claims", "The paper's claims", claim_header(r), claim_rows(r)});
   for (const ReproductionSection& s : r.sections) m << section_markdown(s, out_dir);
-  m << "## The paper's claims\n\n";
+  m << "## The paper's claims: the evidence\n\n";
   for (const ReproductionClaim& c : r.claims) {
-    m << "- **" << markdown_escape(c.claim) << "**: " << to_string(c.verdict) << ". "
+    m << "- **" << markdown_escape(c.claim) << "**: " << to_string(c.verdict)
+      << " with the paper's gains, " << to_string(c.tuned_verdict) << " with the tuned gains. "
       << markdown_escape(c.summary);
     if (!c.figures.empty()) m << " Decided by " << markdown_escape(join(c.figures, ", ")) << ".";
     m << "\n";
@@ -174,21 +224,35 @@ std::string section_html(const ReproductionSection& s, const fs::path& out_dir) 
   return h.str();
 }
 
-// The claims <section> of report.html: a list with the evidence, then the claims table.
+std::string verdict_span(ClaimVerdict v) {
+  return std::string("<span class=\"") + verdict_class(v) + "\">" + html_escape(to_string(v)) +
+         "</span>";
+}
+
+// The claims' summary <section> of report.html, first on the page: the rule, then the table.
+std::string claims_summary_html(const ReproductionReport& r) {
+  std::ostringstream h;
+  h << "<section id=\"claims-summary\">\n<h2>The paper's claims: what holds</h2>\n<p>"
+    << html_escape(verdict_rule(r)) << "</p>\n"
+    << table_html(ReproductionTable{"claims", "The paper's claims", claim_header(r), claim_rows(r)})
+    << "<p>The evidence for each claim is at the <a href=\"#claims\">end of the page</a>.</p>\n"
+    << "</section>\n";
+  return h.str();
+}
+
+// The claims' evidence <section> of report.html, last: each claim with its checks.
 std::string claims_html(const ReproductionReport& r) {
   std::ostringstream h;
-  h << "<section id=\"claims\">\n<h2>The paper's claims</h2>\n<ul>\n";
+  h << "<section id=\"claims\">\n<h2>The paper's claims: the evidence</h2>\n<ul>\n";
   for (const ReproductionClaim& c : r.claims) {
-    h << "<li><strong>" << html_escape(c.claim) << "</strong>: <span class=\""
-      << verdict_class(c.verdict) << "\">" << html_escape(to_string(c.verdict)) << "</span>. "
+    h << "<li><strong>" << html_escape(c.claim) << "</strong>: " << verdict_span(c.verdict)
+      << " with the paper's gains, " << verdict_span(c.tuned_verdict) << " with the tuned gains. "
       << html_escape(c.summary);
     if (!c.figures.empty()) h << " Decided by " << html_escape(join(c.figures, ", ")) << ".";
     if (!c.evidence.empty()) h << "\n" << report_format::bullet_list_html(c.evidence);
     h << "</li>\n";
   }
-  h << "</ul>\n";
-  ReproductionTable claims{"claims", "The paper's claims", claim_header(), claim_rows(r)};
-  h << table_html(claims) << "</section>\n";
+  h << "</ul>\n</section>\n";
   return h.str();
 }
 
@@ -200,7 +264,7 @@ std::string reproduction_html(const ReproductionReport& r, const fs::path& out_d
     << "<h1>" << html_escape(r.title) << "</h1>\n";
   if (!r.description.empty()) h << "<p>" << html_escape(r.description) << "</p>\n";
   h << "<p>" << html_escape(settings_line(r)) << ".</p>\n";
-  h << report_format::notes_html(r.notes);
+  h << report_format::notes_html(r.notes) << claims_summary_html(r);
   for (const ReproductionSection& s : r.sections) h << section_html(s, out_dir);
   h << claims_html(r) << "</body>\n</html>\n";
   return h.str();
@@ -218,7 +282,7 @@ void write_reproduction_report(const ReproductionReport& r, const fs::path& out_
       write_file_atomically(out_dir / (t.id + ".csv"), to_csv(t.header, t.rows));
     }
   }
-  write_file_atomically(out_dir / "claims.csv", to_csv(claim_header(), claim_rows(r)));
+  write_file_atomically(out_dir / "claims.csv", to_csv(claim_csv_header(r), claim_csv_rows(r)));
 }
 
 }  // namespace syntune::studies

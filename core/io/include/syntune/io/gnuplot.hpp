@@ -25,6 +25,12 @@ std::vector<std::string> plot_file_names(const std::string& prefix,
                                          const std::vector<std::string>& names,
                                          const std::string& suffix);
 
+/// The terminal line of a plot embedded in a self-contained page (report.html): gnuplot's
+/// libgd `png` terminal, whose palette PNGs are 4 to 10 times smaller than pngcairo's
+/// antialiased ones (reproduce's 44 plots: 3.3 MB with pngcairo), so a report stays small.
+/// `width` at most 1400 px, the page's width.
+std::string embedded_png_terminal(int width, int height);
+
 /// Writes `script` to `script_path` and runs `gnuplot -d <file name>` (no init files) in
 /// the script's folder, as a child process with an argument vector (no shell). The script
 /// must name its data and output files relative to that folder.

@@ -18,7 +18,8 @@
 //   "plots": [{"kind": "tracking" | "control" | "mu", "rows": ["AFINTSC", "NTSMC"],
 //              "window": [t0, t1], "title": "Fig. 4"}],
 //   "checks": [{"claim": "smoother", "kind": "lower", "metric": "total_variation",
-//               "row": "AFINTSC", "than": "NTSMC", "gains": "paper" | "tuned" | "both"}],
+//               "row": "AFINTSC", "than": "NTSMC", "gains": "paper" | "tuned" | "both",
+//               "sweep": "γ"}],       // optional: a sensitivity check over a choice
 //   "smoke": {"horizon": 1}             // the CI smoke mode: a short horizon
 // }
 //
@@ -35,12 +36,19 @@
 //                 last on every channel (a run that diverges counts as +inf)
 //   spread        over "among", max/min of the metric ≥ "ratio" (default 1.5) on some channel
 //   converges     every run in "rows" completes and every channel enters its band for good
-// Claims: smoother, robust, it2_better, mu_matters, finite_time (see claim_texts()). A
-// claim's verdict is decided by its checks with the paper's gains (the claim as the paper
-// makes it): holds if all hold, does not hold if any fails, cannot be checked if none could
-// be decided; the tuned gains' checks are counted in its summary. finite_time is always
-// "cannot be checked": a simulation shows entry into a band, not finite-time arithmetic.
-// A run that diverges counts as +inf in every check.
+//   completes     every run in "rows" completes: none diverges (the law does not break down)
+// A comparative check (the first four) whose runs all failed (diverged, NMSE above 100 % on
+// a channel, at the plant's end stop) is inconclusive; one that compares with a run that
+// did not complete is not decided. converges and completes ask about each run alone, so a
+// failed run fails them.
+// Claims: see claim_texts(). Each claim is decided twice by one rule, on its checks with
+// the paper's gains and on those with the tuned gains (ReproductionClaim): holds if every
+// decided check holds, does not hold if one fails, cannot be checked if none was decided.
+// A check with "sweep" repeats a check with one unstated choice varied (rows with another
+// γ, η or noise bound): it is counted apart, "the sweep over γ: k of m held", so a reader
+// sees whether the verdict rests on the choice, and it decides neither verdict.
+// finite_time is always "cannot be checked": a simulation shows entry into a band, not
+// finite-time arithmetic. A run that diverges counts as +inf in every check.
 //
 // Tuned gains are shipped next to the reproduction files: gains/NAME.gains.json is the
 // gains.json of `syntune tune gains/tune_NAME.json`. With `retune`, each tuning file that a
@@ -80,6 +88,9 @@ struct ReproductionPlotSpec {
 
 struct ReproductionCheckSpec {
   std::string claim, kind, metric, gains = "both";
+  /// Non-empty: the unstated choice this check varies (a sensitivity sweep, e.g. "γ"). Its
+  /// outcome is reported beside the claim's verdicts and does not decide them.
+  std::string sweep;
   std::vector<std::size_t> rows, than;  ///< kind-dependent (see the header comment)
   double ratio = 1.5;
 };

@@ -1,8 +1,10 @@
 #pragma once
-// The report of `syntune reproduce`: one section per result of the paper (a table and
-// its figures), then the paper's claims, each marked holds / does not hold / cannot be
-// checked with the figures that decide it. Written from a plain struct, so the writer can
-// be tested on a synthetic report; nothing here runs a simulation.
+// The report of `syntune reproduce`: the claims' summary first (each claim's verdict with
+// the paper's gains and with syntune's tuned gains, side by side, the reason in a line, and
+// how many of the paper's numbers behind it were reproduced within a factor), then one
+// section per result of the paper (a table and its figures), then each claim's evidence. Written
+// from a plain struct, so the writer can be tested on a synthetic report; nothing here runs a
+// simulation.
 //
 //   report.html   one self-contained page, every plot embedded as a base64 data: URI
 //   report.md     the same text and tables; plots linked as files of the folder
@@ -35,18 +37,29 @@ struct ReproductionSection {
   std::vector<std::string> findings;  ///< what happened: divergences with time and reason
   std::vector<ReproductionTable> tables;
   std::vector<ReproductionPlot> plots;
+  /// The paper's printed numbers in this section, and how many of them syntune's run with
+  /// the paper's gains reproduces within ReproductionReport::reproduced_factor.
+  int paper_numbers = 0, reproduced_numbers = 0;
 };
 
 enum class ClaimVerdict { holds, does_not_hold, cannot_be_checked };
 const char* to_string(ClaimVerdict verdict);
 
+/// One claim of the paper. Both verdicts follow one rule, on the checks run with the
+/// paper's printed gains and on those run with syntune's tuned gains: holds when at least
+/// one check was decided and every decided check holds, does not hold when a decided check
+/// fails, cannot be checked when none was decided. Neither column overrides the other.
 struct ReproductionClaim {
-  std::string id;     ///< "smoother", "robust", ...
-  std::string claim;  ///< the paper's words, shortened
-  ClaimVerdict verdict = ClaimVerdict::cannot_be_checked;
-  std::string summary;                ///< one sentence: why this verdict
+  std::string id;                                          ///< "smoother", "robust", ...
+  std::string claim;                                       ///< the paper's words, shortened
+  ClaimVerdict verdict = ClaimVerdict::cannot_be_checked;  ///< with the paper's gains
+  std::string summary;                                     ///< one line: why these verdicts
   std::vector<std::string> evidence;  ///< one line per check: what was compared, result
   std::vector<std::string> figures;   ///< the paper results that decide it ("Table 3", ...)
+  ClaimVerdict tuned_verdict = ClaimVerdict::cannot_be_checked;  ///< with the tuned gains
+  /// The paper's numbers in the results of `figures`, and how many are reproduced (with
+  /// the paper's gains, within ReproductionReport::reproduced_factor).
+  int paper_numbers = 0, reproduced_numbers = 0;
 };
 
 struct ReproductionReport {
@@ -58,6 +71,9 @@ struct ReproductionReport {
   std::vector<std::string> notes;
   std::vector<ReproductionSection> sections;
   std::vector<ReproductionClaim> claims;
+  /// A paper's number v_p counts as reproduced by syntune's v_s when both are finite and
+  /// max(v_s/v_p, v_p/v_s) <= this factor (a run that did not complete reproduces nothing).
+  double reproduced_factor = 2.0;
   double seconds = 0.0;  ///< wall time; in report.md/html only, never in the CSV files
 };
 
