@@ -196,6 +196,79 @@ TEST(CompareStatistics, PairOutcomesFollowTheDifferenceAndTheNoise) {
   EXPECT_EQ(outcome(kNaN, 0.1, 1.0, kNaN), PairOutcome::not_decided);  // a median missing
 }
 
+// The bootstrap against what it must give by construction. Every seed of "a" costs 1 and 3
+// on two equally weighted held-out scenarios, so a replicate's median is the mean of two
+// scenarios drawn with replacement: 1, 2 or 3 with probabilities 1/4, 1/2, 1/4, and the
+// 95 % interval is [1, 3]. "b" is "a" + 10 on every scenario: each replicate's difference
+// is -10 exactly (the draws are shared), beyond a noise that was measured: better. "c" is
+// "a" again: every difference is 0, a tie. "d" and "e" cost the same on their one
+// scenario for every seed: nothing varies, so their difference is not evidence.
+TEST(CompareStatistics, TheBootstrapIntervalIsTheQuantilesOfTheResampledDraws) {
+  ComparisonReport r;
+  r.figures = {{"cost", "held-out cost", "", ""}};
+  r.rows = {{"a", true, {}, 0},
+            {"b", true, {}, 0},
+            {"c", true, {}, 0},
+            {"d", true, {}, 0},
+            {"e", true, {}, 0}};
+  const auto run = [](std::size_t row, std::uint64_t seed, std::vector<double> costs) {
+    ComparisonRun x;
+    x.row = row;
+    x.seed = seed;
+    double mean = 0.0;
+    for (double c : costs) mean += c / static_cast<double>(costs.size());
+    x.values = {mean};
+    x.training_cost = mean;
+    x.scenario_weights.assign(costs.size(), 1.0);
+    x.scenario_costs = std::move(costs);
+    return x;
+  };
+  for (std::uint64_t k = 1; k <= 3; ++k) {
+    r.runs.push_back(run(0, k, {1.0, 3.0}));
+    r.runs.push_back(run(1, k, {11.0, 13.0}));
+    r.runs.push_back(run(2, k, {1.0, 3.0}));
+  }
+  ComparisonReport one = r;  // one scenario, seeds that agree
+  one.rows = {{"d", true, {}, 0}, {"e", true, {}, 0}};
+  one.runs.clear();
+  for (std::uint64_t k = 1; k <= 3; ++k) {
+    one.runs.push_back(run(0, k, {0.1}));
+    one.runs.push_back(run(1, k, {0.3}));
+  }
+  r.rows.resize(3);
+  compute_statistics(r);
+  EXPECT_EQ(r.rows[0].cost_ci_low, 1.0);
+  EXPECT_EQ(r.rows[0].cost_ci_high, 3.0);
+  EXPECT_EQ(r.rows[1].cost_ci_low, 11.0);
+  EXPECT_EQ(r.rows[1].cost_ci_high, 13.0);
+  for (const ComparisonPair& p : r.pairs) {
+    ASSERT_TRUE(p.has_interval());
+    if (p.a == 0 && p.b == 1) {
+      EXPECT_EQ(p.ci_low, -10.0);
+      EXPECT_EQ(p.ci_high, -10.0);
+      EXPECT_EQ(outcome_of(p), PairOutcome::better);
+    }
+    if (p.a == 0 && p.b == 2) {
+      EXPECT_EQ(p.ci_low, 0.0);
+      EXPECT_EQ(p.ci_high, 0.0);
+      EXPECT_EQ(outcome_of(p), PairOutcome::tie);
+    }
+  }
+  std::string all;
+  for (const std::string& v : comparison_verdict(r)) all += v + "\n";
+  EXPECT_NE(all.find("bootstrap interval of the difference"), std::string::npos) << all;
+  ComparisonReport again = r;
+  compute_statistics(again);  // the same draws: the same intervals
+  EXPECT_EQ(again.rows[0].cost_ci_low, r.rows[0].cost_ci_low);
+  EXPECT_EQ(again.pairs[0].ci_low, r.pairs[0].ci_low);
+
+  compute_statistics(one);
+  EXPECT_EQ(one.rows[0].cost_ci_low, one.rows[0].cost_ci_high);
+  ASSERT_TRUE(one.pairs.at(0).has_interval());
+  EXPECT_EQ(one.pairs[0].verdict, NoiseVerdict::unmeasured);
+  EXPECT_EQ(outcome_of(one.pairs[0]), PairOutcome::not_decided);
+}
+
 TEST(CompareReport, SyntheticResultGivesParsableHtmlWithEmbeddedImagesAndAllRows) {
   const fs::path dir = fresh_dir("synthetic");
   // a tiny stand-in PNG (the writer embeds bytes; it does not decode them)
@@ -353,12 +426,45 @@ TEST(CompareRun, TwinVariantsTieAndAHandicappedOneIsWorse) {
       saw_weak = true;
       EXPECT_EQ(outcome_of(p), PairOutcome::better)
           << p.difference << " against a spread of " << p.spread;
+      // the held-out cost is judged by its bootstrap interval over seeds and scenarios
+      ASSERT_TRUE(p.has_interval());
+      EXPECT_LT(p.ci_high, 0.0);
+      EXPECT_LE(p.ci_low, p.difference);
+      EXPECT_GE(p.ci_high, p.difference);
     }
   }
   EXPECT_TRUE(saw_twins);
   EXPECT_TRUE(saw_weak);
   const std::string csv = read_text(dir / "pairwise.csv");
-  EXPECT_NE(csv.find(",outcome\n"), std::string::npos);
+  EXPECT_NE(csv.find(",outcome,ci_low,ci_high\n"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// A Monte-Carlo held-out entry stands for its draws (monte_carlo.hpp) in the comparison as
+// in a tuning file: every run is judged on each draw, and the bootstrap resamples them.
+TEST(CompareRun, AMonteCarloHoldoutIsJudgedDrawByDraw) {
+  json c = small_comparison();
+  c["holdout"] = {{{"name", "mc"},
+                   {"disturbance", {{"type", "switched_sine"}, {"t_on", 0.5}}},
+                   {"monte_carlo",
+                    {{"count", 6},
+                     {"seed", 3},
+                     {"draws", {{"disturbance.zeta", {{"uniform", {0.0, 10.0}}}}}}}}}};
+  const ComparisonSpec spec =
+      load_comparison(c, "mc.json", kSource / "experiments" / "compare", {});
+  ASSERT_EQ(spec.holdout.size(), 6u);
+  const fs::path dir = fresh_dir("monte_carlo");
+  ComparisonOptions options;
+  options.out_dir = dir;
+  options.plots = false;
+  const ComparisonResult result = run_comparison(spec, options);
+  ASSERT_EQ(result.report.holdout.size(), 6u);
+  for (const ComparisonRun& run : result.report.runs) EXPECT_EQ(run.scenario_costs.size(), 6u);
+  for (const ComparisonRow& row : result.report.rows) {
+    EXPECT_LE(row.cost_ci_low, row.stats[0].median) << row.name;
+    EXPECT_GE(row.cost_ci_high, row.stats[0].median) << row.name;
+    EXPECT_LT(row.cost_ci_low, row.cost_ci_high) << row.name << ": the draws differ";
+  }
   fs::remove_all(dir);
 }
 

@@ -69,6 +69,27 @@ json minimal(const std::string& label = "a") {
           {"rows", json::array({{{"label", label}, {"experiment", "../robot2dof/ntsmc.json"}}})}};
 }
 
+// Fig. 5's file with FINTSC rows at the given manual µ ("mu <label>") and no plots.
+json manual_mu_rows(const std::vector<std::pair<std::string, double>>& rows) {
+  json doc = json::parse(read_text(kPaper / "arm_fig5.json"));
+  doc["rows"] = json::array();
+  for (const auto& [label, mu] : rows)
+    doc["rows"].push_back({{"label", "mu " + label},
+                           {"experiment", "../robot2dof/fintsc.json"},
+                           {"patch", {{"controller", {{"mu", {{"value", mu}}}}}}}});
+  doc["plots"] = json::array();
+  return doc;
+}
+
+// One reproduction file in smoke mode without plots, into dir/out.
+ReproductionResult run_smoke(const json& doc, const std::string& name, const fs::path& dir) {
+  ReproductionOptions options;
+  options.out_dir = dir / "out";
+  options.smoke = true;
+  options.plots = false;
+  return run_reproduction({load_reproduction(doc, name, kPaper)}, options);
+}
+
 }  // namespace
 
 TEST(Reproduce, EveryPaperResultHasAFileAndEveryGainsFileItsTuningFile) {
@@ -198,25 +219,14 @@ TEST(Reproduce, Fig5MistunedMuDivergesAtOnceWithThePapersGains) {
 // a strict "<" the one that diverged later would "hold"; here neither run stands for the
 // law. The runs table names each run's plant events (none on the arm).
 TEST(Reproduce, ACheckOfTwoFailedRunsIsInconclusive) {
-  json doc = json::parse(read_text(kPaper / "arm_fig5.json"));
-  doc["rows"] = json::array();
-  for (const double mu : {10.0, 20.0})
-    doc["rows"].push_back({{"label", "mu " + std::to_string(static_cast<int>(mu))},
-                           {"experiment", "../robot2dof/fintsc.json"},
-                           {"patch", {{"controller", {{"mu", {{"value", mu}}}}}}}});
-  doc["plots"] = json::array();
+  json doc = manual_mu_rows({{"10", 10.0}, {"20", 20.0}});
   doc["checks"] = {{{"claim", "mu_matters"},
                     {"kind", "lower"},
                     {"metric", "rmse_e"},
                     {"row", "mu 10"},
                     {"than", "mu 20"}}};
   const fs::path dir = fresh_dir("failed_runs");
-  ReproductionOptions options;
-  options.out_dir = dir / "out";
-  options.smoke = true;
-  options.plots = false;
-  const ReproductionResult r =
-      run_reproduction({load_reproduction(doc, "two_failed.json", kPaper)}, options);
+  const ReproductionResult r = run_smoke(doc, "two_failed.json", dir);
   bool checked = false;
   for (const ReproductionClaim& c : r.report.claims) {
     for (const std::string& e : c.evidence) {
@@ -244,25 +254,12 @@ TEST(Reproduce, ACheckOfTwoFailedRunsIsInconclusive) {
 // fails, is counted apart under its choice, and leaves the verdict "holds". A check of each
 // run alone is not "inconclusive" on a failed run: the failure is what it asks about.
 TEST(Reproduce, ASweepCheckIsReportedApartAndDecidesNoVerdict) {
-  json doc = json::parse(read_text(kPaper / "arm_fig5.json"));
-  doc["rows"] = json::array();
-  for (const double mu : {0.002, 10.0})
-    doc["rows"].push_back({{"label", "mu " + std::to_string(mu)},
-                           {"experiment", "../robot2dof/fintsc.json"},
-                           {"patch", {{"controller", {{"mu", {{"value", mu}}}}}}}});
-  doc["plots"] = json::array();
-  doc["checks"] = {{{"claim", "non_singular"}, {"kind", "completes"}, {"rows", {"mu 0.002000"}}},
-                   {{"claim", "non_singular"},
-                    {"kind", "completes"},
-                    {"rows", {"mu 10.000000"}},
-                    {"sweep", "µ"}}};
+  json doc = manual_mu_rows({{"0.002", 0.002}, {"10", 10.0}});
+  doc["checks"] = {
+      {{"claim", "non_singular"}, {"kind", "completes"}, {"rows", {"mu 0.002"}}},
+      {{"claim", "non_singular"}, {"kind", "completes"}, {"rows", {"mu 10"}}, {"sweep", "µ"}}};
   const fs::path dir = fresh_dir("sweep");
-  ReproductionOptions options;
-  options.out_dir = dir / "out";
-  options.smoke = true;
-  options.plots = false;
-  const ReproductionResult r =
-      run_reproduction({load_reproduction(doc, "sweep.json", kPaper)}, options);
+  const ReproductionResult r = run_smoke(doc, "sweep.json", dir);
   bool found = false;
   for (const ReproductionClaim& c : r.report.claims) {
     if (c.id != "non_singular") {
@@ -274,8 +271,7 @@ TEST(Reproduce, ASweepCheckIsReportedApartAndDecidesNoVerdict) {
     EXPECT_EQ(c.tuned_verdict, ClaimVerdict::cannot_be_checked) << c.summary;  // no gains
     ASSERT_EQ(c.evidence.size(), 2u);
     EXPECT_NE(c.evidence[1].find("sweep over µ: "), std::string::npos) << c.evidence[1];
-    EXPECT_NE(c.evidence[1].find("mu 10.000000 diverged at t = "), std::string::npos)
-        << c.evidence[1];
+    EXPECT_NE(c.evidence[1].find("mu 10 diverged at t = "), std::string::npos) << c.evidence[1];
     EXPECT_NE(c.evidence[1].find(": does not hold"), std::string::npos) << c.evidence[1];
     EXPECT_NE(c.summary.find("paper's gains: 1 of 1 held"), std::string::npos) << c.summary;
     EXPECT_NE(c.summary.find("The sweep over µ (not deciding): paper's gains: 0 of 1 held"),

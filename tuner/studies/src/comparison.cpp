@@ -9,8 +9,10 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <random>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
@@ -455,6 +457,98 @@ ComparisonStat statistic(std::span<const double> values) {
   return s;
 }
 
+namespace {
+
+// The q-quantile of sorted values (the lower of the two neighbours).
+double sorted_quantile(const std::vector<double>& sorted, double q) {
+  return sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))];
+}
+
+// A row's statistic on one bootstrap replicate: the median over the drawn seed slots of
+// its aggregate over the drawn scenarios. `runs` are the row's runs in seed order.
+double replicate_median(const ComparisonRow& row, const std::vector<const ComparisonRun*>& runs,
+                        const std::vector<std::size_t>& slots,
+                        const std::vector<std::size_t>& scenarios) {
+  std::vector<double> per_seed;
+  std::vector<double> costs(scenarios.size()), weights(scenarios.size());
+  for (std::size_t slot : slots) {
+    const ComparisonRun& run = *runs[slot % runs.size()];
+    for (std::size_t k = 0; k < scenarios.size(); ++k) {
+      costs[k] = run.scenario_costs[scenarios[k]];
+      weights[k] = run.scenario_weights[scenarios[k]];
+    }
+    if (row.aggregate) {
+      per_seed.push_back(row.aggregate(costs, weights));
+    } else {
+      double sum = 0.0, w = 0.0;
+      for (std::size_t k = 0; k < costs.size(); ++k) {
+        sum += weights[k] * costs[k];
+        w += weights[k];
+      }
+      per_seed.push_back(sum / w);
+    }
+  }
+  return statistic(per_seed).median;
+}
+
+// The bootstrap of the held-out cost (comparison_report.hpp, kBootstrapReplicates): each
+// row's interval, and each pair's interval of the difference on figure 0 (the cost).
+// Rows whose runs carry no scenario costs, or disagree on the scenario count, get none.
+void bootstrap_cost(ComparisonReport& r) {
+  std::vector<std::vector<const ComparisonRun*>> runs(r.rows.size());
+  for (const ComparisonRun& run : r.runs)
+    if (run.row < runs.size()) runs[run.row].push_back(&run);
+  std::size_t scenarios = 0, seeds = 0;
+  std::vector<bool> usable(r.rows.size(), false);
+  for (std::size_t i = 0; i < r.rows.size(); ++i) {
+    if (runs[i].empty()) continue;
+    const std::size_t n = runs[i].front()->scenario_costs.size();
+    usable[i] = n > 0 && std::all_of(runs[i].begin(), runs[i].end(), [&](const ComparisonRun* x) {
+                  return x->scenario_costs.size() == n && x->scenario_weights.size() == n &&
+                         std::all_of(x->scenario_costs.begin(), x->scenario_costs.end(),
+                                     [](double c) { return !std::isnan(c); });
+                });
+    if (!usable[i]) continue;
+    if (scenarios == 0) scenarios = n;
+    usable[i] = n == scenarios;
+    seeds = std::max(seeds, runs[i].size());
+  }
+  if (scenarios == 0) return;
+  std::mt19937_64 rng(kBootstrapSeed);
+  const auto draw = [&](std::size_t n) {  // an index in [0, n), exactly (no modulo bias)
+    std::uniform_int_distribution<std::size_t> u(0, n - 1);
+    return u(rng);
+  };
+  std::vector<std::vector<double>> medians(r.rows.size());
+  std::vector<std::size_t> slots(seeds), picked(scenarios);
+  for (int b = 0; b < kBootstrapReplicates; ++b) {
+    for (std::size_t& k : slots) k = draw(seeds);
+    for (std::size_t& k : picked) k = draw(scenarios);
+    for (std::size_t i = 0; i < r.rows.size(); ++i)
+      if (usable[i]) medians[i].push_back(replicate_median(r.rows[i], runs[i], slots, picked));
+  }
+  const auto interval = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return std::pair{sorted_quantile(v, 0.025), sorted_quantile(v, 0.975)};
+  };
+  for (std::size_t i = 0; i < r.rows.size(); ++i) {
+    if (!usable[i]) continue;
+    std::tie(r.rows[i].cost_ci_low, r.rows[i].cost_ci_high) = interval(medians[i]);
+  }
+  for (ComparisonPair& p : r.pairs) {
+    if (p.figure != 0 || !usable[p.a] || !usable[p.b]) continue;
+    std::vector<double> d(medians[p.a].size());
+    for (std::size_t k = 0; k < d.size(); ++k) d[k] = medians[p.a][k] - medians[p.b][k];
+    std::tie(p.ci_low, p.ci_high) = interval(std::move(d));
+    const ComparisonRow &ra = r.rows[p.a], &rb = r.rows[p.b];
+    const bool measured = ra.cost_ci_low != ra.cost_ci_high || rb.cost_ci_low != rb.cost_ci_high;
+    p.verdict =
+        judge_interval(p.ci_low, p.ci_high, ra.stats[0].median, rb.stats[0].median, measured);
+  }
+}
+
+}  // namespace
+
 void compute_statistics(ComparisonReport& r) {
   const std::size_t nf = r.figures.size();
   for (std::size_t i = 0; i < r.rows.size(); ++i) {
@@ -501,6 +595,7 @@ void compute_statistics(ComparisonReport& r) {
       }
     }
   }
+  bootstrap_cost(r);
   r.winners.clear();
   const bool any_tuned =
       std::any_of(r.rows.begin(), r.rows.end(), [](const ComparisonRow& x) { return x.tuned; });
@@ -528,6 +623,14 @@ void compute_statistics(ComparisonReport& r) {
                        : kNaN;
       w.spread = std::max(spread(s0), spread(s1));
       w.verdict = judge_difference(w.margin, w.spread, s0.median, s1.median);
+      for (const ComparisonPair& p : r.pairs) {  // the cost: the bootstrap decides
+        if (p.figure != f || !p.has_interval()) continue;
+        const bool winner_is_a = p.a == w.row && p.b == w.runner_up;
+        if (!winner_is_a && !(p.b == w.row && p.a == w.runner_up)) continue;
+        w.ci_low = winner_is_a ? -p.ci_high : p.ci_low;  // runner-up − winner
+        w.ci_high = winner_is_a ? -p.ci_low : p.ci_high;
+        w.verdict = p.verdict;
+      }
     }
     r.winners.push_back(w);
   }
@@ -806,6 +909,9 @@ ComparisonSpec load_comparison(const json& document, const std::string& source,
   for (const JsonObject& v : entries) {
     spec.variants.push_back(load_variant(v, directory, holdout, objectives, spec, spec.notes));
   }
+  // the held-out set as the tuning loader expands it (a Monte-Carlo entry stands for its
+  // draws), the same for every variant
+  spec.holdout = spec.variants.front().spec.holdout;
   load_untuned(root, spec);
   root.finish();
   check_same_plant(spec);
@@ -821,6 +927,13 @@ ComparisonSpec load_comparison_file(const fs::path& path, const ComparisonOverri
 // ---- running -----------------------------------------------------------------------------
 
 namespace {
+
+// The variant's aggregate of scenario costs (mean, max, CVaR), for the bootstrap.
+ScenarioAggregate aggregate_of(const CostSpec& cost) {
+  return [cost](std::span<const double> costs, std::span<const double> weights) {
+    return cost.aggregate(costs, weights);
+  };
+}
 
 // A fresh report of the comparison: its settings, held-out scenarios, channels (from the
 // first variant's plant), figures and one tuned row per variant.
@@ -846,7 +959,8 @@ ComparisonReport new_report(const ComparisonSpec& spec) {
     rep.channels = ex.plant->shape().output_names;
   }
   rep.figures = make_figures(rep.channels);
-  for (const ComparisonVariant& v : spec.variants) rep.rows.push_back({v.name, true, {}, 0});
+  for (const ComparisonVariant& v : spec.variants)
+    rep.rows.push_back({v.name, true, {}, 0, aggregate_of(v.spec.cost)});
   return rep;
 }
 
@@ -911,6 +1025,10 @@ TuningRuns run_tunings(const ComparisonSpec& spec, const ComparisonOptions& opti
       run.values = figure_values(std::isfinite(holdout) ? holdout : kNaN, summary.holdout_runs,
                                  rep.channels.size());
       run.training_cost = summary.cost.training;
+      for (const ScenarioRun& h : summary.holdout_runs) {
+        run.scenario_costs.push_back(h.cost);
+        run.scenario_weights.push_back(h.weight);
+      }
       run.simulations = summary.simulations;
       run.folder = rel.generic_string();
       runs.tuned_values[i].push_back(summary.tuned_values());
@@ -934,12 +1052,16 @@ void add_untuned_rows(const ComparisonSpec& spec, ComparisonReport& rep) {
     const ExperimentObjective objective(job, job.holdout);
     double cost = 0.0;
     const std::vector<ScenarioRun> runs = objective.report(job.space.start_values(), &cost);
-    rep.rows.push_back({v.name, false, {}, 0});
+    rep.rows.push_back({v.name, false, {}, 0, aggregate_of(v.spec.cost)});
     ComparisonRun run;
     run.row = rep.rows.size() - 1;
     run.seed = 0;
     run.values = figure_values(cost, runs, rep.channels.size());
     run.training_cost = kNaN;
+    for (const ScenarioRun& h : runs) {
+      run.scenario_costs.push_back(h.cost);
+      run.scenario_weights.push_back(h.weight);
+    }
     rep.runs.push_back(std::move(run));
   }
 }

@@ -24,6 +24,15 @@ NoiseVerdict judge_difference(double difference, double spread, double a, double
   return d > spread ? NoiseVerdict::beyond : NoiseVerdict::within;
 }
 
+NoiseVerdict judge_interval(double low, double high, double a, double b, bool measured) {
+  if (std::isnan(low) || std::isnan(high)) return NoiseVerdict::unmeasured;
+  const double scale = std::max(std::abs(a), std::abs(b));
+  const double tol = std::isfinite(scale) ? kTieTolerance * scale : 0.0;
+  if (low >= -tol && high <= tol) return NoiseVerdict::tie;
+  if (!measured) return NoiseVerdict::unmeasured;
+  return low > 0.0 || high < 0.0 ? NoiseVerdict::beyond : NoiseVerdict::within;
+}
+
 const char* to_string(NoiseVerdict verdict) {
   switch (verdict) {
     case NoiseVerdict::tie:
@@ -132,13 +141,35 @@ std::vector<std::size_t> headline_figures(const ComparisonReport& r) {
   return out;
 }
 
+// A row's 95 % bootstrap interval of the median held-out cost, or "n/a".
+std::string interval_cell(const ComparisonRow& row) {
+  if (std::isnan(row.cost_ci_low)) return "n/a";
+  return readable_number(row.cost_ci_low) + "–" + readable_number(row.cost_ci_high);
+}
+
+bool any_interval(const ComparisonReport& r) {
+  return std::any_of(r.rows.begin(), r.rows.end(),
+                     [](const ComparisonRow& x) { return !std::isnan(x.cost_ci_low); });
+}
+
+constexpr const char* kIntervalTitle = "held-out cost, 95 % CI (seeds × scenarios)";
+
+// A table of figures per row; with `interval`, the held-out cost's bootstrap interval
+// follows figure 0.
 ReportTable stats_table(const ComparisonReport& r, const std::string& id,
-                        const std::string& caption, const std::vector<std::size_t>& figures) {
+                        const std::string& caption, const std::vector<std::size_t>& figures,
+                        bool interval = false) {
   ReportTable t{id, caption, {"variant"}, {}};
-  for (std::size_t f : figures) t.header.push_back(figure_title(r.figures[f]));
+  for (std::size_t f : figures) {
+    t.header.push_back(figure_title(r.figures[f]));
+    if (interval && f == 0) t.header.push_back(kIntervalTitle);
+  }
   for (const ComparisonRow& row : r.rows) {
     std::vector<std::string> cells{row_title(row)};
-    for (std::size_t f : figures) cells.push_back(cell(row.stats[f]));
+    for (std::size_t f : figures) {
+      cells.push_back(cell(row.stats[f]));
+      if (interval && f == 0) cells.push_back(interval_cell(row));
+    }
     t.rows.push_back(std::move(cells));
   }
   return t;
@@ -146,8 +177,11 @@ ReportTable stats_table(const ComparisonReport& r, const std::string& id,
 
 std::vector<ReportTable> all_tables(const ComparisonReport& r) {
   std::vector<ReportTable> tables;
-  tables.push_back(stats_table(r, "headline", "Held-out scenarios: median [min–max] over the seeds",
-                               headline_figures(r)));
+  tables.push_back(stats_table(r, "headline",
+                               "Held-out scenarios: median [min–max] over the seeds, and the 95 % "
+                               "bootstrap interval of the median held-out cost over seeds and "
+                               "held-out scenarios",
+                               headline_figures(r), any_interval(r)));
   for (std::size_t c = 0; c < r.channels.size(); ++c) {
     tables.push_back(stats_table(r, "channel-" + std::to_string(c + 1),
                                  "Channel " + r.channels[c] +
@@ -252,8 +286,12 @@ std::vector<std::string> comparison_verdict(const ComparisonReport& r) {
       s << what << ": only " << row_title(win) << " has a value (" << readable_number(m) << ").";
     } else if (w.tie()) {
       s << what << ": " << row_title(win) << " and " << row_title(r.rows[w.runner_up]) << " tie at "
-        << readable_number(m) << " (median, within " << readable_number(100 * kTieTolerance)
-        << " %): no winner.";
+        << readable_number(m) << " (median, within " << readable_number(100 * kTieTolerance) << " %"
+        << (std::isnan(w.ci_low)
+                ? std::string()
+                : ", the whole 95 % bootstrap interval of the difference, [" +
+                      readable_number(w.ci_low) + ", " + readable_number(w.ci_high) + "]")
+        << "): no winner.";
     } else {
       const ComparisonRow& ru = r.rows[w.runner_up];
       wins[w.row] = true;
@@ -262,7 +300,22 @@ std::vector<std::string> comparison_verdict(const ComparisonReport& r) {
         << " (the runner-up)";
       if (std::isfinite(w.margin)) s << ", " << readable_number(w.margin) << " lower";
       if (std::isfinite(w.relative)) s << " (" << readable_number(100 * w.relative) << " %)";
-      if (w.verdict == NoiseVerdict::beyond) {
+      const bool ci = !std::isnan(w.ci_low);
+      const std::string interval =
+          ci ? "[" + readable_number(w.ci_low) + ", " + readable_number(w.ci_high) + "]" : "";
+      if (ci && w.verdict == NoiseVerdict::beyond) {
+        clear_wins[w.row] = true;
+        s << "; the 95 % bootstrap interval of the difference over seeds and held-out "
+             "scenarios, "
+          << interval << ", excludes 0.";
+      } else if (ci && w.verdict == NoiseVerdict::within) {
+        s << "; this is within the noise: the 95 % bootstrap interval of the difference over "
+             "seeds and held-out scenarios, "
+          << interval << ", holds 0.";
+      } else if (ci && w.verdict == NoiseVerdict::unmeasured) {
+        s << "; neither the seeds nor the held-out scenarios changed either result, so no noise "
+             "is measured and the difference is not evidence of a better law.";
+      } else if (w.verdict == NoiseVerdict::beyond) {
         clear_wins[w.row] = true;
         s << "; the difference exceeds the spread over the seeds (" << readable_number(w.spread)
           << ").";
@@ -297,12 +350,19 @@ std::vector<std::string> comparison_verdict(const ComparisonReport& r) {
 std::string comparison_headline(const ComparisonReport& r) {
   const std::vector<std::size_t> figures = headline_figures(r);
   std::vector<std::vector<std::string>> cells;
+  const bool interval = any_interval(r);
   std::vector<std::string> header{"variant"};
-  for (std::size_t f : figures) header.push_back(figure_title(r.figures[f]));
+  for (std::size_t f : figures) {
+    header.push_back(figure_title(r.figures[f]));
+    if (interval && f == 0) header.push_back("95 % CI");
+  }
   cells.push_back(header);
   for (const ComparisonRow& row : r.rows) {
     std::vector<std::string> line{row_title(row)};
-    for (std::size_t f : figures) line.push_back(cell(row.stats[f]));
+    for (std::size_t f : figures) {
+      line.push_back(cell(row.stats[f]));
+      if (interval && f == 0) line.push_back(interval_cell(row));
+    }
     cells.push_back(std::move(line));
   }
   // widths in code points, so the en dash counts as one column
@@ -400,7 +460,8 @@ std::string runs_csv(const ComparisonReport& r) {
 // pairwise.csv: every pair of rows and figure, the difference of medians against the spread.
 std::string pairwise_csv(const ComparisonReport& r) {
   std::ostringstream s;
-  s << "a,a_tuned,b,b_tuned,figure,channel,difference,spread,exceeds,verdict,outcome\n";
+  s << "a,a_tuned,b,b_tuned,figure,channel,difference,spread,exceeds,verdict,outcome,ci_low,"
+       "ci_high\n";
   for (const ComparisonPair& p : r.pairs) {
     const ComparisonRow& a = r.rows[p.a];
     const ComparisonRow& b = r.rows[p.b];
@@ -408,7 +469,8 @@ std::string pairwise_csv(const ComparisonReport& r) {
       << (b.tuned ? 1 : 0) << "," << r.figures[p.figure].key << ","
       << csv_text(r.figures[p.figure].channel) << "," << csv_number(p.difference) << ","
       << csv_number(p.spread) << "," << (p.verdict == NoiseVerdict::beyond ? 1 : 0) << ","
-      << to_string(p.verdict) << "," << to_string(outcome_of(p)) << "\n";
+      << to_string(p.verdict) << "," << to_string(outcome_of(p)) << "," << csv_number(p.ci_low)
+      << "," << csv_number(p.ci_high) << "\n";
   }
   return s.str();
 }

@@ -10,14 +10,18 @@
 //   summary.csv    one row per variant and figure: median, min, max, finite runs
 //   runs.csv       one row per run (variant, seed) and figure: the value
 //   pairwise.csv   one row per pair of variants and figure: the difference of the medians,
-//                  the spread it is measured against, whether it exceeds it, and the
-//                  outcome for A: better, worse, tie or not decided
+//                  the spread it is measured against (for the held-out cost: its 95 %
+//                  bootstrap interval over seeds and scenarios), whether it exceeds it,
+//                  and the outcome for A: better, worse, tie or not decided
 //
 // User text (names, descriptions, scenario names) is HTML-escaped in report.html, and
 // quoted per RFC 4180 in the CSV files. The CSV files hold no timing, so two runs of the
 // same comparison give the same files byte for byte.
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -43,6 +47,9 @@ struct ComparisonRun {
   double training_cost = 0.0;  ///< NaN for an untuned row
   long simulations = 0;        ///< spent by the tuning
   std::string folder;          ///< the run's folder, relative to the output folder
+  /// The held-out scenarios' costs J_s and weights, in the order of the held-out set: what
+  /// the bootstrap resamples. Empty when not known (then the row gets no interval).
+  std::vector<double> scenario_costs{}, scenario_weights{};
 };
 
 /// Median and spread of one figure over a row's runs (finite and +inf values; NaN ones
@@ -55,12 +62,32 @@ struct ComparisonStat {
 };
 
 /// A variant, tuned over several seeds, or the untuned controller of a variant.
+/// The aggregate of a variant's scenario costs with their weights (CostSpec::aggregate:
+/// mean, max or CVaR); empty: the weighted mean.
+using ScenarioAggregate =
+    std::function<double(std::span<const double> costs, std::span<const double> weights)>;
+
 struct ComparisonRow {
   std::string name;
   bool tuned = true;
   std::vector<ComparisonStat> stats;  ///< one per figure
   std::size_t best_run = 0;           ///< index into runs: the lowest training cost
+  ScenarioAggregate aggregate{};
+  /// The 95 % bootstrap interval of the median held-out cost (see kBootstrapReplicates);
+  /// NaN when the runs carry no scenario costs.
+  double cost_ci_low = NAN, cost_ci_high = NAN;
 };
+
+/// The noise of the held-out cost comes from the tuning (the seeds) and from the scenarios
+/// (the held-out draws). A replicate draws, with replacement, as many seed slots as there
+/// are seeds and as many held-out scenarios as there are, the same draws for every row
+/// (paired: seed k of every variant, and a common scenario set); each row's statistic is
+/// the median over the drawn seeds of its aggregate over the drawn scenarios. The 2.5 %
+/// and 97.5 % quantiles of 2000 replicates are the interval, of a row's median and of a
+/// pair's difference. The generator (std::mt19937_64, seed kBootstrapSeed) and the
+/// sequential loop make the intervals the same on every run and thread count.
+inline constexpr int kBootstrapReplicates = 2000;
+inline constexpr std::uint64_t kBootstrapSeed = 20261218;
 
 /// Whether two rows differ on one figure by more than the noise: the difference of their
 /// medians against the larger of their two spreads (max − min over the seeds).
@@ -85,7 +112,18 @@ struct ComparisonPair {
   double difference = 0.0;  ///< median(a) − median(b); NaN when either is unavailable
   double spread = 0.0;
   NoiseVerdict verdict = NoiseVerdict::unmeasured;  ///< meaningless when difference is NaN
+  /// The held-out cost only: the 95 % bootstrap interval of the difference; NaN otherwise.
+  /// Where it is known it decides the verdict (judge_interval) instead of the spread.
+  double ci_low = NAN, ci_high = NAN;
+  bool has_interval() const { return !std::isnan(ci_low) && !std::isnan(ci_high); }
 };
+
+/// A difference of medians judged by its bootstrap interval [low, high]: a tie when the
+/// whole interval lies within ±kTieTolerance·max(|a|, |b|); not measured when neither
+/// row's own interval has any width (the seeds and the scenarios changed nothing, so no
+/// noise was resampled: `measured` false); else beyond the noise when it excludes 0 and
+/// within it when it holds 0.
+NoiseVerdict judge_interval(double low, double high, double a, double b, bool measured);
 
 /// What a pair's verdict says of A against B (every figure is better when lower): better
 /// or worse where the difference of the medians exceeds the noise, a tie within
@@ -104,6 +142,8 @@ struct ComparisonWinner {
   double relative = 0.0;  ///< margin / |median(runner-up)|, NaN when that is 0 or inf
   double spread = 0.0;    ///< the larger of their spreads
   NoiseVerdict verdict = NoiseVerdict::unmeasured;
+  /// The held-out cost: the 95 % bootstrap interval of median(runner-up) − median(winner).
+  double ci_low = NAN, ci_high = NAN;
   bool tie() const { return verdict == NoiseVerdict::tie; }
 };
 
