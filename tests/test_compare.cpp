@@ -468,6 +468,72 @@ TEST(CompareRun, AMonteCarloHoldoutIsJudgedDrawByDraw) {
   fs::remove_all(dir);
 }
 
+// The ladder's flags by construction: "a" stops improving (0.500 -> 0.499 is within 1 %)
+// while its held-out cost rises from 0.8 to 0.9: converged, and overfits. "b" still
+// improves by 25 % and its held-out cost falls: neither.
+TEST(CompareStatistics, TheLadderFlagsConvergenceAndOverfitting) {
+  ComparisonReport r;
+  r.budget = 40;
+  r.figures = {{"cost", "held-out cost", "", ""}};
+  r.rows = {{"a", true, {}, 0}, {"b", true, {}, 0}};
+  const double a_train[] = {1.0, 0.5, 0.499}, a_held[] = {1.0, 0.8, 0.9};
+  const double b_train[] = {1.0, 0.8, 0.6}, b_held[] = {1.0, 0.9, 0.8};
+  const long budgets[] = {10, 20, 40};
+  for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+    for (int k = 0; k < 3; ++k) {
+      r.ladder_runs.push_back({0, budgets[k], seed, a_train[k], a_held[k]});
+      r.ladder_runs.push_back({1, budgets[k], seed, b_train[k], b_held[k]});
+    }
+    r.runs.push_back({0, seed, {0.9}, 0.499, 40, ""});
+    r.runs.push_back({1, seed, {0.8}, 0.6, 40, ""});
+  }
+  compute_statistics(r);
+  ASSERT_EQ(r.ladder.size(), 2u);
+  EXPECT_EQ(r.ladder[0].budgets, (std::vector<long>{10, 20, 40}));
+  EXPECT_TRUE(r.ladder[0].converged);
+  EXPECT_TRUE(r.ladder[0].overfits);
+  EXPECT_FALSE(r.ladder[1].converged);
+  EXPECT_FALSE(r.ladder[1].overfits);
+  std::string all;
+  for (const std::string& v : comparison_verdict(r)) all += v + "\n";
+  EXPECT_NE(all.find("Not converged there (training still falls by more than 1 %): b"),
+            std::string::npos)
+      << all;
+  EXPECT_NE(all.find("Overfits (held-out cost rises with the budget while training falls): a."),
+            std::string::npos)
+      << all;
+}
+
+// A ladder runs every variant and seed at each lower rung; its top rung is the comparison's
+// own runs, the same jobs.
+TEST(CompareRun, TheLadderTunesEveryVariantAtEveryRung) {
+  json c = small_comparison();
+  c["ladder"] = {8};
+  const fs::path dir = fresh_dir("ladder");
+  ComparisonOptions options;
+  options.out_dir = dir;
+  options.plots = false;
+  const ComparisonResult result = run_comparison(
+      load_comparison(c, "ladder.json", kSource / "experiments" / "compare", {}), options);
+  const ComparisonReport& r = result.report;
+  EXPECT_EQ(r.ladder_runs.size(), 2u * 2u * 2u);  // 2 variants x 2 seeds x 2 rungs
+  ASSERT_EQ(r.ladder.size(), 2u);
+  for (const LadderCurve& curve : r.ladder) EXPECT_EQ(curve.budgets, (std::vector<long>{8, 20}));
+  for (const LadderRun& x : r.ladder_runs) {
+    if (x.budget != 20) continue;
+    bool found = false;
+    for (const ComparisonRun& run : r.runs)
+      if (run.row == x.row && run.seed == x.seed) {
+        found = true;
+        EXPECT_EQ(run.training_cost, x.training_cost);
+      }
+    EXPECT_TRUE(found);
+  }
+  EXPECT_TRUE(fs::exists(dir / "ladder.csv"));
+  EXPECT_TRUE(fs::exists(dir / "runs" / "fintsc" / "budget8" / "seed2" / "summary.json"));
+  fs::remove_all(dir);
+}
+
 TEST(CompareLoader, RefusesBadComparisons) {
   const fs::path dir = kSource / "experiments" / "compare";
   const auto refused = [&](json d, const std::string& needle) {
@@ -498,6 +564,11 @@ TEST(CompareLoader, RefusesBadComparisons) {
   d = small_comparison();
   d["colour"] = "red";
   refused(d, "colour");
+  d = small_comparison();
+  d["ladder"] = {10, 5};  // not increasing
+  refused(d, "ladder[1] = 5: expected an integer above 10 and below budget (20)");
+  d["ladder"] = {20};  // not below the budget
+  refused(d, "ladder[0] = 20");
   d = small_comparison();
   d["variants"][0]["tuning"]["parameters"][0]["path"] = "controller.nope";
   refused(d, "variants[0].tuning");

@@ -334,6 +334,47 @@ ComparisonPlot plot_convergence_runs(const std::vector<std::pair<std::size_t, Cu
   return {"convergence of every tuning run (one line per seed)", "convergence.png"};
 }
 
+// anytime.png: per variant, the median training (thick, filled marks) and held-out (thin,
+// open marks) cost over
+// the seeds against the budget, one colour per variant, both axes logarithmic.
+void plot_ladder(ComparisonReport& rep, const fs::path& out) {
+  std::ostringstream gp;
+  gp << embedded_png_terminal(1000, 600)
+     << "set grid\nset key outside top center horizontal noenhanced\nset logscale xy\n"
+     << "set xlabel 'budget [simulations per tuning run]'\nset ylabel 'cost, median over the "
+        "seeds'\n"
+     << "set title "
+     << gnuplot_string("anytime curves: training (thick, filled) and held-out (thin, open)")
+     << " noenhanced\n";
+  std::vector<std::string> terms;
+  for (std::size_t k = 0; k < rep.ladder.size(); ++k) {
+    const LadderCurve& c = rep.ladder[k];
+    gp << "$l" << k << " << EOD\n";
+    for (std::size_t j = 0; j < c.budgets.size(); ++j)
+      gp << c.budgets[j] << " " << num(c.training[j].median) << " "
+         << (c.holdout[j].available() && std::isfinite(c.holdout[j].median)
+                 ? num(c.holdout[j].median)
+                 : std::string("NaN"))
+         << "\n";
+    gp << "EOD\n";
+    const std::string lc = "lc rgb '" + colour(c.row) + "'";
+    terms.push_back("$l" + std::to_string(k) + " using 1:2 with linespoints lw 2 pt 7 " + lc +
+                    " title " + gnuplot_string(rep.rows[c.row].name + ", training"));
+    terms.push_back("$l" + std::to_string(k) + " using 1:3 with linespoints lw 1 pt 6 ps 1.5 " +
+                    lc + " title " + gnuplot_string(rep.rows[c.row].name + ", held-out"));
+  }
+  gp << "set output 'anytime.png'\nplot ";
+  for (std::size_t i = 0; i < terms.size(); ++i) gp << (i ? ", " : "") << terms[i];
+  gp << "\nset output\n";
+  try {
+    run_gnuplot(out / "anytime.gnuplot", gp.str());
+    rep.plots.push_back(
+        {"anytime curves: median training and held-out cost against the budget", "anytime.png"});
+  } catch (const std::exception& e) {
+    rep.notes.push_back(std::string("anytime curves not plotted: ") + e.what());
+  }
+}
+
 bool is_fuzzy(const json& controller) {
   if (!controller.is_object() || !controller.contains("mu")) return false;
   const auto fuzzy = [](const json& mu) {
@@ -549,7 +590,49 @@ void bootstrap_cost(ComparisonReport& r) {
 
 }  // namespace
 
+namespace {
+
+// Each tuned row's curve along the ladder (comparison_report.hpp: LadderCurve).
+void compute_ladder(ComparisonReport& r) {
+  r.ladder.clear();
+  if (r.ladder_runs.empty()) return;
+  std::set<long> budgets;
+  for (const LadderRun& x : r.ladder_runs) budgets.insert(x.budget);
+  for (std::size_t i = 0; i < r.rows.size(); ++i) {
+    if (!r.rows[i].tuned) continue;
+    LadderCurve c;
+    c.row = i;
+    for (const long b : budgets) {
+      std::vector<double> train, held;
+      for (const LadderRun& x : r.ladder_runs) {
+        if (x.row != i || x.budget != b) continue;
+        train.push_back(x.training_cost);
+        held.push_back(x.holdout_cost);
+      }
+      if (train.empty()) continue;
+      c.budgets.push_back(b);
+      c.training.push_back(statistic(train));
+      c.holdout.push_back(statistic(held));
+    }
+    const std::size_t n = c.budgets.size();
+    if (n >= 2) {
+      const double top = c.training[n - 1].median, below = c.training[n - 2].median;
+      c.converged = top >= (1.0 - kConvergedShare) * below;
+      double best_lower = kInf;
+      for (std::size_t k = 0; k + 1 < n; ++k)
+        if (c.holdout[k].available()) best_lower = std::min(best_lower, c.holdout[k].median);
+      c.overfits = c.holdout[n - 1].available() && std::isfinite(best_lower) &&
+                   c.holdout[n - 1].median > (1.0 + kConvergedShare) * best_lower &&
+                   top < c.training[0].median;
+    }
+    r.ladder.push_back(std::move(c));
+  }
+}
+
+}  // namespace
+
 void compute_statistics(ComparisonReport& r) {
+  compute_ladder(r);
   const std::size_t nf = r.figures.size();
   for (std::size_t i = 0; i < r.rows.size(); ++i) {
     ComparisonRow& row = r.rows[i];
@@ -640,6 +723,29 @@ void compute_statistics(ComparisonReport& r) {
 
 namespace {
 
+// "ladder": increasing budgets below "budget" (the file's). Smoke mode runs no ladder; a
+// --budget keeps the rungs below it.
+void load_ladder(JsonObject& root, ComparisonSpec& spec) {
+  const json* ladder = root.get("ladder");
+  if (!ladder) return;
+  const long file_budget = root.raw().value("budget", 400L);
+  if (!ladder->is_array() || ladder->size() > 20)
+    throw InputError(root.where("ladder"), "expected 0 to 20 budgets, increasing");
+  for (std::size_t i = 0; i < ladder->size(); ++i) {
+    const json& b = (*ladder)[i];
+    const long previous = spec.ladder.empty() ? 0 : spec.ladder.back();
+    if (!b.is_number_integer() || b.get<long>() <= previous || b.get<long>() >= file_budget)
+      throw InputError(root.where("ladder").index(i),
+                       excerpt(b.dump()) + ": expected an integer above " +
+                           std::to_string(previous) + " and below budget (" +
+                           std::to_string(file_budget) + ")",
+                       InputError::Form::equals);
+    spec.ladder.push_back(b.get<long>());
+  }
+  if (spec.smoke) spec.ladder.clear();
+  std::erase_if(spec.ladder, [&](long b) { return b >= spec.budget; });
+}
+
 // The comparison's own settings (name, budget, seeds, threads, smoke), then the
 // command line's overrides on top of them.
 void load_settings(JsonObject& root, const ComparisonOverrides& overrides, ComparisonSpec& spec) {
@@ -674,6 +780,7 @@ void load_settings(JsonObject& root, const ComparisonOverrides& overrides, Compa
       throw InputError("--seeds: must be in [1, 1000]");
     spec.seeds = *overrides.seeds;
   }
+  load_ladder(root, spec);
   if (overrides.threads) {
     if (*overrides.threads < 0 || *overrides.threads > 1024)
       throw InputError("--threads: must be in [0, 1024]");
@@ -905,6 +1012,8 @@ ComparisonSpec load_comparison(const json& document, const std::string& source,
     }
     spec.pareto_level_count = static_cast<int>(pareto->integer("level_count", 5, 1, 50));
     pareto->finish();
+    if (!spec.ladder.empty())
+      throw InputError(root.where("ladder"), "a comparison of fronts runs at one budget");
   }
   for (const JsonObject& v : entries) {
     spec.variants.push_back(load_variant(v, directory, holdout, objectives, spec, spec.notes));
@@ -981,6 +1090,60 @@ struct TuningRuns {
   }
 };
 
+// Variant i tuned with seed k and `budget` simulations into `dir`.
+TuningJobResult tune_variant(const ComparisonSpec& spec, std::size_t i, int k, long budget,
+                             const fs::path& dir, const ComparisonOptions& options) {
+  TuningSpec job = spec.variants[i].spec;
+  job.holdout = spec.holdout;
+  job.optimiser.portfolio.seed = static_cast<std::uint64_t>(k);
+  job.optimiser.portfolio.budget = budget;
+  TuningJobOptions jo;
+  jo.out_dir = dir;
+  jo.stop = options.stop;
+  jo.plots = false;
+  jo.syntune_version = options.syntune_version;
+  jo.evaluator_for = options.evaluator_for;
+  jo.min_threads = options.min_threads;
+  return run_tuning_job(job, jo);
+}
+
+// The lower rungs of the ladder: every variant and seed tuned again at each budget below
+// the comparison's, into runs/<variant>/budget<b>/seed<k>; their costs go to
+// rep.ladder_runs. Sets result.interrupted (and stops) when a stop is requested.
+void run_ladder(const ComparisonSpec& spec, const ComparisonOptions& options, const fs::path& out,
+                ComparisonResult& result) {
+  std::vector<std::string> names;
+  for (const ComparisonVariant& v : spec.variants) names.push_back(v.name);
+  const std::vector<std::string> folders = plot_file_names("", names, "");
+  const int per_rung = static_cast<int>(spec.variants.size()) * spec.seeds;
+  const int total = per_rung * (1 + static_cast<int>(spec.ladder.size()));
+  int done = per_rung;  // the top rung ran first
+  for (const long budget : spec.ladder) {
+    for (std::size_t i = 0; i < spec.variants.size(); ++i) {
+      for (int k = 1; k <= spec.seeds; ++k) {
+        if (options.stop && options.stop->load()) {
+          result.interrupted = true;
+          return;
+        }
+        const fs::path dir = out / "runs" / folders[i] / ("budget" + std::to_string(budget)) /
+                             ("seed" + std::to_string(k));
+        const TuningJobResult r = tune_variant(spec, i, k, budget, dir, options);
+        if (r.outcome != TuningOutcome::completed) {
+          result.interrupted = true;
+          return;
+        }
+        const double holdout = r.summary.cost.holdout;
+        result.report.ladder_runs.push_back({i, budget, static_cast<std::uint64_t>(k),
+                                             r.summary.cost.training,
+                                             std::isfinite(holdout) ? holdout : kNaN});
+        if (options.progress)
+          options.progress(spec.variants[i].name + " at budget " + std::to_string(budget), k,
+                           ++done, total);
+      }
+    }
+  }
+}
+
 // Every variant tuned with every seed, one job after another, each into
 // runs/<variant>/seed<k>/; their held-out figures go into rep.runs. Sets
 // result.interrupted (and stops) when a stop is requested.
@@ -993,7 +1156,8 @@ TuningRuns run_tunings(const ComparisonSpec& spec, const ComparisonOptions& opti
   TuningRuns runs;
   runs.tuned_values.resize(spec.variants.size());
   runs.run_index.resize(spec.variants.size());
-  const int total = static_cast<int>(spec.variants.size()) * spec.seeds;
+  const int total = static_cast<int>(spec.variants.size()) * spec.seeds *
+                    (1 + static_cast<int>(spec.ladder.size()));
   int done = 0;
   for (std::size_t i = 0; i < spec.variants.size() && !result.interrupted; ++i) {
     for (int k = 1; k <= spec.seeds; ++k) {
@@ -1001,18 +1165,8 @@ TuningRuns run_tunings(const ComparisonSpec& spec, const ComparisonOptions& opti
         result.interrupted = true;
         break;
       }
-      TuningSpec job = spec.variants[i].spec;
-      job.holdout = spec.holdout;
-      job.optimiser.portfolio.seed = static_cast<std::uint64_t>(k);
       const fs::path rel = fs::path("runs") / folders[i] / ("seed" + std::to_string(k));
-      TuningJobOptions jo;
-      jo.out_dir = out / rel;
-      jo.stop = options.stop;
-      jo.plots = false;
-      jo.syntune_version = options.syntune_version;
-      jo.evaluator_for = options.evaluator_for;
-      jo.min_threads = options.min_threads;
-      const TuningJobResult r = run_tuning_job(job, jo);
+      const TuningJobResult r = tune_variant(spec, i, k, spec.budget, out / rel, options);
       if (r.outcome != TuningOutcome::completed) {
         result.interrupted = true;
         break;
@@ -1033,6 +1187,8 @@ TuningRuns run_tunings(const ComparisonSpec& spec, const ComparisonOptions& opti
       run.folder = rel.generic_string();
       runs.tuned_values[i].push_back(summary.tuned_values());
       runs.run_index[i].push_back(rep.runs.size());
+      if (!spec.ladder.empty())
+        rep.ladder_runs.push_back({i, spec.budget, run.seed, run.training_cost, run.values[0]});
       rep.runs.push_back(std::move(run));
       runs.curves.emplace_back(i, job_curve(r.summary));
       ++done;
@@ -1163,10 +1319,12 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
   result.report = new_report(spec);
   ComparisonReport& rep = result.report;
   const TuningRuns runs = run_tunings(spec, options, out, result);
+  if (!result.interrupted) run_ladder(spec, options, out, result);
   add_untuned_rows(spec, rep);
   compute_statistics(rep);
   // plots: the best run (lowest training cost) of each variant, and every convergence
   if (options.plots && !rep.runs.empty()) {
+    if (!rep.ladder.empty()) plot_ladder(rep, out);
     plot_best_runs(spec, runs, out, rep);
     plot_mu_surfaces(spec, runs, out, rep);
   }

@@ -175,6 +175,15 @@ ReportTable stats_table(const ComparisonReport& r, const std::string& id,
   return t;
 }
 
+// What the top rung of a variant's ladder says: converged or not, overfitting or not.
+std::string ladder_flags(const LadderCurve& c) {
+  if (c.budgets.size() < 2) return "one rung";
+  std::string f = c.converged ? "converged (training within 1 % of the rung below)"
+                              : "not converged (training still falls by more than 1 %)";
+  if (c.overfits) f += "; overfits (held-out cost above a lower rung's by more than 1 %)";
+  return f;
+}
+
 std::vector<ReportTable> all_tables(const ComparisonReport& r) {
   std::vector<ReportTable> tables;
   tables.push_back(stats_table(r, "headline",
@@ -236,6 +245,22 @@ std::vector<ReportTable> all_tables(const ComparisonReport& r) {
                             : readable_number(q.difference) + " " + pair_mark(q.verdict));
       }
       t.rows.push_back(std::move(cells));
+    }
+    tables.push_back(std::move(t));
+  }
+  if (!r.ladder.empty()) {
+    ReportTable t{"ladder",
+                  "The budget ladder: training and held-out cost, median [min–max] over the "
+                  "seeds, at each budget (the anytime curves)",
+                  {"variant", "budget", "training cost", "held-out cost", "at the top rung"},
+                  {}};
+    for (const LadderCurve& c : r.ladder) {
+      for (std::size_t k = 0; k < c.budgets.size(); ++k) {
+        const bool top = k + 1 == c.budgets.size();
+        t.rows.push_back({row_title(r.rows[c.row]), std::to_string(c.budgets[k]),
+                          cell(c.training[k]), cell(c.holdout[k]),
+                          top ? ladder_flags(c) : std::string()});
+      }
     }
     tables.push_back(std::move(t));
   }
@@ -341,6 +366,25 @@ std::vector<std::string> comparison_verdict(const ComparisonReport& r) {
     }
   }
   if (!none.empty()) lines.push_back("Win nothing: " + join(none, ", ") + ".");
+  if (!r.ladder.empty()) {
+    std::vector<std::string> unconverged, overfitting;
+    for (const LadderCurve& c : r.ladder) {
+      if (c.budgets.size() < 2) continue;
+      if (!c.converged) unconverged.push_back(r.rows[c.row].name);
+      if (c.overfits) overfitting.push_back(r.rows[c.row].name);
+    }
+    std::ostringstream s;
+    s << "The verdict is at the top rung of the budget ladder (" << r.budget << " simulations). ";
+    s << (unconverged.empty()
+              ? std::string("Every variant has converged there (training within "
+                            "1 % of the rung below).")
+              : "Not converged there (training still falls by more than 1 %): " +
+                    join(unconverged, ", ") + "; a larger budget may reorder them.");
+    if (!overfitting.empty())
+      s << " Overfits (held-out cost rises with the budget while training falls): "
+        << join(overfitting, ", ") << ".";
+    lines.push_back(s.str());
+  }
   if (!unclear.empty()) {
     lines.push_back("Win only within the noise: " + join(unclear, ", ") + ".");
   }
@@ -457,6 +501,16 @@ std::string runs_csv(const ComparisonReport& r) {
   return s.str();
 }
 
+// ladder.csv: every run of the budget ladder.
+std::string ladder_csv(const ComparisonReport& r) {
+  std::ostringstream s;
+  s << "variant,budget,seed,training_cost,holdout_cost\n";
+  for (const LadderRun& x : r.ladder_runs)
+    s << csv_text(r.rows[x.row].name) << "," << x.budget << "," << x.seed << ","
+      << csv_number(x.training_cost) << "," << csv_number(x.holdout_cost) << "\n";
+  return s.str();
+}
+
 // pairwise.csv: every pair of rows and figure, the difference of medians against the spread.
 std::string pairwise_csv(const ComparisonReport& r) {
   std::ostringstream s;
@@ -486,6 +540,7 @@ void write_comparison_report(const ComparisonReport& r, const fs::path& out_dir)
   write_file_atomically(out_dir / "summary.csv", summary_csv(r));
   write_file_atomically(out_dir / "runs.csv", runs_csv(r));
   write_file_atomically(out_dir / "pairwise.csv", pairwise_csv(r));
+  if (!r.ladder_runs.empty()) write_file_atomically(out_dir / "ladder.csv", ladder_csv(r));
 }
 
 }  // namespace syntune::studies

@@ -318,15 +318,31 @@ std::string family_colour(const std::string& family) {
   return it == colours.end() ? "#7f7f7f" : it->second;
 }
 
-// The line style of each drawn series: its family's colour, and within a family a dash
-// pattern per series (rows of one law at several ζ, γ or µ).
+// Shade k of a "#rrggbb" colour: 0 the colour itself, then alternately darker and lighter
+// (gnuplot's png terminal draws no dashes, so rows of one law differ by shade).
+std::string shade(const std::string& rgb, int k) {
+  static const double kMix[] = {0.0, -0.4, 0.45, -0.65, 0.7};
+  const double m = kMix[k % 5];
+  std::string out = "#";
+  for (int c = 0; c < 3; ++c) {
+    const double v = std::stoi(rgb.substr(1 + 2 * c, 2), nullptr, 16);
+    const double mixed = m < 0 ? v * (1.0 + m) : v + (255.0 - v) * m;
+    char buf[3];
+    std::snprintf(buf, sizeof buf, "%02x", static_cast<int>(std::lround(mixed)));
+    out += buf;
+  }
+  return out;
+}
+
+// The line style of each drawn series: its family's colour, and within a family a shade
+// per series (rows of one law at several ζ, γ or µ).
 std::vector<std::string> line_styles(const std::vector<const PlotSeries*>& drawn) {
   std::map<std::string, int> seen;
   std::vector<std::string> styles;
   for (const PlotSeries* s : drawn) {
     const int k = seen[s->family]++;
-    styles.push_back("lw " + std::string(k == 0 ? "1.5" : "1.2") + " dt " +
-                     std::to_string(1 + k % 5) + " lc rgb '" + family_colour(s->family) + "'");
+    styles.push_back("lw " + std::string(k == 0 ? "1.5" : "1.2") + " lc rgb '" +
+                     shade(family_colour(s->family), k) + "'");
   }
   return styles;
 }

@@ -9,6 +9,9 @@
 //                {"name": "synergetic", "tuning": {...an inline tuning document...}}],
 //   "holdout": [{"name": "zeta10", "disturbance": {...}}, ...],   // replaces each variant's
 //   "budget": 400,          // simulations per variant and seed (default 400)
+//   "ladder": [40, 120],    // optional: lower budgets, each below "budget", at which every
+//                           // variant and seed is tuned again (the budget ladder: anytime
+//                           // curves, convergence and overfitting flags; comparison_report.hpp)
 //   "seeds": 5,             // tuning runs per variant: seeds 1..seeds (default 5)
 //   "threads": 0,           // per tuning job; 0: every core
 //   "untuned": ["afintsc-it2"] | true | false,   // untuned rows (default: none): the
@@ -67,6 +70,9 @@ struct ComparisonSpec {
   std::vector<ComparisonVariant> variants;
   std::vector<tuner::ScenarioSpec> holdout;
   long budget = 400;
+  /// The lower rungs of the budget ladder, increasing, each below `budget` (empty: none).
+  /// Smoke mode and a --budget at or below a rung drop the rungs not below the budget.
+  std::vector<long> ladder;
   std::string budget_key =
       "budget";  ///< what set the budget (messages): budget, smoke.budget, --budget
   int seeds = 5;

@@ -9,6 +9,8 @@
 //   report.md      the same text and tables; plots linked as files of the folder
 //   summary.csv    one row per variant and figure: median, min, max, finite runs
 //   runs.csv       one row per run (variant, seed) and figure: the value
+//   ladder.csv     with a budget ladder: one row per variant, budget and seed, the
+//                  training and held-out cost (the anytime curves)
 //   pairwise.csv   one row per pair of variants and figure: the difference of the medians,
 //                  the spread it is measured against (for the held-out cost: its 95 %
 //                  bootstrap interval over seeds and scenarios), whether it exceeds it,
@@ -147,6 +149,31 @@ struct ComparisonWinner {
   bool tie() const { return verdict == NoiseVerdict::tie; }
 };
 
+/// One tuning run on a rung of the budget ladder (the comparison's budget is the top rung).
+struct LadderRun {
+  std::size_t row = 0;  ///< a tuned row
+  long budget = 0;
+  std::uint64_t seed = 0;
+  double training_cost = NAN, holdout_cost = NAN;
+};
+
+/// A variant along the ladder: per rung, the medians over the seeds, and the flags read
+/// off them at the top rung.
+struct LadderCurve {
+  std::size_t row = 0;
+  std::vector<long> budgets;  ///< increasing; the last is the comparison's budget
+  std::vector<ComparisonStat> training, holdout;  ///< one per budget
+  /// The training median at the top rung is within kConvergedShare of the rung below's:
+  /// more budget no longer buys training cost.
+  bool converged = false;
+  /// The held-out median at the top rung exceeds the lowest held-out median of a lower
+  /// rung by more than kConvergedShare while the training median fell: more tuning fits
+  /// the training set and loses on the held-out one.
+  bool overfits = false;
+};
+/// A change of a median by less than this share is no change (converged, overfits).
+inline constexpr double kConvergedShare = 0.01;
+
 struct ComparisonPlot {
   std::string title;
   std::string file;  ///< a PNG in the output folder, relative to it
@@ -165,6 +192,8 @@ struct ComparisonReport {
   std::vector<ComparisonRun> runs;
   std::vector<ComparisonPair> pairs;      ///< filled by the statistics (comparison.hpp)
   std::vector<ComparisonWinner> winners;  ///< one per figure with a tuned value
+  std::vector<LadderRun> ladder_runs;     ///< every rung's runs, the top rung's included
+  std::vector<LadderCurve> ladder;        ///< one per tuned row; empty without a ladder
   std::vector<std::string> notes;         ///< differences between variants, skipped plots
   std::vector<ComparisonPlot> plots;
   double seconds = 0.0;  ///< wall time; only in report.md/html, never in the CSV files
