@@ -377,6 +377,7 @@ TEST(CompareRun, SameTablesTwiceAndWithOneAndTwoThreads) {
   }
   // tracking (one channel each, 2 scenarios), control, µ (fintsc's is manual: none), convergence
   EXPECT_TRUE(fs::exists(dir / "a" / "convergence.png"));
+  EXPECT_TRUE(fs::exists(dir / "a" / "tracking_ripple.png"));  // the tracking-vs-ripple plane
   EXPECT_TRUE(fs::exists(dir / "a" / "tracking_holdout_2.png"));
   EXPECT_FALSE(fs::exists(dir / "a" / "mu_nominal.png"));
   EXPECT_FALSE(fs::exists(dir / "a" / "mu_surface_1.png"));  // no fuzzy variant: no µ surface

@@ -99,6 +99,8 @@ constexpr ChannelFigure kChannelFigures[] = {
     {"max_abs_u", "max|u|", ""},
     {"effort", "effort", ""},
     {"convergence_time", "convergence time", "s"},
+    {"ripple_rms", "ripple RMS of u", ""},  // in u's unit (metrics.hpp: u − lowpass(u))
+    {"ripple_p2p", "ripple peak-to-peak of u", ""},
 };
 constexpr std::size_t kPerChannel = std::size(kChannelFigures);
 
@@ -133,7 +135,9 @@ std::vector<double> figure_values(double cost, const std::vector<ScenarioRun>& h
                                           100.0 * m.hf_power_share,
                                           m.max_abs_u,
                                           m.effort,
-                                          m.convergence_time ? *m.convergence_time : kInf};
+                                          m.convergence_time ? *m.convergence_time : kInf,
+                                          m.ripple_rms,
+                                          m.ripple_peak_to_peak};
       for (std::size_t k = 0; k < kPerChannel; ++k) {
         if (std::isnan(values[k])) continue;
         sum[c * kPerChannel + k] += s.weight * values[k];
@@ -332,6 +336,82 @@ ComparisonPlot plot_convergence_runs(const std::vector<std::pair<std::size_t, Cu
   gp << "\nset output\n";
   run_gnuplot(out / "convergence.gnuplot", gp.str());
   return {"convergence of every tuning run (one line per seed)", "convergence.png"};
+}
+
+// The index of figure `key` of channel `channel` in rep.figures, or npos.
+std::size_t figure_index(const ComparisonReport& rep, const std::string& key,
+                         const std::string& channel) {
+  for (std::size_t f = 0; f < rep.figures.size(); ++f)
+    if (rep.figures[f].key == key && rep.figures[f].channel == channel) return f;
+  return std::string::npos;
+}
+
+// tracking_ripple.png: the tracking-vs-smoothness plane, a panel per channel: every run's
+// held-out RMSE e against the ripple RMS of its input (u − lowpass(u), in u's unit), one
+// colour per variant, tuned seeds filled, untuned rows open squares. Accuracy is
+// compared at comparable smoothness by reading across: the lower-left corner wins.
+void plot_tracking_ripple(ComparisonReport& rep, const fs::path& out) {
+  const std::size_t n = rep.channels.size();
+  std::ostringstream gp;
+  gp << embedded_png_terminal(static_cast<int>(std::min<std::size_t>(n, 3) * 460), 520)
+     << "set output 'tracking_ripple.png'\n"
+     << "set grid\nset key outside top center horizontal noenhanced\nset logscale xy\n"
+     << "set multiplot layout 1," << n << " title "
+     << gnuplot_string("held-out tracking against ripple: every run (lower left is better)")
+     << " noenhanced\n";
+  bool any = false;
+  for (std::size_t c = 0; c < n; ++c) {
+    const std::size_t fe = figure_index(rep, "rmse_e", rep.channels[c]);
+    const std::size_t fr = figure_index(rep, "ripple_rms", rep.channels[c]);
+    gp << "set xlabel " << gnuplot_string("ripple RMS of u (" + rep.channels[c] + ")")
+       << " noenhanced\nset ylabel " << gnuplot_string("RMSE e (" + rep.channels[c] + ")")
+       << " noenhanced\n";
+    std::vector<std::string> terms;
+    for (std::size_t row = 0; row < rep.rows.size(); ++row) {
+      std::ostringstream data;
+      int points = 0;
+      for (const ComparisonRun& run : rep.runs) {
+        if (run.row != row || fe >= run.values.size() || fr >= run.values.size()) continue;
+        const double x = run.values[fr], y = run.values[fe];
+        if (!(std::isfinite(x) && std::isfinite(y) && x > 0 && y > 0)) continue;
+        data << num(x) << " " << num(y) << "\n";
+        ++points;
+      }
+      if (points == 0) continue;
+      const std::string block = "$p" + std::to_string(c) + "_" + std::to_string(row);
+      gp << block << " << EOD\n" << data.str() << "EOD\n";
+      const bool tuned = rep.rows[row].tuned;
+      std::size_t variant = row;  // an untuned row takes its variant's colour
+      for (std::size_t j = 0; j < rep.rows.size(); ++j)
+        if (rep.rows[j].tuned && rep.rows[j].name == rep.rows[row].name) {
+          variant = j;
+          break;
+        }
+      terms.push_back(block + " using 1:2 with points pt " + (tuned ? "7" : "4") + " ps 1.6 " +
+                      "lc rgb '" + colour(variant) + "' title " +
+                      gnuplot_string(rep.rows[row].name + (tuned ? "" : " (untuned)")));
+    }
+    if (terms.empty()) {
+      gp << "set label 1 'no data' at graph 0.5, graph 0.5 center\nplot 2 notitle\n"
+         << "unset label 1\n";
+      continue;
+    }
+    any = true;
+    gp << "plot ";
+    for (std::size_t i = 0; i < terms.size(); ++i) gp << (i ? ", " : "") << terms[i];
+    gp << "\n";
+  }
+  gp << "unset multiplot\n";
+  if (!any) return;
+  try {
+    run_gnuplot(out / "tracking_ripple.gnuplot", gp.str() + "set output\n");
+    rep.plots.push_back(
+        {"tracking against smoothness: held-out RMSE e against the ripple RMS "
+         "of u, every run",
+         "tracking_ripple.png"});
+  } catch (const std::exception& e) {
+    rep.notes.push_back(std::string("tracking-vs-ripple plane not plotted: ") + e.what());
+  }
 }
 
 // anytime.png: per variant, the median training (thick, filled marks) and held-out (thin,
@@ -1325,6 +1405,7 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
   // plots: the best run (lowest training cost) of each variant, and every convergence
   if (options.plots && !rep.runs.empty()) {
     if (!rep.ladder.empty()) plot_ladder(rep, out);
+    plot_tracking_ripple(rep, out);
     plot_best_runs(spec, runs, out, rep);
     plot_mu_surfaces(spec, runs, out, rep);
   }

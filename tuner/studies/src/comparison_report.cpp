@@ -281,6 +281,27 @@ std::vector<ReportTable> all_tables(const ComparisonReport& r) {
   return tables;
 }
 
+// What every figure the report shows is (metrics.hpp has the formulas).
+std::vector<std::string> figure_definitions() {
+  return {
+      "held-out cost: each variant's own cost (its tuning file's `cost`) of its tuned gains, "
+      "aggregated over the held-out scenarios; a diverged scenario costs the divergence "
+      "penalty",
+      "held-out divergences: the number of held-out scenarios on which the run diverged",
+      "RMSE e: sqrt(mean e²) of the tracking error e = y − y_ref over the run; NMSE: 100 Σe² / "
+      "Σ(y_ref − mean y_ref)², in %",
+      "TV(u): Σ|u_k − u_(k−1)| from chatter_from on; HF share: the share of the power of u "
+      "above the high-frequency cut-off, in %",
+      "ripple RMS and peak-to-peak of u: of r = u − lowpass(u) from chatter_from on, in u's "
+      "unit: a chattering or sample-rate limit cycle shows here even when its power share is "
+      "small",
+      "max|u|: the largest |u|; effort: ∫u² dt; convergence time: when |e| enters its band for "
+      "good (not reached: never)",
+      "per channel, the figures are the weighted means over the held-out scenarios that did "
+      "not diverge; the median and [min–max] are over the seeds; the 95 % CI of the held-out "
+      "cost is a bootstrap over seeds × held-out scenarios"};
+}
+
 std::string settings_line(const ComparisonReport& r) {
   std::ostringstream s;
   s << "budget " << r.budget << " simulations per variant and seed, seeds 1.." << r.seeds;
@@ -443,6 +464,7 @@ std::string comparison_markdown(const ComparisonReport& r, const std::vector<Rep
   m << report_format::notes_markdown(r.notes);
   m << "## Tables\n\n";
   for (const ReportTable& t : tables) m << table_markdown(t);
+  m << "## The figures\n\n" << report_format::bullet_list_markdown(figure_definitions());
   m << "## Plots\n\n";
   for (const ComparisonPlot& p : r.plots)
     m << report_format::plot_markdown(p.title, p.file, out_dir);
@@ -461,6 +483,7 @@ std::string comparison_html(const ComparisonReport& r, const std::vector<ReportT
   h << report_format::notes_html(r.notes);
   h << "<h2>Tables</h2>\n";
   for (const ReportTable& t : tables) h << table_html(t);
+  h << "<h2>The figures</h2>\n" << report_format::bullet_list_html(figure_definitions());
   h << "<h2>Plots</h2>\n";
   for (const ComparisonPlot& p : r.plots) h << report_format::plot_html(p.title, p.file, out_dir);
   h << "</body>\n</html>\n";
