@@ -535,6 +535,39 @@ TEST(CompareRun, TheLadderTunesEveryVariantAtEveryRung) {
   fs::remove_all(dir);
 }
 
+// A fuzzy µ whose consequents are all one value is a constant µ: the report says it is a
+// manual µ in disguise; the same system with the paper's consequents moves and gets no note.
+TEST(CompareRun, AConstantFuzzyMuIsNamedAManualMuInDisguise) {
+  json c = small_comparison();
+  json shaped = c["variants"][0]["tuning"];
+  shaped["experiment"] = "../robot2dof/fintsc_type1.json";
+  shaped["parameters"] = {{{"path", "controller.c2"}, {"min", 0.1}, {"max", 100}}};
+  json flat = shaped;
+  flat["experiment_patch"]["controller"]["mu"]["consequents"] = {
+      {{"name", "S"}, {"interval", {0.5, 0.5}}},
+      {{"name", "M"}, {"interval", {0.5, 0.5}}},
+      {{"name", "B"}, {"interval", {0.5, 0.5}}}};
+  c["variants"] = {{{"name", "shaped"}, {"tuning", shaped}}, {{"name", "flat"}, {"tuning", flat}}};
+  c.erase("untuned");
+  c["budget"] = 6;
+  c["seeds"] = 1;
+  const fs::path dir = fresh_dir("constant_mu");
+  ComparisonOptions options;
+  options.out_dir = dir;
+  options.plots = false;
+  const ComparisonResult result = run_comparison(
+      load_comparison(c, "constant_mu.json", kSource / "experiments" / "compare", {}), options);
+  int flat_notes = 0, shaped_notes = 0;
+  for (const std::string& n : result.report.notes) {
+    if (n.find("manual µ in disguise") == std::string::npos) continue;
+    flat_notes += n.find("of flat ") != std::string::npos;
+    shaped_notes += n.find("of shaped ") != std::string::npos;
+  }
+  EXPECT_EQ(flat_notes, 1);
+  EXPECT_EQ(shaped_notes, 0);
+  fs::remove_all(dir);
+}
+
 TEST(CompareLoader, RefusesBadComparisons) {
   const fs::path dir = kSource / "experiments" / "compare";
   const auto refused = [&](json d, const std::string& needle) {

@@ -240,7 +240,7 @@ std::vector<ComparisonPlot> plot_scenario(const std::vector<TracedRun>& runs,
                                           const fs::path& out) {
   std::vector<ComparisonPlot> plots;
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 1000,700 noenhanced font 'Sans,10'\n"
+  gp << embedded_png_terminal(1000, 700)
      << "set grid\nset key outside top center horizontal noenhanced\nset xlabel 't [s]'\n";
   // one data block per run and channel: t, ref, e, u, mu (NaN where the law has no µ)
   for (std::size_t r = 0; r < runs.size(); ++r) {
@@ -289,8 +289,18 @@ std::vector<ComparisonPlot> plot_scenario(const std::vector<TracedRun>& runs,
       gp << "set ylabel " << gnuplot_string(column == 4 ? inputs[j] : "mu (" + outputs[j] + ")")
          << " noenhanced\n"
          << "plot ";
-      bool first = true;
+      // the most chattering input drawn first, underneath: it never hides the smooth ones
+      std::vector<std::pair<double, std::size_t>> order;
       for (std::size_t r = 0; r < runs.size(); ++r) {
+        const auto u = column_of(runs[r].trace, inputs[j]);
+        double tv = 0.0;
+        for (std::size_t i = 1; u && i < runs[r].trace.row_count(); ++i)
+          tv += std::abs(runs[r].trace.at(i, *u) - runs[r].trace.at(i - 1, *u));
+        order.emplace_back(-(std::isfinite(tv) ? tv : kInf), r);
+      }
+      std::stable_sort(order.begin(), order.end());
+      bool first = true;
+      for (const auto& [tv, r] : order) {
         if (fuzzy_only && !runs[r].fuzzy) continue;
         gp << (first ? "" : ", ") << block(r, j) << " using 1:" << column << " " << style(r);
         first = false;
@@ -313,7 +323,7 @@ ComparisonPlot plot_convergence_runs(const std::vector<std::pair<std::size_t, Cu
                                      const std::vector<std::string>& variants,
                                      const fs::path& out) {
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 1000,600 noenhanced font 'Sans,10'\n"
+  gp << embedded_png_terminal(1000, 600)
      << "set grid\nset key outside top center horizontal noenhanced\nset logscale y\n"
      << "set xlabel 'simulations'\nset ylabel 'best training cost so far'\n"
      << "set title " << gnuplot_string("convergence of every tuning run") << " noenhanced\n";
@@ -527,7 +537,7 @@ ComparisonPlot plot_mu_surface(const std::string& variant, std::size_t k,
   const std::string file = "mu_surface_" + std::to_string(k) + ".png";
   const std::string title = "mu(|e|, |de|) of " + variant + ", channel " + channel;
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 1200,520 noenhanced font 'Sans,10'\n";
+  gp << embedded_png_terminal(1200, 520);
   const std::pair<const char*, const MuGrid*> panels[] = {{"u", &untuned}, {"t", &tuned}};
   for (const auto& [name, g] : panels) {
     gp << "$" << name << " << EOD\n";
@@ -1328,6 +1338,45 @@ std::vector<TracedRun> trace_best_runs(const ComparisonSpec& spec, const TuningR
 
 // The tracking, control and µ plots of the best runs on the nominal and the first held-out
 // scenario, and the convergence of every run; a failure skips them with a note.
+// A tuned fuzzy µ that hardly moves is a manual µ in disguise: for each fuzzy variant, its
+// best run on the nominal scenario; when µ(t) stays within ±kConstantMu of its mean on
+// every channel, a note says so with the range.
+constexpr double kConstantMu = 0.025;
+
+void note_constant_mu(const ComparisonSpec& spec, const TuningRuns& runs, ComparisonReport& rep) {
+  std::vector<TracedRun> traced;
+  try {
+    traced = trace_best_runs(spec, runs, rep, json::object());
+  } catch (const std::exception&) {
+    return;  // the plots report what failed; a note is no reason to stop
+  }
+  for (const TracedRun& run : traced) {
+    if (!run.fuzzy) continue;
+    bool constant = true;
+    std::string ranges;
+    for (const std::string& channel : rep.channels) {
+      const auto mu = column_of(run.trace, channel + "_mu");
+      if (!mu || run.trace.row_count() == 0) {
+        constant = false;
+        break;
+      }
+      double lo = kInf, hi = -kInf;
+      for (std::size_t i = 0; i < run.trace.row_count(); ++i) {
+        lo = std::min(lo, run.trace.at(i, *mu));
+        hi = std::max(hi, run.trace.at(i, *mu));
+      }
+      const double mid = 0.5 * (lo + hi);
+      constant = constant && mid > 0 && (hi - lo) <= 2 * kConstantMu * mid;
+      ranges += (ranges.empty() ? "" : ", ") + channel + " " + report_format::readable_number(lo) +
+                " to " + report_format::readable_number(hi);
+    }
+    if (constant)
+      rep.notes.push_back("the tuned fuzzy µ of " + run.variant +
+                          " stays within ±2.5 % of its mean on the nominal scenario (" + ranges +
+                          "): it acts as a manual µ in disguise");
+  }
+}
+
 void plot_best_runs(const ComparisonSpec& spec, const TuningRuns& runs, const fs::path& out,
                     ComparisonReport& rep) {
   try {
@@ -1402,6 +1451,7 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
   if (!result.interrupted) run_ladder(spec, options, out, result);
   add_untuned_rows(spec, rep);
   compute_statistics(rep);
+  if (!rep.runs.empty()) note_constant_mu(spec, runs, rep);
   // plots: the best run (lowest training cost) of each variant, and every convergence
   if (options.plots && !rep.runs.empty()) {
     if (!rep.ladder.empty()) plot_ladder(rep, out);

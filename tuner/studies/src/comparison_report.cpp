@@ -1,9 +1,12 @@
 #include "syntune/studies/comparison_report.hpp"
 
+#include "syntune/studies/comparison.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -175,6 +178,31 @@ ReportTable stats_table(const ComparisonReport& r, const std::string& id,
   return t;
 }
 
+// Per held-out scenario, each row's cost J_s: median [min–max] over the seeds. None when
+// the runs carry no scenario costs.
+std::optional<ReportTable> scenario_table(const ComparisonReport& r) {
+  if (r.holdout.empty()) return std::nullopt;
+  ReportTable t{"scenarios",
+                "Each held-out scenario's cost J_s, median [min–max] over the seeds",
+                {"variant"},
+                {}};
+  for (const std::string& h : r.holdout) t.header.push_back(h);
+  bool any = false;
+  for (std::size_t i = 0; i < r.rows.size(); ++i) {
+    std::vector<std::string> cells{row_title(r.rows[i])};
+    for (std::size_t k = 0; k < r.holdout.size(); ++k) {
+      std::vector<double> v;
+      for (const ComparisonRun& run : r.runs)
+        if (run.row == i && k < run.scenario_costs.size()) v.push_back(run.scenario_costs[k]);
+      any = any || !v.empty();
+      cells.push_back(cell(statistic(v)));
+    }
+    t.rows.push_back(std::move(cells));
+  }
+  if (!any) return std::nullopt;
+  return t;
+}
+
 // What the top rung of a variant's ladder says: converged or not, overfitting or not.
 std::string ladder_flags(const LadderCurve& c) {
   if (c.budgets.size() < 2) return "one rung";
@@ -191,6 +219,7 @@ std::vector<ReportTable> all_tables(const ComparisonReport& r) {
                                "bootstrap interval of the median held-out cost over seeds and "
                                "held-out scenarios",
                                headline_figures(r), any_interval(r)));
+  if (const std::optional<ReportTable> t = scenario_table(r)) tables.push_back(*t);
   for (std::size_t c = 0; c < r.channels.size(); ++c) {
     tables.push_back(stats_table(r, "channel-" + std::to_string(c + 1),
                                  "Channel " + r.channels[c] +

@@ -124,8 +124,7 @@ void plot_fronts(const fs::path& out, const ParetoComparison& c) {
   static const char* colours[] = {"#1b9e77", "#d95f02", "#7570b3", "#e7298a",
                                   "#66a61e", "#e6ab02", "#a6761d", "#666666"};
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 1000,700 noenhanced font 'Sans,10'\n"
-     << "set output 'fronts.png'\n"
+  gp << embedded_png_terminal(1000, 700) << "set output 'fronts.png'\n"
      << "set title " << gnuplot_string("Held-out fronts of " + c.name + " (every seed)")
      << " noenhanced\n"
      << "set grid\nset key outside top center horizontal noenhanced\n"

@@ -8,9 +8,12 @@
 namespace syntune::studies::report_format {
 
 /// The style sheet of every study's report.html.
+/// The page never grows wider than its body (1200 px): a wide or long table scrolls inside
+/// its own box.
 inline constexpr const char* kReportStyle =
     "body{font-family:sans-serif;max-width:1200px;margin:1em auto;padding:0 1em;color:#222}"
-    "table{border-collapse:collapse;margin:1em 0;font-size:0.9em}"
+    "table{border-collapse:collapse;margin:1em 0;font-size:0.9em;display:block;"
+    "max-width:100%;max-height:40em;overflow:auto}"
     "th,td{border:1px solid #bbb;padding:0.25em 0.5em;text-align:right}"
     "th[scope=row]{text-align:left}caption{text-align:left;font-weight:bold;margin:0.3em 0}"
     "img{max-width:100%;border:1px solid #ddd;margin:0.5em 0}.note{color:#a33}";
