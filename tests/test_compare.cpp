@@ -497,8 +497,9 @@ TEST(CompareStatistics, TheLadderFlagsConvergenceAndOverfitting) {
   EXPECT_FALSE(r.ladder[1].overfits);
   std::string all;
   for (const std::string& v : comparison_verdict(r)) all += v + "\n";
-  EXPECT_NE(all.find("Not converged there (training still falls by more than 1 %): b"),
-            std::string::npos)
+  EXPECT_NE(
+      all.find("Not converged there (training changes by more than 1 % from the rung below): b"),
+      std::string::npos)
       << all;
   EXPECT_NE(all.find("Overfits (held-out cost rises with the budget while training falls): a."),
             std::string::npos)

@@ -141,3 +141,24 @@ TEST(ExpressionPlant, ChannelsMayNameTheirStates) {
   doc["plant"]["channels"][0]["states"] = {"pos", "vel"};
   EXPECT_NE(error_of(doc).find("plant.channels[0].states"), std::string::npos);
 }
+
+// Units label the plots and the reports' figures: the built-in plants give theirs, a JSON
+// channel takes output_unit and input_unit, and a plant that says nothing gives "".
+TEST(ExpressionPlant, ChannelsCarryTheirUnits) {
+  nlohmann::json doc = json_chain();
+  doc["plant"]["channels"][0]["output_unit"] = "m";
+  doc["plant"]["channels"][0]["input_unit"] = "N";
+  const Experiment ex = load_experiment(doc, "json");
+  EXPECT_EQ(ex.plant->shape().output_unit(0), "m");
+  EXPECT_EQ(ex.plant->shape().input_unit(0), "N");
+  EXPECT_EQ(ex.plant->shape().output_unit(1), "");  // no such channel
+  const Experiment plain = load_experiment(json_chain(), "json");
+  EXPECT_EQ(plain.plant->shape().output_unit(0), "");
+  const Experiment chain = load_experiment(builtin_chain(), "builtin");
+  EXPECT_EQ(chain.plant->shape().input_unit(0), "");
+  nlohmann::json arm = nlohmann::json::parse(syntune::testing::read_text(
+      std::filesystem::path(SYNTUNE_SOURCE_DIR) / "experiments" / "robot2dof" / "fintsc.json"));
+  const Experiment a = load_experiment(arm, "arm");
+  EXPECT_EQ(a.plant->shape().output_unit(1), "rad");
+  EXPECT_EQ(a.plant->shape().input_unit(0), "N·m");
+}

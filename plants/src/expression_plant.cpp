@@ -30,6 +30,8 @@ PlantShape make_shape(const std::vector<ExpressionChannel>& channels) {
     s.input_names.push_back(c.input);
     s.output_names.push_back(c.output);
     s.channel_orders.push_back(c.order);
+    s.output_units.push_back(c.output_unit);
+    s.input_units.push_back(c.input_unit);
   }
   return s;
 }

@@ -25,7 +25,7 @@ PlantFactory Pendulum::factory() {
 }
 
 Pendulum::Pendulum(const ParameterTable& p)
-    : Plant(PlantShape{{"theta", "theta_dot"}, {"tau"}, {"theta"}, {2}}, p),
+    : Plant(PlantShape{{"theta", "theta_dot"}, {"tau"}, {"theta"}, {2}, {"rad"}, {"N·m"}}, p),
       m_(p.get("m")),
       l_(p.get("l")),
       b_(p.get("b")),

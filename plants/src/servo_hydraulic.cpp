@@ -89,7 +89,10 @@ PlantFactory ServoHydraulic::factory() {
 }
 
 ServoHydraulic::ServoHydraulic(const ParameterTable& p)
-    : Plant(PlantShape{state_names(static_cast<int>(p.get("valve_order"))), {"u"}, {"x"}, {3}}, p),
+    : Plant(
+          PlantShape{
+              state_names(static_cast<int>(p.get("valve_order"))), {"u"}, {"x"}, {3}, {"m"}, {"V"}},
+          p),
       M_(p.get("M")),
       b_(p.get("b")),
       A1_(p.get("A1")),

@@ -380,6 +380,8 @@ std::vector<ExpressionChannel> load_expression_channels(
     if (!model) {
       ch.output = c.string("output", list.size() == 1 ? "y" : "y" + std::to_string(j + 1));
       ch.input = c.string("input", list.size() == 1 ? "u" : "u" + std::to_string(j + 1));
+      ch.output_unit = c.string("output_unit", "");
+      ch.input_unit = c.string("input_unit", "");
       const long order = c.integer("order", 2, 1, kMaxOrder);
       ch.order = static_cast<int>(order);
       if (const json* names = c.get("states")) {

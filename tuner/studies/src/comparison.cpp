@@ -86,29 +86,43 @@ json scenarios_of(const std::vector<ScenarioSpec>& s) {
 
 // ---- figures ---------------------------------------------------------------------------
 
+// The unit of a channel figure from the channel's output and input units: "y" the output's,
+// "u" the input's, "u2s" the effort's (u²·s); a fixed unit otherwise.
 struct ChannelFigure {
   const char* key;
   const char* label;
   const char* unit;
 };
 constexpr ChannelFigure kChannelFigures[] = {
-    {"rmse_e", "RMSE e", ""},
+    {"rmse_e", "RMSE e", "y"},
     {"nmse_percent", "NMSE", "%"},
-    {"total_variation", "TV(u)", ""},
+    {"total_variation", "TV(u)", "u"},
     {"hf_share", "HF share", "%"},
-    {"max_abs_u", "max|u|", ""},
-    {"effort", "effort", ""},
+    {"max_abs_u", "max|u|", "u"},
+    {"effort", "effort", "u2s"},
     {"convergence_time", "convergence time", "s"},
-    {"ripple_rms", "ripple RMS of u", ""},  // in u's unit (metrics.hpp: u − lowpass(u))
-    {"ripple_p2p", "ripple peak-to-peak of u", ""},
+    {"ripple_rms", "ripple RMS of u", "u"},  // metrics.hpp: u − lowpass(u)
+    {"ripple_p2p", "ripple peak-to-peak of u", "u"},
 };
 constexpr std::size_t kPerChannel = std::size(kChannelFigures);
 
-std::vector<ComparisonFigure> make_figures(const std::vector<std::string>& channels) {
+std::string figure_unit(const char* unit, const std::string& output_unit,
+                        const std::string& input_unit) {
+  const std::string u = unit;
+  if (u == "y") return output_unit;
+  if (u == "u") return input_unit;
+  if (u == "u2s") return input_unit.empty() ? "" : input_unit + "²·s";
+  return u;
+}
+
+std::vector<ComparisonFigure> make_figures(const std::vector<std::string>& channels,
+                                           const PlantShape& shape) {
   std::vector<ComparisonFigure> f{{"cost", "held-out cost", "", ""},
                                   {"divergences", "held-out divergences", "", ""}};
-  for (const std::string& c : channels) {
-    for (const ChannelFigure& cf : kChannelFigures) f.push_back({cf.key, cf.label, c, cf.unit});
+  for (std::size_t c = 0; c < channels.size(); ++c) {
+    for (const ChannelFigure& cf : kChannelFigures)
+      f.push_back({cf.key, cf.label, channels[c],
+                   figure_unit(cf.unit, shape.output_unit(c), shape.input_unit(c))});
   }
   return f;
 }
@@ -233,11 +247,16 @@ std::optional<std::size_t> column_of(const Trace& t, const std::string& name) {
 }
 
 // tracking, control and µ plots of the best run of each variant on one scenario.
+// "theta1 [rad]", or the name alone when the unit is unknown.
+std::string with_unit(const std::string& name, const std::string& unit) {
+  return unit.empty() ? name : name + " [" + unit + "]";
+}
+
 std::vector<ComparisonPlot> plot_scenario(const std::vector<TracedRun>& runs,
-                                          const std::vector<std::string>& outputs,
-                                          const std::vector<std::string>& inputs,
-                                          const std::string& scenario, const std::string& tag,
-                                          const fs::path& out) {
+                                          const PlantShape& shape, const std::string& scenario,
+                                          const std::string& tag, const fs::path& out) {
+  const std::vector<std::string>& outputs = shape.output_names;
+  const std::vector<std::string>& inputs = shape.input_names;
   std::vector<ComparisonPlot> plots;
   std::ostringstream gp;
   gp << embedded_png_terminal(1000, 700)
@@ -268,12 +287,14 @@ std::vector<ComparisonPlot> plot_scenario(const std::vector<TracedRun>& runs,
     const std::string title = "tracking of " + outputs[j] + ", scenario " + scenario;
     gp << "set output " << gnuplot_string(file) << "\n"
        << "set multiplot layout 2,1 title " << gnuplot_string(title) << " noenhanced\n"
-       << "set ylabel " << gnuplot_string(outputs[j]) << " noenhanced\n"
+       << "set ylabel " << gnuplot_string(with_unit(outputs[j], shape.output_unit(j)))
+       << " noenhanced\n"
        << "plot " << block(0, j)
        << " using 1:2 with lines lw 2 dt 2 lc rgb '#606060' title 'reference'";
     for (std::size_t r = 0; r < runs.size(); ++r)
       gp << ", " << block(r, j) << " using 1:($2+$3) " << style(r);
-    gp << "\nset ylabel " << gnuplot_string("error e = " + outputs[j] + " - ref")
+    gp << "\nset ylabel "
+       << gnuplot_string(with_unit("error e = " + outputs[j] + " - ref", shape.output_unit(j)))
        << " noenhanced\nplot ";
     for (std::size_t r = 0; r < runs.size(); ++r)
       gp << (r ? ", " : "") << block(r, j) << " using 1:3 " << style(r);
@@ -286,7 +307,9 @@ std::vector<ComparisonPlot> plot_scenario(const std::vector<TracedRun>& runs,
        << "set multiplot layout " << outputs.size() << ",1 title " << gnuplot_string(title)
        << " noenhanced\n";
     for (std::size_t j = 0; j < outputs.size(); ++j) {
-      gp << "set ylabel " << gnuplot_string(column == 4 ? inputs[j] : "mu (" + outputs[j] + ")")
+      gp << "set ylabel "
+         << gnuplot_string(column == 4 ? with_unit(inputs[j], shape.input_unit(j))
+                                       : "mu (" + outputs[j] + ")")
          << " noenhanced\n"
          << "plot ";
       // the most chattering input drawn first, underneath: it never hides the smooth ones
@@ -373,9 +396,12 @@ void plot_tracking_ripple(ComparisonReport& rep, const fs::path& out) {
   for (std::size_t c = 0; c < n; ++c) {
     const std::size_t fe = figure_index(rep, "rmse_e", rep.channels[c]);
     const std::size_t fr = figure_index(rep, "ripple_rms", rep.channels[c]);
-    gp << "set xlabel " << gnuplot_string("ripple RMS of u (" + rep.channels[c] + ")")
-       << " noenhanced\nset ylabel " << gnuplot_string("RMSE e (" + rep.channels[c] + ")")
-       << " noenhanced\n";
+    const std::string u_unit = c < rep.input_units.size() ? rep.input_units[c] : "";
+    const std::string y_unit = c < rep.output_units.size() ? rep.output_units[c] : "";
+    gp << "set xlabel "
+       << gnuplot_string(with_unit("ripple RMS of u (" + rep.channels[c] + ")", u_unit))
+       << " noenhanced\nset ylabel "
+       << gnuplot_string(with_unit("RMSE e (" + rep.channels[c] + ")", y_unit)) << " noenhanced\n";
     std::vector<std::string> terms;
     for (std::size_t row = 0; row < rep.rows.size(); ++row) {
       std::ostringstream data;
@@ -639,16 +665,28 @@ void bootstrap_cost(ComparisonReport& r) {
                          std::all_of(x->scenario_costs.begin(), x->scenario_costs.end(),
                                      [](double c) { return !std::isnan(c); });
                 });
+    // the interval must describe the cost beside it: each run's held-out cost must be the
+    // aggregate of its scenario costs (not so under hard requirements or a failed scenario)
+    std::vector<std::size_t> every_scenario(n);
+    for (std::size_t j = 0; j < n; ++j) every_scenario[j] = j;
+    for (const ComparisonRun* x : runs[i]) {
+      const double a = replicate_median(r.rows[i], {x}, {0}, every_scenario);
+      usable[i] = usable[i] && !x->values.empty() &&
+                  std::abs(a - x->values[0]) <= 1e-9 * std::max(1.0, std::abs(x->values[0]));
+    }
     if (!usable[i]) continue;
     if (scenarios == 0) scenarios = n;
     usable[i] = n == scenarios;
-    seeds = std::max(seeds, runs[i].size());
+    if (r.rows[i].tuned) seeds = std::max(seeds, runs[i].size());
   }
   if (scenarios == 0) return;
+  if (seeds == 0) seeds = 1;                       // untuned rows only
+  for (std::size_t i = 0; i < r.rows.size(); ++i)  // a tuned row that lacks seeds: no pairing
+    if (usable[i] && r.rows[i].tuned && runs[i].size() != seeds) usable[i] = false;
   std::mt19937_64 rng(kBootstrapSeed);
-  const auto draw = [&](std::size_t n) {  // an index in [0, n), exactly (no modulo bias)
-    std::uniform_int_distribution<std::size_t> u(0, n - 1);
-    return u(rng);
+  const auto draw = [&](std::size_t n) {  // an index in [0, n) from the top 53 bits
+    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+    return std::min(n - 1, static_cast<std::size_t>(u * static_cast<double>(n)));
   };
   std::vector<std::vector<double>> medians(r.rows.size());
   std::vector<std::size_t> slots(seeds), picked(scenarios);
@@ -707,13 +745,15 @@ void compute_ladder(ComparisonReport& r) {
     const std::size_t n = c.budgets.size();
     if (n >= 2) {
       const double top = c.training[n - 1].median, below = c.training[n - 2].median;
-      c.converged = top >= (1.0 - kConvergedShare) * below;
-      double best_lower = kInf;
+      c.converged = std::abs(top - below) <= kConvergedShare * std::abs(below);
+      std::size_t best = n;  // the lower rung with the lowest held-out median
       for (std::size_t k = 0; k + 1 < n; ++k)
-        if (c.holdout[k].available()) best_lower = std::min(best_lower, c.holdout[k].median);
-      c.overfits = c.holdout[n - 1].available() && std::isfinite(best_lower) &&
-                   c.holdout[n - 1].median > (1.0 + kConvergedShare) * best_lower &&
-                   top < c.training[0].median;
+        if (c.holdout[k].available() && std::isfinite(c.holdout[k].median) &&
+            (best == n || c.holdout[k].median < c.holdout[best].median))
+          best = k;
+      c.overfits = best < n && c.holdout[n - 1].available() &&
+                   c.holdout[n - 1].median > (1.0 + kConvergedShare) * c.holdout[best].median &&
+                   top < c.training[best].median;
     }
     r.ladder.push_back(std::move(c));
   }
@@ -832,8 +872,6 @@ void load_ladder(JsonObject& root, ComparisonSpec& spec) {
                        InputError::Form::equals);
     spec.ladder.push_back(b.get<long>());
   }
-  if (spec.smoke) spec.ladder.clear();
-  std::erase_if(spec.ladder, [&](long b) { return b >= spec.budget; });
 }
 
 // The comparison's own settings (name, budget, seeds, threads, smoke), then the
@@ -1105,6 +1143,8 @@ ComparisonSpec load_comparison(const json& document, const std::string& source,
     if (!spec.ladder.empty())
       throw InputError(root.where("ladder"), "a comparison of fronts runs at one budget");
   }
+  if (spec.smoke) spec.ladder.clear();  // smoke mode runs no ladder
+  std::erase_if(spec.ladder, [&](long b) { return b >= spec.budget; });  // --budget
   for (const JsonObject& v : entries) {
     spec.variants.push_back(load_variant(v, directory, holdout, objectives, spec, spec.notes));
   }
@@ -1155,9 +1195,14 @@ ComparisonReport new_report(const ComparisonSpec& spec) {
   const ComparisonVariant& first = spec.variants.front();
   {
     const Experiment ex = first.spec.load(first.spec.resolved, first.spec.base_source);
-    rep.channels = ex.plant->shape().output_names;
+    const PlantShape& shape = ex.plant->shape();
+    rep.channels = shape.output_names;
+    rep.figures = make_figures(rep.channels, shape);
+    for (std::size_t c = 0; c < rep.channels.size(); ++c) {
+      rep.output_units.push_back(shape.output_unit(c));
+      rep.input_units.push_back(shape.input_unit(c));
+    }
   }
-  rep.figures = make_figures(rep.channels);
   for (const ComparisonVariant& v : spec.variants)
     rep.rows.push_back({v.name, true, {}, 0, aggregate_of(v.spec.cost)});
   return rep;
@@ -1336,8 +1381,6 @@ std::vector<TracedRun> trace_best_runs(const ComparisonSpec& spec, const TuningR
   return traced;
 }
 
-// The tracking, control and µ plots of the best runs on the nominal and the first held-out
-// scenario, and the convergence of every run; a failure skips them with a note.
 // A tuned fuzzy µ that hardly moves is a manual µ in disguise: for each fuzzy variant, its
 // best run on the nominal scenario; when µ(t) stays within ±kConstantMu of its mean on
 // every channel, a note says so with the range.
@@ -1360,23 +1403,27 @@ void note_constant_mu(const ComparisonSpec& spec, const TuningRuns& runs, Compar
         constant = false;
         break;
       }
-      double lo = kInf, hi = -kInf;
+      double lo = kInf, hi = -kInf, sum = 0.0;
       for (std::size_t i = 0; i < run.trace.row_count(); ++i) {
         lo = std::min(lo, run.trace.at(i, *mu));
         hi = std::max(hi, run.trace.at(i, *mu));
+        sum += run.trace.at(i, *mu);
       }
-      const double mid = 0.5 * (lo + hi);
-      constant = constant && mid > 0 && (hi - lo) <= 2 * kConstantMu * mid;
+      const double mean = sum / static_cast<double>(run.trace.row_count());
+      constant = constant && mean > 0 && lo >= (1.0 - kConstantMu) * mean &&
+                 hi <= (1.0 + kConstantMu) * mean;
       ranges += (ranges.empty() ? "" : ", ") + channel + " " + report_format::readable_number(lo) +
                 " to " + report_format::readable_number(hi);
     }
     if (constant)
-      rep.notes.push_back("the tuned fuzzy µ of " + run.variant +
+      rep.notes.push_back("the tuned fuzzy µ of " + rep.rows[run.colour].name +
                           " stays within ±2.5 % of its mean on the nominal scenario (" + ranges +
                           "): it acts as a manual µ in disguise");
   }
 }
 
+// The tracking, control and µ plots of the best runs on the nominal and the first held-out
+// scenario, and the convergence of every run; a failure skips them with a note.
 void plot_best_runs(const ComparisonSpec& spec, const TuningRuns& runs, const fs::path& out,
                     ComparisonReport& rep) {
   try {
@@ -1388,9 +1435,8 @@ void plot_best_runs(const ComparisonSpec& spec, const TuningRuns& runs, const fs
     for (std::size_t sc = 0; sc < scenarios.size(); ++sc) {
       const std::vector<TracedRun> traced = trace_best_runs(spec, runs, rep, scenarios[sc].second);
       if (traced.empty()) continue;
-      for (ComparisonPlot& p :
-           plot_scenario(traced, shape.output_names, shape.input_names, scenarios[sc].first,
-                         sc == 0 ? "nominal" : "holdout", out)) {
+      for (ComparisonPlot& p : plot_scenario(traced, shape, scenarios[sc].first,
+                                             sc == 0 ? "nominal" : "holdout", out)) {
         rep.plots.push_back(std::move(p));
       }
     }

@@ -33,7 +33,11 @@ NoiseVerdict judge_interval(double low, double high, double a, double b, bool me
   const double tol = std::isfinite(scale) ? kTieTolerance * scale : 0.0;
   if (low >= -tol && high <= tol) return NoiseVerdict::tie;
   if (!measured) return NoiseVerdict::unmeasured;
-  return low > 0.0 || high < 0.0 ? NoiseVerdict::beyond : NoiseVerdict::within;
+  // beyond the noise only on the side of the difference itself (a percentile interval of a
+  // few seeds can lie on the other side of its point estimate: then nothing is decided)
+  const double d = a - b;
+  return (low > 0.0 && d > 0.0) || (high < 0.0 && d < 0.0) ? NoiseVerdict::beyond
+                                                           : NoiseVerdict::within;
 }
 
 const char* to_string(NoiseVerdict verdict) {
@@ -204,11 +208,14 @@ std::optional<ReportTable> scenario_table(const ComparisonReport& r) {
 }
 
 // What the top rung of a variant's ladder says: converged or not, overfitting or not.
-std::string ladder_flags(const LadderCurve& c) {
-  if (c.budgets.size() < 2) return "one rung";
-  std::string f = c.converged ? "converged (training within 1 % of the rung below)"
-                              : "not converged (training still falls by more than 1 %)";
-  if (c.overfits) f += "; overfits (held-out cost above a lower rung's by more than 1 %)";
+std::string ladder_flags(const LadderCurve& c, long budget) {
+  if (c.budgets.size() < 2 || c.budgets.back() != budget) return "ladder incomplete";
+  std::string f = c.converged
+                      ? "converged (training within 1 % of the rung below)"
+                      : "not converged (training changes by more than 1 % from the rung below)";
+  if (c.overfits)
+    f += "; overfits (held-out cost above the best lower rung's by more than 1 %, training "
+         "lower than there)";
   return f;
 }
 
@@ -288,7 +295,7 @@ std::vector<ReportTable> all_tables(const ComparisonReport& r) {
         const bool top = k + 1 == c.budgets.size();
         t.rows.push_back({row_title(r.rows[c.row]), std::to_string(c.budgets[k]),
                           cell(c.training[k]), cell(c.holdout[k]),
-                          top ? ladder_flags(c) : std::string()});
+                          top ? ladder_flags(c, r.budget) : std::string()});
       }
     }
     tables.push_back(std::move(t));
@@ -417,18 +424,24 @@ std::vector<std::string> comparison_verdict(const ComparisonReport& r) {
   }
   if (!none.empty()) lines.push_back("Win nothing: " + join(none, ", ") + ".");
   if (!r.ladder.empty()) {
-    std::vector<std::string> unconverged, overfitting;
+    std::vector<std::string> unconverged, overfitting, incomplete;
     for (const LadderCurve& c : r.ladder) {
-      if (c.budgets.size() < 2) continue;
+      if (c.budgets.size() < 2 || c.budgets.back() != r.budget) {
+        incomplete.push_back(r.rows[c.row].name);
+        continue;
+      }
       if (!c.converged) unconverged.push_back(r.rows[c.row].name);
       if (c.overfits) overfitting.push_back(r.rows[c.row].name);
     }
     std::ostringstream s;
     s << "The verdict is at the top rung of the budget ladder (" << r.budget << " simulations). ";
+    if (!incomplete.empty())
+      s << "The ladder is incomplete for " << join(incomplete, ", ")
+        << " (interrupted): no flag for them. ";
     s << (unconverged.empty()
-              ? std::string("Every variant has converged there (training within "
+              ? std::string("Every other variant has converged there (training within "
                             "1 % of the rung below).")
-              : "Not converged there (training still falls by more than 1 %): " +
+              : "Not converged there (training changes by more than 1 % from the rung below): " +
                     join(unconverged, ", ") + "; a larger budget may reorder them.");
     if (!overfitting.empty())
       s << " Overfits (held-out cost rises with the budget while training falls): "

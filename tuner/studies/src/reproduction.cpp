@@ -82,6 +82,7 @@ struct RunOutcome {
   std::vector<double> rmse_dde;
   Series series;
   std::vector<std::string> outputs, inputs;
+  std::vector<std::string> output_units, input_units;  ///< "" where the plant gives none
   /// The plant's events that were active, with their sample counts (Plant::event_names:
   /// the actuator's end stop, cavitation, pressure ceiling).
   std::vector<std::pair<std::string, long>> events;
@@ -146,18 +147,20 @@ std::size_t column_or(const Trace& trace, const std::string& name, std::size_t f
 
 // The trace rows a plot keeps: every row inside a plot window, and elsewhere, per bucket
 // of rows/max_points rows, its first row and the rows of the least and the largest value
-// of every column (a min/max envelope): a chattering input keeps its full swing instead
-// of aliasing into a staircase, and a spike is never dropped.
+// of every plotted column (a min/max envelope: at most 1 + 2·columns rows a bucket): a chattering
+// input keeps its full swing instead of aliasing into a staircase, and a spike is never dropped.
 std::vector<std::size_t> envelope_rows(const Trace& tr, std::size_t rows,
                                        const std::vector<std::pair<double, double>>& windows,
-                                       std::size_t max_points) {
-  const std::size_t every = std::max<std::size_t>(1, rows / std::max<std::size_t>(1, max_points));
-  const std::size_t columns = tr.columns().size();
+                                       std::size_t max_points,
+                                       const std::vector<std::size_t>& columns) {
+  // buckets enough that their kept rows (1 + 2 per column) come to about max_points
+  const std::size_t buckets = std::max<std::size_t>(1, max_points / (1 + 2 * columns.size()));
+  const std::size_t every = std::max<std::size_t>(1, (rows + buckets - 1) / buckets);
   std::set<std::size_t> keep;
   for (std::size_t b = 0; b < rows; b += every) {
     const std::size_t end = std::min(rows, b + every);
     keep.insert(b);
-    for (std::size_t c = 1; c < columns; ++c) {
+    for (const std::size_t c : columns) {
       std::size_t lo = b, hi = b;
       for (std::size_t i = b; i < end; ++i) {
         if (tr.at(i, c) < tr.at(lo, c)) lo = i;
@@ -216,11 +219,23 @@ RunOutcome run_one(const json& document, const std::string& source,
   const PlantShape& shape = ex.plant->shape();
   out.outputs = shape.output_names;
   out.inputs = shape.input_names;
+  for (std::size_t j = 0; j < shape.output_names.size(); ++j) {
+    out.output_units.push_back(shape.output_unit(j));
+    out.input_units.push_back(shape.input_unit(j));
+  }
   const Trace& tr = r.trace;
   const std::size_t rows = tr.row_count();
   const std::size_t none = std::numeric_limits<std::size_t>::max();
   const double Ts = ex.scenario.Ts;
-  const std::vector<std::size_t> keep = envelope_rows(tr, rows, windows, max_points);
+  std::vector<std::size_t> plotted;  // each channel's error, input and µ columns
+  for (std::size_t j = 0; j < shape.output_names.size(); ++j) {
+    for (const std::string& name : {shape.output_names[j] + "_e", shape.output_names[j] + "_mu",
+                                    j < shape.input_names.size() ? shape.input_names[j] : ""}) {
+      const std::size_t c = column_or(tr, name, none);
+      if (c != none) plotted.push_back(c);
+    }
+  }
+  const std::vector<std::size_t> keep = envelope_rows(tr, rows, windows, max_points, plotted);
   out.series.t.reserve(keep.size());
   for (std::size_t i : keep) out.series.t.push_back(tr.at(i, 0));
   const std::size_t n = shape.output_names.size();
@@ -386,15 +401,19 @@ bool plot_script(std::ostringstream& gp, const std::string& png, const std::stri
     }
     const std::string what = kind == "tracking" ? "" : kind == "control" ? "" : "mu: ";
     gp << "set ylabel " << gnuplot_string(what + channel_names[j]) << " noenhanced\n";
-    if (drawn.empty()) {
-      gp << "set label 1 'no data' at graph 0.5, graph 0.5 center\nset yrange [-1:1]\n"
-         << "plot 2 notitle\nunset label 1\n";
+    if (drawn.empty()) {  // a panel (and in tracking mode its error panel) saying so
+      for (int k = 0; k < (tracking ? 2 : 1); ++k)
+        gp << "set label 1 'no data' at graph 0.5, graph 0.5 center\nset yrange [-1:1]\n"
+           << "plot 2 notitle\nunset label 1\n";
       continue;
     }
     drew = true;
     const auto [lo, hi] = robust_range(values);
-    const auto [lowest, highest] = std::minmax_element(values.begin(), values.end());
-    if (!values.empty() && (*lowest < lo || *highest > hi)) {  // a spike cut: say how far
+    std::vector<double> finite;
+    std::copy_if(values.begin(), values.end(), std::back_inserter(finite),
+                 [](double v) { return std::isfinite(v); });
+    const auto [lowest, highest] = std::minmax_element(finite.begin(), finite.end());
+    if (!finite.empty() && (*lowest < lo || *highest > hi)) {  // a spike cut: say how far
       gp << "set label 2 "
          << gnuplot_string("full range " + readable_number(*lowest) + " to " +
                            readable_number(*highest))
@@ -412,9 +431,11 @@ bool plot_script(std::ostringstream& gp, const std::string& png, const std::stri
          << " with lines lw 2 dt 2 lc rgb 'black' title 'reference'";
       first = false;
     }
-    // the first row (the law the section is about) drawn last, on top of the others
+    // the first row (the law the section is about) drawn last, on top of the others; its
+    // style is that of its place among the rows
+    std::vector<std::string> styles = line_styles(drawn);
     std::reverse(drawn.begin(), drawn.end());
-    const std::vector<std::string> styles = line_styles(drawn);
+    std::reverse(styles.begin(), styles.end());
     for (std::size_t k = 0; k < drawn.size(); ++k) {
       gp << (first ? "" : ", ") << gnuplot_string(drawn[k]->file) << " skip 1 using 1:" << col
          << " with lines " << styles[k] << " title " << gnuplot_string(drawn[k]->label)
@@ -977,6 +998,16 @@ void plot_section(const ReproductionSpec& s, const SectionRuns& runs,
      << "set grid\nset key outside top center horizontal noenhanced\nset xlabel 't [s]'\n";
   bool any = false;
   const std::vector<std::string> input_names = first_names(s, runs, &RunOutcome::inputs);
+  // axis labels: "theta1 [rad]", "tau1 [N·m]" where the plant gives units
+  const auto labelled = [](std::vector<std::string> names, const std::vector<std::string>& units) {
+    for (std::size_t j = 0; j < names.size() && j < units.size(); ++j)
+      if (!units[j].empty()) names[j] += " [" + units[j] + "]";
+    return names;
+  };
+  const std::vector<std::string> output_labels =
+      labelled(channels, first_names(s, runs, &RunOutcome::output_units));
+  const std::vector<std::string> input_labels =
+      labelled(input_names, first_names(s, runs, &RunOutcome::input_units));
   for (std::size_t pi = 0; pi < s.plots.size(); ++pi) {
     const ReproductionPlotSpec& p = s.plots[pi];
     for (int tuned = 0; tuned < 2; ++tuned) {
@@ -998,7 +1029,10 @@ void plot_section(const ReproductionSpec& s, const SectionRuns& runs,
       const std::string title =
           p.title + (tuned ? " (syntune's tuned gains)" : " (the paper's gains)");
       plot_script(gp, png, title, p.kind, series,
-                  p.kind == "control" && !input_names.empty() ? input_names : channels, p.window);
+                  p.kind == "control" && !input_names.empty() ? input_labels
+                  : p.kind == "tracking"                      ? output_labels
+                                                              : channels,
+                  p.window);
       plots.push_back({title, png});
       any = true;
     }

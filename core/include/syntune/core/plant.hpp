@@ -49,6 +49,17 @@ struct PlantShape {
   std::vector<std::string> input_names;   ///< one per channel
   std::vector<std::string> output_names;  ///< one per channel
   std::vector<int> channel_orders;        ///< relative degree n_j of each channel
+  /// The unit of each output and input ("rad", "N·m", "m", "V"), for axis labels; empty
+  /// (or shorter than the names) where the plant does not say.
+  std::vector<std::string> output_units{}, input_units{};
+
+  /// Output (input) j's unit, or "" when unknown.
+  std::string output_unit(std::size_t j) const {
+    return j < output_units.size() ? output_units[j] : std::string();
+  }
+  std::string input_unit(std::size_t j) const {
+    return j < input_units.size() ? input_units[j] : std::string();
+  }
 };
 
 class Plant {

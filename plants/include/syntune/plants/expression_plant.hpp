@@ -28,6 +28,7 @@ namespace syntune {
 struct ExpressionChannel {
   std::string output = "y";
   std::string input = "u";
+  std::string output_unit, input_unit;  ///< for axis labels; empty: not given
   int order = 2;
   std::string f = "0";
   std::vector<std::string> b{"1"};  ///< 1 entry: B_jj; m entries: row j of B

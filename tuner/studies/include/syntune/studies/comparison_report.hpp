@@ -186,7 +186,8 @@ struct ComparisonReport {
   bool smoke = false;
   std::string smoke_note;  ///< what the smoke mode changed
   std::vector<std::string> channels;
-  std::vector<std::string> holdout;  ///< the held-out scenarios' names
+  std::vector<std::string> output_units, input_units;  ///< per channel; "" when unknown
+  std::vector<std::string> holdout;                    ///< the held-out scenarios' names
   std::vector<ComparisonFigure> figures;
   std::vector<ComparisonRow> rows;
   std::vector<ComparisonRun> runs;
