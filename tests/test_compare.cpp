@@ -177,6 +177,24 @@ TEST(CompareStatistics, ASpreadOfZeroIsNeverEvidence) {
   EXPECT_EQ(all.find("exceeds the spread"), std::string::npos) << all;
 }
 
+// The verdict's words: a tie names every variant that ties, and a winner against a
+// runner-up that never reaches the figure is "the only one whose median reaches it".
+TEST(CompareStatistics, VerdictLinesNameEveryTieAndNeverWinAgainstNotReached) {
+  ComparisonReport r;
+  r.figures = {{"divergences", "held-out divergences", "", ""},
+               {"convergence_time", "convergence time", "x", "s"}};
+  r.rows = {{"a", true, {}, 0}, {"b", true, {}, 0}, {"c", true, {}, 0}};
+  r.runs = {{0, 1, {0.0, 1.5}, 0.1, 20, ""},
+            {1, 1, {0.0, kInf}, 0.2, 20, ""},
+            {2, 1, {0.0, kInf}, 0.3, 20, ""}};
+  compute_statistics(r);
+  std::string all;
+  for (const std::string& v : comparison_verdict(r)) all += v + "\n";
+  EXPECT_NE(all.find("held-out divergences: all of a, b and c tie at 0"), std::string::npos) << all;
+  EXPECT_NE(all.find("a is the only one whose median reaches it (1.5)"), std::string::npos) << all;
+  EXPECT_EQ(all.find("against not reached"), std::string::npos) << all;
+}
+
 // A pair's outcome for A: better or worse only beyond the noise, in the direction of the
 // difference (lower is better); a tie within 0.1 %; otherwise not decided.
 TEST(CompareStatistics, PairOutcomesFollowTheDifferenceAndTheNoise) {

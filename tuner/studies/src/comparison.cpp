@@ -519,7 +519,10 @@ struct MuGrid {
   std::vector<double> mu;  // row-major: mu[i * n + j] at |e| = e_max·i/(n−1), |ė| = de_max·j/(n−1)
 };
 
-MuGrid mu_grid(const json& controller, const std::string& source, int n) {
+// The µ of channel 1 on an n × n grid over [0, e_max] × [0, de_max]: the schedule's own
+// input range (scale·universe_max) where `range` is {0, 0}, else `range`.
+MuGrid mu_grid(const json& controller, const std::string& source, int n,
+               std::pair<double, double> range = {0.0, 0.0}) {
   const json& section = controller["mu"];
   const json& mu = section.is_array() ? section.at(0) : section;
   const std::string path = section.is_array() ? "controller.mu[0]" : "controller.mu";
@@ -532,6 +535,7 @@ MuGrid mu_grid(const json& controller, const std::string& source, int n) {
   g.de_max = rb.inputs[1].scale * rb.inputs[1].universe_max;
   if (!std::isfinite(g.e_max) || !std::isfinite(g.de_max) || !(g.e_max > 0) || !(g.de_max > 0))
     throw std::runtime_error(source + ": " + path + ": scale * universe_max is not a number > 0");
+  if (range.first > 0 && range.second > 0) std::tie(g.e_max, g.de_max) = range;
   LawEvents events;
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) {
@@ -542,7 +546,7 @@ MuGrid mu_grid(const json& controller, const std::string& source, int n) {
 }
 
 // mu_surface_<k>.png: the untuned (start values) and the tuned (best run) µ of channel 1
-// of variant k (1-based) side by side, heat maps with one colour range.
+// of variant k (1-based) side by side, heat maps with one colour range over one input range.
 ComparisonPlot plot_mu_surface(const std::string& variant, std::size_t k,
                                const std::string& channel, const MuGrid& untuned,
                                const MuGrid& tuned, int n, const fs::path& out) {
@@ -1462,10 +1466,15 @@ void plot_mu_surfaces(const ComparisonSpec& spec, const TuningRuns& runs, const 
       if (!channel1_fuzzy(tuned["controller"]) || !channel1_fuzzy(untuned["controller"])) continue;
       constexpr int kGrid = 41;
       const std::string& name = spec.variants[i].name;
+      // both panels over one input range: the larger of the two schedules' own
+      const MuGrid a = mu_grid(untuned["controller"], name, 2);
+      const MuGrid b = mu_grid(tuned["controller"], name, 2);
+      const std::pair<double, double> range{std::max(a.e_max, b.e_max),
+                                            std::max(a.de_max, b.de_max)};
       rep.plots.push_back(plot_mu_surface(
           name, i + 1, rep.channels.empty() ? std::string("1") : rep.channels.front(),
-          mu_grid(untuned["controller"], name, kGrid), mu_grid(tuned["controller"], name, kGrid),
-          kGrid, out));
+          mu_grid(untuned["controller"], name, kGrid, range),
+          mu_grid(tuned["controller"], name, kGrid, range), kGrid, out));
     } catch (const std::exception& e) {
       rep.notes.push_back("mu surface of " + spec.variants[i].name + " skipped: " + e.what());
     }

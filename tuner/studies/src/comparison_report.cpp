@@ -367,8 +367,21 @@ std::vector<std::string> comparison_verdict(const ComparisonReport& r) {
     if (!w.has_runner_up) {
       s << what << ": only " << row_title(win) << " has a value (" << readable_number(m) << ").";
     } else if (w.tie()) {
-      s << what << ": " << row_title(win) << " and " << row_title(r.rows[w.runner_up]) << " tie at "
-        << readable_number(m) << " (median, within " << readable_number(100 * kTieTolerance) << " %"
+      // every tuned row whose median ties with the winner's, not only the runner-up
+      std::vector<std::string> tied;
+      for (const ComparisonRow& x : r.rows) {
+        if (!x.tuned || !x.stats[w.figure].available()) continue;
+        const double v = x.stats[w.figure].median;
+        const double scale = std::max(std::abs(v), std::abs(m));
+        if (v == m || (std::isfinite(scale) && std::abs(v - m) <= kTieTolerance * scale))
+          tied.push_back(row_title(x));
+      }
+      if (tied.size() < 2) tied = {row_title(win), row_title(r.rows[w.runner_up])};
+      const std::string last = tied.back();
+      tied.pop_back();
+      s << what << ": " << (tied.size() + 1 == 2 ? "" : "all of ") << join(tied, ", ") << " and "
+        << last << " tie at " << readable_number(m) << " (median, within "
+        << readable_number(100 * kTieTolerance) << " %"
         << (std::isnan(w.ci_low)
                 ? std::string()
                 : ", the whole 95 % bootstrap interval of the difference, [" +
@@ -377,9 +390,15 @@ std::vector<std::string> comparison_verdict(const ComparisonReport& r) {
     } else {
       const ComparisonRow& ru = r.rows[w.runner_up];
       wins[w.row] = true;
-      s << what << ": " << row_title(win) << " wins with a median of " << readable_number(m)
-        << " against " << readable_number(ru.stats[w.figure].median) << " for " << row_title(ru)
-        << " (the runner-up)";
+      if (std::isinf(ru.stats[w.figure].median)) {  // "against not reached" reads wrongly
+        s << what << ": " << row_title(win) << " is the only one whose median reaches it ("
+          << readable_number(m) << "); the runner-up, " << row_title(ru)
+          << ", does not reach it in at least half of its runs";
+      } else {
+        s << what << ": " << row_title(win) << " wins with a median of " << readable_number(m)
+          << " against " << readable_number(ru.stats[w.figure].median) << " for " << row_title(ru)
+          << " (the runner-up)";
+      }
       if (std::isfinite(w.margin)) s << ", " << readable_number(w.margin) << " lower";
       if (std::isfinite(w.relative)) s << " (" << readable_number(100 * w.relative) << " %)";
       const bool ci = !std::isnan(w.ci_low);

@@ -125,7 +125,8 @@ struct ComparisonResult {
 /// untuned rows, the statistics, the plots and the report (comparison_report.hpp).
 /// With plots, each variant k (1-based) whose channel-1 µ is fuzzy (type1/it2) also gets
 /// mu_surface_<k>.png: µ(|e|, |ė|) of its start values beside its best run's, 41 × 41 over
-/// [0, scale·universe_max] per input, heat maps with one colour range.
+/// [0, scale·universe_max] per input (the larger of the two schedules', so both panels share
+/// their axes), heat maps with one colour range.
 /// @throws InputError for bad input; std::runtime_error for an unwritable output folder.
 ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOptions& options);
 
