@@ -149,6 +149,8 @@ std::size_t column_or(const Trace& trace, const std::string& name, std::size_t f
 // of rows/max_points rows, its first row and the rows of the least and the largest value
 // of every plotted column (a min/max envelope: at most 1 + 2·columns rows a bucket): a chattering
 // input keeps its full swing instead of aliasing into a staircase, and a spike is never dropped.
+constexpr std::size_t kHeadRows = 500;
+
 std::vector<std::size_t> envelope_rows(const Trace& tr, std::size_t rows,
                                        const std::vector<std::pair<double, double>>& windows,
                                        std::size_t max_points,
@@ -175,6 +177,9 @@ std::vector<std::size_t> envelope_rows(const Trace& tr, std::size_t rows,
         if (t >= t0 && t <= t1) keep.insert(i);
     }
   }
+  // the first kHeadRows rows in full: a run that diverges within them (Fig. 5's µ = 10 at
+  // 12 ms) can be shown up to its divergence beside the others (early_divergence_zoom)
+  for (std::size_t i = 0; i < std::min(rows, kHeadRows); ++i) keep.insert(i);
   if (rows > 0) keep.insert(rows - 1);
   return {keep.begin(), keep.end()};
 }
@@ -395,7 +400,11 @@ bool plot_script(std::ostringstream& gp, const std::string& png, const std::stri
         if (!window || (t >= window->first && t <= window->second)) values.push_back(v[i]);
       }
       if (kind == "tracking") {
-        for (double r : s.series->ref[j]) values.push_back(r);
+        for (std::size_t i = 0; i < s.series->ref[j].size(); ++i) {
+          const double t = s.series->t[i];
+          if (!window || (t >= window->first && t <= window->second))
+            values.push_back(s.series->ref[j][i]);
+        }
       }
       drawn.push_back(&s);
     }
@@ -981,6 +990,42 @@ std::map<std::pair<std::size_t, bool>, std::string> write_series_files(const Rep
   return files;
 }
 
+// A run that diverges within the first 10 % of the longest run's time is invisible on
+// the full time axis (Fig. 5: µ = 10 at 12 ms of 20 s): a tracking plot of every row over
+// [0, 3 t_d] (t_d the latest such divergence, within the rows kept in full), or none.
+std::optional<ReproductionPlotSpec> early_divergence_zoom(const ReproductionSpec& s,
+                                                          const SectionRuns& runs) {
+  double longest = 0.0, head = kInf;
+  for (std::size_t ri = 0; ri < s.rows.size(); ++ri)
+    for (const bool tuned : {false, true}) {
+      const RunOutcome& r = runs.of(ri, tuned);
+      if (!r.ran || !r.error.empty()) continue;
+      longest = std::max(longest, r.end_time);
+      if (r.series.t.size() > kHeadRows) head = std::min(head, r.series.t[kHeadRows - 1]);
+    }
+  double latest = 0.0;
+  std::vector<std::string> diverged;
+  for (std::size_t ri = 0; ri < s.rows.size(); ++ri)
+    for (const bool tuned : {false, true}) {
+      const RunOutcome& r = runs.of(ri, tuned);
+      if (r.ran && r.status == RunStatus::diverged && r.end_time < 0.1 * longest) {
+        latest = std::max(latest, r.end_time);
+        if (std::find(diverged.begin(), diverged.end(), s.rows[ri].label) == diverged.end())
+          diverged.push_back(s.rows[ri].label);
+      }
+    }
+  if (diverged.empty() || !(latest > 0)) return std::nullopt;
+  ReproductionPlotSpec zoom;
+  zoom.kind = "tracking";
+  for (std::size_t ri = 0; ri < s.rows.size(); ++ri) zoom.rows.push_back(ri);
+  const double end = std::min(3.0 * latest, head);
+  zoom.window = std::pair{0.0, end};
+  zoom.title = "zoom on t = 0 to " + readable_number(end) +
+               " s: " + report_format::join(diverged, ", ") + " diverge" +
+               (diverged.size() == 1 ? "s" : "") + " early";
+  return zoom;
+}
+
 // The spec's plots, with the paper's and (if any row has them) the tuned gains: the data
 // files, one gnuplot script plot_<name>.gnuplot, and the PNGs listed in `plots`. A gnuplot
 // failure becomes a note.
@@ -1008,8 +1053,11 @@ void plot_section(const ReproductionSpec& s, const SectionRuns& runs,
       labelled(channels, first_names(s, runs, &RunOutcome::output_units));
   const std::vector<std::string> input_labels =
       labelled(input_names, first_names(s, runs, &RunOutcome::input_units));
-  for (std::size_t pi = 0; pi < s.plots.size(); ++pi) {
-    const ReproductionPlotSpec& p = s.plots[pi];
+  std::vector<ReproductionPlotSpec> specs = s.plots;
+  if (const std::optional<ReproductionPlotSpec> zoom = early_divergence_zoom(s, runs))
+    specs.push_back(*zoom);
+  for (std::size_t pi = 0; pi < specs.size(); ++pi) {
+    const ReproductionPlotSpec& p = specs[pi];
     for (int tuned = 0; tuned < 2; ++tuned) {
       if (tuned && !any_tuned) continue;
       std::vector<PlotSeries> series;
