@@ -440,6 +440,11 @@ TEST(CompareRun, TwinVariantsTieAndAHandicappedOneIsWorse) {
     if (a == "fintsc" && b == "twin" && r.rows[p.a].stats[p.figure].available()) {
       saw_twins = true;
       EXPECT_EQ(outcome_of(p), PairOutcome::tie) << r.figures[p.figure].key;
+      if (std::isfinite(r.rows[p.a].stats[p.figure].median)) {  // every replicate differs by 0
+        ASSERT_TRUE(p.has_interval()) << r.figures[p.figure].key;
+        EXPECT_EQ(p.ci_low, 0.0);
+        EXPECT_EQ(p.ci_high, 0.0);
+      }
     }
     if (a == "fintsc" && b == "weak" && r.figures[p.figure].key == "cost") {
       saw_weak = true;

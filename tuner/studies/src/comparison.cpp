@@ -127,41 +127,62 @@ std::vector<ComparisonFigure> make_figures(const std::vector<std::string>& chann
   return f;
 }
 
-// The figures of one run from its held-out scenario runs: the cost, the number of diverged
-// scenarios, and per channel the weighted mean over the scenarios that completed (a
-// diverged run's metrics cover only the samples it survived). A convergence time is +inf
-// when any completed scenario never converged; a non-finite NMSE is not available.
-std::vector<double> figure_values(double cost, const std::vector<ScenarioRun>& holdout,
-                                  std::size_t channels) {
-  std::vector<double> v{cost, 0.0};
-  std::vector<double> sum(channels * kPerChannel, 0.0), weight(channels * kPerChannel, 0.0);
-  for (const ScenarioRun& s : holdout) {
-    if (s.result.status == RunStatus::diverged) {
-      v[1] += 1;
+// One held-out scenario's figures, in the order of make_figures: its cost J_s, 1 if it
+// diverged (else 0), then per channel the metrics (NaN for a diverged scenario: its
+// metrics cover only the samples it survived; a non-finite NMSE is not available; a
+// convergence time +inf when |e| never stays within its band).
+std::vector<double> scenario_figures(const ScenarioRun& s, std::size_t channels) {
+  std::vector<double> v{s.cost, s.result.status == RunStatus::diverged ? 1.0 : 0.0};
+  const std::vector<ChannelMetrics>& metrics = s.result.channels;
+  for (std::size_t c = 0; c < channels; ++c) {
+    if (s.result.status == RunStatus::diverged || c >= metrics.size()) {
+      v.insert(v.end(), kPerChannel, kNaN);
       continue;
     }
-    const std::vector<ChannelMetrics>& metrics = s.result.channels;
-    for (std::size_t c = 0; c < channels && c < metrics.size(); ++c) {
-      const ChannelMetrics& m = metrics[c];
-      const double values[kPerChannel] = {m.rmse_e,
-                                          std::isfinite(m.nmse_percent) ? m.nmse_percent : kNaN,
-                                          m.total_variation,
-                                          100.0 * m.hf_power_share,
-                                          m.max_abs_u,
-                                          m.effort,
-                                          m.convergence_time ? *m.convergence_time : kInf,
-                                          m.ripple_rms,
-                                          m.ripple_peak_to_peak};
-      for (std::size_t k = 0; k < kPerChannel; ++k) {
-        if (std::isnan(values[k])) continue;
-        sum[c * kPerChannel + k] += s.weight * values[k];
-        weight[c * kPerChannel + k] += s.weight;
-      }
+    const ChannelMetrics& m = metrics[c];
+    const double values[kPerChannel] = {m.rmse_e,
+                                        std::isfinite(m.nmse_percent) ? m.nmse_percent : kNaN,
+                                        m.total_variation,
+                                        100.0 * m.hf_power_share,
+                                        m.max_abs_u,
+                                        m.effort,
+                                        m.convergence_time ? *m.convergence_time : kInf,
+                                        m.ripple_rms,
+                                        m.ripple_peak_to_peak};
+    v.insert(v.end(), std::begin(values), std::end(values));
+  }
+  return v;
+}
+
+// Figure f (≥ 1) of a run over the scenarios `picked` (indices into `figures`, repeats
+// allowed): the number of diverged scenarios for f = 1, else the weighted mean of the
+// available values (+inf if one is +inf, NaN if none is available).
+double aggregate_figure(const std::vector<std::vector<double>>& figures,
+                        const std::vector<double>& weights, const std::vector<std::size_t>& picked,
+                        std::size_t f) {
+  double sum = 0.0, weight = 0.0;
+  for (const std::size_t k : picked) {
+    const double v = figures[k][f];
+    if (f == 1) {
+      sum += v;
+      continue;
     }
+    if (std::isnan(v)) continue;
+    sum += weights[k] * v;
+    weight += weights[k];
   }
-  for (std::size_t i = 0; i < sum.size(); ++i) {
-    v.push_back(weight[i] > 0 ? (std::isinf(sum[i]) ? kInf : sum[i] / weight[i]) : kNaN);
-  }
+  if (f == 1) return sum;
+  return weight > 0 ? (std::isinf(sum) ? kInf : sum / weight) : kNaN;
+}
+
+// The figures of one run from its held-out scenarios' figures: the cost, the number of
+// diverged scenarios, and per channel the weighted mean over the scenarios that completed.
+std::vector<double> figure_values(double cost, const std::vector<std::vector<double>>& figures,
+                                  const std::vector<double>& weights, std::size_t count) {
+  std::vector<std::size_t> all(figures.size());
+  for (std::size_t k = 0; k < all.size(); ++k) all[k] = k;
+  std::vector<double> v{cost};
+  for (std::size_t f = 1; f < count; ++f) v.push_back(aggregate_figure(figures, weights, all, f));
   return v;
 }
 
@@ -625,15 +646,21 @@ double sorted_quantile(const std::vector<double>& sorted, double q) {
   return sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))];
 }
 
-// A row's statistic on one bootstrap replicate: the median over the drawn seed slots of
-// its aggregate over the drawn scenarios. `runs` are the row's runs in seed order.
+// A row's statistic of figure f on one bootstrap replicate: the median over the drawn
+// seed slots of its aggregate over the drawn scenarios (the cost: the row's aggregate of
+// J_s; another figure: aggregate_figure). `runs` are the row's runs in seed order.
 double replicate_median(const ComparisonRow& row, const std::vector<const ComparisonRun*>& runs,
                         const std::vector<std::size_t>& slots,
-                        const std::vector<std::size_t>& scenarios) {
+                        const std::vector<std::size_t>& scenarios, std::size_t f = 0) {
   std::vector<double> per_seed;
   std::vector<double> costs(scenarios.size()), weights(scenarios.size());
   for (std::size_t slot : slots) {
     const ComparisonRun& run = *runs[slot % runs.size()];
+    if (f > 0) {
+      per_seed.push_back(
+          aggregate_figure(run.scenario_figures, run.scenario_weights, scenarios, f));
+      continue;
+    }
     for (std::size_t k = 0; k < scenarios.size(); ++k) {
       costs[k] = run.scenario_costs[scenarios[k]];
       weights[k] = run.scenario_weights[scenarios[k]];
@@ -652,71 +679,100 @@ double replicate_median(const ComparisonRow& row, const std::vector<const Compar
   return statistic(per_seed).median;
 }
 
-// The bootstrap of the held-out cost (comparison_report.hpp, kBootstrapReplicates): each
-// row's interval, and each pair's interval of the difference on figure 0 (the cost).
-// Rows whose runs carry no scenario costs, or disagree on the scenario count, get none.
-void bootstrap_cost(ComparisonReport& r) {
+// Whether figure f of row i can be resampled: every run has its scenarios' data, and its
+// value is what the resampling aggregates over all of them (for the cost: not so under
+// hard requirements or a failed scenario).
+bool resamplable(const ComparisonRow& row, const std::vector<const ComparisonRun*>& runs,
+                 std::size_t f, std::size_t n) {
+  if (n == 0 || runs.empty()) return false;
+  std::vector<std::size_t> every(n);
+  for (std::size_t j = 0; j < n; ++j) every[j] = j;
+  for (const ComparisonRun* x : runs) {
+    if (x->scenario_weights.size() != n || f >= x->values.size()) return false;
+    if (f == 0 ? x->scenario_costs.size() != n
+               : x->scenario_figures.size() != n ||
+                     std::any_of(x->scenario_figures.begin(), x->scenario_figures.end(),
+                                 [&](const std::vector<double>& v) { return f >= v.size(); }))
+      return false;
+    if (f == 0 && std::any_of(x->scenario_costs.begin(), x->scenario_costs.end(),
+                              [](double c) { return std::isnan(c); }))
+      return false;
+    const double a = replicate_median(row, {x}, {0}, every, f);
+    const double v = x->values[f];
+    const bool same = (std::isnan(a) && std::isnan(v)) || a == v ||
+                      std::abs(a - v) <= 1e-9 * std::max(1.0, std::abs(v));
+    if (!same) return false;
+  }
+  return true;
+}
+
+// The bootstrap (comparison_report.hpp, kBootstrapReplicates): each row's interval of each
+// figure's median, and each pair's interval of the difference, with its verdict. One
+// draw of seed slots and scenarios per replicate serves every row and figure.
+void bootstrap_figures(ComparisonReport& r) {
+  const std::size_t nf = r.figures.size();
   std::vector<std::vector<const ComparisonRun*>> runs(r.rows.size());
   for (const ComparisonRun& run : r.runs)
     if (run.row < runs.size()) runs[run.row].push_back(&run);
   std::size_t scenarios = 0, seeds = 0;
-  std::vector<bool> usable(r.rows.size(), false);
   for (std::size_t i = 0; i < r.rows.size(); ++i) {
     if (runs[i].empty()) continue;
-    const std::size_t n = runs[i].front()->scenario_costs.size();
-    usable[i] = n > 0 && std::all_of(runs[i].begin(), runs[i].end(), [&](const ComparisonRun* x) {
-                  return x->scenario_costs.size() == n && x->scenario_weights.size() == n &&
-                         std::all_of(x->scenario_costs.begin(), x->scenario_costs.end(),
-                                     [](double c) { return !std::isnan(c); });
-                });
-    // the interval must describe the cost beside it: each run's held-out cost must be the
-    // aggregate of its scenario costs (not so under hard requirements or a failed scenario)
-    std::vector<std::size_t> every_scenario(n);
-    for (std::size_t j = 0; j < n; ++j) every_scenario[j] = j;
-    for (const ComparisonRun* x : runs[i]) {
-      const double a = replicate_median(r.rows[i], {x}, {0}, every_scenario);
-      usable[i] = usable[i] && !x->values.empty() &&
-                  std::abs(a - x->values[0]) <= 1e-9 * std::max(1.0, std::abs(x->values[0]));
-    }
-    if (!usable[i]) continue;
-    if (scenarios == 0) scenarios = n;
-    usable[i] = n == scenarios;
+    if (scenarios == 0) scenarios = runs[i].front()->scenario_weights.size();
     if (r.rows[i].tuned) seeds = std::max(seeds, runs[i].size());
   }
+  for (ComparisonRow& row : r.rows) row.intervals.assign(nf, {kNaN, kNaN});
   if (scenarios == 0) return;
-  if (seeds == 0) seeds = 1;                       // untuned rows only
-  for (std::size_t i = 0; i < r.rows.size(); ++i)  // a tuned row that lacks seeds: no pairing
-    if (usable[i] && r.rows[i].tuned && runs[i].size() != seeds) usable[i] = false;
+  if (seeds == 0) seeds = 1;  // untuned rows only
+  // usable[i][f]; a tuned row that lacks seeds is not paired
+  std::vector<std::vector<bool>> usable(r.rows.size(), std::vector<bool>(nf, false));
+  for (std::size_t i = 0; i < r.rows.size(); ++i) {
+    if (r.rows[i].tuned && runs[i].size() != seeds) continue;
+    for (std::size_t f = 0; f < nf; ++f)
+      usable[i][f] = resamplable(r.rows[i], runs[i], f, scenarios);
+  }
   std::mt19937_64 rng(kBootstrapSeed);
   const auto draw = [&](std::size_t n) {  // an index in [0, n) from the top 53 bits
     const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
     return std::min(n - 1, static_cast<std::size_t>(u * static_cast<double>(n)));
   };
-  std::vector<std::vector<double>> medians(r.rows.size());
+  // medians[i][f][b]
+  std::vector<std::vector<std::vector<double>>> medians(r.rows.size(),
+                                                        std::vector<std::vector<double>>(nf));
   std::vector<std::size_t> slots(seeds), picked(scenarios);
   for (int b = 0; b < kBootstrapReplicates; ++b) {
     for (std::size_t& k : slots) k = draw(seeds);
     for (std::size_t& k : picked) k = draw(scenarios);
     for (std::size_t i = 0; i < r.rows.size(); ++i)
-      if (usable[i]) medians[i].push_back(replicate_median(r.rows[i], runs[i], slots, picked));
+      for (std::size_t f = 0; f < nf; ++f)
+        if (usable[i][f])
+          medians[i][f].push_back(replicate_median(r.rows[i], runs[i], slots, picked, f));
   }
+  // the 2.5 % and 97.5 % quantiles; none where a replicate is not finite
   const auto interval = [](std::vector<double> v) {
+    if (v.empty() || std::any_of(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }))
+      return std::pair{kNaN, kNaN};
     std::sort(v.begin(), v.end());
-    return std::pair{sorted_quantile(v, 0.025), sorted_quantile(v, 0.975)};
+    // + 0.0: a quantile of -0 (a difference of equal medians) reads 0
+    return std::pair{sorted_quantile(v, 0.025) + 0.0, sorted_quantile(v, 0.975) + 0.0};
   };
-  for (std::size_t i = 0; i < r.rows.size(); ++i) {
-    if (!usable[i]) continue;
-    std::tie(r.rows[i].cost_ci_low, r.rows[i].cost_ci_high) = interval(medians[i]);
-  }
+  for (std::size_t i = 0; i < r.rows.size(); ++i)
+    for (std::size_t f = 0; f < nf; ++f)
+      if (usable[i][f]) r.rows[i].intervals[f] = interval(medians[i][f]);
+  for (ComparisonRow& row : r.rows)
+    std::tie(row.cost_ci_low, row.cost_ci_high) = nf > 0 ? row.intervals[0] : std::pair{kNaN, kNaN};
   for (ComparisonPair& p : r.pairs) {
-    if (p.figure != 0 || !usable[p.a] || !usable[p.b]) continue;
-    std::vector<double> d(medians[p.a].size());
-    for (std::size_t k = 0; k < d.size(); ++k) d[k] = medians[p.a][k] - medians[p.b][k];
-    std::tie(p.ci_low, p.ci_high) = interval(std::move(d));
+    const std::size_t f = p.figure;
+    if (!usable[p.a][f] || !usable[p.b][f]) continue;
     const ComparisonRow &ra = r.rows[p.a], &rb = r.rows[p.b];
-    const bool measured = ra.cost_ci_low != ra.cost_ci_high || rb.cost_ci_low != rb.cost_ci_high;
+    if (std::isnan(ra.intervals[f].first) || std::isnan(rb.intervals[f].first)) continue;
+    std::vector<double> d(medians[p.a][f].size());
+    for (std::size_t k = 0; k < d.size(); ++k) d[k] = medians[p.a][f][k] - medians[p.b][f][k];
+    std::tie(p.ci_low, p.ci_high) = interval(std::move(d));
+    if (!p.has_interval()) continue;
+    const bool measured = ra.intervals[f].first != ra.intervals[f].second ||
+                          rb.intervals[f].first != rb.intervals[f].second;
     p.verdict =
-        judge_interval(p.ci_low, p.ci_high, ra.stats[0].median, rb.stats[0].median, measured);
+        judge_interval(p.ci_low, p.ci_high, ra.stats[f].median, rb.stats[f].median, measured);
   }
 }
 
@@ -812,7 +868,7 @@ void compute_statistics(ComparisonReport& r) {
       }
     }
   }
-  bootstrap_cost(r);
+  bootstrap_figures(r);
   r.winners.clear();
   const bool any_tuned =
       std::any_of(r.rows.begin(), r.rows.end(), [](const ComparisonRow& x) { return x.tuned; });
@@ -1315,13 +1371,14 @@ TuningRuns run_tunings(const ComparisonSpec& spec, const ComparisonOptions& opti
       run.seed = static_cast<std::uint64_t>(k);
       const TuningSummary& summary = r.summary;
       const double holdout = summary.cost.holdout;
-      run.values = figure_values(std::isfinite(holdout) ? holdout : kNaN, summary.holdout_runs,
-                                 rep.channels.size());
       run.training_cost = summary.cost.training;
       for (const ScenarioRun& h : summary.holdout_runs) {
         run.scenario_costs.push_back(h.cost);
         run.scenario_weights.push_back(h.weight);
+        run.scenario_figures.push_back(scenario_figures(h, rep.channels.size()));
       }
+      run.values = figure_values(std::isfinite(holdout) ? holdout : kNaN, run.scenario_figures,
+                                 run.scenario_weights, rep.figures.size());
       run.simulations = summary.simulations;
       run.folder = rel.generic_string();
       runs.tuned_values[i].push_back(summary.tuned_values());
@@ -1351,12 +1408,14 @@ void add_untuned_rows(const ComparisonSpec& spec, ComparisonReport& rep) {
     ComparisonRun run;
     run.row = rep.rows.size() - 1;
     run.seed = 0;
-    run.values = figure_values(cost, runs, rep.channels.size());
     run.training_cost = kNaN;
     for (const ScenarioRun& h : runs) {
       run.scenario_costs.push_back(h.cost);
       run.scenario_weights.push_back(h.weight);
+      run.scenario_figures.push_back(scenario_figures(h, rep.channels.size()));
     }
+    run.values =
+        figure_values(cost, run.scenario_figures, run.scenario_weights, rep.figures.size());
     rep.runs.push_back(std::move(run));
   }
 }

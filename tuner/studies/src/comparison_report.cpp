@@ -264,9 +264,10 @@ std::vector<ReportTable> all_tables(const ComparisonReport& r) {
   {
     ReportTable t{
         "pairwise",
-        "Pairs: median(A) − median(B) per figure; * when it exceeds the larger spread over "
-        "the seeds of A and B, ~ when it is within that noise, = for a tie (within 0.1 %), "
-        "? when neither row's seeds changed it (spread 0: no noise measured)",
+        "Pairs: median(A) − median(B) per figure; * beyond the noise (its 95 % bootstrap "
+        "interval over seeds and scenarios excludes 0; without an interval: it exceeds the "
+        "larger spread over the seeds), ~ within the noise, = a tie (within 0.1 %), ? no "
+        "noise measured (nothing varied)",
         {"A", "B"},
         {}};
     for (const ComparisonFigure& f : r.figures) t.header.push_back(figure_title(f));

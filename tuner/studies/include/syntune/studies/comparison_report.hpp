@@ -12,8 +12,8 @@
 //   ladder.csv     with a budget ladder: one row per variant, budget and seed, the
 //                  training and held-out cost (the anytime curves)
 //   pairwise.csv   one row per pair of variants and figure: the difference of the medians,
-//                  the spread it is measured against (for the held-out cost: its 95 %
-//                  bootstrap interval over seeds and scenarios), whether it exceeds it,
+//                  the spread over the seeds, its 95 % bootstrap interval over seeds and
+//                  scenarios (ci_low, ci_high; what decides where known), whether it exceeds it,
 //                  and the outcome for A: better, worse, tie or not decided
 //
 // User text (names, descriptions, scenario names) is HTML-escaped in report.html, and
@@ -25,6 +25,7 @@
 #include <functional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "syntune/io/report_table.hpp"
@@ -52,6 +53,10 @@ struct ComparisonRun {
   /// The held-out scenarios' costs J_s and weights, in the order of the held-out set: what
   /// the bootstrap resamples. Empty when not known (then the row gets no interval).
   std::vector<double> scenario_costs{}, scenario_weights{};
+  /// Per held-out scenario, its figures in the order of `figures` (J_s, diverged 0/1, then
+  /// per channel its metrics; NaN where not available): what the bootstrap of the other
+  /// figures resamples. `values` beyond the cost is their aggregate over every scenario.
+  std::vector<std::vector<double>> scenario_figures{};
 };
 
 /// Median and spread of one figure over a row's runs (finite and +inf values; NaN ones
@@ -78,6 +83,9 @@ struct ComparisonRow {
   /// The 95 % bootstrap interval of the median held-out cost (see kBootstrapReplicates);
   /// NaN when the runs carry no scenario costs.
   double cost_ci_low = NAN, cost_ci_high = NAN;
+  /// The same interval for every figure (index 0 the cost's), NaN where none: a figure
+  /// whose median is not finite, or whose runs carry no scenario figures.
+  std::vector<std::pair<double, double>> intervals{};
 };
 
 /// The noise of the held-out cost comes from the tuning (the seeds) and from the scenarios
@@ -114,8 +122,9 @@ struct ComparisonPair {
   double difference = 0.0;  ///< median(a) − median(b); NaN when either is unavailable
   double spread = 0.0;
   NoiseVerdict verdict = NoiseVerdict::unmeasured;  ///< meaningless when difference is NaN
-  /// The held-out cost only: the 95 % bootstrap interval of the difference; NaN otherwise.
-  /// Where it is known it decides the verdict (judge_interval) instead of the spread.
+  /// The 95 % bootstrap interval of the difference; NaN where not known (a figure whose
+  /// replicates are not finite, runs without scenario figures). Where it is known it
+  /// decides the verdict (judge_interval) instead of the spread.
   double ci_low = NAN, ci_high = NAN;
   bool has_interval() const { return !std::isnan(ci_low) && !std::isnan(ci_high); }
 };
@@ -144,7 +153,7 @@ struct ComparisonWinner {
   double relative = 0.0;  ///< margin / |median(runner-up)|, NaN when that is 0 or inf
   double spread = 0.0;    ///< the larger of their spreads
   NoiseVerdict verdict = NoiseVerdict::unmeasured;
-  /// The held-out cost: the 95 % bootstrap interval of median(runner-up) − median(winner).
+  /// The 95 % bootstrap interval of median(runner-up) − median(winner), where known.
   double ci_low = NAN, ci_high = NAN;
   bool tie() const { return verdict == NoiseVerdict::tie; }
 };
