@@ -107,6 +107,16 @@ struct RunOutcome {
   }
 };
 
+// The saturation column of a runs table: per channel, the share of the samples at which
+// the actuator clipped the input ("tau1 0, tau2 12.5"), in %.
+std::string saturation_text(const RunOutcome& r) {
+  std::string text;
+  for (std::size_t j = 0; j < r.channels.size(); ++j)
+    text += (j ? ", " : "") + (j < r.inputs.size() ? r.inputs[j] : std::to_string(j + 1)) + " " +
+            readable_number(100.0 * r.channels[j].saturation_share);
+  return text.empty() ? "—" : text;
+}
+
 // The events column of a runs table: "end_stop 412, cavitation 3", or "none".
 std::string events_text(const RunOutcome& r) {
   std::string text;
@@ -507,6 +517,20 @@ ReproductionReport new_report(const ReproductionOptions& options) {
       "syntune's number with the paper's printed gains, and syntune's number with gains tuned by "
       "syntune (experiments/paper/gains/). The equations are those of the paper as corrected by "
       "the errata notes (shared/notes/paper-errata.md).";
+  report.definitions = {
+      "RMSE e, ė, ë: sqrt(mean of the square) of the tracking error e = y − y_ref, of its rate "
+      "(from the trace) and of ë (central differences of ė), over the whole run",
+      "NMSE %: 100 Σe² / Σ(y_ref − mean y_ref)² (MATLAB's goodnessOfFit); above 100 % the "
+      "error exceeds the reference's own variation, and the run counts as failed",
+      "IAE: ∫|e| dt; effort: ∫u² dt; max |u|: the largest |u|",
+      "TV(u): Σ|u_k − u_(k−1)|; HF share of u: the share of u's power above the high-frequency "
+      "cut-off, in %; both from chatter_from on (the file's choice)",
+      "convergence time: when |e| enters its band for good (never: it does not)",
+      "plant events: samples at which the plant hit a physical limit (the actuator's end "
+      "stop, cavitation, pressure ceiling); input saturated: the share of samples at which "
+      "the actuator clipped u",
+      "syntune / paper: syntune's number with the paper's gains over the paper's printed "
+      "number; within a factor 2 it counts as reproduced"};
   if (options.smoke) {
     report.smoke_note =
         "every run cut to the file's smoke horizon (default 1 s): the numbers are not the "
@@ -744,11 +768,11 @@ std::string convergence_summary(const RunOutcome& r) {
 // diverged runs.
 ReproductionTable runs_table(const ReproductionSpec& s, const SectionRuns& runs,
                              std::vector<std::string>& findings, int& diverged_runs) {
-  ReproductionTable table{
-      s.name + "_runs",
-      s.paper_ref + ": how every run ended",
-      {"row", "gains", "status", "end time [s]", "plant events [samples]", "reason"},
-      {}};
+  ReproductionTable table{s.name + "_runs",
+                          s.paper_ref + ": how every run ended",
+                          {"row", "gains", "status", "end time [s]", "plant events [samples]",
+                           "input saturated [% of samples]", "reason"},
+                          {}};
   for (std::size_t ri = 0; ri < s.rows.size(); ++ri) {
     for (int tuned = 0; tuned < 2; ++tuned) {
       if (tuned && !s.rows[ri].gains) continue;
@@ -756,17 +780,17 @@ ReproductionTable runs_table(const ReproductionSpec& s, const SectionRuns& runs,
       const std::string& label = s.rows[ri].label;
       const std::string gains = tuned ? "tuned" : "paper";
       if (!r.ran) {
-        table.rows.push_back({label, gains, "not run", "—", "—", "interrupted"});
+        table.rows.push_back({label, gains, "not run", "—", "—", "—", "interrupted"});
         continue;
       }
       if (!r.error.empty()) {
-        table.rows.push_back({label, gains, "input error", "—", "—", r.error});
+        table.rows.push_back({label, gains, "input error", "—", "—", "—", r.error});
         findings.push_back(label + " (" + gains_phrase(tuned) +
                            "): the experiment is refused: " + r.error);
         continue;
       }
       table.rows.push_back({label, gains, to_string(r.status), readable_number(r.end_time),
-                            events_text(r), r.reason});
+                            events_text(r), saturation_text(r), r.reason});
       if (r.status == RunStatus::diverged) {
         ++diverged_runs;
         findings.push_back(label + " (" + gains_phrase(tuned) +

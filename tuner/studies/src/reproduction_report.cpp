@@ -192,6 +192,8 @@ std::string reproduction_markdown(const ReproductionReport& r, const fs::path& o
     << table_markdown(
            ReproductionTable{"claims", "The paper's claims", claim_header(r), claim_rows(r)});
   for (const ReproductionSection& s : r.sections) m << section_markdown(s, out_dir);
+  if (!r.definitions.empty())
+    m << "## The figures\n\n" << report_format::bullet_list_markdown(r.definitions);
   m << "## The paper's claims: the evidence\n\n";
   for (const ReproductionClaim& c : r.claims) {
     m << "- **" << markdown_escape(c.claim) << "**: " << to_string(c.verdict)
@@ -266,6 +268,9 @@ std::string reproduction_html(const ReproductionReport& r, const fs::path& out_d
   h << "<p>" << html_escape(settings_line(r)) << ".</p>\n";
   h << report_format::notes_html(r.notes) << claims_summary_html(r);
   for (const ReproductionSection& s : r.sections) h << section_html(s, out_dir);
+  if (!r.definitions.empty())
+    h << "<section id=\"figures\">\n<h2>The figures</h2>\n"
+      << report_format::bullet_list_html(r.definitions) << "</section>\n";
   h << claims_html(r) << "</body>\n</html>\n";
   return h.str();
 }

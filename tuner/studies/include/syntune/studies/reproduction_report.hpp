@@ -69,6 +69,8 @@ struct ReproductionReport {
   std::string smoke_note;  ///< what the smoke mode changed
   bool retuned = false;    ///< the gains were re-tuned by this run (--retune)
   std::vector<std::string> notes;
+  /// What each figure in the tables is, one line each (printed after the sections).
+  std::vector<std::string> definitions;
   std::vector<ReproductionSection> sections;
   std::vector<ReproductionClaim> claims;
   /// A paper's number v_p counts as reproduced by syntune's v_s when both are finite and
