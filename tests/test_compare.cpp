@@ -364,6 +364,14 @@ json small_comparison() {
           {"untuned", {"fintsc"}}};
 }
 
+// A comparison document run into `dir` without plots.
+ComparisonResult run_without_plots(const json& c, const std::string& name, const fs::path& dir) {
+  ComparisonOptions options;
+  options.out_dir = dir;
+  options.plots = false;
+  return run_comparison(load_comparison(c, name, kSource / "experiments" / "compare", {}), options);
+}
+
 ComparisonResult run_small(const fs::path& out, int threads, bool plots) {
   ComparisonOverrides o;
   o.threads = threads;
@@ -427,11 +435,7 @@ TEST(CompareRun, TwinVariantsTieAndAHandicappedOneIsWorse) {
   c["budget"] = 80;  // enough for the seeds to change the searches (spread > 0)
   c["seeds"] = 3;
   const fs::path dir = fresh_dir("outcomes");
-  ComparisonOptions options;
-  options.out_dir = dir;
-  options.plots = false;
-  const ComparisonResult result = run_comparison(
-      load_comparison(c, "outcomes.json", kSource / "experiments" / "compare", {}), options);
+  const ComparisonResult result = run_without_plots(c, "outcomes.json", dir);
   const ComparisonReport& r = result.report;
   ASSERT_EQ(r.rows.size(), 3u);
   bool saw_twins = false, saw_weak = false;
@@ -535,11 +539,7 @@ TEST(CompareRun, TheLadderTunesEveryVariantAtEveryRung) {
   json c = small_comparison();
   c["ladder"] = {8};
   const fs::path dir = fresh_dir("ladder");
-  ComparisonOptions options;
-  options.out_dir = dir;
-  options.plots = false;
-  const ComparisonResult result = run_comparison(
-      load_comparison(c, "ladder.json", kSource / "experiments" / "compare", {}), options);
+  const ComparisonResult result = run_without_plots(c, "ladder.json", dir);
   const ComparisonReport& r = result.report;
   EXPECT_EQ(r.ladder_runs.size(), 2u * 2u * 2u);  // 2 variants x 2 seeds x 2 rungs
   ASSERT_EQ(r.ladder.size(), 2u);
@@ -576,11 +576,7 @@ TEST(CompareRun, AConstantFuzzyMuIsNamedAManualMuInDisguise) {
   c["budget"] = 6;
   c["seeds"] = 1;
   const fs::path dir = fresh_dir("constant_mu");
-  ComparisonOptions options;
-  options.out_dir = dir;
-  options.plots = false;
-  const ComparisonResult result = run_comparison(
-      load_comparison(c, "constant_mu.json", kSource / "experiments" / "compare", {}), options);
+  const ComparisonResult result = run_without_plots(c, "constant_mu.json", dir);
   int flat_notes = 0, shaped_notes = 0;
   for (const std::string& n : result.report.notes) {
     if (n.find("manual µ in disguise") == std::string::npos) continue;
