@@ -275,6 +275,9 @@ TEST(CompareStatistics, TheBootstrapIntervalIsTheQuantilesOfTheResampledDraws) {
   std::string all;
   for (const std::string& v : comparison_verdict(r)) all += v + "\n";
   EXPECT_NE(all.find("bootstrap interval of the difference"), std::string::npos) << all;
+  EXPECT_NE(all.find("a and c tie at 2"), std::string::npos) << all;
+  EXPECT_NE(all.find("[0, 0]"), std::string::npos) << all;  // a 0 reads 0, never -0
+  EXPECT_EQ(all.find("-0,"), std::string::npos) << all;
   ComparisonReport again = r;
   compute_statistics(again);  // the same draws: the same intervals
   EXPECT_EQ(again.rows[0].cost_ci_low, r.rows[0].cost_ci_low);

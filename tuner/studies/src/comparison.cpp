@@ -900,8 +900,9 @@ void compute_statistics(ComparisonReport& r) {
         if (p.figure != f || !p.has_interval()) continue;
         const bool winner_is_a = p.a == w.row && p.b == w.runner_up;
         if (!winner_is_a && !(p.b == w.row && p.a == w.runner_up)) continue;
-        w.ci_low = winner_is_a ? -p.ci_high : p.ci_low;  // runner-up − winner
-        w.ci_high = winner_is_a ? -p.ci_low : p.ci_high;
+        // runner-up − winner; + 0.0 so that the negation of a 0 reads 0, not -0
+        w.ci_low = (winner_is_a ? -p.ci_high : p.ci_low) + 0.0;
+        w.ci_high = (winner_is_a ? -p.ci_low : p.ci_high) + 0.0;
         w.verdict = p.verdict;
       }
     }
