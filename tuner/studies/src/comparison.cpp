@@ -268,10 +268,7 @@ std::optional<std::size_t> column_of(const Trace& t, const std::string& name) {
 }
 
 // tracking, control and µ plots of the best run of each variant on one scenario.
-// "theta1 [rad]", or the name alone when the unit is unknown.
-std::string with_unit(const std::string& name, const std::string& unit) {
-  return unit.empty() ? name : name + " [" + unit + "]";
-}
+using report_format::with_unit;
 
 std::vector<ComparisonPlot> plot_scenario(const std::vector<TracedRun>& runs,
                                           const PlantShape& shape, const std::string& scenario,

@@ -119,10 +119,8 @@ std::string cell(const ComparisonStat& s) {
 }
 
 std::string figure_title(const ComparisonFigure& f) {
-  std::string t = f.label;
-  if (!f.channel.empty()) t += " (" + f.channel + ")";
-  if (!f.unit.empty()) t += " [" + f.unit + "]";
-  return t;
+  return report_format::with_unit(f.channel.empty() ? f.label : f.label + " (" + f.channel + ")",
+                                  f.unit);
 }
 
 std::string row_title(const ComparisonRow& r) {

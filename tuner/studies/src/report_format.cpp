@@ -26,6 +26,10 @@ std::string data_number(double v) {
   return printf_number("%.9g", v);
 }
 
+std::string with_unit(const std::string& name, const std::string& unit) {
+  return unit.empty() ? name : name + " [" + unit + "]";
+}
+
 std::string join(const std::vector<std::string>& items, const std::string& separator) {
   std::string s;
   for (std::size_t i = 0; i < items.size(); ++i) s += (i ? separator : "") + items[i];

@@ -28,6 +28,9 @@ std::string readable_number(double v);
 /// non-finite value "NaN".
 std::string data_number(double v);
 
+/// "theta1 [rad]": a name with its unit in brackets, or the name alone when the unit is "".
+std::string with_unit(const std::string& name, const std::string& unit);
+
 /// The strings joined with `separator` between them.
 std::string join(const std::vector<std::string>& items, const std::string& separator);
 

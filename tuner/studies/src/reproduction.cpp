@@ -1070,7 +1070,7 @@ void plot_section(const ReproductionSpec& s, const SectionRuns& runs,
   // axis labels: "theta1 [rad]", "tau1 [N·m]" where the plant gives units
   const auto labelled = [](std::vector<std::string> names, const std::vector<std::string>& units) {
     for (std::size_t j = 0; j < names.size() && j < units.size(); ++j)
-      if (!units[j].empty()) names[j] += " [" + units[j] + "]";
+      names[j] = report_format::with_unit(names[j], units[j]);
     return names;
   };
   const std::vector<std::string> output_labels =
