@@ -21,6 +21,7 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
+#include "syntune/optimisers/exact_evaluation_cache.hpp"
 #include "syntune/optimisers/gradient_polish.hpp"
 #include "syntune/optimisers/least_squares_polish.hpp"
 #include "syntune/optimisers/local_backend.hpp"
@@ -942,11 +943,91 @@ TEST(Portfolio, BraninWithoutResidualsPolishesWithBobyqa) {
   for (const auto& run : r.polish) EXPECT_EQ(run.outcome().algorithm, "LN_BOBYQA");
 }
 
+// The cache is a speed-up that must not change what a search decides: the same search
+// with and without it asks for the same points in the same order and is told the same
+// values; with it, a point known before (the start) costs no simulation, so the same budget
+// reaches further along that path.
+TEST(ExactEvaluationCache, ASearchTakesTheSamePathWithAndWithoutIt) {
+  Analytic f = branin();
+  f.spe = 3;
+  f.honour_prune = true;  // CRS2's trials are pruned against its population's worst
+  const std::vector<double> start = {1.0, 1.0};
+  struct Step {
+    std::vector<double> z;
+    double cost;
+    EvaluationStatus status;
+    int simulations;
+  };
+  for (const std::string algorithm : {"LN_NELDERMEAD", "LN_COBYLA", "GN_DIRECT_L", "GN_CRS2_LM"}) {
+    SCOPED_TRACE(algorithm);
+    const auto run = [&](const Objective& objective, std::vector<Step>& steps) {
+      LocalBackend backend;
+      NloptSearchOptions o;
+      o.algorithm = algorithm;
+      o.start = start;
+      o.budget = 90;  // 30 evaluations: none of them converges before the budget ends
+      o.pruning = true;
+      o.job_seed = 7;
+      o.observer = [&steps](const EvaluationRecord& r) {
+        steps.push_back({std::vector<double>(r.z.begin(), r.z.end()), r.evaluation.cost,
+                         r.evaluation.status, r.evaluation.simulations});
+      };
+      return run_nlopt_search(objective, backend, o);
+    };
+    std::vector<Step> plain, cached;
+    const NloptSearchResult without = run(f, plain);
+    ExactEvaluationCache cache(f);
+    cache.remember(start, f.evaluate(start, INFINITY));
+    const NloptSearchResult with = run(cache, cached);
+    ASSERT_GE(cached.size(), plain.size());
+    for (std::size_t k = 0; k < plain.size(); ++k) {
+      ASSERT_EQ(cached[k].z, plain[k].z) << "evaluation " << k;
+      // a remembered exact value where the plain search was told a pruned bound is the
+      // only difference allowed, and the path above shows it changed nothing
+      if (plain[k].status != EvaluationStatus::pruned) {
+        ASSERT_EQ(cached[k].cost, plain[k].cost);
+      }
+    }
+    EXPECT_LE(with.best_cost, without.best_cost);
+    EXPECT_LE(with.simulations, 90);
+    long free_steps = 0;
+    for (const Step& s : cached) free_steps += s.simulations == 0 ? 1 : 0;
+    if (algorithm != "GN_DIRECT_L") {  // DIRECT starts at the box's centre, not the start
+      EXPECT_EQ(cached.front().z, start);
+      EXPECT_EQ(cached.front().simulations, 0);  // answered from memory
+      EXPECT_GE(free_steps, 1);
+      EXPECT_GT(cached.size(), plain.size());  // the budget it saved went further
+    }
+  }
+}
+
+TEST(ExactEvaluationCache, RemembersOnlyExactAnswers) {
+  Analytic f = rosenbrock();
+  f.spe = 2;
+  f.honour_prune = true;
+  const ExactEvaluationCache cache(f);
+  const std::vector<double> z = {0.5, 0.5};
+  const Evaluation pruned = cache.evaluate(z, 0.0);  // stopped after the first scenario
+  EXPECT_EQ(pruned.status, EvaluationStatus::pruned);
+  EXPECT_EQ(cache.size(), 0u);
+  const Evaluation exact = cache.evaluate(z, INFINITY);
+  EXPECT_EQ(exact.simulations, 2);
+  EXPECT_EQ(cache.size(), 1u);
+  const long calls = *f.calls;
+  const Evaluation again = cache.evaluate(z, 0.0);  // any bound: the exact value, free
+  EXPECT_EQ(*f.calls, calls);
+  EXPECT_EQ(again.cost, exact.cost);
+  EXPECT_EQ(again.status, EvaluationStatus::ok);
+  EXPECT_EQ(again.simulations, 0);
+}
+
 // Chain mode (the default): each chain is its search run alone with its share, then the
-// polish run alone from that search's best point with the rest: bit for bit.
+// polish run alone from that search's best point with the rest, both through one cache of
+// exact evaluations (the polish's start is known, so it costs nothing): bit for bit.
 TEST(PortfolioChains, EachChainIsItsSearchThenItsPolishRunAlone) {
   const Analytic f = rosenbrock();
-  PortfolioOptions options;  // GN_DIRECT_L and GN_CRS2_LM chains, NM polishes
+  PortfolioOptions options;      // GN_DIRECT_L and GN_CRS2_LM chains, NM polishes
+  options.direct_stalls_at = 0;  // DIRECT-L at any budget (the rule: the next test)
   const PortfolioResult r = portfolio(f, 4000, options);
   options.budget = 4000;
   options.seed = 42;
@@ -960,12 +1041,13 @@ TEST(PortfolioChains, EachChainIsItsSearchThenItsPolishRunAlone) {
     EXPECT_EQ(plan[i].budget, 2000);
     EXPECT_EQ(plan[i].search_budget, i == 0 ? 1000 : 1500);  // global_share, population_share
     LocalBackend backend;
+    const ExactEvaluationCache cache(f);
     NloptSearchOptions alone;
     alone.algorithm = plan[i].algorithm;
     alone.budget = plan[i].search_budget;
     alone.job_seed = 42;
     alone.search_index = i;
-    const NloptSearchResult search = run_nlopt_search(f, backend, alone);
+    const NloptSearchResult search = run_nlopt_search(cache, backend, alone);
     EXPECT_EQ(search.best_z, r.global[i].best_z);
     EXPECT_EQ(search.best_cost, r.global[i].best_cost);
     EXPECT_EQ(search.simulations, r.global[i].simulations);
@@ -980,7 +1062,8 @@ TEST(PortfolioChains, EachChainIsItsSearchThenItsPolishRunAlone) {
     polish.job_seed = 42;
     polish.search_index = 2 + i;
     polish.initial_step_jitter = options.polish_step_jitter;  // its first simplex: its seed's
-    const NloptSearchResult local = run_nlopt_search(f, backend, polish);
+    const NloptSearchResult local = run_nlopt_search(cache, backend, polish);
+    EXPECT_EQ(local.history.front().simulations, 0);  // its start was known
     EXPECT_EQ(local.best_z, run.outcome().best_z);
     EXPECT_EQ(local.best_cost, run.outcome().best_cost);
     EXPECT_LE(run.outcome().best_cost, search.best_cost);
@@ -988,6 +1071,36 @@ TEST(PortfolioChains, EachChainIsItsSearchThenItsPolishRunAlone) {
   EXPECT_EQ(r.best_cost,
             std::min(r.polish[0].outcome().best_cost, r.polish[1].outcome().best_cost));
   EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), 1e-4) << r.brief_report();
+}
+
+// Where a chain affords direct_stalls_at · p evaluations, DIRECT-L's chain is another seed of
+// the population search: its own search index, so another seed, and so another path.
+TEST(PortfolioChains, WhereDirectWouldStallAnotherPopulationSeedRuns) {
+  Analytic f = rosenbrock();  // p = 2: the default 80 evaluations per dimension is 160
+  f.spe = 2;
+  PortfolioOptions options;          // GN_DIRECT_L, GN_CRS2_LM
+  options.budget = 2 * 160 * 2 - 1;  // chains of 319 simulations: 159 evaluations
+  std::vector<ChainPlan> plan = plan_chains(f, options, 0);
+  ASSERT_EQ(plan.size(), 2u);
+  EXPECT_EQ(plan[0].algorithm, "GN_DIRECT_L");
+  options.budget = 2 * 160 * 2;  // 160 evaluations each
+  plan = plan_chains(f, options, 0);
+  ASSERT_EQ(plan.size(), 2u);
+  EXPECT_EQ(plan[0].algorithm, "GN_CRS2_LM");
+  EXPECT_EQ(plan[1].algorithm, "GN_CRS2_LM");
+  EXPECT_EQ(plan[0].search_budget, plan[1].search_budget);  // population_share, both
+  const PortfolioResult r = portfolio(f, options.budget, options);
+  ASSERT_EQ(r.global.size(), 2u);
+  EXPECT_NE(r.global[0].seed, r.global[1].seed);
+  EXPECT_NE(r.global[0].best_z, r.global[1].best_z);
+  // 0: never; and without a population search in the list there is nothing to replace it
+  options.direct_stalls_at = 0;
+  EXPECT_EQ(plan_chains(f, options, 0)[0].algorithm, "GN_DIRECT_L");
+  options.direct_stalls_at = 80;
+  options.global_algorithms = {"GN_DIRECT_L", "LN_SBPLX"};
+  EXPECT_EQ(plan_chains(f, options, 0)[0].algorithm, "GN_DIRECT_L");
+  options.direct_stalls_at = -1;
+  EXPECT_THROW(options.validate(f), std::invalid_argument);
 }
 
 TEST(PortfolioChains, ASearchTheBudgetCannotPayForIsALocalSearchFromTheStart) {
@@ -998,7 +1111,7 @@ TEST(PortfolioChains, ASearchTheBudgetCannotPayForIsALocalSearchFromTheStart) {
   ASSERT_EQ(plan.size(), 2u);
   EXPECT_EQ(plan[0].algorithm, "GN_DIRECT_L");
   EXPECT_TRUE(plan[0].polishes);
-  EXPECT_EQ(plan[1].algorithm, "LN_NELDERMEAD");  // the stand-in, with the whole chain
+  EXPECT_EQ(plan[1].algorithm, kStandIn);  // the stand-in, with the whole chain
   EXPECT_EQ(plan[1].search_budget, 20);
   EXPECT_FALSE(plan[1].polishes);
   // the list's order does not decide who runs: the searches that can pay come first
@@ -1006,14 +1119,14 @@ TEST(PortfolioChains, ASearchTheBudgetCannotPayForIsALocalSearchFromTheStart) {
   plan = plan_chains(f, options, 0);
   ASSERT_EQ(plan.size(), 2u);
   EXPECT_EQ(plan[0].algorithm, "GN_DIRECT_L");
-  EXPECT_EQ(plan[1].algorithm, "LN_NELDERMEAD");
+  EXPECT_EQ(plan[1].algorithm, kStandIn);
   // three population chains that cannot pay, even alone (0.75 × 20 < 18): one
-  // Nelder–Mead from the start with the whole budget; the others are dropped
+  // local search (COBYLA) from the start with the whole budget; the others are dropped
   options.global_algorithms = {"GN_CRS2_LM", "GN_ISRES", "GN_ESCH"};
   options.budget = 20;
   plan = plan_chains(f, options, 0);
   ASSERT_EQ(plan.size(), 1u);
-  EXPECT_EQ(plan[0].algorithm, "LN_NELDERMEAD");
+  EXPECT_EQ(plan[0].algorithm, kStandIn);
   EXPECT_EQ(plan[0].budget, 20);
   const PortfolioResult r = portfolio(f, 20, options);
   ASSERT_EQ(r.global.size(), 1u);
@@ -1026,10 +1139,10 @@ TEST(PortfolioChains, ASearchTheBudgetCannotPayForIsALocalSearchFromTheStart) {
   EXPECT_EQ(plan[0].search_budget, 22);
   EXPECT_TRUE(plan[0].polishes);
   options.budget = 20;
-  // ... and that is Nelder–Mead alone with the whole budget, bit for bit
+  // ... and that is COBYLA alone with the whole budget, bit for bit
   options.seed = 42;
   LocalBackend backend;
-  const NloptSearchResult alone = run_single_algorithm(f, backend, "LN_NELDERMEAD", options);
+  const NloptSearchResult alone = run_single_algorithm(f, backend, kStandIn, options);
   EXPECT_EQ(alone.best_z, r.best_z);
   EXPECT_EQ(alone.best_cost, r.best_cost);
   // a spe of 3 counts in simulations
@@ -1037,6 +1150,56 @@ TEST(PortfolioChains, ASearchTheBudgetCannotPayForIsALocalSearchFromTheStart) {
   options.budget = 900;
   plan = plan_chains(f, options, 3);
   for (const ChainPlan& c : plan) EXPECT_LE(c.budget * 2, 897);
+}
+
+// Where the stand-in runs, the portfolio is that local search alone with the whole budget:
+// the warm start it evaluates first is the search's start, known to the chain's cache.
+TEST(PortfolioChains, TheStandInAfterTheWarmStartIsTheLocalSearchAloneBitForBit) {
+  const Analytic f = rosenbrock();
+  PortfolioOptions options;
+  options.global_algorithms = {"GN_CRS2_LM", "GN_ISRES"};  // neither pays at 20
+  options.start = std::vector<double>{-1.2, 1.0};
+  const PortfolioResult r = portfolio(f, 20, options);
+  ASSERT_TRUE(r.warm_start);
+  ASSERT_EQ(r.global.size(), 1u);
+  EXPECT_EQ(r.global[0].algorithm, kStandIn);
+  EXPECT_EQ(r.simulations, 20);
+  options.budget = 20;
+  options.seed = 42;
+  LocalBackend backend;
+  const NloptSearchResult alone = run_single_algorithm(f, backend, kStandIn, options);
+  EXPECT_EQ(alone.simulations, 20);
+  EXPECT_EQ(r.global[0].evaluations, alone.evaluations);
+  EXPECT_EQ(r.global[0].best_z, alone.best_z);
+  EXPECT_EQ(r.best_cost, alone.best_cost);
+  // below p + 1 evaluations no simplex can be built: the start, then Sobol points
+  const PortfolioResult few = portfolio(f, 3, options);
+  ASSERT_EQ(few.global.size(), 1u);
+  EXPECT_EQ(few.global[0].algorithm, kSamplingStandIn);
+  options.budget = 3;
+  const NloptSearchResult sampled = run_single_algorithm(f, backend, kSamplingStandIn, options);
+  EXPECT_EQ(few.simulations, 3);
+  EXPECT_EQ(few.global[0].best_z, sampled.best_z);
+  EXPECT_EQ(few.best_cost, sampled.best_cost);
+  EXPECT_EQ(few.global[0].evaluations, 3);  // the start (known, free), then two Sobol points
+}
+
+// A local search that converges with budget left hands the rest to the chain's polish.
+TEST(PortfolioChains, AStandInThatConvergesEarlyIsPolishedWithWhatItLeft) {
+  const Analytic f({{-1.0}, {1.0}}, [](Point z) { return sq(z[0] - 0.3); });
+  PortfolioOptions options;
+  options.global_algorithms = {"GN_CRS2_LM"};
+  options.population_share = 0.1;  // 10 < 6(p + 1) = 12: CRS2 cannot pay
+  options.xtol_rel = 1e-3;         // COBYLA converges long before 100
+  const PortfolioResult r = portfolio(f, 100, options);
+  ASSERT_EQ(r.global.size(), 1u);
+  EXPECT_EQ(r.global[0].algorithm, kStandIn);
+  EXPECT_LT(r.global[0].simulations, 100 - 2 * 2);  // left at least the polish's minimum
+  ASSERT_EQ(r.polish.size(), 1u);
+  EXPECT_EQ(r.polish[0].candidate.z, r.global[0].best_z);
+  EXPECT_EQ(r.polish[0].outcome().history.front().simulations, 0);  // its start was known
+  EXPECT_LE(r.simulations, 100);
+  EXPECT_LE(r.best_cost, r.global[0].best_cost);
 }
 
 TEST(PortfolioChains, ADifferentSeedExploresDifferently) {
@@ -1079,7 +1242,9 @@ TEST(Portfolio, BudgetHoldsWithSeveralSimulationsPerEvaluation) {
   for (const auto& g : r.global) sum += g.simulations;
   for (const auto& p : r.polish) sum += p.outcome().simulations;
   EXPECT_EQ(sum, r.simulations);
-  EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), 1e-5) << r.brief_report();
+  // four CRS2 chains (80 evaluations per dimension pay): the valley's floor, not its end
+  EXPECT_LT(r.best_cost, 1e-7) << r.brief_report();
+  EXPECT_LT(distance(r.best_z, std::vector<double>{1.0, 1.0}), 1e-3) << r.brief_report();
 }
 
 TEST(Portfolio, FailedRegionIsSurvived) {

@@ -10,6 +10,7 @@ syntune_add_library(syntune_optimisers optimisers
     src/polish_options.cpp
     src/least_squares_polish.cpp
     src/gradient_polish.cpp
+    src/exact_evaluation_cache.cpp
     src/portfolio.cpp
     src/stop_reason.cpp
     src/pareto_front.cpp

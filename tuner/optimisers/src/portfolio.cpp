@@ -1,5 +1,6 @@
 #include "syntune/optimisers/portfolio.hpp"
 
+#include "syntune/optimisers/exact_evaluation_cache.hpp"
 #include "syntune/optimisers/stop_reason.hpp"
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <memory>
 #include <mutex>
 #include <stdexcept>
+#include <string_view>
 #include <tuple>
 #include <unordered_map>
 
@@ -160,9 +162,15 @@ PortfolioPlan plan_portfolio(const Objective& objective, const PortfolioOptions&
 
 namespace {
 
-bool keeps_population(const std::string& algorithm) {
+bool keeps_population(std::string_view algorithm) {
   return algorithm == "GN_CRS2_LM" || algorithm == "GN_ISRES" || algorithm == "GN_ESCH" ||
          algorithm == "G_MLSL_LDS";
+}
+
+// The evaluations a chain's polish needs: Nelder–Mead its simplex and a step, L-BFGS 3
+// gradients (2p + 1 each).
+std::int64_t polish_minimum(const PortfolioOptions& options, std::int64_t p) {
+  return options.polish_algorithm == kGradientPolish ? 3 * (2 * p + 1) : 2 * (p + 1);
 }
 
 // The evaluations a search needs to leave its first sample (see plan_chains).
@@ -181,7 +189,10 @@ std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOp
   std::vector<std::string> listed;
   for (const std::string& a : options.global_algorithms)
     for (int k = 0; k < options.seeds_per_algorithm; ++k) listed.push_back(a);
-  const std::string stand_in = "LN_NELDERMEAD";  // one at most: see portfolio.hpp
+  // one at most: see portfolio.hpp
+  const auto stand_in = [&](std::int64_t budget) {
+    return std::string(budget < (p + 1) * spe ? kSamplingStandIn : kStandIn);
+  };
   std::vector<ChainPlan> chains;
   // the searches that can pay for their share first (in the list's order), then at most
   // one stand-in in a slot left; dropping a chain gives the others more, so plan again
@@ -189,6 +200,12 @@ std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOp
   for (std::size_t count = listed.size(); count > 0;) {
     chains.clear();
     const std::int64_t per_chain = left / static_cast<std::int64_t>(count);
+    // where DIRECT-L would stall, another seed of the list's first population search runs
+    // in its place (see PortfolioOptions::direct_stalls_at)
+    const auto population = std::find_if(listed.begin(), listed.end(), keeps_population);
+    const bool direct_stalls =
+        population != listed.end() && options.direct_stalls_at > 0 &&
+        per_chain >= options.direct_stalls_at * std::max<std::int64_t>(p, 1) * spe;
     const auto plan_of = [&](const std::string& algorithm) {
       const double share =
           keeps_population(algorithm) ? options.population_share : options.global_share;
@@ -197,7 +214,9 @@ std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOp
           static_cast<std::int64_t>(std::floor(share * static_cast<double>(per_chain)))};
     };
     bool some_cannot_pay = false;
-    for (const std::string& algorithm : listed) {
+    for (const std::string& listed_algorithm : listed) {
+      const std::string& algorithm =
+          direct_stalls && listed_algorithm == "GN_DIRECT_L" ? *population : listed_algorithm;
       ChainPlan c = plan_of(algorithm);
       if (c.search_budget < minimum_evaluations(algorithm, p) * spe) {
         some_cannot_pay = true;
@@ -206,19 +225,16 @@ std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOp
       }
     }
     if (some_cannot_pay && chains.size() < count)
-      chains.push_back({stand_in, per_chain, per_chain, false});
+      chains.push_back({stand_in(per_chain), per_chain, per_chain, false});
     for (ChainPlan& c : chains) {
-      // Nelder–Mead needs its simplex and a step; L-BFGS 3 gradients (2p + 1 each)
-      const std::int64_t polish_minimum =
-          options.polish_algorithm == kGradientPolish ? 3 * (2 * p + 1) : 2 * (p + 1);
       c.polishes = options.polish_count > 0 && c.search_budget < per_chain &&
-                   per_chain - c.search_budget >= polish_minimum * spe;
+                   per_chain - c.search_budget >= polish_minimum(options, p) * spe;
       if (!c.polishes) c.search_budget = per_chain;
     }
     if (chains.size() == count || chains.empty()) break;
     count = chains.size();
   }
-  if (chains.empty()) chains.push_back({stand_in, left, left, false});
+  if (chains.empty()) chains.push_back({stand_in(left), left, left, false});
   return chains;
 }
 
@@ -260,6 +276,9 @@ void PortfolioOptions::validate(const Objective& objective) const {
   if (!(race_share > 0.0 && race_share <= 1.0))
     throw std::invalid_argument(where + "race_share = " + std::to_string(race_share) +
                                 " is outside the allowed range (0, 1]");
+  if (direct_stalls_at < 0 || direct_stalls_at > 1000000)
+    throw std::invalid_argument(where + "direct_stalls_at = " + std::to_string(direct_stalls_at) +
+                                " is outside the allowed range [0, 1000000]");
   if (polish_count < 0)
     throw std::invalid_argument(where + "polish_count = " + std::to_string(polish_count) +
                                 " must be ≥ 0");
@@ -469,6 +488,8 @@ std::int64_t run_polish_stage(const Objective& objective, EvaluationBackend& bac
 std::int64_t run_chains(const Objective& objective, EvaluationBackend& backend,
                         const PortfolioOptions& options, const std::vector<ChainPlan>& chains,
                         const std::optional<Candidate>& warm, PortfolioResult& result) {
+  const auto spe = static_cast<std::int64_t>(objective.simulations_per_evaluation());
+  const auto p = static_cast<std::int64_t>(objective.dimension());
   const std::size_t n = chains.size();
   result.global.resize(n);
   std::vector<std::optional<PolishRun>> polishes(n);
@@ -478,6 +499,10 @@ std::int64_t run_chains(const Objective& objective, EvaluationBackend& backend,
   for (std::size_t i = 0; i < n; ++i) {
     group.run([&, i] {
       const ChainPlan& chain = chains[i];
+      // the chain's own memory of exact evaluations: the warm start, then its search's, so
+      // that a search or polish evaluating a known point again spends nothing on it
+      ExactEvaluationCache cache(objective);
+      if (warm && result.warm_start) cache.remember(warm->z, *result.warm_start);
       NloptSearchOptions search = search_options(options, chain.algorithm, i, chain.search_budget);
       std::optional<Candidate> best = warm;  // the lowest exact point: the polish's start
       search.observer = [&best, &options, i](const EvaluationRecord& record) {
@@ -487,13 +512,16 @@ std::int64_t run_chains(const Objective& objective, EvaluationBackend& backend,
         if (options.observer) options.observer(record);
       };
       tbb::this_task_arena::isolate(
-          [&] { result.global[i] = run_nlopt_search(objective, backend, search); });
+          [&] { result.global[i] = run_nlopt_search(cache, backend, search); });
+      // the planned polish, or one with what a local search left when it converged
       const std::int64_t rest = chain.budget - result.global[i].simulations;
-      if (!chain.polishes || !best || fired(options) || rest <= 0) return;
+      if (options.polish_count == 0 || !best || fired(options) ||
+          rest < polish_minimum(options, p) * spe)
+        return;
       starts[i] = best;
       polishes[i].emplace();
       tbb::this_task_arena::isolate(
-          [&] { polish_from(objective, backend, options, *best, n + i, rest, *polishes[i]); });
+          [&] { polish_from(cache, backend, options, *best, n + i, rest, *polishes[i]); });
     });
   }
   group.wait();

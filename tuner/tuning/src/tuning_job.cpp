@@ -85,6 +85,7 @@ json tuning_job_identity(const TuningSpec& spec) {
           {"seeds", po.seeds_per_algorithm},
           {"share", po.global_share},
           {"population_share", po.population_share},
+          {"direct_stalls_at", po.direct_stalls_at},
           {"polish_algorithm", po.polish_algorithm},
           {"polish_step_jitter", po.polish_step_jitter},
           {"race", po.race_share},

@@ -11,16 +11,21 @@
 //           A chain runs its search (seeded with search_seed(seed, i)) with
 //           global_share of the chain (DIRECT, a local one) or population_share (CRS2,
 //           ISRES, ESCH, MLSL), then polishes its own best exactly evaluated point (or
-//           the start, when lower) with the rest (polish_count 0: no polish; chain mode
-//           ignores distinct_distance): polish_algorithm on the true cost
+//           the start, when lower) with the rest, or with what its search left when a
+//           local search converged, if that pays for the polish's minimum (polish_count 0:
+//           no polish; chain mode ignores distinct_distance): polish_algorithm on the true cost
 //           (LN_NELDERMEAD, its first simplex drawn from its seed, polish_step_jitter),
 //           ceres_lbfgs (L-BFGS on the true cost) or ceres_lm. A chain is a pure function of its
 //           plan and seed, so the chains need no synchronisation and keep both cores busy to the
-//           end; a search its share cannot pay for is replaced by a local search from the start.
-//           Why (experiments/bench, syntune_compare_optimisers on tune_fintsc.json):
-//           DIRECT-L finds the right basin early and then stalls, Nelder–Mead from a
-//           good point descends fast, CRS2 needs its budget but reaches the lowest
-//           basins, and its seed makes the chains explore differently per seed.
+//           end; a search its share cannot pay for is replaced by a local search from the
+//           start (kStandIn), and where a chain affords direct_stalls_at · p evaluations,
+//           DIRECT-L's chain runs another seed of the population search. Each chain evaluates
+//           through its own ExactEvaluationCache (exact_evaluation_cache.hpp), which holds the warm
+//           start: a search or polish that starts at a point already evaluated spends nothing on
+//           it, and no decision changes. Why (experiments/bench, syntune_compare_optimisers on
+//           tune_fintsc.json): DIRECT-L finds the right basin early and then stalls, Nelder–Mead
+//           from a good point descends fast, CRS2 needs its budget but reaches the lowest basins,
+//           and its seed makes the chains explore differently per seed.
 //
 // Race mode (race_share < 1):
 //  Stage 1  a race, then a continuation. Every search (each algorithm ×
@@ -72,6 +77,26 @@ namespace syntune::optimisers {
 inline constexpr const char* kCeresPolish = "ceres_lm";
 /// PortfolioOptions::polish_algorithm's name of Ceres' L-BFGS on the true cost.
 inline constexpr const char* kGradientPolish = "ceres_lbfgs";
+/// Chain mode's local search from the start, for a chain whose search its share cannot
+/// pay for (plan_chains). COBYLA, as Nevergrad's NGOpt chooses it for a bounded continuous
+/// problem with one worker and a budget below 30 evaluations per dimension (NGOptBase,
+/// NGOpt4; NGOpt16 below 200); measured on the shipped files in README.md's "The pipeline".
+inline constexpr const char* kStandIn = "LN_COBYLA";
+/// The stand-in where a chain cannot pay for p + 1 evaluations, a local search's first
+/// simplex or linear model: quasi-random points (G_MLSL_LDS: the start, then a Sobol
+/// sequence), which at least leave the start's neighbourhood.
+inline constexpr const char* kSamplingStandIn = "G_MLSL_LDS";
+/// Chain mode's default PortfolioOptions::direct_stalls_at: from this many evaluations per
+/// dimension in a chain on, GN_DIRECT_L's chain runs another seed of the list's first
+/// population search instead (plan_chains). DIRECT-L
+/// is deterministic and locally biased: it finds the right basin early and then stalls, so
+/// with a large budget an independent population search (another chance at the lowest
+/// basin) is worth more. Measured on the two 5-parameter files: at 40 evaluations per
+/// dimension a chain (budget 400) the DIRECT-L and CRS2 chains do better than two CRS2
+/// seeds (tune_fintsc.json median 0.054894 against 0.055409, tune_requirements.json 0.14875
+/// against 0.15023), at 160 (budget 1600) two CRS2 seeds do better (0.054771 against
+/// 0.054952; 0.14509 against 0.14611); the threshold is the geometric middle of the two.
+inline constexpr std::int64_t kDirectStallsAt = 80;
 
 struct PortfolioOptions {
   /// Stage 1 searches, NLopt names (global ones; a local name runs from the start point).
@@ -85,6 +110,10 @@ struct PortfolioOptions {
   /// population (GN_CRS2_LM, GN_ISRES, GN_ESCH, G_MLSL_LDS), which needs its budget to
   /// leave its first random sample. In (0, 1].
   double population_share = 0.75;
+  /// Chain mode: from this many evaluations per dimension in a chain on, a GN_DIRECT_L entry
+  /// runs another seed of the list's first population search instead (kDirectStallsAt);
+  /// 0: never. ≥ 0.
+  std::int64_t direct_stalls_at = kDirectStallsAt;
   /// 1 (the default): chain mode. Below 1: race mode, with this share of stage 1 for the
   /// race and the rest for the race's winner. In (0, 1].
   double race_share = 1.0;
@@ -220,22 +249,29 @@ PortfolioPlan plan_portfolio(const Objective& objective, const PortfolioOptions&
 
 /// Chain mode's plan for one chain (search index i; its polish has index chains + i).
 struct ChainPlan {
-  std::string algorithm;           ///< its search: a global_algorithms entry, or its stand-in
-  std::int64_t budget = 0;         ///< the chain's, simulations
+  std::string algorithm;    ///< its search: a global_algorithms entry, DIRECT-L's replacement
+                            ///< (direct_stalls_at), or the stand-in (kStandIn)
+  std::int64_t budget = 0;  ///< the chain's, simulations
   std::int64_t search_budget = 0;  ///< of which its search's; the polish gets what it leaves
+  /// The polish is planned (the rest pays for its minimum). A chain whose search
+  /// converged early also polishes with what it left, when that pays for the minimum.
   bool polishes = false;
 };
 /// Chain mode: every chain's plan (decided before any search runs). The budget left after
-/// the warm start is split evenly among algorithms × seeds chains. A chain's search gets
+/// the warm start is split evenly among algorithms × seeds chains. Where a chain affords
+/// direct_stalls_at · p evaluations, a GN_DIRECT_L entry runs another seed of the list's first
+/// population search (its own search index, so its own seed). A chain's search gets
 /// population_share or global_share of it; the polish the rest, if it affords 2(p + 1)
 /// evaluations (else the search gets it all). A search whose share cannot afford its
 /// minimum (DIRECT: 2(2p + 1) evaluations, two of its iterations; a population: 6(p + 1),
 /// a random sample dense enough to beat a local search from the start in 8-D (the
 /// actuator's file) but not yet in 13-D (the arm's AFINTSC file, at 75 evaluations)) cannot leave
-/// its first sample: the first such chain runs LN_NELDERMEAD from the start with its whole budget
-/// instead; further ones are dropped and their budget shared (a local search from the
-/// start is sequential, and two of them at half the depth each do worse than one: in
-/// 13-D at 25 evaluations, 0.119 against 0.0643 on tune_afintsc.json).
+/// its first sample: the first such chain runs kStandIn from the start with its whole budget
+/// (kSamplingStandIn where that budget is below p + 1 evaluations)
+/// instead (when it converges early, its polish goes on from its best with what it left);
+/// further ones are dropped and their budget shared (a local search from the start is
+/// sequential, and two of them at half the depth each do worse than one: in 13-D at 25
+/// evaluations, Nelder–Mead 0.119 against 0.0643 on tune_afintsc.json).
 std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOptions& options,
                                    std::int64_t used);
 
