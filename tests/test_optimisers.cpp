@@ -1001,6 +1001,45 @@ TEST(ExactEvaluationCache, ASearchTakesTheSamePathWithAndWithoutIt) {
   }
 }
 
+// CRS2 with pruning asks most trials under a finite bound (its population's worst); with
+// every point it visits remembered exactly beforehand, each of those is answered with the
+// exact value instead of a pruned bound, and its path is still the same.
+TEST(ExactEvaluationCache, ExactAnswersToPrunedQueriesKeepCrs2sPath) {
+  Analytic f = branin();
+  f.spe = 3;
+  f.honour_prune = true;
+  struct Asked {
+    std::vector<double> z;
+    bool pruned;
+  };
+  const auto run = [&](const Objective& objective, std::vector<Asked>& asked) {
+    LocalBackend backend;
+    NloptSearchOptions o;
+    o.algorithm = "GN_CRS2_LM";
+    o.budget = 600;
+    o.pruning = true;
+    o.job_seed = 11;
+    o.observer = [&](const EvaluationRecord& r) {
+      asked.push_back({std::vector<double>(r.z.begin(), r.z.end()),
+                       r.evaluation.status == EvaluationStatus::pruned});
+    };
+    return run_nlopt_search(objective, backend, o);
+  };
+  std::vector<Asked> plain, cached;
+  run(f, plain);
+  const auto pruned =
+      std::count_if(plain.begin(), plain.end(), [](const Asked& a) { return a.pruned; });
+  ASSERT_GT(pruned, 10);  // the bound was finite and used
+  ExactEvaluationCache cache(f);
+  for (const Asked& a : plain) cache.remember(a.z, f.evaluate(a.z, INFINITY));
+  run(cache, cached);
+  ASSERT_GE(cached.size(), plain.size());
+  for (std::size_t k = 0; k < plain.size(); ++k) {
+    ASSERT_EQ(cached[k].z, plain[k].z) << k;
+    ASSERT_FALSE(cached[k].pruned) << k;  // answered exactly, from memory
+  }
+}
+
 TEST(ExactEvaluationCache, RemembersOnlyExactAnswers) {
   Analytic f = rosenbrock();
   f.spe = 2;
@@ -1099,6 +1138,17 @@ TEST(PortfolioChains, WhereDirectWouldStallAnotherPopulationSeedRuns) {
   options.direct_stalls_at = 80;
   options.global_algorithms = {"GN_DIRECT_L", "LN_SBPLX"};
   EXPECT_EQ(plan_chains(f, options, 0)[0].algorithm, "GN_DIRECT_L");
+  // MLSL's Sobol points ignore the seed: a second MLSL chain would repeat the first
+  options.global_algorithms = {"GN_DIRECT_L", "G_MLSL_LDS"};
+  EXPECT_EQ(plan_chains(f, options, 0)[0].algorithm, "GN_DIRECT_L");
+  // a replacement that cannot pay for its minimum does not replace a DIRECT-L that can
+  options.global_algorithms = {"GN_DIRECT_L", "GN_CRS2_LM"};
+  options.population_share = 0.1;  // 32 simulations < 6(p + 1) evaluations × 2
+  plan = plan_chains(f, options, 0);
+  ASSERT_EQ(plan.size(), 2u);
+  EXPECT_EQ(plan[0].algorithm, "GN_DIRECT_L");
+  EXPECT_EQ(plan[1].algorithm, kStandIn);
+  options.population_share = 0.75;
   options.direct_stalls_at = -1;
   EXPECT_THROW(options.validate(f), std::invalid_argument);
 }

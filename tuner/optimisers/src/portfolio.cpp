@@ -167,6 +167,12 @@ bool keeps_population(std::string_view algorithm) {
          algorithm == "G_MLSL_LDS";
 }
 
+// A population search whose sample its seed draws (G_MLSL_LDS's Sobol points are the same
+// for every seed, so a second MLSL chain would repeat the first).
+bool seeded_population(std::string_view algorithm) {
+  return algorithm == "GN_CRS2_LM" || algorithm == "GN_ISRES" || algorithm == "GN_ESCH";
+}
+
 // The evaluations a chain's polish needs: Nelder–Mead its simplex and a step, L-BFGS 3
 // gradients (2p + 1 each).
 std::int64_t polish_minimum(const PortfolioOptions& options, std::int64_t p) {
@@ -200,12 +206,6 @@ std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOp
   for (std::size_t count = listed.size(); count > 0;) {
     chains.clear();
     const std::int64_t per_chain = left / static_cast<std::int64_t>(count);
-    // where DIRECT-L would stall, another seed of the list's first population search runs
-    // in its place (see PortfolioOptions::direct_stalls_at)
-    const auto population = std::find_if(listed.begin(), listed.end(), keeps_population);
-    const bool direct_stalls =
-        population != listed.end() && options.direct_stalls_at > 0 &&
-        per_chain >= options.direct_stalls_at * std::max<std::int64_t>(p, 1) * spe;
     const auto plan_of = [&](const std::string& algorithm) {
       const double share =
           keeps_population(algorithm) ? options.population_share : options.global_share;
@@ -213,12 +213,22 @@ std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOp
           algorithm, per_chain,
           static_cast<std::int64_t>(std::floor(share * static_cast<double>(per_chain)))};
     };
+    const auto pays = [&](const ChainPlan& c) {
+      return c.search_budget >= minimum_evaluations(c.algorithm, p) * spe;
+    };
+    // where DIRECT-L would stall, another seed of the list's first seeded population search
+    // runs in its place, if it pays (see PortfolioOptions::direct_stalls_at)
+    const auto population = std::find_if(listed.begin(), listed.end(), seeded_population);
+    const bool direct_stalls =
+        population != listed.end() && options.direct_stalls_at > 0 &&
+        per_chain >= options.direct_stalls_at * std::max<std::int64_t>(p, 1) * spe &&
+        pays(plan_of(*population));
     bool some_cannot_pay = false;
     for (const std::string& listed_algorithm : listed) {
       const std::string& algorithm =
           direct_stalls && listed_algorithm == "GN_DIRECT_L" ? *population : listed_algorithm;
       ChainPlan c = plan_of(algorithm);
-      if (c.search_budget < minimum_evaluations(algorithm, p) * spe) {
+      if (!pays(c)) {
         some_cannot_pay = true;
       } else if (chains.size() < count) {
         chains.push_back(std::move(c));

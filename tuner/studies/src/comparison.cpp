@@ -72,6 +72,8 @@ json pipeline_of(const OptimiserSpec& o) {
           {"seeds_per_algorithm", o.portfolio.seeds_per_algorithm},
           {"global_share", o.portfolio.global_share},
           {"population_share", o.portfolio.population_share},
+          {"direct_stalls_at", o.portfolio.direct_stalls_at},
+          {"polish_step_jitter", o.portfolio.polish_step_jitter},
           {"race_share", o.portfolio.race_share},
           {"polish", o.portfolio.polish_algorithm},
           {"polish_candidates", o.portfolio.polish_count},

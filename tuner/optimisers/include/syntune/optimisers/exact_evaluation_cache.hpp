@@ -3,8 +3,10 @@
 // diverged) made through it and answers a repeated point from memory, at no simulation.
 //
 // Why: a chain of the portfolio evaluates the warm start, then its search starts there
-// (Nelder–Mead's, COBYLA's and CRS2's first evaluation is their start), and its polish
-// starts at the search's best point, which it evaluates first again. Each repeat cost a
+// (Nelder–Mead's, CRS2's and MLSL's first evaluation is their start; COBYLA's too, where
+// NLopt's rescaling of x by the initial steps gives the start's bits back, which it does
+// for most starts but not every one), and its polish starts at the search's best point,
+// which it evaluates first again. Each repeat cost a
 // full evaluation (one simulation per training scenario) of the chain's budget; through
 // one cache per chain they cost none, and the budget they saved goes to further steps.
 //

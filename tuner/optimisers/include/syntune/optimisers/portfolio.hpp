@@ -3,9 +3,9 @@
 // two modes.
 //
 // Chain mode (race_share = 1, the default): chains side by side.
-//  Stage 0  (a start given) the start is evaluated; it is the searches' start (a
-//           population search, Nelder–Mead and each NLopt polish evaluate their start
-//           point again: about one simulation per search, counted in the budget).
+//  Stage 0  (a start given) the start is evaluated; it is the searches' start (chain
+//           mode: known to every chain's cache, so a search that evaluates its start again
+//           pays nothing for it; race mode: about one evaluation per search, counted).
 //  Chains   every algorithm × seeds_per_algorithm is a chain, and the chains run
 //           CONCURRENTLY on TBB, each with an equal share of the budget left (plan_chains).
 //           A chain runs its search (seeded with search_seed(seed, i)) with
@@ -19,7 +19,7 @@
 //           plan and seed, so the chains need no synchronisation and keep both cores busy to the
 //           end; a search its share cannot pay for is replaced by a local search from the
 //           start (kStandIn), and where a chain affords direct_stalls_at · p evaluations,
-//           DIRECT-L's chain runs another seed of the population search. Each chain evaluates
+//           DIRECT-L's chain runs another seed of a seeded population search. Each chain evaluates
 //           through its own ExactEvaluationCache (exact_evaluation_cache.hpp), which holds the warm
 //           start: a search or polish that starts at a point already evaluated spends nothing on
 //           it, and no decision changes. Why (experiments/bench, syntune_compare_optimisers on
@@ -79,16 +79,18 @@ inline constexpr const char* kCeresPolish = "ceres_lm";
 inline constexpr const char* kGradientPolish = "ceres_lbfgs";
 /// Chain mode's local search from the start, for a chain whose search its share cannot
 /// pay for (plan_chains). COBYLA, as Nevergrad's NGOpt chooses it for a bounded continuous
-/// problem with one worker and a budget below 30 evaluations per dimension (NGOptBase,
-/// NGOpt4; NGOpt16 below 200); measured on the shipped files in README.md's "The pipeline".
+/// problem of 5 to 30 dimensions with one worker and a budget below 30 evaluations per
+/// dimension (NGOptBase, NGOpt4; NGOpt16 below 200); syntune uses it at any dimension (the
+/// shipped files have 3 to 13). Measured in README.md's "The pipeline".
 inline constexpr const char* kStandIn = "LN_COBYLA";
 /// The stand-in where a chain cannot pay for p + 1 evaluations, a local search's first
 /// simplex or linear model: quasi-random points (G_MLSL_LDS: the start, then a Sobol
 /// sequence), which at least leave the start's neighbourhood.
 inline constexpr const char* kSamplingStandIn = "G_MLSL_LDS";
 /// Chain mode's default PortfolioOptions::direct_stalls_at: from this many evaluations per
-/// dimension in a chain on, GN_DIRECT_L's chain runs another seed of the list's first
-/// population search instead (plan_chains). DIRECT-L
+/// dimension in a chain on, GN_DIRECT_L's chain runs another seed of the list's first seeded
+/// population search (GN_CRS2_LM, GN_ISRES, GN_ESCH; not MLSL, whose Sobol points are the
+/// same for every seed) instead, if that search pays for its minimum (plan_chains). DIRECT-L
 /// is deterministic and locally biased: it finds the right basin early and then stalls, so
 /// with a large budget an independent population search (another chance at the lowest
 /// basin) is worth more. Measured on the two 5-parameter files: at 40 evaluations per
@@ -111,8 +113,8 @@ struct PortfolioOptions {
   /// leave its first random sample. In (0, 1].
   double population_share = 0.75;
   /// Chain mode: from this many evaluations per dimension in a chain on, a GN_DIRECT_L entry
-  /// runs another seed of the list's first population search instead (kDirectStallsAt);
-  /// 0: never. ≥ 0.
+  /// runs another seed of the list's first seeded population search instead
+  /// (kDirectStallsAt); 0: never. In [0, 10^6].
   std::int64_t direct_stalls_at = kDirectStallsAt;
   /// 1 (the default): chain mode. Below 1: race mode, with this share of stage 1 for the
   /// race and the rest for the race's winner. In (0, 1].
@@ -253,22 +255,24 @@ struct ChainPlan {
                             ///< (direct_stalls_at), or the stand-in (kStandIn)
   std::int64_t budget = 0;  ///< the chain's, simulations
   std::int64_t search_budget = 0;  ///< of which its search's; the polish gets what it leaves
-  /// The polish is planned (the rest pays for its minimum). A chain whose search
-  /// converged early also polishes with what it left, when that pays for the minimum.
+  /// The polish is planned (the rest pays for its minimum). A chain whose search stopped
+  /// early (a local search converged, or NLopt gave up) also polishes with what it left,
+  /// when that pays for the minimum.
   bool polishes = false;
 };
 /// Chain mode: every chain's plan (decided before any search runs). The budget left after
 /// the warm start is split evenly among algorithms × seeds chains. Where a chain affords
 /// direct_stalls_at · p evaluations, a GN_DIRECT_L entry runs another seed of the list's first
-/// population search (its own search index, so its own seed). A chain's search gets
-/// population_share or global_share of it; the polish the rest, if it affords 2(p + 1)
-/// evaluations (else the search gets it all). A search whose share cannot afford its
+/// seeded population search, if that pays (its own search index, so its own seed). A chain's
+/// search gets population_share or global_share of it; the polish the rest, if it affords
+/// its minimum (Nelder–Mead 2(p + 1) evaluations, ceres_lbfgs 3(2p + 1); else the search
+/// gets it all). A search whose share cannot afford its
 /// minimum (DIRECT: 2(2p + 1) evaluations, two of its iterations; a population: 6(p + 1),
 /// a random sample dense enough to beat a local search from the start in 8-D (the
 /// actuator's file) but not yet in 13-D (the arm's AFINTSC file, at 75 evaluations)) cannot leave
 /// its first sample: the first such chain runs kStandIn from the start with its whole budget
 /// (kSamplingStandIn where that budget is below p + 1 evaluations)
-/// instead (when it converges early, its polish goes on from its best with what it left);
+/// instead (when it stops early, its polish goes on from its best with what it left);
 /// further ones are dropped and their budget shared (a local search from the start is
 /// sequential, and two of them at half the depth each do worse than one: in 13-D at 25
 /// evaluations, Nelder–Mead 0.119 against 0.0643 on tune_afintsc.json).
