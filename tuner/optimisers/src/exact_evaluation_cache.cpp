@@ -1,19 +1,14 @@
 #include "syntune/optimisers/exact_evaluation_cache.hpp"
 
-#include <cstring>
+#include <cmath>
 
 namespace syntune::optimisers {
 
 namespace {
 
-bool exact(const Evaluation& e) {
-  return e.status == EvaluationStatus::ok || e.status == EvaluationStatus::diverged;
-}
-
+// The key of z's exact answer, whatever bound a query carries.
 std::string point_key(std::span<const double> z) {
-  std::string key(sizeof(double) * z.size(), '\0');
-  std::memcpy(key.data(), z.data(), key.size());
-  return key;
+  return evaluation_key(z, INFINITY);
 }
 
 }  // namespace
@@ -29,7 +24,7 @@ Evaluation ExactEvaluationCache::evaluate(std::span<const double> z, double prun
     }
   }
   const Evaluation e = inner_.evaluate(z, prune_above);
-  if (exact(e)) {
+  if (is_exact(e)) {
     std::lock_guard lock(mutex_);
     exact_.emplace(std::move(key), e);
   }
@@ -37,7 +32,7 @@ Evaluation ExactEvaluationCache::evaluate(std::span<const double> z, double prun
 }
 
 void ExactEvaluationCache::remember(std::span<const double> z, const Evaluation& evaluation) {
-  if (!exact(evaluation)) return;
+  if (!is_exact(evaluation)) return;
   std::lock_guard lock(mutex_);
   exact_.emplace(point_key(z), evaluation);
 }

@@ -17,10 +17,6 @@ namespace syntune::optimisers {
 
 namespace {
 
-bool exact(const Evaluation& e) {
-  return e.status == EvaluationStatus::ok || e.status == EvaluationStatus::diverged;
-}
-
 // z_i = l + (u − l)(1 − cos y_i)/2 and back; y0 maps to the start exactly.
 class BoxMap {
  public:
@@ -223,7 +219,7 @@ class GradientState {
     for (std::size_t k = 0; k < points.size(); ++k) {
       const std::int64_t sequence = result_.evaluations;
       result_.count(out[k]);
-      if (exact(out[k])) result_.offer(points[k], out[k]);
+      if (is_exact(out[k])) result_.offer(points[k], out[k]);
       if (options_.observer)
         options_.observer({options_.search_index, sequence, points[k], out[k]});
     }

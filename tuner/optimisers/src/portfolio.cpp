@@ -43,10 +43,6 @@ struct PoolEntry {
   std::vector<double> z;
 };
 
-bool exact(const Evaluation& e) {
-  return e.status == EvaluationStatus::ok || e.status == EvaluationStatus::diverged;
-}
-
 double scaled_distance(const Box& box, const std::vector<double>& a, const std::vector<double>& b) {
   double sum = 0.0;
   for (std::size_t i = 0; i < box.size(); ++i) {
@@ -319,7 +315,7 @@ std::int64_t run_warm_start(const Objective& objective, EvaluationBackend& backe
   result.warm_start = e;
   ++result.evaluations;
   if (options.observer) options.observer({Candidate::warm_start, 0, points[0], e});
-  if (exact(e)) warm = Candidate{*options.start, e.cost, Candidate::warm_start, 0};
+  if (is_exact(e)) warm = Candidate{*options.start, e.cost, Candidate::warm_start, 0};
   return e.simulations;
 }
 
@@ -343,7 +339,7 @@ std::int64_t run_global_stage(const Objective& objective, EvaluationBackend& bac
     search.seed_index = seed_index;
     std::vector<PoolEntry>& pool = pools[i];
     search.observer = [&pool, &options](const EvaluationRecord& record) {
-      if (exact(record.evaluation))
+      if (is_exact(record.evaluation))
         pool.push_back({record.evaluation.cost, record.sequence,
                         std::vector<double>(record.z.begin(), record.z.end())});
       if (options.observer) options.observer(record);
@@ -516,7 +512,7 @@ std::int64_t run_chains(const Objective& objective, EvaluationBackend& backend,
       NloptSearchOptions search = search_options(options, chain.algorithm, i, chain.search_budget);
       std::optional<Candidate> best = warm;  // the lowest exact point: the polish's start
       search.observer = [&best, &options, i](const EvaluationRecord& record) {
-        if (exact(record.evaluation) && (!best || record.evaluation.cost < best->cost))
+        if (is_exact(record.evaluation) && (!best || record.evaluation.cost < best->cost))
           best = Candidate{std::vector<double>(record.z.begin(), record.z.end()),
                            record.evaluation.cost, i, record.sequence};
         if (options.observer) options.observer(record);

@@ -119,8 +119,7 @@ std::vector<Trial> read_checkpoint(const fs::path& dir, const json& job,
     out.push_back(read_entry(list[k], where + ": evaluations[" + std::to_string(k) + "]",
                              objective.box(), objective.simulations_per_evaluation()));
     const Evaluation& e = out.back().evaluation;
-    const bool exact = e.status == EvaluationStatus::ok || e.status == EvaluationStatus::diverged;
-    if (exact && (best == list.size() || e.cost < out[best].evaluation.cost)) best = k;
+    if (is_exact(e) && (best == list.size() || e.cost < out[best].evaluation.cost)) best = k;
   }
   // the point the checkpoint claims as best is evaluated again before its cost is trusted
   if (best < out.size()) {

@@ -48,6 +48,12 @@ struct Evaluation {
   int simulations = 0;  ///< closed-loop simulations run (what the budget counts)
 };
 
+/// Whether `e` is the point's cost itself (ok or diverged), not a pruned bound or a
+/// failure's penalty: what a candidate, a best point or a cache may keep.
+inline bool is_exact(const Evaluation& e) {
+  return e.status == EvaluationStatus::ok || e.status == EvaluationStatus::diverged;
+}
+
 class Objective {
  public:
   virtual ~Objective() = default;
