@@ -158,15 +158,14 @@ PortfolioPlan plan_portfolio(const Objective& objective, const PortfolioOptions&
 
 namespace {
 
-bool keeps_population(std::string_view algorithm) {
-  return algorithm == "GN_CRS2_LM" || algorithm == "GN_ISRES" || algorithm == "GN_ESCH" ||
-         algorithm == "G_MLSL_LDS";
-}
-
 // A population search whose sample its seed draws (G_MLSL_LDS's Sobol points are the same
 // for every seed, so a second MLSL chain would repeat the first).
 bool seeded_population(std::string_view algorithm) {
   return algorithm == "GN_CRS2_LM" || algorithm == "GN_ISRES" || algorithm == "GN_ESCH";
+}
+
+bool keeps_population(std::string_view algorithm) {
+  return seeded_population(algorithm) || algorithm == "G_MLSL_LDS";
 }
 
 // The evaluations a chain's polish needs: Nelder–Mead its simplex and a step, L-BFGS 3
