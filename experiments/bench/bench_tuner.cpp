@@ -8,12 +8,22 @@
 //                            T TBB threads (items/s; the speed-up is T=2 over T=1)
 //   BM_Portfolio/P           run_portfolio with budget 200 on 1 thread, pruning P (0/1):
 //                            simulations/s is what pruning buys
+//   BM_TuneDefaultSpeedup    the whole default job (run_tuning_job, what `syntune tune
+//                            --default --no-plot` runs) on 1 thread and then on 2, in
+//                            turn, `repeats` pairs: the median wall time of each and their
+//                            ratio (the "2 threads >= 1.8x"); a pair whose tuned
+//                            gains differ is an error. Alternating pairs share the
+//                            machine's noise, which a run of all 1-thread jobs and then
+//                            all 2-thread jobs does not.
 //
 //   build/bench/syntune_bench_tuner --benchmark_repetitions=5
 //   --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <random>
@@ -25,6 +35,7 @@
 #include "syntune/optimisers/local_backend.hpp"
 #include "syntune/optimisers/portfolio.hpp"
 #include "syntune/tuner/experiment_objective.hpp"
+#include "syntune/tuner/tuning_job.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 
 using namespace syntune;
@@ -129,6 +140,53 @@ BENCHMARK(BM_Portfolio)
     ->Arg(0)
     ->Arg(1)
     ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+void BM_TuneDefaultSpeedup(benchmark::State& state) {
+  const int repeats = static_cast<int>(state.range(0));
+  const TuningSpec spec = load_default_tuning();
+  const std::filesystem::path out =
+      std::filesystem::temp_directory_path() / "syntune_bench_tune_default";
+  std::vector<double> seconds[2];
+  for (auto _ : state) {
+    for (int k = 0; k < repeats; ++k) {
+      std::vector<double> gains[2];
+      for (int t = 1; t <= 2; ++t) {
+        TuningSpec s = spec;
+        s.optimiser.threads = t;
+        TuningJobOptions options;
+        options.out_dir = out / std::to_string(t);
+        options.plots = false;
+        const auto t0 = std::chrono::steady_clock::now();
+        const TuningJobResult r = run_tuning_job(s, options);
+        seconds[t - 1].push_back(
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        gains[t - 1] = r.summary.tuned_values();
+      }
+      if (gains[0] != gains[1]) {
+        state.SkipWithError("the tuned gains differ between 1 and 2 threads");
+        return;
+      }
+    }
+  }
+  std::filesystem::remove_all(out);
+  const double one = median(seconds[0]), two = median(seconds[1]);
+  state.counters["median_1_thread_s"] = one;
+  state.counters["median_2_threads_s"] = two;
+  state.counters["speedup"] = one / two;
+  state.counters["pairs"] = static_cast<double>(seconds[0].size());
+}
+BENCHMARK(BM_TuneDefaultSpeedup)
+    ->ArgName("repeats")
+    ->Arg(7)
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
     ->UseRealTime();
 
 }  // namespace
