@@ -12,6 +12,7 @@ syntune_add_library(syntune_core core
     src/fuzzy/membership.cpp
     src/fuzzy/reducers.cpp
     src/fuzzy/type_reducer.cpp
+    src/line_envelope.cpp
     src/metrics.cpp
     src/parameters.cpp
     src/plant.cpp

@@ -1,10 +1,15 @@
 // Metrics against values computed by hand on short signals.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <random>
+#include <vector>
 
 #include "syntune/core/errors.hpp"
+#include "syntune/core/line_envelope.hpp"
 #include "syntune/core/metrics.hpp"
 
 using namespace syntune;
@@ -257,4 +262,58 @@ TEST(TimeDomainMetrics, RegulationSettlesIntoTheAbsoluteBand) {
   EXPECT_NEAR(*m.settling_time, 1.0 + std::log(5.0), Ts + 1e-12);
   EXPECT_EQ(*m.settling_time, *m.convergence_time);
   EXPECT_FALSE(m.overshoot_percent);
+}
+
+// The line envelope (M4) against the whole series, bucket by bucket: the kept samples are a
+// strictly increasing subset holding every bucket's first and last sample, and its least and
+// largest value are those of all its samples (found here by looking at every one).
+TEST(LineEnvelope, KeepsEveryBucketsEndsAndExtremes) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::uniform_int_distribution<int> hole(0, 40);
+  for (const std::size_t n : {std::size_t{4001}, std::size_t{20001}, std::size_t{12345}}) {
+    for (const std::size_t buckets : {std::size_t{1}, std::size_t{7}, std::size_t{1000}}) {
+      std::vector<double> v(n);
+      for (std::size_t i = 0; i < n; ++i) {  // a sine with chatter, spikes and NaN holes
+        v[i] = std::sin(1e-3 * static_cast<double>(i)) + 0.2 * noise(rng);
+        if (i % 997 == 0) v[i] = 50.0;
+        if (hole(rng) == 0) v[i] = std::numeric_limits<double>::quiet_NaN();
+      }
+      const std::vector<std::size_t> keep = syntune::line_envelope(v, buckets);
+      ASSERT_LE(keep.size(), 4 * buckets);
+      ASSERT_TRUE(std::is_sorted(keep.begin(), keep.end()));
+      ASSERT_EQ(std::adjacent_find(keep.begin(), keep.end()), keep.end());
+      for (std::size_t b = 0; b < buckets; ++b) {
+        const std::size_t first = b * n / buckets, end = (b + 1) * n / buckets;
+        double lo = INFINITY, hi = -INFINITY, kept_lo = INFINITY, kept_hi = -INFINITY;
+        for (std::size_t i = first; i < end; ++i) {
+          if (std::isnan(v[i])) continue;
+          lo = std::min(lo, v[i]);
+          hi = std::max(hi, v[i]);
+        }
+        bool has_first = false, has_last = false;
+        for (const std::size_t i : keep) {
+          if (i < first || i >= end) continue;
+          has_first = has_first || i == first;
+          has_last = has_last || i == end - 1;
+          if (std::isnan(v[i])) continue;
+          kept_lo = std::min(kept_lo, v[i]);
+          kept_hi = std::max(kept_hi, v[i]);
+        }
+        EXPECT_TRUE(has_first && has_last) << "n " << n << " bucket " << b;
+        EXPECT_EQ(kept_lo, lo) << "n " << n << " bucket " << b;
+        EXPECT_EQ(kept_hi, hi) << "n " << n << " bucket " << b;
+      }
+    }
+  }
+}
+
+TEST(LineEnvelope, AShortSeriesIsKeptWhole) {
+  const std::vector<double> v = {3.0, -1.0, 2.0, 5.0, 4.0, 0.0, 1.0, 9.0};
+  const std::vector<std::size_t> all = {0, 1, 2, 3, 4, 5, 6, 7};
+  EXPECT_EQ(syntune::line_envelope(v, 2), all);  // 8 <= 4 * 2
+  EXPECT_EQ(syntune::line_envelope(v, 0), all);
+  // one bucket over 8 samples: first, least (-1 at 1), largest (9 at 7), last
+  EXPECT_EQ(syntune::line_envelope(v, 1), (std::vector<std::size_t>{0, 1, 7}));
+  EXPECT_TRUE(syntune::line_envelope({}, 5).empty());
 }

@@ -58,15 +58,35 @@ Experiment short_experiment(double c1) {
   return load_experiment(doc, "short.json");
 }
 
-// Writes trace_start.csv and trace_tuned.csv into `dir`; returns the tuned experiment.
-Experiment write_traces(const fs::path& dir) {
+// The traces of the short experiment under the start (c1 = 4) and the tuned (c1 = 11) gains.
+struct Traces {
+  Experiment tuned;
+  Trace start_trace, tuned_trace;
+};
+
+// Writes trace_start.csv and trace_tuned.csv into `dir`.
+Traces write_traces(const fs::path& dir) {
   const Experiment start = short_experiment(4.0), tuned = short_experiment(11.0);
   const SimulationResult a = syntune::testing::run(start), b = syntune::testing::run(tuned);
   EXPECT_GT(a.trace.row_count(), 100u);
   EXPECT_EQ(a.trace.row_count(), b.trace.row_count());
   write_text(dir / "trace_start.csv", trace_to_csv(a.trace));
   write_text(dir / "trace_tuned.csv", trace_to_csv(b.trace));
-  return tuned;
+  return {tuned, a.trace, b.trace};
+}
+
+// The (t, value) rows of the script's inline data block `name`.
+std::vector<std::pair<double, double>> data_block(const std::string& script,
+                                                  const std::string& name) {
+  std::vector<std::pair<double, double>> rows;
+  std::size_t at = script.find(name + " << EOD\n");
+  if (at == std::string::npos) return rows;
+  std::istringstream lines(script.substr(at + name.size() + 8));
+  for (std::string line; std::getline(lines, line) && line != "EOD";) {
+    const std::size_t comma = line.find(',');
+    rows.emplace_back(std::stod(line.substr(0, comma)), std::stod(line.substr(comma + 1)));
+  }
+  return rows;
 }
 
 const std::string kQuotedLabel = "polish 1 (ceres), \"fast\"";
@@ -89,7 +109,8 @@ std::string convergence_csv() {
 TEST(TunedAgainstStart, WritesTrackingAndControlPngs) {
   if (!on_path("gnuplot")) GTEST_SKIP() << "gnuplot is not installed (apt-get install gnuplot-nox)";
   const fs::path dir = fresh_dir("compare");
-  const Experiment ex = write_traces(dir);
+  const Traces traces = write_traces(dir);
+  const Experiment& ex = traces.tuned;
   const std::vector<fs::path> pngs = plot_tuned_against_start(ex, dir);
 
   const PlantShape& shape = ex.plant->shape();
@@ -101,28 +122,80 @@ TEST(TunedAgainstStart, WritesTrackingAndControlPngs) {
   EXPECT_EQ(pngs.front(), dir / "tracking_theta1.png");
   for (const fs::path& png : pngs) expect_png(png);
 
-  // fixed file names relative to the folder; the title as a gnuplot string; y = ref + e
+  // no file name and no path in the script, the title as a gnuplot string; the curves are
+  // inline data
   const std::string script = read_text(dir / "tuning.gnuplot");
   EXPECT_EQ(script.find(dir.string()), std::string::npos);
+  EXPECT_EQ(script.find("trace_"), std::string::npos) << script.substr(0, 2000);
   EXPECT_NE(script.find(gnuplot_string(ex.name + " (" + ex.controller->name + "): start vs tuned") +
                         " noenhanced"),
-            std::string::npos)
-      << script;
-  EXPECT_NE(script.find("'trace_start.csv' skip 1 using 1:($"), std::string::npos) << script;
+            std::string::npos);
   for (const char* legend : {"title 'reference'", "title 'start'", "title 'tuned'"})
     EXPECT_NE(script.find(legend), std::string::npos) << legend;
+  // the first panel's curves: the tuned reference, then y = ref + e under the start and
+  // the tuned gains, every row of this short (501-row) trace, to the last bit
+  const Trace& a = traces.start_trace;
+  const Trace& b = traces.tuned_trace;
+  const std::size_t ref = b.column("theta1_ref"), e = b.column("theta1_e");
+  const auto reference = data_block(script, "$curve1"), start_y = data_block(script, "$curve2"),
+             tuned_y = data_block(script, "$curve3");
+  ASSERT_EQ(reference.size(), b.row_count());
+  ASSERT_EQ(start_y.size(), a.row_count());
+  ASSERT_EQ(tuned_y.size(), b.row_count());
+  for (std::size_t r = 0; r < b.row_count(); ++r) {
+    EXPECT_EQ(reference[r].first, b.at(r, 0));
+    EXPECT_EQ(reference[r].second, b.at(r, ref));
+    EXPECT_EQ(start_y[r].second, a.at(r, ref) + a.at(r, e));
+    EXPECT_EQ(tuned_y[r].second, b.at(r, ref) + b.at(r, e));
+  }
 
-  // as the job draws it, from the traces' columns in memory: the same script
-  const Experiment start = short_experiment(4.0);
-  const CsvHeader columns = csv_header_of(syntune::testing::run(start).trace.columns());
-  EXPECT_EQ(plot_tuned_against_start(ex, dir, columns, columns), pngs);
+  // as the job draws it, from the traces in memory: the same script
+  EXPECT_EQ(plot_tuned_against_start(ex, dir, a, b), pngs);
   EXPECT_EQ(read_text(dir / "tuning.gnuplot"), script);
+  fs::remove_all(dir);
+}
+
+// A long trace (20 s at 1 ms, 20 000 rows) reaches the script on its line envelope: at
+// most 4000 points a curve, each one a row of the trace.
+TEST(TunedAgainstStart, ALongTraceIsDrawnOnItsEnvelope) {
+  if (!on_path("gnuplot")) GTEST_SKIP() << "gnuplot is not installed (apt-get install gnuplot-nox)";
+  const fs::path dir = fresh_dir("envelope");
+  const Experiment ex = load_experiment(syntune::testing::default_document(), "default.json");
+  const SimulationResult r = syntune::testing::run(ex);
+  ASSERT_GT(r.trace.row_count(), 4 * 4000u);  // 20 000 rows: more than the envelope keeps
+  (void)plot_tuned_against_start(ex, dir, r.trace, r.trace);
+  const std::string script = read_text(dir / "tuning.gnuplot");
+  const std::size_t u = r.trace.column("tau1");
+  for (int k = 1; k <= 14; ++k) {
+    const auto rows = data_block(script, "$curve" + std::to_string(k));
+    ASSERT_GT(rows.size(), 1000u) << k;
+    EXPECT_LE(rows.size(), 4000u) << k;
+  }
+  // the first input's curve (block 11: 5 blocks a channel, then the inputs) is a subset of
+  // its rows, and keeps the input's full range
+  const auto tau1 = data_block(script, "$curve11");
+  double lo = INFINITY, hi = -INFINITY;
+  for (std::size_t i = 0; i < r.trace.row_count(); ++i) {
+    lo = std::min(lo, r.trace.at(i, u));
+    hi = std::max(hi, r.trace.at(i, u));
+  }
+  double kept_lo = INFINITY, kept_hi = -INFINITY;
+  std::size_t row = 0;
+  for (const auto& [t, value] : tau1) {
+    while (row < r.trace.row_count() && r.trace.at(row, 0) != t) ++row;
+    ASSERT_LT(row, r.trace.row_count()) << "t = " << t << " is not a row of the trace";
+    EXPECT_EQ(value, r.trace.at(row, u));
+    kept_lo = std::min(kept_lo, value);
+    kept_hi = std::max(kept_hi, value);
+  }
+  EXPECT_EQ(kept_lo, lo);
+  EXPECT_EQ(kept_hi, hi);
   fs::remove_all(dir);
 }
 
 TEST(TunedAgainstStart, TracesWithDifferentColumnsAreRefused) {
   const fs::path dir = fresh_dir("mismatch");
-  const Experiment ex = write_traces(dir);
+  const Experiment ex = write_traces(dir).tuned;
   write_text(dir / "trace_start.csv", "t,x\n0,1\n");
   EXPECT_THROW(plot_tuned_against_start(ex, dir), std::runtime_error);
   fs::remove(dir / "trace_start.csv");

@@ -9,9 +9,9 @@
 //   BM_Portfolio/P           run_portfolio with budget 200 on 1 thread, pruning P (0/1):
 //                            simulations/s is what pruning buys
 //   BM_TuneDefaultSpeedup    the whole default job (run_tuning_job, what `syntune tune
-//                            --default --no-plot` runs) on 1 thread and then on 2, in
-//                            turn, `repeats` pairs: the median wall time of each and their
-//                            ratio (the "2 threads >= 1.8x"); a pair whose tuned
+//                            --default` runs; plots:0 as with --no-plot) on 1 thread and
+//                            then on 2, in turn, `repeats` pairs: the median wall time of each and
+//                            their ratio (the "2 threads >= 1.8x"); a pair whose tuned
 //                            gains differ is an error. Alternating pairs share the
 //                            machine's noise, which a run of all 1-thread jobs and then
 //                            all 2-thread jobs does not.
@@ -150,6 +150,7 @@ double median(std::vector<double> v) {
 
 void BM_TuneDefaultSpeedup(benchmark::State& state) {
   const int repeats = static_cast<int>(state.range(0));
+  const bool plots = state.range(1) != 0;
   const TuningSpec spec = load_default_tuning();
   const std::filesystem::path out =
       std::filesystem::temp_directory_path() / "syntune_bench_tune_default";
@@ -162,7 +163,7 @@ void BM_TuneDefaultSpeedup(benchmark::State& state) {
         s.optimiser.threads = t;
         TuningJobOptions options;
         options.out_dir = out / std::to_string(t);
-        options.plots = false;
+        options.plots = plots;
         const auto t0 = std::chrono::steady_clock::now();
         const TuningJobResult r = run_tuning_job(s, options);
         seconds[t - 1].push_back(
@@ -183,8 +184,9 @@ void BM_TuneDefaultSpeedup(benchmark::State& state) {
   state.counters["pairs"] = static_cast<double>(seconds[0].size());
 }
 BENCHMARK(BM_TuneDefaultSpeedup)
-    ->ArgName("repeats")
-    ->Arg(7)
+    ->ArgNames({"repeats", "plots"})
+    ->Args({7, 0})
+    ->Args({7, 1})
     ->Iterations(1)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();

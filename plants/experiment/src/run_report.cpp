@@ -1,5 +1,6 @@
 #include "syntune/experiment/run_report.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
@@ -184,8 +185,9 @@ std::string trace_to_csv(const Trace& trace) {
   for (std::size_t r = 0; r < trace.row_count(); ++r) {
     for (std::size_t c = 0; c < trace.column_count(); ++c) {
       if (c) out += ',';
-      const int n = std::snprintf(buf, sizeof buf, "%.17g", trace.at(r, c));
-      out.append(buf, static_cast<std::size_t>(n));
+      // the shortest text that reads back to the same double
+      const char* end = std::to_chars(buf, buf + sizeof buf, trace.at(r, c)).ptr;
+      out.append(buf, static_cast<std::size_t>(end - buf));
     }
     out += '\n';
   }

@@ -1,5 +1,6 @@
 #include "syntune/tuner/experiment_objective.hpp"
 
+#include <tbb/parallel_for.h>
 #include <cmath>
 #include <exception>
 
@@ -214,19 +215,20 @@ Evaluation ExperimentObjective::residuals(std::span<const double> z, std::span<d
 std::vector<ScenarioRun> ExperimentObjective::report(const std::vector<double>& values,
                                                      double* aggregate) const {
   const std::shared_ptr<const Controller> ctrl = controller(values);
-  std::vector<ScenarioRun> out;
-  std::vector<CostSpec::ScenarioOutcome> outcomes;
-  for (const Built& b : runs_) {
+  // one run per scenario, side by side; each writes only its own slot
+  std::vector<ScenarioRun> out(runs_.size());
+  std::vector<CostSpec::ScenarioOutcome> outcomes(runs_.size());
+  tbb::parallel_for(std::size_t{0}, runs_.size(), [&](std::size_t k) {
+    const Built& b = runs_[k];
     RunOptions options = b.experiment.run_options;
     options.record_trace = false;
     ClosedLoop loop = b.experiment.closed_loop();
     loop.controller = ctrl.get();
-    ScenarioRun run{b.spec.name, b.spec.weight, 0.0,
-                    simulate(loop, b.experiment.scenario, options)};
-    outcomes.push_back(spec_.cost.outcome(run.result, b.experiment.scenario.horizon));
-    run.cost = outcomes.back().cost;
-    out.push_back(std::move(run));
-  }
+    out[k] = ScenarioRun{b.spec.name, b.spec.weight, 0.0,
+                         simulate(loop, b.experiment.scenario, options)};
+    outcomes[k] = spec_.cost.outcome(out[k].result, b.experiment.scenario.horizon);
+    out[k].cost = outcomes[k].cost;
+  });
   if (aggregate) *aggregate = spec_.cost.candidate_cost(outcomes, weights_);
   return out;
 }

@@ -2,12 +2,15 @@
 
 #include <tbb/global_control.h>
 #include <tbb/info.h>
+#include <tbb/parallel_invoke.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <iomanip>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 
@@ -316,12 +319,17 @@ void report_runs(const TuningSpec& spec, const ExperimentObjective& training,
     const TunedParameter& p = spec.space.parameters()[i];
     summary.parameters.push_back({p.path, start_values[i], tuned_values[i], p.min, p.max, p.scale});
   }
-  summary.start_training_runs = training.report(start_values, &summary.cost.start_training);
-  summary.training_runs = training.report(tuned_values, &summary.cost.training);
-  if (holdout) {
-    summary.start_holdout_runs = holdout->report(start_values, &summary.cost.start_holdout);
-    summary.holdout_runs = holdout->report(tuned_values, &summary.cost.holdout);
-  }
+  // the start and the tuned values side by side (each writes only its own fields)
+  tbb::parallel_invoke(
+      [&] {
+        summary.start_training_runs = training.report(start_values, &summary.cost.start_training);
+        if (holdout)
+          summary.start_holdout_runs = holdout->report(start_values, &summary.cost.start_holdout);
+      },
+      [&] {
+        summary.training_runs = training.report(tuned_values, &summary.cost.training);
+        if (holdout) summary.holdout_runs = holdout->report(tuned_values, &summary.cost.holdout);
+      });
   summary.requirements = spec.cost.requirements;
   summary.requirement_checks = check_requirements(summary.requirements, summary.start_training_runs,
                                                   summary.training_runs, "training");
@@ -348,56 +356,115 @@ json gains_json(const TuningSpec& spec, const TuningSummary& summary, const json
   return gains;
 }
 
-// What write_results wrote: the nominal run's figures as metrics.json writes them, and the
-// gains document.
+// The nominal runs of the base experiment with the start and the tuned values (exactly
+// what `simulate` runs), and their trace files' text when the job plots.
+struct NominalRuns {
+  json tuned_doc;
+  Experiment tuned_ex;
+  SimulationResult tuned, start;
+  std::string tuned_csv, start_csv;
+};
+
+NominalRuns run_nominal(const TuningSpec& spec, const TuningJobOptions& options,
+                        const TuningSummary& summary) {
+  NominalRuns n;
+  n.tuned_doc = spec.experiment_with(summary.tuned_values());
+  n.tuned_ex = spec.load(n.tuned_doc, "tuned_experiment.json");
+  const Experiment start_ex =
+      spec.load(spec.experiment_with(summary.start_values()), "start experiment");
+  RunOptions ro = n.tuned_ex.run_options;
+  ro.record_trace = options.plots;
+  // the two runs, and their trace files, side by side (each writes only its own)
+  tbb::parallel_invoke(
+      [&] {
+        n.tuned = simulate(n.tuned_ex.closed_loop(), n.tuned_ex.scenario, ro);
+        if (options.plots) n.tuned_csv = trace_to_csv(n.tuned.trace);
+      },
+      [&] {
+        n.start = simulate(start_ex.closed_loop(), start_ex.scenario, ro);
+        if (options.plots) n.start_csv = trace_to_csv(n.start.trace);
+      });
+  return n;
+}
+
+// One gnuplot drawing: its files (script first) once done, or why it failed.
+struct Drawing {
+  std::vector<fs::path> files;
+  std::string error;
+};
+
+template <typename Draw>
+Drawing draw(const Draw& d) {
+  Drawing out;
+  try {
+    out.files = d();
+  } catch (const std::exception& e) {
+    out.error = e.what();
+  }
+  return out;
+}
+
+// The plots of a job, drawn by two gnuplot processes. With two threads or more they are
+// drawn while the caller goes on (the sensitivity runs): wait() joins them. With one
+// thread, wait() draws them then, one after the other, so the job never uses more than
+// its threads.
+class JobPlots {
+ public:
+  JobPlots(const NominalRuns& nominal, const std::vector<ConvergencePoint>& convergence,
+           const fs::path& out, int threads) {
+    const auto tuned = [&nominal, out] {
+      std::vector<fs::path> files{"tuning.gnuplot"};
+      for (const fs::path& p : plot_tuned_against_start(nominal.tuned_ex, out, nominal.start.trace,
+                                                        nominal.tuned.trace))
+        files.push_back(p);
+      return files;
+    };
+    const auto progress = [&convergence, out] {
+      return std::vector<fs::path>{"convergence.gnuplot", plot_convergence(out, convergence)};
+    };
+    const auto policy = threads >= 2 ? std::launch::async : std::launch::deferred;
+    tuned_ = std::async(policy, [tuned] { return draw(tuned); });
+    convergence_ = std::async(policy, [progress] { return draw(progress); });
+  }
+  /// What gnuplot drew, the tracking and control plots first.
+  std::vector<Drawing> wait() { return {tuned_.get(), convergence_.get()}; }
+
+ private:
+  std::future<Drawing> tuned_, convergence_;
+};
+
+// The experiment files, gains.json, and what the plots drew joining the set. Returns the
+// nominal run's figures as metrics.json writes them, and the gains document.
 struct Results {
   json nominal;
   json gains;
 };
 
-// Nominal runs of the base experiment with the start and the tuned values (exactly what
-// `simulate` runs), the experiment files, gains.json and the plots.
 Results write_results(const TuningSpec& spec, const TuningJobOptions& options,
+                      const NominalRuns& runs, std::optional<JobPlots>& plots,
                       TuningSummary& summary, ResultSet& set) {
-  const fs::path& out = set.dir();
-  const json tuned_doc = spec.experiment_with(summary.tuned_values());
-  const json start_doc = spec.experiment_with(summary.start_values());
-  const Experiment tuned_ex = spec.load(tuned_doc, "tuned_experiment.json");
-  const Experiment start_ex = spec.load(start_doc, "start experiment");
-  RunOptions ro = tuned_ex.run_options;
-  ro.record_trace = options.plots;
-  const SimulationResult tuned_nominal = simulate(tuned_ex.closed_loop(), tuned_ex.scenario, ro);
-  const SimulationResult start_nominal = simulate(start_ex.closed_loop(), start_ex.scenario, ro);
-  const json metrics = result_to_json(tuned_ex, tuned_nominal);
+  const json metrics = result_to_json(runs.tuned_ex, runs.tuned);
   const json nominal = {{"status", metrics["status"]},
                         {"end_time", metrics["end_time"]},
                         {"channels", metrics["channels"]}};
-
-  set.write("tuned_experiment.json", tuned_doc.dump(2) + "\n");
+  set.write("tuned_experiment.json", runs.tuned_doc.dump(2) + "\n");
   set.write("base_experiment.json", spec.base.dump(2) + "\n");
-  json gains = gains_json(spec, summary, tuned_doc, nominal, options.syntune_version);
+  json gains = gains_json(spec, summary, runs.tuned_doc, nominal, options.syntune_version);
   set.write("gains.json", gains.dump(2) + "\n");
-
-  // plots: gnuplot missing or failing is reported, not fatal
-  if (options.plots) {
-    try {
-      set.write("trace_start.csv", trace_to_csv(start_nominal.trace));
-      set.write("trace_tuned.csv", trace_to_csv(tuned_nominal.trace));
-      // the scripts and the PNGs gnuplot drew join the set as they are on disk
-      const std::vector<fs::path> pngs =
-          plot_tuned_against_start(tuned_ex, out, csv_header_of(start_nominal.trace.columns()),
-                                   csv_header_of(tuned_nominal.trace.columns()));
-      set.adopt("tuning.gnuplot");
-      for (const fs::path& p : pngs) {
-        set.adopt(p.filename().string());
-        summary.plots.push_back(p.string());
+  // the scripts and the PNGs gnuplot drew join the set as they are on disk; gnuplot
+  // missing or failing is reported (once when both failed alike), not fatal
+  if (plots) {
+    std::string said;
+    for (const Drawing& d : plots->wait()) {
+      if (!d.error.empty()) {
+        if (d.error != said) summary.plots.push_back("plots skipped: " + d.error);
+        said = d.error;
+        continue;
       }
-      const fs::path convergence = plot_convergence(out, summary.convergence);
-      set.adopt("convergence.gnuplot");
-      set.adopt(convergence.filename().string());
-      summary.plots.push_back(convergence.string());
-    } catch (const std::exception& e) {
-      summary.plots.push_back(std::string("plots skipped: ") + e.what());
+      for (std::size_t k = 0; k < d.files.size(); ++k) {
+        set.adopt(d.files[k].filename().string());
+        if (k > 0) summary.plots.push_back(d.files[k].string());
+      }
     }
   }
   return {nominal, std::move(gains)};
@@ -498,6 +565,22 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
   recorder.write_checkpoint();
 
   report_runs(spec, training, holdout, searches.best_z, summary);
+  sort_trials(recorder.trials());
+  count_trials(recorder.trials(), summary);
+  summary.convergence = convergence_log(recorder.trials(), searches);
+  const NominalRuns nominal = run_nominal(spec, options, summary);
+  // the plots are drawn from the runs in memory, while the trace files are written and
+  // the sensitivity runs
+  std::optional<JobPlots> plots;
+  if (options.plots) {
+    plots.emplace(nominal, summary.convergence, out, threads);
+    try {
+      set.write("trace_start.csv", nominal.start_csv);
+      set.write("trace_tuned.csv", nominal.tuned_csv);
+    } catch (const std::exception& e) {
+      summary.plots.push_back(std::string("trace files skipped: ") + e.what());
+    }
+  }
   if (summary.outcome == TuningOutcome::completed) {
     std::vector<double> min, max;
     for (const TunedValue& v : summary.parameters) {
@@ -508,12 +591,9 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
         sensitivity_at(training, spec.cost.requirements, summary.tuned_values(), min, max);
   }
   summary.warnings = result_warnings(summary, training.simulations_per_evaluation());
-  sort_trials(recorder.trials());
-  count_trials(recorder.trials(), summary);
-  summary.convergence = convergence_log(recorder.trials(), searches);
   write_evaluations(set, spec, recorder.trials(), searches);
   write_convergence(set, summary.convergence);
-  Results results = write_results(spec, options, summary, set);
+  Results results = write_results(spec, options, nominal, plots, summary, set);
   summary.seconds = Seconds(Clock::now() - t0).count();
   set.finish(summary_json(summary, results.nominal));  // last: the set is complete
   if (summary.outcome == TuningOutcome::completed) {

@@ -11,8 +11,10 @@
 #include <string>
 #include <utility>
 
+#include "syntune/core/line_envelope.hpp"
 #include "syntune/experiment/run_report.hpp"
 #include "syntune/io/atomic_file.hpp"
+#include "syntune/io/csv.hpp"
 #include "syntune/io/gnuplot.hpp"
 
 namespace syntune::tuner {
@@ -22,6 +24,9 @@ using namespace syntune::optimisers;
 namespace {
 
 namespace fs = std::filesystem;
+
+// Buckets of a curve's line envelope: about one per pixel column of the 1000-pixel PNG.
+constexpr std::size_t kEnvelopeBuckets = 1000;
 
 // The look shared by every panel: the same colour means the same controller throughout.
 constexpr const char* kReferenceStyle = "with lines lw 2 dt 2 lc rgb '#606060'";
@@ -36,10 +41,6 @@ std::string printable(const std::string& s) {
   }
   return out;
 }
-
-std::string col(std::size_t k) {
-  return std::to_string(k + 1);
-}  // gnuplot's are 1-based
 
 std::string read_whole_file(const fs::path& path) {
   std::ifstream f(path, std::ios::binary);
@@ -164,62 +165,101 @@ fs::path draw_convergence(const fs::path& out_dir, ConvergenceLines searches,
   return out_dir / "convergence.png";
 }
 
+// A trace file as trace_to_csv writes it: the header record, then one number per field.
+Trace read_trace_csv(const fs::path& path) {
+  const std::vector<std::vector<std::string>> records = parse_csv(read_whole_file(path), path);
+  if (records.empty()) throw std::runtime_error(path.string() + ": empty file");
+  Trace trace(records.front());
+  std::vector<double> row(records.front().size());
+  for (std::size_t r = 1; r < records.size(); ++r) {
+    if (records[r].size() != row.size())
+      throw std::runtime_error(path.string() + ": record " + std::to_string(r + 1) + " has " +
+                               std::to_string(records[r].size()) + " fields, the header " +
+                               std::to_string(row.size()));
+    for (std::size_t c = 0; c < row.size(); ++c)
+      if (!parse_number(records[r][c], row[c]))
+        throw std::runtime_error(path.string() + ": record " + std::to_string(r + 1) + ", field " +
+                                 std::to_string(c + 1) + ": '" + printable(records[r][c]) +
+                                 "' is not a number");
+    trace.append_row(row);
+  }
+  return trace;
+}
+
 }  // namespace
 
 std::vector<fs::path> plot_tuned_against_start(const Experiment& ex, const fs::path& out_dir) {
   const fs::path folder = out_dir.empty() ? fs::path(".") : out_dir;
-  return plot_tuned_against_start(ex, out_dir, read_csv_header(folder / "trace_start.csv"),
-                                  read_csv_header(folder / "trace_tuned.csv"));
+  return plot_tuned_against_start(ex, out_dir, read_trace_csv(folder / "trace_start.csv"),
+                                  read_trace_csv(folder / "trace_tuned.csv"));
 }
 
 std::vector<fs::path> plot_tuned_against_start(const Experiment& ex, const fs::path& out_dir,
-                                               const CsvHeader& start_header,
-                                               const CsvHeader& header) {
+                                               const Trace& start, const Trace& tuned) {
   const fs::path folder = out_dir.empty() ? fs::path(".") : out_dir;
-  const std::string start_name = "trace_start.csv", tuned_name = "trace_tuned.csv";
-  // Columns by number, found in the header as written; `skip` passes over each header
-  // however many lines it spans.
-  if (start_header.fields != header.fields) {
-    throw std::runtime_error(folder.string() + ": " + start_name + " and " + tuned_name +
-                             " do not have the same columns");
+  if (start.columns() != tuned.columns()) {
+    throw std::runtime_error(folder.string() +
+                             ": trace_start.csv and trace_tuned.csv do not have the same columns");
   }
-  const std::string start =
-      gnuplot_string(start_name) + " skip " + std::to_string(start_header.lines);
-  const std::string tuned = gnuplot_string(tuned_name) + " skip " + std::to_string(header.lines);
   const PlantShape& shape = ex.plant->shape();
   const std::string title = ex.name + " (" + ex.controller->name + "): start vs tuned";
+  const std::vector<ChannelColumns> columns =
+      trace_channel_columns(shape, csv_header_of(tuned.columns()), folder / "trace_tuned.csv");
 
   std::ostringstream gp;
   gp << trace_plot_preamble();
+  // Each curve is an inline data block of (t, value) on the line envelope of its series
+  // (line_envelope.hpp, about one bucket per pixel column): gnuplot parses a few thousand
+  // numbers instead of every row of two trace files, and only numbers reach the script.
+  int blocks = 0;
+  const auto curve = [&](const Trace& trace, const auto& value) {
+    std::vector<double> v(trace.row_count());
+    for (std::size_t r = 0; r < v.size(); ++r) v[r] = value(trace, r);
+    const std::string name = "$curve" + std::to_string(++blocks);
+    gp << name << " << EOD\n";
+    char buf[64];
+    for (const std::size_t r : line_envelope(v, kEnvelopeBuckets)) {
+      char* p = std::to_chars(buf, buf + 31, trace.at(r, 0)).ptr;
+      *p++ = ',';
+      p = std::to_chars(p, buf + 63, v[r]).ptr;
+      *p++ = '\n';
+      gp.write(buf, p - buf);
+    }
+    gp << "EOD\n";
+    return name + " using 1:2 ";
+  };
+  const auto column = [](std::size_t c) {
+    return [c](const Trace& trace, std::size_t r) { return trace.at(r, c); };
+  };
   const std::vector<std::string> png_names =
       plot_file_names("tracking_", shape.output_names, ".png");
-  const std::vector<ChannelColumns> columns =
-      trace_channel_columns(shape, header, folder / tuned_name);
   for (std::size_t j = 0; j < shape.output_names.size(); ++j) {
     const std::string& y = shape.output_names[j];
     const std::size_t ref = columns[j].ref, e = columns[j].e;
-    const std::string y_using = "($" + col(ref) + "+$" + col(e) + ")";  // y = ref + e
+    const auto output = [ref, e](const Trace& trace, std::size_t r) {  // y = ref + e
+      return trace.at(r, ref) + trace.at(r, e);
+    };
+    const std::string reference = curve(tuned, column(ref)), start_y = curve(start, output),
+                      tuned_y = curve(tuned, output);
     gp << "set output " << gnuplot_string(png_names[j]) << "\n"
        << "set multiplot layout 2,1 title " << gnuplot_string(title) << " noenhanced\n"
        << "set ylabel " << gnuplot_string(y) << " noenhanced\n"
-       << "plot " << tuned << " using 1:" << col(ref) << " " << kReferenceStyle
-       << " title 'reference', " << start << " using 1:" << y_using << " " << kStartStyle
-       << " title 'start', " << tuned << " using 1:" << y_using << " " << kTunedStyle
-       << " title 'tuned'\n"
-       << "set ylabel " << gnuplot_string("error e = " + y + " - ref") << " noenhanced\n"
-       << "plot " << start << " using 1:" << col(e) << " " << kStartStyle << " title 'start', "
-       << tuned << " using 1:" << col(e) << " " << kTunedStyle << " title 'tuned'\n"
-       << "unset multiplot\n";
+       << "plot " << reference << kReferenceStyle << " title 'reference', " << start_y
+       << kStartStyle << " title 'start', " << tuned_y << kTunedStyle << " title 'tuned'\n";
+    const std::string start_e = curve(start, column(e)), tuned_e = curve(tuned, column(e));
+    gp << "set ylabel " << gnuplot_string("error e = " + y + " - ref") << " noenhanced\n"
+       << "plot " << start_e << kStartStyle << " title 'start', " << tuned_e << kTunedStyle
+       << " title 'tuned'\nunset multiplot\n";
   }
   gp << "set output 'control.png'\n"
      << "set multiplot layout " << shape.input_names.size() << ",1 title "
      << gnuplot_string(ex.name + " (" + ex.controller->name + "): control signals, start vs tuned")
      << " noenhanced\n";
   for (std::size_t j = 0; j < shape.input_names.size(); ++j) {
-    const std::string& u = shape.input_names[j];
-    gp << "set ylabel " << gnuplot_string(u) << " noenhanced\n"
-       << "plot " << start << " using 1:" << col(columns[j].input) << " " << kStartStyle
-       << " title 'start', " << tuned << " using 1:" << col(columns[j].input) << " " << kTunedStyle
+    const std::string start_u = curve(start, column(columns[j].input)),
+                      tuned_u = curve(tuned, column(columns[j].input));
+    gp << "set ylabel " << gnuplot_string(shape.input_names[j]) << " noenhanced\n"
+       << "plot " << start_u << kStartStyle << " title 'start', " << tuned_u << kTunedStyle
        << " title 'tuned'\n";
   }
   gp << "unset multiplot\nset output\n";

@@ -22,7 +22,7 @@ nlohmann::json result_to_json(const Experiment& experiment, const SimulationResu
 std::string metrics_table(const Experiment& experiment, const SimulationResult& result);
 
 /// CSV with a header row (Trace::csv_header: names quoted per RFC 4180 where needed);
-/// numbers with 17 significant digits (round-trip exact).
+/// each number the shortest text that reads back to the same double (std::to_chars).
 std::string trace_to_csv(const Trace& trace);
 
 /// The 0-based columns of one channel in a trace's header: reference, error, input.

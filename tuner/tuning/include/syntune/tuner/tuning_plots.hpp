@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <vector>
 
+#include "syntune/core/trace.hpp"
 #include "syntune/experiment/experiment.hpp"
-#include "syntune/io/csv.hpp"
 #include "syntune/tuner/tuning_summary.hpp"
 
 namespace syntune::tuner {
@@ -16,18 +16,19 @@ namespace syntune::tuner {
 /// same experiment under the start and the tuned controller), per channel
 /// tracking_<output>.png (top: reference and the output y = ref + e under both controllers;
 /// bottom: both errors e) and control.png (each channel's applied input, start against
-/// tuned, one panel per channel) into out_dir; file names follow plot_file_names. The script
-/// is kept as out_dir/tuning.gnuplot. Returns the PNG paths.
-/// @throws std::runtime_error if a trace cannot be read, the two headers differ or lack a
-/// channel's columns, or gnuplot is missing or fails.
+/// tuned, one panel per channel) into out_dir; file names follow plot_file_names. Each
+/// curve reaches the script (kept as out_dir/tuning.gnuplot) as inline data on its line
+/// envelope (syntune/core/line_envelope.hpp, 1000 buckets), so the script reads no file and
+/// draws a long trace in a fraction of the time. Returns the PNG paths.
+/// @throws std::runtime_error if a trace cannot be read or is not numeric CSV, the two
+/// headers differ or lack a channel's columns, or gnuplot is missing or fails.
 std::vector<std::filesystem::path> plot_tuned_against_start(const Experiment& experiment,
                                                             const std::filesystem::path& out_dir);
-/// The same, as the tuning job draws it: the two files' header records are given (csv_header_of
-/// the traces it wrote), so nothing it wrote is read back.
+/// The same, as the tuning job draws it: from the two traces it wrote (nothing is read
+/// back). The same numbers give the same script as the files.
 std::vector<std::filesystem::path> plot_tuned_against_start(const Experiment& experiment,
                                                             const std::filesystem::path& out_dir,
-                                                            const CsvHeader& start_header,
-                                                            const CsvHeader& tuned_header);
+                                                            const Trace& start, const Trace& tuned);
 
 /// Renders out_dir/convergence.png from out_dir/convergence.csv (RFC 4180, header
 /// `search,label,simulations,best_cost`, in any column order): the best cost (log scale)
