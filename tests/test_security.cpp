@@ -3,6 +3,7 @@
 // breaks, system(...), !-commands, $(...) and commas: nothing runs, the plots appear, and
 // trace.csv reads back through a real CSV parser (python3's csv) with one field per column.
 #include <gtest/gtest.h>
+#include <charconv>
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -150,14 +151,42 @@ void expect_png(const fs::path& p) {
 }
 
 // Every line of a script is one of our commands: no user text started a line of its own.
+// Every line of the script is one of our commands, or a line of an inline data block
+// ("$curveN << EOD", then lines of numbers only, then "EOD").
 void expect_only_our_commands(const std::string& script) {
   std::istringstream lines(script);
+  bool in_block = false;
+  const auto numbers_only = [](const std::string& line) {
+    std::istringstream fields(line);
+    std::size_t count = 0;
+    for (std::string field; std::getline(fields, field, ',');) {
+      double value = 0.0;
+      const auto [ptr, ec] = std::from_chars(field.data(), field.data() + field.size(), value);
+      if (ec != std::errc() || ptr != field.data() + field.size()) return false;
+      ++count;
+    }
+    return count > 0;
+  };
   for (std::string line; std::getline(lines, line);) {
+    if (in_block) {
+      in_block = line != "EOD";
+      EXPECT_TRUE(!in_block || numbers_only(line)) << "unexpected data line: " << line;
+      continue;
+    }
+    if (line.rfind("$curve", 0) == 0) {
+      const std::string digits = line.substr(6, line.size() - 6 - 7);
+      EXPECT_TRUE(line.size() > 13 && line.substr(line.size() - 7) == " << EOD" &&
+                  !digits.empty() && digits.find_first_not_of("0123456789") == std::string::npos)
+          << "unexpected block line: " << line;
+      in_block = true;
+      continue;
+    }
     const bool ours = line.rfind("set ", 0) == 0 || line.rfind("unset ", 0) == 0 ||
                       line.rfind("plot ", 0) == 0 || line.rfind("splot ", 0) == 0 ||
                       line == "set output";
     EXPECT_TRUE(ours) << "unexpected script line: " << line;
   }
+  EXPECT_FALSE(in_block) << "a data block is not closed";
 }
 
 }  // namespace

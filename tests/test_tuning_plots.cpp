@@ -193,6 +193,42 @@ TEST(TunedAgainstStart, ALongTraceIsDrawnOnItsEnvelope) {
   fs::remove_all(dir);
 }
 
+// `simulate --plot`'s plot from the trace in memory and from its file: the same script,
+// whose curves are the trace's own numbers (every row of this short trace).
+TEST(RunPlot, TheTraceInMemoryAndItsFileGiveTheSameScript) {
+  if (!on_path("gnuplot")) GTEST_SKIP() << "gnuplot is not installed (apt-get install gnuplot-nox)";
+  const fs::path dir = fresh_dir("run");
+  const Experiment ex = short_experiment(11.0);
+  const SimulationResult r = syntune::testing::run(ex);
+  write_text(dir / "trace.csv", trace_to_csv(r.trace));
+  const std::vector<fs::path> pngs = plot_run(ex, r.trace, dir);
+  ASSERT_EQ(pngs.size(), 3u);
+  for (const fs::path& png : pngs) expect_png(png);
+  const std::string script = read_text(dir / "plot.gnuplot");
+  EXPECT_EQ(script.find("trace.csv"), std::string::npos);
+  const auto reference = data_block(script, "$curve1"), error = data_block(script, "$curve3");
+  const std::size_t ref = r.trace.column("theta1_ref"), e = r.trace.column("theta1_e");
+  ASSERT_EQ(reference.size(), r.trace.row_count());
+  ASSERT_EQ(error.size(), r.trace.row_count());
+  for (std::size_t i = 0; i < r.trace.row_count(); ++i) {
+    EXPECT_EQ(reference[i].second, r.trace.at(i, ref));
+    EXPECT_EQ(error[i].second, r.trace.at(i, e));
+  }
+  EXPECT_EQ(plot_run(ex, dir / "trace.csv", dir), pngs);
+  EXPECT_EQ(read_text(dir / "plot.gnuplot"), script);
+  // a trace file with a field that is not a number is refused, naming the file and record
+  write_text(dir / "bad.csv", "t,x\n0,1\n0.001,one\n");
+  try {
+    (void)read_trace_csv(dir / "bad.csv");
+    ADD_FAILURE() << "a field that is not a number was read";
+  } catch (const std::runtime_error& err) {
+    EXPECT_NE(std::string(err.what()).find("bad.csv: record 3: field 2 'one' is not a number"),
+              std::string::npos)
+        << err.what();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(TunedAgainstStart, TracesWithDifferentColumnsAreRefused) {
   const fs::path dir = fresh_dir("mismatch");
   const Experiment ex = write_traces(dir).tuned;

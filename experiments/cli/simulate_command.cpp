@@ -194,10 +194,9 @@ int simulate_command(const SimulateArgs& a) {
   ResultSet set(out, "metrics.json");
   nlohmann::json metrics = result_to_json(ex, result);
   metrics["trace"] = nullptr;
-  const CsvHeader trace_header = csv_header_of(result.trace.columns());
   if (want_trace) {
     const std::string csv = trace_to_csv(result.trace);
-    result.trace = Trace();  // the text alone from here
+    if (!want_plot) result.trace = Trace();  // the text alone from here
     set.write("trace.csv", csv);
     metrics["trace"] = file_fingerprint("trace.csv", csv);
   }
@@ -207,7 +206,7 @@ int simulate_command(const SimulateArgs& a) {
     plot_error = "--no-trace: no trace was recorded, so there is nothing to plot";
   } else if (want_plot && !stop_flag().load()) {
     try {
-      pngs = plot_run(ex, out / "trace.csv", trace_header, out);
+      pngs = plot_run(ex, result.trace, out);
     } catch (const std::exception& e) {
       plot_error = e.what();  // the results are still written; the exit status says it
     }

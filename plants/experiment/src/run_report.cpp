@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "syntune/core/design_checks.hpp"
+#include "syntune/core/line_envelope.hpp"
 #include "syntune/io/gnuplot.hpp"
 
 namespace syntune {
@@ -194,53 +195,96 @@ std::string trace_to_csv(const Trace& trace) {
   return out;
 }
 
-std::vector<std::filesystem::path> plot_run(const Experiment& ex,
-                                            const std::filesystem::path& trace_csv,
-                                            const std::filesystem::path& out_dir) {
-  return plot_run(ex, trace_csv, read_csv_header(trace_csv), out_dir);
+Trace read_trace_csv(const std::filesystem::path& path) {
+  const std::vector<std::vector<std::string>> records = read_csv_records(path);
+  if (records.empty()) throw std::runtime_error(path.string() + ": empty file");
+  Trace trace(records.front());
+  std::vector<double> row(records.front().size());
+  for (std::size_t r = 1; r < records.size(); ++r) {
+    const auto bad = [&](const std::string& why) {
+      return std::runtime_error(path.string() + ": record " + std::to_string(r + 1) + ": " + why);
+    };
+    if (records[r].size() != row.size())
+      throw bad(std::to_string(records[r].size()) + " fields, the header has " +
+                std::to_string(row.size()));
+    for (std::size_t c = 0; c < row.size(); ++c) {
+      const std::string& field = records[r][c];
+      const char* end = field.data() + field.size();
+      const auto [ptr, ec] = std::from_chars(field.data(), end, row[c]);
+      if (ec != std::errc() || ptr != end || field.empty())
+        throw bad("field " + std::to_string(c + 1) + " '" + printable(field) + "' is not a number");
+    }
+    trace.append_row(row);
+  }
+  return trace;
+}
+
+void write_curve_block(std::ostream& script, const std::string& name, const Trace& trace,
+                       std::span<const double> values) {
+  script << name << " << EOD\n";
+  char buf[64];
+  for (const std::size_t r : line_envelope(values, kTracePlotBuckets)) {
+    char* p = std::to_chars(buf, buf + 31, trace.at(r, 0)).ptr;
+    *p++ = ',';
+    p = std::to_chars(p, buf + 63, values[r]).ptr;
+    *p++ = '\n';
+    script.write(buf, p - buf);
+  }
+  script << "EOD\n";
 }
 
 std::vector<std::filesystem::path> plot_run(const Experiment& ex,
                                             const std::filesystem::path& trace_csv,
-                                            const CsvHeader& header,
+                                            const std::filesystem::path& out_dir) {
+  return plot_run(ex, read_trace_csv(trace_csv), out_dir);
+}
+
+std::vector<std::filesystem::path> plot_run(const Experiment& ex, const Trace& trace,
                                             const std::filesystem::path& out_dir) {
   namespace fs = std::filesystem;
   const fs::path folder = out_dir.empty() ? fs::path(".") : out_dir;
-  const fs::path data_folder = trace_csv.has_parent_path() ? trace_csv.parent_path() : ".";
-  const std::string data_name = trace_csv.filename().string();
-  if (!is_file_token(data_name) || !fs::equivalent(data_folder, folder)) {
-    throw std::invalid_argument("plot_run: the trace must be a plainly named file in " +
-                                folder.string());
-  }
-  // Columns by number, found in the header as written: no name reaches the script as a
-  // column reference, and `skip` passes over the header however many lines it spans.
   const PlantShape& shape = ex.plant->shape();
-  const std::string data = gnuplot_string(data_name) + " skip " + std::to_string(header.lines);
-  const auto col = [](std::size_t k) { return std::to_string(k + 1); };  // gnuplot's are 1-based
+  const CsvHeader header = csv_header_of(trace.columns());
   const std::string title = ex.name + " (" + ex.controller->name + ")";
 
   std::ostringstream gp;
   gp << trace_plot_preamble();
+  // each curve an inline data block on its line envelope (write_curve_block)
+  int blocks = 0;
+  const auto curve = [&](const std::vector<double>& values) {
+    const std::string name = "$curve" + std::to_string(++blocks);
+    write_curve_block(gp, name, trace, values);
+    return name + " using 1:2 ";
+  };
+  const auto column = [&](std::size_t c) {
+    std::vector<double> v(trace.row_count());
+    for (std::size_t r = 0; r < v.size(); ++r) v[r] = trace.at(r, c);
+    return v;
+  };
   const std::vector<std::string> png_names =
       plot_file_names("tracking_", shape.output_names, ".png");
-  const std::vector<ChannelColumns> columns = trace_channel_columns(shape, header, trace_csv);
+  const std::vector<ChannelColumns> columns =
+      trace_channel_columns(shape, header, folder / "trace.csv");
   for (std::size_t j = 0; j < shape.output_names.size(); ++j) {
     const std::string& y = shape.output_names[j];
     const std::size_t ref = columns[j].ref, e = columns[j].e;
     // y itself: its state column, or the measured output ref + e when no state bears its name
-    std::string y_using = "($" + col(ref) + "+$" + col(e) + ")";
+    std::vector<double> y_values(trace.row_count());
+    for (std::size_t r = 0; r < y_values.size(); ++r)
+      y_values[r] = trace.at(r, ref) + trace.at(r, e);
     for (std::size_t k = 0; k < shape.state_names.size(); ++k) {
-      if (shape.state_names[k] == y && header.fields[k + 1] == y) y_using = col(k + 1);
+      if (shape.state_names[k] == y && header.fields[k + 1] == y) y_values = column(k + 1);
     }
+    const std::string reference = curve(column(ref)), output = curve(y_values);
     gp << "set output " << gnuplot_string(png_names[j]) << "\n"
        << "set multiplot layout 2,1 title " << gnuplot_string(title) << " noenhanced\n"
        << "set ylabel " << gnuplot_string(y) << " noenhanced\n"
-       << "plot " << data << " using 1:" << col(ref) << " with lines lw 2 dt 2 title 'reference', "
-       << data << " using 1:" << y_using << " with lines lw 1.5 title " << gnuplot_string(y)
+       << "plot " << reference << "with lines lw 2 dt 2 title 'reference', " << output
+       << "with lines lw 1.5 title " << gnuplot_string(y) << " noenhanced\n";
+    const std::string error = curve(column(e));
+    gp << "set ylabel " << gnuplot_string("error " + y) << " noenhanced\n"
+       << "plot " << error << "with lines title " << gnuplot_string("e = " + y + " - ref")
        << " noenhanced\n"
-       << "set ylabel " << gnuplot_string("error " + y) << " noenhanced\n"
-       << "plot " << data << " using 1:" << col(e) << " with lines title "
-       << gnuplot_string("e = " + y + " - ref") << " noenhanced\n"
        << "unset multiplot\n";
   }
   gp << "set output 'control.png'\n"
@@ -248,9 +292,9 @@ std::vector<std::filesystem::path> plot_run(const Experiment& ex,
      << gnuplot_string(title + ": control signals") << " noenhanced\n";
   for (std::size_t j = 0; j < shape.input_names.size(); ++j) {
     const std::string& u = shape.input_names[j];
+    const std::string input = curve(column(columns[j].input));
     gp << "set ylabel " << gnuplot_string(u) << " noenhanced\n"
-       << "plot " << data << " using 1:" << col(columns[j].input) << " with lines title "
-       << gnuplot_string(u) << " noenhanced\n";
+       << "plot " << input << "with lines title " << gnuplot_string(u) << " noenhanced\n";
   }
   gp << "unset multiplot\nset output\n";
 

@@ -11,7 +11,6 @@
 #include <string>
 #include <utility>
 
-#include "syntune/core/line_envelope.hpp"
 #include "syntune/experiment/run_report.hpp"
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/csv.hpp"
@@ -25,9 +24,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Buckets of a curve's line envelope: about one per pixel column of the 1000-pixel PNG.
-constexpr std::size_t kEnvelopeBuckets = 1000;
-
 // The look shared by every panel: the same colour means the same controller throughout.
 constexpr const char* kReferenceStyle = "with lines lw 2 dt 2 lc rgb '#606060'";
 constexpr const char* kStartStyle = "with lines lw 1.5 lc rgb '#d95f02'";
@@ -40,68 +36,6 @@ std::string printable(const std::string& s) {
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
   }
   return out;
-}
-
-std::string read_whole_file(const fs::path& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw std::runtime_error(path.string() + ": cannot read");
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-// Every record of an RFC 4180 text: quoted fields may hold commas, doubled quotes and line
-// breaks; CRLF or LF ends a record; blank lines are skipped.
-std::vector<std::vector<std::string>> parse_csv(const std::string& text, const fs::path& path) {
-  const auto malformed = [&](std::size_t record, const char* why) {
-    return std::runtime_error(path.string() + ": record " + std::to_string(record) +
-                              " is not valid CSV (" + why + ")");
-  };
-  std::vector<std::vector<std::string>> records;
-  std::vector<std::string> record;
-  std::string field;
-  bool quoted = false;  // inside a quoted field
-  bool closed = false;  // just after a quoted field's closing quote
-  const auto end_record = [&] {
-    record.push_back(std::move(field));
-    field.clear();
-    closed = false;
-    if (record.size() > 1 || !record.front().empty()) records.push_back(std::move(record));
-    record.clear();
-  };
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    const char next = i + 1 < text.size() ? text[i + 1] : '\0';
-    if (quoted) {
-      if (c == '"' && next == '"') {
-        field += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-        closed = true;
-      } else {
-        field += c;
-      }
-    } else if (c == ',') {
-      record.push_back(std::move(field));
-      field.clear();
-      closed = false;
-    } else if (c == '\n') {
-      if (!closed && !field.empty() && field.back() == '\r') field.pop_back();
-      end_record();
-    } else if (closed) {
-      if (c != '\r' || next != '\n')
-        throw malformed(records.size() + 1, "text after a closing quote");
-    } else if (c == '"') {
-      if (!field.empty()) throw malformed(records.size() + 1, "a quote inside an unquoted field");
-      quoted = true;
-    } else {
-      field += c;
-    }
-  }
-  if (quoted) throw malformed(records.size() + 1, "unterminated quoted field");
-  if (!field.empty() || !record.empty() || closed) end_record();
-  return records;
 }
 
 // A field as a whole number (surrounding blanks allowed), or nothing.
@@ -165,27 +99,6 @@ fs::path draw_convergence(const fs::path& out_dir, ConvergenceLines searches,
   return out_dir / "convergence.png";
 }
 
-// A trace file as trace_to_csv writes it: the header record, then one number per field.
-Trace read_trace_csv(const fs::path& path) {
-  const std::vector<std::vector<std::string>> records = parse_csv(read_whole_file(path), path);
-  if (records.empty()) throw std::runtime_error(path.string() + ": empty file");
-  Trace trace(records.front());
-  std::vector<double> row(records.front().size());
-  for (std::size_t r = 1; r < records.size(); ++r) {
-    if (records[r].size() != row.size())
-      throw std::runtime_error(path.string() + ": record " + std::to_string(r + 1) + " has " +
-                               std::to_string(records[r].size()) + " fields, the header " +
-                               std::to_string(row.size()));
-    for (std::size_t c = 0; c < row.size(); ++c)
-      if (!parse_number(records[r][c], row[c]))
-        throw std::runtime_error(path.string() + ": record " + std::to_string(r + 1) + ", field " +
-                                 std::to_string(c + 1) + ": '" + printable(records[r][c]) +
-                                 "' is not a number");
-    trace.append_row(row);
-  }
-  return trace;
-}
-
 }  // namespace
 
 std::vector<fs::path> plot_tuned_against_start(const Experiment& ex, const fs::path& out_dir) {
@@ -208,24 +121,13 @@ std::vector<fs::path> plot_tuned_against_start(const Experiment& ex, const fs::p
 
   std::ostringstream gp;
   gp << trace_plot_preamble();
-  // Each curve is an inline data block of (t, value) on the line envelope of its series
-  // (line_envelope.hpp, about one bucket per pixel column): gnuplot parses a few thousand
-  // numbers instead of every row of two trace files, and only numbers reach the script.
+  // each curve an inline data block on its line envelope (write_curve_block)
   int blocks = 0;
   const auto curve = [&](const Trace& trace, const auto& value) {
     std::vector<double> v(trace.row_count());
     for (std::size_t r = 0; r < v.size(); ++r) v[r] = value(trace, r);
     const std::string name = "$curve" + std::to_string(++blocks);
-    gp << name << " << EOD\n";
-    char buf[64];
-    for (const std::size_t r : line_envelope(v, kEnvelopeBuckets)) {
-      char* p = std::to_chars(buf, buf + 31, trace.at(r, 0)).ptr;
-      *p++ = ',';
-      p = std::to_chars(p, buf + 63, v[r]).ptr;
-      *p++ = '\n';
-      gp.write(buf, p - buf);
-    }
-    gp << "EOD\n";
+    write_curve_block(gp, name, trace, v);
     return name + " using 1:2 ";
   };
   const auto column = [](std::size_t c) {
@@ -274,7 +176,7 @@ std::vector<fs::path> plot_tuned_against_start(const Experiment& ex, const fs::p
 fs::path plot_convergence(const fs::path& out_dir) {
   const fs::path folder = out_dir.empty() ? fs::path(".") : out_dir;
   const fs::path csv = folder / "convergence.csv";
-  const std::vector<std::vector<std::string>> records = parse_csv(read_whole_file(csv), csv);
+  const std::vector<std::vector<std::string>> records = read_csv_records(csv);
   if (records.empty()) throw std::runtime_error(csv.string() + ": empty file");
   const auto column = [&](const char* name) {
     const auto& h = records.front();

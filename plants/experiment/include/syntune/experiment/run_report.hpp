@@ -2,7 +2,10 @@
 // What a run leaves behind: trace.csv, metrics.json, a printed table, gnuplot PNGs. The
 // files themselves are written atomically (syntune/io/atomic_file.hpp), so an interrupted
 // or failed run never leaves a half-written file in place of a user's.
+#include <cstddef>
 #include <filesystem>
+#include <ostream>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -38,17 +41,32 @@ std::vector<ChannelColumns> trace_channel_columns(const PlantShape& shape, const
 /// The first lines of every trace plot script: CSV input, the PNG terminal, the look.
 std::string trace_plot_preamble();
 
-/// Renders tracking_<output>.png per channel and control.png from `trace_csv` into
-/// `out_dir` with gnuplot (script kept as out_dir/plot.gnuplot); file names follow
-/// plot_file_names. Returns the PNG paths. `trace_csv` must lie in `out_dir`; `header` is
-/// its header record (csv_header_of the trace's columns, as the writer of the file knows
-/// them). @throws std::invalid_argument if it does not lie there; std::runtime_error if a
-/// channel's columns are missing, or gnuplot is missing or fails.
-std::vector<std::filesystem::path> plot_run(const Experiment& experiment,
-                                            const std::filesystem::path& trace_csv,
-                                            const CsvHeader& header,
+/// A trace file as trace_to_csv writes it: the header record, then one number per field.
+/// @throws std::runtime_error naming the file and the record if it cannot be read, is not
+/// valid CSV, or holds a field that is not a number or a record of another width.
+Trace read_trace_csv(const std::filesystem::path& path);
+
+/// Buckets of a plotted curve's line envelope: about one per pixel column of the
+/// 1000-pixel-wide PNG.
+inline constexpr std::size_t kTracePlotBuckets = 1000;
+
+/// Writes to `script` the inline data block `name` (e.g. "$curve1") of one curve:
+/// "t,value" for the rows r of `trace` on the line envelope of `values` (values[r] belongs
+/// to row r; syntune/core/line_envelope.hpp, kTracePlotBuckets buckets), each number the
+/// shortest text that reads back to the same double. Only numbers reach the script, and
+/// gnuplot parses at most 4·kTracePlotBuckets rows a curve whatever the trace's length.
+void write_curve_block(std::ostream& script, const std::string& name, const Trace& trace,
+                       std::span<const double> values);
+
+/// Renders tracking_<output>.png per channel (top: reference and y; bottom: the error e)
+/// and control.png (one panel per input) from `trace` into `out_dir` with gnuplot; each
+/// curve is an inline data block (write_curve_block), so the script (kept as
+/// out_dir/plot.gnuplot) reads no file. File names follow plot_file_names. Returns the PNG
+/// paths. @throws std::runtime_error if a channel's columns are missing, or gnuplot is
+/// missing or fails.
+std::vector<std::filesystem::path> plot_run(const Experiment& experiment, const Trace& trace,
                                             const std::filesystem::path& out_dir);
-/// The same, for a trace file written earlier: its header is read from the file.
+/// The same, for a trace file written earlier (read_trace_csv).
 std::vector<std::filesystem::path> plot_run(const Experiment& experiment,
                                             const std::filesystem::path& trace_csv,
                                             const std::filesystem::path& out_dir);
