@@ -1,4 +1,5 @@
-// Metrics against values computed by hand on short signals.
+// Metrics against values computed by hand on short signals; the plots' line envelope
+// (line_envelope.hpp) against an exhaustive look at every sample.
 #include <gtest/gtest.h>
 
 #include <algorithm>

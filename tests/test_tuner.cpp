@@ -7,8 +7,10 @@
 #include <sys/wait.h>
 #include <iomanip>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -18,6 +20,7 @@
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
 #include "syntune/io/json_reader.hpp"
+#include "syntune/io/result_set.hpp"
 #include "syntune/tuner/cost.hpp"
 #include "syntune/tuner/experiment_objective.hpp"
 #include "syntune/tuner/gains_file.hpp"
@@ -357,6 +360,49 @@ TEST(TuningJob, OneAndTwoThreadsGiveIdenticalResults) {
   EXPECT_EQ(parameters_json(one.summary.parameters), parameters_json(two.summary.parameters));
   EXPECT_EQ(costs_json(one.summary.cost), costs_json(two.summary.cost));
   EXPECT_EQ(read_text(dir / "one/evaluations.csv"), read_text(dir / "two/evaluations.csv"));
+  fs::remove_all(dir);
+}
+
+// The plots join the result set on 1 and on 2 threads (drawn beside the sensitivity runs
+// there), in the same order; without gnuplot the job still completes and says why once.
+TEST(TuningJob, PlotsJoinTheSetWhateverTheThreadCount) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "gnuplot is not installed (apt-get install gnuplot-nox)";
+  const fs::path dir = fresh_dir("plots");
+  TuningSpec spec = spec_of(short_job(30));
+  TuningJobOptions options;
+  std::vector<std::string> first;
+  for (const int threads : {1, 2}) {
+    spec.optimiser.threads = threads;
+    options.out_dir = dir / std::to_string(threads);
+    const TuningJobResult r = run_tuning_job(spec, options);
+    const fs::path out = options.out_dir;
+    EXPECT_EQ(r.summary.plots,
+              (std::vector<std::string>{
+                  (out / "tracking_theta1.png").string(), (out / "tracking_theta2.png").string(),
+                  (out / "control.png").string(), (out / "convergence.png").string()}));
+    const std::vector<std::string> files =
+        syntune::manifest_files(read_json_file(out / "summary.json"));
+    for (const char* name : {"tuning.gnuplot", "tracking_theta1.png", "control.png",
+                             "convergence.gnuplot", "convergence.png", "trace_tuned.csv"})
+      EXPECT_NE(std::find(files.begin(), files.end(), name), files.end()) << name;
+    EXPECT_TRUE(syntune::result_set_is_intact(out, "summary.json"));
+    if (first.empty()) first = files;
+    EXPECT_EQ(files, first);
+  }
+  // no gnuplot on the PATH: the job completes, its files are written, the reason said once
+  const char* path = std::getenv("PATH");
+  const std::string saved = path ? path : "";
+  fs::create_directories(dir / "empty");
+  ::setenv("PATH", (dir / "empty").c_str(), 1);
+  options.out_dir = dir / "none";
+  const TuningJobResult r = run_tuning_job(spec, options);
+  ::setenv("PATH", saved.c_str(), 1);
+  EXPECT_EQ(r.outcome, TuningOutcome::completed);
+  ASSERT_EQ(r.summary.plots.size(), 1u);
+  EXPECT_EQ(r.summary.plots[0].rfind("plots skipped: ", 0), 0u) << r.summary.plots[0];
+  EXPECT_TRUE(fs::exists(dir / "none" / "gains.json"));
+  EXPECT_TRUE(syntune::result_set_is_intact(dir / "none", "summary.json"));
   fs::remove_all(dir);
 }
 

@@ -110,7 +110,8 @@ CLI::App* add_tune_subcommand(CLI::App& app, TuneArgs& args) {
   add_output_option(*cmd, args.out_dir);
   cmd->add_option("--budget", args.budget, "evaluation budget, in simulations");
   cmd->add_option("--time", args.time_limit, "wall-time limit, s (0: none)");
-  cmd->add_option("--threads", args.threads, "worker threads (0: every core)");
+  cmd->add_option("--threads", args.threads,
+                  "worker threads (0: every core); from 2 on, gnuplot draws the plots beside them");
   cmd->add_option("--seed", args.seed, "job seed");
   cmd->add_option("--resume", args.resume, "continue the interrupted job of this folder");
   cmd->add_flag("--no-plot", args.no_plot, "do not render PNGs");

@@ -216,6 +216,7 @@ Trace read_trace_csv(const std::filesystem::path& path) {
     }
     trace.append_row(row);
   }
+  if (trace.row_count() == 0) throw std::runtime_error(path.string() + ": no data row to plot");
   return trace;
 }
 

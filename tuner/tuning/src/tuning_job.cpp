@@ -12,6 +12,7 @@
 #include <mutex>
 #include <optional>
 #include <sstream>
+#include <system_error>
 #include <unordered_map>
 
 #include "syntune/core/errors.hpp"
@@ -19,6 +20,7 @@
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/csv.hpp"
 #include "syntune/io/folder_lock.hpp"
+#include "syntune/io/gnuplot.hpp"
 #include "syntune/io/result_set.hpp"
 #include "syntune/optimisers/local_backend.hpp"
 #include "syntune/optimisers/portfolio.hpp"
@@ -387,17 +389,18 @@ NominalRuns run_nominal(const TuningSpec& spec, const TuningJobOptions& options,
   return n;
 }
 
-// One gnuplot drawing: its files (script first) once done, or why it failed.
+// One gnuplot drawing: the files it writes (its script first), and why it failed, if it
+// did.
 struct Drawing {
-  std::vector<fs::path> files;
+  std::vector<std::string> files;
   std::string error;
 };
 
 template <typename Draw>
-Drawing draw(const Draw& d) {
-  Drawing out;
+Drawing draw(std::vector<std::string> files, const Draw& d) {
+  Drawing out{std::move(files), {}};
   try {
-    out.files = d();
+    d();
   } catch (const std::exception& e) {
     out.error = e.what();
   }
@@ -405,26 +408,38 @@ Drawing draw(const Draw& d) {
 }
 
 // The plots of a job, drawn by two gnuplot processes. With two threads or more they are
-// drawn while the caller goes on (the sensitivity runs): wait() joins them. With one
-// thread, wait() draws them then, one after the other, so the job never uses more than
-// its threads.
+// drawn while the caller goes on (the trace files are written, the sensitivity runs), on
+// two threads of their own that mostly wait for gnuplot; wait() joins them. With one
+// thread, or where no thread can be started, wait() draws them, one after the other.
 class JobPlots {
  public:
   JobPlots(const NominalRuns& nominal, const std::vector<ConvergencePoint>& convergence,
            const fs::path& out, int threads) {
-    const auto tuned = [&nominal, out] {
-      std::vector<fs::path> files{"tuning.gnuplot"};
-      for (const fs::path& p : plot_tuned_against_start(nominal.tuned_ex, out, nominal.start.trace,
-                                                        nominal.tuned.trace))
-        files.push_back(p);
-      return files;
+    std::vector<std::string> tuned_files{"tuning.gnuplot"};
+    for (const std::string& name :
+         plot_file_names("tracking_", nominal.tuned_ex.plant->shape().output_names, ".png"))
+      tuned_files.push_back(name);
+    tuned_files.push_back("control.png");
+    const auto tuned = [&nominal, out, files = std::move(tuned_files)] {
+      return draw(files, [&] {
+        plot_tuned_against_start(nominal.tuned_ex, out, nominal.start.trace, nominal.tuned.trace);
+      });
     };
     const auto progress = [&convergence, out] {
-      return std::vector<fs::path>{"convergence.gnuplot", plot_convergence(out, convergence)};
+      return draw({"convergence.gnuplot", "convergence.png"},
+                  [&] { plot_convergence(out, convergence); });
     };
-    const auto policy = threads >= 2 ? std::launch::async : std::launch::deferred;
-    tuned_ = std::async(policy, [tuned] { return draw(tuned); });
-    convergence_ = std::async(policy, [progress] { return draw(progress); });
+    const auto start = [threads](const auto& task) {
+      if (threads >= 2) {
+        try {
+          return std::async(std::launch::async, task);
+        } catch (const std::system_error&) {  // no thread to be had: draw at wait()
+        }
+      }
+      return std::async(std::launch::deferred, task);
+    };
+    tuned_ = start(tuned);
+    convergence_ = start(progress);
   }
   /// What gnuplot drew, the tracking and control plots first.
   std::vector<Drawing> wait() { return {tuned_.get(), convergence_.get()}; }
@@ -451,20 +466,29 @@ Results write_results(const TuningSpec& spec, const TuningJobOptions& options,
   set.write("base_experiment.json", spec.base.dump(2) + "\n");
   json gains = gains_json(spec, summary, runs.tuned_doc, nominal, options.syntune_version);
   set.write("gains.json", gains.dump(2) + "\n");
-  // the scripts and the PNGs gnuplot drew join the set as they are on disk; gnuplot
-  // missing or failing is reported (once when both failed alike), not fatal
+  // the scripts and the PNGs gnuplot drew join the set as they are on disk, those of a
+  // failed drawing too (so that the next run in the folder removes them); gnuplot missing or
+  // failing is reported (once when both failed alike), never fatal
   if (plots) {
     std::string said;
     for (const Drawing& d : plots->wait()) {
-      if (!d.error.empty()) {
-        if (d.error != said) summary.plots.push_back("plots skipped: " + d.error);
-        said = d.error;
-        continue;
-      }
+      std::string error = d.error;
       for (std::size_t k = 0; k < d.files.size(); ++k) {
-        set.adopt(d.files[k].filename().string());
-        if (k > 0) summary.plots.push_back(d.files[k].string());
+        const fs::path file = set.dir() / d.files[k];
+        if (!fs::is_regular_file(file)) {
+          if (error.empty()) error = d.files[k] + ": gnuplot did not write it";
+          continue;
+        }
+        try {
+          set.adopt(d.files[k]);
+        } catch (const std::exception& e) {
+          if (error.empty()) error = e.what();
+          continue;
+        }
+        if (k > 0 && d.error.empty()) summary.plots.push_back(file.string());
       }
+      if (!error.empty() && error != said) summary.plots.push_back("plots skipped: " + error);
+      if (!error.empty()) said = error;
     }
   }
   return {nominal, std::move(gains)};
@@ -479,6 +503,13 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
                      "a tuning file with objectives is a Pareto job (run_pareto_job, "
                      "pareto_job.hpp), not a single-cost one");
   }
+  // the thread limit first: normalising runs the start (its scenarios side by side)
+  const int threads =
+      std::max(options.min_threads, input.optimiser.threads > 0
+                                        ? input.optimiser.threads
+                                        : std::max(1, tbb::info::default_concurrency()));
+  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
+                                  static_cast<std::size_t>(threads));
   TuningSpec spec = input;  // "normalise": "start" scales its weights (cost_scaling.hpp)
   const std::vector<CostScale> cost_scales = normalise_cost_at_start(spec);
   const OptimiserSpec& opt = spec.optimiser;
@@ -502,12 +533,6 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
   refuse_folders_at(
       out, {"checkpoint.json", "evaluations.csv", "convergence.csv", "gains.json",
             "tuned_experiment.json", "base_experiment.json", "trace_start.csv", "trace_tuned.csv"});
-
-  const int threads =
-      std::max(options.min_threads,
-               opt.threads > 0 ? opt.threads : std::max(1, tbb::info::default_concurrency()));
-  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
-                                  static_cast<std::size_t>(threads));
 
   const ExperimentObjective training(spec, spec.scenarios);
   std::optional<ExperimentObjective> holdout;

@@ -112,7 +112,8 @@ std::vector<fs::path> plot_tuned_against_start(const Experiment& ex, const fs::p
   const fs::path folder = out_dir.empty() ? fs::path(".") : out_dir;
   if (start.columns() != tuned.columns()) {
     throw std::runtime_error(folder.string() +
-                             ": trace_start.csv and trace_tuned.csv do not have the same columns");
+                             ": the start and the tuned traces (trace_start.csv, trace_tuned.csv) "
+                             "do not have the same columns");
   }
   const PlantShape& shape = ex.plant->shape();
   const std::string title = ex.name + " (" + ex.controller->name + "): start vs tuned";

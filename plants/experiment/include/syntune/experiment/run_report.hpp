@@ -43,7 +43,8 @@ std::string trace_plot_preamble();
 
 /// A trace file as trace_to_csv writes it: the header record, then one number per field.
 /// @throws std::runtime_error naming the file and the record if it cannot be read, is not
-/// valid CSV, or holds a field that is not a number or a record of another width.
+/// valid CSV, holds a field that is not a number or a record of another width, or has no
+/// data row.
 Trace read_trace_csv(const std::filesystem::path& path);
 
 /// Buckets of a plotted curve's line envelope: about one per pixel column of the

@@ -6,8 +6,9 @@
 //   evaluations.csv        every evaluation: stage, search, algorithm, sequence, the
 //                          parameters (physical units), cost, status; sorted by (search,
 //                          sequence), so the file does not depend on the thread count
-//   convergence.csv/.png   best cost against simulations, per search
+//   convergence.csv/.png   best cost against simulations, per search (convergence.gnuplot)
 //   trace_start.csv, trace_tuned.csv, tracking_*.png, control.png   nominal runs
+//                          (tuning.gnuplot: each curve inline, on its line envelope)
 //   gains.json             the tuned controller (gains_file.hpp)
 //   tuned_experiment.json  the resolved base experiment with the tuned controller
 //   base_experiment.json   the base experiment (patch applied), for `simulate --gains`
@@ -21,6 +22,11 @@
 // checkpoint (the objective is a pure function), so it follows the same path and ends
 // where the uninterrupted job ends. Files are written atomically (write then rename);
 // summary.json is written last, so a folder with summary.json holds a complete set.
+//
+// Threads: the searches, and the report stage after them (the start and the tuned
+// values, each report's scenarios, the two nominal runs, the sensitivity's drifts) run on
+// at most `threads` TBB workers, and every number is the same for any count. From two
+// threads on, the two plots are drawn by gnuplot while the sensitivity runs.
 #include <atomic>
 #include <filesystem>
 #include <functional>

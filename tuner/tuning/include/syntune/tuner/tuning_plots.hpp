@@ -1,8 +1,8 @@
 #pragma once
 // The tuner's plots: the closed loop under the start and the tuned controller side by side,
-// and how the best cost fell with the simulations spent. Like plot_run (report.hpp), the
-// gnuplot scripts name only fixed files relative to the output folder, and every title and
-// label reaches them through gnuplot_string.
+// and how the best cost fell with the simulations spent. Like plot_run (run_report.hpp),
+// the gnuplot scripts name only fixed files relative to the output folder, every title and
+// label reaches them through gnuplot_string, and the data only as numbers of inline blocks.
 #include <filesystem>
 #include <vector>
 
@@ -24,7 +24,7 @@ namespace syntune::tuner {
 /// headers differ or lack a channel's columns, or gnuplot is missing or fails.
 std::vector<std::filesystem::path> plot_tuned_against_start(const Experiment& experiment,
                                                             const std::filesystem::path& out_dir);
-/// The same, as the tuning job draws it: from the two traces it wrote (nothing is read
+/// The same from two traces in memory (the tuning job's nominal runs; nothing is read
 /// back). The same numbers give the same script as the files.
 std::vector<std::filesystem::path> plot_tuned_against_start(const Experiment& experiment,
                                                             const std::filesystem::path& out_dir,

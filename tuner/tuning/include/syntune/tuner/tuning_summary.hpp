@@ -122,7 +122,9 @@ struct TuningSummary {
   /// (search index, simulations it spent), in the order of the index; the start's
   /// evaluation (stage warm_start in evaluations.csv) belongs to no search.
   std::vector<std::pair<std::size_t, long>> search_simulations;
-  std::vector<std::string> plots;  ///< the PNGs written, or why they were skipped
+  /// The PNGs written, and why plots ("plots skipped: …") or the trace files ("trace files
+  /// skipped: …") were not.
+  std::vector<std::string> plots;
   /// Why the result may not be trusted as it stands: a budget small for the dimension
   /// (fewer than 50 evaluations per parameter), tuned values on a bound of their range,
   /// no feasible point, a start that diverges, a tuned input that chatters more than the
