@@ -150,9 +150,9 @@ void expect_png(const fs::path& p) {
   EXPECT_EQ(read_text(p).substr(1, 3), "PNG") << p;
 }
 
-// Every line of a script is one of our commands: no user text started a line of its own.
-// Every line of the script is one of our commands, or a line of an inline data block
-// ("$curveN << EOD", then lines of numbers only, then "EOD").
+// Every line of a script is one of our commands, or a line of an inline data block
+// ("$curveN << EOD", then lines of numbers only, then "EOD"): no user text started a line
+// of its own.
 void expect_only_our_commands(const std::string& script) {
   std::istringstream lines(script);
   bool in_block = false;
@@ -338,6 +338,7 @@ TEST(Injection, SimulatePlotRunsNothingAndStillPlots) {
   const std::string script = read_text(out / "plot.gnuplot");
   expect_only_our_commands(script);
   EXPECT_EQ(script.find(out.string()), std::string::npos);
+  EXPECT_EQ(script.find("trace.csv"), std::string::npos);  // the curves are inline
   EXPECT_NE(script.find("title " + gnuplot_string(ex.name + " (" + ex.controller->name + ")") +
                         " noenhanced"),
             std::string::npos)

@@ -393,7 +393,11 @@ TEST(TuningJob, PlotsJoinTheSetWhateverTheThreadCount) {
   // no gnuplot on the PATH: the job completes, its files are written, the reason said once
   const char* path = std::getenv("PATH");
   const std::string saved = path ? path : "";
+  // a PNG of that name the folder held before (the user's, or another run's) is not
+  // this run's: it stays, and stays out of the set
   fs::create_directories(dir / "empty");
+  fs::create_directories(dir / "none");
+  std::ofstream(dir / "none" / "tracking_theta1.png") << "the user's";
   ::setenv("PATH", (dir / "empty").c_str(), 1);
   options.out_dir = dir / "none";
   const TuningJobResult r = run_tuning_job(spec, options);
@@ -403,6 +407,11 @@ TEST(TuningJob, PlotsJoinTheSetWhateverTheThreadCount) {
   EXPECT_EQ(r.summary.plots[0].rfind("plots skipped: ", 0), 0u) << r.summary.plots[0];
   EXPECT_TRUE(fs::exists(dir / "none" / "gains.json"));
   EXPECT_TRUE(syntune::result_set_is_intact(dir / "none", "summary.json"));
+  const std::vector<std::string> listed =
+      syntune::manifest_files(read_json_file(dir / "none" / "summary.json"));
+  EXPECT_NE(std::find(listed.begin(), listed.end(), "tuning.gnuplot"), listed.end());
+  EXPECT_EQ(std::find(listed.begin(), listed.end(), "tracking_theta1.png"), listed.end());
+  EXPECT_EQ(read_text(dir / "none" / "tracking_theta1.png"), "the user's");
   fs::remove_all(dir);
 }
 

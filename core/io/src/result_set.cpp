@@ -135,6 +135,16 @@ std::size_t ResultSet::adopt_new_files() {
   return n;
 }
 
+bool ResultSet::changed_since_opened(const std::string& name) const {
+  std::error_code ec;
+  const fs::path file = dir_ / name;
+  if (!fs::is_regular_file(fs::symlink_status(file, ec))) return false;
+  const auto time = fs::last_write_time(file, ec);
+  if (ec) return false;
+  const auto it = before_.find(name);
+  return it == before_.end() || it->second != time;
+}
+
 void refuse_folders_at(const fs::path& dir, const std::vector<std::string>& names) {
   std::error_code ec;
   for (const std::string& name : names) {

@@ -222,6 +222,10 @@ Trace read_trace_csv(const std::filesystem::path& path) {
 
 void write_curve_block(std::ostream& script, const std::string& name, const Trace& trace,
                        std::span<const double> values) {
+  if (values.size() != trace.row_count())
+    throw std::invalid_argument("write_curve_block: " + std::to_string(values.size()) +
+                                " values for a trace of " + std::to_string(trace.row_count()) +
+                                " rows");
   script << name << " << EOD\n";
   char buf[64];
   for (const std::size_t r : line_envelope(values, kTracePlotBuckets)) {
@@ -234,16 +238,15 @@ void write_curve_block(std::ostream& script, const std::string& name, const Trac
   script << "EOD\n";
 }
 
-std::vector<std::filesystem::path> plot_run(const Experiment& ex,
-                                            const std::filesystem::path& trace_csv,
-                                            const std::filesystem::path& out_dir) {
-  return plot_run(ex, read_trace_csv(trace_csv), out_dir);
-}
+namespace {
 
-std::vector<std::filesystem::path> plot_run(const Experiment& ex, const Trace& trace,
-                                            const std::filesystem::path& out_dir) {
+// plot_run of `trace`; `source` names it in errors.
+std::vector<std::filesystem::path> plot_trace(const Experiment& ex, const Trace& trace,
+                                              const std::filesystem::path& out_dir,
+                                              const std::filesystem::path& source) {
   namespace fs = std::filesystem;
   const fs::path folder = out_dir.empty() ? fs::path(".") : out_dir;
+  if (trace.row_count() == 0) throw std::runtime_error(source.string() + ": no data row to plot");
   const PlantShape& shape = ex.plant->shape();
   const CsvHeader header = csv_header_of(trace.columns());
   const std::string title = ex.name + " (" + ex.controller->name + ")";
@@ -264,8 +267,7 @@ std::vector<std::filesystem::path> plot_run(const Experiment& ex, const Trace& t
   };
   const std::vector<std::string> png_names =
       plot_file_names("tracking_", shape.output_names, ".png");
-  const std::vector<ChannelColumns> columns =
-      trace_channel_columns(shape, header, folder / "trace.csv");
+  const std::vector<ChannelColumns> columns = trace_channel_columns(shape, header, source);
   for (std::size_t j = 0; j < shape.output_names.size(); ++j) {
     const std::string& y = shape.output_names[j];
     const std::size_t ref = columns[j].ref, e = columns[j].e;
@@ -304,6 +306,20 @@ std::vector<std::filesystem::path> plot_run(const Experiment& ex, const Trace& t
   for (const std::string& name : png_names) pngs.push_back(out_dir / name);
   pngs.push_back(out_dir / "control.png");
   return pngs;
+}
+
+}  // namespace
+
+std::vector<std::filesystem::path> plot_run(const Experiment& ex, const Trace& trace,
+                                            const std::filesystem::path& out_dir) {
+  return plot_trace(ex, trace, out_dir,
+                    (out_dir.empty() ? std::filesystem::path(".") : out_dir) / "trace.csv");
+}
+
+std::vector<std::filesystem::path> plot_run(const Experiment& ex,
+                                            const std::filesystem::path& trace_csv,
+                                            const std::filesystem::path& out_dir) {
+  return plot_trace(ex, read_trace_csv(trace_csv), out_dir, trace_csv);
 }
 
 std::vector<ChannelColumns> trace_channel_columns(const PlantShape& shape, const CsvHeader& header,

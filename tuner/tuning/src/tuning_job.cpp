@@ -466,8 +466,8 @@ Results write_results(const TuningSpec& spec, const TuningJobOptions& options,
   set.write("base_experiment.json", spec.base.dump(2) + "\n");
   json gains = gains_json(spec, summary, runs.tuned_doc, nominal, options.syntune_version);
   set.write("gains.json", gains.dump(2) + "\n");
-  // the scripts and the PNGs gnuplot drew join the set as they are on disk, those of a
-  // failed drawing too (so that the next run in the folder removes them); gnuplot missing or
+  // the scripts and the PNGs gnuplot drew join the set as they are on disk, those a failed
+  // drawing wrote too (so that the next run in the folder removes them); gnuplot missing or
   // failing is reported (once when both failed alike), never fatal
   if (plots) {
     std::string said;
@@ -475,7 +475,9 @@ Results write_results(const TuningSpec& spec, const TuningJobOptions& options,
       std::string error = d.error;
       for (std::size_t k = 0; k < d.files.size(); ++k) {
         const fs::path file = set.dir() / d.files[k];
-        if (!fs::is_regular_file(file)) {
+        // only what this run drew: a file of that name the folder held before stays the
+        // folder's own
+        if (!set.changed_since_opened(d.files[k])) {
           if (error.empty()) error = d.files[k] + ": gnuplot did not write it";
           continue;
         }

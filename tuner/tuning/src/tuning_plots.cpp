@@ -115,6 +115,8 @@ std::vector<fs::path> plot_tuned_against_start(const Experiment& ex, const fs::p
                              ": the start and the tuned traces (trace_start.csv, trace_tuned.csv) "
                              "do not have the same columns");
   }
+  if (start.row_count() == 0 || tuned.row_count() == 0)
+    throw std::runtime_error(folder.string() + ": a trace to plot has no data row");
   const PlantShape& shape = ex.plant->shape();
   const std::string title = ex.name + " (" + ex.controller->name + "): start vs tuned";
   const std::vector<ChannelColumns> columns =

@@ -43,6 +43,9 @@ class ResultSet {
   /// the set was opened and not yet recorded, in name order; dot-files (the folder lock,
   /// temporaries) and the manifest are left out. Returns how many it recorded.
   std::size_t adopt_new_files();
+  /// Whether dir/name is a regular file created or modified since the set was opened (a
+  /// file this run wrote, not one the folder held before). Never throws.
+  bool changed_since_opened(const std::string& name) const;
   /// Writes the manifest: `document` with "files", the fingerprints in the order written.
   void finish(nlohmann::json document);
 

@@ -56,6 +56,7 @@ inline constexpr std::size_t kTracePlotBuckets = 1000;
 /// to row r; syntune/core/line_envelope.hpp, kTracePlotBuckets buckets), each number the
 /// shortest text that reads back to the same double. Only numbers reach the script, and
 /// gnuplot parses at most 4·kTracePlotBuckets rows a curve whatever the trace's length.
+/// @throws std::invalid_argument if values.size() != trace.row_count().
 void write_curve_block(std::ostream& script, const std::string& name, const Trace& trace,
                        std::span<const double> values);
 
@@ -63,11 +64,12 @@ void write_curve_block(std::ostream& script, const std::string& name, const Trac
 /// and control.png (one panel per input) from `trace` into `out_dir` with gnuplot; each
 /// curve is an inline data block (write_curve_block), so the script (kept as
 /// out_dir/plot.gnuplot) reads no file. File names follow plot_file_names. Returns the PNG
-/// paths. @throws std::runtime_error if a channel's columns are missing, or gnuplot is
-/// missing or fails.
+/// paths. Errors name the trace as out_dir/trace.csv (the file `simulate` writes beside the
+/// plots). @throws std::runtime_error if the trace has no row or lacks a channel's columns,
+/// or gnuplot is missing or fails.
 std::vector<std::filesystem::path> plot_run(const Experiment& experiment, const Trace& trace,
                                             const std::filesystem::path& out_dir);
-/// The same, for a trace file written earlier (read_trace_csv).
+/// The same, for a trace file written earlier (read_trace_csv; errors name the file).
 std::vector<std::filesystem::path> plot_run(const Experiment& experiment,
                                             const std::filesystem::path& trace_csv,
                                             const std::filesystem::path& out_dir);

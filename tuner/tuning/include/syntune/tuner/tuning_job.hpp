@@ -23,10 +23,11 @@
 // where the uninterrupted job ends. Files are written atomically (write then rename);
 // summary.json is written last, so a folder with summary.json holds a complete set.
 //
-// Threads: the searches, and the report stage after them (the start and the tuned
-// values, each report's scenarios, the two nominal runs, the sensitivity's drifts) run on
-// at most `threads` TBB workers, and every number is the same for any count. From two
-// threads on, the two plots are drawn by gnuplot while the sensitivity runs.
+// Threads: normalising the cost at the start, the searches, and the report stage after
+// them (the start and the tuned values, each report's scenarios, the two nominal runs, the
+// sensitivity's drifts) run on at most `threads` TBB workers, and every number is the same
+// for any count. From two threads on, the two plots are drawn while the sensitivity runs,
+// by two gnuplot processes beside the workers (each waited for by a thread of its own).
 #include <atomic>
 #include <filesystem>
 #include <functional>

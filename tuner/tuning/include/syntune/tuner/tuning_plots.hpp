@@ -20,8 +20,9 @@ namespace syntune::tuner {
 /// curve reaches the script (kept as out_dir/tuning.gnuplot) as inline data on its line
 /// envelope (syntune/core/line_envelope.hpp, 1000 buckets), so the script reads no file and
 /// draws a long trace in a fraction of the time. Returns the PNG paths.
-/// @throws std::runtime_error if a trace cannot be read or is not numeric CSV, the two
-/// headers differ or lack a channel's columns, or gnuplot is missing or fails.
+/// @throws std::runtime_error if a trace cannot be read or is not numeric CSV (read_trace_csv:
+/// no blanks around a number), has no data row, the two headers differ or lack a channel's
+/// columns, or gnuplot is missing or fails.
 std::vector<std::filesystem::path> plot_tuned_against_start(const Experiment& experiment,
                                                             const std::filesystem::path& out_dir);
 /// The same from two traces in memory (the tuning job's nominal runs; nothing is read
