@@ -114,12 +114,14 @@ add_test(NAME layers_check COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_D
 
 # Every numeric bound of the experiment and tuning schemas, tried on the loader at the
 # bound and just beyond it, in every shipped file (schema and loader must agree); skipped
-# (exit 3) without python3-jsonschema.
+# (exit 3) without python3-jsonschema. About 2900 probes, one `syntune validate` each, as many
+# at once as there are cores; under the sanitizers (.ci/sanitize) each takes several times
+# longer (439 s here with ASan and UBSan, 175 s without), hence the timeout.
 add_test(NAME schema_bounds
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/schema_bounds.py $<TARGET_FILE:syntune>
                  ${PROJECT_SOURCE_DIR}/experiments/schema ${CMAKE_CURRENT_BINARY_DIR}/schema_bounds
                  ${PROJECT_SOURCE_DIR}/experiments)
-set_tests_properties(schema_bounds PROPERTIES SKIP_RETURN_CODE 3 TIMEOUT 600)
+set_tests_properties(schema_bounds PROPERTIES SKIP_RETURN_CODE 3 TIMEOUT 1200)
 
 # tune, compare and reproduce --retune with --backend mpi under mpirun -np 3 (and a resume
 # with 2 ranks) against the local runs.

@@ -12,7 +12,8 @@ just beyond it (refused). A tuning file's bounded keys of `cost` and `optimiser`
 does not give are added, so that every range of those sections is tried. An experiment is
 walked in its resolved form (`syntune resolve`), where every key is written out.
 
-Each probe is a file given to the schema (python3-jsonschema) and to `syntune validate`.
+Each probe is a file given to the schema (python3-jsonschema) and to `syntune validate`
+(one process per probe, as many at once as there are cores).
 They must agree:
   - schema refuses, loader accepts: the loader's range is wider than the schema's;
   - schema accepts, loader refuses at the probed key: the loader's is narrower.
@@ -24,6 +25,7 @@ than one alternative of an anyOf accepts (a scenario patch's "any object") is no
 
 It shares no code with syntune; it reuses only validate_schemas.py's schema loading.
 """
+import concurrent.futures
 import json
 import math
 import os
@@ -172,6 +174,7 @@ def main(argv):
     walker = Walker(schemas, validators)
     os.makedirs(work, exist_ok=True)
     disagreements, constraints, count = [], [], 0
+    pending = []  # (probe file, key, depends, label, schema verdict, expected verdict)
     names = []
     for arg in argv[4:]:  # files, or folders searched for them (but schema/)
         if os.path.isdir(arg):
@@ -212,25 +215,30 @@ def main(argv):
                 probe = os.path.join(work, "probe_%d.json" % count)
                 with open(probe, "w", encoding="utf-8") as f:
                     json.dump(doc, f)
-                text = vs.json_path(path)
-                schema_ok = validators[fmt].is_valid(doc)
-                loader_ok, where = loader_verdict(syntune, probe)
-                label = "%s: %s = %r (%s %r)" % (os.path.basename(name), text, value, which,
-                                                  bounds[which.split(" ")[0]])
-                if schema_ok != schema_should_accept:
-                    disagreements.append(label + ": the schema's walk and its validator differ")
-                elif not schema_ok and loader_ok:
-                    disagreements.append(label + ": the schema refuses it, the loader accepts it")
-                elif schema_ok and not loader_ok:
-                    if text in where and depends:
-                        constraints.append(label + ": refused there, as the schema says it "
-                                           "may be (" + depends + ")")
-                    elif text in where:
-                        disagreements.append(label + ": the schema accepts it, the loader "
-                                             "refuses it at that key")
-                    else:
-                        constraints.append(label + ": refused at " + ", ".join(where))
-                os.remove(probe)
+                label = "%s: %s = %r (%s %r)" % (os.path.basename(name), vs.json_path(path),
+                                                  value, which, bounds[which.split(" ")[0]])
+                pending.append((probe, vs.json_path(path), depends, label,
+                                validators[fmt].is_valid(doc), schema_should_accept))
+    # the loader's verdicts, several `syntune validate` processes at once (each probe is its
+    # own file and process; the verdicts are read back in the probes' order)
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(2, os.cpu_count() or 1)) as pool:
+        verdicts = list(pool.map(lambda p: loader_verdict(syntune, p[0]), pending))
+    for (probe, text, depends, label, schema_ok, schema_should_accept), (loader_ok, where) in zip(
+            pending, verdicts):
+        if schema_ok != schema_should_accept:
+            disagreements.append(label + ": the schema's walk and its validator differ")
+        elif not schema_ok and loader_ok:
+            disagreements.append(label + ": the schema refuses it, the loader accepts it")
+        elif schema_ok and not loader_ok:
+            if text in where and depends:
+                constraints.append(label + ": refused there, as the schema says it "
+                                   "may be (" + depends + ")")
+            elif text in where:
+                disagreements.append(label + ": the schema accepts it, the loader "
+                                     "refuses it at that key")
+            else:
+                constraints.append(label + ": refused at " + ", ".join(where))
+        os.remove(probe)
     print("schema_bounds.py: %d probes, %d disagreements, %d refused by a constraint between "
           "values" % (count, len(disagreements), len(constraints)))
     for line in constraints:
