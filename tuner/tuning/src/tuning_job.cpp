@@ -309,10 +309,9 @@ void write_convergence(ResultSet& set, const std::vector<ConvergencePoint>& log)
   set.write("convergence.csv", csv.str());
 }
 
-// The start and the tuned values, every scenario in full (no pruning).
-void report_runs(const TuningSpec& spec, const ExperimentObjective& training,
-                 const std::optional<ExperimentObjective>& holdout,
-                 const std::vector<double>& best_z, TuningSummary& summary) {
+// The start and the tuned values with their bounds (no simulation).
+void list_parameters(const TuningSpec& spec, const std::vector<double>& best_z,
+                     TuningSummary& summary) {
   const std::vector<double> start_values =
       spec.warm_start ? *spec.warm_start : spec.space.start_values();
   const std::vector<double> tuned_values =
@@ -321,17 +320,43 @@ void report_runs(const TuningSpec& spec, const ExperimentObjective& training,
     const TunedParameter& p = spec.space.parameters()[i];
     summary.parameters.push_back({p.path, start_values[i], tuned_values[i], p.min, p.max, p.scale});
   }
+}
+
+// What the report stage's runs give: the start and the tuned values, every scenario in full
+// (no pruning).
+struct ReportRuns {
+  std::vector<ScenarioRun> start_training, start_holdout, training, holdout;
+  double cost_start_training = 0.0, cost_training = 0.0;
+  double cost_start_holdout = NAN, cost_holdout = NAN;  // as TuningCosts: NaN without a set
+};
+
+ReportRuns report_runs(const ExperimentObjective& training,
+                       const std::optional<ExperimentObjective>& holdout,
+                       const std::vector<double>& start_values,
+                       const std::vector<double>& tuned_values) {
+  ReportRuns r;
   // the start and the tuned values side by side (each writes only its own fields)
   tbb::parallel_invoke(
       [&] {
-        summary.start_training_runs = training.report(start_values, &summary.cost.start_training);
-        if (holdout)
-          summary.start_holdout_runs = holdout->report(start_values, &summary.cost.start_holdout);
+        r.start_training = training.report(start_values, &r.cost_start_training);
+        if (holdout) r.start_holdout = holdout->report(start_values, &r.cost_start_holdout);
       },
       [&] {
-        summary.training_runs = training.report(tuned_values, &summary.cost.training);
-        if (holdout) summary.holdout_runs = holdout->report(tuned_values, &summary.cost.holdout);
+        r.training = training.report(tuned_values, &r.cost_training);
+        if (holdout) r.holdout = holdout->report(tuned_values, &r.cost_holdout);
       });
+  return r;
+}
+
+void add_report_runs(const TuningSpec& spec, ReportRuns r, TuningSummary& summary) {
+  summary.start_training_runs = std::move(r.start_training);
+  summary.start_holdout_runs = std::move(r.start_holdout);
+  summary.training_runs = std::move(r.training);
+  summary.holdout_runs = std::move(r.holdout);
+  summary.cost.start_training = r.cost_start_training;
+  summary.cost.start_holdout = r.cost_start_holdout;
+  summary.cost.training = r.cost_training;
+  summary.cost.holdout = r.cost_holdout;
   summary.requirements = spec.cost.requirements;
   summary.requirement_checks = check_requirements(summary.requirements, summary.start_training_runs,
                                                   summary.training_runs, "training");
@@ -368,12 +393,12 @@ struct NominalRuns {
 };
 
 NominalRuns run_nominal(const TuningSpec& spec, const TuningJobOptions& options,
-                        const TuningSummary& summary) {
+                        const std::vector<double>& start_values,
+                        const std::vector<double>& tuned_values) {
   NominalRuns n;
-  n.tuned_doc = spec.experiment_with(summary.tuned_values());
+  n.tuned_doc = spec.experiment_with(tuned_values);
   n.tuned_ex = spec.load(n.tuned_doc, "tuned_experiment.json");
-  const Experiment start_ex =
-      spec.load(spec.experiment_with(summary.start_values()), "start experiment");
+  const Experiment start_ex = spec.load(spec.experiment_with(start_values), "start experiment");
   RunOptions ro = n.tuned_ex.run_options;
   ro.record_trace = options.plots;
   // the two runs, and their trace files, side by side (each writes only its own)
@@ -591,16 +616,26 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
   recorder.enter_report_stage();
   recorder.write_checkpoint();
 
-  report_runs(spec, training, holdout, searches.best_z, summary);
+  list_parameters(spec, searches.best_z, summary);
   sort_trials(recorder.trials());
   count_trials(recorder.trials(), summary);
   summary.convergence = convergence_log(recorder.trials(), searches);
-  const NominalRuns nominal = run_nominal(spec, options, summary);
-  // the plots are drawn from the runs in memory, while the trace files are written and
-  // the sensitivity runs
+  // the nominal runs beside the report's; the plots are drawn from the nominal runs in
+  // memory as soon as they end, while the report's runs go on, the trace files are written
+  // and the sensitivity runs
+  NominalRuns nominal;
   std::optional<JobPlots> plots;
+  ReportRuns report;
+  const std::vector<double> start_values = summary.start_values();
+  const std::vector<double> tuned_values = summary.tuned_values();
+  tbb::parallel_invoke([&] { report = report_runs(training, holdout, start_values, tuned_values); },
+                       [&] {
+                         nominal = run_nominal(spec, options, start_values, tuned_values);
+                         if (options.plots)
+                           plots.emplace(nominal, summary.convergence, out, threads);
+                       });
+  add_report_runs(spec, std::move(report), summary);
   if (options.plots) {
-    plots.emplace(nominal, summary.convergence, out, threads);
     try {
       set.write("trace_start.csv", nominal.start_csv);
       set.write("trace_tuned.csv", nominal.tuned_csv);
