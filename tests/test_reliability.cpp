@@ -146,6 +146,32 @@ TEST(OutputFolder, UnwritableFailsBeforeSimulating) {
   fs::remove_all(dir);
 }
 
+// Every command that writes a folder says which folder it cannot create and why, the same
+// way, before any simulation (a filesystem exception's own text names neither the command's
+// option nor the reason in the user's terms).
+TEST(OutputFolder, EveryCommandNamesTheFolderItCannotCreate) {
+  const fs::path dir = fresh_dir("under_a_file");
+  std::ofstream(dir / "plain_file") << "not a folder";
+  const std::string out = (dir / "plain_file" / "out").string();
+  const std::string src = std::string(SYNTUNE_SOURCE_DIR) + "/experiments/";
+  const std::vector<std::string> commands{"simulate --default -q",
+                                          "tune --default --no-plot",
+                                          "tune " + src + "robot2dof/pareto_fintsc.json",
+                                          "compare " + src + "compare/arm_mu_variants.json",
+                                          "reproduce",
+                                          "fuzzy surface " + src + "robot2dof/afintsc.json"};
+  for (const std::string& command : commands) {
+    const Outcome r = run_cli(command + " -o " + out);
+    EXPECT_EQ(r.status, 1) << command << "\n" << r.output;
+    EXPECT_NE(r.output.find(out + ": cannot create the folder: Not a directory"), std::string::npos)
+        << command << "\n"
+        << r.output;
+    EXPECT_EQ(r.output.find("filesystem error"), std::string::npos) << command << "\n" << r.output;
+  }
+  EXPECT_TRUE(fs::is_regular_file(dir / "plain_file"));
+  fs::remove_all(dir);
+}
+
 TEST(OutputFolder, ShortRunsAnnounceNoCost) {
   const fs::path dir = fresh_dir("short");
   const Outcome r = run_cli("simulate --default -q --no-trace -o " + dir.string());

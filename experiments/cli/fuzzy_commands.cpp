@@ -19,6 +19,7 @@
 #include "syntune/experiment/fuzzy_loader.hpp"
 #include "syntune/experiment/run_report.hpp"
 #include "syntune/io/atomic_file.hpp"
+#include "syntune/io/folder_lock.hpp"
 #include "syntune/io/gnuplot.hpp"
 #include "syntune/io/json_reader.hpp"
 
@@ -283,7 +284,7 @@ int fuzzy_surface(const FuzzyArgs& a) {
     }
   }
 
-  fs::create_directories(out);
+  prepare_output_folder(out);
   write_file_atomically(out / "surface.csv", csv.str());
   std::cout << "wrote " << (out / "surface.csv").string() << "\n";
   if (!a.plot) return 0;

@@ -1554,7 +1554,7 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
   if (fs::exists(out) && !fs::is_directory(out)) {
     throw InputError("-o " + out.string() + ": exists and is not a folder");
   }
-  fs::create_directories(out);
+  prepare_output_folder(out);           // its errors name the folder and the reason
   const FolderLock lock(out);           // two comparisons into one folder would mix their files
   ResultSet set(out, "manifest.json");  // the earlier set's files go; none of it stays
 

@@ -198,7 +198,7 @@ ParetoComparison run_pareto_comparison(const ComparisonSpec& spec,
   const fs::path out = options.out_dir;
   if (fs::exists(out) && !fs::is_directory(out))
     throw InputError("-o " + out.string() + ": exists and is not a folder");
-  fs::create_directories(out);
+  prepare_output_folder(out);  // its errors name the folder and the reason
   FolderLock lock(out);
   ResultSet set(out, "manifest.json");  // the earlier set's files go; none of it stays
   refuse_folders_at(out, {"fronts.csv", "levels.csv", "summary.json", "manifest.json"});

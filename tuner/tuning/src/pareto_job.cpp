@@ -165,7 +165,7 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   check_pareto_budget(spec, Location(spec.source, "optimiser.budget"));
   if (fs::exists(out) && !fs::is_directory(out))
     throw InputError("-o " + out.string() + ": exists and is not a folder");
-  fs::create_directories(out);
+  prepare_output_folder(out);  // its errors name the folder and the reason
   FolderLock lock(out);
   ResultSet set(out, "summary.json");
   refuse_folders_at(out, {"evaluations.csv", "pareto.csv", "gains.json", "tuned_experiment.json",

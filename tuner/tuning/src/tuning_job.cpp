@@ -554,7 +554,7 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
   if (fs::exists(out) && !fs::is_directory(out)) {
     throw InputError("-o " + out.string() + ": exists and is not a folder");
   }
-  fs::create_directories(out);
+  prepare_output_folder(out);          // its errors name the folder and the reason
   FolderLock lock(out);                // also proves the folder is writable, before any simulation
   ResultSet set(out, "summary.json");  // the earlier set's files go; none of it stays
   refuse_folders_at(
