@@ -14,6 +14,8 @@
 #include <sstream>
 #include <tuple>
 
+#include <tbb/global_control.h>
+
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
 #include "syntune/experiment/fuzzy_loader.hpp"
@@ -1396,11 +1398,17 @@ TuningRuns run_tunings(const ComparisonSpec& spec, const ComparisonOptions& opti
 
 // The untuned rows: each such variant's start values (the base experiment's gains) on the
 // held-out set, one row and one run each.
-void add_untuned_rows(const ComparisonSpec& spec, ComparisonReport& rep) {
+void add_untuned_rows(const ComparisonSpec& spec, const ComparisonOptions& options,
+                      ComparisonReport& rep) {
   for (const ComparisonVariant& v : spec.variants) {
     if (!v.untuned) continue;
     TuningSpec job = v.spec;
     job.holdout = spec.holdout;
+    // on the threads a tuning job of this variant runs on (the comparison's --threads)
+    TuningJobOptions jo;
+    jo.min_threads = options.min_threads;
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                    static_cast<std::size_t>(tuning_job_threads(job, jo)));
     const ExperimentObjective objective(job, job.holdout);
     double cost = 0.0;
     const std::vector<ScenarioRun> runs = objective.report(job.space.start_values(), &cost);
@@ -1563,7 +1571,7 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
   ComparisonReport& rep = result.report;
   const TuningRuns runs = run_tunings(spec, options, out, result);
   if (!result.interrupted) run_ladder(spec, options, out, result);
-  add_untuned_rows(spec, rep);
+  add_untuned_rows(spec, options, rep);
   compute_statistics(rep);
   if (!rep.runs.empty()) note_constant_mu(spec, runs, rep);
   // plots: the best run (lowest training cost) of each variant, and every convergence

@@ -523,6 +523,12 @@ Results write_results(const TuningSpec& spec, const TuningJobOptions& options,
 
 }  // namespace
 
+int tuning_job_threads(const TuningSpec& spec, const TuningJobOptions& options) {
+  return std::max(options.min_threads, spec.optimiser.threads > 0
+                                           ? spec.optimiser.threads
+                                           : std::max(1, tbb::info::default_concurrency()));
+}
+
 TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& options) {
   const auto t0 = Clock::now();
   if (!input.objectives.empty()) {
@@ -531,10 +537,7 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
                      "pareto_job.hpp), not a single-cost one");
   }
   // the thread limit first: normalising runs the start (its scenarios side by side)
-  const int threads =
-      std::max(options.min_threads, input.optimiser.threads > 0
-                                        ? input.optimiser.threads
-                                        : std::max(1, tbb::info::default_concurrency()));
+  const int threads = tuning_job_threads(input, options);
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
                                   static_cast<std::size_t>(threads));
   TuningSpec spec = input;  // "normalise": "start" scales its weights (cost_scaling.hpp)

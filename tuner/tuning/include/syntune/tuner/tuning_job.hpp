@@ -26,8 +26,9 @@
 // Threads: normalising the cost at the start, the searches, and the report stage after
 // them (the start and the tuned values, each report's scenarios, the two nominal runs, the
 // sensitivity's drifts) run on at most `threads` TBB workers, and every number is the same
-// for any count. From two threads on, the two plots are drawn while the sensitivity runs,
-// by two gnuplot processes beside the workers (each waited for by a thread of its own).
+// for any count. From two threads on, the two plots are drawn as soon as the nominal runs
+// end, while the report's other runs and the sensitivity go on, by two gnuplot processes
+// beside the workers (each waited for by a thread of its own).
 #include <atomic>
 #include <filesystem>
 #include <functional>
@@ -103,6 +104,10 @@ struct TuningJobResult {
   nlohmann::json gains;
   long resumed_evaluations = 0;  ///< answered from the checkpoint
 };
+
+/// The TBB workers `spec`'s job runs on: the tuning file's optimiser.threads (0: every
+/// core), and at least options.min_threads.
+int tuning_job_threads(const TuningSpec& spec, const TuningJobOptions& options);
 
 /// @throws InputError for a bad resume folder; std::runtime_error for unwritable output.
 TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& options);
