@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "syntune/core/trace.hpp"
-#include "syntune/experiment/run_report.hpp"
 #include "syntune/io/atomic_file.hpp"
+#include "syntune/io/csv.hpp"
 #include "syntune/io/gnuplot.hpp"
 #include "syntune/io/report_table.hpp"
 #include "test_support.hpp"

@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "syntune/experiment/run_report.hpp"
+#include "syntune/experiment/trace_csv.hpp"
+#include "syntune/experiment/trace_plot.hpp"
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/gnuplot.hpp"
 #include "syntune/tuner/tuning_plots.hpp"

@@ -82,4 +82,12 @@ void demand_failed(const char* condition, const char* file, int line) {
   std::abort();
 }
 
+std::string printable(std::string_view text) {
+  std::string out(text);
+  for (char& c : out) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  }
+  return out;
+}
+
 }  // namespace syntune

@@ -13,9 +13,12 @@ std::size_t Trace::column(const std::string& name) const {
 }
 
 std::vector<double> Trace::column_values(const std::string& name) const {
-  const std::size_t c = column(name);
+  return column_values(column(name));
+}
+
+std::vector<double> Trace::column_values(std::size_t column) const {
   std::vector<double> out(row_count());
-  for (std::size_t r = 0; r < out.size(); ++r) out[r] = at(r, c);
+  for (std::size_t r = 0; r < out.size(); ++r) out[r] = at(r, column);
   return out;
 }
 

@@ -34,7 +34,6 @@
 #include <tbb/task_arena.h>
 
 #include "syntune/core/trace.hpp"
-#include "syntune/experiment/run_report.hpp"
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/gnuplot.hpp"
 #include "syntune/optimisers/local_backend.hpp"

@@ -17,7 +17,6 @@
 #include "syntune/core/fuzzy/wu_mendel.hpp"
 #include "syntune/core/validation.hpp"
 #include "syntune/experiment/fuzzy_loader.hpp"
-#include "syntune/experiment/run_report.hpp"
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/folder_lock.hpp"
 #include "syntune/io/gnuplot.hpp"

@@ -17,6 +17,8 @@
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
 #include "syntune/experiment/run_report.hpp"
+#include "syntune/experiment/trace_csv.hpp"
+#include "syntune/experiment/trace_plot.hpp"
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/csv.hpp"
 #include "syntune/io/folder_lock.hpp"

@@ -12,5 +12,7 @@ syntune_add_library(syntune_experiment experiment
     src/experiment.cpp
     src/fuzzy_loader.cpp
     src/run_report.cpp
+    src/trace_csv.cpp
+    src/trace_plot.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/default_experiment.cpp
   DEPENDS syntune::core syntune::io syntune::plants nlohmann_json::nlohmann_json)

@@ -19,7 +19,6 @@
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
 #include "syntune/experiment/fuzzy_loader.hpp"
-#include "syntune/experiment/run_report.hpp"
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/gnuplot.hpp"
 #include "syntune/io/json_reader.hpp"

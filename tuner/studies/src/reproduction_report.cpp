@@ -8,7 +8,6 @@
 #include <stdexcept>
 
 #include "syntune/core/trace.hpp"
-#include "syntune/experiment/run_report.hpp"
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/gnuplot.hpp"
 #include "syntune/studies/comparison_report.hpp"

@@ -11,7 +11,9 @@
 #include <string>
 #include <utility>
 
-#include "syntune/experiment/run_report.hpp"
+#include "syntune/core/errors.hpp"
+#include "syntune/experiment/trace_csv.hpp"
+#include "syntune/experiment/trace_plot.hpp"
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/csv.hpp"
 #include "syntune/io/gnuplot.hpp"
@@ -28,15 +30,6 @@ namespace fs = std::filesystem;
 constexpr const char* kReferenceStyle = "with lines lw 2 dt 2 lc rgb '#606060'";
 constexpr const char* kStartStyle = "with lines lw 1.5 lc rgb '#d95f02'";
 constexpr const char* kTunedStyle = "with lines lw 1.5 lc rgb '#1b9e77'";
-
-// Text for an error message: control characters become '?'.
-std::string printable(const std::string& s) {
-  std::string out = s;
-  for (char& c : out) {
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
-  }
-  return out;
-}
 
 // A field as a whole number (surrounding blanks allowed), or nothing.
 template <typename T>
@@ -124,34 +117,25 @@ std::vector<fs::path> plot_tuned_against_start(const Experiment& ex, const fs::p
 
   std::ostringstream gp;
   gp << trace_plot_preamble();
-  // each curve an inline data block on its line envelope (write_curve_block)
-  int blocks = 0;
-  const auto curve = [&](const Trace& trace, const auto& value) {
-    std::vector<double> v(trace.row_count());
-    for (std::size_t r = 0; r < v.size(); ++r) v[r] = value(trace, r);
-    const std::string name = "$curve" + std::to_string(++blocks);
-    write_curve_block(gp, name, trace, v);
-    return name + " using 1:2 ";
-  };
-  const auto column = [](std::size_t c) {
-    return [c](const Trace& trace, std::size_t r) { return trace.at(r, c); };
+  CurveBlocks blocks(gp);
+  const auto curve = [&](const Trace& trace, const std::vector<double>& values) {
+    return blocks.add(trace, values);
   };
   const std::vector<std::string> png_names =
       plot_file_names("tracking_", shape.output_names, ".png");
   for (std::size_t j = 0; j < shape.output_names.size(); ++j) {
     const std::string& y = shape.output_names[j];
     const std::size_t ref = columns[j].ref, e = columns[j].e;
-    const auto output = [ref, e](const Trace& trace, std::size_t r) {  // y = ref + e
-      return trace.at(r, ref) + trace.at(r, e);
-    };
-    const std::string reference = curve(tuned, column(ref)), start_y = curve(start, output),
-                      tuned_y = curve(tuned, output);
+    const std::string reference = curve(tuned, tuned.column_values(ref)),
+                      start_y = curve(start, trace_output(start, columns[j])),
+                      tuned_y = curve(tuned, trace_output(tuned, columns[j]));
     gp << "set output " << gnuplot_string(png_names[j]) << "\n"
        << "set multiplot layout 2,1 title " << gnuplot_string(title) << " noenhanced\n"
        << "set ylabel " << gnuplot_string(y) << " noenhanced\n"
        << "plot " << reference << kReferenceStyle << " title 'reference', " << start_y
        << kStartStyle << " title 'start', " << tuned_y << kTunedStyle << " title 'tuned'\n";
-    const std::string start_e = curve(start, column(e)), tuned_e = curve(tuned, column(e));
+    const std::string start_e = curve(start, start.column_values(e)),
+                      tuned_e = curve(tuned, tuned.column_values(e));
     gp << "set ylabel " << gnuplot_string("error e = " + y + " - ref") << " noenhanced\n"
        << "plot " << start_e << kStartStyle << " title 'start', " << tuned_e << kTunedStyle
        << " title 'tuned'\nunset multiplot\n";
@@ -161,8 +145,8 @@ std::vector<fs::path> plot_tuned_against_start(const Experiment& ex, const fs::p
      << gnuplot_string(ex.name + " (" + ex.controller->name + "): control signals, start vs tuned")
      << " noenhanced\n";
   for (std::size_t j = 0; j < shape.input_names.size(); ++j) {
-    const std::string start_u = curve(start, column(columns[j].input)),
-                      tuned_u = curve(tuned, column(columns[j].input));
+    const std::string start_u = curve(start, start.column_values(columns[j].input)),
+                      tuned_u = curve(tuned, tuned.column_values(columns[j].input));
     gp << "set ylabel " << gnuplot_string(shape.input_names[j]) << " noenhanced\n"
        << "plot " << start_u << kStartStyle << " title 'start', " << tuned_u << kTunedStyle
        << " title 'tuned'\n";

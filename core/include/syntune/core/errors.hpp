@@ -39,6 +39,10 @@ struct Location {
   std::string text() const;
 };
 
+/// Text from an input quoted in an error message: each control character (below 0x20, and
+/// 0x7f) becomes '?', so a file's bytes cannot move the terminal's cursor or start a line.
+std::string printable(std::string_view text);
+
 class InputError : public std::runtime_error {
  public:
   /// How the message joins the location and the detail.

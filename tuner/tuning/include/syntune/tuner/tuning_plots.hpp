@@ -1,6 +1,6 @@
 #pragma once
 // The tuner's plots: the closed loop under the start and the tuned controller side by side,
-// and how the best cost fell with the simulations spent. Like plot_run (run_report.hpp),
+// and how the best cost fell with the simulations spent. Like plot_run (trace_plot.hpp),
 // the gnuplot scripts name only fixed files relative to the output folder, every title and
 // label reaches them through gnuplot_string, and the data only as numbers of inline blocks.
 #include <filesystem>
