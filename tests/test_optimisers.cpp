@@ -335,6 +335,29 @@ TEST(NloptSearch, ZeroBudgetEvaluatesNothing) {
   EXPECT_EQ(r.best_z, (std::vector<double>{0.0, 0.0}));
 }
 
+// From a start within rounding of a bound, NLopt's default first step (0.75 of the distance
+// to the nearer bound) would make a flat first simplex, and Nelder–Mead would fail at once
+// with its whole budget unspent; with the least step it walks to the interior minimum. Every
+// local algorithm makes progress from there, and a start away from the bounds keeps NLopt's
+// own step (the same path as NLopt alone: the least step is not below it).
+TEST(NloptSearch, AStartWithinRoundingOfABoundStillMoves) {
+  const Analytic f({{1.01, 0.0}, {1.99, 1.0}},
+                   [](Point z) { return sq(z[0] - 1.5) + sq(z[1] - 0.5); });
+  const std::vector<double> start = {std::nextafter(1.01, 2.0), 0.2};  // 2.2e-16 above
+  for (const std::string algorithm : {"LN_NELDERMEAD", "LN_SBPLX", "LN_COBYLA", "LN_BOBYQA"}) {
+    SCOPED_TRACE(algorithm);
+    LocalBackend backend;
+    NloptSearchOptions options;
+    options.algorithm = algorithm;
+    options.budget = 200;
+    options.start = start;
+    const NloptSearchResult r = run_nlopt_search(f, backend, options);
+    EXPECT_NE(r.stop_reason.kind, StopReason::Kind::failed) << r.stop_reason.text();
+    EXPECT_GT(r.evaluations, 10);
+    EXPECT_LT(r.best_cost, 1e-6 * f.exact(start)) << r.best_z[0] << ", " << r.best_z[1];
+  }
+}
+
 TEST(NloptSearch, HistoryIsMonotoneAndEndsAtTheBest) {
   const Analytic f = branin();
   const NloptSearchResult r = search(f, "GN_CRS2_LM", 2000);
@@ -1151,6 +1174,58 @@ TEST(PortfolioChains, WhereDirectWouldStallAnotherPopulationSeedRuns) {
   options.population_share = 0.75;
   options.direct_stalls_at = -1;
   EXPECT_THROW(options.validate(f), std::invalid_argument);
+}
+
+// Above direct_max_parameters a DIRECT-L chain that would run is the local search from the
+// start (kStandIn) with DIRECT-L's share; at or below, and with 0 (no limit), DIRECT-L runs.
+// The other chains do not change: each is a pure function of its plan and seed.
+TEST(PortfolioChains, AboveDirectMaxParametersDirectIsALocalSearchFromTheStart) {
+  const auto sphere = [](std::size_t p) {
+    return Analytic(Box{std::vector<double>(p, -1.0), std::vector<double>(p, 1.0)}, [](Point z) {
+      double s = 0.0;
+      for (const double v : z) s += sq(v - 0.3);
+      return s;
+    });
+  };
+  PortfolioOptions options;     // GN_DIRECT_L, GN_CRS2_LM; direct_max_parameters 6
+  options.budget = 2 * 40 * 7;  // 40 evaluations per parameter a chain at p = 7: both pay
+  const Analytic seven = sphere(7), six = sphere(6);
+  std::vector<ChainPlan> plan = plan_chains(seven, options, 0);
+  ASSERT_EQ(plan.size(), 2u);
+  EXPECT_EQ(plan[0].algorithm, kStandIn);
+  EXPECT_EQ(plan[0].search_budget, plan[0].budget / 2);  // global_share, then the polish
+  EXPECT_TRUE(plan[0].polishes);
+  EXPECT_EQ(plan[1].algorithm, "GN_CRS2_LM");
+  EXPECT_EQ(plan_chains(six, options, 0)[0].algorithm, "GN_DIRECT_L");
+  // the CRS2 chain is the same with either first chain
+  const PortfolioResult replaced = portfolio(seven, options.budget, options);
+  options.direct_max_parameters = 0;  // no limit
+  EXPECT_EQ(plan_chains(seven, options, 0)[0].algorithm, "GN_DIRECT_L");
+  const PortfolioResult direct = portfolio(seven, options.budget, options);
+  ASSERT_EQ(replaced.global.size(), 2u);
+  ASSERT_EQ(direct.global.size(), 2u);
+  EXPECT_EQ(replaced.global[1].best_z, direct.global[1].best_z);
+  EXPECT_EQ(replaced.global[1].simulations, direct.global[1].simulations);
+  EXPECT_EQ(replaced.global[0].algorithm, kStandIn);
+  // two DIRECT-L entries: one local search from the start (a second would repeat it), and
+  // the dropped chain's share goes to the others
+  options.direct_max_parameters = 6;
+  options.global_algorithms = {"GN_DIRECT_L", "GN_DIRECT_L", "GN_CRS2_LM"};
+  options.budget = 3 * 40 * 7;
+  plan = plan_chains(seven, options, 0);
+  ASSERT_EQ(plan.size(), 2u);
+  EXPECT_EQ(plan[0].algorithm, kStandIn);
+  EXPECT_EQ(plan[1].algorithm, "GN_CRS2_LM");
+  EXPECT_EQ(plan[0].budget, options.budget / 2);
+  // where DIRECT-L cannot pay, the usual stand-in takes its place, once
+  options.global_algorithms = {"GN_DIRECT_L", "GN_CRS2_LM"};
+  options.budget = 2 * 20;  // chains of 20 < 2(2p + 1) = 30
+  plan = plan_chains(seven, options, 0);
+  ASSERT_EQ(plan.size(), 1u);
+  EXPECT_EQ(plan[0].algorithm, kStandIn);
+  EXPECT_EQ(plan[0].budget, 40);
+  options.direct_max_parameters = -1;
+  EXPECT_THROW(options.validate(seven), std::invalid_argument);
 }
 
 TEST(PortfolioChains, ASearchTheBudgetCannotPayForIsALocalSearchFromTheStart) {

@@ -390,16 +390,32 @@ NloptSearchResult run_nlopt_search(const Objective& objective, EvaluationBackend
     check(nlopt_set_local_optimizer(opt.get(), local.get()), "nlopt_set_local_optimizer");
   }  // nlopt_set_local_optimizer keeps its own copy: `local` is destroyed here
 
-  if (!algorithm.global && options.initial_step_jitter > 0) {
+  if (!algorithm.global) {
     std::vector<double> step(n);
     check(nlopt_get_initial_step(opt.get(), x.data(), step.data()), "nlopt_get_initial_step");
-    std::uint64_t state = result.seed;
+    bool changed = false;
+    // NLopt's default first step towards a nearer bound is 0.75 of the distance to it, so a
+    // start within rounding of a bound (where a search's best often sits) gets a first
+    // simplex that cannot move in that coordinate ("starting step size led to simplex that
+    // was too small"): there it takes the step NLopt gives a start on the bound, a quarter
+    // of the range (a step out of the box turns back in)
     for (unsigned i = 0; i < n; ++i) {
-      state = splitmix64(state);
-      const double u = static_cast<double>(state >> 11) * 0x1.0p-53;  // [0, 1)
-      step[i] *= std::exp2(options.initial_step_jitter * (2.0 * u - 1.0));
+      const double range = box.upper[i] - box.lower[i];
+      if (range > 0 && std::abs(step[i]) < kLeastInitialStep * range) {
+        step[i] = 0.25 * range;
+        changed = true;
+      }
     }
-    check(nlopt_set_initial_step(opt.get(), step.data()), "nlopt_set_initial_step");
+    if (options.initial_step_jitter > 0) {
+      std::uint64_t state = result.seed;
+      for (unsigned i = 0; i < n; ++i) {
+        state = splitmix64(state);
+        const double u = static_cast<double>(state >> 11) * 0x1.0p-53;  // [0, 1)
+        step[i] *= std::exp2(options.initial_step_jitter * (2.0 * u - 1.0));
+      }
+      changed = true;
+    }
+    if (changed) check(nlopt_set_initial_step(opt.get(), step.data()), "nlopt_set_initial_step");
   }
   SearchState state(objective, backend, options, opt.get(), evaluation_cap, result);
   check(nlopt_set_min_objective(opt.get(), &objective_callback, &state), "nlopt_set_min_objective");

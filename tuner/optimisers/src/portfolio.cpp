@@ -218,6 +218,11 @@ std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOp
         population != listed.end() && options.direct_stalls_at > 0 &&
         per_chain >= options.direct_stalls_at * std::max<std::int64_t>(p, 1) * spe &&
         pays(plan_of(*population));
+    // above direct_max_parameters, a DIRECT-L chain that would run is the local search from
+    // the start (one at most, as the stand-in below: a second would repeat the first)
+    const bool direct_too_many =
+        options.direct_max_parameters > 0 && p > options.direct_max_parameters;
+    bool local_from_start = false;
     bool some_cannot_pay = false;
     for (const std::string& listed_algorithm : listed) {
       const std::string& algorithm =
@@ -226,10 +231,15 @@ std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOp
       if (!pays(c)) {
         some_cannot_pay = true;
       } else if (chains.size() < count) {
+        if (algorithm == "GN_DIRECT_L" && direct_too_many) {
+          if (local_from_start) continue;  // its share goes to the others
+          c = plan_of(kStandIn);
+          local_from_start = true;
+        }
         chains.push_back(std::move(c));
       }
     }
-    if (some_cannot_pay && chains.size() < count)
+    if (some_cannot_pay && chains.size() < count && !local_from_start)
       chains.push_back({stand_in(per_chain), per_chain, per_chain, false});
     for (ChainPlan& c : chains) {
       c.polishes = options.polish_count > 0 && c.search_budget < per_chain &&
@@ -283,6 +293,10 @@ void PortfolioOptions::validate(const Objective& objective) const {
                                 " is outside the allowed range (0, 1]");
   if (direct_stalls_at < 0 || direct_stalls_at > 1000000)
     throw std::invalid_argument(where + "direct_stalls_at = " + std::to_string(direct_stalls_at) +
+                                " is outside the allowed range [0, 1000000]");
+  if (direct_max_parameters < 0 || direct_max_parameters > 1000000)
+    throw std::invalid_argument(where +
+                                "direct_max_parameters = " + std::to_string(direct_max_parameters) +
                                 " is outside the allowed range [0, 1000000]");
   if (polish_count < 0)
     throw std::invalid_argument(where + "polish_count = " + std::to_string(polish_count) +

@@ -74,6 +74,7 @@ json pipeline_of(const OptimiserSpec& o) {
           {"global_share", o.portfolio.global_share},
           {"population_share", o.portfolio.population_share},
           {"direct_stalls_at", o.portfolio.direct_stalls_at},
+          {"direct_max_parameters", o.portfolio.direct_max_parameters},
           {"polish_step_jitter", o.portfolio.polish_step_jitter},
           {"race_share", o.portfolio.race_share},
           {"polish", o.portfolio.polish_algorithm},

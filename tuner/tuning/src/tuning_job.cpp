@@ -92,6 +92,7 @@ json tuning_job_identity(const TuningSpec& spec) {
           {"share", po.global_share},
           {"population_share", po.population_share},
           {"direct_stalls_at", po.direct_stalls_at},
+          {"direct_max_parameters", po.direct_max_parameters},
           {"polish_algorithm", po.polish_algorithm},
           {"polish_step_jitter", po.polish_step_jitter},
           {"race", po.race_share},

@@ -300,6 +300,8 @@ OptimiserSpec load_optimiser(JsonObject o, bool objectives_given) {
   require_in(po.population_share, Range{0.0, 1.0, true, false}, o.where(), "population_share");
   po.direct_stalls_at =
       o.integer("direct_stalls_at", static_cast<long>(po.direct_stalls_at), 0, 1000000);
+  po.direct_max_parameters =
+      o.integer("direct_max_parameters", static_cast<long>(po.direct_max_parameters), 0, 1000000);
   po.race_share = o.number("race_share", po.race_share);
   require_in(po.race_share, Range{0.0, 1.0, true, false}, o.where(), "race_share");
   po.polish_count = static_cast<int>(o.integer("polish_candidates", po.polish_count, 0, 64));

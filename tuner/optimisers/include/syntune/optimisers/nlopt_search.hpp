@@ -137,6 +137,15 @@ std::uint64_t search_seed(std::uint64_t job_seed, std::size_t search_index);
 const std::vector<std::string>& nlopt_algorithm_names();
 bool is_global_algorithm(std::string_view name);
 
+/// A local search's least first step in a coordinate, as a share of the coordinate's range.
+/// NLopt's default step towards the nearer bound is 0.75 of the distance to it, so from a
+/// start within rounding of a bound (where a search's best often ends) Nelder–Mead's first
+/// simplex is flat in that coordinate and NLopt fails at once ("starting step size led to
+/// simplex that was too small"), spending nothing of the budget it was given. A step below
+/// this share is replaced by the one NLopt takes from a start exactly on the bound: a
+/// quarter of the range (a trial point out of the box turns back in).
+inline constexpr double kLeastInitialStep = 1e-6;
+
 struct NloptSearchOptions {
   /// One of nlopt_algorithm_names().
   std::string algorithm = "LN_BOBYQA";
@@ -166,10 +175,10 @@ struct NloptSearchOptions {
   /// maxeval each local search may use (at least 2p + 3 evaluations), in (0, 1].
   std::string local_algorithm = "LN_BOBYQA";
   double local_budget_fraction = 0.1;
-  /// Local algorithms: 0 keeps NLopt's initial step (the first simplex, trust region);
-  /// j > 0 scales each coordinate's default step by 2^u, u uniform in [−j, j] drawn from
-  /// the search's seed, so a local search explores differently per seed (and the same
-  /// for a given one). ≥ 0.
+  /// Local algorithms: 0 keeps NLopt's initial step (the first simplex, trust region),
+  /// except where it is below kLeastInitialStep of a coordinate's range; j > 0 scales each
+  /// coordinate's step by 2^u, u uniform in [−j, j] drawn from the search's seed, so a local
+  /// search explores differently per seed (and the same for a given one). ≥ 0.
   double initial_step_jitter = 0.0;
   /// Population of CRS2, ISRES, ESCH and samples per MLSL iteration; 0: NLopt's default.
   int population = 0;

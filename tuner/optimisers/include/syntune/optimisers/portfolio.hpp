@@ -19,13 +19,14 @@
 //           plan and seed, so the chains need no synchronisation and keep both cores busy to the
 //           end; a search its share cannot pay for is replaced by a local search from the
 //           start (kStandIn), and where a chain affords direct_stalls_at · p evaluations,
-//           DIRECT-L's chain runs another seed of a seeded population search. Each chain evaluates
-//           through its own ExactEvaluationCache (exact_evaluation_cache.hpp), which holds the warm
-//           start: a search or polish that starts at a point already evaluated spends nothing on
-//           it, and no decision changes. Why (experiments/bench, syntune_compare_optimisers on
-//           tune_fintsc.json): DIRECT-L finds the right basin early and then stalls, Nelder–Mead
-//           from a good point descends fast, CRS2 needs its budget but reaches the lowest basins,
-//           and its seed makes the chains explore differently per seed.
+//           DIRECT-L's chain runs another seed of a seeded population search; above
+//           direct_max_parameters it runs the local search from the start instead. Each chain
+//           evaluates through its own ExactEvaluationCache (exact_evaluation_cache.hpp), which
+//           holds the warm start: a search or polish that starts at a point already evaluated
+//           spends nothing on it, and no decision changes. Why (experiments/bench,
+//           syntune_compare_optimisers on tune_fintsc.json): DIRECT-L finds the right basin early
+//           and then stalls, Nelder–Mead from a good point descends fast, CRS2 needs its budget but
+//           reaches the lowest basins, and its seed makes the chains explore differently per seed.
 //
 // Race mode (race_share < 1):
 //  Stage 1  a race, then a continuation. Every search (each algorithm ×
@@ -99,6 +100,22 @@ inline constexpr const char* kSamplingStandIn = "G_MLSL_LDS";
 /// against 0.15023), at 160 (budget 1600) two CRS2 seeds do better (0.054771 against
 /// 0.054952; 0.14509 against 0.14611); the threshold is the geometric middle of the two.
 inline constexpr std::int64_t kDirectStallsAt = 80;
+/// Chain mode's default PortfolioOptions::direct_max_parameters: above this many parameters,
+/// a GN_DIRECT_L chain that would run (it pays for its minimum and direct_stalls_at does not
+/// replace it) is a local search from the start (kStandIn, with global_share of the chain,
+/// then the polish) instead. DIRECT divides a rectangle along each of its longest sides, two
+/// points a side, so the evaluations it spends before it refines anywhere grow with p.
+/// Measured alone (syntune_compare_optimisers, medians of seeds 1-3): on the 8- and
+/// 13-parameter files DIRECT-L is behind a local search from the start (LN_COBYLA or
+/// LN_NELDERMEAD) at every budget, 12 cells of 12 (tune_duffing.json at 400 simulations:
+/// 0.0351 against COBYLA's 0.0149). At 5 parameters and fewer the chain is kept: on
+/// tune_fintsc.json it meets the file's targets at 100 and 400 simulations, where a local
+/// search in its place does not (COBYLA 0.05717 and Nelder-Mead 0.05720 against 0.05627
+/// at 100; target 0.05641), although on tune_ntsmc.json and tune_requirements.json at 400
+/// Nelder-Mead in its place does better (0.06086 against 0.06133; 0.14666 against
+/// 0.14875). 6 lies between the largest file where the chain pays (5 parameters) and the
+/// smallest where it does not (8); the shipped files cannot place it more finely.
+inline constexpr std::int64_t kDirectMaxParameters = 6;
 
 struct PortfolioOptions {
   /// Stage 1 searches, NLopt names (global ones; a local name runs from the start point).
@@ -116,6 +133,10 @@ struct PortfolioOptions {
   /// runs another seed of the list's first seeded population search instead
   /// (kDirectStallsAt); 0: never. In [0, 10^6].
   std::int64_t direct_stalls_at = kDirectStallsAt;
+  /// Chain mode: above this many parameters a GN_DIRECT_L entry that would run is a local
+  /// search from the start (kStandIn) instead (kDirectMaxParameters); 0: no limit. In
+  /// [0, 10^6].
+  std::int64_t direct_max_parameters = kDirectMaxParameters;
   /// 1 (the default): chain mode. Below 1: race mode, with this share of stage 1 for the
   /// race and the rest for the race's winner. In (0, 1].
   double race_share = 1.0;
@@ -252,7 +273,8 @@ PortfolioPlan plan_portfolio(const Objective& objective, const PortfolioOptions&
 /// Chain mode's plan for one chain (search index i; its polish has index chains + i).
 struct ChainPlan {
   std::string algorithm;    ///< its search: a global_algorithms entry, DIRECT-L's replacement
-                            ///< (direct_stalls_at), or the stand-in (kStandIn)
+                            ///< (direct_stalls_at, direct_max_parameters), or the stand-in
+                            ///< (kStandIn)
   std::int64_t budget = 0;  ///< the chain's, simulations
   std::int64_t search_budget = 0;  ///< of which its search's; the polish gets what it leaves
   /// The polish is planned (the rest pays for its minimum). A chain whose search stopped
