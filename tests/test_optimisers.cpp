@@ -1207,16 +1207,37 @@ TEST(PortfolioChains, AboveDirectMaxParametersDirectIsALocalSearchFromTheStart) 
   EXPECT_EQ(replaced.global[1].best_z, direct.global[1].best_z);
   EXPECT_EQ(replaced.global[1].simulations, direct.global[1].simulations);
   EXPECT_EQ(replaced.global[0].algorithm, kStandIn);
-  // two DIRECT-L entries: one local search from the start (a second would repeat it), and
-  // the dropped chain's share goes to the others
+  // two DIRECT-L entries: one local search from the start (a second would repeat it); the
+  // other runs what a stalling DIRECT-L runs, another CRS2 seed, so the count of chains stays
   options.direct_max_parameters = 6;
   options.global_algorithms = {"GN_DIRECT_L", "GN_DIRECT_L", "GN_CRS2_LM"};
   options.budget = 3 * 40 * 7;
   plan = plan_chains(seven, options, 0);
-  ASSERT_EQ(plan.size(), 2u);
+  ASSERT_EQ(plan.size(), 3u);
   EXPECT_EQ(plan[0].algorithm, kStandIn);
   EXPECT_EQ(plan[1].algorithm, "GN_CRS2_LM");
-  EXPECT_EQ(plan[0].budget, options.budget / 2);
+  EXPECT_EQ(plan[2].algorithm, "GN_CRS2_LM");
+  for (const ChainPlan& c : plan) EXPECT_EQ(c.budget, options.budget / 3);
+  // the same with two seeds of each: four chains up to where DIRECT-L would stall (a chain
+  // of 80 p evaluations), then four CRS2 chains; never fewer chains in between
+  options.global_algorithms = {"GN_DIRECT_L", "GN_CRS2_LM"};
+  options.seeds_per_algorithm = 2;
+  for (const std::int64_t budget : {4 * 80 * 7 - 4, 4 * 80 * 7}) {
+    options.budget = budget;
+    plan = plan_chains(seven, options, 0);
+    ASSERT_EQ(plan.size(), 4u) << budget;
+    EXPECT_EQ(plan[0].algorithm, budget < 4 * 80 * 7 ? kStandIn : "GN_CRS2_LM") << budget;
+    for (std::size_t k = 1; k < 4; ++k) EXPECT_EQ(plan[k].algorithm, "GN_CRS2_LM") << budget;
+  }
+  // without a population search to run instead, the second DIRECT-L is dropped and its
+  // share goes to the first
+  options.global_algorithms = {"GN_DIRECT_L"};
+  options.budget = 2 * 40 * 7;
+  plan = plan_chains(seven, options, 0);
+  ASSERT_EQ(plan.size(), 1u);
+  EXPECT_EQ(plan[0].algorithm, kStandIn);
+  EXPECT_EQ(plan[0].budget, options.budget);
+  options.seeds_per_algorithm = 1;
   // where DIRECT-L cannot pay, the usual stand-in takes its place, once
   options.global_algorithms = {"GN_DIRECT_L", "GN_CRS2_LM"};
   options.budget = 2 * 20;  // chains of 20 < 2(2p + 1) = 30

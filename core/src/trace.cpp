@@ -16,9 +16,9 @@ std::vector<double> Trace::column_values(const std::string& name) const {
   return column_values(column(name));
 }
 
-std::vector<double> Trace::column_values(std::size_t column) const {
+std::vector<double> Trace::column_values(std::size_t index) const {
   std::vector<double> out(row_count());
-  for (std::size_t r = 0; r < out.size(); ++r) out[r] = at(r, column);
+  for (std::size_t r = 0; r < out.size(); ++r) out[r] = at(r, index);
   return out;
 }
 

@@ -219,7 +219,9 @@ std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOp
         per_chain >= options.direct_stalls_at * std::max<std::int64_t>(p, 1) * spe &&
         pays(plan_of(*population));
     // above direct_max_parameters, a DIRECT-L chain that would run is the local search from
-    // the start (one at most, as the stand-in below: a second would repeat the first)
+    // the start; one at most, as the stand-in below (a second would repeat the first): a
+    // further one runs what a stalling DIRECT-L runs, if that pays, so that the count of
+    // chains, and with it the share that decides direct_stalls, stays
     const bool direct_too_many =
         options.direct_max_parameters > 0 && p > options.direct_max_parameters;
     bool local_from_start = false;
@@ -232,9 +234,14 @@ std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOp
         some_cannot_pay = true;
       } else if (chains.size() < count) {
         if (algorithm == "GN_DIRECT_L" && direct_too_many) {
-          if (local_from_start) continue;  // its share goes to the others
-          c = plan_of(kStandIn);
-          local_from_start = true;
+          if (local_from_start) {
+            if (population == listed.end() || !pays(plan_of(*population)))
+              continue;  // dropped: its share goes to the others
+            c = plan_of(*population);
+          } else {
+            c = plan_of(kStandIn);
+            local_from_start = true;
+          }
         }
         chains.push_back(std::move(c));
       }

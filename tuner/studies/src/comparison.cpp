@@ -1405,10 +1405,9 @@ void add_untuned_rows(const ComparisonSpec& spec, const ComparisonOptions& optio
     TuningSpec job = v.spec;
     job.holdout = spec.holdout;
     // on the threads a tuning job of this variant runs on (the comparison's --threads)
-    TuningJobOptions jo;
-    jo.min_threads = options.min_threads;
-    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
-                                    static_cast<std::size_t>(tuning_job_threads(job, jo)));
+    const tbb::global_control limit(
+        tbb::global_control::max_allowed_parallelism,
+        static_cast<std::size_t>(tuning_job_threads(job, options.min_threads)));
     const ExperimentObjective objective(job, job.holdout);
     double cost = 0.0;
     const std::vector<ScenarioRun> runs = objective.report(job.space.start_values(), &cost);

@@ -1,5 +1,6 @@
 #include "syntune/studies/pareto_comparison.hpp"
 
+#include <tbb/global_control.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -15,6 +16,7 @@
 #include "syntune/io/result_set.hpp"
 #include "syntune/tuner/pareto_job.hpp"
 #include "syntune/tuner/pareto_objective.hpp"
+#include "syntune/tuner/tuning_job.hpp"
 
 namespace syntune::studies {
 
@@ -243,6 +245,10 @@ ParetoComparison run_pareto_comparison(const ComparisonSpec& spec,
     if (!spec.variants[v].untuned) continue;
     TuningSpec job = spec.variants[v].spec;
     job.holdout = spec.holdout;
+    // on the threads a job of this variant runs on (the comparison's --threads)
+    const tbb::global_control limit(
+        tbb::global_control::max_allowed_parallelism,
+        static_cast<std::size_t>(tuning_job_threads(job, options.min_threads)));
     const ParetoObjective holdout(job, job.holdout);
     const VectorEvaluation e = holdout.values_of(job.space.start_values()).evaluation;
     FrontRun run;

@@ -20,6 +20,7 @@
 #include "syntune/tuner/gains_file.hpp"
 #include "syntune/tuner/pareto_objective.hpp"
 #include "syntune/tuner/pareto_plot.hpp"
+#include "syntune/tuner/tuning_job.hpp"
 
 #include "report_text.hpp"
 
@@ -171,9 +172,7 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   refuse_folders_at(out, {"evaluations.csv", "pareto.csv", "gains.json", "tuned_experiment.json",
                           "base_experiment.json"});
 
-  const int threads =
-      std::max(options.min_threads,
-               opt.threads > 0 ? opt.threads : std::max(1, tbb::info::default_concurrency()));
+  const int threads = tuning_job_threads(spec, options.min_threads);
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
                                   static_cast<std::size_t>(threads));
 

@@ -3,6 +3,7 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <tbb/parallel_invoke.h>
+#include <tbb/task_group.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -328,8 +329,7 @@ void list_parameters(const TuningSpec& spec, const std::vector<double>& best_z,
 // (no pruning).
 struct ReportRuns {
   std::vector<ScenarioRun> start_training, start_holdout, training, holdout;
-  double cost_start_training = 0.0, cost_training = 0.0;
-  double cost_start_holdout = NAN, cost_holdout = NAN;  // as TuningCosts: NaN without a set
+  TuningCosts cost;  // all but search_best
 };
 
 ReportRuns report_runs(const ExperimentObjective& training,
@@ -340,12 +340,12 @@ ReportRuns report_runs(const ExperimentObjective& training,
   // the start and the tuned values side by side (each writes only its own fields)
   tbb::parallel_invoke(
       [&] {
-        r.start_training = training.report(start_values, &r.cost_start_training);
-        if (holdout) r.start_holdout = holdout->report(start_values, &r.cost_start_holdout);
+        r.start_training = training.report(start_values, &r.cost.start_training);
+        if (holdout) r.start_holdout = holdout->report(start_values, &r.cost.start_holdout);
       },
       [&] {
-        r.training = training.report(tuned_values, &r.cost_training);
-        if (holdout) r.holdout = holdout->report(tuned_values, &r.cost_holdout);
+        r.training = training.report(tuned_values, &r.cost.training);
+        if (holdout) r.holdout = holdout->report(tuned_values, &r.cost.holdout);
       });
   return r;
 }
@@ -355,10 +355,8 @@ void add_report_runs(const TuningSpec& spec, ReportRuns r, TuningSummary& summar
   summary.start_holdout_runs = std::move(r.start_holdout);
   summary.training_runs = std::move(r.training);
   summary.holdout_runs = std::move(r.holdout);
-  summary.cost.start_training = r.cost_start_training;
-  summary.cost.start_holdout = r.cost_start_holdout;
-  summary.cost.training = r.cost_training;
-  summary.cost.holdout = r.cost_holdout;
+  r.cost.search_best = summary.cost.search_best;
+  summary.cost = r.cost;
   summary.requirements = spec.cost.requirements;
   summary.requirement_checks = check_requirements(summary.requirements, summary.start_training_runs,
                                                   summary.training_runs, "training");
@@ -435,7 +433,7 @@ Drawing draw(std::vector<std::string> files, const Draw& d) {
 }
 
 // The plots of a job, drawn by two gnuplot processes. With two threads or more they are
-// drawn while the caller goes on (the trace files are written, the sensitivity runs), on
+// drawn while the caller goes on (the report's runs, the trace files, the sensitivity), on
 // two threads of their own that mostly wait for gnuplot; wait() joins them. With one
 // thread, or where no thread can be started, wait() draws them, one after the other.
 class JobPlots {
@@ -525,10 +523,10 @@ Results write_results(const TuningSpec& spec, const TuningJobOptions& options,
 
 }  // namespace
 
-int tuning_job_threads(const TuningSpec& spec, const TuningJobOptions& options) {
-  return std::max(options.min_threads, spec.optimiser.threads > 0
-                                           ? spec.optimiser.threads
-                                           : std::max(1, tbb::info::default_concurrency()));
+int tuning_job_threads(const TuningSpec& spec, int min_threads) {
+  return std::max(min_threads, spec.optimiser.threads > 0
+                                   ? spec.optimiser.threads
+                                   : std::max(1, tbb::info::default_concurrency()));
 }
 
 TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& options) {
@@ -539,7 +537,7 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
                      "pareto_job.hpp), not a single-cost one");
   }
   // the thread limit first: normalising runs the start (its scenarios side by side)
-  const int threads = tuning_job_threads(input, options);
+  const int threads = tuning_job_threads(input, options.min_threads);
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
                                   static_cast<std::size_t>(threads));
   TuningSpec spec = input;  // "normalise": "start" scales its weights (cost_scaling.hpp)
@@ -627,7 +625,8 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
   summary.convergence = convergence_log(recorder.trials(), searches);
   // the nominal runs beside the report's; the plots are drawn from the nominal runs in
   // memory as soon as they end, while the report's runs go on, the trace files are written
-  // and the sensitivity runs
+  // and the sensitivity runs. Declared in this order so that, if anything throws, `plots`
+  // goes first: its futures wait for gnuplot before the nominal runs it draws from go.
   NominalRuns nominal;
   std::optional<JobPlots> plots;
   ReportRuns report;
@@ -636,7 +635,8 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
   tbb::parallel_invoke([&] { report = report_runs(training, holdout, start_values, tuned_values); },
                        [&] {
                          nominal = run_nominal(spec, options, start_values, tuned_values);
-                         if (options.plots)
+                         // not when the report's runs threw: the job fails, drawing nothing
+                         if (options.plots && !tbb::is_current_task_group_canceling())
                            plots.emplace(nominal, summary.convergence, out, threads);
                        });
   add_report_runs(spec, std::move(report), summary);

@@ -25,8 +25,8 @@ class Trace {
   /// Index of a column. @throws std::out_of_range if absent.
   std::size_t column(const std::string& name) const;
   std::vector<double> column_values(const std::string& name) const;
-  /// Column `column` (0-based), one value per row.
-  std::vector<double> column_values(std::size_t column) const;
+  /// Column `index` (0-based, below column_count(): unchecked, as at()), one value per row.
+  std::vector<double> column_values(std::size_t index) const;
   /// The header record of a CSV export: every column name through csv_field, joined by
   /// commas, ending in "\n". Names are free text (a plant's channel may be called "a,b"
   /// or carry a newline), so a CSV parser reads back exactly column_count() fields.

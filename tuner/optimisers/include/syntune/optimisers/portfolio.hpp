@@ -285,7 +285,10 @@ struct ChainPlan {
 /// Chain mode: every chain's plan (decided before any search runs). The budget left after
 /// the warm start is split evenly among algorithms × seeds chains. Where a chain affords
 /// direct_stalls_at · p evaluations, a GN_DIRECT_L entry runs another seed of the list's first
-/// seeded population search, if that pays (its own search index, so its own seed). A chain's
+/// seeded population search, if that pays (its own search index, so its own seed). Otherwise,
+/// above direct_max_parameters, the first GN_DIRECT_L entry that pays runs kStandIn from the
+/// start with global_share (then the polish), and a further one that seeded population
+/// search, if it pays (else it is dropped); then no stand-in below is added. A chain's
 /// search gets population_share or global_share of it; the polish the rest, if it affords
 /// its minimum (Nelder–Mead 2(p + 1) evaluations, ceres_lbfgs 3(2p + 1); else the search
 /// gets it all). A search whose share cannot afford its

@@ -105,9 +105,10 @@ struct TuningJobResult {
   long resumed_evaluations = 0;  ///< answered from the checkpoint
 };
 
-/// The TBB workers `spec`'s job runs on: the tuning file's optimiser.threads (0: every
-/// core), and at least options.min_threads.
-int tuning_job_threads(const TuningSpec& spec, const TuningJobOptions& options);
+/// The TBB workers `spec`'s job runs on (a tuning or a Pareto job, and the reports beside
+/// them): the tuning file's optimiser.threads (0: every core), and at least `min_threads`
+/// (TuningJobOptions::min_threads).
+int tuning_job_threads(const TuningSpec& spec, int min_threads);
 
 /// @throws InputError for a bad resume folder; std::runtime_error for unwritable output.
 TuningJobResult run_tuning_job(const TuningSpec& spec, const TuningJobOptions& options);
