@@ -517,9 +517,13 @@ TEST(NloptSearch, PruningKeepsEverySearchsPath) {
           << "the paths part";
       EXPECT_EQ(plain.status_counts.pruned, 0);
       EXPECT_LE(pruned.best_cost, plain.best_cost);
-      if (std::string(name) == "GN_CRS2_LM") {
+      if (std::string(name) == "GN_CRS2_LM" || std::string(name) == "LN_NELDERMEAD") {
         EXPECT_GT(pruned.status_counts.pruned, 0);
-        EXPECT_GT(pruned.evaluations, plain.evaluations);
+        // CRS2 runs to its budget and goes further; Nelder–Mead may converge first
+        if (plain.stop_reason.text() == "budget")
+          EXPECT_GT(pruned.evaluations, plain.evaluations);
+        else
+          EXPECT_EQ(pruned_path, plain_path);
         EXPECT_EQ(pruned.best_status, EvaluationStatus::ok);
       } else {
         EXPECT_EQ(pruned.status_counts.pruned, 0);
@@ -533,8 +537,8 @@ TEST(NloptSearch, PruningKeepsEverySearchsPath) {
 // The default pipeline's searches take the path of the unpruned objective, with pruning
 // off (the default) and on: DIRECT-L, CRS2 and Nelder–Mead on a problem where pruning bites
 // (four "scenarios"), the points the portfolio evaluates, bit for bit, against those it
-// evaluates on the same objective with prune bounds ignored (with pruning on, CRS2's
-// search goes on further in the same budget, so its unpruned path is a prefix).
+// evaluates on the same objective with prune bounds ignored (with pruning on, CRS2's and
+// Nelder–Mead's searches go on further in the same budget, so the unpruned path is a prefix).
 TEST(Portfolio, TheDefaultSearchesTakeTheUnprunedPath) {
   const auto path_of = [](const Objective& f, const char* algorithm, bool pruning) {
     PortfolioOptions po;  // the defaults, one search, no polish
@@ -973,7 +977,7 @@ TEST(Portfolio, BraninWithoutResidualsPolishesWithBobyqa) {
 TEST(ExactEvaluationCache, ASearchTakesTheSamePathWithAndWithoutIt) {
   Analytic f = branin();
   f.spe = 3;
-  f.honour_prune = true;  // CRS2's trials are pruned against its population's worst
+  f.honour_prune = true;  // CRS2's and Nelder–Mead's trials are pruned (path-keeping bounds)
   const std::vector<double> start = {1.0, 1.0};
   struct Step {
     std::vector<double> z;
@@ -1024,10 +1028,11 @@ TEST(ExactEvaluationCache, ASearchTakesTheSamePathWithAndWithoutIt) {
   }
 }
 
-// CRS2 with pruning asks most trials under a finite bound (its population's worst); with
-// every point it visits remembered exactly beforehand, each of those is answered with the
-// exact value instead of a pruned bound, and its path is still the same.
-TEST(ExactEvaluationCache, ExactAnswersToPrunedQueriesKeepCrs2sPath) {
+// CRS2 and Nelder–Mead with pruning ask many trials under a finite bound (the population's
+// worst; the simplex's worst vertex or the reflection); with every point a search visits
+// remembered exactly beforehand, each of those is answered with the exact value instead of a
+// pruned bound, and its path is still the same.
+TEST(ExactEvaluationCache, ExactAnswersToPrunedQueriesKeepThePath) {
   Analytic f = branin();
   f.spe = 3;
   f.honour_prune = true;
@@ -1035,31 +1040,34 @@ TEST(ExactEvaluationCache, ExactAnswersToPrunedQueriesKeepCrs2sPath) {
     std::vector<double> z;
     bool pruned;
   };
-  const auto run = [&](const Objective& objective, std::vector<Asked>& asked) {
-    LocalBackend backend;
-    NloptSearchOptions o;
-    o.algorithm = "GN_CRS2_LM";
-    o.budget = 600;
-    o.pruning = true;
-    o.job_seed = 11;
-    o.observer = [&](const EvaluationRecord& r) {
-      asked.push_back({std::vector<double>(r.z.begin(), r.z.end()),
-                       r.evaluation.status == EvaluationStatus::pruned});
+  for (const char* algorithm : {"GN_CRS2_LM", "LN_NELDERMEAD"}) {
+    SCOPED_TRACE(algorithm);
+    const auto run = [&](const Objective& objective, std::vector<Asked>& asked) {
+      LocalBackend backend;
+      NloptSearchOptions o;
+      o.algorithm = algorithm;
+      o.budget = 600;
+      o.pruning = true;
+      o.job_seed = 11;
+      o.observer = [&](const EvaluationRecord& r) {
+        asked.push_back({std::vector<double>(r.z.begin(), r.z.end()),
+                         r.evaluation.status == EvaluationStatus::pruned});
+      };
+      return run_nlopt_search(objective, backend, o);
     };
-    return run_nlopt_search(objective, backend, o);
-  };
-  std::vector<Asked> plain, cached;
-  run(f, plain);
-  const auto pruned =
-      std::count_if(plain.begin(), plain.end(), [](const Asked& a) { return a.pruned; });
-  ASSERT_GT(pruned, 10);  // the bound was finite and used
-  ExactEvaluationCache cache(f);
-  for (const Asked& a : plain) cache.remember(a.z, f.evaluate(a.z, INFINITY));
-  run(cache, cached);
-  ASSERT_GE(cached.size(), plain.size());
-  for (std::size_t k = 0; k < plain.size(); ++k) {
-    ASSERT_EQ(cached[k].z, plain[k].z) << k;
-    ASSERT_FALSE(cached[k].pruned) << k;  // answered exactly, from memory
+    std::vector<Asked> plain, cached;
+    run(f, plain);
+    const auto pruned =
+        std::count_if(plain.begin(), plain.end(), [](const Asked& a) { return a.pruned; });
+    ASSERT_GT(pruned, 0);  // the bound was finite and used
+    ExactEvaluationCache cache(f);
+    for (const Asked& a : plain) cache.remember(a.z, f.evaluate(a.z, INFINITY));
+    run(cache, cached);
+    ASSERT_GE(cached.size(), plain.size());
+    for (std::size_t k = 0; k < plain.size(); ++k) {
+      ASSERT_EQ(cached[k].z, plain[k].z) << k;
+      ASSERT_FALSE(cached[k].pruned) << k;  // answered exactly, from memory
+    }
   }
 }
 

@@ -12,6 +12,8 @@
 #include <set>
 #include <stdexcept>
 #include <type_traits>
+#include <variant>
+#include <vector>
 
 #include <tbb/task_arena.h>
 
@@ -109,34 +111,25 @@ struct OptDeleter {
 };
 using OptHandle = std::unique_ptr<std::remove_pointer_t<nlopt_opt>, OptDeleter>;
 
-// The bound a search may be pruned against without changing what it does (see
-// nlopt_search.hpp, Pruning). GN_CRS2_LM (NLopt's crs.c, the same in 2.7.1 as today) keeps
-// a population of N = population or 10(n' + 1) points (n' the coordinates with room), the
-// first N evaluations; afterwards a trial's value is used once, in `f < worst`, and
-// replaces the worst when lower. A value ≥ the population's worst is therefore rejected
-// whether exact or a lower bound ≥ that worst: the replica of the population's values
-// below gives that worst without reading NLopt's state. Every other algorithm uses each
-// value it is told (DIRECT's hull of rectangles, a simplex's or model's vertices,
-// stochastic ranking, MLSL's local searches), so none of its evaluations is pruned.
-class PathKeepingBound {
+// The bounds a search may be pruned against without changing what it does (see
+// nlopt_search.hpp, Pruning), each replicated from the values the search was told, without
+// reading NLopt's state. A pruned value is ≥ its bound, and the bound is raised by 1e-12 of
+// itself (raised()): an objective's partial sums and its exact cost round differently, and
+// a trial pruned a few ulps below the bound would be one the exact cost lets through.
+double raised(double bound) {
+  return bound + 1e-12 * std::abs(bound);
+}
+
+// GN_CRS2_LM (NLopt's crs.c, the same in 2.7.1 as today) keeps a population of
+// N = population or 10(n' + 1) points (n' the coordinates with room), the first N
+// evaluations; afterwards a trial's value is used once, in `f < worst`, and replaces the
+// worst when lower. A value ≥ the population's worst is rejected whether exact or a lower
+// bound ≥ that worst.
+class CrsPopulation {
  public:
-  PathKeepingBound(const std::string& algorithm, const Box& box, int population)
-      : crs_(algorithm == "GN_CRS2_LM") {
-    std::size_t free = 0;
-    for (std::size_t i = 0; i < box.size(); ++i) free += box.lower[i] < box.upper[i] ? 1 : 0;
-    initial_ = population > 0 ? static_cast<std::size_t>(population) : 10 * (free + 1);
-  }
-  /// The population's worst, raised by 1e-12 of itself: an objective's partial sums and
-  /// its exact cost round differently, and a trial pruned a few ulps below the worst would
-  /// be one the exact cost lets in.
-  double bound() const {
-    if (!crs_ || told_ < initial_) return INFINITY;
-    const double worst = *population_.rbegin();
-    return worst + 1e-12 * std::abs(worst);
-  }
-  /// After each evaluation: the value NLopt was told.
+  explicit CrsPopulation(std::size_t initial) : initial_(initial) {}
+  double bound() const { return told_ < initial_ ? INFINITY : raised(*population_.rbegin()); }
   void told(double value) {
-    if (!crs_) return;
     if (told_++ < initial_) {
       population_.insert(value);
     } else if (value < *population_.rbegin()) {
@@ -146,10 +139,139 @@ class PathKeepingBound {
   }
 
  private:
-  bool crs_;
-  std::size_t initial_ = 0;
+  std::size_t initial_;
   std::size_t told_ = 0;
   std::multiset<double> population_;
+};
+
+// LN_NELDERMEAD (NLopt's nldrmd.c, the same in 2.7.1 as today) keeps n' + 1 vertices: the
+// start, then a step along each free coordinate. Each iteration reflects the worst vertex h
+// through the others' centroid, and uses the values it is told only in these comparisons
+// (l the lowest vertex, s the second worst; ties between equal values go by vertex number,
+// as NLopt's red-black tree compares addresses in one array):
+//  - the reflection fr: fr < f_l expands, fr < f_s replaces h, else the simplex contracts
+//    (inside when f_h ≤ fr). Any value ≥ f_h contracts inside, as the true fr ≥ it does:
+//    bound f_h.
+//  - the expansion fe replaces h when fe < fr, else fr does: bound fr.
+//  - the contraction fc replaces h when fc < fr and fc < f_h, else the simplex shrinks
+//    towards l: bound min(fr, f_h), fr as told.
+//  - the first simplex and a shrink's n' new vertices are kept as they are: exact.
+class NelderMeadSimplex {
+ public:
+  explicit NelderMeadSimplex(std::size_t free) : values_(free + 1) {}
+  double bound() const {
+    switch (step_) {
+      case Step::reflection:
+        return raised(values_[high_]);
+      case Step::expansion:
+        return raised(reflected_);
+      case Step::contraction:
+        return raised(std::min(reflected_, values_[high_]));
+      case Step::first_simplex:
+      case Step::shrink:
+        break;
+    }
+    return INFINITY;
+  }
+  void told(double value) {
+    switch (step_) {
+      case Step::first_simplex:
+        values_[next_++] = value;
+        if (next_ == values_.size()) begin_iteration();
+        return;
+      case Step::reflection:
+        reflected_ = value;
+        if (value < values_[low_]) {
+          step_ = Step::expansion;
+        } else if (value < values_[second_]) {
+          values_[high_] = value;
+          begin_iteration();
+        } else {
+          step_ = Step::contraction;
+        }
+        return;
+      case Step::expansion:
+        values_[high_] = value >= reflected_ ? reflected_ : value;
+        begin_iteration();
+        return;
+      case Step::contraction:
+        if (value < reflected_ && value < values_[high_]) {
+          values_[high_] = value;
+          begin_iteration();
+        } else {  // every vertex but the lowest moves halfway to it, in order
+          step_ = Step::shrink;
+          next_ = low_ == 0 ? 1 : 0;
+        }
+        return;
+      case Step::shrink:
+        values_[next_++] = value;
+        if (next_ == low_) ++next_;
+        if (next_ >= values_.size()) begin_iteration();
+        return;
+    }
+  }
+
+ private:
+  enum class Step { first_simplex, reflection, expansion, contraction, shrink };
+  // vertex a ranks below vertex b: NLopt's order, by value, then by vertex number
+  bool below(std::size_t a, std::size_t b) const {
+    return values_[a] < values_[b] || (!(values_[b] < values_[a]) && a < b);
+  }
+  void begin_iteration() {
+    step_ = Step::reflection;
+    low_ = high_ = 0;
+    for (std::size_t i = 1; i < values_.size(); ++i) {
+      if (below(i, low_)) low_ = i;
+      if (below(high_, i)) high_ = i;
+    }
+    second_ = high_;  // the highest but one (none with one vertex: no iteration follows)
+    for (std::size_t i = 0; i < values_.size(); ++i)
+      if (i != high_ && (second_ == high_ || below(second_, i))) second_ = i;
+  }
+
+  std::vector<double> values_;
+  Step step_ = Step::first_simplex;
+  std::size_t next_ = 0;
+  std::size_t low_ = 0, second_ = 0, high_ = 0;
+  double reflected_ = INFINITY;
+};
+
+// The bound of the search's algorithm: CRS2's population, Nelder–Mead's simplex, or none.
+// Every other algorithm uses each value it is told (DIRECT's hull of rectangles, a model's
+// interpolation points, stochastic ranking, MLSL's local searches, Subplex's restarts on
+// subspaces), so none of its evaluations is pruned.
+class PathKeepingBound {
+ public:
+  PathKeepingBound(const std::string& algorithm, const Box& box, int population) {
+    std::size_t free = 0;
+    for (std::size_t i = 0; i < box.size(); ++i) free += box.lower[i] < box.upper[i] ? 1 : 0;
+    if (algorithm == "GN_CRS2_LM")
+      replica_ =
+          CrsPopulation(population > 0 ? static_cast<std::size_t>(population) : 10 * (free + 1));
+    else if (algorithm == "LN_NELDERMEAD")
+      replica_ = NelderMeadSimplex(free);
+  }
+  double bound() const {
+    return std::visit(
+        [](const auto& r) {
+          if constexpr (std::is_same_v<std::decay_t<decltype(r)>, std::monostate>)
+            return static_cast<double>(INFINITY);
+          else
+            return r.bound();
+        },
+        replica_);
+  }
+  /// After each evaluation: the value NLopt was told.
+  void told(double value) {
+    std::visit(
+        [value](auto& r) {
+          if constexpr (!std::is_same_v<std::decay_t<decltype(r)>, std::monostate>) r.told(value);
+        },
+        replica_);
+  }
+
+ private:
+  std::variant<std::monostate, CrsPopulation, NelderMeadSimplex> replica_;
 };
 
 // Everything the C callback needs; lives on the search's stack.

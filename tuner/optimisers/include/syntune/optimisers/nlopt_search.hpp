@@ -40,13 +40,16 @@
 //    budget unless asked otherwise (see global_tolerances for why).
 //  - Pruning keeps the search's path: an evaluation is pruned only against a bound above
 //    which the search would do the same with the exact value as with the lower bound it
-//    is told (a pruned cost is ≥ its bound). That bound is known only for GN_CRS2_LM:
-//    after its first population, the population's worst, which a trial must beat to
-//    enter it (replicated from the values the search was told, nlopt_search.cpp). Every
-//    other algorithm acts on each value (DIRECT's rectangles, a simplex's vertices, a
-//    model's interpolation points, a ranking), so its evaluations are exact. With pruning
-//    on, a search's evaluations are those of the unpruned search, in the same order;
-//    since the budget counts simulations actually run, it then goes on further.
+//    is told (a pruned cost is ≥ its bound). Such a bound is known for two algorithms, each
+//    replicated from the values the search was told (nlopt_search.cpp): GN_CRS2_LM, after
+//    its first population, the population's worst, which a trial must beat to enter it;
+//    LN_NELDERMEAD, the simplex's worst vertex for a reflection, the reflection's value for
+//    an expansion, and the lower of the two for a contraction (its first simplex and a
+//    shrink's vertices stay exact). Every other algorithm acts on each value (DIRECT's
+//    rectangles, a model's interpolation points, a ranking, Subplex's subspaces), so its
+//    evaluations are exact. With pruning on, a search's evaluations are those of the
+//    unpruned search, in the same order; since the budget counts simulations actually run,
+//    it then goes on further.
 #include <atomic>
 #include <chrono>
 #include <cmath>

@@ -152,9 +152,10 @@ struct PortfolioOptions {
   std::optional<Clock::time_point> deadline;
   const std::atomic<bool>* stop = nullptr;
   /// Pruning that keeps every search's path (nlopt_search.hpp): GN_CRS2_LM's trials are
-  /// pruned against its population's worst, every other search's evaluations stay exact.
-  /// Off by default; on, a pruned trial costs fewer simulations when there are several
-  /// scenarios, so a CRS2 search goes further in its budget along the same path.
+  /// pruned against its population's worst, LN_NELDERMEAD's (a search or the polish)
+  /// against its simplex's worst vertex or its reflection; every other search's evaluations
+  /// stay exact. Off by default; on, a pruned trial costs fewer simulations when there are
+  /// several scenarios, so such a search goes further in its budget along the same path.
   bool pruning = false;
   /// Warm start: evaluated first, a candidate, and the start of the searches.
   std::optional<std::vector<double>> start;
