@@ -54,6 +54,9 @@ class Analytic final : public Objective {
   std::function<bool(Point)> fails;  // empty: never
   int spe = 1;
   bool honour_prune = false;
+  /// The harshest objective a bound can meet: whenever the cost is ≥ prune_above, it tells
+  /// prune_above itself (one simulation), so any bound below what a search acts on shows.
+  bool prune_at_bound = false;
   /// Runs its scenarios as nested TBB tasks, as a real objective may: a thread waiting on
   /// them could pick up another search unless the optimisers isolate their waits.
   bool nested_parallel = false;
@@ -80,6 +83,7 @@ class Analytic final : public Objective {
       sum += terms[static_cast<std::size_t>(k - 1)];
       if (honour_prune && k < spe && sum >= prune_above) return {sum, EvaluationStatus::pruned, k};
     }
+    if (prune_at_bound && sum >= prune_above) return {prune_above, EvaluationStatus::pruned, 1};
     return {sum, EvaluationStatus::ok, spe};
   }
 
@@ -483,9 +487,10 @@ TEST(NloptSearch, DeadlineInThePastStopsBeforeAnyEvaluation) {
 // once its partial cost reaches the bound, and tells a lower bound. For each algorithm, the
 // points it evaluates with pruning on are, bit for bit and in order, those it evaluates
 // without (then, since the budget counts simulations actually run, it goes on further).
-// Only GN_CRS2_LM is pruned at all (against its population's worst, after its first
-// population); in the second box one coordinate has no room, which changes NLopt's
-// population size, 10(n' + 1) with n' the free coordinates.
+// Only GN_CRS2_LM (against its population's worst, after its first population) and
+// LN_NELDERMEAD (against its worst vertex, its reflection or the lower of the two) are
+// pruned at all; in the second box one coordinate has no room, which changes NLopt's
+// population size, 10(n' + 1), and the simplex, n' + 1 vertices, n' the free coordinates.
 TEST(NloptSearch, PruningKeepsEverySearchsPath) {
   Analytic rosen = rosenbrock();
   Analytic fixed({{-2.0, 0.5, -2.0}, {2.0, 0.5, 2.0}},
@@ -530,6 +535,44 @@ TEST(NloptSearch, PruningKeepsEverySearchsPath) {
         EXPECT_EQ(pruned_path, plain_path);
         EXPECT_EQ(pruned.best_cost, plain.best_cost);
       }
+    }
+  }
+}
+
+// The same with the harshest objective: every trial whose cost reaches its bound is told the
+// bound itself, so a bound below the value a search acts on would change its path (the test
+// fails with a Nelder–Mead reflection pruned against the second worst vertex, a contraction
+// against the lowest, or an expansion just below the reflection; the test above catches the
+// first two only, since its partial sums reach a bound only well above it).
+TEST(NloptSearch, PrunedToTheBoundItselfEverySearchKeepsItsPath) {
+  Analytic rosen = rosenbrock();
+  Analytic fixed({{-2.0, 0.5, -2.0}, {2.0, 0.5, 2.0}},
+                 [](Point z) { return 100.0 * sq(z[2] - z[0] * z[0]) + sq(1.0 - z[0]) + z[1]; });
+  Analytic bran = branin();
+  for (Analytic* f : {&rosen, &fixed, &bran}) {
+    f->spe = 4;
+    f->prune_at_bound = true;
+    for (const char* name : {"GN_CRS2_LM", "LN_NELDERMEAD"}) {
+      SCOPED_TRACE(std::string(name) + " in " + std::to_string(f->box().size()) + "-D");
+      const auto run = [&](bool pruning, std::vector<std::vector<double>>& points) {
+        LocalBackend backend;
+        NloptSearchOptions options;
+        options.algorithm = name;
+        options.budget = 2000;
+        options.job_seed = 5;
+        options.pruning = pruning;
+        options.observer = [&](const EvaluationRecord& r) {
+          points.emplace_back(r.z.begin(), r.z.end());
+        };
+        return run_nlopt_search(*f, backend, options);
+      };
+      std::vector<std::vector<double>> plain_path, pruned_path;
+      run(false, plain_path);
+      const NloptSearchResult pruned = run(true, pruned_path);
+      EXPECT_GT(pruned.status_counts.pruned, 10);
+      ASSERT_GE(pruned_path.size(), plain_path.size());
+      EXPECT_TRUE(std::equal(plain_path.begin(), plain_path.end(), pruned_path.begin()))
+          << "the paths part";
     }
   }
 }

@@ -120,7 +120,7 @@ double raised(double bound) {
   return bound + 1e-12 * std::abs(bound);
 }
 
-// GN_CRS2_LM (NLopt's crs.c, the same in 2.7.1 as today) keeps a population of
+// GN_CRS2_LM (NLopt's crs.c; 2.7.1's differs from today's only in casts) keeps a population of
 // N = population or 10(n' + 1) points (n' the coordinates with room), the first N
 // evaluations; afterwards a trial's value is used once, in `f < worst`, and replaces the
 // worst when lower. A value ≥ the population's worst is rejected whether exact or a lower
@@ -144,9 +144,9 @@ class CrsPopulation {
   std::multiset<double> population_;
 };
 
-// LN_NELDERMEAD (NLopt's nldrmd.c, the same in 2.7.1 as today) keeps n' + 1 vertices: the
-// start, then a step along each free coordinate. Each iteration reflects the worst vertex h
-// through the others' centroid, and uses the values it is told only in these comparisons
+// LN_NELDERMEAD (NLopt's nldrmd.c; 2.7.1's differs from today's only in names) keeps n' + 1
+// vertices: the start, then a step along each free coordinate. Each iteration reflects the worst
+// vertex h through the others' centroid, and uses the values it is told only in these comparisons
 // (l the lowest vertex, s the second worst; ties between equal values go by vertex number,
 // as NLopt's red-black tree compares addresses in one array):
 //  - the reflection fr: fr < f_l expands, fr < f_s replaces h, else the simplex contracts

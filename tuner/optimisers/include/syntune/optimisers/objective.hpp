@@ -13,10 +13,10 @@
 //    penalty cost above any completed run's cost.
 //  - The result is a pure function of (z, prune_above): no hidden state, so a search
 //    that asks again for the same point gets the same bits.
-//  - prune_above is the asking search's best cost so far (+inf for none). The objective
-//    may stop early once it can prove that the cost is ≥ prune_above; it then returns
-//    status `pruned` with a cost that is a valid lower bound and ≥ prune_above, so the
-//    candidate is still "worse" than the best and never mistaken for an improvement.
+//  - prune_above is a bound the asking search would act on the same above (+inf for none;
+//    nlopt_search.hpp, Pruning). The objective may stop early once it can prove that the
+//    cost is ≥ prune_above; it then returns status `pruned` with a cost that is a valid
+//    lower bound and ≥ prune_above, so the search does what it would do with the cost.
 //  - residuals() fills r (size residual_count()) such that Σ r² is a least-squares
 //    surrogate of the cost (the sampled errors scaled by √(w/N), ...), for Gauss–Newton
 //    methods; residual_count() == 0 means the objective has no residual form.
