@@ -229,9 +229,7 @@ int fuzzy_surface(const FuzzyArgs& a) {
   const IntervalType2FuzzySystem it2(rb, make_type_reducer(f.reducer));
   const Type1FuzzySystem t1(rb);
   const fs::path out(a.out_dir);
-  if (fs::exists(out) && !fs::is_directory(out)) {
-    throw InputError("-o " + a.out_dir + ": exists and is not a folder");
-  }
+  refuse_file_as_folder(out);
 
   // Every file's text first, each value checked: a non-finite one is an error, and
   // nothing is written.

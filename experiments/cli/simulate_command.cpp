@@ -172,9 +172,7 @@ int simulate_command(const SimulateArgs& a) {
   const bool want_trace = !a.no_trace && (ex.outputs.trace || a.plot || ex.outputs.plot);
   const bool want_plot = a.plot || ex.outputs.plot;
   const fs::path out(a.out_dir);
-  if (fs::exists(out) && !fs::is_directory(out)) {
-    throw InputError("-o " + a.out_dir + ": exists and is not a folder");
-  }
+  refuse_file_as_folder(out);
   const RunCost cost = estimate_cost(ex, want_trace);
   warn_if_costly(ex, cost);
 

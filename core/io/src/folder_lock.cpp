@@ -9,11 +9,18 @@
 #include <string>
 #include <system_error>
 
+#include "syntune/core/errors.hpp"
 #include "syntune/io/atomic_file.hpp"
 
 namespace syntune {
 
 namespace fs = std::filesystem;
+
+void refuse_file_as_folder(const fs::path& out) {
+  std::error_code ec;  // a path that cannot be examined is prepare_output_folder's to report
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec))
+    throw InputError("-o " + out.string() + ": exists and is not a folder");
+}
 
 void prepare_output_folder(const fs::path& dir) {
   std::error_code ec;

@@ -98,13 +98,18 @@ std::vector<std::filesystem::path> plot_trace(const Experiment& ex, const Trace&
   gp << "unset multiplot\nset output\n";
 
   run_gnuplot(folder / "plot.gnuplot", gp.str());
-  std::vector<fs::path> pngs;
-  for (const std::string& name : png_names) pngs.push_back(out_dir / name);
-  pngs.push_back(out_dir / "control.png");
-  return pngs;
+  return trace_plot_pngs(out_dir, png_names);
 }
 
 }  // namespace
+
+std::vector<std::filesystem::path> trace_plot_pngs(const std::filesystem::path& out_dir,
+                                                   const std::vector<std::string>& tracking_names) {
+  std::vector<std::filesystem::path> pngs;
+  for (const std::string& name : tracking_names) pngs.push_back(out_dir / name);
+  pngs.push_back(out_dir / "control.png");
+  return pngs;
+}
 
 std::vector<std::filesystem::path> plot_run(const Experiment& ex, const Trace& trace,
                                             const std::filesystem::path& out_dir) {

@@ -1558,9 +1558,7 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
   using Seconds = std::chrono::duration<double>;
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path out = options.out_dir;
-  if (fs::exists(out) && !fs::is_directory(out)) {
-    throw InputError("-o " + out.string() + ": exists and is not a folder");
-  }
+  refuse_file_as_folder(out);
   prepare_output_folder(out);           // its errors name the folder and the reason
   const FolderLock lock(out);           // two comparisons into one folder would mix their files
   ResultSet set(out, "manifest.json");  // the earlier set's files go; none of it stays

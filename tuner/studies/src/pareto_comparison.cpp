@@ -198,8 +198,7 @@ ParetoComparison run_pareto_comparison(const ComparisonSpec& spec,
   const std::vector<std::string> folders = plot_file_names("", c.variants, "");
 
   const fs::path out = options.out_dir;
-  if (fs::exists(out) && !fs::is_directory(out))
-    throw InputError("-o " + out.string() + ": exists and is not a folder");
+  refuse_file_as_folder(out);
   prepare_output_folder(out);  // its errors name the folder and the reason
   FolderLock lock(out);
   ResultSet set(out, "manifest.json");  // the earlier set's files go; none of it stays

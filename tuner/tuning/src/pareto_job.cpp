@@ -164,8 +164,7 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   const std::int64_t evaluations = nsga_budget / training.simulations_per_evaluation();
   const int population = opt.population > 0 ? opt.population : nsga2_population(evaluations);
   check_pareto_budget(spec, Location(spec.source, "optimiser.budget"));
-  if (fs::exists(out) && !fs::is_directory(out))
-    throw InputError("-o " + out.string() + ": exists and is not a folder");
+  refuse_file_as_folder(out);
   prepare_output_folder(out);  // its errors name the folder and the reason
   FolderLock lock(out);
   ResultSet set(out, "summary.json");

@@ -554,9 +554,7 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
                          " training scenarios (one simulation each)",
                      InputError::Form::equals);
   }
-  if (fs::exists(out) && !fs::is_directory(out)) {
-    throw InputError("-o " + out.string() + ": exists and is not a folder");
-  }
+  refuse_file_as_folder(out);
   prepare_output_folder(out);          // its errors name the folder and the reason
   FolderLock lock(out);                // also proves the folder is writable, before any simulation
   ResultSet set(out, "summary.json");  // the earlier set's files go; none of it stays

@@ -154,10 +154,7 @@ std::vector<fs::path> plot_tuned_against_start(const Experiment& ex, const fs::p
   gp << "unset multiplot\nset output\n";
 
   run_gnuplot(folder / "tuning.gnuplot", gp.str());
-  std::vector<fs::path> pngs;
-  for (const std::string& name : png_names) pngs.push_back(out_dir / name);
-  pngs.push_back(out_dir / "control.png");
-  return pngs;
+  return trace_plot_pngs(out_dir, png_names);
 }
 
 fs::path plot_convergence(const fs::path& out_dir) {

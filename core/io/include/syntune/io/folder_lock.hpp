@@ -4,11 +4,17 @@
 // the whole run, so a mistyped -o fails at once rather than after hours, and two runs
 // given the same -o (two `simulate`s, a `simulate` and a `tune`) cannot mix their files.
 //
+//   refuse_file_as_folder(out);  // bad input: -o names a file
 //   prepare_output_folder(out);  // create, probe-write
 //   FolderLock lock(out);        // flock(out/.syntune.lock, LOCK_EX | LOCK_NB)
 #include <filesystem>
 
 namespace syntune {
+
+/// An existing path that is not a folder is bad input, not a failure to write: the user
+/// named a file where the results should go.
+/// @throws InputError "-o <out>: exists and is not a folder".
+void refuse_file_as_folder(const std::filesystem::path& out);
 
 /// Creates `dir` (and its parents) if needed, then creates, writes and removes a probe
 /// file in it.

@@ -65,6 +65,11 @@ class CurveBlocks {
   int count_ = 0;
 };
 
+/// The PNG files a trace plot writes in `out_dir`: `tracking_names` (plot_file_names of the
+/// outputs), then control.png, in that order.
+std::vector<std::filesystem::path> trace_plot_pngs(const std::filesystem::path& out_dir,
+                                                   const std::vector<std::string>& tracking_names);
+
 /// Renders tracking_<output>.png per channel (top: reference and y; bottom: the error e)
 /// and control.png (one panel per input) from `trace` into `out_dir` with gnuplot; each
 /// curve is an inline data block (write_curve_block), so the script (kept as
