@@ -54,6 +54,9 @@ class Analytic final : public Objective {
   std::function<bool(Point)> fails;  // empty: never
   int spe = 1;
   bool honour_prune = false;
+  /// Called at the start of every evaluate() (e.g. to set a stop flag while an evaluation
+  /// runs, as a signal does); empty: nothing.
+  std::function<void()> while_evaluating;
   /// The harshest objective a bound can meet: whenever the cost is ≥ prune_above, it tells
   /// prune_above itself (one simulation), so any bound below what a search acts on shows.
   bool prune_at_bound = false;
@@ -68,6 +71,7 @@ class Analytic final : public Objective {
 
   Evaluation evaluate(Point z, double prune_above) const override {
     ++*calls;
+    if (while_evaluating) while_evaluating();
     if (fails && fails(z)) return {penalty, EvaluationStatus::failed, spe};
     std::vector<double> terms(static_cast<std::size_t>(spe));
     const auto scenario = [&](std::size_t k) {
@@ -91,6 +95,7 @@ class Analytic final : public Objective {
 
   Evaluation residuals(Point z, std::span<double> r) const override {
     ++*calls;
+    if (while_evaluating) while_evaluating();
     if (!residual_form) return Objective::residuals(z, r);
     if (fails && fails(z)) {
       std::fill(r.begin(), r.end(), 0.0);
@@ -450,6 +455,35 @@ TEST(NloptSearch, StopFlagFromTheObserverInterruptsAndKeepsTheBest) {
     EXPECT_EQ(r.stop_reason.kind, StopReason::Kind::interrupted);
     EXPECT_EQ(r.evaluations, 40);
     EXPECT_EQ(r.best_cost, best_seen);
+    EXPECT_EQ(f.exact(r.best_z), r.best_cost);
+  }
+}
+
+// A stop that fires while an evaluation runs may have cut it short (ExperimentObjective
+// ends its simulations then): the search discards it, so no observer (the checkpoint, the
+// log) and no best ever holds it, and stops.
+TEST(NloptSearch, AnEvaluationDuringWhichTheStopFiredIsNoResult) {
+  for (const char* name : {"GN_CRS2_LM", "GN_DIRECT_L", "LN_NELDERMEAD", "LN_BOBYQA"}) {
+    SCOPED_TRACE(name);
+    Analytic f = branin();
+    std::atomic<bool> stop{false};
+    f.while_evaluating = [&, calls = f.calls] {
+      if (*calls == 30) stop = true;
+    };
+    LocalBackend backend;
+    NloptSearchOptions options;
+    options.algorithm = name;
+    options.budget = 5000;
+    options.stop = &stop;
+    std::vector<std::vector<double>> seen;
+    options.observer = [&](const EvaluationRecord& r) {
+      seen.emplace_back(r.z.begin(), r.z.end());
+    };
+    const NloptSearchResult r = run_nlopt_search(f, backend, options);
+    EXPECT_EQ(r.stop_reason.kind, StopReason::Kind::interrupted);
+    EXPECT_EQ(*f.calls, 30);
+    EXPECT_EQ(r.evaluations, 29);
+    EXPECT_EQ(seen.size(), 29u);
     EXPECT_EQ(f.exact(r.best_z), r.best_cost);
   }
 }
@@ -927,6 +961,51 @@ TEST(GradientPolish, StopFlagFromTheObserverInterrupts) {
   EXPECT_EQ(r.stop_reason.kind, StopReason::Kind::interrupted);
   EXPECT_LE(r.evaluations, 12 + 4);  // the batch in flight completes
   EXPECT_LE(r.best_cost, r.start_cost);
+}
+
+// The same for the polishes: a batch during which the stop fired is no result, none of its
+// evaluations is counted or seen, and the polish stops.
+TEST(Polishes, ABatchDuringWhichTheStopFiredIsNoResult) {
+  for (const bool gradient : {false, true}) {
+    SCOPED_TRACE(gradient ? "ceres_lbfgs" : "ceres_lm");
+    Analytic f = rosenbrock();
+    f.residual_size = 2;
+    f.residual_form = [](Point z, std::span<double> r) {
+      r[0] = 10.0 * (z[1] - z[0] * z[0]);
+      r[1] = 1.0 - z[0];
+    };
+    std::atomic<bool> stop{false};
+    f.while_evaluating = [&, calls = f.calls] {
+      if (*calls == 12) stop = true;
+    };
+    LocalBackend backend;
+    long seen = 0;
+    const auto observe = [&](const EvaluationRecord&) { ++seen; };
+    std::int64_t evaluations = 0;
+    StopReason reason;
+    if (gradient) {
+      GradientPolishOptions o;
+      o.start = {-1.2, 1.0};
+      o.budget = 5000;
+      o.stop = &stop;
+      o.observer = observe;
+      const GradientPolishResult r = run_gradient_polish(f, backend, o);
+      evaluations = r.evaluations;
+      reason = r.stop_reason;
+    } else {
+      LeastSquaresPolishOptions o;
+      o.start = {-1.2, 1.0};
+      o.budget = 5000;
+      o.stop = &stop;
+      o.observer = observe;
+      const LeastSquaresPolishResult r = run_least_squares_polish(f, backend, o);
+      evaluations = r.evaluations;
+      reason = r.stop_reason;
+    }
+    EXPECT_EQ(reason.kind, StopReason::Kind::interrupted);
+    EXPECT_LT(seen, 12);  // the batch that held call 12 is not seen
+    EXPECT_EQ(evaluations, seen);
+  }
 }
 
 // ---- the portfolio
@@ -1467,6 +1546,23 @@ TEST(Portfolio, WarmStartAtTheMinimumWinsTies) {
   EXPECT_EQ(r.best_search, Candidate::warm_start);
   ASSERT_FALSE(r.candidates.empty());
   EXPECT_EQ(r.candidates[0].search_index, Candidate::warm_start);
+}
+
+TEST(Portfolio, AWarmStartDuringWhichTheStopFiredIsNoResult) {
+  Analytic f = branin();
+  std::atomic<bool> stop{false};
+  f.while_evaluating = [&] { stop = true; };
+  PortfolioOptions o;
+  o.start = {1.0, 1.0};
+  o.stop = &stop;
+  long seen = 0;
+  o.observer = [&](const EvaluationRecord&) { ++seen; };
+  const PortfolioResult r = portfolio(f, 400, o);
+  EXPECT_FALSE(r.warm_start.has_value());
+  EXPECT_EQ(seen, 0);
+  EXPECT_EQ(r.evaluations, 0);
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_EQ(r.best_z, *o.start);  // nothing evaluated: the start, at no known cost
 }
 
 TEST(Portfolio, StopFlagInterrupts) {

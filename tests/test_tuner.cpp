@@ -115,6 +115,34 @@ TEST(ExperimentObjective, PrunedCostIsALowerBoundAndNeverBelowTheBest) {
   }
 }
 
+// Once its interrupt fires, the objective ends its simulations (the start's evaluation, ok
+// before, is failed: cut short), residuals() too; report() runs in full; and with the
+// interrupt taken away it evaluates as before, to the same bits. A deadline already past
+// does the same as the flag.
+TEST(ExperimentObjective, AFiredInterruptEndsItsSimulationsButNotTheReport) {
+  const TuningSpec spec = spec_of(short_job(10));
+  ExperimentObjective objective(spec, spec.scenarios);
+  const std::vector<double> z = spec.space.to_internal(spec.space.start_values());
+  std::vector<double> r(objective.residual_count());
+  const Evaluation before = objective.evaluate(z, INFINITY);
+  ASSERT_EQ(before.status, EvaluationStatus::ok);
+  ASSERT_EQ(objective.residuals(z, r).status, EvaluationStatus::ok);
+  std::atomic<bool> stop{false};
+  objective.interrupt_with({&stop, std::nullopt});
+  EXPECT_EQ(objective.evaluate(z, INFINITY).cost, before.cost);  // armed, not fired
+  stop = true;
+  EXPECT_EQ(objective.evaluate(z, INFINITY).status, EvaluationStatus::failed);
+  EXPECT_EQ(objective.residuals(z, r).status, EvaluationStatus::failed);
+  double aggregate = 0.0;
+  const std::vector<ScenarioRun> runs = objective.report(spec.space.start_values(), &aggregate);
+  EXPECT_EQ(runs.front().result.status, RunStatus::completed);
+  EXPECT_EQ(aggregate, before.cost);
+  objective.interrupt_with({nullptr, std::chrono::steady_clock::now()});
+  EXPECT_EQ(objective.evaluate(z, INFINITY).status, EvaluationStatus::failed);
+  objective.interrupt_with({});
+  EXPECT_EQ(objective.evaluate(z, INFINITY).cost, before.cost);
+}
+
 TEST(ExperimentObjective, ResidualsSumToTheWeightedMeanSquaredError) {
   // Σ r² = Σ_j w_j·RMSE(e_j)² computed independently from the metrics
   const TuningSpec spec = spec_of(short_job(10));
@@ -500,6 +528,45 @@ TEST(TuningJob, AnInterruptedAndResumedJobEndsWhereTheUninterruptedOneEnds) {
   const TuningJobResult resumed = run_tuning_job(spec, options);
   EXPECT_EQ(resumed.outcome, TuningOutcome::completed);
   EXPECT_GE(resumed.resumed_evaluations, 40);
+  EXPECT_EQ(parameters_json(resumed.summary.parameters), parameters_json(full.summary.parameters));
+  EXPECT_EQ(costs_json(resumed.summary.cost), costs_json(full.summary.cost));
+  EXPECT_EQ(read_text(dir / "cut/evaluations.csv"), read_text(dir / "full/evaluations.csv"));
+  fs::remove_all(dir);
+}
+
+// Ctrl-C while the other chain's simulation runs: that simulation ends at once, and the
+// evaluation it cut is no result. The interrupted job's checkpoint and evaluations.csv hold
+// no failed evaluation (the uninterrupted job has none), and the resumed job ends where the
+// uninterrupted one ends.
+TEST(TuningJob, AnInterruptInsideASimulationLeavesNoCutEvaluation) {
+  const fs::path dir = fresh_dir("cut_simulation");
+  json doc = short_job(160);
+  doc["experiment"]["scenario"]["horizon"] = 10.0;  // long enough to be cut while it runs
+  doc["optimiser"]["threads"] = 2;
+  const TuningSpec spec = spec_of(doc);
+  TuningJobOptions options;
+  options.plots = false;
+  options.out_dir = dir / "full";
+  const TuningJobResult full = run_tuning_job(spec, options);
+  ASSERT_EQ(full.summary.failed, 0);
+
+  std::atomic<bool> stop{false};
+  options.out_dir = dir / "cut";
+  options.stop = &stop;
+  options.progress_interval = 0.0;
+  options.progress = [&](const TuningProgress& p) {
+    if (p.simulations >= 60) stop = true;  // one chain's observer: the other chain runs on
+  };
+  const TuningJobResult cut = run_tuning_job(spec, options);
+  EXPECT_EQ(cut.outcome, TuningOutcome::interrupted);
+  EXPECT_EQ(cut.summary.failed, 0);
+  EXPECT_EQ(read_text(dir / "cut/evaluations.csv").find(",failed,"), std::string::npos);
+
+  stop = false;
+  options.progress = nullptr;
+  options.resume_dir = dir / "cut";
+  const TuningJobResult resumed = run_tuning_job(spec, options);
+  EXPECT_EQ(resumed.outcome, TuningOutcome::completed);
   EXPECT_EQ(parameters_json(resumed.summary.parameters), parameters_json(full.summary.parameters));
   EXPECT_EQ(costs_json(resumed.summary.cost), costs_json(full.summary.cost));
   EXPECT_EQ(read_text(dir / "cut/evaluations.csv"), read_text(dir / "full/evaluations.csv"));

@@ -127,7 +127,7 @@ class GradientState {
       if (stop_ != OwnStop::none) return false;
       std::vector<std::vector<double>> one{z};
       std::vector<Evaluation> e(1);
-      run(one, e);
+      if (!run(one, e)) return false;
       centre_z_ = z;
       centre_cost_ = e[0].cost;
       centre_status_ = e[0].status;
@@ -171,7 +171,7 @@ class GradientState {
     if (stop_ == OwnStop::none && batch > remaining()) set_stop(OwnStop::budget);
     if (stop_ != OwnStop::none) return false;
     std::vector<Evaluation> e(probes.size());
-    run(probes, e);
+    if (!run(probes, e)) return false;
     ++result_.gradients;
     GradientAt at{z, centre_cost_, std::vector<double>(p_, 0.0)};
     for (std::size_t i = 0; i < p_; ++i) {
@@ -214,8 +214,12 @@ class GradientState {
     for (std::size_t i = 0; i < p_; ++i) gradient[i] = dz[i] * map_.slope(y, i);
   }
 
-  void run(const std::vector<std::vector<double>>& points, std::vector<Evaluation>& out) {
+  // False when the stop fired while the batch ran: its values may have been cut short by it
+  // (an objective may end its simulations then), so none is counted or seen.
+  bool run(const std::vector<std::vector<double>>& points, std::vector<Evaluation>& out) {
     backend_.evaluate(objective_, points, INFINITY, out);
+    poll();
+    if (stop_ != OwnStop::none) return false;
     for (std::size_t k = 0; k < points.size(); ++k) {
       const std::int64_t sequence = result_.evaluations;
       result_.count(out[k]);
@@ -223,6 +227,7 @@ class GradientState {
       if (options_.observer)
         options_.observer({options_.search_index, sequence, points[k], out[k]});
     }
+    return true;
   }
 
   const Objective& objective_;

@@ -71,6 +71,22 @@ class PolishState {
     return stop_ == OwnStop::none ? ceres::SOLVER_CONTINUE : ceres::SOLVER_TERMINATE_SUCCESSFULLY;
   }
 
+  /// Ceres' answer once the polish has stopped, at z: for a trial point (not `cached`) a
+  /// failure, which Ceres rejects, the callback then ending the solve; for the Jacobian at
+  /// the point Ceres has just accepted, rather than fail the solve (Ceres would then
+  /// discard its progress), the last residuals and Jacobian, the callback ending the solve
+  /// after this iteration.
+  bool stopped_answer(bool cached, double* r, double* jacobian) const {
+    if (!cached) return false;
+    std::copy(centre_r_.begin(), centre_r_.end(), r);
+    if (jacobian == nullptr) return true;
+    if (jacobian_valid_)
+      std::copy(jacobian_.begin(), jacobian_.end(), jacobian);
+    else
+      std::fill(jacobian, jacobian + m_ * p_, 0.0);
+    return true;
+  }
+
   /// Residuals at z into r (size m) and, if jacobian is not null, the row-major m × p
   /// Jacobian, all from one backend batch. False when the centre failed, or when the
   /// budget cannot pay for a new centre.
@@ -94,22 +110,13 @@ class PolishState {
         static_cast<std::int64_t>(points_.size()) * static_cast<std::int64_t>(spe_);
     poll();
     if (stop_ == OwnStop::none && batch_cost > remaining()) set_stop(OwnStop::budget);
-    if (stop_ != OwnStop::none) {
-      if (!cached) return false;  // a trial point: Ceres rejects it, the callback stops
-      // the Jacobian at the point Ceres has just accepted: rather than fail the solve
-      // (Ceres would then discard its progress), hand back the last Jacobian; the
-      // callback ends the solve after this iteration
-      std::copy(centre_r_.begin(), centre_r_.end(), r);
-      if (jacobian == nullptr) return true;
-      if (jacobian_valid_)
-        std::copy(jacobian_.begin(), jacobian_.end(), jacobian);
-      else
-        std::fill(jacobian, jacobian + m_ * p_, 0.0);
-      return true;
-    }
+    if (stop_ != OwnStop::none) return stopped_answer(cached, r, jacobian);
     if (!points_.empty()) {
       evaluations_.assign(points_.size(), Evaluation{});
       backend_.residuals(objective_, points_, residuals_, evaluations_);
+      // ended after the stop fired: perhaps cut short by it, so none of it is a result
+      poll();
+      if (stop_ != OwnStop::none) return stopped_answer(cached, r, jacobian);
       for (std::size_t k = 0; k < points_.size(); ++k) {
         const std::int64_t sequence = result_.evaluations;
         result_.count(evaluations_[k]);
@@ -379,13 +386,18 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
   if (!points.empty() &&
       result.simulations + static_cast<std::int64_t>(points.size()) * spe <= options.budget) {
     backend.evaluate(objective, points, INFINITY, evaluations);
+    // ended after the stop fired: perhaps cut short by it, so not a cost at all
+    if (options.fired() != OwnStop::none) {
+      points.clear();
+      evaluations.clear();
+    }
     for (std::size_t k = 0; k < points.size(); ++k) {
       const std::int64_t sequence = result.evaluations;
       result.count(evaluations[k]);
       if (options.observer)
         options.observer({options.search_index, sequence, points[k], evaluations[k]});
     }
-    if (!options.start_cost) {
+    if (!options.start_cost && !evaluations.empty()) {
       result.start_cost = evaluations.back().cost;
       start_status = evaluations.back().status;
     }

@@ -105,10 +105,14 @@ PartResult ExperimentObjective::evaluate_part(std::span<const double> z, std::si
   RunOptions options = b.experiment.run_options;
   options.record_trace = false;
   double bound = 0.0;
-  if (std::isfinite(prune_above)) {
+  bool interrupted = false;
+  const bool prunes = std::isfinite(prune_above);
+  if (prunes || interrupt_.armed()) {
     const long N = b.experiment.scenario.sample_count();
     const double Ts = b.experiment.scenario.Ts;
     options.stop_when = [&, N, Ts, share](std::span<const PartialSums> partial) {
+      if (interrupt_.fired()) return interrupted = true;
+      if (!prunes) return false;
       bound = std::min(cost.lower_bound(partial, N, Ts), cost.divergence_penalty);
       return cost.aggregation == Aggregation::max ? std::max(worst, bound) >= prune_above
                                                   : accumulated + share * bound >= prune_above;
@@ -118,6 +122,8 @@ PartResult ExperimentObjective::evaluate_part(std::span<const double> z, std::si
   loop.controller = ctrl.get();
   try {
     const SimulationResult r = simulate(loop, b.experiment.scenario, options);
+    // cut short by the interrupt: no cost at all (reported failed; every search discards it)
+    if (interrupted) return {0.0, PartStatus::threw};
     if (r.status == RunStatus::stopped) return {bound, PartStatus::stopped};
     const CostSpec::ScenarioOutcome o = cost.outcome(r, b.experiment.scenario.horizon);
     return {o.cost, o.diverged ? PartStatus::diverged : PartStatus::completed, o.hard_violation};
@@ -189,11 +195,17 @@ Evaluation ExperimentObjective::residuals(std::span<const double> z, std::span<d
     RunOptions options = b.experiment.run_options;
     options.record_trace = false;
     options.residuals = b.residuals;
+    bool interrupted = false;
+    if (interrupt_.armed())
+      options.stop_when = [&](std::span<const PartialSums>) {
+        return interrupted = interrupt_.fired();
+      };
     ClosedLoop loop = b.experiment.closed_loop();
     loop.controller = ctrl.get();
     ++out.simulations;
     try {
       const SimulationResult res = simulate(loop, b.experiment.scenario, options);
+      if (interrupted) return fail();  // cut short by the interrupt (see the header)
       if (res.residuals.size() != b.residual_size) return fail();
       for (std::size_t i = 0; i < res.residuals.size(); ++i) {
         const double v = res.residuals[i];

@@ -562,7 +562,7 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
       out, {"checkpoint.json", "evaluations.csv", "convergence.csv", "gains.json",
             "tuned_experiment.json", "base_experiment.json", "trace_start.csv", "trace_tuned.csv"});
 
-  const ExperimentObjective training(spec, spec.scenarios);
+  ExperimentObjective training(spec, spec.scenarios);
   std::optional<ExperimentObjective> holdout;
   if (!spec.holdout.empty()) holdout.emplace(spec, spec.holdout);
 
@@ -593,7 +593,11 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
                        t0);
   po.observer = [&](const EvaluationRecord& r) { recorder.observe(r); };
 
+  // Ctrl-C and the time limit end a simulation in flight, not only the searches between
+  // evaluations; the report's runs below are never cut
+  if (!remote) training.interrupt_with({options.stop, po.deadline});
   const SearchStages searches = run_searches(spec, objective, po, global_count);
+  training.interrupt_with({});
   TuningSummary summary;
   summary.name = spec.name;
   summary.cost_scales = cost_scales;

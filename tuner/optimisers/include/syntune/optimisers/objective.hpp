@@ -12,7 +12,10 @@
 //    whose evaluation throws or gives NaN is contained: status `failed` and a finite
 //    penalty cost above any completed run's cost.
 //  - The result is a pure function of (z, prune_above): no hidden state, so a search
-//    that asks again for the same point gets the same bits.
+//    that asks again for the same point gets the same bits. (One exception: an objective
+//    may end its simulations once the search's stop flag or deadline fired, e.g.
+//    ExperimentObjective::interrupt_with; every search discards an evaluation that ends
+//    after its stop fired, so no such value is ever used.)
 //  - prune_above is a bound the asking search would act on the same above (+inf for none;
 //    nlopt_search.hpp, Pruning). The objective may stop early once it can prove that the
 //    cost is ≥ prune_above; it then returns status `pruned` with a cost that is a valid

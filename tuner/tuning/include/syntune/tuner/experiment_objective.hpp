@@ -9,7 +9,16 @@
 // compiled. Scenarios run in order, so pruning (cost.hpp) can count what the earlier
 // ones cost; each is a part (parted_objective.hpp), which an MPI job runs on any rank. evaluate()
 // and residuals() are const and thread-safe, and never throw.
+//
+// A search's objective may be given a SimulationInterrupt (the job's stop flag and deadline):
+// once it fires, a simulation in flight ends within stop_check_every samples, and the
+// evaluation it belonged to is reported failed. That value is no result: every search
+// discards an evaluation that ends after its own stop fired (nlopt_search.hpp, the polishes),
+// so no search, checkpoint or log sees it, and a resumed job evaluates that point again.
+#include <atomic>
+#include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,10 +38,27 @@ struct ScenarioRun {
   SimulationResult result;  ///< no trace
 };
 
+/// What ends a search's simulations in flight: a stop flag (Ctrl-C, SIGTERM) and a deadline
+/// (the job's time limit), the same ones the search polls between its evaluations.
+struct SimulationInterrupt {
+  const std::atomic<bool>* stop = nullptr;
+  std::optional<std::chrono::steady_clock::time_point> deadline;
+  bool armed() const { return stop != nullptr || deadline.has_value(); }
+  bool fired() const {
+    return (stop != nullptr && stop->load(std::memory_order_relaxed)) ||
+           (deadline && std::chrono::steady_clock::now() >= *deadline);
+  }
+};
+
 class ExperimentObjective final : public optimisers::PartedObjective {
  public:
   /// @throws InputError if a scenario cannot be built.
   ExperimentObjective(const TuningSpec& spec, const std::vector<ScenarioSpec>& scenarios);
+
+  /// From now on evaluate() and residuals() end their simulations when `interrupt` fires
+  /// (see above); an empty one ends that. report() is never interrupted. Not while another
+  /// thread evaluates.
+  void interrupt_with(SimulationInterrupt interrupt) { interrupt_ = interrupt; }
 
   std::size_t dimension() const override { return spec_.space.size(); }
   const optimisers::Box& box() const override { return spec_.space.box(); }
@@ -68,6 +94,7 @@ class ExperimentObjective final : public optimisers::PartedObjective {
   double total_weight_ = 0.0;
   std::vector<int> orders_;
   std::size_t residual_count_ = 0;
+  SimulationInterrupt interrupt_;
 };
 
 }  // namespace syntune::tuner
