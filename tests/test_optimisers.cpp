@@ -54,9 +54,10 @@ class Analytic final : public Objective {
   std::function<bool(Point)> fails;  // empty: never
   int spe = 1;
   bool honour_prune = false;
-  /// Called at the start of every evaluate() (e.g. to set a stop flag while an evaluation
-  /// runs, as a signal does); empty: nothing.
-  std::function<void()> while_evaluating;
+  /// Called at the start of every evaluate() and residuals() (e.g. to set a stop flag while
+  /// an evaluation runs, as a signal does); true: this evaluation is cut short by it, as an
+  /// interruptible objective reports (Evaluation::interrupted). Empty: nothing.
+  std::function<bool()> while_evaluating;
   /// The harshest objective a bound can meet: whenever the cost is ≥ prune_above, it tells
   /// prune_above itself (one simulation), so any bound below what a search acts on shows.
   bool prune_at_bound = false;
@@ -71,7 +72,8 @@ class Analytic final : public Objective {
 
   Evaluation evaluate(Point z, double prune_above) const override {
     ++*calls;
-    if (while_evaluating) while_evaluating();
+    if (while_evaluating && while_evaluating())
+      return {penalty, EvaluationStatus::failed, spe, true};
     if (fails && fails(z)) return {penalty, EvaluationStatus::failed, spe};
     std::vector<double> terms(static_cast<std::size_t>(spe));
     const auto scenario = [&](std::size_t k) {
@@ -95,7 +97,10 @@ class Analytic final : public Objective {
 
   Evaluation residuals(Point z, std::span<double> r) const override {
     ++*calls;
-    if (while_evaluating) while_evaluating();
+    if (while_evaluating && while_evaluating()) {
+      std::fill(r.begin(), r.end(), 0.0);
+      return {penalty, EvaluationStatus::failed, spe, true};
+    }
     if (!residual_form) return Objective::residuals(z, r);
     if (fails && fails(z)) {
       std::fill(r.begin(), r.end(), 0.0);
@@ -459,9 +464,9 @@ TEST(NloptSearch, StopFlagFromTheObserverInterruptsAndKeepsTheBest) {
   }
 }
 
-// A stop that fires while an evaluation runs may have cut it short (ExperimentObjective
-// ends its simulations then): the search discards it, so no observer (the checkpoint, the
-// log) and no best ever holds it, and stops.
+// A stop that fires while an evaluation runs cuts it short (ExperimentObjective ends its
+// simulations then and says so, Evaluation::interrupted): the search discards it, so no
+// observer (the checkpoint, the log) and no best ever holds it, and stops.
 TEST(NloptSearch, AnEvaluationDuringWhichTheStopFiredIsNoResult) {
   for (const char* name : {"GN_CRS2_LM", "GN_DIRECT_L", "LN_NELDERMEAD", "LN_BOBYQA"}) {
     SCOPED_TRACE(name);
@@ -469,6 +474,7 @@ TEST(NloptSearch, AnEvaluationDuringWhichTheStopFiredIsNoResult) {
     std::atomic<bool> stop{false};
     f.while_evaluating = [&, calls = f.calls] {
       if (*calls == 30) stop = true;
+      return stop.load();  // from then on, every evaluation is cut
     };
     LocalBackend backend;
     NloptSearchOptions options;
@@ -963,7 +969,7 @@ TEST(GradientPolish, StopFlagFromTheObserverInterrupts) {
   EXPECT_LE(r.best_cost, r.start_cost);
 }
 
-// The same for the polishes: a batch during which the stop fired is no result, none of its
+// The same for the polishes: a batch the stop cut short is no result, none of its
 // evaluations is counted or seen, and the polish stops.
 TEST(Polishes, ABatchDuringWhichTheStopFiredIsNoResult) {
   for (const bool gradient : {false, true}) {
@@ -977,6 +983,7 @@ TEST(Polishes, ABatchDuringWhichTheStopFiredIsNoResult) {
     std::atomic<bool> stop{false};
     f.while_evaluating = [&, calls = f.calls] {
       if (*calls == 12) stop = true;
+      return stop.load();
     };
     LocalBackend backend;
     long seen = 0;
@@ -1551,7 +1558,7 @@ TEST(Portfolio, WarmStartAtTheMinimumWinsTies) {
 TEST(Portfolio, AWarmStartDuringWhichTheStopFiredIsNoResult) {
   Analytic f = branin();
   std::atomic<bool> stop{false};
-  f.while_evaluating = [&] { stop = true; };
+  f.while_evaluating = [&] { return stop = true; };
   PortfolioOptions o;
   o.start = {1.0, 1.0};
   o.stop = &stop;

@@ -131,7 +131,10 @@ TEST(ExperimentObjective, AFiredInterruptEndsItsSimulationsButNotTheReport) {
   objective.interrupt_with({&stop, std::nullopt});
   EXPECT_EQ(objective.evaluate(z, INFINITY).cost, before.cost);  // armed, not fired
   stop = true;
-  EXPECT_EQ(objective.evaluate(z, INFINITY).status, EvaluationStatus::failed);
+  const Evaluation cut = objective.evaluate(z, INFINITY);
+  EXPECT_EQ(cut.status, EvaluationStatus::failed);
+  EXPECT_TRUE(cut.interrupted);
+  EXPECT_FALSE(before.interrupted);
   EXPECT_EQ(objective.residuals(z, r).status, EvaluationStatus::failed);
   double aggregate = 0.0;
   const std::vector<ScenarioRun> runs = objective.report(spec.space.start_values(), &aggregate);

@@ -62,6 +62,8 @@ optimisers::PartStatus part_status_of(double code) {
       return optimisers::PartStatus::stopped;
     case 3:
       return optimisers::PartStatus::refused;
+    case 5:
+      return optimisers::PartStatus::interrupted;
     default:
       return optimisers::PartStatus::threw;
   }
@@ -79,6 +81,8 @@ double part_code_of(optimisers::PartStatus status) {
       return 3;
     case optimisers::PartStatus::threw:
       return 4;
+    case optimisers::PartStatus::interrupted:
+      return 5;
   }
   return 4;
 }

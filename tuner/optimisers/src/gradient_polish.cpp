@@ -214,12 +214,15 @@ class GradientState {
     for (std::size_t i = 0; i < p_; ++i) gradient[i] = dz[i] * map_.slope(y, i);
   }
 
-  // False when the stop fired while the batch ran: its values may have been cut short by it
-  // (an objective may end its simulations then), so none is counted or seen.
+  // False when the stop cut an evaluation of the batch short (Evaluation::interrupted): the
+  // polish stops, and none of the batch is counted or seen.
   bool run(const std::vector<std::vector<double>>& points, std::vector<Evaluation>& out) {
     backend_.evaluate(objective_, points, INFINITY, out);
-    poll();
-    if (stop_ != OwnStop::none) return false;
+    if (std::any_of(out.begin(), out.end(), [](const Evaluation& e) { return e.interrupted; })) {
+      poll();
+      set_stop(OwnStop::interrupted);  // when poll() found neither the flag nor the deadline
+      return false;
+    }
     for (std::size_t k = 0; k < points.size(); ++k) {
       const std::int64_t sequence = result_.evaluations;
       result_.count(out[k]);

@@ -114,9 +114,13 @@ class PolishState {
     if (!points_.empty()) {
       evaluations_.assign(points_.size(), Evaluation{});
       backend_.residuals(objective_, points_, residuals_, evaluations_);
-      // ended after the stop fired: perhaps cut short by it, so none of it is a result
-      poll();
-      if (stop_ != OwnStop::none) return stopped_answer(cached, r, jacobian);
+      // the stop cut one short (Evaluation::interrupted): none of the batch is a result
+      if (std::any_of(evaluations_.begin(), evaluations_.end(),
+                      [](const Evaluation& e) { return e.interrupted; })) {
+        poll();
+        set_stop(OwnStop::interrupted);  // when poll() found neither the flag nor the deadline
+        return stopped_answer(cached, r, jacobian);
+      }
       for (std::size_t k = 0; k < points_.size(); ++k) {
         const std::int64_t sequence = result_.evaluations;
         result_.count(evaluations_[k]);
@@ -386,8 +390,9 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
   if (!points.empty() &&
       result.simulations + static_cast<std::int64_t>(points.size()) * spe <= options.budget) {
     backend.evaluate(objective, points, INFINITY, evaluations);
-    // ended after the stop fired: perhaps cut short by it, so not a cost at all
-    if (options.fired() != OwnStop::none) {
+    // the stop cut one short (Evaluation::interrupted): not a cost at all
+    if (std::any_of(evaluations.begin(), evaluations.end(),
+                    [](const Evaluation& e) { return e.interrupted; })) {
       points.clear();
       evaluations.clear();
     }

@@ -331,13 +331,12 @@ double objective_callback(unsigned n, const double* x, double* /*gradient*/, voi
     const double prune_above = state.options.pruning ? state.prune_bound.bound() : INFINITY;
     state.backend.evaluate(state.objective, state.point, prune_above,
                            std::span<Evaluation>(&state.evaluation, 1));
-    // an evaluation that ended after the stop fired may have been cut short by it (an
-    // objective may end its simulations then): it is no result, and the search stops
-    // without it
-    if (state.options.stop != nullptr && state.options.stop->load(std::memory_order_relaxed))
-      return stop_search(state, OwnStop::interrupted);
-    if (state.options.deadline && Clock::now() >= *state.options.deadline)
-      return stop_search(state, OwnStop::deadline);
+    // cut short by the search's own stop (the objective ended its simulations when the
+    // flag or the deadline fired): no result, and the search stops without it
+    if (state.evaluation.interrupted)
+      return stop_search(state, state.options.stop != nullptr && state.options.stop->load()
+                                    ? OwnStop::interrupted
+                                    : OwnStop::deadline);
     const Evaluation& e = state.evaluation;
     const std::int64_t sequence = state.result.evaluations;
     state.result.count(e);

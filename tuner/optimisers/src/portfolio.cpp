@@ -332,7 +332,7 @@ std::int64_t run_warm_start(const Objective& objective, EvaluationBackend& backe
   std::vector<std::vector<double>> points{*options.start};
   Evaluation e;
   backend.evaluate(objective, points, INFINITY, std::span<Evaluation>(&e, 1));
-  if (fired(options)) return 0;  // perhaps cut short by the stop: no cost at all
+  if (e.interrupted) return 0;  // cut short by the stop: no cost at all
   result.warm_start = e;
   ++result.evaluations;
   if (options.observer) options.observer({Candidate::warm_start, 0, points[0], e});

@@ -123,7 +123,7 @@ PartResult ExperimentObjective::evaluate_part(std::span<const double> z, std::si
   try {
     const SimulationResult r = simulate(loop, b.experiment.scenario, options);
     // cut short by the interrupt: no cost at all (reported failed; every search discards it)
-    if (interrupted) return {0.0, PartStatus::threw};
+    if (interrupted) return {0.0, PartStatus::interrupted};
     if (r.status == RunStatus::stopped) return {bound, PartStatus::stopped};
     const CostSpec::ScenarioOutcome o = cost.outcome(r, b.experiment.scenario.horizon);
     return {o.cost, o.diverged ? PartStatus::diverged : PartStatus::completed, o.hard_violation};
@@ -147,9 +147,10 @@ Evaluation ExperimentObjective::combine(std::span<const PartResult> parts,
       return out;
     }
     ++out.simulations;
-    if (p.status == PartStatus::threw) {
+    if (p.status == PartStatus::threw || p.status == PartStatus::interrupted) {
       out.cost = cost.failed_cost();
       out.status = EvaluationStatus::failed;
+      out.interrupted = p.status == PartStatus::interrupted;
       return out;
     }
     costs[s] = p.cost;
@@ -205,7 +206,11 @@ Evaluation ExperimentObjective::residuals(std::span<const double> z, std::span<d
     ++out.simulations;
     try {
       const SimulationResult res = simulate(loop, b.experiment.scenario, options);
-      if (interrupted) return fail();  // cut short by the interrupt (see the header)
+      if (interrupted) {  // cut short by the interrupt (see the header)
+        fail();
+        out.interrupted = true;
+        return out;
+      }
       if (res.residuals.size() != b.residual_size) return fail();
       for (std::size_t i = 0; i < res.residuals.size(); ++i) {
         const double v = res.residuals[i];

@@ -30,7 +30,9 @@
 //    simulations_per_evaluation() > budget), so simulations ≤ budget, and evaluations that
 //    ran fewer simulations (pruned after a scenario, replayed) leave budget for more.
 //  - The callback polls the stop flag and the deadline before each evaluation; when one
-//    fires it calls nlopt_force_stop and returns the last cost without evaluating.
+//    fires it calls nlopt_force_stop and returns the last cost without evaluating. An
+//    evaluation the objective cut short when one fired (Evaluation::interrupted) is
+//    discarded the same way: not counted, not observed, never a best.
 //  - The search keeps its own best (lowest cost; ties go to the first seen), so the best
 //    survives NLOPT_ROUNDOFF_LIMITED, NLOPT_FORCED_STOP, maxeval and every failure code:
 //    run_nlopt_search never throws for those, it reports them in stop_reason. An

@@ -14,8 +14,8 @@
 //  - The result is a pure function of (z, prune_above): no hidden state, so a search
 //    that asks again for the same point gets the same bits. (One exception: an objective
 //    may end its simulations once the search's stop flag or deadline fired, e.g.
-//    ExperimentObjective::interrupt_with; every search discards an evaluation that ends
-//    after its stop fired, so no such value is ever used.)
+//    ExperimentObjective::interrupt_with, and says so: Evaluation::interrupted. Every
+//    search discards such an evaluation, so no such value is ever used.)
 //  - prune_above is a bound the asking search would act on the same above (+inf for none;
 //    nlopt_search.hpp, Pruning). The objective may stop early once it can prove that the
 //    cost is ≥ prune_above; it then returns status `pruned` with a cost that is a valid
@@ -49,6 +49,10 @@ struct Evaluation {
   double cost = INFINITY;
   EvaluationStatus status = EvaluationStatus::ok;
   int simulations = 0;  ///< closed-loop simulations run (what the budget counts)
+  /// Cut short because the asking search's stop flag or deadline fired (an objective may
+  /// end its simulations then, e.g. ExperimentObjective::interrupt_with): no cost at all
+  /// (status failed). Every search discards such an evaluation and stops.
+  bool interrupted = false;
 };
 
 /// Whether `e` is the point's cost itself (ok or diverged), not a pruned bound or a

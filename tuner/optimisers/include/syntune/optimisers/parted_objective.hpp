@@ -19,11 +19,12 @@
 namespace syntune::optimisers {
 
 enum class PartStatus {
-  completed,  ///< cost is the part's
-  diverged,   ///< cost is the part's penalised cost
-  stopped,    ///< pruned: cost is a lower bound; no later part runs
-  refused,    ///< z cannot be evaluated at all (no simulation ran); no later part runs
-  threw       ///< the part's computation failed; no later part runs
+  completed,   ///< cost is the part's
+  diverged,    ///< cost is the part's penalised cost
+  stopped,     ///< pruned: cost is a lower bound; no later part runs
+  refused,     ///< z cannot be evaluated at all (no simulation ran); no later part runs
+  threw,       ///< the part's computation failed; no later part runs
+  interrupted  ///< cut short by the search's stop (Evaluation::interrupted); no later part runs
 };
 
 struct PartResult {
@@ -34,9 +35,10 @@ struct PartResult {
   double violation = 0.0;
 };
 
-/// Whether a part ends the evaluation (stopped, refused, threw).
+/// Whether a part ends the evaluation (stopped, refused, threw, interrupted).
 inline bool ends_evaluation(PartStatus s) {
-  return s == PartStatus::stopped || s == PartStatus::refused || s == PartStatus::threw;
+  return s == PartStatus::stopped || s == PartStatus::refused || s == PartStatus::threw ||
+         s == PartStatus::interrupted;
 }
 
 class PartedObjective : public Objective {

@@ -23,6 +23,8 @@ struct PolishOptions {
   std::optional<double> start_cost;
   /// In simulations, ≥ 0.
   std::int64_t budget = 1000;
+  /// Polled before each batch; a batch the objective cut short when one fired (an
+  /// Evaluation::interrupted in it) is discarded whole, and the polish stops.
   std::optional<Clock::time_point> deadline;
   const std::atomic<bool>* stop = nullptr;
   /// Relative finite-difference step, in (0, 0.5): h_i = rel_step·max(|z_i|, 1).

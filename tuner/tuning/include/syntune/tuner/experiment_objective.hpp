@@ -12,9 +12,10 @@
 //
 // A search's objective may be given a SimulationInterrupt (the job's stop flag and deadline):
 // once it fires, a simulation in flight ends within stop_check_every samples, and the
-// evaluation it belonged to is reported failed. That value is no result: every search
-// discards an evaluation that ends after its own stop fired (nlopt_search.hpp, the polishes),
-// so no search, checkpoint or log sees it, and a resumed job evaluates that point again.
+// evaluation it belonged to is reported failed and Evaluation::interrupted. That value is no
+// result: every search discards it (nlopt_search.hpp, the polishes, the warm start), so no
+// search, checkpoint or log sees it, and a resumed job evaluates that point again. An
+// evaluation that completed is kept, even when the stop fired meanwhile.
 #include <atomic>
 #include <chrono>
 #include <memory>
