@@ -523,6 +523,34 @@ TEST(NloptSearch, DeadlineInThePastStopsBeforeAnyEvaluation) {
   EXPECT_EQ(r.evaluations, 0);
 }
 
+// The three problems of the pruning tests: Rosenbrock, a 3-D one whose middle coordinate
+// has no room, and Branin; each "runs" 4 scenarios.
+std::vector<Analytic> pruning_problems() {
+  std::vector<Analytic> problems{
+      rosenbrock(),
+      Analytic({{-2.0, 0.5, -2.0}, {2.0, 0.5, 2.0}},
+               [](Point z) { return 100.0 * sq(z[2] - z[0] * z[0]) + sq(1.0 - z[0]) + z[1]; }),
+      branin()};
+  for (Analytic& f : problems) f.spe = 4;
+  return problems;
+}
+
+// One search's points, in order, with pruning on or off.
+NloptSearchResult search_path(const Objective& f, const char* algorithm, std::int64_t budget,
+                              std::uint64_t seed, bool pruning,
+                              std::vector<std::vector<double>>& points) {
+  LocalBackend backend;
+  NloptSearchOptions options;
+  options.algorithm = algorithm;
+  options.budget = budget;
+  options.job_seed = seed;
+  options.pruning = pruning;
+  options.observer = [&](const EvaluationRecord& r) {
+    points.emplace_back(r.z.begin(), r.z.end());
+  };
+  return run_nlopt_search(f, backend, options);
+}
+
 // Pruning keeps every search's path. An objective that honours prune_above stops a run
 // once its partial cost reaches the bound, and tells a lower bound. For each algorithm, the
 // points it evaluates with pruning on are, bit for bit and in order, those it evaluates
@@ -532,31 +560,14 @@ TEST(NloptSearch, DeadlineInThePastStopsBeforeAnyEvaluation) {
 // pruned at all; in the second box one coordinate has no room, which changes NLopt's
 // population size, 10(n' + 1), and the simplex, n' + 1 vertices, n' the free coordinates.
 TEST(NloptSearch, PruningKeepsEverySearchsPath) {
-  Analytic rosen = rosenbrock();
-  Analytic fixed({{-2.0, 0.5, -2.0}, {2.0, 0.5, 2.0}},
-                 [](Point z) { return 100.0 * sq(z[2] - z[0] * z[0]) + sq(1.0 - z[0]) + z[1]; });
-  Analytic bran = branin();
-  for (Analytic* f : {&rosen, &fixed, &bran}) {
-    f->spe = 4;
-    f->honour_prune = true;
+  for (Analytic& f : pruning_problems()) {
+    f.honour_prune = true;
     for (const char* name : {"GN_CRS2_LM", "GN_DIRECT_L", "GN_ISRES", "GN_ESCH", "LN_BOBYQA",
                              "LN_NELDERMEAD", "LN_SBPLX", "LN_COBYLA"}) {
-      SCOPED_TRACE(std::string(name) + " in " + std::to_string(f->box().size()) + "-D");
-      const auto run = [&](bool pruning, std::vector<std::vector<double>>& points) {
-        LocalBackend backend;
-        NloptSearchOptions options;
-        options.algorithm = name;
-        options.budget = 4000;
-        options.job_seed = 11;
-        options.pruning = pruning;
-        options.observer = [&](const EvaluationRecord& r) {
-          points.emplace_back(r.z.begin(), r.z.end());
-        };
-        return run_nlopt_search(*f, backend, options);
-      };
+      SCOPED_TRACE(std::string(name) + " in " + std::to_string(f.box().size()) + "-D");
       std::vector<std::vector<double>> plain_path, pruned_path;
-      const NloptSearchResult plain = run(false, plain_path);
-      const NloptSearchResult pruned = run(true, pruned_path);
+      const NloptSearchResult plain = search_path(f, name, 4000, 11, false, plain_path);
+      const NloptSearchResult pruned = search_path(f, name, 4000, 11, true, pruned_path);
       ASSERT_GE(pruned_path.size(), plain_path.size());
       EXPECT_TRUE(std::equal(plain_path.begin(), plain_path.end(), pruned_path.begin()))
           << "the paths part";
@@ -585,30 +596,13 @@ TEST(NloptSearch, PruningKeepsEverySearchsPath) {
 // against the lowest, or an expansion just below the reflection; the test above catches the
 // first two only, since its partial sums reach a bound only well above it).
 TEST(NloptSearch, PrunedToTheBoundItselfEverySearchKeepsItsPath) {
-  Analytic rosen = rosenbrock();
-  Analytic fixed({{-2.0, 0.5, -2.0}, {2.0, 0.5, 2.0}},
-                 [](Point z) { return 100.0 * sq(z[2] - z[0] * z[0]) + sq(1.0 - z[0]) + z[1]; });
-  Analytic bran = branin();
-  for (Analytic* f : {&rosen, &fixed, &bran}) {
-    f->spe = 4;
-    f->prune_at_bound = true;
+  for (Analytic& f : pruning_problems()) {
+    f.prune_at_bound = true;
     for (const char* name : {"GN_CRS2_LM", "LN_NELDERMEAD"}) {
-      SCOPED_TRACE(std::string(name) + " in " + std::to_string(f->box().size()) + "-D");
-      const auto run = [&](bool pruning, std::vector<std::vector<double>>& points) {
-        LocalBackend backend;
-        NloptSearchOptions options;
-        options.algorithm = name;
-        options.budget = 2000;
-        options.job_seed = 5;
-        options.pruning = pruning;
-        options.observer = [&](const EvaluationRecord& r) {
-          points.emplace_back(r.z.begin(), r.z.end());
-        };
-        return run_nlopt_search(*f, backend, options);
-      };
+      SCOPED_TRACE(std::string(name) + " in " + std::to_string(f.box().size()) + "-D");
       std::vector<std::vector<double>> plain_path, pruned_path;
-      run(false, plain_path);
-      const NloptSearchResult pruned = run(true, pruned_path);
+      search_path(f, name, 2000, 5, false, plain_path);
+      const NloptSearchResult pruned = search_path(f, name, 2000, 5, true, pruned_path);
       EXPECT_GT(pruned.status_counts.pruned, 10);
       ASSERT_GE(pruned_path.size(), plain_path.size());
       EXPECT_TRUE(std::equal(plain_path.begin(), plain_path.end(), pruned_path.begin()))
@@ -990,25 +984,19 @@ TEST(Polishes, ABatchDuringWhichTheStopFiredIsNoResult) {
     const auto observe = [&](const EvaluationRecord&) { ++seen; };
     std::int64_t evaluations = 0;
     StopReason reason;
-    if (gradient) {
-      GradientPolishOptions o;
+    const auto polish = [&](auto o, auto run) {
       o.start = {-1.2, 1.0};
       o.budget = 5000;
       o.stop = &stop;
       o.observer = observe;
-      const GradientPolishResult r = run_gradient_polish(f, backend, o);
+      const auto r = run(f, backend, o);
       evaluations = r.evaluations;
       reason = r.stop_reason;
-    } else {
-      LeastSquaresPolishOptions o;
-      o.start = {-1.2, 1.0};
-      o.budget = 5000;
-      o.stop = &stop;
-      o.observer = observe;
-      const LeastSquaresPolishResult r = run_least_squares_polish(f, backend, o);
-      evaluations = r.evaluations;
-      reason = r.stop_reason;
-    }
+    };
+    if (gradient)
+      polish(GradientPolishOptions{}, run_gradient_polish);
+    else
+      polish(LeastSquaresPolishOptions{}, run_least_squares_polish);
     EXPECT_EQ(reason.kind, StopReason::Kind::interrupted);
     EXPECT_LT(seen, 12);  // the batch that held call 12 is not seen
     EXPECT_EQ(evaluations, seen);
