@@ -218,7 +218,7 @@ class GradientState {
   // polish stops, and none of the batch is counted or seen.
   bool run(const std::vector<std::vector<double>>& points, std::vector<Evaluation>& out) {
     backend_.evaluate(objective_, points, INFINITY, out);
-    if (std::any_of(out.begin(), out.end(), [](const Evaluation& e) { return e.interrupted; })) {
+    if (any_interrupted(out)) {
       poll();
       set_stop(OwnStop::interrupted);  // when poll() found neither the flag nor the deadline
       return false;

@@ -115,8 +115,7 @@ class PolishState {
       evaluations_.assign(points_.size(), Evaluation{});
       backend_.residuals(objective_, points_, residuals_, evaluations_);
       // the stop cut one short (Evaluation::interrupted): none of the batch is a result
-      if (std::any_of(evaluations_.begin(), evaluations_.end(),
-                      [](const Evaluation& e) { return e.interrupted; })) {
+      if (any_interrupted(evaluations_)) {
         poll();
         set_stop(OwnStop::interrupted);  // when poll() found neither the flag nor the deadline
         return stopped_answer(cached, r, jacobian);
@@ -391,8 +390,7 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
       result.simulations + static_cast<std::int64_t>(points.size()) * spe <= options.budget) {
     backend.evaluate(objective, points, INFINITY, evaluations);
     // the stop cut one short (Evaluation::interrupted): not a cost at all
-    if (std::any_of(evaluations.begin(), evaluations.end(),
-                    [](const Evaluation& e) { return e.interrupted; })) {
+    if (any_interrupted(evaluations)) {
       points.clear();
       evaluations.clear();
     }

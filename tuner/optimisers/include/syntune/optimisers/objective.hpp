@@ -55,6 +55,14 @@ struct Evaluation {
   bool interrupted = false;
 };
 
+/// Whether the stop cut any of a batch's evaluations short (Evaluation::interrupted): then
+/// none of the batch is a result.
+inline bool any_interrupted(std::span<const Evaluation> batch) {
+  for (const Evaluation& e : batch)
+    if (e.interrupted) return true;
+  return false;
+}
+
 /// Whether `e` is the point's cost itself (ok or diverged), not a pruned bound or a
 /// failure's penalty: what a candidate, a best point or a cache may keep.
 inline bool is_exact(const Evaluation& e) {
