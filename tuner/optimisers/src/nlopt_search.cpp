@@ -311,10 +311,8 @@ double stop_search(SearchState& state, OwnStop why) {
 double objective_callback(unsigned n, const double* x, double* /*gradient*/, void* data) noexcept {
   auto& state = *static_cast<SearchState*>(data);
   if (state.stop != OwnStop::none) return stop_search(state, state.stop);
-  if (state.options.stop != nullptr && state.options.stop->load(std::memory_order_relaxed))
-    return stop_search(state, OwnStop::interrupted);
-  if (state.options.deadline && Clock::now() >= *state.options.deadline)
-    return stop_search(state, OwnStop::deadline);
+  if (const OwnStop why = state.options.fired(); why != OwnStop::none)
+    return stop_search(state, why);
   // the budget counts simulations actually run: a pruned evaluation that stopped after
   // its first scenario leaves the rest for later evaluations (and a replayed one costs 0)
   if (state.result.simulations + state.objective.simulations_per_evaluation() >
@@ -333,10 +331,10 @@ double objective_callback(unsigned n, const double* x, double* /*gradient*/, voi
                            std::span<Evaluation>(&state.evaluation, 1));
     // cut short by the search's own stop (the objective ended its simulations when the
     // flag or the deadline fired): no result, and the search stops without it
-    if (state.evaluation.interrupted)
-      return stop_search(state, state.options.stop != nullptr && state.options.stop->load()
-                                    ? OwnStop::interrupted
-                                    : OwnStop::deadline);
+    if (state.evaluation.interrupted) {
+      const OwnStop why = state.options.fired();
+      return stop_search(state, why != OwnStop::none ? why : OwnStop::deadline);
+    }
     const Evaluation& e = state.evaluation;
     const std::int64_t sequence = state.result.evaluations;
     state.result.count(e);
@@ -415,6 +413,12 @@ std::vector<double> box_centre(const Box& box) {
   std::vector<double> centre(box.size());
   for (std::size_t i = 0; i < box.size(); ++i) centre[i] = 0.5 * (box.lower[i] + box.upper[i]);
   return centre;
+}
+
+OwnStop NloptSearchOptions::fired() const {
+  if (stop != nullptr && stop->load(std::memory_order_relaxed)) return OwnStop::interrupted;
+  if (deadline && Clock::now() >= *deadline) return OwnStop::deadline;
+  return OwnStop::none;
 }
 
 void NloptSearchOptions::validate(const Objective& objective) const {

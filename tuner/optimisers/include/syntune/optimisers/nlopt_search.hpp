@@ -197,6 +197,9 @@ struct NloptSearchOptions {
   /// @throws std::invalid_argument naming the option and its allowed values (an unknown
   ///         algorithm lists the allowed names).
   void validate(const Objective& objective) const;
+  /// OwnStop::interrupted once the stop flag is set, OwnStop::deadline once the deadline
+  /// has passed, else OwnStop::none (as PolishOptions::fired).
+  OwnStop fired() const;
 };
 
 struct NloptSearchResult : SearchOutcome {
