@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -221,6 +222,56 @@ TEST(Nsga2Search, ThePolishStartsFromTheFrontsEndsAndKneeWithinTheBudget) {
   EXPECT_EQ(first_of(3), r.archive[at[knee_index(front)]].z);
 }
 
+// ZDT1 whose evaluations from the k-th on find the stop fired, as ParetoObjective's do once
+// interrupt_with's flag is set: they are cut short (VectorEvaluation::interrupted).
+class Zdt1CutFrom final : public VectorObjective {
+ public:
+  Zdt1CutFrom(std::size_t p, long k) : zdt_(p, false), k_(k) {}
+  std::size_t dimension() const override { return zdt_.dimension(); }
+  const Box& box() const override { return zdt_.box(); }
+  std::size_t objective_count() const override { return 2; }
+  int simulations_per_evaluation() const override { return 1; }
+  VectorEvaluation evaluate(std::span<const double> x) const override {
+    if (count_.fetch_add(1) + 1 < k_) return zdt_.evaluate(x);
+    stop = true;
+    VectorEvaluation e;
+    e.status = EvaluationStatus::failed;
+    e.interrupted = true;
+    return e;
+  }
+  mutable std::atomic<bool> stop{false};
+
+ private:
+  Zdt1 zdt_;
+  long k_;
+  mutable std::atomic<long> count_{0};
+};
+
+// A batch cut short keeps what completed and nothing else: the archive holds exactly the
+// k − 1 evaluations before the cut, none failed, and the simulations count them. Cut in a
+// generation (the next population is not used, the generation not counted) and in the
+// front's polish (each Nelder–Mead search drops its cut evaluation and stops).
+TEST(Nsga2Search, ABatchTheStopCutKeepsOnlyWhatCompleted) {
+  for (const long k : {21L, 811L}) {
+    Zdt1CutFrom zdt(4, k);
+    Nsga2Options o;
+    o.budget = 1000;
+    o.population = 8;
+    o.polish_share = 0.2;  // NSGA-II 800 evaluations (99 generations), the polish 200
+    o.stop = &zdt.stop;
+    const Nsga2Result r = run_nsga2(zdt, o);
+    EXPECT_EQ(r.stop.kind, StopReason::Kind::interrupted) << k;
+    EXPECT_EQ(r.archive.size(), static_cast<std::size_t>(k - 1)) << k;
+    EXPECT_EQ(r.simulations, k - 1) << k;
+    for (const ParetoEvaluation& e : r.archive) {
+      EXPECT_FALSE(e.evaluation.interrupted) << k;
+      EXPECT_TRUE(e.evaluation.feasible) << k;
+    }
+    EXPECT_EQ(r.generations, k == 21 ? 1 : 99) << k;  // 8 + 8 before the cut at 21
+    EXPECT_EQ(r.polishes > 0, k == 811) << k;
+  }
+}
+
 TEST(Nsga2Search, ABudgetBelowTwoGenerationsIsRefused) {
   const Zdt1 zdt(3, false);
   Nsga2Options o;
@@ -280,6 +331,48 @@ TEST(ParetoJob, EveryFrontPointReplaysThroughItsGainsFileAndTheFrontIsNonDominat
   EXPECT_EQ(knee["pareto"]["point"], r.summary.knee + 1);
   EXPECT_EQ(knee["controller"], r.gains["controller"]);
   fs::remove_all(out);
+}
+
+// The time limit ends the simulations in flight, the first population's too (they start
+// before the search first reads the deadline): with a limit already passed when the search
+// starts, nothing is evaluated and nothing failed, while the report still prices the start
+// on every scenario in full.
+TEST(ParetoJob, ATimeLimitEndsTheSimulationsInFlight) {
+  json doc = pareto_job_document(96);
+  doc["optimiser"]["time_limit"] = 1e-9;
+  const TuningSpec spec = load_tuning(doc, "pareto.json", ".");
+  const fs::path out = syntune::testing::fresh_dir("pareto", "time_limit");
+  TuningJobOptions options;
+  options.out_dir = out;
+  options.plots = false;
+  const ParetoJobResult r = run_pareto_job(spec, options);
+  EXPECT_EQ(r.summary.outcome, TuningOutcome::time_limit);
+  EXPECT_EQ(r.summary.evaluations, 0);
+  EXPECT_EQ(r.summary.simulations, 0);
+  EXPECT_TRUE(r.summary.front.empty());
+  const ParetoObjective objectives(spec, spec.scenarios);
+  EXPECT_EQ(r.summary.start_training,
+            objectives.values_of(spec.space.start_values()).evaluation.values);
+  EXPECT_EQ(syntune::testing::read_text(out / "evaluations.csv").find("failed"), std::string::npos);
+  fs::remove_all(out);
+}
+
+// An interrupt that fired cuts evaluate() (no values, interrupted) but never values_of().
+TEST(ParetoJob, AFiredInterruptCutsTheSearchsEvaluationsNotTheReports) {
+  const TuningSpec spec = load_tuning(pareto_job_document(96), "pareto.json", ".");
+  ParetoObjective objectives(spec, spec.scenarios);
+  const std::vector<double> start = spec.space.start_values();
+  const VectorEvaluation whole = objectives.evaluate(spec.space.to_internal(start));
+  ASSERT_TRUE(whole.feasible);
+  const std::atomic<bool> stop{true};
+  objectives.interrupt_with({&stop, std::nullopt});
+  const VectorEvaluation cut = objectives.evaluate(spec.space.to_internal(start));
+  EXPECT_TRUE(cut.interrupted);
+  EXPECT_FALSE(cut.feasible);
+  EXPECT_EQ(cut.status, EvaluationStatus::failed);
+  EXPECT_EQ(objectives.values_of(start).evaluation.values, whole.values);
+  objectives.interrupt_with({});
+  EXPECT_EQ(objectives.evaluate(spec.space.to_internal(start)).values, whole.values);
 }
 
 TEST(ParetoJob, TheScalarisedSpecCostsTrackingPlusWeightTimesRipple) {

@@ -54,6 +54,13 @@ class Recorder {
     f.reserve(n * m);
     for (ParetoEvaluation& e : slots) {
       const VectorEvaluation& v = e.evaluation;
+      // cut short by the stop (vector_objective.hpp): no result; pagmo is told the worst
+      // value, and the search stops after this batch, whose population is not kept
+      if (v.interrupted) {
+        cut = true;
+        f.insert(f.end(), m, 2.0 * kInfeasible);
+        continue;
+      }
       simulations += v.simulations;
       for (std::size_t k = 0; k < m; ++k) {
         if (v.feasible && k < v.values.size()) {
@@ -72,6 +79,7 @@ class Recorder {
   std::vector<ParetoEvaluation> archive;
   long simulations = 0;
   int generation = 0;
+  bool cut = false;  ///< a batch held an interrupted evaluation
 
  private:
   const VectorObjective& objective_;
@@ -128,7 +136,9 @@ class Scalarised final : public Objective {
       out.cost = 1e6 * (1.0 + r / (1.0 + r));
     }
     if (!std::isfinite(out.cost)) out.cost = 1e7;
-    records.push_back(std::move(e));
+    // a cut evaluation is no result: the NLopt search discards it and stops
+    out.interrupted = e.evaluation.interrupted;
+    if (!out.interrupted) records.push_back(std::move(e));
     return out;
   }
   mutable std::vector<ParetoEvaluation> records;
@@ -288,19 +298,23 @@ Nsga2Result run_nsga2(const VectorObjective& objective, const Nsga2Options& opti
   Nsga2Result result;
   result.population = N;
   result.stop = StopReason::own(OwnStop::budget);
+  const auto interrupted = [&] { return options.stop && options.stop->load(); };
+  const auto deadline_passed = [&] {
+    return options.deadline && std::chrono::steady_clock::now() >= *options.deadline;
+  };
   for (int g = 1; g <= generations; ++g) {
-    if (options.stop && options.stop->load()) {
-      result.stop = StopReason::own(OwnStop::interrupted);
-      break;
-    }
-    if (options.deadline && std::chrono::steady_clock::now() >= *options.deadline) {
-      result.stop = StopReason::own(OwnStop::deadline);
+    // a batch the stop cut short (the first population or a generation) ends the search;
+    // only the stop flag or the deadline cuts one
+    if (interrupted() || recorder.cut || deadline_passed()) {
+      result.stop = StopReason::own(interrupted() ? OwnStop::interrupted : OwnStop::deadline);
       break;
     }
     recorder.generation = g;
     population = algorithm.evolve(population);
-    result.generations = g;
+    if (!recorder.cut) result.generations = g;
   }
+  if (recorder.cut && !result.stop.from_outside())  // the last generation was cut
+    result.stop = StopReason::own(interrupted() ? OwnStop::interrupted : OwnStop::deadline);
   result.archive = std::move(recorder.archive);
   result.simulations = recorder.simulations;
   if (options.polish_share > 0.0 && !result.stop.from_outside() &&

@@ -230,7 +230,8 @@ Evaluation ExperimentObjective::residuals(std::span<const double> z, std::span<d
 }
 
 std::vector<ScenarioRun> ExperimentObjective::report(const std::vector<double>& values,
-                                                     double* aggregate) const {
+                                                     double* aggregate,
+                                                     const SimulationInterrupt& cut) const {
   const std::shared_ptr<const Controller> ctrl = controller(values);
   // one run per scenario, side by side; each writes only its own slot
   std::vector<ScenarioRun> out(runs_.size());
@@ -239,6 +240,8 @@ std::vector<ScenarioRun> ExperimentObjective::report(const std::vector<double>& 
     const Built& b = runs_[k];
     RunOptions options = b.experiment.run_options;
     options.record_trace = false;
+    if (cut.armed())
+      options.stop_when = [&cut](std::span<const PartialSums>) { return cut.fired(); };
     ClosedLoop loop = b.experiment.closed_loop();
     loop.controller = ctrl.get();
     out[k] = ScenarioRun{b.spec.name, b.spec.weight, 0.0,

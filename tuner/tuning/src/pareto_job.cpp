@@ -155,7 +155,7 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   const OptimiserSpec& opt = spec.optimiser;
   const fs::path out = options.out_dir;
 
-  const ParetoObjective training(spec, spec.scenarios);
+  ParetoObjective training(spec, spec.scenarios);
   std::optional<ParetoObjective> holdout;
   if (!spec.holdout.empty()) holdout.emplace(spec, spec.holdout);
   // NSGA-II's part of the budget (nsga2_search.hpp: the rest polishes the front)
@@ -194,7 +194,11 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
     options.progress(
         {"nsga2", simulations, static_cast<long>(opt.portfolio.budget), INFINITY, elapsed});
   };
+  // Ctrl-C and the time limit end the simulations in flight, not only the search between
+  // generations; the report's runs below are never cut
+  training.interrupt_with({options.stop, no.deadline});
   const Nsga2Result search = run_nsga2(training, no);
+  training.interrupt_with({});
 
   ParetoSummary s;
   s.name = spec.name;

@@ -12,10 +12,11 @@ ParetoObjective::ParetoObjective(const TuningSpec& spec, const std::vector<Scena
     : spec_(spec), scenarios_(spec, scenarios) {}
 
 VectorEvaluation ParetoObjective::evaluate(std::span<const double> z) const {
-  return values_of(spec_.space.to_physical(z)).evaluation;
+  return values_of(spec_.space.to_physical(z), interrupt_).evaluation;
 }
 
-ObjectiveValues ParetoObjective::values_of(const std::vector<double>& values) const {
+ObjectiveValues ParetoObjective::values_of(const std::vector<double>& values,
+                                           const SimulationInterrupt& cut) const {
   ObjectiveValues out;
   VectorEvaluation& e = out.evaluation;
   const CostSpec& cost = spec_.cost;
@@ -27,9 +28,17 @@ ObjectiveValues ParetoObjective::values_of(const std::vector<double>& values) co
   };
   double rank = 0.0;
   try {
-    out.runs = scenarios_.report(values, &rank);
+    out.runs = scenarios_.report(values, &rank, cut);
   } catch (const std::exception&) {
     failed();
+    return out;
+  }
+  // a run the interrupt ended: no values at all (the searches discard it)
+  if (cut.armed() && std::any_of(out.runs.begin(), out.runs.end(), [](const ScenarioRun& r) {
+        return r.result.status == RunStatus::stopped;
+      })) {
+    failed();
+    e.interrupted = true;
     return out;
   }
   e.simulations = static_cast<int>(out.runs.size());

@@ -36,7 +36,9 @@
 // Determinism: pagmo's generators are seeded from `seed` and the driver runs on one thread;
 // only the evaluations of a batch run in parallel, into fixed slots, so the archive and the
 // front are bit-identical whatever the thread count. The stop flag and the deadline are read
-// between generations: the result is then the archive so far.
+// between generations: the result is then the archive so far. A batch the objective cut short
+// when they fired (VectorEvaluation::interrupted) adds only its evaluations that completed;
+// its generation does not count, and the search stops.
 #include <atomic>
 #include <chrono>
 #include <cstdint>

@@ -8,7 +8,10 @@
 // requirement violation or a longer survival before divergence). Every feasible point
 // beats every infeasible one.
 //
-// Contract: evaluate() is const, thread-safe, never throws, and is a pure function of z.
+// Contract: evaluate() is const, thread-safe, never throws, and is a pure function of z. (One
+// exception, as Objective's: an objective may end its simulations once the search's stop flag
+// or deadline fired, e.g. ParetoObjective::interrupt_with, and says so:
+// VectorEvaluation::interrupted. NSGA-II and its polish discard such an evaluation.)
 #include <cstddef>
 #include <span>
 
@@ -23,6 +26,9 @@ struct VectorEvaluation {
   double rank = 0.0;  ///< infeasible only: finite and ≥ 0, lower is better
   EvaluationStatus status = EvaluationStatus::ok;
   int simulations = 0;
+  /// Cut short because the asking search's stop flag or deadline fired: no values at all
+  /// (not feasible, status failed). No archive or front holds it.
+  bool interrupted = false;
 };
 
 class VectorObjective {

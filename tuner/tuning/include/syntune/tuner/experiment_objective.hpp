@@ -76,8 +76,11 @@ class ExperimentObjective final : public optimisers::PartedObjective {
   /// The controller of physical values `values`. @throws InputError if the loader
   /// refuses them.
   std::shared_ptr<const Controller> controller(const std::vector<double>& values) const;
-  /// Every scenario run in full (no pruning) with physical values; the aggregate cost.
-  std::vector<ScenarioRun> report(const std::vector<double>& values, double* aggregate) const;
+  /// Every scenario run in full (no pruning) with physical values; the aggregate cost. Not
+  /// interrupted by interrupt_with; `cut`, when it fires, ends the runs in flight, which then
+  /// have status RunStatus::stopped (ParetoObjective's searches).
+  std::vector<ScenarioRun> report(const std::vector<double>& values, double* aggregate,
+                                  const SimulationInterrupt& cut = {}) const;
   std::size_t scenario_count() const { return runs_.size(); }
   const Experiment& experiment(std::size_t s) const { return runs_[s].experiment; }
 

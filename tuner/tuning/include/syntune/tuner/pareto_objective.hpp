@@ -8,6 +8,11 @@
 // candidate's feasibility-first cost (cost.hpp: completed but infeasible < diverged <
 // failed), and a candidate whose controller cannot be built or whose run throws is failed.
 // A feasible value that is not finite, or above 1e100, makes the candidate failed too.
+//
+// A search's objective may be given a SimulationInterrupt (experiment_objective.hpp): once it
+// fires, evaluate()'s simulations in flight end, and the evaluation is
+// VectorEvaluation::interrupted, which NSGA-II and its polish discard. values_of() is never
+// interrupted.
 #include <optional>
 #include <vector>
 
@@ -35,12 +40,23 @@ class ParetoObjective final : public optimisers::VectorObjective {
   }
   optimisers::VectorEvaluation evaluate(std::span<const double> z) const override;
 
-  /// The same for physical values, with the runs kept (reports, gains files).
-  ObjectiveValues values_of(const std::vector<double>& values) const;
+  /// From now on evaluate() ends its simulations when `interrupt` fires (see above); an empty
+  /// one ends that. Not while another thread evaluates.
+  void interrupt_with(SimulationInterrupt interrupt) { interrupt_ = interrupt; }
+
+  /// The same for physical values, with the runs kept (reports, gains files); never
+  /// interrupted.
+  ObjectiveValues values_of(const std::vector<double>& values) const {
+    return values_of(values, {});
+  }
 
  private:
+  ObjectiveValues values_of(const std::vector<double>& values,
+                            const SimulationInterrupt& cut) const;
+
   const TuningSpec& spec_;
   ExperimentObjective scenarios_;
+  SimulationInterrupt interrupt_;
 };
 
 }  // namespace syntune::tuner
