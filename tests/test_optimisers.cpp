@@ -1003,6 +1003,50 @@ TEST(Polishes, ABatchDuringWhichTheStopFiredIsNoResult) {
   }
 }
 
+// A stop that fires without cutting anything (an objective that cannot end its runs, e.g. a
+// remote one) ends a polish after the batch in flight: no batch starts once that batch has
+// been seen, the least-squares polish's final true-cost batch included.
+TEST(Polishes, NoBatchStartsAfterTheStopFired) {
+  for (const bool gradient : {false, true}) {
+    SCOPED_TRACE(gradient ? "ceres_lbfgs" : "ceres_lm");
+    Analytic f = rosenbrock();
+    f.residual_size = 2;
+    f.residual_form = [](Point z, std::span<double> r) {
+      r[0] = 10.0 * (z[1] - z[0] * z[0]);
+      r[1] = 1.0 - z[0];
+    };
+    std::atomic<bool> stop{false}, seen_since{false};
+    std::atomic<int> started_after{0};
+    f.while_evaluating = [&, calls = f.calls] {
+      if (seen_since) ++started_after;
+      if (*calls == 12) stop = true;
+      return false;  // never cut
+    };
+    LocalBackend backend;
+    long seen = 0;
+    // the observer sees a batch once it has completed
+    const auto observe = [&](const EvaluationRecord&) {
+      ++seen;
+      if (stop) seen_since = true;
+    };
+    StopReason reason;
+    const auto polish = [&](auto o, auto run) {
+      o.start = {-1.2, 1.0};
+      o.budget = 5000;
+      o.stop = &stop;
+      o.observer = observe;
+      reason = run(f, backend, o).stop_reason;
+    };
+    if (gradient)
+      polish(GradientPolishOptions{}, run_gradient_polish);
+    else
+      polish(LeastSquaresPolishOptions{}, run_least_squares_polish);
+    EXPECT_EQ(reason.kind, StopReason::Kind::interrupted);
+    EXPECT_GE(seen, 12);  // the batch in flight completed, and is kept
+    EXPECT_EQ(started_after.load(), 0);
+  }
+}
+
 // ---- the portfolio
 
 PortfolioResult portfolio(const Objective& f, std::int64_t budget, PortfolioOptions options = {}) {

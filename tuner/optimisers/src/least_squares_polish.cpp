@@ -386,7 +386,8 @@ LeastSquaresPolishResult run_least_squares_polish(const Objective& objective,
   std::vector<Evaluation> evaluations(points.size());
   EvaluationStatus start_status = EvaluationStatus::ok;
   result.start_cost = options.start_cost.value_or(INFINITY);
-  if (!points.empty() &&
+  // not once the stop fired: the job is ending, and the batch would only delay it
+  if (!points.empty() && options.fired() == OwnStop::none &&
       result.simulations + static_cast<std::int64_t>(points.size()) * spe <= options.budget) {
     backend.evaluate(objective, points, INFINITY, evaluations);
     // the stop cut one short (Evaluation::interrupted): not a cost at all
