@@ -37,11 +37,11 @@
 //    its final point is evaluated (backend.evaluate, no pruning), and the result is that
 //    point only if its true cost is strictly lower than the start's true cost; otherwise
 //    the start is returned. The start's true cost is given by the caller (start_cost) or
-//    evaluated in the same batch. Once the stop flag or the deadline fired, that batch is not
-//    run: the best is then the lowest true cost already evaluated. Every residual call also returns its point's true cost,
-//    so a centre or a Jacobian probe whose true cost is lower still than that result is
-//    returned instead (best_from_probe): the polish's best is the lowest true cost of
-//    everything it evaluated, the figure a progress line shows.
+//    evaluated in the same batch. Once the stop flag or the deadline fired, that batch is
+//    not run: the best is then the lowest true cost already evaluated. Every residual call
+//    also returns its point's true cost, so a centre or a Jacobian probe whose true cost is
+//    lower still than that result is returned instead (best_from_probe): the polish's best
+//    is the lowest true cost of everything it evaluated, the figure a progress line shows.
 #include <atomic>
 #include <cstdint>
 #include <optional>
