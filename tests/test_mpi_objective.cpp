@@ -1,14 +1,18 @@
 // MpiObjective against the objective it stands for, under mpirun -np 3 (ctest
-// mpi_objective; rank 0 runs the tests, ranks 1 and 2 serve). Two objectives are served
+// mpi_objective; rank 0 runs the tests, ranks 1 and 2 serve). Three objectives are served
 // in turn: one that throws on part of its box (a worker contains it), then a smooth one
-// that a whole portfolio searches through both paths.
+// that a whole portfolio searches through both paths, then a slow one whose items the stop
+// cancels.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include "syntune/distributed/mpi_objective.hpp"
@@ -46,6 +50,37 @@ class TestObjective final : public Objective {
   bool throws_;
   Box box_;
 };
+
+// An evaluation at z0 ≥ 0.5 takes `seconds` unless the flag it is armed with (the worker's
+// cancel flag) is set first; then it stops within a millisecond and answers interrupted, as
+// an ExperimentObjective armed with it does. Elsewhere it answers at once.
+class SlowObjective final : public Objective {
+ public:
+  SlowObjective(double seconds, const std::atomic<bool>* cancelled)
+      : seconds_(seconds), cancelled_(cancelled) {
+    box_ = {{0.0, 0.0}, {1.0, 1.0}};
+  }
+  std::size_t dimension() const override { return 2; }
+  const Box& box() const override { return box_; }
+  int simulations_per_evaluation() const override { return 1; }
+  Evaluation evaluate(std::span<const double> z, double) const override {
+    const auto end = std::chrono::steady_clock::now() +
+                     std::chrono::duration<double>(z[0] >= 0.5 ? seconds_ : 0.0);
+    while (std::chrono::steady_clock::now() < end) {
+      if (cancelled_ != nullptr && cancelled_->load())
+        return {std::numeric_limits<double>::max(), EvaluationStatus::failed, 1, true};
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    return {z[0] + z[1], EvaluationStatus::ok, 1};
+  }
+
+ private:
+  double seconds_;
+  const std::atomic<bool>* cancelled_;
+  Box box_;
+};
+
+constexpr double kSlowSeconds = 30.0;  // far longer than the test takes when it works
 
 const MpiRuntime* g_mpi = nullptr;
 
@@ -106,11 +141,50 @@ TEST(MpiObjective, APortfolioTakesTheSamePathThroughTheWorkers) {
   EXPECT_GT(remote.dispatched(), 0);
 }
 
+// The stop ends the job's evaluations: the items in flight are cancelled on the workers and
+// answer interrupted, the queued ones are answered interrupted without going out; an item
+// that completed before the stop is answered as usual. Without the stop the same objective
+// completes every item (second half).
+TEST(MpiObjective, TheStopCancelsTheItemsInFlightAndAnswersTheQueuedOnes) {
+  const SlowObjective local(kSlowSeconds, nullptr);
+  std::atomic<bool> stop{false};
+  const MpiObjective remote(*g_mpi, local, &stop);
+  const int workers = remote.workers();
+  // a quick round completes, then the stop fires while the slow second round runs
+  std::vector<std::vector<double>> round(static_cast<std::size_t>(workers), {0.25, 0.5});
+  std::vector<Evaluation> first(round.size());
+  LocalBackend backend;
+  backend.evaluate(remote, round, INFINITY, first);
+  for (const Evaluation& e : first) {
+    EXPECT_FALSE(e.interrupted);
+    EXPECT_EQ(e.cost, 0.75);
+  }
+  // twice as many calls as workers: half in flight, half queued when the stop fires
+  std::vector<std::vector<double>> points(2 * round.size(), {0.75, 0.5});
+  std::vector<Evaluation> out(points.size());
+  std::thread signal([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    stop = true;
+  });
+  backend.evaluate(remote, points, INFINITY, out);
+  signal.join();
+  for (const Evaluation& e : out) {
+    EXPECT_TRUE(e.interrupted);
+    EXPECT_EQ(e.status, EvaluationStatus::failed);
+  }
+  // the first round and the items in flight are the workers' answers; the queued ones
+  // never went out
+  EXPECT_LE(remote.dispatched(), 2L * workers);
+}
+
 int main(int argc, char** argv) {
   const MpiRuntime mpi;
-  if (mpi.rank() != 0) {  // the two objectives, served in the order the tests use them
+  if (mpi.rank() != 0) {  // the objectives, served in the order the tests use them
     syntune::distributed::serve_evaluations(mpi, TestObjective(true));
     syntune::distributed::serve_evaluations(mpi, TestObjective(false));
+    std::atomic<bool> cancelled{false};
+    syntune::distributed::serve_evaluations(mpi, SlowObjective(kSlowSeconds, &cancelled),
+                                            &cancelled);
     return 0;
   }
   g_mpi = &mpi;

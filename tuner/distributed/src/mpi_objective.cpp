@@ -21,6 +21,9 @@ namespace {
 constexpr int kWorkTag = 1;
 constexpr int kAnswerTag = 2;
 constexpr int kStopTag = 3;
+constexpr int kCancelTag = 4;
+// A whole evaluation's status code for one the cancel cut short (failed, interrupted).
+constexpr double kInterruptedCode = 4;
 // Between two looks for a message: short against a simulation (milliseconds), long
 // enough that an idle rank does not spin a core that another rank needs.
 constexpr auto kPoll = std::chrono::microseconds(50);
@@ -114,9 +117,13 @@ struct MpiObjective::Call {
   std::condition_variable finished;
 };
 
-MpiObjective::MpiObjective(const MpiRuntime& mpi, const Objective& local)
+MpiObjective::MpiObjective(const MpiRuntime& mpi, const Objective& local,
+                           const std::atomic<bool>* stop,
+                           std::optional<std::chrono::steady_clock::time_point> deadline)
     : local_(local),
       parted_(dynamic_cast<const optimisers::PartedObjective*>(&local)),
+      stop_(stop),
+      deadline_(deadline),
       workers_(mpi.size() - 1) {
   if (mpi.rank() != 0) throw std::logic_error("MpiObjective runs on rank 0 only");
   if (workers_ > 0) thread_ = std::thread([this] { dispatcher(); });
@@ -129,6 +136,11 @@ MpiObjective::~MpiObjective() {
   }
   wake_.notify_all();
   if (thread_.joinable()) thread_.join();
+}
+
+bool MpiObjective::interrupted() const {
+  return (stop_ != nullptr && stop_->load(std::memory_order_relaxed)) ||
+         (deadline_ && std::chrono::steady_clock::now() >= *deadline_);
 }
 
 long MpiObjective::dispatched() const {
@@ -200,6 +212,7 @@ void MpiObjective::dispatcher() {
   using Clock = std::chrono::steady_clock;
   std::vector<Call*> busy(static_cast<std::size_t>(workers_) + 1, nullptr);  // by rank
   std::vector<Clock::time_point> sent(busy.size());
+  std::vector<char> cancelled(busy.size(), 0);  // the item in flight was sent its cancel
   int in_flight = 0;
   std::vector<int> to_send;
   std::vector<double> message;
@@ -208,6 +221,16 @@ void MpiObjective::dispatcher() {
       std::unique_lock lock(mutex_);
       if (in_flight == 0) wake_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
       if (stopping_ && queue_.empty() && in_flight == 0) break;
+      if (interrupted()) {  // nothing more goes out: a queued call is answered here
+        for (; !queue_.empty(); queue_.pop_front()) {
+          Call& call = *queue_.front();
+          call.part_answer = {0.0, optimisers::PartStatus::interrupted, 0.0};
+          call.answer = {std::numeric_limits<double>::max(), EvaluationStatus::failed, 0, true};
+          std::fill(call.r.begin(), call.r.end(), 0.0);
+          call.done = true;
+          call.finished.notify_all();
+        }
+      }
       for (int w = 1; w <= workers_ && !queue_.empty(); ++w) {
         if (busy[w]) continue;
         busy[w] = queue_.front();
@@ -227,6 +250,13 @@ void MpiObjective::dispatcher() {
       ++in_flight;
     }
     to_send.clear();
+    if (interrupted()) {
+      for (int w = 1; w <= workers_; ++w) {
+        if (!busy[w] || cancelled[w]) continue;
+        MPI_Send(nullptr, 0, MPI_DOUBLE, w, kCancelTag, MPI_COMM_WORLD);
+        cancelled[w] = 1;
+      }
+    }
     int flag = 0;
     MPI_Status status;
     MPI_Iprobe(MPI_ANY_SOURCE, kAnswerTag, MPI_COMM_WORLD, &flag, &status);
@@ -237,6 +267,7 @@ void MpiObjective::dispatcher() {
     const std::vector<double> answer = receive(status);
     Call& call = *busy[status.MPI_SOURCE];
     busy[status.MPI_SOURCE] = nullptr;
+    cancelled[status.MPI_SOURCE] = 0;
     --in_flight;
     if (call.kind == Call::Kind::part) {  // {cost, part status, violation, threw}
       call.part_answer = {answer.at(0), part_status_of(answer.at(1)), answer.at(2)};
@@ -244,6 +275,7 @@ void MpiObjective::dispatcher() {
       call.answer.cost = answer.at(0);
       call.answer.status = status_of(answer.at(1));
       call.answer.simulations = static_cast<int>(answer.at(2));
+      call.answer.interrupted = answer.at(1) == kInterruptedCode;
     }
     if (call.kind == Call::Kind::residuals) {
       for (std::size_t k = 0; k < call.r.size() && 4 + k < answer.size(); ++k) {
@@ -263,7 +295,8 @@ void MpiObjective::dispatcher() {
   }
 }
 
-void serve_evaluations(const MpiRuntime& mpi, const Objective& objective) {
+void serve_evaluations(const MpiRuntime& mpi, const Objective& objective,
+                       std::atomic<bool>* cancelled) {
   if (mpi.rank() == 0) throw std::logic_error("serve_evaluations runs on the workers only");
   std::vector<double> r(objective.residual_count());
   std::vector<double> answer;
@@ -276,36 +309,61 @@ void serve_evaluations(const MpiRuntime& mpi, const Objective& objective) {
     }
     const std::vector<double> item = receive(status);
     if (status.MPI_TAG == kStopTag) return;
+    if (status.MPI_TAG == kCancelTag) continue;  // for an item already answered
     const int kind = static_cast<int>(item.at(0));
     const double prune_above = item.at(1);
     const auto part = static_cast<std::size_t>(item.at(2));
     const auto n_earlier = static_cast<std::size_t>(item.at(3));
     const std::span<const double> earlier(item.data() + 4, n_earlier);
     const std::span<const double> z(item.data() + 4 + n_earlier, item.size() - 4 - n_earlier);
-    Evaluation e;
-    bool threw = false;
-    try {
-      if (kind == 2) {
-        if (!parted) throw std::logic_error("a part asked of an objective without parts");
-        const optimisers::PartResult p = parted->evaluate_part(z, part, prune_above, earlier);
-        e.cost = p.cost;
-        answer.assign({p.cost, part_code_of(p.status), p.violation, 0.0});
-      } else {
-        e = kind == 1 ? objective.residuals(z, r) : objective.evaluate(z, prune_above);
+    const auto compute = [&] {
+      Evaluation e;
+      bool threw = false;
+      try {
+        if (kind == 2) {
+          if (!parted) throw std::logic_error("a part asked of an objective without parts");
+          const optimisers::PartResult p = parted->evaluate_part(z, part, prune_above, earlier);
+          e.cost = p.cost;
+          answer.assign({p.cost, part_code_of(p.status), p.violation, 0.0});
+        } else {
+          e = kind == 1 ? objective.residuals(z, r) : objective.evaluate(z, prune_above);
+        }
+      } catch (...) {  // contained here, as the Objective contract asks of the objective
+        threw = true;
+        std::fill(r.begin(), r.end(), 0.0);
+        e.cost = std::numeric_limits<double>::max();
+        e.status = EvaluationStatus::failed;
+        e.simulations = objective.simulations_per_evaluation();
       }
-    } catch (...) {  // contained here, as the Objective contract asks of the objective
-      threw = true;
-      std::fill(r.begin(), r.end(), 0.0);
-      e.cost = std::numeric_limits<double>::max();
-      e.status = EvaluationStatus::failed;
-      e.simulations = objective.simulations_per_evaluation();
-    }
-    if (kind == 2 && threw) {
-      answer.assign({0.0, part_code_of(optimisers::PartStatus::threw), 0.0, 1.0});
-    } else if (kind != 2) {
-      answer.assign(
-          {e.cost, code_of(e.status), static_cast<double>(e.simulations), threw ? 1.0 : 0.0});
-      if (kind == 1) answer.insert(answer.end(), r.begin(), r.end());
+      if (kind == 2 && threw) {
+        answer.assign({0.0, part_code_of(optimisers::PartStatus::threw), 0.0, 1.0});
+      } else if (kind != 2) {
+        answer.assign({e.cost, e.interrupted ? kInterruptedCode : code_of(e.status),
+                       static_cast<double>(e.simulations), threw ? 1.0 : 0.0});
+        if (kind == 1) answer.insert(answer.end(), r.begin(), r.end());
+      }
+    };
+    if (cancelled == nullptr) {
+      compute();
+    } else {  // the item on a thread of its own; this one makes every MPI call
+      cancelled->store(false);
+      std::atomic<bool> done{false};
+      std::thread run([&] {
+        compute();
+        done.store(true);
+      });
+      while (!done.load()) {
+        int flag = 0;
+        MPI_Status cancel;
+        MPI_Iprobe(0, kCancelTag, MPI_COMM_WORLD, &flag, &cancel);
+        if (flag) {
+          (void)receive(cancel);
+          cancelled->store(true);
+        } else {
+          std::this_thread::sleep_for(kPoll);
+        }
+      }
+      run.join();
     }
     MPI_Send(answer.data(), static_cast<int>(answer.size()), MPI_DOUBLE, 0, kAnswerTag,
              MPI_COMM_WORLD);

@@ -3,6 +3,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <memory>
 #include <optional>
@@ -86,20 +87,22 @@ MpiTuningSession::~MpiTuningSession() {
 }
 
 tuner::EvaluatorFactory MpiTuningSession::evaluators() {
-  return [this](const tuner::TuningSpec& spec, const optimisers::Objective& training)
+  return [this](const tuner::TuningSpec& spec, const optimisers::Objective& training,
+                const tuner::SimulationInterrupt& interrupt)
              -> std::shared_ptr<const optimisers::Objective> {
     if (workers() == 0) return nullptr;  // the job's own objective, here
     share_tuning_problem(mpi_, spec);
     // when the job lets it go: its figures join the session's, then the workers are freed
-    return std::shared_ptr<const MpiObjective>(new MpiObjective(mpi_, training),
-                                               [this](const MpiObjective* remote) {
-                                                 {
-                                                   const std::lock_guard lock(mutex_);
-                                                   dispatched_ += remote->dispatched();
-                                                   busy_seconds_ += remote->busy_seconds();
-                                                 }
-                                                 delete remote;
-                                               });
+    return std::shared_ptr<const MpiObjective>(
+        new MpiObjective(mpi_, training, interrupt.stop, interrupt.deadline),
+        [this](const MpiObjective* remote) {
+          {
+            const std::lock_guard lock(mutex_);
+            dispatched_ += remote->dispatched();
+            busy_seconds_ += remote->busy_seconds();
+          }
+          delete remote;
+        });
   };
 }
 
@@ -141,7 +144,10 @@ int serve_tuning_problems(const MpiRuntime& mpi) {
     MPI_Gather(mine.data(), kReportSize, MPI_CHAR, nullptr, kReportSize, MPI_CHAR, 0,
                MPI_COMM_WORLD);
     if (!broadcast_go(0) || !training) continue;  // rank 0 reports it; the session goes on or ends
-    serve_evaluations(mpi, *training);
+    // rank 0 cancels the items in flight when its job's stop or deadline fires
+    std::atomic<bool> cancelled{false};
+    training->interrupt_with({&cancelled, std::nullopt});
+    serve_evaluations(mpi, *training, &cancelled);
   }
 }
 

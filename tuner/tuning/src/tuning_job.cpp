@@ -569,8 +569,13 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
   const json identity = tuning_job_identity(spec);
   std::vector<Trial> cached;
   if (options.resume_dir) cached = read_checkpoint(*options.resume_dir, identity, training);
+  PortfolioOptions po = portfolio_options(spec, t0, options.stop);
+  // Ctrl-C and the time limit end a simulation in flight, not only the searches between
+  // evaluations (a remote evaluator's: its workers' simulations); the report's runs below
+  // are never cut
+  const SimulationInterrupt interrupt{options.stop, po.deadline};
   const std::shared_ptr<const Objective> remote =
-      options.evaluator_for ? options.evaluator_for(spec, training) : nullptr;
+      options.evaluator_for ? options.evaluator_for(spec, training, interrupt) : nullptr;
   const Objective& evaluator = remote ? *remote : training;
   if (evaluator.dimension() != training.dimension() ||
       evaluator.simulations_per_evaluation() != training.simulations_per_evaluation() ||
@@ -579,7 +584,6 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
   }
   const ReplayingObjective objective(evaluator, cached);
 
-  PortfolioOptions po = portfolio_options(spec, t0, options.stop);
   // search indices below global_count are the global stage (racers and continuation)
   const std::size_t global_count = [&] {
     if (opt.pipeline == "single") return std::size_t{1};
@@ -593,9 +597,7 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
                        t0);
   po.observer = [&](const EvaluationRecord& r) { recorder.observe(r); };
 
-  // Ctrl-C and the time limit end a simulation in flight, not only the searches between
-  // evaluations; the report's runs below are never cut
-  if (!remote) training.interrupt_with({options.stop, po.deadline});
+  if (!remote) training.interrupt_with(interrupt);
   const SearchStages searches = run_searches(spec, objective, po, global_count);
   training.interrupt_with({});
   TuningSummary summary;

@@ -28,9 +28,23 @@
 //
 // A worker's objective that throws (which an Objective must not do) is contained there:
 // the answer is `failed` with the largest finite cost, as a failed candidate is.
+//
+// Interrupt (the job's stop flag and deadline, given at construction): once it fires, no work
+// item goes out. A call still queued is answered here, Evaluation::interrupted (a part:
+// PartStatus::interrupted), and each worker with an item in flight gets a cancel message.
+// A worker that serves with a cancel flag (serve_evaluations) runs each item on a thread of
+// its own while its MPI thread watches for that message; on it, the flag is set, and an
+// objective armed with the flag (ExperimentObjective::interrupt_with) ends its simulations
+// and answers interrupted. An item that completed first is answered as usual, and kept.
+//
+//   cancel     (to a worker)   no data; one per item in flight, at most; a worker that has
+//                              already answered that item drops it when it next looks
+#include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <mutex>
+#include <optional>
 #include <span>
 #include <thread>
 #include <vector>
@@ -44,8 +58,12 @@ namespace syntune::distributed {
 class MpiObjective final : public optimisers::Objective {
  public:
   /// On rank 0 only, while the workers are in serve_evaluations(). `local` is rank 0's
-  /// copy of the workers' objective: its box and sizes, and the answers when N = 1.
-  MpiObjective(const MpiRuntime& mpi, const optimisers::Objective& local);
+  /// copy of the workers' objective: its box and sizes, and the answers when N = 1 (then
+  /// `local` is to be interrupted, if at all, on its own). `stop` and `deadline`: the
+  /// interrupt (above), none by default.
+  MpiObjective(const MpiRuntime& mpi, const optimisers::Objective& local,
+               const std::atomic<bool>* stop = nullptr,
+               std::optional<std::chrono::steady_clock::time_point> deadline = std::nullopt);
   /// Stops the dispatcher and sends every worker its stop message.
   ~MpiObjective() override;
   MpiObjective(const MpiObjective&) = delete;
@@ -68,9 +86,12 @@ class MpiObjective final : public optimisers::Objective {
   struct Call;
   void run(const std::vector<Call*>& calls) const;
   void dispatcher();
+  bool interrupted() const;
 
   const optimisers::Objective& local_;
   const optimisers::PartedObjective* parted_;  ///< local_ in parts, or null
+  const std::atomic<bool>* stop_;
+  std::optional<std::chrono::steady_clock::time_point> deadline_;
   int workers_ = 0;
   mutable std::mutex mutex_;
   mutable std::condition_variable wake_;
@@ -82,7 +103,11 @@ class MpiObjective final : public optimisers::Objective {
 };
 
 /// A worker rank's loop: answers rank 0's work items with `objective` until rank 0 sends
-/// its stop message (when its MpiObjective ends).
-void serve_evaluations(const MpiRuntime& mpi, const optimisers::Objective& objective);
+/// its stop message (when its MpiObjective ends). With `cancelled`, each item runs on a
+/// thread of its own, and `cancelled` is false when it starts and set when rank 0 cancels
+/// it: arm the objective with it (ExperimentObjective::interrupt_with). Without, an item
+/// runs to its end.
+void serve_evaluations(const MpiRuntime& mpi, const optimisers::Objective& objective,
+                       std::atomic<bool>* cancelled = nullptr);
 
 }  // namespace syntune::distributed

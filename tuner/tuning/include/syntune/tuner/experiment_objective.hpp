@@ -28,6 +28,7 @@
 #include "syntune/core/controllers/controller.hpp"
 #include "syntune/experiment/experiment.hpp"
 #include "syntune/optimisers/parted_objective.hpp"
+#include "syntune/tuner/simulation_interrupt.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 
 namespace syntune::tuner {
@@ -37,18 +38,6 @@ struct ScenarioRun {
   double weight = 1.0;
   double cost = 0.0;
   SimulationResult result;  ///< no trace
-};
-
-/// What ends a search's simulations in flight: a stop flag (Ctrl-C, SIGTERM) and a deadline
-/// (the job's time limit), the same ones the search polls between its evaluations.
-struct SimulationInterrupt {
-  const std::atomic<bool>* stop = nullptr;
-  std::optional<std::chrono::steady_clock::time_point> deadline;
-  bool armed() const { return stop != nullptr || deadline.has_value(); }
-  bool fired() const {
-    return (stop != nullptr && stop->load(std::memory_order_relaxed)) ||
-           (deadline && std::chrono::steady_clock::now() >= *deadline);
-  }
 };
 
 class ExperimentObjective final : public optimisers::PartedObjective {

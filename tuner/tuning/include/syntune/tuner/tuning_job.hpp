@@ -39,6 +39,7 @@
 #include <vector>
 
 #include "syntune/optimisers/objective.hpp"
+#include "syntune/tuner/simulation_interrupt.hpp"
 #include "syntune/tuner/tuning_spec.hpp"
 #include "syntune/tuner/tuning_summary.hpp"
 
@@ -53,9 +54,12 @@ struct TuningProgress {
 };
 
 /// Makes, for one job, what its searches evaluate in place of `training` (the job's own
-/// training objective, which it must equal point for point; its sizes are checked).
+/// training objective, which it must equal point for point; its sizes are checked). Once
+/// `interrupt` (the job's stop flag and deadline) fires, the evaluator ends the evaluations in
+/// flight and answers Evaluation::interrupted, as `training` would.
 using EvaluatorFactory = std::function<std::shared_ptr<const optimisers::Objective>(
-    const TuningSpec& spec, const optimisers::Objective& training)>;
+    const TuningSpec& spec, const optimisers::Objective& training,
+    const SimulationInterrupt& interrupt)>;
 
 struct TuningJobOptions {
   std::filesystem::path out_dir = "out";
