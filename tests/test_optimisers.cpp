@@ -1602,6 +1602,9 @@ TEST(Portfolio, AWarmStartDuringWhichTheStopFiredIsNoResult) {
   EXPECT_EQ(r.evaluations, 0);
   EXPECT_TRUE(r.interrupted);
   EXPECT_EQ(r.best_z, *o.start);  // nothing evaluated: the start, at no known cost
+  // and the report says so, rather than "best inf"
+  EXPECT_EQ(r.brief_report().find("inf"), std::string::npos) << r.brief_report();
+  EXPECT_NE(r.brief_report().find("best none"), std::string::npos) << r.brief_report();
 }
 
 TEST(Portfolio, StopFlagInterrupts) {

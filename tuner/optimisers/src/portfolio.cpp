@@ -110,7 +110,9 @@ class MemoObjective final : public ForwardingObjective {
   mutable std::unordered_map<std::string, Evaluation> memo_;
 };
 
+// "none" for a search that evaluated nothing (its best cost is +inf)
 std::string format_cost(double cost) {
+  if (!std::isfinite(cost)) return "none";
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.6g", cost);
   return buffer;
