@@ -523,14 +523,18 @@ TEST(NloptSearch, DeadlineInThePastStopsBeforeAnyEvaluation) {
   EXPECT_EQ(r.evaluations, 0);
 }
 
-// The three problems of the pruning tests: Rosenbrock, a 3-D one whose middle coordinate
-// has no room, and Branin; each "runs" 4 scenarios.
+// The four problems of the pruning tests: Rosenbrock, a 3-D one whose middle coordinate
+// has no room, Branin, and a rugged bowl (a quadratic plus a sine ripple), on which
+// Nelder–Mead's contractions fail and its shrinks put vertices above the worst; each "runs"
+// 4 scenarios.
 std::vector<Analytic> pruning_problems() {
   std::vector<Analytic> problems{
       rosenbrock(),
       Analytic({{-2.0, 0.5, -2.0}, {2.0, 0.5, 2.0}},
                [](Point z) { return 100.0 * sq(z[2] - z[0] * z[0]) + sq(1.0 - z[0]) + z[1]; }),
-      branin()};
+      branin(), Analytic({{-2.0, -2.0}, {2.0, 2.0}}, [](Point z) {
+        return sq(z[0]) + sq(z[1]) + 0.5 * std::sin(13.0 * z[0]) * std::cos(11.0 * z[1]) + 1.5;
+      })};
   for (Analytic& f : problems) f.spe = 4;
   return problems;
 }
@@ -593,8 +597,9 @@ TEST(NloptSearch, PruningKeepsEverySearchsPath) {
 // The same with the harshest objective: every trial whose cost reaches its bound is told the
 // bound itself, so a bound below the value a search acts on would change its path (the test
 // fails with a Nelder–Mead reflection pruned against the second worst vertex, a contraction
-// against the lowest, or an expansion just below the reflection; the test above catches the
-// first two only, since its partial sums reach a bound only well above it).
+// against the lowest, an expansion just below the reflection, or a shrink's vertex against
+// the worst vertex, on the rugged bowl; the test above catches the first two only, since its
+// partial sums reach a bound only well above it).
 TEST(NloptSearch, PrunedToTheBoundItselfEverySearchKeepsItsPath) {
   for (Analytic& f : pruning_problems()) {
     f.prune_at_bound = true;
