@@ -100,6 +100,7 @@ class MemoObjective final : public ForwardingObjective {
       }
     }
     const Evaluation e = inner_.evaluate(z, prune_above);
+    if (e.interrupted) return e;  // no result (objective.hpp): never to be replayed
     std::lock_guard lock(mutex_);
     memo_.emplace(std::move(key), e);
     return e;
