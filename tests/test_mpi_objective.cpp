@@ -141,16 +141,16 @@ TEST(MpiObjective, APortfolioTakesTheSamePathThroughTheWorkers) {
   EXPECT_GT(remote.dispatched(), 0);
 }
 
-// The stop ends the job's evaluations: the items in flight are cancelled on the workers and
-// answer interrupted, the queued ones are answered interrupted without going out; an item
-// that completed before the stop is answered as usual. Without the stop the same objective
-// completes every item (second half).
-TEST(MpiObjective, TheStopCancelsTheItemsInFlightAndAnswersTheQueuedOnes) {
+// The stop ends the job's evaluations: an item in flight is cancelled on its worker, whose
+// objective answers interrupted (a worker's answer: one simulation); a call made after the
+// stop is answered interrupted here, without going out (no simulation). An item that
+// completed before the stop is answered as usual. The slow items would take 30 s each.
+TEST(MpiObjective, TheStopCancelsTheItemsInFlightAndAnswersTheLaterOnes) {
   const SlowObjective local(kSlowSeconds, nullptr);
   std::atomic<bool> stop{false};
   const MpiObjective remote(*g_mpi, local, &stop);
-  const int workers = remote.workers();
-  // a quick round completes, then the stop fires while the slow second round runs
+  const long workers = remote.workers();
+  // a quick round completes, then the stop fires while slow items run
   std::vector<std::vector<double>> round(static_cast<std::size_t>(workers), {0.25, 0.5});
   std::vector<Evaluation> first(round.size());
   LocalBackend backend;
@@ -159,22 +159,26 @@ TEST(MpiObjective, TheStopCancelsTheItemsInFlightAndAnswersTheQueuedOnes) {
     EXPECT_FALSE(e.interrupted);
     EXPECT_EQ(e.cost, 0.75);
   }
-  // twice as many calls as workers: half in flight, half queued when the stop fires
+  EXPECT_EQ(remote.dispatched(), workers);
+  // more calls than workers: as many in flight as the backend's threads and the workers
+  // allow (a second is far more than sending them takes), the rest made after the stop
   std::vector<std::vector<double>> points(2 * round.size(), {0.75, 0.5});
   std::vector<Evaluation> out(points.size());
   std::thread signal([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    std::this_thread::sleep_for(std::chrono::seconds(1));
     stop = true;
   });
   backend.evaluate(remote, points, INFINITY, out);
   signal.join();
+  long cancelled = 0;
   for (const Evaluation& e : out) {
     EXPECT_TRUE(e.interrupted);
     EXPECT_EQ(e.status, EvaluationStatus::failed);
+    cancelled += e.simulations;  // 1: a worker's answer after its cancel; 0: never sent
   }
-  // the first round and the items in flight are the workers' answers; the queued ones
-  // never went out
-  EXPECT_LE(remote.dispatched(), 2L * workers);
+  EXPECT_GE(cancelled, 1);
+  EXPECT_LE(cancelled, workers);
+  EXPECT_EQ(remote.dispatched(), workers + cancelled);
 }
 
 int main(int argc, char** argv) {

@@ -981,7 +981,7 @@ TEST(Polishes, ABatchDuringWhichTheStopFiredIsNoResult) {
     };
     std::atomic<bool> stop{false};
     f.while_evaluating = [&, calls = f.calls] {
-      if (*calls == 12) stop = true;
+      if (*calls >= 12) stop = true;
       return stop.load();
     };
     LocalBackend backend;
@@ -1024,7 +1024,7 @@ TEST(Polishes, NoBatchStartsAfterTheStopFired) {
     std::atomic<int> started_after{0};
     f.while_evaluating = [&, calls = f.calls] {
       if (seen_since) ++started_after;
-      if (*calls == 12) stop = true;
+      if (*calls >= 12) stop = true;
       return false;  // never cut
     };
     LocalBackend backend;

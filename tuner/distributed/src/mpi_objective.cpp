@@ -27,6 +27,9 @@ constexpr double kInterruptedCode = 4;
 // Between two looks for a message: short against a simulation (milliseconds), long
 // enough that an idle rank does not spin a core that another rank needs.
 constexpr auto kPoll = std::chrono::microseconds(50);
+// A busy worker's look for a cancel: its item's simulations need the cores, and a
+// millisecond's delay is nothing against a job's stop.
+constexpr auto kCancelPoll = std::chrono::milliseconds(1);
 
 EvaluationStatus status_of(double code) {
   switch (static_cast<int>(code)) {
@@ -213,6 +216,8 @@ void MpiObjective::dispatcher() {
   std::vector<Call*> busy(static_cast<std::size_t>(workers_) + 1, nullptr);  // by rank
   std::vector<Clock::time_point> sent(busy.size());
   std::vector<char> cancelled(busy.size(), 0);  // the item in flight was sent its cancel
+  // a cancel is sent without waiting (the worker may be sending a long answer meanwhile)
+  std::vector<MPI_Request> cancels(busy.size(), MPI_REQUEST_NULL);
   int in_flight = 0;
   std::vector<int> to_send;
   std::vector<double> message;
@@ -253,7 +258,8 @@ void MpiObjective::dispatcher() {
     if (interrupted()) {
       for (int w = 1; w <= workers_; ++w) {
         if (!busy[w] || cancelled[w]) continue;
-        MPI_Send(nullptr, 0, MPI_DOUBLE, w, kCancelTag, MPI_COMM_WORLD);
+        if (cancels[w] != MPI_REQUEST_NULL) MPI_Wait(&cancels[w], MPI_STATUS_IGNORE);
+        MPI_Isend(nullptr, 0, MPI_DOUBLE, w, kCancelTag, MPI_COMM_WORLD, &cancels[w]);
         cancelled[w] = 1;
       }
     }
@@ -290,6 +296,8 @@ void MpiObjective::dispatcher() {
     call.done = true;
     call.finished.notify_all();
   }
+  // an idle worker takes its last cancel (and drops it) before the stop message
+  MPI_Waitall(static_cast<int>(cancels.size()), cancels.data(), MPI_STATUSES_IGNORE);
   for (int w = 1; w <= workers_; ++w) {
     MPI_Send(nullptr, 0, MPI_DOUBLE, w, kStopTag, MPI_COMM_WORLD);
   }
@@ -360,7 +368,7 @@ void serve_evaluations(const MpiRuntime& mpi, const Objective& objective,
           (void)receive(cancel);
           cancelled->store(true);
         } else {
-          std::this_thread::sleep_for(kPoll);
+          std::this_thread::sleep_for(kCancelPoll);
         }
       }
       run.join();

@@ -18,7 +18,9 @@
 //
 //   work item  (to a worker)   doubles: kind (0 whole, 1 residuals, 2 part), prune_above,
 //                              part, n, the n earlier parts' costs, z
-//   answer     (to rank 0)     doubles: cost, status, simulations, threw (0/1), residuals
+//   answer     (to rank 0)     doubles: cost, status (0 ok, 1 diverged, 2 pruned, 3 failed,
+//                              4 failed and interrupted; a part: its PartStatus code, 5
+//                              interrupted), simulations, threw (0/1), residuals
 //
 // evaluate() and residuals() may be called from any number of threads at once (the
 // backend's tasks): each call queues its point and waits, and one dispatcher thread makes
@@ -29,8 +31,9 @@
 // A worker's objective that throws (which an Objective must not do) is contained there:
 // the answer is `failed` with the largest finite cost, as a failed candidate is.
 //
-// Interrupt (the job's stop flag and deadline, given at construction): once it fires, no work
-// item goes out. A call still queued is answered here, Evaluation::interrupted (a part:
+// Interrupt (the job's stop flag and deadline, given at construction): once the dispatcher
+// sees it fired, no further work item goes out (one handed out just before is cancelled at
+// once). A call still queued is answered here, Evaluation::interrupted (a part:
 // PartStatus::interrupted), and each worker with an item in flight gets a cancel message.
 // A worker that serves with a cancel flag (serve_evaluations) runs each item on a thread of
 // its own while its MPI thread watches for that message; on it, the flag is set, and an

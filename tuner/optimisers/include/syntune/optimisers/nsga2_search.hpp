@@ -37,8 +37,9 @@
 // only the evaluations of a batch run in parallel, into fixed slots, so the archive and the
 // front are bit-identical whatever the thread count. The stop flag and the deadline are read
 // between generations: the result is then the archive so far. A batch the objective cut short
-// when they fired (VectorEvaluation::interrupted) adds only its evaluations that completed;
-// its generation does not count, and the search stops.
+// when they fired (VectorEvaluation::interrupted) adds only its evaluations that completed
+// (in the archive with that generation's number); the generation does not count in
+// `generations`, and the search stops.
 #include <atomic>
 #include <chrono>
 #include <cstdint>
