@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "syntune/core/errors.hpp"
@@ -355,6 +356,119 @@ TEST(ParetoJob, ATimeLimitEndsTheSimulationsInFlight) {
             objectives.values_of(spec.space.start_values()).evaluation.values);
   EXPECT_EQ(syntune::testing::read_text(out / "evaluations.csv").find("failed"), std::string::npos);
   fs::remove_all(out);
+}
+
+// A Pareto job stopped part-way keeps a checkpoint, and --resume continues it to the files
+// of the uninterrupted job, byte for byte (pareto.csv, evaluations.csv, every gains file),
+// answering the checkpoint's evaluations from memory; the completed job removes it.
+TEST(ParetoJob, AStoppedJobResumesToTheUninterruptedJobsFiles) {
+  json doc = pareto_job_document(240);
+  doc["optimiser"]["front_polish"] = 0.2;
+  const TuningSpec spec = load_tuning(doc, "pareto.json", ".");
+  const fs::path dir = syntune::testing::fresh_dir("pareto", "resume");
+  TuningJobOptions options;
+  options.plots = false;
+  options.out_dir = dir / "full";
+  const ParetoJobResult full = run_pareto_job(spec, options);
+  ASSERT_EQ(full.outcome, TuningOutcome::completed);
+  ASSERT_GT(full.summary.polishes, 0);
+  EXPECT_FALSE(fs::exists(dir / "full" / "checkpoint.json"));
+
+  std::atomic<bool> stop{false};
+  options.out_dir = dir / "cut";
+  options.stop = &stop;
+  options.progress_interval = 0.0;
+  options.checkpoint_interval = 1e9;  // only the stop's checkpoint
+  options.progress = [&](const TuningProgress& p) {
+    if (p.simulations >= 80) stop = true;
+  };
+  const ParetoJobResult cut = run_pareto_job(spec, options);
+  ASSERT_EQ(cut.outcome, TuningOutcome::interrupted);
+  ASSERT_TRUE(fs::exists(dir / "cut" / "checkpoint.json"));
+  EXPECT_LT(cut.summary.evaluations, full.summary.evaluations);
+
+  stop = false;
+  options.progress = nullptr;
+  options.resume_dir = dir / "cut";
+  const ParetoJobResult resumed = run_pareto_job(spec, options);
+  EXPECT_EQ(resumed.outcome, TuningOutcome::completed);
+  // every evaluation of the cut run, and each later call for one of its points
+  EXPECT_GE(resumed.summary.replayed_from_checkpoint, cut.summary.evaluations);
+  EXPECT_FALSE(fs::exists(dir / "cut" / "checkpoint.json"));
+  ASSERT_EQ(resumed.summary.front.size(), full.summary.front.size());
+  for (const std::string name : {"pareto.csv", "evaluations.csv", "gains.json"}) {
+    EXPECT_EQ(syntune::testing::read_text(dir / "cut" / name),
+              syntune::testing::read_text(dir / "full" / name))
+        << name;
+  }
+  for (std::size_t i = 1; i <= full.summary.front.size(); ++i) {
+    const std::string name = "gains_point_" + std::to_string(i) + ".json";
+    EXPECT_EQ(syntune::testing::read_text(dir / "cut" / name),
+              syntune::testing::read_text(dir / "full" / name))
+        << name;
+  }
+  fs::remove_all(dir);
+}
+
+// A Pareto checkpoint is data from outside: one written by another job, a field out of its
+// range, and objective values edited to look better are refused, naming the file and the
+// entry, before anything is resumed from it.
+TEST(ParetoJob, ACheckpointThatLiesIsRefused) {
+  const TuningSpec spec = load_tuning(pareto_job_document(96), "pareto.json", ".");
+  const fs::path dir = syntune::testing::fresh_dir("pareto", "lying_checkpoint");
+  std::atomic<bool> stop{false};
+  TuningJobOptions options;
+  options.plots = false;
+  options.out_dir = dir / "cut";
+  options.stop = &stop;
+  options.progress_interval = 0.0;
+  options.progress = [&](const TuningProgress& p) {
+    if (p.simulations >= 24) stop = true;
+  };
+  ASSERT_EQ(run_pareto_job(spec, options).outcome, TuningOutcome::interrupted);
+  const json good = json::parse(syntune::testing::read_text(dir / "cut" / "checkpoint.json"));
+  stop = false;
+  options.progress = nullptr;
+  options.out_dir = dir / "resumed";
+  options.resume_dir = dir / "edited";
+  const auto refusal = [&](const json& checkpoint) {
+    fs::create_directories(dir / "edited");
+    std::ofstream(dir / "edited" / "checkpoint.json") << checkpoint.dump();
+    try {
+      (void)run_pareto_job(spec, options);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  // the entry with the lowest first objective is the one simulated again
+  std::size_t claim = good["evaluations"].size();
+  for (std::size_t k = 0; k < good["evaluations"].size(); ++k) {
+    const json& e = good["evaluations"][k];
+    if (e[1].get<bool>() &&
+        (claim == good["evaluations"].size() ||
+         e[2][0].get<double>() < good["evaluations"][claim][2][0].get<double>()))
+      claim = k;
+  }
+  ASSERT_LT(claim, good["evaluations"].size());
+  json better = good;
+  better["evaluations"][claim][2][0] = 0.5 * good["evaluations"][claim][2][0].get<double>();
+  const std::string edited = refusal(better);
+  EXPECT_NE(edited.find("checkpoint.json: evaluations[" + std::to_string(claim) + "] claims"),
+            std::string::npos)
+      << edited;
+  json other = good;
+  other["job"]["seed"] = 99;
+  EXPECT_NE(refusal(other).find("written by another job"), std::string::npos);
+  json out_of_box = good;
+  out_of_box["evaluations"][0][0][0] = 1e9;
+  EXPECT_NE(refusal(out_of_box).find("evaluations[0]: z[0]"), std::string::npos);
+  json wrong_count = good;
+  wrong_count["evaluations"][claim][2].push_back(1.0);
+  EXPECT_NE(refusal(wrong_count).find("values: expected 2 numbers"), std::string::npos);
+  // the good one resumes
+  EXPECT_EQ(refusal(good), "accepted");
+  fs::remove_all(dir);
 }
 
 // An interrupt that fired cuts evaluate() (no values, interrupted) but never values_of().

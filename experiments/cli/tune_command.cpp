@@ -152,10 +152,11 @@ int run_tune(const TuneArgs& a, const TuningSpec& spec, const EvaluatorFactory& 
                 << (p.summary.plotted ? ", pareto.png" : "") << "\n";
     }
     if (p.outcome != TuningOutcome::completed) {
-      std::cerr << "syntune: "
-                << (p.outcome == TuningOutcome::interrupted ? "interrupted"
-                                                            : "stopped at the time limit")
-                << "; the front so far is written (a Pareto job cannot be resumed)\n";
+      const bool interrupted = p.outcome == TuningOutcome::interrupted;
+      std::cerr << "syntune: " << (interrupted ? "interrupted" : "stopped at the time limit")
+                << "; the front so far is written. Continue with: syntune tune "
+                << terminal_safe(a.file) << " --resume " << terminal_safe(out.string())
+                << (interrupted ? "" : " (with a longer --time)") << "\n";
       return p.outcome == TuningOutcome::interrupted ? kExitInterrupted : kExitTimeLimit;
     }
     if (p.summary.front.empty()) {

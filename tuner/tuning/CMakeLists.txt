@@ -17,6 +17,7 @@ syntune_add_library(syntune_tuner tuner
     src/gains_file.cpp
     src/monte_carlo.cpp
     src/objective_spec.cpp
+    src/pareto_checkpoint.cpp
     src/pareto_job.cpp
     src/pareto_objective.cpp
     src/pareto_plot.cpp

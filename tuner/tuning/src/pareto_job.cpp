@@ -14,10 +14,12 @@
 #include "syntune/core/errors.hpp"
 #include "syntune/core/trace.hpp"
 #include "syntune/core/validation.hpp"
+#include "syntune/io/atomic_file.hpp"
 #include "syntune/io/folder_lock.hpp"
 #include "syntune/io/result_set.hpp"
 #include "syntune/optimisers/nsga2_search.hpp"
 #include "syntune/tuner/gains_file.hpp"
+#include "syntune/tuner/pareto_checkpoint.hpp"
 #include "syntune/tuner/pareto_objective.hpp"
 #include "syntune/tuner/pareto_plot.hpp"
 #include "syntune/tuner/tuning_job.hpp"
@@ -35,6 +37,15 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using Seconds = std::chrono::duration<double>;
+
+// What a checkpoint must match to be resumed: the tuning job's identity and NSGA-II's own
+// settings.
+json pareto_job_identity(const TuningSpec& spec) {
+  json job = tuning_job_identity(spec);
+  job["pareto"] = {{"population", spec.optimiser.population},
+                   {"front_polish", spec.optimiser.front_polish}};
+  return job;
+}
 
 // evaluations.csv: every evaluation in the order NSGA-II asked for it.
 std::string evaluations_csv(const TuningSpec& spec, const Nsga2Result& r) {
@@ -148,8 +159,6 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   const auto t0 = Clock::now();
   if (spec.objectives.size() < 2)
     throw InputError(Location(spec.source, "objectives"), "a Pareto job needs 2 or 3 objectives");
-  if (options.resume_dir)
-    throw InputError("--resume: a Pareto job keeps no checkpoint; run it again");
   if (options.evaluator_for)
     throw InputError("--backend mpi: a Pareto job runs on this machine only (--backend local)");
   const OptimiserSpec& opt = spec.optimiser;
@@ -168,12 +177,23 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   prepare_output_folder(out);  // its errors name the folder and the reason
   FolderLock lock(out);
   ResultSet set(out, "summary.json");
-  refuse_folders_at(out, {"evaluations.csv", "pareto.csv", "gains.json", "tuned_experiment.json",
-                          "base_experiment.json"});
+  refuse_folders_at(out, {"checkpoint.json", "evaluations.csv", "pareto.csv", "gains.json",
+                          "tuned_experiment.json", "base_experiment.json"});
 
   const int threads = tuning_job_threads(spec, options.min_threads);
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,
                                   static_cast<std::size_t>(threads));
+
+  const json identity = pareto_job_identity(spec);
+  std::vector<ParetoEvaluation> cached;
+  if (options.resume_dir) cached = read_pareto_checkpoint(*options.resume_dir, identity, training);
+  const ReplayingVectorObjective replaying(training, cached);
+  auto last_checkpoint = Clock::now();
+  const auto write_checkpoint = [&] {
+    last_checkpoint = Clock::now();
+    write_file_atomically(out / "checkpoint.json",
+                          pareto_checkpoint_json(identity, replaying.known()).dump() + "\n");
+  };
 
   const std::vector<double> start_values =
       spec.warm_start ? *spec.warm_start : spec.space.start_values();
@@ -187,7 +207,9 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   if (opt.time_limit > 0)
     no.deadline = t0 + std::chrono::duration_cast<Clock::duration>(Seconds(opt.time_limit));
   double last_progress = -1e9;
-  no.progress = [&](long simulations) {
+  no.progress = [&](long simulations) {  // after each batch, on the search's own thread
+    if (Seconds(Clock::now() - last_checkpoint).count() >= options.checkpoint_interval)
+      write_checkpoint();
     const double elapsed = Seconds(Clock::now() - t0).count();
     if (!options.progress || elapsed - last_progress < options.progress_interval) return;
     last_progress = elapsed;
@@ -197,7 +219,7 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   // Ctrl-C and the time limit end the simulations in flight, not only the search between
   // generations; the report's runs below are never cut
   training.interrupt_with({options.stop, no.deadline});
-  const Nsga2Result search = run_nsga2(training, no);
+  const Nsga2Result search = run_nsga2(replaying, no);
   training.interrupt_with({});
 
   ParetoSummary s;
@@ -206,6 +228,8 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
               : search.stop.kind == StopReason::Kind::deadline ? TuningOutcome::time_limit
                                                                : TuningOutcome::completed;
   s.stop = search.stop.text();
+  s.replayed_from_checkpoint = replaying.replayed();
+  if (s.outcome != TuningOutcome::completed) write_checkpoint();
   s.objectives = spec.objectives;
   s.training_scenarios = spec.scenarios.size();
   s.holdout_scenarios = spec.holdout.size();
@@ -357,7 +381,11 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   json summary = pareto_summary_json(s);
   summary["plots"] = plots;
   summary["problem_fnv1a64"] = tuning_problem_hash(spec);
-  set.finish(summary);
+  set.finish(summary);  // last: the set is complete
+  if (s.outcome == TuningOutcome::completed) {
+    std::error_code ec;
+    fs::remove(out / "checkpoint.json", ec);
+  }
 
   result.outcome = s.outcome;
   result.report = s.brief_report();

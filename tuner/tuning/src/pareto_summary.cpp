@@ -61,6 +61,9 @@ std::string ParetoSummary::brief_report() const {
         << polish_simulations << " simulations)";
   rep << "; " << evaluations << " evaluations = " << simulations << " of " << budget
       << " simulations, seed " << seed << ", " << threads << " thread(s), stop: " << stop << "\n";
+  if (replayed_from_checkpoint > 0)
+    rep << "resumed: " << replayed_from_checkpoint
+        << " calls answered from the checkpoint, at no simulation\n";
   for (const ObjectiveSpec& f : objectives) {
     rep << "  objective " << one_line(f.name) << " = " << objective_definition(f) << "\n";
   }
@@ -175,6 +178,7 @@ json pareto_summary_json(const ParetoSummary& s) {
       {"evaluations", s.evaluations},
       {"infeasible", s.infeasible},
       {"simulations", s.simulations},
+      {"replayed_from_checkpoint", s.replayed_from_checkpoint},
       {"budget", s.budget},
       {"threads", s.threads},
       {"seconds", s.seconds},

@@ -21,7 +21,13 @@
 // busy), keeps a population of mutually non-dominated points, and its crowding distance
 // spreads the front; the archive of every evaluation is filtered again at the end, so a
 // point found early and lost by the population is kept. The result is bit-identical for
-// any thread count. There is no checkpoint: --resume and the MPI backend are refused.
+// any thread count.
+//
+// Checkpoint (pareto_checkpoint.hpp): every completed evaluation, written to checkpoint.json
+// every checkpoint_interval seconds and when the job stops early (Ctrl-C, the time limit),
+// and removed when it completes. --resume DIR replays it: the same points are answered from
+// memory, so the resumed job's archive, front and files are the uninterrupted job's. The MPI
+// backend is refused.
 #include <nlohmann/json.hpp>
 
 #include "syntune/core/errors.hpp"
@@ -44,8 +50,9 @@ struct ParetoJobResult {
 /// whoever sets the final budget calls this, naming where the budget came from.
 void check_pareto_budget(const TuningSpec& spec, const Location& where);
 
-/// @throws InputError for a budget that cannot pay for two generations, a resume folder or
-/// a remote evaluator; std::runtime_error for unwritable output.
+/// @throws InputError for a budget that cannot pay for two generations, a resume folder whose
+/// checkpoint is missing, of another job or does not hold (read_pareto_checkpoint), or a
+/// remote evaluator; std::runtime_error for unwritable output.
 ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& options);
 
 }  // namespace syntune::tuner

@@ -51,6 +51,9 @@ struct ParetoSummary {
   double front_polish = 0.0;    ///< the budget's share for them (the file's setting)
   long polish_simulations = 0;  ///< what they ran: the budget NSGA-II left
   long evaluations = 0, infeasible = 0, simulations = 0, budget = 0;
+  /// Calls a resumed job answered from its checkpoint (a repeated point counts again; their
+  /// simulations, as recorded, are in `simulations`).
+  long replayed_from_checkpoint = 0;
   std::uint64_t seed = 1;
   double seconds = 0.0;
   std::vector<std::string> warnings;
