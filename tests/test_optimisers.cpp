@@ -968,43 +968,48 @@ TEST(GradientPolish, StopFlagFromTheObserverInterrupts) {
   EXPECT_LE(r.best_cost, r.start_cost);
 }
 
+// One polish (ceres_lbfgs or ceres_lm) of `f` from (-1.2, 1) with a stop flag and an
+// observer: its stop reason and evaluations.
+struct PolishEnd {
+  StopReason reason;
+  std::int64_t evaluations = 0;
+};
+PolishEnd polish_with_stop(bool gradient, const Analytic& f, const std::atomic<bool>& stop,
+                           const EvaluationObserver& observe) {
+  LocalBackend backend;
+  PolishEnd end;
+  const auto polish = [&](auto o, auto run) {
+    o.start = {-1.2, 1.0};
+    o.budget = 5000;
+    o.stop = &stop;
+    o.observer = observe;
+    const auto r = run(f, backend, o);
+    end = {r.stop_reason, r.evaluations};
+  };
+  if (gradient)
+    polish(GradientPolishOptions{}, run_gradient_polish);
+  else
+    polish(LeastSquaresPolishOptions{}, run_least_squares_polish);
+  return end;
+}
+
 // The same for the polishes: a batch the stop cut short is no result, none of its
 // evaluations is counted or seen, and the polish stops.
 TEST(Polishes, ABatchDuringWhichTheStopFiredIsNoResult) {
   for (const bool gradient : {false, true}) {
     SCOPED_TRACE(gradient ? "ceres_lbfgs" : "ceres_lm");
-    Analytic f = rosenbrock();
-    f.residual_size = 2;
-    f.residual_form = [](Point z, std::span<double> r) {
-      r[0] = 10.0 * (z[1] - z[0] * z[0]);
-      r[1] = 1.0 - z[0];
-    };
+    Analytic f = rosenbrock();  // with its residuals
     std::atomic<bool> stop{false};
     f.while_evaluating = [&, calls = f.calls] {
       if (*calls >= 12) stop = true;
       return stop.load();
     };
-    LocalBackend backend;
     long seen = 0;
-    const auto observe = [&](const EvaluationRecord&) { ++seen; };
-    std::int64_t evaluations = 0;
-    StopReason reason;
-    const auto polish = [&](auto o, auto run) {
-      o.start = {-1.2, 1.0};
-      o.budget = 5000;
-      o.stop = &stop;
-      o.observer = observe;
-      const auto r = run(f, backend, o);
-      evaluations = r.evaluations;
-      reason = r.stop_reason;
-    };
-    if (gradient)
-      polish(GradientPolishOptions{}, run_gradient_polish);
-    else
-      polish(LeastSquaresPolishOptions{}, run_least_squares_polish);
-    EXPECT_EQ(reason.kind, StopReason::Kind::interrupted);
+    const PolishEnd end =
+        polish_with_stop(gradient, f, stop, [&](const EvaluationRecord&) { ++seen; });
+    EXPECT_EQ(end.reason.kind, StopReason::Kind::interrupted);
     EXPECT_LT(seen, 12);  // the batch that held call 12 is not seen
-    EXPECT_EQ(evaluations, seen);
+    EXPECT_EQ(end.evaluations, seen);
   }
 }
 
@@ -1014,12 +1019,7 @@ TEST(Polishes, ABatchDuringWhichTheStopFiredIsNoResult) {
 TEST(Polishes, NoBatchStartsAfterTheStopFired) {
   for (const bool gradient : {false, true}) {
     SCOPED_TRACE(gradient ? "ceres_lbfgs" : "ceres_lm");
-    Analytic f = rosenbrock();
-    f.residual_size = 2;
-    f.residual_form = [](Point z, std::span<double> r) {
-      r[0] = 10.0 * (z[1] - z[0] * z[0]);
-      r[1] = 1.0 - z[0];
-    };
+    Analytic f = rosenbrock();  // with its residuals
     std::atomic<bool> stop{false}, seen_since{false};
     std::atomic<int> started_after{0};
     f.while_evaluating = [&, calls = f.calls] {
@@ -1027,26 +1027,13 @@ TEST(Polishes, NoBatchStartsAfterTheStopFired) {
       if (*calls >= 12) stop = true;
       return false;  // never cut
     };
-    LocalBackend backend;
     long seen = 0;
     // the observer sees a batch once it has completed
-    const auto observe = [&](const EvaluationRecord&) {
+    const PolishEnd end = polish_with_stop(gradient, f, stop, [&](const EvaluationRecord&) {
       ++seen;
       if (stop) seen_since = true;
-    };
-    StopReason reason;
-    const auto polish = [&](auto o, auto run) {
-      o.start = {-1.2, 1.0};
-      o.budget = 5000;
-      o.stop = &stop;
-      o.observer = observe;
-      reason = run(f, backend, o).stop_reason;
-    };
-    if (gradient)
-      polish(GradientPolishOptions{}, run_gradient_polish);
-    else
-      polish(LeastSquaresPolishOptions{}, run_least_squares_polish);
-    EXPECT_EQ(reason.kind, StopReason::Kind::interrupted);
+    });
+    EXPECT_EQ(end.reason.kind, StopReason::Kind::interrupted);
     EXPECT_GE(seen, 12);  // the batch in flight completed, and is kept
     EXPECT_EQ(started_after.load(), 0);
   }

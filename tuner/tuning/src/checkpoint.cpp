@@ -8,6 +8,8 @@
 #include "syntune/core/errors.hpp"
 #include "syntune/io/json_reader.hpp"
 
+#include "checkpoint_input.hpp"
+
 namespace syntune::tuner {
 
 using namespace syntune::optimisers;
@@ -50,18 +52,7 @@ Trial read_entry(const json& e, const std::string& at, const Box& box,
     throw bad("expected [z, prune_above, cost, status, simulations], got " + excerpt(e.dump(), 80));
   }
   Trial entry;
-  if (!e[0].is_array() || e[0].size() != box.lower.size())
-    throw bad("z: expected " + std::to_string(box.lower.size()) + " numbers");
-  for (std::size_t i = 0; i < e[0].size(); ++i) {
-    const json& v = e[0][i];
-    if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < box.lower[i] ||
-        v.get<double>() > box.upper[i]) {
-      throw bad("z[" + std::to_string(i) + "] = " + excerpt(v.dump(), 40) +
-                " is not a number in the search box [" + std::to_string(box.lower[i]) + ", " +
-                std::to_string(box.upper[i]) + "]");
-    }
-    entry.z.push_back(v.get<double>());
-  }
+  entry.z = detail::read_checkpoint_point(e[0], box, at);
   if (!e[1].is_null() && !(e[1].is_number() && std::isfinite(e[1].get<double>())))
     throw bad("prune_above = " + excerpt(e[1].dump(), 40) + ": expected a finite number or null");
   entry.prune_above = e[1].is_null() ? INFINITY : e[1].get<double>();
@@ -92,26 +83,55 @@ Trial read_entry(const json& e, const std::string& at, const Box& box,
 
 }  // namespace
 
-std::vector<Trial> read_checkpoint(const fs::path& dir, const json& job,
-                                   const Objective& objective) {
+namespace detail {
+
+json read_checkpoint_document(const fs::path& dir, const char* format_key, const char* kind,
+                              const json& job) {
   const fs::path path = dir / "checkpoint.json";
   if (!fs::exists(path)) {
     throw InputError("--resume " + dir.string() + ": no checkpoint.json in that folder");
   }
-  const json doc = read_json_file(path);
+  json doc = read_json_file(path);
   const std::string where = path.string();
-  if (!doc.is_object() || doc.value("syntune_checkpoint", json()) != json(1) ||
+  if (!doc.is_object() || doc.value(format_key, json()) != json(1) ||
       !doc.contains("evaluations") || !doc["evaluations"].is_array()) {
-    throw InputError(where + ": not a syntune checkpoint (format 1)");
+    throw InputError(where + ": not a " + kind + " (format 1)");
   }
   if (!doc.contains("job")) {
-    throw InputError(where + ": no 'job' key: not a syntune checkpoint (format 1)");
+    throw InputError(where + ": no 'job' key: not a " + kind + " (format 1)");
   }
   if (doc["job"] != job) {
     throw InputError(where +
                      ": written by another job (tuning file, base experiment, budget, seed or "
                      "optimiser differ); resume with the same settings");
   }
+  return doc;
+}
+
+std::vector<double> read_checkpoint_point(const json& z, const Box& box, const std::string& at) {
+  if (!z.is_array() || z.size() != box.lower.size())
+    throw InputError(at + ": z: expected " + std::to_string(box.lower.size()) + " numbers");
+  std::vector<double> out;
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    const json& v = z[i];
+    if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < box.lower[i] ||
+        v.get<double>() > box.upper[i]) {
+      throw InputError(at + ": z[" + std::to_string(i) + "] = " + excerpt(v.dump(), 40) +
+                       " is not a number in the search box [" + std::to_string(box.lower[i]) +
+                       ", " + std::to_string(box.upper[i]) + "]");
+    }
+    out.push_back(v.get<double>());
+  }
+  return out;
+}
+
+}  // namespace detail
+
+std::vector<Trial> read_checkpoint(const fs::path& dir, const json& job,
+                                   const Objective& objective) {
+  const json doc =
+      detail::read_checkpoint_document(dir, "syntune_checkpoint", "syntune checkpoint", job);
+  const std::string where = (dir / "checkpoint.json").string();
   std::vector<Trial> out;
   const json& list = doc["evaluations"];
   std::size_t best = list.size();

@@ -9,6 +9,8 @@
 #include "syntune/core/errors.hpp"
 #include "syntune/io/json_reader.hpp"
 
+#include "checkpoint_input.hpp"
+
 namespace syntune::tuner {
 
 using namespace syntune::optimisers;
@@ -79,18 +81,7 @@ ParetoEvaluation read_entry(const json& e, const std::string& at, const VectorOb
               excerpt(e.dump(), 80));
   }
   ParetoEvaluation entry;
-  if (!e[0].is_array() || e[0].size() != box.lower.size())
-    throw bad("z: expected " + std::to_string(box.lower.size()) + " numbers");
-  for (std::size_t i = 0; i < e[0].size(); ++i) {
-    const json& v = e[0][i];
-    if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < box.lower[i] ||
-        v.get<double>() > box.upper[i]) {
-      throw bad("z[" + std::to_string(i) + "] = " + excerpt(v.dump(), 40) +
-                " is not a number in the search box [" + std::to_string(box.lower[i]) + ", " +
-                std::to_string(box.upper[i]) + "]");
-    }
-    entry.z.push_back(v.get<double>());
-  }
+  entry.z = detail::read_checkpoint_point(e[0], box, at);
   VectorEvaluation& out = entry.evaluation;
   if (!e[1].is_boolean()) throw bad("feasible: expected true or false");
   out.feasible = e[1].get<bool>();
@@ -129,21 +120,9 @@ ParetoEvaluation read_entry(const json& e, const std::string& at, const VectorOb
 
 std::vector<ParetoEvaluation> read_pareto_checkpoint(const fs::path& dir, const json& job,
                                                      const VectorObjective& objective) {
-  const fs::path path = dir / "checkpoint.json";
-  if (!fs::exists(path)) {
-    throw InputError("--resume " + dir.string() + ": no checkpoint.json in that folder");
-  }
-  const json doc = read_json_file(path);
-  const std::string where = path.string();
-  if (!doc.is_object() || doc.value("syntune_pareto_checkpoint", json()) != json(1) ||
-      !doc.contains("evaluations") || !doc["evaluations"].is_array() || !doc.contains("job")) {
-    throw InputError(where + ": not a syntune Pareto checkpoint (format 1)");
-  }
-  if (doc["job"] != job) {
-    throw InputError(where +
-                     ": written by another job (tuning file, base experiment, budget, seed or "
-                     "optimiser differ); resume with the same settings");
-  }
+  const json doc = detail::read_checkpoint_document(dir, "syntune_pareto_checkpoint",
+                                                    "syntune Pareto checkpoint", job);
+  const std::string where = (dir / "checkpoint.json").string();
   std::vector<ParetoEvaluation> out;
   const json& list = doc["evaluations"];
   std::size_t claim = list.size();
