@@ -411,14 +411,19 @@ TEST(ParetoJob, AStoppedJobResumesToTheUninterruptedJobsFiles) {
 }
 
 // A Pareto checkpoint is data from outside: one written by another job, a field out of its
-// range, and objective values edited to look better are refused, naming the file and the
-// entry, before anything is resumed from it.
+// range or inconsistent, a point given twice, and objective values of any front point
+// edited to look better are refused, naming the file and the entry, before anything is
+// resumed from it; a refused resume leaves the output folder's results as they were.
 TEST(ParetoJob, ACheckpointThatLiesIsRefused) {
   const TuningSpec spec = load_tuning(pareto_job_document(96), "pareto.json", ".");
   const fs::path dir = syntune::testing::fresh_dir("pareto", "lying_checkpoint");
-  std::atomic<bool> stop{false};
   TuningJobOptions options;
   options.plots = false;
+  options.out_dir = dir / "full";
+  ASSERT_EQ(run_pareto_job(spec, options).outcome, TuningOutcome::completed);
+  const std::string full_front = syntune::testing::read_text(dir / "full" / "pareto.csv");
+  ASSERT_FALSE(full_front.empty());
+  std::atomic<bool> stop{false};
   options.out_dir = dir / "cut";
   options.stop = &stop;
   options.progress_interval = 0.0;
@@ -429,7 +434,7 @@ TEST(ParetoJob, ACheckpointThatLiesIsRefused) {
   const json good = json::parse(syntune::testing::read_text(dir / "cut" / "checkpoint.json"));
   stop = false;
   options.progress = nullptr;
-  options.out_dir = dir / "resumed";
+  options.out_dir = dir / "full";  // complete results, which a refusal must leave alone
   options.resume_dir = dir / "edited";
   const auto refusal = [&](const json& checkpoint) {
     fs::create_directories(dir / "edited");
@@ -441,22 +446,37 @@ TEST(ParetoJob, ACheckpointThatLiesIsRefused) {
     }
     return std::string("accepted");
   };
-  // the entry with the lowest first objective is the one simulated again
-  std::size_t claim = good["evaluations"].size();
-  for (std::size_t k = 0; k < good["evaluations"].size(); ++k) {
-    const json& e = good["evaluations"][k];
-    if (e[1].get<bool>() &&
-        (claim == good["evaluations"].size() ||
-         e[2][0].get<double>() < good["evaluations"][claim][2][0].get<double>()))
-      claim = k;
+  // the checkpoint's front: its feasible entries that no other feasible entry dominates
+  const json& list = good["evaluations"];
+  std::vector<std::size_t> feasible;
+  std::vector<ObjectiveVector> values;
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    if (!list[k][1].get<bool>()) continue;
+    feasible.push_back(k);
+    values.push_back(list[k][2].get<ObjectiveVector>());
   }
-  ASSERT_LT(claim, good["evaluations"].size());
-  json better = good;
-  better["evaluations"][claim][2][0] = 0.5 * good["evaluations"][claim][2][0].get<double>();
-  const std::string edited = refusal(better);
-  EXPECT_NE(edited.find("checkpoint.json: evaluations[" + std::to_string(claim) + "] claims"),
-            std::string::npos)
-      << edited;
+  const std::vector<std::size_t> front = non_dominated(values);
+  ASSERT_GE(front.size(), 2u);
+  for (const std::size_t f : {front.front(), front.back()}) {  // any front point, not one
+    const std::size_t k = feasible[f];
+    json better = good;
+    better["evaluations"][k][2][1] = 0.5 * list[k][2][1].get<double>();
+    const std::string edited = refusal(better);
+    EXPECT_NE(edited.find("checkpoint.json: evaluations[" + std::to_string(k) + "] claims"),
+              std::string::npos)
+        << edited;
+  }
+  const std::size_t k = feasible[front.front()];
+  json twice = good;
+  twice["evaluations"].push_back(list[k]);
+  EXPECT_NE(refusal(twice).find("the same z as evaluations[" + std::to_string(k) + "]"),
+            std::string::npos);
+  json diverged = good;
+  diverged["evaluations"][k][4] = "diverged";
+  EXPECT_NE(refusal(diverged).find("a feasible entry has status ok"), std::string::npos);
+  json no_simulation = good;
+  no_simulation["evaluations"][k][5] = 0;
+  EXPECT_NE(refusal(no_simulation).find("an entry that is not failed ran 1"), std::string::npos);
   json other = good;
   other["job"]["seed"] = 99;
   EXPECT_NE(refusal(other).find("written by another job"), std::string::npos);
@@ -464,9 +484,20 @@ TEST(ParetoJob, ACheckpointThatLiesIsRefused) {
   out_of_box["evaluations"][0][0][0] = 1e9;
   EXPECT_NE(refusal(out_of_box).find("evaluations[0]: z[0]"), std::string::npos);
   json wrong_count = good;
-  wrong_count["evaluations"][claim][2].push_back(1.0);
+  wrong_count["evaluations"][k][2].push_back(1.0);
   EXPECT_NE(refusal(wrong_count).find("values: expected 2 numbers"), std::string::npos);
+  EXPECT_EQ(syntune::testing::read_text(dir / "full" / "pareto.csv"), full_front);
+  options.resume_dir = dir / "missing";
+  try {
+    (void)run_pareto_job(spec, options);
+    ADD_FAILURE() << "a missing --resume folder was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no such folder"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "missing"));
   // the good one resumes
+  options.resume_dir = dir / "edited";
+  options.out_dir = dir / "resumed";
   EXPECT_EQ(refusal(good), "accepted");
   fs::remove_all(dir);
 }

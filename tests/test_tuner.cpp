@@ -659,7 +659,7 @@ TEST(TuningJob, ACheckpointThatLiesIsRefused) {
     fs::create_directories(folder);
     std::ofstream(folder / "checkpoint.json") << bad.dump();
     options.resume_dir = folder;
-    options.out_dir = dir / "out";
+    options.out_dir = dir / "cut";  // the stopped job's results, which a refusal leaves alone
     try {
       (void)run_tuning_job(spec, options);
       ADD_FAILURE() << "accepted";
@@ -668,8 +668,11 @@ TEST(TuningJob, ACheckpointThatLiesIsRefused) {
       EXPECT_NE(what.find((folder / "checkpoint.json").string()), std::string::npos) << what;
       EXPECT_NE(what.find(lie.expected), std::string::npos) << what;
     }
+    EXPECT_TRUE(fs::exists(dir / "cut" / "summary.json"));
+    EXPECT_TRUE(fs::exists(dir / "cut" / "gains.json"));
   }
   // the checkpoint as written resumes
+  options.out_dir = dir / "out";
   options.resume_dir = dir / "cut";
   EXPECT_EQ(run_tuning_job(spec, options).outcome, TuningOutcome::completed);
   fs::remove_all(dir);

@@ -85,6 +85,12 @@ Trial read_entry(const json& e, const std::string& at, const Box& box,
 
 namespace detail {
 
+void require_resume_folder(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) throw InputError("--resume " + dir.string() + ": no such folder");
+  if (!fs::is_directory(dir, ec)) throw InputError("--resume " + dir.string() + ": not a folder");
+}
+
 json read_checkpoint_document(const fs::path& dir, const char* format_key, const char* kind,
                               const json& job) {
   const fs::path path = dir / "checkpoint.json";

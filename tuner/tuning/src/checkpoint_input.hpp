@@ -12,6 +12,10 @@
 
 namespace syntune::tuner::detail {
 
+/// A --resume folder that exists and is a folder, checked before any output folder is
+/// made (which could be the same path). @throws InputError naming it.
+void require_resume_folder(const std::filesystem::path& dir);
+
 /// dir/checkpoint.json, checked: it exists and is an object with `format_key` = 1, an
 /// array "evaluations" and a "job" equal to `job`. `kind` names the format in messages
 /// ("syntune checkpoint", "syntune Pareto checkpoint").

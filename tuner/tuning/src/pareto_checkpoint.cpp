@@ -6,8 +6,11 @@
 #include <iomanip>
 #include <sstream>
 
+#include <tbb/parallel_for.h>
+
 #include "syntune/core/errors.hpp"
 #include "syntune/io/json_reader.hpp"
+#include "syntune/optimisers/pareto_front.hpp"
 
 #include "checkpoint_input.hpp"
 
@@ -113,6 +116,14 @@ ParetoEvaluation read_entry(const json& e, const std::string& at, const VectorOb
               std::to_string(f.simulations_per_evaluation()) + "]");
   }
   out.simulations = static_cast<int>(e[5].get<std::int64_t>());
+  // what ParetoObjective answers: a feasible point completed every scenario (status ok);
+  // only a failed one may have run none
+  if (out.feasible && out.status != EvaluationStatus::ok)
+    throw bad("a feasible entry has status ok, not " + status);
+  if (out.status != EvaluationStatus::failed && out.simulations != f.simulations_per_evaluation())
+    throw bad("simulations = " + std::to_string(out.simulations) +
+              ": an entry that is not failed ran " +
+              std::to_string(f.simulations_per_evaluation()) + " (one per scenario)");
   return entry;
 }
 
@@ -123,40 +134,54 @@ std::vector<ParetoEvaluation> read_pareto_checkpoint(const fs::path& dir, const 
   const json doc = detail::read_checkpoint_document(dir, "syntune_pareto_checkpoint",
                                                     "syntune Pareto checkpoint", job);
   const std::string where = (dir / "checkpoint.json").string();
+  const auto at = [&](std::size_t k) { return where + ": evaluations[" + std::to_string(k) + "]"; };
   std::vector<ParetoEvaluation> out;
   const json& list = doc["evaluations"];
-  std::size_t claim = list.size();
+  std::unordered_map<std::string, std::size_t> seen;
+  std::vector<std::size_t> feasible;
+  std::vector<ObjectiveVector> values;
   for (std::size_t k = 0; k < list.size(); ++k) {
-    out.push_back(
-        read_entry(list[k], where + ": evaluations[" + std::to_string(k) + "]", objective));
-    const VectorEvaluation& e = out.back().evaluation;
-    if (e.feasible &&
-        (claim == list.size() || e.values.front() < out[claim].evaluation.values.front()))
-      claim = k;
-  }
-  // the front's end the checkpoint claims (the lowest first objective) is evaluated again
-  if (claim < out.size()) {
-    const ParetoEvaluation& c = out[claim];
-    const VectorEvaluation again = objective.evaluate(c.z);
-    if (again.feasible != c.evaluation.feasible || again.values != c.evaluation.values ||
-        again.status != c.evaluation.status) {
-      std::ostringstream os;
-      os << std::setprecision(17) << where << ": evaluations[" << claim
-         << "] claims the objectives (";
-      for (std::size_t i = 0; i < c.evaluation.values.size(); ++i)
-        os << (i ? ", " : "") << c.evaluation.values[i];
-      os << "), but that point evaluates to ";
-      if (again.feasible) {
-        os << "(";
-        for (std::size_t i = 0; i < again.values.size(); ++i)
-          os << (i ? ", " : "") << again.values[i];
-        os << ")";
-      } else {
-        os << "an infeasible point";
-      }
-      os << ": the checkpoint was edited, or written by another build; resume is refused";
-      throw InputError(os.str());
+    out.push_back(read_entry(list[k], at(k), objective));
+    const ParetoEvaluation& e = out.back();
+    // one entry per point: a second one would stand for the first in the replay
+    if (const auto [it, added] = seen.emplace(key_of(e.z), k); !added)
+      throw InputError(at(k) + ": the same z as evaluations[" + std::to_string(it->second) + "]");
+    if (e.evaluation.feasible) {
+      feasible.push_back(k);
+      values.push_back(e.evaluation.values);
     }
+  }
+  // every point of the front the checkpoint claims is evaluated again before any of it is
+  // trusted (side by side; the first that differs, in entry order, is named)
+  const std::vector<std::size_t> front = non_dominated(values);
+  std::vector<VectorEvaluation> again(front.size());
+  tbb::parallel_for(std::size_t{0}, front.size(), [&](std::size_t i) {
+    again[i] = objective.evaluate(out[feasible[front[i]]].z);
+  });
+  std::vector<std::size_t> order(front.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return feasible[front[a]] < feasible[front[b]]; });
+  for (const std::size_t i : order) {
+    const std::size_t k = feasible[front[i]];
+    const VectorEvaluation& claim = out[k].evaluation;
+    const VectorEvaluation& now = again[i];
+    if (now.feasible == claim.feasible && now.values == claim.values &&
+        now.status == claim.status && now.simulations == claim.simulations)
+      continue;
+    std::ostringstream os;
+    os << std::setprecision(17) << at(k) << " claims the objectives (";
+    for (std::size_t m = 0; m < claim.values.size(); ++m) os << (m ? ", " : "") << claim.values[m];
+    os << "), but that point evaluates to ";
+    if (now.feasible) {
+      os << "(";
+      for (std::size_t m = 0; m < now.values.size(); ++m) os << (m ? ", " : "") << now.values[m];
+      os << ")";
+    } else {
+      os << "an infeasible point";
+    }
+    os << ": the checkpoint was edited, or written by another build; resume is refused";
+    throw InputError(os.str());
   }
   return out;
 }

@@ -24,6 +24,7 @@
 #include "syntune/tuner/pareto_plot.hpp"
 #include "syntune/tuner/tuning_job.hpp"
 
+#include "checkpoint_input.hpp"
 #include "report_text.hpp"
 
 namespace syntune::tuner {
@@ -173,10 +174,10 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   const std::int64_t evaluations = nsga_budget / training.simulations_per_evaluation();
   const int population = opt.population > 0 ? opt.population : nsga2_population(evaluations);
   check_pareto_budget(spec, Location(spec.source, "optimiser.budget"));
+  if (options.resume_dir) detail::require_resume_folder(*options.resume_dir);
   refuse_file_as_folder(out);
   prepare_output_folder(out);  // its errors name the folder and the reason
   FolderLock lock(out);
-  ResultSet set(out, "summary.json");
   refuse_folders_at(out, {"checkpoint.json", "evaluations.csv", "pareto.csv", "gains.json",
                           "tuned_experiment.json", "base_experiment.json"});
 
@@ -187,6 +188,8 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   const json identity = pareto_job_identity(spec);
   std::vector<ParetoEvaluation> cached;
   if (options.resume_dir) cached = read_pareto_checkpoint(*options.resume_dir, identity, training);
+  // not before a checkpoint was found good: a refused resume leaves the folder as it was
+  ResultSet set(out, "summary.json");
   const ReplayingVectorObjective replaying(training, cached);
   auto last_checkpoint = Clock::now();
   const auto write_checkpoint = [&] {

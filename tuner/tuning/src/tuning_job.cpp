@@ -32,6 +32,7 @@
 #include "syntune/tuner/gains_file.hpp"
 #include "syntune/tuner/tuning_plots.hpp"
 
+#include "checkpoint_input.hpp"
 #include "report_text.hpp"
 
 namespace syntune::tuner {
@@ -554,10 +555,10 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
                          " training scenarios (one simulation each)",
                      InputError::Form::equals);
   }
+  if (options.resume_dir) detail::require_resume_folder(*options.resume_dir);
   refuse_file_as_folder(out);
-  prepare_output_folder(out);          // its errors name the folder and the reason
-  FolderLock lock(out);                // also proves the folder is writable, before any simulation
-  ResultSet set(out, "summary.json");  // the earlier set's files go; none of it stays
+  prepare_output_folder(out);  // its errors name the folder and the reason
+  FolderLock lock(out);        // also proves the folder is writable, before any simulation
   refuse_folders_at(
       out, {"checkpoint.json", "evaluations.csv", "convergence.csv", "gains.json",
             "tuned_experiment.json", "base_experiment.json", "trace_start.csv", "trace_tuned.csv"});
@@ -569,6 +570,9 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
   const json identity = tuning_job_identity(spec);
   std::vector<Trial> cached;
   if (options.resume_dir) cached = read_checkpoint(*options.resume_dir, identity, training);
+  // the earlier set's files go, none of it stays; not before a checkpoint was found good, so
+  // that a refused resume leaves the folder as it was
+  ResultSet set(out, "summary.json");
   PortfolioOptions po = portfolio_options(spec, t0, options.stop);
   // Ctrl-C and the time limit end a simulation in flight, not only the searches between
   // evaluations (a remote evaluator's: its workers' simulations); the report's runs below

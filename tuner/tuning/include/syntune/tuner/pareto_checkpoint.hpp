@@ -58,11 +58,13 @@ nlohmann::json pareto_checkpoint_json(const nlohmann::json& job,
                                       const std::vector<optimisers::ParetoEvaluation>& evaluations);
 
 /// The evaluations of dir/checkpoint.json, written by the same `job` for `objective`. A
-/// checkpoint is data from outside: every field is checked (z a point of the box; a feasible
-/// entry has objective_count() finite values, an infeasible one none and a finite rank ≥ 0;
-/// a known status; simulations within one evaluation's), and the feasible entry with the
-/// lowest first objective is evaluated again and must give the same values bit for bit
-/// before any of it is trusted.
+/// checkpoint is data from outside: every field is checked (z a point of the box, no point
+/// twice; a feasible entry has objective_count() finite values and status ok, an infeasible
+/// one none; a finite rank ≥ 0; a known status; one simulation per scenario unless failed),
+/// and every point of the front it claims (its feasible non-dominated entries) is evaluated
+/// again and must give the same answer bit for bit before any of it is trusted. An entry
+/// edited to look worse than it is can only hide a point: it changes the path, never a value
+/// the front shows.
 /// @throws InputError naming the file (and the entry and field) when it is missing, not a
 /// Pareto checkpoint, written by another job, malformed, out of range, or its claim does not
 /// hold.
