@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "syntune/optimisers/stop_reason.hpp"
+
 namespace syntune::distributed {
 
 using optimisers::Evaluation;
@@ -142,8 +144,7 @@ MpiObjective::~MpiObjective() {
 }
 
 bool MpiObjective::interrupted() const {
-  return (stop_ != nullptr && stop_->load(std::memory_order_relaxed)) ||
-         (deadline_ && std::chrono::steady_clock::now() >= *deadline_);
+  return optimisers::outside_stop(stop_, deadline_) != optimisers::OwnStop::none;
 }
 
 long MpiObjective::dispatched() const {

@@ -416,9 +416,7 @@ std::vector<double> box_centre(const Box& box) {
 }
 
 OwnStop NloptSearchOptions::fired() const {
-  if (stop != nullptr && stop->load(std::memory_order_relaxed)) return OwnStop::interrupted;
-  if (deadline && Clock::now() >= *deadline) return OwnStop::deadline;
-  return OwnStop::none;
+  return outside_stop(stop, deadline);
 }
 
 void NloptSearchOptions::validate(const Objective& objective) const {

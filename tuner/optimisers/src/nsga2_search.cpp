@@ -298,15 +298,17 @@ Nsga2Result run_nsga2(const VectorObjective& objective, const Nsga2Options& opti
   Nsga2Result result;
   result.population = N;
   result.stop = StopReason::own(OwnStop::budget);
-  const auto interrupted = [&] { return options.stop && options.stop->load(); };
-  const auto deadline_passed = [&] {
-    return options.deadline && std::chrono::steady_clock::now() >= *options.deadline;
+  // why a cut batch ended the search: only the stop flag or the deadline cuts one
+  const auto cut_reason = [&] {
+    return outside_stop(options.stop, options.deadline) == OwnStop::interrupted
+               ? OwnStop::interrupted
+               : OwnStop::deadline;
   };
   for (int g = 1; g <= generations; ++g) {
-    // a batch the stop cut short (the first population or a generation) ends the search;
-    // only the stop flag or the deadline cuts one
-    if (interrupted() || recorder.cut || deadline_passed()) {
-      result.stop = StopReason::own(interrupted() ? OwnStop::interrupted : OwnStop::deadline);
+    // a batch the stop cut short (the first population or a generation) ends the search
+    if (const OwnStop why = outside_stop(options.stop, options.deadline);
+        why != OwnStop::none || recorder.cut) {
+      result.stop = StopReason::own(why != OwnStop::none ? why : cut_reason());
       break;
     }
     recorder.generation = g;
@@ -314,7 +316,7 @@ Nsga2Result run_nsga2(const VectorObjective& objective, const Nsga2Options& opti
     if (!recorder.cut) result.generations = g;
   }
   if (recorder.cut && !result.stop.from_outside())  // the last generation was cut
-    result.stop = StopReason::own(interrupted() ? OwnStop::interrupted : OwnStop::deadline);
+    result.stop = StopReason::own(cut_reason());
   result.archive = std::move(recorder.archive);
   result.simulations = recorder.simulations;
   if (options.polish_share > 0.0 && !result.stop.from_outside() &&

@@ -5,9 +5,7 @@
 namespace syntune::optimisers {
 
 OwnStop PolishOptions::fired() const {
-  if (stop != nullptr && stop->load(std::memory_order_relaxed)) return OwnStop::interrupted;
-  if (deadline && Clock::now() >= *deadline) return OwnStop::deadline;
-  return OwnStop::none;
+  return outside_stop(stop, deadline);
 }
 
 void PolishOptions::validate_common(const Objective& objective, const std::string& where) const {

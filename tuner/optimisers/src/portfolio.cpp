@@ -55,8 +55,7 @@ double scaled_distance(const Box& box, const std::vector<double>& a, const std::
 }
 
 bool fired(const PortfolioOptions& options) {
-  return (options.stop != nullptr && options.stop->load(std::memory_order_relaxed)) ||
-         (options.deadline && Clock::now() >= *options.deadline);
+  return outside_stop(options.stop, options.deadline) != OwnStop::none;
 }
 
 bool stopped_early(const SearchOutcome& outcome) {

@@ -2,6 +2,13 @@
 
 namespace syntune::optimisers {
 
+OwnStop outside_stop(const std::atomic<bool>* stop,
+                     const std::optional<std::chrono::steady_clock::time_point>& deadline) {
+  if (stop != nullptr && stop->load(std::memory_order_relaxed)) return OwnStop::interrupted;
+  if (deadline && std::chrono::steady_clock::now() >= *deadline) return OwnStop::deadline;
+  return OwnStop::none;
+}
+
 StopReason StopReason::own(OwnStop stop, const std::string& error) {
   switch (stop) {
     case OwnStop::budget:

@@ -11,12 +11,21 @@
 //   limit         "iteration limit", …        the algorithm: its own iteration limit
 //   failed        "NLopt failure: …", "start failed", "Ceres failure: …"
 //   skipped       "nothing left to continue with"  the portfolio did not run it
+#include <atomic>
+#include <chrono>
+#include <optional>
 #include <string>
 
 namespace syntune::optimisers {
 
 /// A search's own reason to stop before its algorithm says so (while it runs).
 enum class OwnStop { none, budget, deadline, interrupted, error };
+
+/// The two stops from outside, as every search, polish and evaluator reads them: interrupted
+/// once the stop flag is set, else deadline once the deadline has passed, else none (either
+/// may be absent).
+OwnStop outside_stop(const std::atomic<bool>* stop,
+                     const std::optional<std::chrono::steady_clock::time_point>& deadline);
 
 struct StopReason {
   enum class Kind { none, budget, deadline, interrupted, error, converged, limit, failed, skipped };

@@ -9,6 +9,8 @@
 #include <chrono>
 #include <optional>
 
+#include "syntune/optimisers/stop_reason.hpp"
+
 namespace syntune::tuner {
 
 struct SimulationInterrupt {
@@ -16,8 +18,7 @@ struct SimulationInterrupt {
   std::optional<std::chrono::steady_clock::time_point> deadline;
   bool armed() const { return stop != nullptr || deadline.has_value(); }
   bool fired() const {
-    return (stop != nullptr && stop->load(std::memory_order_relaxed)) ||
-           (deadline && std::chrono::steady_clock::now() >= *deadline);
+    return optimisers::outside_stop(stop, deadline) != optimisers::OwnStop::none;
   }
 };
 
