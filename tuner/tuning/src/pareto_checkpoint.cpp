@@ -23,6 +23,15 @@ using nlohmann::json;
 
 namespace {
 
+// "(v1, v2, …)" to the last bit
+std::string values_text(const ObjectiveVector& values) {
+  std::ostringstream os;
+  os << std::setprecision(17) << "(";
+  for (std::size_t m = 0; m < values.size(); ++m) os << (m ? ", " : "") << values[m];
+  os << ")";
+  return os.str();
+}
+
 std::string key_of(std::span<const double> z) {
   return evaluation_key(z, INFINITY);
 }
@@ -152,36 +161,25 @@ std::vector<ParetoEvaluation> read_pareto_checkpoint(const fs::path& dir, const 
     }
   }
   // every point of the front the checkpoint claims is evaluated again before any of it is
-  // trusted (side by side; the first that differs, in entry order, is named)
+  // trusted (side by side; the first that differs, in entry order, is named: `feasible` and
+  // non_dominated's indices both ascend)
   const std::vector<std::size_t> front = non_dominated(values);
   std::vector<VectorEvaluation> again(front.size());
   tbb::parallel_for(std::size_t{0}, front.size(), [&](std::size_t i) {
     again[i] = objective.evaluate(out[feasible[front[i]]].z);
   });
-  std::vector<std::size_t> order(front.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(),
-            [&](std::size_t a, std::size_t b) { return feasible[front[a]] < feasible[front[b]]; });
-  for (const std::size_t i : order) {
+  for (std::size_t i = 0; i < front.size(); ++i) {  // in entry order: both lists ascend
     const std::size_t k = feasible[front[i]];
     const VectorEvaluation& claim = out[k].evaluation;
     const VectorEvaluation& now = again[i];
     if (now.feasible == claim.feasible && now.values == claim.values &&
         now.status == claim.status && now.simulations == claim.simulations)
       continue;
-    std::ostringstream os;
-    os << std::setprecision(17) << at(k) << " claims the objectives (";
-    for (std::size_t m = 0; m < claim.values.size(); ++m) os << (m ? ", " : "") << claim.values[m];
-    os << "), but that point evaluates to ";
-    if (now.feasible) {
-      os << "(";
-      for (std::size_t m = 0; m < now.values.size(); ++m) os << (m ? ", " : "") << now.values[m];
-      os << ")";
-    } else {
-      os << "an infeasible point";
-    }
-    os << ": the checkpoint was edited, or written by another build; resume is refused";
-    throw InputError(os.str());
+    throw InputError(at(k) + " claims the objectives " + values_text(claim.values) +
+                     ", but that point evaluates to " +
+                     (now.feasible ? values_text(now.values) : "an infeasible point") +
+                     ": the checkpoint was edited, or written by another build; resume is "
+                     "refused");
   }
   return out;
 }
