@@ -1391,14 +1391,35 @@ TEST(PortfolioChains, AboveDirectMaxParametersDirectIsALocalSearchFromTheStart) 
     for (std::size_t k = 1; k < 4; ++k) EXPECT_EQ(plan[k].algorithm, "GN_CRS2_LM") << budget;
   }
   // without a population search to run instead, the second DIRECT-L is dropped and its
-  // share goes to the first
+  // share goes to the first; alone, it is the stand-in: the whole budget, no planned polish
   options.global_algorithms = {"GN_DIRECT_L"};
   options.budget = 2 * 40 * 7;
   plan = plan_chains(seven, options, 0);
   ASSERT_EQ(plan.size(), 1u);
   EXPECT_EQ(plan[0].algorithm, kStandIn);
   EXPECT_EQ(plan[0].budget, options.budget);
+  EXPECT_EQ(plan[0].search_budget, options.budget);
+  EXPECT_FALSE(plan[0].polishes);
   options.seeds_per_algorithm = 1;
+  // two chains where neither DIRECT-L (2(2p + 1) = 30) nor CRS2 (6(p + 1) = 48) pays for its
+  // share; one chain where DIRECT-L's does but CRS2's is not needed: the local search from
+  // the start runs alone, so it is the local search alone with the whole budget, bit for bit
+  options.global_algorithms = {"GN_DIRECT_L", "GN_CRS2_LM"};
+  options.budget = 2 * 55;  // chains of 55: 27 < 30; alone 55 ≥ 30, and 0.75 × 110 ≥ 48
+  plan = plan_chains(seven, options, 0);
+  ASSERT_EQ(plan.size(), 1u);
+  EXPECT_EQ(plan[0].algorithm, kStandIn);
+  EXPECT_EQ(plan[0].search_budget, options.budget);
+  EXPECT_FALSE(plan[0].polishes);
+  {
+    options.seed = 42;
+    const PortfolioResult lone = portfolio(seven, options.budget, options);
+    LocalBackend backend;
+    const NloptSearchResult alone = run_single_algorithm(seven, backend, kStandIn, options);
+    EXPECT_EQ(lone.best_z, alone.best_z);
+    EXPECT_EQ(lone.best_cost, alone.best_cost);
+    options.seed = 0;
+  }
   // where DIRECT-L cannot pay, the usual stand-in takes its place, once
   options.global_algorithms = {"GN_DIRECT_L", "GN_CRS2_LM"};
   options.budget = 2 * 20;  // chains of 20 < 2(2p + 1) = 30

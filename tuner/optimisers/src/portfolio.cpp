@@ -250,8 +250,11 @@ std::vector<ChainPlan> plan_chains(const Objective& objective, const PortfolioOp
     }
     if (some_cannot_pay && chains.size() < count && !local_from_start)
       chains.push_back({stand_in(per_chain), per_chain, per_chain, false});
+    // a local search from the start that runs alone is the stand-in: the whole budget, as
+    // it would have alone, and a polish only with what it leaves when it converges
+    const bool local_alone = local_from_start && chains.size() == 1;
     for (ChainPlan& c : chains) {
-      c.polishes = options.polish_count > 0 && c.search_budget < per_chain &&
+      c.polishes = options.polish_count > 0 && !local_alone && c.search_budget < per_chain &&
                    per_chain - c.search_budget >= polish_minimum(options, p) * spe;
       if (!c.polishes) c.search_budget = per_chain;
     }

@@ -289,7 +289,10 @@ struct ChainPlan {
 /// seeded population search, if that pays (its own search index, so its own seed). Otherwise,
 /// above direct_max_parameters, the first GN_DIRECT_L entry that pays runs kStandIn from the
 /// start with global_share (then the polish), and a further one that seeded population
-/// search, if it pays (else it is dropped); then no stand-in below is added. A chain's
+/// search, if it pays (else it is dropped); then no stand-in below is added. Where that local
+/// search is the only chain, it is the stand-in: the whole budget, and a polish only with
+/// what it leaves when it converges (tune_duffing.json at 400 simulations: COBYLA alone's
+/// 0.014911 instead of 0.014925 with half for a polish). A chain's
 /// search gets population_share or global_share of it; the polish the rest, if it affords
 /// its minimum (Nelder–Mead 2(p + 1) evaluations, ceres_lbfgs 3(2p + 1); else the search
 /// gets it all). A search whose share cannot afford its
