@@ -84,6 +84,32 @@ TEST(InputLimits, DeeplyNestedDocumentsAreRefusedWhileParsing) {
   fs::remove_all(dir);
 }
 
+// A syntax error says where and what: the line, the column and what the parser expected,
+// without the library's tag, and bounded however long the offending token is.
+TEST(InputLimits, ASyntaxErrorNamesTheLineTheColumnAndWhatWasExpected) {
+  const auto message = [](const std::string& text) {
+    try {
+      (void)parse_json(text, "bad.json");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("parsed");
+  };
+  const std::string comma = message("{\n  \"a\": [1, 2,, 3]\n}\n");
+  EXPECT_NE(comma.find("bad.json"), std::string::npos) << comma;
+  EXPECT_NE(comma.find("line 2, column 14"), std::string::npos) << comma;
+  EXPECT_NE(comma.find("unexpected ','"), std::string::npos) << comma;
+  EXPECT_NE(comma.find("expected '[', '{', or a literal"), std::string::npos) << comma;
+  EXPECT_EQ(comma.find("json.exception"), std::string::npos) << comma;
+  const std::string brace = message("{\"a\": 1\n");
+  EXPECT_NE(brace.find("line 2, column 1"), std::string::npos) << brace;
+  EXPECT_NE(brace.find("expected '}'"), std::string::npos) << brace;
+  // an invalid literal of a million characters: the message stays short
+  const std::string long_token = message("{\"a\": t" + std::string(1000000, 'x') + "}");
+  EXPECT_NE(long_token.find("line 1"), std::string::npos) << long_token.substr(0, 400);
+  EXPECT_LT(long_token.size(), 400u);
+}
+
 TEST(InputLimits, NumbersBeyondADoubleFoldersAndHugeIntegersExitTwoNamingTheKey) {
   const fs::path dir = fresh_dir("numbers");
   struct Case {

@@ -98,6 +98,14 @@ nlohmann::json parse_json(std::istream& in, const std::string& source) {
     const Location at = position.location(source);
     if (at.path.empty()) throw InputError(at, "not valid JSON: " + excerpt(e.what()));
     throw InputError(at, "a number beyond a double's range (|x| <= 1.8e308): " + excerpt(e.what()));
+  } catch (const nlohmann::json::parse_error& e) {
+    // "parse error at line 4, column 23: syntax error while parsing value - unexpected ',';
+    // expected ..." without the library's "[json.exception.parse_error.101] " tag; bounded,
+    // since the token last read (quoted in the message) can be as long as the file
+    const std::string what = e.what();
+    const std::size_t tag_end = what.rfind("] ", what.find("parse error"));
+    const std::string words = tag_end == std::string::npos ? what : what.substr(tag_end + 2);
+    throw InputError(Location(source, ""), "not valid JSON: " + excerpt(words, 240));
   } catch (const nlohmann::json::exception& e) {
     throw InputError(Location(source, ""), "not valid JSON: " + excerpt(e.what()));
   }
