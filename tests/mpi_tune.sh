@@ -9,7 +9,11 @@
 #   5. SIGUSR1 to mpirun (which forwards it to every rank): exit 4, the best so far written;
 #   6. a job of 4 scenarios, whose (candidate, scenario) pairs are the work items, with and
 #      without pruning (scenarios one after another, or all at once): the local results;
-#   7. a warm start (its log-scaled values exact on every rank): the local results.
+#   7. a warm start (its log-scaled values exact on every rank): the local results;
+#   8. a Pareto job (NSGA-II, its vector evaluations carried as residuals): pareto.csv,
+#      evaluations.csv and the gains files bit for bit those of the local run, also when
+#      stopped at its time limit with 3 ranks and resumed with 2; a comparison of fronts
+#      (smoke): every run's pareto.csv and the tables those of the local run.
 #
 #   mpi_tune.sh SYNTUNE SOURCE_DIR WORK_DIR
 set -euo pipefail
@@ -123,3 +127,44 @@ jq --arg dir "$source/experiments/robot2dof/" --arg gains "$work/warm_gains.json
 same gains.json "$work/local_warm" "$work/mpi_warm"
 same evaluations.csv "$work/local_warm" "$work/mpi_warm"
 echo "mpi_tune.sh: a warm start over MPI: the local results"
+
+pareto=$source/experiments/robot2dof/pareto_fintsc.json
+pareto_same() {  # every file of a Pareto job's result but the summary (its wall times)
+  for f in pareto.csv evaluations.csv gains.json gains_point_1.json tuned_experiment.json; do
+    same "$f" "$1" "$2"
+  done
+}
+"$bin" tune "$pareto" --budget 600 --no-plot -o "$work/pareto_local" >"$work/pl.log" 2>&1 ||
+  { cat "$work/pl.log"; fail "local Pareto job"; }
+"${mpi[@]}" -np 3 "$bin" tune "$pareto" --budget 600 --no-plot --backend mpi \
+  -o "$work/pareto_mpi" >"$work/pm.log" 2>&1 || { cat "$work/pm.log"; fail "Pareto job, -np 3"; }
+grep -q "work items on the workers" "$work/pm.log" || fail "the Pareto job used no worker"
+pareto_same "$work/pareto_local" "$work/pareto_mpi"
+set +e
+"${mpi[@]}" -np 3 "$bin" tune "$pareto" --budget 600 --no-plot --backend mpi --time 1 \
+  -o "$work/pareto_cut" >"$work/pc.log" 2>&1
+status=$?
+set -e
+[ "$status" = 5 ] || { cat "$work/pc.log"; fail "a Pareto job with --time 1 exited $status, not 5"; }
+"${mpi[@]}" -np 2 "$bin" tune "$pareto" --budget 600 --no-plot --backend mpi \
+  --resume "$work/pareto_cut" -o "$work/pareto_cut" >"$work/pr.log" 2>&1 ||
+  { cat "$work/pr.log"; fail "Pareto resume, -np 2"; }
+grep -q "calls answered from the checkpoint" "$work/pr.log" || fail "the Pareto resume replayed nothing"
+pareto_same "$work/pareto_local" "$work/pareto_cut"
+echo "mpi_tune.sh: a Pareto job over MPI, and stopped with 3 ranks, resumed with 2: the local files"
+
+fronts=$source/experiments/compare/arm_mu_fronts.json
+"$bin" compare "$fronts" --smoke --no-plot -o "$work/fronts_local" >"$work/fl.log" 2>&1 ||
+  { cat "$work/fl.log"; fail "local comparison of fronts"; }
+"${mpi[@]}" -np 3 "$bin" compare "$fronts" --smoke --no-plot --backend mpi \
+  -o "$work/fronts_mpi" >"$work/fm.log" 2>&1 || { cat "$work/fm.log"; fail "fronts, -np 3"; }
+runs=0
+for f in $(cd "$work/fronts_local" && find runs -name pareto.csv | sort); do
+  same "$f" "$work/fronts_local" "$work/fronts_mpi"
+  runs=$((runs + 1))
+done
+[ "$runs" -ge 2 ] || fail "the comparison of fronts ran $runs Pareto jobs"
+for f in $(cd "$work/fronts_local" && find . -maxdepth 1 -name "*.csv" | sort); do
+  same "$f" "$work/fronts_local" "$work/fronts_mpi"
+done
+echo "mpi_tune.sh: a comparison of fronts ($runs Pareto jobs) over MPI: the local results"

@@ -14,6 +14,7 @@
 #include "syntune/core/errors.hpp"
 #include "syntune/optimisers/nsga2_search.hpp"
 #include "syntune/optimisers/pareto_front.hpp"
+#include "syntune/optimisers/vector_through_residuals.hpp"
 #include "syntune/studies/weight_sweep.hpp"
 #include "syntune/tuner/experiment_objective.hpp"
 #include "syntune/tuner/gains_file.hpp"
@@ -518,6 +519,94 @@ TEST(ParetoJob, AFiredInterruptCutsTheSearchsEvaluationsNotTheReports) {
   EXPECT_EQ(objectives.values_of(start).evaluation.values, whole.values);
   objectives.interrupt_with({});
   EXPECT_EQ(objectives.evaluate(spec.space.to_internal(start)).values, whole.values);
+}
+
+// A vector evaluation carried through an Objective's residual channel (what an MPI job's
+// workers answer) reads back bit for bit: feasible values, an infeasible rank and status,
+// a failure and an interruption; a carrier of the wrong size is refused.
+TEST(VectorThroughResiduals, EveryKindOfEvaluationReadsBackBitForBit) {
+  struct Kinds final : VectorObjective {
+    Box b{{0.0, 0.0}, {1.0, 1.0}};
+    std::size_t dimension() const override { return 2; }
+    const Box& box() const override { return b; }
+    std::size_t objective_count() const override { return 3; }
+    int simulations_per_evaluation() const override { return 4; }
+    VectorEvaluation evaluate(std::span<const double> z) const override {
+      VectorEvaluation e;
+      e.simulations = 4;
+      if (z[0] < 0.25) {  // feasible, values with every bit used
+        e.feasible = true;
+        e.values = {std::sqrt(2.0) * z[1], -std::exp(z[0]), 1e-300 + z[0] / 3.0};
+      } else if (z[0] < 0.5) {  // infeasible: a rank, diverged
+        e.rank = std::nextafter(1.0 + z[1], 2.0);
+        e.status = EvaluationStatus::diverged;
+      } else if (z[0] < 0.75) {  // failed
+        e.rank = 1e30;
+        e.status = EvaluationStatus::failed;
+        e.simulations = 2;
+      } else {  // cut by the stop
+        e.rank = 1e30;
+        e.status = EvaluationStatus::failed;
+        e.interrupted = true;
+        e.simulations = 1;
+      }
+      return e;
+    }
+  } kinds;
+  const VectorThroughResiduals carried(kinds);
+  EXPECT_EQ(carried.residual_count(), 4u);
+  const VectorFromResiduals read(carried, kinds.objective_count());
+  for (const double z0 : {0.1, 0.3, 0.6, 0.9}) {
+    const std::vector<double> z{z0, 0.7};
+    SCOPED_TRACE(z0);
+    const VectorEvaluation a = kinds.evaluate(z), b = read.evaluate(z);
+    EXPECT_EQ(b.feasible, a.feasible);
+    EXPECT_EQ(b.values, a.values);
+    EXPECT_EQ(b.status, a.status);
+    EXPECT_EQ(b.simulations, a.simulations);
+    EXPECT_EQ(b.interrupted, a.interrupted);
+    if (!a.feasible && !a.interrupted) {
+      EXPECT_EQ(b.rank, a.rank);
+    }
+  }
+  EXPECT_THROW(VectorFromResiduals(carried, 2), std::invalid_argument);
+}
+
+// A Pareto job whose evaluations go to a remote evaluator (TuningJobOptions::evaluator_for,
+// here one in this process that forwards to the carrier it is given and counts the calls)
+// gives the local job's files byte for byte, and the searches asked it, not the objective.
+TEST(ParetoJob, ARemoteEvaluatorGivesTheLocalJobsFiles) {
+  const TuningSpec spec = load_tuning(pareto_job_document(96), "pareto.json", ".");
+  const fs::path dir = syntune::testing::fresh_dir("pareto", "remote");
+  TuningJobOptions options;
+  options.plots = false;
+  options.out_dir = dir / "local";
+  const ParetoJobResult local = run_pareto_job(spec, options);
+  struct Counting final : ForwardingObjective {
+    using ForwardingObjective::ForwardingObjective;
+    Evaluation residuals(std::span<const double> z, std::span<double> r) const override {
+      ++calls;
+      return inner_.residuals(z, r);
+    }
+    mutable std::atomic<long> calls{0};
+  };
+  std::shared_ptr<const Counting> remote;
+  options.evaluator_for = [&](const TuningSpec&, const Objective& training,
+                              const SimulationInterrupt&) -> std::shared_ptr<const Objective> {
+    remote = std::make_shared<const Counting>(training);
+    return remote;
+  };
+  options.out_dir = dir / "remote";
+  const ParetoJobResult far = run_pareto_job(spec, options);
+  ASSERT_TRUE(remote);
+  EXPECT_EQ(remote->calls.load(), far.summary.evaluations);
+  for (const std::string name : {"pareto.csv", "evaluations.csv", "gains.json"}) {
+    EXPECT_EQ(syntune::testing::read_text(dir / "remote" / name),
+              syntune::testing::read_text(dir / "local" / name))
+        << name;
+  }
+  EXPECT_EQ(far.summary.front.size(), local.summary.front.size());
+  fs::remove_all(dir);
 }
 
 TEST(ParetoJob, TheScalarisedSpecCostsTrackingPlusWeightTimesRipple) {

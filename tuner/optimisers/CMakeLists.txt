@@ -15,4 +15,5 @@ syntune_add_library(syntune_optimisers optimisers
     src/stop_reason.cpp
     src/pareto_front.cpp
     src/nsga2_search.cpp
+    src/vector_through_residuals.cpp
   DEPENDS NLopt::nlopt Ceres::ceres TBB::tbb Pagmo::pagmo)

@@ -12,8 +12,10 @@
 #include <vector>
 
 #include "syntune/distributed/mpi_objective.hpp"
+#include "syntune/optimisers/vector_through_residuals.hpp"
 #include "syntune/tuner/cost_scaling.hpp"
 #include "syntune/tuner/experiment_objective.hpp"
+#include "syntune/tuner/pareto_objective.hpp"
 
 namespace syntune::distributed {
 
@@ -124,7 +126,11 @@ int serve_tuning_problems(const MpiRuntime& mpi) {
     if (text.empty()) return 0;  // the session ended
     std::string report;
     std::optional<tuner::TuningSpec> spec;
-    std::unique_ptr<tuner::ExperimentObjective> training;
+    // a tuning job's objective, or a Pareto job's carried as residuals (as rank 0 asks)
+    std::unique_ptr<tuner::ExperimentObjective> scalar;
+    std::unique_ptr<tuner::ParetoObjective> pareto;
+    std::unique_ptr<optimisers::VectorThroughResiduals> carried;
+    const optimisers::Objective* training = nullptr;
     try {
       const json message = json::parse(text);
       spec = tuner::load_tuning(message.at("problem"), "the problem rank 0 sent", ".");
@@ -132,12 +138,19 @@ int serve_tuning_problems(const MpiRuntime& mpi) {
         spec->warm_start = message.at("warm_start").get<std::vector<double>>();
         spec->space.add_exact_point(*spec->warm_start);
       }
-      (void)tuner::normalise_cost_at_start(*spec);  // as rank 0's job does: the same weights
       report = tuner::tuning_objective_hash(*spec);
-      training = std::make_unique<tuner::ExperimentObjective>(*spec, spec->scenarios);
+      if (spec->objectives.empty()) {
+        (void)tuner::normalise_cost_at_start(*spec);  // as rank 0's job does: the same weights
+        scalar = std::make_unique<tuner::ExperimentObjective>(*spec, spec->scenarios);
+        training = scalar.get();
+      } else {  // run_pareto_job: no normalisation
+        pareto = std::make_unique<tuner::ParetoObjective>(*spec, spec->scenarios);
+        carried = std::make_unique<optimisers::VectorThroughResiduals>(*pareto);
+        training = carried.get();
+      }
     } catch (const std::exception& e) {
       report = e.what();
-      training.reset();
+      training = nullptr;
     }
     std::vector<char> mine(kReportSize, '\0');
     std::memcpy(mine.data(), report.data(), std::min<std::size_t>(report.size(), kReportSize - 1));
@@ -146,7 +159,8 @@ int serve_tuning_problems(const MpiRuntime& mpi) {
     if (!broadcast_go(0) || !training) continue;  // rank 0 reports it; the session goes on or ends
     // rank 0 cancels the items in flight when its job's stop or deadline fires
     std::atomic<bool> cancelled{false};
-    training->interrupt_with({&cancelled, std::nullopt});
+    if (scalar) scalar->interrupt_with({&cancelled, std::nullopt});
+    if (pareto) pareto->interrupt_with({&cancelled, std::nullopt});
     serve_evaluations(mpi, *training, &cancelled);
   }
 }

@@ -183,8 +183,6 @@ ParetoComparison run_pareto_comparison(const ComparisonSpec& spec,
                                        const ComparisonOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!spec.pareto) throw InputError(Location(spec.source, "pareto"), "not a comparison of fronts");
-  if (options.evaluator_for)
-    throw InputError("--backend mpi: a comparison of fronts runs on this machine only");
   ParetoComparison c;
   c.name = spec.name;
   for (const ObjectiveSpec& f : spec.variants.front().spec.objectives)
@@ -221,6 +219,8 @@ ParetoComparison run_pareto_comparison(const ComparisonSpec& spec,
       jo.stop = options.stop;
       jo.plots = false;
       jo.syntune_version = options.syntune_version;
+      jo.evaluator_for = options.evaluator_for;  // each job its own problem broadcast
+      jo.min_threads = options.min_threads;
       const ParetoJobResult r = run_pareto_job(job, jo);
       if (r.outcome != TuningOutcome::completed) {
         c.interrupted = true;

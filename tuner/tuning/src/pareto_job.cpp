@@ -8,7 +8,9 @@
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <memory>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 #include "syntune/core/errors.hpp"
@@ -18,6 +20,7 @@
 #include "syntune/io/folder_lock.hpp"
 #include "syntune/io/result_set.hpp"
 #include "syntune/optimisers/nsga2_search.hpp"
+#include "syntune/optimisers/vector_through_residuals.hpp"
 #include "syntune/tuner/gains_file.hpp"
 #include "syntune/tuner/pareto_checkpoint.hpp"
 #include "syntune/tuner/pareto_objective.hpp"
@@ -160,8 +163,6 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   const auto t0 = Clock::now();
   if (spec.objectives.size() < 2)
     throw InputError(Location(spec.source, "objectives"), "a Pareto job needs 2 or 3 objectives");
-  if (options.evaluator_for)
-    throw InputError("--backend mpi: a Pareto job runs on this machine only (--backend local)");
   const OptimiserSpec& opt = spec.optimiser;
   const fs::path out = options.out_dir;
 
@@ -190,7 +191,25 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   if (options.resume_dir) cached = read_pareto_checkpoint(*options.resume_dir, identity, training);
   // not before a checkpoint was found good: a refused resume leaves the folder as it was
   ResultSet set(out, "summary.json");
-  const ReplayingVectorObjective replaying(training, cached);
+  const std::optional<Clock::time_point> deadline =
+      opt.time_limit > 0
+          ? std::optional(t0 + std::chrono::duration_cast<Clock::duration>(Seconds(opt.time_limit)))
+          : std::nullopt;
+  // a remote evaluator (TuningJobOptions::evaluator_for: the MPI workers) carries the vector
+  // evaluations through its residual channel (vector_through_residuals.hpp); it ends its
+  // workers' simulations on the stop and the deadline, as training.interrupt_with does here
+  const VectorThroughResiduals carried(training);
+  const std::shared_ptr<const Objective> remote =
+      options.evaluator_for ? options.evaluator_for(spec, carried, {options.stop, deadline})
+                            : nullptr;
+  std::optional<VectorFromResiduals> from_remote;
+  if (remote) from_remote.emplace(*remote, training.objective_count());
+  const VectorObjective& evaluator =
+      from_remote ? static_cast<const VectorObjective&>(*from_remote) : training;
+  if (evaluator.dimension() != training.dimension() ||
+      evaluator.simulations_per_evaluation() != training.simulations_per_evaluation())
+    throw std::logic_error("TuningJobOptions::evaluator_for: not this job's objective");
+  const ReplayingVectorObjective replaying(evaluator, cached);
   auto last_checkpoint = Clock::now();
   const auto write_checkpoint = [&] {
     last_checkpoint = Clock::now();
@@ -207,8 +226,7 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   no.seed = opt.portfolio.seed;
   no.start = spec.space.to_internal(start_values);
   no.stop = options.stop;
-  if (opt.time_limit > 0)
-    no.deadline = t0 + std::chrono::duration_cast<Clock::duration>(Seconds(opt.time_limit));
+  no.deadline = deadline;
   double last_progress = -1e9;
   no.progress = [&](long simulations) {  // after each batch, on the search's own thread
     if (Seconds(Clock::now() - last_checkpoint).count() >= options.checkpoint_interval)

@@ -1,11 +1,13 @@
 #pragma once
-// Tuning jobs over MPI ranks (tune, compare, reproduce --retune): one source of truth per
-// job. For each job rank 0 broadcasts its problem document (the tuning file with the base
+// Tuning jobs over MPI ranks (tune, Pareto jobs, compare, reproduce --retune): one source of truth
+// per job. For each job rank 0 broadcasts its problem document (the tuning file with the base
 // experiment, patch applied, written inline and no warm start: what the objective depends
 // on, with no path left to resolve); every worker rebuilds the job from it and reports
 // tuning_objective_hash, which must equal rank 0's. Then the workers serve the job's
 // training evaluations (mpi_objective.hpp) until rank 0's MpiObjective for it ends, and
-// wait for the next job; when the session ends, they return.
+// wait for the next job; when the session ends, they return. A job with objectives is a
+// Pareto job: a worker serves its ParetoObjective carried as residuals
+// (optimisers/vector_through_residuals.hpp), as run_pareto_job asks for it.
 //
 //   rank 0:  MpiTuningSession session(mpi);
 //            options.evaluator_for = session.evaluators();  run_tuning_job(spec, options);

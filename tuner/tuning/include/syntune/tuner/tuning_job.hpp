@@ -56,7 +56,9 @@ struct TuningProgress {
 /// Makes, for one job, what its searches evaluate in place of `training` (the job's own
 /// training objective, which it must equal point for point; its sizes are checked). Once
 /// `interrupt` (the job's stop flag and deadline) fires, the evaluator ends the evaluations in
-/// flight and answers Evaluation::interrupted, as `training` would.
+/// flight and answers Evaluation::interrupted, as `training` would. A Pareto job
+/// (run_pareto_job) asks it for an evaluator of its ParetoObjective carried as residuals
+/// (optimisers/vector_through_residuals.hpp).
 using EvaluatorFactory = std::function<std::shared_ptr<const optimisers::Objective>(
     const TuningSpec& spec, const optimisers::Objective& training,
     const SimulationInterrupt& interrupt)>;
