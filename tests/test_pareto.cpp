@@ -496,6 +496,17 @@ TEST(ParetoJob, ACheckpointThatLiesIsRefused) {
     EXPECT_NE(std::string(e.what()).find("no such folder"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(dir / "missing"));
+  // a refused resume into a folder it made leaves no folder; into an empty one, the folder
+  const fs::path kept_out = options.out_dir;
+  options.resume_dir = dir / "edited";
+  options.out_dir = dir / "new";
+  EXPECT_NE(refusal(other).find("written by another job"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "new"));
+  fs::create_directories(dir / "empty");
+  options.out_dir = dir / "empty";
+  EXPECT_NE(refusal(other).find("written by another job"), std::string::npos);
+  EXPECT_TRUE(fs::is_directory(dir / "empty"));
+  options.out_dir = kept_out;
   // the good one resumes
   options.resume_dir = dir / "edited";
   options.out_dir = dir / "resumed";

@@ -671,6 +671,14 @@ TEST(TuningJob, ACheckpointThatLiesIsRefused) {
     EXPECT_TRUE(fs::exists(dir / "cut" / "summary.json"));
     EXPECT_TRUE(fs::exists(dir / "cut" / "gains.json"));
   }
+  // refused into a folder the job made: no folder left; into an empty one: the folder stays
+  for (const bool made : {true, false}) {
+    const fs::path out = dir / (made ? "new" : "empty");
+    if (!made) fs::create_directories(out);
+    options.out_dir = out;
+    EXPECT_THROW((void)run_tuning_job(spec, options), InputError);
+    EXPECT_EQ(fs::exists(out), !made);
+  }
   // the checkpoint as written resumes
   options.out_dir = dir / "out";
   options.resume_dir = dir / "cut";

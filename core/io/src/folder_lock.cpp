@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 #include <system_error>
+#include <utility>
 
 #include "syntune/core/errors.hpp"
 #include "syntune/io/atomic_file.hpp"
@@ -42,6 +43,21 @@ void prepare_output_folder(const fs::path& dir) {
     throw std::runtime_error(dir.string() +
                              ": cannot write in this folder: " + std::strerror(write_errno));
   }
+}
+
+bool nothing_at(const fs::path& out) {
+  std::error_code ec;  // set for a missing path too, whose type is then not_found
+  return fs::symlink_status(out, ec).type() == fs::file_type::not_found;
+}
+
+NewFolderCleanup::NewFolderCleanup(fs::path dir, bool made_here)
+    : dir_(std::move(dir)), made_here_(made_here) {}
+
+NewFolderCleanup::~NewFolderCleanup() {
+  if (!made_here_ || kept_) return;
+  std::error_code ec;
+  fs::remove(dir_ / ".syntune.lock", ec);
+  fs::remove(dir_, ec);  // only an empty folder goes
 }
 
 FolderLock::FolderLock(const fs::path& dir) {

@@ -177,8 +177,10 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   check_pareto_budget(spec, Location(spec.source, "optimiser.budget"));
   if (options.resume_dir) detail::require_resume_folder(*options.resume_dir);
   refuse_file_as_folder(out);
+  const bool is_new = nothing_at(out);
   prepare_output_folder(out);  // its errors name the folder and the reason
   FolderLock lock(out);
+  NewFolderCleanup made(out, is_new);  // a refused resume leaves no new folder
   refuse_folders_at(out, {"checkpoint.json", "evaluations.csv", "pareto.csv", "gains.json",
                           "tuned_experiment.json", "base_experiment.json"});
 
@@ -191,6 +193,7 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   if (options.resume_dir) cached = read_pareto_checkpoint(*options.resume_dir, identity, training);
   // not before a checkpoint was found good: a refused resume leaves the folder as it was
   ResultSet set(out, "summary.json");
+  made.keep();
   const std::optional<Clock::time_point> deadline =
       opt.time_limit > 0
           ? std::optional(t0 + std::chrono::duration_cast<Clock::duration>(Seconds(opt.time_limit)))

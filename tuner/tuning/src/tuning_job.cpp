@@ -557,8 +557,10 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
   }
   if (options.resume_dir) detail::require_resume_folder(*options.resume_dir);
   refuse_file_as_folder(out);
-  prepare_output_folder(out);  // its errors name the folder and the reason
-  FolderLock lock(out);        // also proves the folder is writable, before any simulation
+  const bool is_new = nothing_at(out);
+  prepare_output_folder(out);          // its errors name the folder and the reason
+  FolderLock lock(out);                // also proves the folder is writable, before any simulation
+  NewFolderCleanup made(out, is_new);  // a refused resume leaves no new folder
   refuse_folders_at(
       out, {"checkpoint.json", "evaluations.csv", "convergence.csv", "gains.json",
             "tuned_experiment.json", "base_experiment.json", "trace_start.csv", "trace_tuned.csv"});
@@ -573,6 +575,7 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
   // the earlier set's files go, none of it stays; not before a checkpoint was found good, so
   // that a refused resume leaves the folder as it was
   ResultSet set(out, "summary.json");
+  made.keep();
   PortfolioOptions po = portfolio_options(spec, t0, options.stop);
   // Ctrl-C and the time limit end a simulation in flight, not only the searches between
   // evaluations (a remote evaluator's: its workers' simulations); the report's runs below
