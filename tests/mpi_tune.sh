@@ -13,7 +13,9 @@
 #   8. a Pareto job (NSGA-II, its vector evaluations carried as residuals): pareto.csv,
 #      evaluations.csv and the gains files bit for bit those of the local run, also when
 #      stopped at its time limit with 3 ranks and resumed with 2; a comparison of fronts
-#      (smoke): every run's pareto.csv and the tables those of the local run.
+#      (smoke): every run's pareto.csv and the tables those of the local run; a time limit
+#      that fires while the workers' first simulations (about 5 s each) run cancels them:
+#      no evaluation completes.
 #
 #   mpi_tune.sh SYNTUNE SOURCE_DIR WORK_DIR
 set -euo pipefail
@@ -138,7 +140,11 @@ pareto_same() {  # every file of a Pareto job's result but the summary (its wall
   { cat "$work/pl.log"; fail "local Pareto job"; }
 "${mpi[@]}" -np 3 "$bin" tune "$pareto" --budget 600 --no-plot --backend mpi \
   -o "$work/pareto_mpi" >"$work/pm.log" 2>&1 || { cat "$work/pm.log"; fail "Pareto job, -np 3"; }
-grep -q "work items on the workers" "$work/pm.log" || fail "the Pareto job used no worker"
+# a whole candidate is one work item: every NSGA-II evaluation went to the workers
+# (stdout and stderr share the log, so the line may be split anywhere before its number)
+items() { grep -o '[0-9][0-9]* work items on the workers' "$1" | grep -o '^[0-9]*'; }
+[ "$(items "$work/pm.log")" = "$(jq .evaluations "$work/pareto_mpi/summary.json")" ] ||
+  fail "the Pareto job's work items ($(items "$work/pm.log")) are not its evaluations"
 pareto_same "$work/pareto_local" "$work/pareto_mpi"
 set +e
 "${mpi[@]}" -np 3 "$bin" tune "$pareto" --budget 600 --no-plot --backend mpi --time 1 \
@@ -146,10 +152,12 @@ set +e
 status=$?
 set -e
 [ "$status" = 5 ] || { cat "$work/pc.log"; fail "a Pareto job with --time 1 exited $status, not 5"; }
+[ "$(items "$work/pc.log")" -gt 0 ] || fail "the stopped Pareto job used no worker"
 "${mpi[@]}" -np 2 "$bin" tune "$pareto" --budget 600 --no-plot --backend mpi \
   --resume "$work/pareto_cut" -o "$work/pareto_cut" >"$work/pr.log" 2>&1 ||
   { cat "$work/pr.log"; fail "Pareto resume, -np 2"; }
 grep -q "calls answered from the checkpoint" "$work/pr.log" || fail "the Pareto resume replayed nothing"
+[ "$(items "$work/pr.log")" -gt 0 ] || fail "the resumed Pareto job used no worker"
 pareto_same "$work/pareto_local" "$work/pareto_cut"
 echo "mpi_tune.sh: a Pareto job over MPI, and stopped with 3 ranks, resumed with 2: the local files"
 
@@ -164,7 +172,25 @@ for f in $(cd "$work/fronts_local" && find runs -name pareto.csv | sort); do
   runs=$((runs + 1))
 done
 [ "$runs" -ge 2 ] || fail "the comparison of fronts ran $runs Pareto jobs"
+[ "$(items "$work/fm.log")" -gt 0 ] || fail "the comparison of fronts used no worker"
 for f in $(cd "$work/fronts_local" && find . -maxdepth 1 -name "*.csv" | sort); do
   same "$f" "$work/fronts_local" "$work/fronts_mpi"
 done
 echo "mpi_tune.sh: a comparison of fronts ($runs Pareto jobs) over MPI: the local results"
+
+# one scenario, no held-out set and a 6000 s horizon: a simulation takes seconds, so the
+# limit fires with every worker's first item in flight; a worker that ignored the cancel
+# would finish it, and NSGA-II would keep that evaluation
+jq --arg dir "$source/experiments/robot2dof/" '.experiment = $dir + .experiment
+  | .scenarios = [.scenarios[0]] | del(.holdout)
+  | .experiment_patch.scenario.horizon = 6000' "$pareto" >"$work/pareto_long.json"
+set +e
+"${mpi[@]}" -np 3 "$bin" tune "$work/pareto_long.json" --budget 100 --no-plot --backend mpi \
+  --time 1 -o "$work/pareto_long" >"$work/plong.log" 2>&1
+status=$?
+set -e
+[ "$status" = 5 ] || { cat "$work/plong.log"; fail "the long Pareto job exited $status, not 5"; }
+[ "$(items "$work/plong.log")" -ge 1 ] || fail "the long Pareto job sent no work item"
+[ "$(jq .evaluations "$work/pareto_long/summary.json")" = 0 ] ||
+  fail "a Pareto evaluation completed after the time limit: the workers were not cancelled"
+echo "mpi_tune.sh: the time limit cancels a Pareto job's simulations on the workers"

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 
 #include "syntune/core/errors.hpp"
@@ -581,6 +582,37 @@ TEST(VectorThroughResiduals, EveryKindOfEvaluationReadsBackBitForBit) {
     }
   }
   EXPECT_THROW(VectorFromResiduals(carried, 2), std::invalid_argument);
+  std::vector<double> short_buffer(2);  // not residual_count(): failed, never out of bounds
+  EXPECT_EQ(carried.residuals(std::vector<double>{0.1, 0.7}, short_buffer).status,
+            EvaluationStatus::failed);
+  // the answers the transport makes itself (MpiObjective): a call cut before it went out
+  // (interrupted, the largest cost, zero residuals) and a far side that threw (failed)
+  struct Transport final : Objective {
+    Box b{{0.0}, {1.0}};
+    bool cut = true;
+    std::size_t dimension() const override { return 1; }
+    const Box& box() const override { return b; }
+    int simulations_per_evaluation() const override { return 4; }
+    std::size_t residual_count() const override { return 4; }
+    Evaluation evaluate(std::span<const double>, double) const override { return {}; }
+    Evaluation residuals(std::span<const double>, std::span<double> r) const override {
+      std::fill(r.begin(), r.end(), 0.0);
+      return {std::numeric_limits<double>::max(), EvaluationStatus::failed, cut ? 0 : 4, cut};
+    }
+  } transport;
+  const VectorFromResiduals far(transport, 3);
+  VectorEvaluation e = far.evaluate(std::vector<double>{0.5});
+  EXPECT_TRUE(e.interrupted);
+  EXPECT_FALSE(e.feasible);
+  EXPECT_EQ(e.status, EvaluationStatus::failed);
+  transport.cut = false;
+  e = far.evaluate(std::vector<double>{0.5});
+  EXPECT_FALSE(e.interrupted);
+  EXPECT_FALSE(e.feasible);
+  EXPECT_TRUE(e.values.empty());
+  EXPECT_EQ(e.rank, std::numeric_limits<double>::max());
+  EXPECT_EQ(e.status, EvaluationStatus::failed);
+  EXPECT_EQ(e.simulations, 4);
 }
 
 // A Pareto job whose evaluations go to a remote evaluator (TuningJobOptions::evaluator_for,

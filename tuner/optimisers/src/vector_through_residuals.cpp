@@ -1,6 +1,7 @@
 #include "syntune/optimisers/vector_through_residuals.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -8,6 +9,10 @@
 namespace syntune::optimisers {
 
 Evaluation VectorThroughResiduals::residuals(std::span<const double> z, std::span<double> r) const {
+  // a buffer of another size (no caller that asked residual_count()): failed, as the
+  // Objective contract contains what it cannot compute
+  if (r.size() != residual_count())
+    return {std::numeric_limits<double>::max(), EvaluationStatus::failed, 0, false};
   const VectorEvaluation v = inner_.evaluate(z);
   std::fill(r.begin(), r.end(), 0.0);
   if (v.feasible) {

@@ -202,9 +202,9 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   // evaluations through its residual channel (vector_through_residuals.hpp); it ends its
   // workers' simulations on the stop and the deadline, as training.interrupt_with does here
   const VectorThroughResiduals carried(training);
+  const SimulationInterrupt interrupt{options.stop, deadline};
   const std::shared_ptr<const Objective> remote =
-      options.evaluator_for ? options.evaluator_for(spec, carried, {options.stop, deadline})
-                            : nullptr;
+      options.evaluator_for ? options.evaluator_for(spec, carried, interrupt) : nullptr;
   std::optional<VectorFromResiduals> from_remote;
   if (remote) from_remote.emplace(*remote, training.objective_count());
   const VectorObjective& evaluator =
