@@ -242,7 +242,7 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   };
   // Ctrl-C and the time limit end the simulations in flight, not only the search between
   // generations; the report's runs below are never cut
-  training.interrupt_with({options.stop, no.deadline});
+  training.interrupt_with(interrupt);
   const Nsga2Result search = run_nsga2(replaying, no);
   training.interrupt_with({});
 
