@@ -671,14 +671,18 @@ TEST(TuningJob, ACheckpointThatLiesIsRefused) {
     EXPECT_TRUE(fs::exists(dir / "cut" / "summary.json"));
     EXPECT_TRUE(fs::exists(dir / "cut" / "gains.json"));
   }
-  // refused into a folder the job made: no folder left; into an empty one: the folder stays
-  for (const bool made : {true, false}) {
-    const fs::path out = dir / (made ? "new" : "empty");
-    if (!made) fs::create_directories(out);
+  // refused into folders the job made (the parents too, however the path is written): none
+  // left; into an empty one: the folder stays
+  for (const fs::path& out :
+       {dir / "new", dir / "new/deeper/x", dir / "new/.", dir / "new/", dir / "newx/../newy"}) {
     options.out_dir = out;
     EXPECT_THROW((void)run_tuning_job(spec, options), InputError);
-    EXPECT_EQ(fs::exists(out), !made);
+    for (const char* made : {"new", "newx", "newy"}) EXPECT_FALSE(fs::exists(dir / made)) << out;
   }
+  fs::create_directories(dir / "empty");
+  options.out_dir = dir / "empty";
+  EXPECT_THROW((void)run_tuning_job(spec, options), InputError);
+  EXPECT_TRUE(fs::is_directory(dir / "empty"));
   // the checkpoint as written resumes
   options.out_dir = dir / "out";
   options.resume_dir = dir / "cut";

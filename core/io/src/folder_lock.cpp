@@ -9,6 +9,7 @@
 #include <string>
 #include <system_error>
 #include <utility>
+#include <vector>
 
 #include "syntune/core/errors.hpp"
 #include "syntune/io/atomic_file.hpp"
@@ -45,19 +46,31 @@ void prepare_output_folder(const fs::path& dir) {
   }
 }
 
-bool nothing_at(const fs::path& out) {
-  std::error_code ec;  // set for a missing path too, whose type is then not_found
-  return fs::symlink_status(out, ec).type() == fs::file_type::not_found;
+std::vector<fs::path> folders_to_make(const fs::path& out) {
+  std::error_code ec;
+  fs::path p = fs::absolute(out, ec);
+  if (ec) return {};
+  if (!p.has_filename() && p.has_parent_path()) p = p.parent_path();  // "new/"
+  std::vector<fs::path> missing;
+  // as create_directories walks it: each missing prefix, "." and ".." steps aside (they name
+  // a folder another entry names); symlink_status sets its error for a missing path too,
+  // whose type is then not_found
+  for (; fs::symlink_status(p, ec).type() == fs::file_type::not_found; p = p.parent_path()) {
+    if (p.filename() != "." && p.filename() != "..") missing.push_back(p);
+    if (p == p.root_path() || !p.has_parent_path()) break;
+  }
+  return missing;
 }
 
-NewFolderCleanup::NewFolderCleanup(fs::path dir, bool made_here)
-    : dir_(std::move(dir)), made_here_(made_here) {}
+NewFolderCleanup::NewFolderCleanup(const fs::path& out, std::vector<fs::path> made)
+    : lock_file_(out / ".syntune.lock"), made_(std::move(made)) {}
 
 NewFolderCleanup::~NewFolderCleanup() {
-  if (!made_here_ || kept_) return;
+  if (made_.empty() || kept_) return;
   std::error_code ec;
-  fs::remove(dir_ / ".syntune.lock", ec);
-  fs::remove(dir_, ec);  // only an empty folder goes
+  fs::remove(lock_file_, ec);
+  for (const fs::path& dir : made_)
+    if (!fs::remove(dir, ec)) break;  // only an empty folder goes
 }
 
 FolderLock::FolderLock(const fs::path& dir) {

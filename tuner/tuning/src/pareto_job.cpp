@@ -177,10 +177,10 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   check_pareto_budget(spec, Location(spec.source, "optimiser.budget"));
   if (options.resume_dir) detail::require_resume_folder(*options.resume_dir);
   refuse_file_as_folder(out);
-  const bool is_new = nothing_at(out);
+  const std::vector<fs::path> made_here = folders_to_make(out);
   prepare_output_folder(out);  // its errors name the folder and the reason
   FolderLock lock(out);
-  NewFolderCleanup made(out, is_new);  // a refused resume leaves no new folder
+  NewFolderCleanup made(out, made_here);  // a refused resume leaves no new folder
   refuse_folders_at(out, {"checkpoint.json", "evaluations.csv", "pareto.csv", "gains.json",
                           "tuned_experiment.json", "base_experiment.json"});
 

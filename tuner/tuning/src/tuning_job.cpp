@@ -557,10 +557,10 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
   }
   if (options.resume_dir) detail::require_resume_folder(*options.resume_dir);
   refuse_file_as_folder(out);
-  const bool is_new = nothing_at(out);
-  prepare_output_folder(out);          // its errors name the folder and the reason
-  FolderLock lock(out);                // also proves the folder is writable, before any simulation
-  NewFolderCleanup made(out, is_new);  // a refused resume leaves no new folder
+  const std::vector<fs::path> made_here = folders_to_make(out);
+  prepare_output_folder(out);  // its errors name the folder and the reason
+  FolderLock lock(out);        // also proves the folder is writable, before any simulation
+  NewFolderCleanup made(out, made_here);  // a refused resume leaves no new folder
   refuse_folders_at(
       out, {"checkpoint.json", "evaluations.csv", "convergence.csv", "gains.json",
             "tuned_experiment.json", "base_experiment.json", "trace_start.csv", "trace_tuned.csv"});

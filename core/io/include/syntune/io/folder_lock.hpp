@@ -5,12 +5,13 @@
 // given the same -o (two `simulate`s, a `simulate` and a `tune`) cannot mix their files.
 //
 //   refuse_file_as_folder(out);  // bad input: -o names a file
-//   const bool is_new = nothing_at(out);
+//   const auto made_here = folders_to_make(out);
 //   prepare_output_folder(out);  // create, probe-write
 //   FolderLock lock(out);        // flock(out/.syntune.lock, LOCK_EX | LOCK_NB)
-//   NewFolderCleanup made(out, is_new);    // a run that can still refuse its input: the
-//                                          // folder goes again unless made.keep()
+//   NewFolderCleanup made(out, made_here); // a run that can still refuse its input: the
+//                                          // folders go again unless made.keep()
 #include <filesystem>
+#include <vector>
 
 namespace syntune {
 
@@ -25,29 +26,31 @@ void refuse_file_as_folder(const std::filesystem::path& out);
 /// regular file, no permission, a read-only file system).
 void prepare_output_folder(const std::filesystem::path& dir);
 
-/// Nothing is at `out` yet (not even a dangling symlink); a path that cannot be examined
-/// counts as taken.
-bool nothing_at(const std::filesystem::path& out);
+/// The folders prepare_output_folder(out) would make: `out` and each missing parent above it,
+/// innermost first, as absolute paths ("a/./b" and "a/../b" as written, their "." and ".."
+/// steps left out); empty when something is at `out` already (a path that cannot be examined
+/// counts as taken).
+std::vector<std::filesystem::path> folders_to_make(const std::filesystem::path& out);
 
-/// A run's output folder that this run made (it did not exist before prepare_output_folder)
-/// and holds the lock of (constructed after FolderLock, so a run that lost the lock to
-/// another never touches the folder): if the run ends before keep(), e.g. on input refused
-/// once the folder was made (a checkpoint that does not match the job), the destructor
-/// removes the lock file and the folder again, if nothing else is in it.
+/// A run's output folders that this run made (folders_to_make, taken before
+/// prepare_output_folder) and whose lock it holds (constructed after FolderLock, so a run that
+/// lost the lock to another never touches them): if the run ends before keep(), e.g. on input
+/// refused once the folder was made (a checkpoint that does not match the job), the
+/// destructor removes the lock file and each of those folders again, innermost first, while
+/// nothing else is in it.
 class NewFolderCleanup {
  public:
-  /// `made_here`: the folder did not exist before this run's prepare_output_folder; false:
-  /// this object does nothing.
-  NewFolderCleanup(std::filesystem::path dir, bool made_here);
+  /// `made`: folders_to_make(out) before this run made them (empty: this object does nothing).
+  NewFolderCleanup(const std::filesystem::path& out, std::vector<std::filesystem::path> made);
   ~NewFolderCleanup();
   NewFolderCleanup(const NewFolderCleanup&) = delete;
   NewFolderCleanup& operator=(const NewFolderCleanup&) = delete;
-  /// The run wrote, or will write, its results here: the folder stays.
+  /// The run wrote, or will write, its results here: the folders stay.
   void keep() { kept_ = true; }
 
  private:
-  std::filesystem::path dir_;
-  bool made_here_;
+  std::filesystem::path lock_file_;
+  std::vector<std::filesystem::path> made_;
   bool kept_ = false;
 };
 
