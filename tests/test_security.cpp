@@ -314,6 +314,41 @@ TEST(Terminal, ControlCharactersAreShownNotSent) {
   fs::remove_all(dir);
 }
 
+// Bytes that are not well-formed UTF-8 (a lone 0x9b is CSI to an 8-bit terminal, 0xff, a
+// surrogate, an overlong form) and the bidirectional marks reach the terminal as \xHH, while
+// well-formed text outside the controls (é, µ) is shown as it is.
+TEST(Terminal, BytesThatAreNotUtf8AndBidiMarksAreShownNotSent) {
+  const fs::path dir = fresh_dir("terminal_utf8");
+  struct Case {
+    std::string text, shown;
+  };
+  // the parser quotes what it read up to the first byte it refused, or to the end of the file
+  const std::vector<Case> cases = {
+      {"{\"a\": \x9b"
+       "31mX}",
+       "\\x9b"},
+      {"{\"a\": \"\xff\xfe\"", "\\xff"},
+      {"{\"a\": \"\xed\xa0\x80\"", "\\xed"},           // a surrogate half
+      {"{\"a\": \"\xc0\xaf\"", "\\xc0"},               // an overlong '/'
+      {"{\"a\": \"x\xe2\x80\x8f", "\\xe2\\x80\\x8f"},  // U+200F, the string unclosed
+  };
+  for (const Case& c : cases) {
+    std::ofstream(dir / "bad.json", std::ios::binary) << c.text;
+    EXPECT_EQ(run({SYNTUNE_BINARY, "validate", (dir / "bad.json").string()}, dir / "log.txt"), 2);
+    const std::string log = read_text(dir / "log.txt");
+    EXPECT_NE(log.find(c.shown), std::string::npos) << log;
+    for (const unsigned char b : {0x9b, 0xff, 0xfe, 0xed, 0xc0})
+      EXPECT_EQ(log.find(static_cast<char>(b)), std::string::npos) << log;
+    EXPECT_EQ(log.find("\xe2\x80\x8f"), std::string::npos) << log;
+  }
+  // well-formed UTF-8 stays readable
+  std::ofstream(dir / "bad.json", std::ios::binary) << "{\"a\": \"t\xc3\xa9\xc2\xb5";
+  EXPECT_EQ(run({SYNTUNE_BINARY, "validate", (dir / "bad.json").string()}, dir / "log.txt"), 2);
+  EXPECT_NE(read_text(dir / "log.txt").find("t\xc3\xa9\xc2\xb5"), std::string::npos)
+      << read_text(dir / "log.txt");
+  fs::remove_all(dir);
+}
+
 TEST(Injection, SimulatePlotRunsNothingAndStillPlots) {
   if (!on_path("gnuplot")) GTEST_SKIP() << "gnuplot is not installed (apt-get install gnuplot-nox)";
   const fs::path dir = fresh_dir("simulate");

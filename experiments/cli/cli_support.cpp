@@ -32,6 +32,50 @@ CLI::Option* add_output_option(CLI::App& command, std::string& out_dir) {
       });
 }
 
+namespace {
+
+// The length of the well-formed UTF-8 sequence at text[i] and its code point, or 0 for a byte
+// that starts none (a lone continuation byte, an overlong form, a surrogate, beyond U+10FFFF,
+// a sequence cut short).
+std::size_t utf8_sequence(std::string_view text, std::size_t i, char32_t& cp) {
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[i + k]); };
+  const unsigned char c = byte(0);
+  std::size_t n = 0;
+  if (c < 0x80) {
+    cp = c;
+    return 1;
+  }
+  if (c >= 0xc2 && c <= 0xdf) {
+    n = 2;
+    cp = c & 0x1f;
+  } else if (c >= 0xe0 && c <= 0xef) {
+    n = 3;
+    cp = c & 0x0f;
+  } else if (c >= 0xf0 && c <= 0xf4) {
+    n = 4;
+    cp = c & 0x07;
+  } else {
+    return 0;
+  }
+  if (i + n > text.size()) return 0;
+  for (std::size_t k = 1; k < n; ++k) {
+    if ((byte(k) & 0xc0) != 0x80) return 0;
+    cp = (cp << 6) | (byte(k) & 0x3f);
+  }
+  const char32_t least = n == 2 ? 0x80 : n == 3 ? 0x800 : 0x10000;
+  if (cp < least || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) return 0;
+  return n;
+}
+
+// What a terminal acts on or reorders instead of showing: C0 (but the newline), DEL, C1 (an
+// 8-bit CSI among them), and the bidirectional marks, embeddings, overrides and isolates.
+bool acts_on_terminal(char32_t cp) {
+  return (cp < 0x20 && cp != '\n') || (cp >= 0x7f && cp <= 0x9f) || cp == 0x061c || cp == 0x200e ||
+         cp == 0x200f || (cp >= 0x202a && cp <= 0x202e) || (cp >= 0x2066 && cp <= 0x2069);
+}
+
+}  // namespace
+
 std::string terminal_safe(std::string_view text) {
   static const char* hex = "0123456789abcdef";
   const auto shown = [&](std::string& out, unsigned char c) {
@@ -40,29 +84,20 @@ std::string terminal_safe(std::string_view text) {
     out += hex[c & 15];
   };
   std::string out;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const auto c = static_cast<unsigned char>(text[i]);
-    if ((c < 0x20 && c != '\n') || c == 0x7f) {
-      shown(out, c);
-    } else if (c == 0xe2 && i + 2 < text.size() &&
-               ((static_cast<unsigned char>(text[i + 1]) == 0x80 &&
-                 static_cast<unsigned char>(text[i + 2]) >= 0xaa &&
-                 static_cast<unsigned char>(text[i + 2]) <= 0xae) ||
-                (static_cast<unsigned char>(text[i + 1]) == 0x81 &&
-                 static_cast<unsigned char>(text[i + 2]) >= 0xa6 &&
-                 static_cast<unsigned char>(text[i + 2]) <= 0xa9))) {
-      // the bidirectional overrides and isolates (U+202A–U+202E, U+2066–U+2069) reorder
-      // what the terminal shows
-      for (int k = 0; k < 3; ++k) shown(out, static_cast<unsigned char>(text[i + k]));
-      i += 2;
-    } else if (c == 0xc2 && i + 1 < text.size() &&
-               static_cast<unsigned char>(text[i + 1]) >= 0x80 &&
-               static_cast<unsigned char>(text[i + 1]) <= 0x9f) {
-      shown(out, c);
-      shown(out, static_cast<unsigned char>(text[++i]));
-    } else {
-      out += static_cast<char>(c);
+  for (std::size_t i = 0; i < text.size();) {
+    char32_t cp = 0;
+    const std::size_t n = utf8_sequence(text, i, cp);
+    if (n == 0) {  // not UTF-8: the byte as \xHH, and the next one starts afresh
+      shown(out, static_cast<unsigned char>(text[i++]));
+      continue;
     }
+    for (std::size_t k = 0; k < n; ++k) {
+      if (acts_on_terminal(cp))
+        shown(out, static_cast<unsigned char>(text[i + k]));
+      else
+        out += text[i + k];
+    }
+    i += n;
   }
   return out;
 }

@@ -25,8 +25,9 @@ const std::atomic<bool>& stop_flag();
 void install_stop_handlers();
 
 /// `text` as it may reach a terminal: control characters from input files and paths (ESC,
-/// BEL, CR, … and the C1 controls U+0080–U+009F) shown as \xHH instead of sent; line
-/// breaks kept.
+/// BEL, CR, … and the C1 controls U+0080–U+009F), the bidirectional marks, embeddings,
+/// overrides and isolates, and every byte that is not part of well-formed UTF-8 (a lone 0x9b
+/// is CSI to an 8-bit terminal) shown as \xHH instead of sent; line breaks kept.
 std::string terminal_safe(std::string_view text);
 
 /// The -o,--out option of a command that writes a folder; an empty path is refused at
