@@ -754,6 +754,20 @@ TEST(TuningJob, ATimeLimitEndsWithItsOwnExitCode) {
   const json gains = parse_json(read_text(dir / "out/gains.json"), "gains.json");
   EXPECT_EQ(gains["interrupted"], true);
   EXPECT_TRUE(fs::exists(dir / "out/checkpoint.json"));
+  // the command it says to continue with is the same job (its --budget, its --seed): run as
+  // printed, with another short limit, it resumes (exit 5 again), not refused (exit 2)
+  const std::string said = "Continue with: syntune ";
+  const std::size_t at = r.output.find(said);
+  ASSERT_NE(at, std::string::npos) << r.output;
+  std::string command = r.output.substr(at + said.size());
+  command = command.substr(0, command.find(" (with a longer --time)"));
+  EXPECT_NE(command.find("--budget 100000"), std::string::npos) << command;
+  const syntune::testing::Outcome again = run_cli(command + " --no-plot --time 0.3");
+  EXPECT_EQ(again.status, 5) << command << ": " << again.output;
+  EXPECT_GT(
+      parse_json(read_text(dir / "out/summary.json"), "summary.json")["replayed_from_checkpoint"]
+          .get<long>(),
+      0);
   fs::remove_all(dir);
 }
 

@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <string_view>
 
 #include "backend_option.hpp"
 #include "cli_support.hpp"
@@ -121,6 +123,30 @@ CLI::App* add_tune_subcommand(CLI::App& app, TuneArgs& args) {
 
 namespace {
 
+// The command that continues a stopped job: the same file and the overrides its checkpoint
+// is bound to (--budget and --seed enter the job's identity; a resume without them is refused
+// as another job's), the same backend, and the folder.
+std::string continue_command(const TuneArgs& a, const fs::path& out, bool time_limit) {
+  // a path as a POSIX shell reads it back: quoted unless every character is plain
+  const auto word = [](const std::string& w) {
+    const bool plain = !w.empty() && std::all_of(w.begin(), w.end(), [](unsigned char ch) {
+      return std::isalnum(ch) ||
+             std::string_view("_./-+,:@%=").find(static_cast<char>(ch)) != std::string_view::npos;
+    });
+    if (plain) return w;
+    std::string q = "'";
+    for (const char ch : w) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+    return q + "'";
+  };
+  std::string c = "syntune tune " + (a.file.empty() ? std::string("--default") : word(a.file));
+  if (a.budget) c += " --budget " + std::to_string(*a.budget);
+  if (a.seed) c += " --seed " + std::to_string(*a.seed);
+  if (a.backend != "local") c += " --backend " + a.backend;
+  c += " --resume " + word(out.string());
+  if (time_limit) c += " (with a longer --time)";
+  return terminal_safe(c);
+}
+
 // The job of `spec`, its evaluations where `evaluators` makes them (empty: this
 // machine), and what the command prints and returns.
 int run_tune(const TuneArgs& a, const TuningSpec& spec, const EvaluatorFactory& evaluators,
@@ -154,9 +180,8 @@ int run_tune(const TuneArgs& a, const TuningSpec& spec, const EvaluatorFactory& 
     if (p.outcome != TuningOutcome::completed) {
       const bool interrupted = p.outcome == TuningOutcome::interrupted;
       std::cerr << "syntune: " << (interrupted ? "interrupted" : "stopped at the time limit")
-                << "; the front so far is written. Continue with: syntune tune "
-                << terminal_safe(a.file) << " --resume " << terminal_safe(out.string())
-                << (interrupted ? "" : " (with a longer --time)") << "\n";
+                << "; the front so far is written. Continue with: "
+                << continue_command(a, out, !interrupted) << "\n";
       return p.outcome == TuningOutcome::interrupted ? kExitInterrupted : kExitTimeLimit;
     }
     if (p.summary.front.empty()) {
@@ -173,10 +198,8 @@ int run_tune(const TuneArgs& a, const TuningSpec& spec, const EvaluatorFactory& 
   if (r.outcome != TuningOutcome::completed) {
     const bool interrupted = r.outcome == TuningOutcome::interrupted;
     std::cerr << "syntune: " << (interrupted ? "interrupted" : "stopped at optimiser.time_limit")
-              << "; the best so far is written. Continue with: syntune tune "
-              << terminal_safe(a.file.empty() ? std::string("--default") : a.file) << " --resume "
-              << terminal_safe(options.out_dir.string())
-              << (interrupted ? "" : " (with a longer --time)") << "\n";
+              << "; the best so far is written. Continue with: "
+              << continue_command(a, options.out_dir, !interrupted) << "\n";
     return interrupted ? kExitInterrupted : kExitTimeLimit;
   }
   return 0;
