@@ -147,6 +147,12 @@ TEST(InputLimits, NumbersBeyondADoubleFoldersAndHugeIntegersExitTwoNamingTheKey)
     EXPECT_NE(r.output.find("experiments.json"), std::string::npos) << c.what << ": " << r.output;
     EXPECT_FALSE(fs::exists(dir / "out")) << c.what;
     EXPECT_LT(r.output.size(), 2000u) << c.what << ": the message quotes a bounded excerpt";
+    EXPECT_EQ(r.output.find("json.exception"), std::string::npos) << c.what << ": " << r.output;
+    // validate names the same key, not the document
+    const Outcome v = run_cli("validate " + (dir / "experiments.json").string(), dir);
+    EXPECT_EQ(v.status, 2) << c.what << ": " << v.output;
+    EXPECT_NE(v.output.find("experiments.json: " + c.needle + ": "), std::string::npos)
+        << c.what << ": " << v.output;
   }
   // a folder given as the input file
   fs::create_directories(dir / "folder.json");

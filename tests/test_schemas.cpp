@@ -514,5 +514,26 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
       EXPECT_TRUE(any_line_has(lines, key)) << key << "\n" << r.output;
     }
   }
+  {  // a Pareto file with a bad objective stays a Pareto file: its optimiser is judged as
+    // NSGA-II's (before, the repair dropped the objectives and 'nsga2' was called unknown)
+    json d = shipped("robot2dof/pareto_fintsc.json");
+    d["objectives"][1]["metric"] = "rmse_x";
+    d["optimiser"]["population"] = 7;
+    write(dir / "p.json", d);
+    const Outcome r = run_cli("validate " + quoted(dir / "p.json"));
+    EXPECT_EQ(r.status, 2) << r.output;
+    const auto lines = lines_about(r.output, dir / "p.json");
+    for (const char* key : {"objectives[1].metric: 'rmse_x' is not one of",
+                            "optimiser.population: expected 0", "(2 problems)"}) {
+      EXPECT_TRUE(any_line_has(lines, key)) << key << "\n" << r.output;
+    }
+    EXPECT_FALSE(any_line_has(lines, "nsga2")) << r.output;
+    d["objectives"] = json::array();  // and with no objective it can read
+    write(dir / "p.json", d);
+    const Outcome empty = run_cli("validate " + quoted(dir / "p.json"));
+    EXPECT_TRUE(any_line_has(lines_about(empty.output, dir / "p.json"), "(2 problems)"))
+        << empty.output;
+    EXPECT_FALSE(any_line_has(lines_about(empty.output, dir / "p.json"), "nsga2")) << empty.output;
+  }
   fs::remove_all(dir);
 }

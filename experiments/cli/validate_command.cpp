@@ -399,13 +399,20 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
   };
   pass.embedded = {path_of("experiment")};  // the base, inline by now
   pass.substitute = [](json& d, const Path& path) {
+    if (!d.is_object()) return false;
     // "parameters" is required: its stand-in is the law's default space
-    if (path != path_of("parameters") || !d.is_object() ||
-        d.value("parameters", json()) == "default") {
-      return false;
+    if (path == path_of("parameters") && d.value("parameters", json()) != "default") {
+      d["parameters"] = "default";
+      return true;
     }
-    d["parameters"] = "default";
-    return true;
+    // a Pareto file stays one: its optimiser and cost are read as a Pareto job's
+    static const json two_objectives = {{{"name", "objective 1"}, {"metric", "rmse_e"}},
+                                        {{"name", "objective 2"}, {"metric", "effort"}}};
+    if (path == path_of("objectives") && d.value("objectives", json()) != two_objectives) {
+      d["objectives"] = two_objectives;
+      return true;
+    }
+    return false;
   };
   pass.follows = [base_reshaped](const Path& error, const std::vector<Path>&) {
     // paths into a base whose plant or controller was replaced by the default
@@ -584,8 +591,9 @@ int validate_file(const std::string& path, std::ostream& out, std::ostream& err)
     } else {
       check_experiment(doc, path, report);
     }
-  } catch (const InputError& e) {  // the file cannot be read or parsed
-    report.add("", e.where().source == path ? e.detail() : e.what());
+  } catch (const InputError& e) {  // the file cannot be read or parsed (a number's key)
+    const bool here = e.where().source == path;
+    report.add(here ? e.where().path : "", here ? e.detail() : e.what());
   } catch (const std::exception& e) {
     report.failed = true;
     report.add("", std::string("the check itself failed: ") + e.what());

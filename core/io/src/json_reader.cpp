@@ -76,6 +76,14 @@ class ParsePosition {
   std::vector<Frame> frames_;
 };
 
+/// The library's words without its "[json.exception.parse_error.101] " tag.
+std::string without_library_tag(const std::string& what) {
+  const std::string tag = "[json.exception.";
+  if (what.compare(0, tag.size(), tag) != 0) return what;
+  const std::size_t end = what.find("] ");
+  return end == std::string::npos ? what : what.substr(end + 2);
+}
+
 }  // namespace
 
 nlohmann::json parse_json(std::istream& in, const std::string& source) {
@@ -94,20 +102,22 @@ nlohmann::json parse_json(std::istream& in, const std::string& source) {
   try {
     return nlohmann::json::parse(in, depth_guard);
   } catch (const nlohmann::json::out_of_range& e) {
-    // a number beyond a double's range (1e309): the lexer's words, at the key it was read for
+    // a number beyond a double's range (1e309): "number overflow parsing '1e309'", at the
+    // key it was read for
     const Location at = position.location(source);
-    if (at.path.empty()) throw InputError(at, "not valid JSON: " + excerpt(e.what()));
-    throw InputError(at, "a number beyond a double's range (|x| <= 1.8e308): " + excerpt(e.what()));
+    const std::string words = without_library_tag(e.what());
+    if (at.path.empty()) throw InputError(at, "not valid JSON: " + excerpt(words, 240));
+    throw InputError(at,
+                     "a number beyond a double's range (|x| <= 1.8e308): " + excerpt(words, 240));
   } catch (const nlohmann::json::parse_error& e) {
     // "parse error at line 4, column 23: syntax error while parsing value - unexpected ',';
-    // expected ..." without the library's "[json.exception.parse_error.101] " tag; bounded,
-    // since the token last read (quoted in the message) can be as long as the file
-    const std::string what = e.what();
-    const std::size_t tag_end = what.rfind("] ", what.find("parse error"));
-    const std::string words = tag_end == std::string::npos ? what : what.substr(tag_end + 2);
-    throw InputError(Location(source, ""), "not valid JSON: " + excerpt(words, 240));
+    // expected ..."; bounded, since the token last read (quoted in the message) can be as
+    // long as the file
+    throw InputError(Location(source, ""),
+                     "not valid JSON: " + excerpt(without_library_tag(e.what()), 240));
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(Location(source, ""), "not valid JSON: " + excerpt(e.what()));
+    throw InputError(Location(source, ""),
+                     "not valid JSON: " + excerpt(without_library_tag(e.what()), 240));
   }
 }
 
