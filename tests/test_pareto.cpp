@@ -485,6 +485,12 @@ TEST(ParetoJob, ACheckpointThatLiesIsRefused) {
   json out_of_box = good;
   out_of_box["evaluations"][0][0][0] = 1e9;
   EXPECT_NE(refusal(out_of_box).find("evaluations[0]: z[0]"), std::string::npos);
+  json single = good;  // the other kind of job's: named, with the file that resumes it
+  single.erase("syntune_pareto_checkpoint");
+  single["syntune_checkpoint"] = 1;
+  EXPECT_NE(
+      refusal(single).find("a single-objective tuning job's checkpoint; this is a Pareto job"),
+      std::string::npos);
   json wrong_count = good;
   wrong_count["evaluations"][k][2].push_back(1.0);
   EXPECT_NE(refusal(wrong_count).find("values: expected 2 numbers"), std::string::npos);

@@ -171,6 +171,36 @@ TEST(OutputFolder, EveryCommandNamesTheFolderItCannotCreate) {
   fs::remove_all(dir);
 }
 
+// A file, or a symbolic link to nothing, where the folder should go is bad input (exit 2),
+// named with its -o, for every command that writes a folder; nothing is made through the link.
+TEST(OutputFolder, AFileOrADanglingLinkAsTheFolderIsBadInput) {
+  const fs::path dir = fresh_dir("file_or_link");
+  std::ofstream(dir / "plain_file") << "not a folder";
+  fs::create_symlink(dir / "nowhere", dir / "dangling");
+  const std::string src = std::string(SYNTUNE_SOURCE_DIR) + "/experiments/";
+  const std::vector<std::string> commands{"simulate --default -q",
+                                          "tune --default --no-plot",
+                                          "tune " + src + "robot2dof/pareto_fintsc.json",
+                                          "compare " + src + "compare/arm_mu_variants.json",
+                                          "reproduce --smoke",
+                                          "fuzzy surface " + src + "robot2dof/afintsc.json"};
+  for (const std::string& command : commands) {
+    for (const auto& [name, needle] :
+         {std::pair<std::string, std::string>{"plain_file", "exists and is not a folder"},
+          {"dangling", "a symbolic link to a missing path (" + (dir / "nowhere").string() + ")"}}) {
+      const std::string out = (dir / name).string();
+      const Outcome r = run_cli(command + " -o " + out);
+      EXPECT_EQ(r.status, 2) << command << " -o " << name << "\n" << r.output;
+      EXPECT_NE(r.output.find("-o " + out + ": " + needle), std::string::npos)
+          << command << " -o " << name << "\n"
+          << r.output;
+    }
+    EXPECT_FALSE(fs::exists(dir / "nowhere")) << command;
+    EXPECT_EQ(syntune::testing::read_text(dir / "plain_file"), "not a folder") << command;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(OutputFolder, ShortRunsAnnounceNoCost) {
   const fs::path dir = fresh_dir("short");
   const Outcome r = run_cli("simulate --default -q --no-trace -o " + dir.string());

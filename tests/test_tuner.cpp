@@ -649,6 +649,11 @@ TEST(TuningJob, ACheckpointThatLiesIsRefused) {
        [](json& d) { d["evaluations"][5][0][0] = 1000.0; }},
       {"a better best", at_best + " claims cost",
        [&](json& d) { d["evaluations"][best][2] = d["evaluations"][best][2].get<double>() / 2; }},
+      {"a Pareto job's", "a Pareto job's checkpoint; this is a single-objective tuning job",
+       [](json& d) {
+         d.erase("syntune_checkpoint");
+         d["syntune_pareto_checkpoint"] = 1;
+       }},
   };
   for (const Lie& lie : lies) {
     SCOPED_TRACE(lie.name);

@@ -22,6 +22,11 @@ void refuse_file_as_folder(const fs::path& out) {
   std::error_code ec;  // a path that cannot be examined is prepare_output_folder's to report
   if (fs::exists(out, ec) && !fs::is_directory(out, ec))
     throw InputError("-o " + out.string() + ": exists and is not a folder");
+  // a link to nothing: no folder is made through it (mkdir -p does not follow it either)
+  if (fs::is_symlink(fs::symlink_status(out, ec)) && !fs::exists(out, ec)) {
+    throw InputError("-o " + out.string() + ": a symbolic link to a missing path (" +
+                     fs::read_symlink(out, ec).string() + "); make that folder, or name another");
+  }
 }
 
 void prepare_output_folder(const fs::path& dir) {

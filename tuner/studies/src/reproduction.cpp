@@ -1144,6 +1144,7 @@ ReproductionResult run_reproduction(const std::vector<ReproductionSpec>& specs,
                                     const ReproductionOptions& options) {
   const auto t0 = Clock::now();
   const fs::path out = options.out_dir;
+  refuse_file_as_folder(out);
   prepare_output_folder(out);
   const FolderLock lock(out);
   ResultSet set(out, "manifest.json");  // the earlier set's files go; none of it stays

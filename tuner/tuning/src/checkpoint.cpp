@@ -99,6 +99,17 @@ json read_checkpoint_document(const fs::path& dir, const char* format_key, const
   }
   json doc = read_json_file(path);
   const std::string where = path.string();
+  // the other kind of job's checkpoint: say which file resumes it
+  const bool pareto = std::string(format_key) == "syntune_pareto_checkpoint";
+  if (doc.is_object() &&
+      doc.contains(pareto ? "syntune_checkpoint" : "syntune_pareto_checkpoint")) {
+    throw InputError(where +
+                     (pareto ? ": a single-objective tuning job's checkpoint; this is a "
+                               "Pareto job (a tuning file with objectives)"
+                             : ": a Pareto job's checkpoint; this is a single-objective "
+                               "tuning job (a tuning file without objectives)") +
+                     ": resume it with the file that wrote it");
+  }
   if (!doc.is_object() || doc.value(format_key, json()) != json(1) ||
       !doc.contains("evaluations") || !doc["evaluations"].is_array()) {
     throw InputError(where + ": not a " + kind + " (format 1)");

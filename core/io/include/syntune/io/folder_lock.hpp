@@ -17,7 +17,8 @@ namespace syntune {
 
 /// An existing path that is not a folder is bad input, not a failure to write: the user
 /// named a file where the results should go.
-/// @throws InputError "-o <out>: exists and is not a folder".
+/// @throws InputError "-o <out>: exists and is not a folder", or, for a symbolic link to a
+/// missing path, "-o <out>: a symbolic link to a missing path (<target>); ...".
 void refuse_file_as_folder(const std::filesystem::path& out);
 
 /// Creates `dir` (and its parents) if needed, then creates, writes and removes a probe
