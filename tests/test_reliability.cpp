@@ -123,6 +123,17 @@ std::string lower(std::string s) {
   return s;
 }
 
+/// One run of each command that writes a folder (its -o to be appended).
+std::vector<std::string> commands_that_write_a_folder() {
+  const std::string src = std::string(SYNTUNE_SOURCE_DIR) + "/experiments/";
+  return {"simulate --default -q",
+          "tune --default --no-plot",
+          "tune " + src + "robot2dof/pareto_fintsc.json",
+          "compare " + src + "compare/arm_mu_variants.json",
+          "reproduce --smoke",
+          "fuzzy surface " + src + "robot2dof/afintsc.json"};
+}
+
 }  // namespace
 
 // ---- (a) the folder is checked before the simulation
@@ -152,13 +163,7 @@ TEST(OutputFolder, EveryCommandNamesTheFolderItCannotCreate) {
   const fs::path dir = fresh_dir("under_a_file");
   std::ofstream(dir / "plain_file") << "not a folder";
   const std::string out = (dir / "plain_file" / "out").string();
-  const std::string src = std::string(SYNTUNE_SOURCE_DIR) + "/experiments/";
-  const std::vector<std::string> commands{"simulate --default -q",
-                                          "tune --default --no-plot",
-                                          "tune " + src + "robot2dof/pareto_fintsc.json",
-                                          "compare " + src + "compare/arm_mu_variants.json",
-                                          "reproduce",
-                                          "fuzzy surface " + src + "robot2dof/afintsc.json"};
+  const std::vector<std::string> commands = commands_that_write_a_folder();
   for (const std::string& command : commands) {
     const Outcome r = run_cli(command + " -o " + out);
     EXPECT_EQ(r.status, 1) << command << "\n" << r.output;
@@ -177,13 +182,7 @@ TEST(OutputFolder, AFileOrADanglingLinkAsTheFolderIsBadInput) {
   const fs::path dir = fresh_dir("file_or_link");
   std::ofstream(dir / "plain_file") << "not a folder";
   fs::create_symlink(dir / "nowhere", dir / "dangling");
-  const std::string src = std::string(SYNTUNE_SOURCE_DIR) + "/experiments/";
-  const std::vector<std::string> commands{"simulate --default -q",
-                                          "tune --default --no-plot",
-                                          "tune " + src + "robot2dof/pareto_fintsc.json",
-                                          "compare " + src + "compare/arm_mu_variants.json",
-                                          "reproduce --smoke",
-                                          "fuzzy surface " + src + "robot2dof/afintsc.json"};
+  const std::vector<std::string> commands = commands_that_write_a_folder();
   for (const std::string& command : commands) {
     for (const auto& [name, needle] :
          {std::pair<std::string, std::string>{"plain_file", "exists and is not a folder"},
