@@ -182,11 +182,21 @@ TEST(OutputFolder, AFileOrADanglingLinkAsTheFolderIsBadInput) {
   const fs::path dir = fresh_dir("file_or_link");
   std::ofstream(dir / "plain_file") << "not a folder";
   fs::create_symlink(dir / "nowhere", dir / "dangling");
+  fs::create_symlink(dir / "dangling", dir / "chain");  // chain -> dangling -> nowhere
+  fs::create_symlink(dir / "loop_b", dir / "loop_a");
+  fs::create_symlink(dir / "loop_a", dir / "loop_b");
+  const std::string missing =
+      "a symbolic link to a missing path (" + (dir / "nowhere").string() + ")";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"plain_file", "exists and is not a folder"},
+      {"dangling", missing},
+      {"chain", missing},
+      {"dangling/sub", (dir / "dangling").string() + " is " + missing},
+      {"loop_a", "a loop of symbolic links"},
+  };
   const std::vector<std::string> commands = commands_that_write_a_folder();
   for (const std::string& command : commands) {
-    for (const auto& [name, needle] :
-         {std::pair<std::string, std::string>{"plain_file", "exists and is not a folder"},
-          {"dangling", "a symbolic link to a missing path (" + (dir / "nowhere").string() + ")"}}) {
+    for (const auto& [name, needle] : cases) {
       const std::string out = (dir / name).string();
       const Outcome r = run_cli(command + " -o " + out);
       EXPECT_EQ(r.status, 2) << command << " -o " << name << "\n" << r.output;

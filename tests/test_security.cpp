@@ -314,6 +314,27 @@ TEST(Terminal, ControlCharactersAreShownNotSent) {
   fs::remove_all(dir);
 }
 
+// A line break inside an error or a problem of validate (in a value, a key or a path the
+// message quotes) is shown as \x0a: input cannot add lines that look like the program's own.
+TEST(Terminal, ALineBreakFromInputAddsNoLine) {
+  const fs::path dir = fresh_dir("terminal_newline");
+  const fs::path file = dir / "a\nsyntune: valid.json";
+  std::ofstream(file) << "{\"plant\": {\"type\": \"no\\nsyntune: fine\"}}";  // a JSON \n
+  for (const char* command : {"validate", "simulate"}) {
+    const std::vector<std::string> args =
+        command == std::string("validate")
+            ? std::vector<std::string>{SYNTUNE_BINARY, command, file.string()}
+            : std::vector<std::string>{SYNTUNE_BINARY, command, file.string(), "-o",
+                                       (dir / "out").string()};
+    EXPECT_EQ(run(args, dir / "log.txt"), 2) << command;
+    const std::string log = read_text(dir / "log.txt");
+    EXPECT_EQ(log.find("\nsyntune: "), std::string::npos) << command << ": " << log;
+    EXPECT_NE(log.find("no\\x0asyntune: fine"), std::string::npos) << command << ": " << log;
+    EXPECT_NE(log.find("a\\x0asyntune: valid.json"), std::string::npos) << command << ": " << log;
+  }
+  fs::remove_all(dir);
+}
+
 // Bytes that are not well-formed UTF-8 (a lone 0x9b is CSI to an 8-bit terminal, 0xff, a
 // surrogate, an overlong form) and the bidirectional marks reach the terminal as \xHH, while
 // well-formed text outside the controls (é, µ) is shown as it is.

@@ -654,6 +654,10 @@ TEST(TuningJob, ACheckpointThatLiesIsRefused) {
          d.erase("syntune_checkpoint");
          d["syntune_pareto_checkpoint"] = 1;
        }},
+      {"both kinds", "it carries both 'syntune_checkpoint' and 'syntune_pareto_checkpoint'",
+       [](json& d) { d["syntune_pareto_checkpoint"] = 1; }},
+      {"another format", "'syntune_checkpoint' is 2, expected 1",
+       [](json& d) { d["syntune_checkpoint"] = 2; }},
   };
   for (const Lie& lie : lies) {
     SCOPED_TRACE(lie.name);

@@ -69,14 +69,13 @@ std::size_t utf8_sequence(std::string_view text, std::size_t i, char32_t& cp) {
 
 // What a terminal acts on or reorders instead of showing: C0 (but the newline), DEL, C1 (an
 // 8-bit CSI among them), and the bidirectional marks, embeddings, overrides and isolates.
-bool acts_on_terminal(char32_t cp) {
-  return (cp < 0x20 && cp != '\n') || (cp >= 0x7f && cp <= 0x9f) || cp == 0x061c || cp == 0x200e ||
-         cp == 0x200f || (cp >= 0x202a && cp <= 0x202e) || (cp >= 0x2066 && cp <= 0x2069);
+bool acts_on_terminal(char32_t cp, bool keep_line_breaks) {
+  return (cp < 0x20 && (cp != '\n' || !keep_line_breaks)) || (cp >= 0x7f && cp <= 0x9f) ||
+         cp == 0x061c || cp == 0x200e || cp == 0x200f || (cp >= 0x202a && cp <= 0x202e) ||
+         (cp >= 0x2066 && cp <= 0x2069);
 }
 
-}  // namespace
-
-std::string terminal_safe(std::string_view text) {
+std::string shown_safely(std::string_view text, bool keep_line_breaks) {
   static const char* hex = "0123456789abcdef";
   const auto shown = [&](std::string& out, unsigned char c) {
     out += "\\x";
@@ -92,7 +91,7 @@ std::string terminal_safe(std::string_view text) {
       continue;
     }
     for (std::size_t k = 0; k < n; ++k) {
-      if (acts_on_terminal(cp))
+      if (acts_on_terminal(cp, keep_line_breaks))
         shown(out, static_cast<unsigned char>(text[i + k]));
       else
         out += text[i + k];
@@ -100,6 +99,16 @@ std::string terminal_safe(std::string_view text) {
     i += n;
   }
   return out;
+}
+
+}  // namespace
+
+std::string terminal_safe(std::string_view text) {
+  return shown_safely(text, true);
+}
+
+std::string terminal_safe_line(std::string_view text) {
+  return shown_safely(text, false);
 }
 
 const std::atomic<bool>& stop_flag() {

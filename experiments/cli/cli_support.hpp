@@ -30,6 +30,11 @@ void install_stop_handlers();
 /// is CSI to an 8-bit terminal) shown as \xHH instead of sent; line breaks kept.
 std::string terminal_safe(std::string_view text);
 
+/// One line of it (an error, a problem of validate, a verdict): a line break from an input
+/// file (a key, a value, a path quoted in the message) shown as \x0a as well, so that input
+/// cannot add lines that look like the program's own.
+std::string terminal_safe_line(std::string_view text);
+
 /// The -o,--out option of a command that writes a folder; an empty path is refused at
 /// parsing (exit 2, naming -o) instead of failing later without the option's name.
 CLI::Option* add_output_option(CLI::App& command, std::string& out_dir);

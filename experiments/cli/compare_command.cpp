@@ -67,10 +67,11 @@ int run_compare(const CompareArgs& args, const std::atomic<bool>* stop,
     return 0;
   }
   const ComparisonResult r = run_comparison(spec, options);
-  std::cout << terminal_safe(comparison_headline(r.report)) << "\n";
+  std::cout << terminal_safe_line(comparison_headline(r.report)) << "\n";
   for (const std::string& line : comparison_verdict(r.report))
-    std::cout << "- " << terminal_safe(line) << "\n";
-  for (const std::string& n : r.report.notes) std::cout << "note: " << terminal_safe(n) << "\n";
+    std::cout << "- " << terminal_safe_line(line) << "\n";
+  for (const std::string& n : r.report.notes)
+    std::cout << "note: " << terminal_safe_line(n) << "\n";
   std::cout << "wall time " << r.report.seconds << " s\n";
   std::cout << "wrote " << (std::filesystem::path(args.out_dir) / "report.html").string()
             << ", report.md, summary.csv, runs.csv, pairwise.csv\n";

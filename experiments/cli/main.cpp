@@ -85,10 +85,10 @@ int main(int argc, char** argv) {
     if (plants_cmd->parsed()) return cli::plants_command();
     if (default_experiment_cmd->parsed()) return cli::default_experiment_command();
   } catch (const InputError& e) {
-    std::cerr << "syntune: error: " << cli::terminal_safe(e.what()) << "\n";
+    std::cerr << "syntune: error: " << cli::terminal_safe_line(e.what()) << "\n";
     return cli::kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "syntune: failure: " << cli::terminal_safe(e.what()) << "\n";
+    std::cerr << "syntune: failure: " << cli::terminal_safe_line(e.what()) << "\n";
     return cli::kExitFailure;
   }
   return 0;

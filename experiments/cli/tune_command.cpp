@@ -144,7 +144,7 @@ std::string continue_command(const TuneArgs& a, const fs::path& out, bool time_l
   if (a.backend != "local") c += " --backend " + a.backend;
   c += " --resume " + word(out.string());
   if (time_limit) c += " (with a longer --time)";
-  return terminal_safe(c);
+  return terminal_safe_line(c);
 }
 
 // The job of `spec`, its evaluations where `evaluators` makes them (empty: this

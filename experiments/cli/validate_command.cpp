@@ -599,15 +599,16 @@ int validate_file(const std::string& path, std::ostream& out, std::ostream& err)
     report.add("", std::string("the check itself failed: ") + e.what());
   }
   for (const Problem& p : report.problems) {
-    err << terminal_safe(path + ": " + (p.path.empty() ? "(document)" : p.path) + ": " + p.message)
+    err << terminal_safe_line(path + ": " + (p.path.empty() ? "(document)" : p.path) + ": " +
+                              p.message)
         << "\n";
   }
   if (report.problems.empty()) {
-    out << terminal_safe(path) << ": valid " << format << " file\n";
+    out << terminal_safe_line(path) << ": valid " << format << " file\n";
     return 0;
   }
   const std::size_t n = report.problems.size();
-  out << terminal_safe(path) << ": invalid " << format << " file (" << n
+  out << terminal_safe_line(path) << ": invalid " << format << " file (" << n
       << (n == 1 ? " problem" : " problems") << ")\n";
   return report.failed ? 1 : 2;
 }

@@ -18,14 +18,45 @@ namespace syntune {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// A symbolic link that leads nowhere: to a missing path (through any chain of links), or
+// round a loop. Empty when `link` is no such link.
+std::string broken_link(const fs::path& link) {
+  std::error_code ec;
+  if (!fs::is_symlink(fs::symlink_status(link, ec))) return "";
+  const fs::file_status followed = fs::status(link, ec);
+  if (ec == std::errc::too_many_symbolic_link_levels) return "a loop of symbolic links";
+  if (fs::exists(followed)) return "";
+  // where the chain of links ends: its missing path (a relative target is read from the
+  // link's folder)
+  fs::path end = link;
+  for (int hop = 0; hop < 40 && fs::is_symlink(fs::symlink_status(end, ec)); ++hop) {
+    const fs::path target = fs::read_symlink(end, ec);
+    if (ec) break;
+    end = target.is_absolute() ? target : end.parent_path() / target;
+  }
+  return "a symbolic link to a missing path (" + end.string() + ")";
+}
+
+}  // namespace
+
 void refuse_file_as_folder(const fs::path& out) {
   std::error_code ec;  // a path that cannot be examined is prepare_output_folder's to report
   if (fs::exists(out, ec) && !fs::is_directory(out, ec))
     throw InputError("-o " + out.string() + ": exists and is not a folder");
-  // a link to nothing: no folder is made through it (mkdir -p does not follow it either)
-  if (fs::is_symlink(fs::symlink_status(out, ec)) && !fs::exists(out, ec)) {
-    throw InputError("-o " + out.string() + ": a symbolic link to a missing path (" +
-                     fs::read_symlink(out, ec).string() + "); make that folder, or name another");
+  // a link that leads nowhere, at -o or above it: no folder is made through it (mkdir -p
+  // does not follow one either)
+  fs::path prefix;
+  for (const fs::path& step : out) {
+    prefix /= step;
+    const std::string broken = broken_link(prefix);
+    if (broken.empty()) continue;
+    if (prefix == out)
+      throw InputError("-o " + out.string() + ": " + broken +
+                       "; make that folder, or name another");
+    throw InputError("-o " + out.string() + ": " + prefix.string() + " is " + broken +
+                     "; make that folder, or name another");
   }
 }
 

@@ -99,20 +99,31 @@ json read_checkpoint_document(const fs::path& dir, const char* format_key, const
   }
   json doc = read_json_file(path);
   const std::string where = path.string();
+  const std::string own = format_key;
+  const std::string other =
+      own == "syntune_pareto_checkpoint" ? "syntune_checkpoint" : "syntune_pareto_checkpoint";
+  if (doc.is_object() && doc.contains(own) && doc.contains(other)) {
+    throw InputError(where + ": not a " + kind + " (format 1): it carries both '" + own +
+                     "' and '" + other + "'");
+  }
   // the other kind of job's checkpoint: say which file resumes it
-  const bool pareto = std::string(format_key) == "syntune_pareto_checkpoint";
-  if (doc.is_object() &&
-      doc.contains(pareto ? "syntune_checkpoint" : "syntune_pareto_checkpoint")) {
+  if (doc.is_object() && doc.value(other, json()) == json(1)) {
     throw InputError(where +
-                     (pareto ? ": a single-objective tuning job's checkpoint; this is a "
-                               "Pareto job (a tuning file with objectives)"
-                             : ": a Pareto job's checkpoint; this is a single-objective "
-                               "tuning job (a tuning file without objectives)") +
+                     (own == "syntune_pareto_checkpoint"
+                          ? ": a single-objective tuning job's checkpoint; this is a "
+                            "Pareto job (a tuning file with objectives)"
+                          : ": a Pareto job's checkpoint; this is a single-objective "
+                            "tuning job (a tuning file without objectives)") +
                      ": resume it with the file that wrote it");
   }
-  if (!doc.is_object() || doc.value(format_key, json()) != json(1) ||
-      !doc.contains("evaluations") || !doc["evaluations"].is_array()) {
-    throw InputError(where + ": not a " + kind + " (format 1)");
+  if (!doc.is_object()) throw InputError(where + ": not a " + kind + " (format 1): not an object");
+  if (doc.value(own, json()) != json(1)) {
+    throw InputError(where + ": not a " + kind + " (format 1): '" + own + "' is " +
+                     (doc.contains(own) ? excerpt(doc[own].dump(), 40) : "missing") +
+                     ", expected 1");
+  }
+  if (!doc.contains("evaluations") || !doc["evaluations"].is_array()) {
+    throw InputError(where + ": not a " + kind + " (format 1): 'evaluations' is not a list");
   }
   if (!doc.contains("job")) {
     throw InputError(where + ": no 'job' key: not a " + kind + " (format 1)");

@@ -17,8 +17,10 @@ namespace syntune {
 
 /// An existing path that is not a folder is bad input, not a failure to write: the user
 /// named a file where the results should go.
-/// @throws InputError "-o <out>: exists and is not a folder", or, for a symbolic link to a
-/// missing path, "-o <out>: a symbolic link to a missing path (<target>); ...".
+/// @throws InputError "-o <out>: exists and is not a folder"; for a symbolic link at `out` or
+/// above it that leads to a missing path (through any chain of links) or round a loop,
+/// "-o <out>: [<the link> is ]a symbolic link to a missing path (<where it ends>); ..." or
+/// "... a loop of symbolic links; ...".
 void refuse_file_as_folder(const std::filesystem::path& out);
 
 /// Creates `dir` (and its parents) if needed, then creates, writes and removes a probe
