@@ -1,6 +1,6 @@
 """The default pipeline's median against the best single algorithm's, per file and budget.
 
-    python3 experiments/bench/results/cells_against_singles.py PIPELINE.csv...
+    python3 experiments/bench/results/cells_against_singles.py PIPELINE.csv... [--singles CSV...]
 
 PIPELINE.csv: syntune_compare_optimisers CSV files with `--methods portfolio` runs. The
 singles' medians are the printed tables of 2026-12-17-all-files/README.md (every NLopt
@@ -21,8 +21,25 @@ for line in open('experiments/bench/results/2026-12-17-all-files/README.md'):
             v = float(v)
             k = (cur, b)
             if k not in singles or v < singles[k][0]: singles[k] = (v, m.group(1))
+# --singles CSV...: further single methods measured on the tables' cells (every method in
+# those files but the portfolio), e.g. an outside optimiser
+args = sys.argv[1:]
+extra = []
+if '--singles' in args:
+    k = args.index('--singles')
+    extra = args[k + 1:]
+    args = args[:k]
+for path in extra:
+    rows = {}
+    for r in csv.DictReader(open(path)):
+        if r['method'] == 'portfolio': continue
+        rows.setdefault((r['file'], int(r['budget']), r['method']), []).append(float(r['best_cost']))
+    for (f, b, method), v in rows.items():
+        if (f, b) not in singles: continue  # the cells of the tables only
+        med = float('%.5g' % statistics.median(v))  # as the tables print
+        if med < singles[(f, b)][0]: singles[(f, b)] = (med, method)
 pipe = {}
-for path in sys.argv[1:]:
+for path in args:
     rows = {}
     for r in csv.DictReader(open(path)):
         if r['method'] != 'portfolio': continue
