@@ -264,6 +264,7 @@ INSTANTIATE_TEST_SUITE_P(Nlopt, EachAlgorithm,
                                            AlgorithmCase{"GN_ISRES", 5000, 5e-2, 5e-3},
                                            AlgorithmCase{"GN_ESCH", 5000, 1e-1, 1e-2},
                                            AlgorithmCase{"G_MLSL_LDS", 3000, 1e-4, 1e-8},
+                                           AlgorithmCase{"PAGMO_CMAES", 3000, 1e-4, 1e-8},
                                            AlgorithmCase{"LN_BOBYQA", 1000, 1e-4, 1e-8},
                                            AlgorithmCase{"LN_SBPLX", 1000, 1e-4, 1e-8},
                                            AlgorithmCase{"LN_NELDERMEAD", 1000, 1e-4, 1e-8},
@@ -295,6 +296,7 @@ INSTANTIATE_TEST_SUITE_P(Nlopt, EachAlgorithmOnRosenbrock,
                                            RosenbrockCase{"GN_CRS2_LM", 3000, 1e-4},
                                            RosenbrockCase{"GN_ISRES", 10000, 5e-2},
                                            RosenbrockCase{"G_MLSL_LDS", 3000, 1e-4},
+                                           RosenbrockCase{"PAGMO_CMAES", 3000, 1e-4},
                                            RosenbrockCase{"LN_BOBYQA", 1000, 1e-4},
                                            RosenbrockCase{"LN_SBPLX", 1000, 1e-4},
                                            RosenbrockCase{"LN_NELDERMEAD", 1000, 1e-4},
@@ -386,11 +388,14 @@ TEST(NloptSearch, HistoryIsMonotoneAndEndsAtTheBest) {
 
 TEST(NloptSearch, SameSeedSameRunOtherSeedOtherRun) {
   const Analytic f = branin();
-  const NloptSearchResult a = search(f, "GN_ISRES", 1000, 7);
-  const NloptSearchResult b = search(f, "GN_ISRES", 1000, 7);
-  const NloptSearchResult c = search(f, "GN_ISRES", 1000, 8);
-  expect_same(a, b, "same seed");
-  EXPECT_NE(a.best_z, c.best_z);
+  for (const char* name : {"GN_ISRES", "PAGMO_CMAES"}) {
+    SCOPED_TRACE(name);
+    const NloptSearchResult a = search(f, name, 1000, 7);
+    const NloptSearchResult b = search(f, name, 1000, 7);
+    const NloptSearchResult c = search(f, name, 1000, 8);
+    expect_same(a, b, "same seed");
+    EXPECT_NE(a.best_z, c.best_z);
+  }
   EXPECT_NE(search_seed(7, 0), search_seed(7, 1));
   EXPECT_NE(search_seed(7, 0), search_seed(8, 0));
   EXPECT_LE(search_seed(7, 3), 0xFFFFFFFFULL);
@@ -430,7 +435,8 @@ TEST(NloptSearch, ObserverSeesEveryEvaluationInSequence) {
 TEST(NloptSearch, SurvivesAndCountsAFailedRegion) {
   Analytic f = rosenbrock();
   f.fails = [](Point z) { return z[0] < -0.5 || z[1] > 1.6; };
-  for (const char* name : {"GN_DIRECT_L", "GN_CRS2_LM", "G_MLSL_LDS", "LN_BOBYQA", "LN_SBPLX"}) {
+  for (const char* name :
+       {"GN_DIRECT_L", "GN_CRS2_LM", "G_MLSL_LDS", "PAGMO_CMAES", "LN_BOBYQA", "LN_SBPLX"}) {
     SCOPED_TRACE(name);
     const NloptSearchResult r = search(f, name, 3000);
     EXPECT_GT(r.status_counts.failed, 0);
@@ -442,7 +448,7 @@ TEST(NloptSearch, SurvivesAndCountsAFailedRegion) {
 
 TEST(NloptSearch, StopFlagFromTheObserverInterruptsAndKeepsTheBest) {
   const Analytic f = branin();
-  for (const char* name : {"GN_CRS2_LM", "G_MLSL_LDS", "LN_BOBYQA"}) {
+  for (const char* name : {"GN_CRS2_LM", "G_MLSL_LDS", "PAGMO_CMAES", "LN_BOBYQA"}) {
     SCOPED_TRACE(name);
     std::atomic<bool> stop{false};
     LocalBackend backend;
@@ -468,7 +474,8 @@ TEST(NloptSearch, StopFlagFromTheObserverInterruptsAndKeepsTheBest) {
 // simulations then and says so, Evaluation::interrupted): the search discards it, so no
 // observer (the checkpoint, the log) and no best ever holds it, and stops.
 TEST(NloptSearch, AnEvaluationDuringWhichTheStopFiredIsNoResult) {
-  for (const char* name : {"GN_CRS2_LM", "GN_DIRECT_L", "LN_NELDERMEAD", "LN_BOBYQA"}) {
+  for (const char* name :
+       {"GN_CRS2_LM", "GN_DIRECT_L", "PAGMO_CMAES", "LN_NELDERMEAD", "LN_BOBYQA"}) {
     SCOPED_TRACE(name);
     Analytic f = branin();
     std::atomic<bool> stop{false};
@@ -566,8 +573,8 @@ NloptSearchResult search_path(const Objective& f, const char* algorithm, std::in
 TEST(NloptSearch, PruningKeepsEverySearchsPath) {
   for (Analytic& f : pruning_problems()) {
     f.honour_prune = true;
-    for (const char* name : {"GN_CRS2_LM", "GN_DIRECT_L", "GN_ISRES", "GN_ESCH", "LN_BOBYQA",
-                             "LN_NELDERMEAD", "LN_SBPLX", "LN_COBYLA"}) {
+    for (const char* name : {"GN_CRS2_LM", "GN_DIRECT_L", "GN_ISRES", "GN_ESCH", "PAGMO_CMAES",
+                             "LN_BOBYQA", "LN_NELDERMEAD", "LN_SBPLX", "LN_COBYLA"}) {
       SCOPED_TRACE(std::string(name) + " in " + std::to_string(f.box().size()) + "-D");
       std::vector<std::vector<double>> plain_path, pruned_path;
       const NloptSearchResult plain = search_path(f, name, 4000, 11, false, plain_path);

@@ -293,6 +293,18 @@ TEST(MarkdownEscape, LinksImagesAndTablesStayText) {
 
 // ---- through the command line
 
+// What `syntune validate FILE` or `syntune simulate FILE -o DIR/out` prints for a file it
+// refuses (exit 2, checked).
+std::string refused_input_log(const std::string& command, const fs::path& file,
+                              const fs::path& dir) {
+  const std::vector<std::string> args =
+      command == "validate" ? std::vector<std::string>{SYNTUNE_BINARY, command, file.string()}
+                            : std::vector<std::string>{SYNTUNE_BINARY, command, file.string(), "-o",
+                                                       (dir / "out").string()};
+  EXPECT_EQ(run(args, dir / "log.txt"), 2) << command;
+  return read_text(dir / "log.txt");
+}
+
 // Control characters from a path or a file's text reach the terminal as \xHH, not as
 // escape sequences (an ESC could recolour, retitle or rewrite the user's terminal).
 TEST(Terminal, ControlCharactersAreShownNotSent) {
@@ -300,13 +312,7 @@ TEST(Terminal, ControlCharactersAreShownNotSent) {
   const fs::path file = dir / "bad\x1b]0;pwned\x07\x1b[31mname.json";
   std::ofstream(file) << "{\"plant\": {\"type\": \"no\x1b[2Jsuch\"}}";
   for (const char* command : {"validate", "simulate"}) {
-    const std::vector<std::string> args =
-        command == std::string("validate")
-            ? std::vector<std::string>{SYNTUNE_BINARY, command, file.string()}
-            : std::vector<std::string>{SYNTUNE_BINARY, command, file.string(), "-o",
-                                       (dir / "out").string()};
-    EXPECT_EQ(run(args, dir / "log.txt"), 2) << command;
-    const std::string log = read_text(dir / "log.txt");
+    const std::string log = refused_input_log(command, file, dir);
     EXPECT_EQ(log.find('\x1b'), std::string::npos) << command << ": " << log;
     EXPECT_EQ(log.find('\x07'), std::string::npos) << command << ": " << log;
     EXPECT_NE(log.find("\\x1b"), std::string::npos) << command << ": " << log;
@@ -321,13 +327,7 @@ TEST(Terminal, ALineBreakFromInputAddsNoLine) {
   const fs::path file = dir / "a\nsyntune: valid.json";
   std::ofstream(file) << "{\"plant\": {\"type\": \"no\\nsyntune: fine\"}}";  // a JSON \n
   for (const char* command : {"validate", "simulate"}) {
-    const std::vector<std::string> args =
-        command == std::string("validate")
-            ? std::vector<std::string>{SYNTUNE_BINARY, command, file.string()}
-            : std::vector<std::string>{SYNTUNE_BINARY, command, file.string(), "-o",
-                                       (dir / "out").string()};
-    EXPECT_EQ(run(args, dir / "log.txt"), 2) << command;
-    const std::string log = read_text(dir / "log.txt");
+    const std::string log = refused_input_log(command, file, dir);
     EXPECT_EQ(log.find("\nsyntune: "), std::string::npos) << command << ": " << log;
     EXPECT_NE(log.find("no\\x0asyntune: fine"), std::string::npos) << command << ": " << log;
     EXPECT_NE(log.find("a\\x0asyntune: valid.json"), std::string::npos) << command << ": " << log;

@@ -5,8 +5,7 @@
 //   syntune_compare_optimisers FILE... [--budgets 100,400,1600] [--seeds 5] [--jobs 2]
 //                              [--methods portfolio,GN_DIRECT_L,...] [-o DIR]
 //
-// PAGMO_CMAES (not a method a tuning file can name): pagmo's CMA-ES as an outside
-// optimiser on the same cost (see run_cmaes), one evaluation at a time.
+// PAGMO_CMAES is pagmo2's CMA-ES (optimisers/cmaes_search.hpp), run as the NLopt ones are.
 //
 // Several FILEs are compared one after another, each into DIR/<file's stem>/ (or
 // DIR/<folder>_<stem>/ where two FILEs share a stem).
@@ -35,10 +34,6 @@
 #include <vector>
 
 #include <tbb/task_arena.h>
-#include <pagmo/algorithms/cmaes.hpp>
-#include <pagmo/population.hpp>
-#include <pagmo/problem.hpp>
-#include <random>
 
 #include "syntune/core/trace.hpp"
 #include "syntune/io/atomic_file.hpp"
@@ -97,7 +92,7 @@ std::vector<std::string> parse_methods(const std::string& s) {
     if (item.find('+') == std::string::npos &&
         std::find(kAllMethods.begin(), kAllMethods.end(), item) == kAllMethods.end())
       throw std::invalid_argument("--methods: '" + item +
-                                  "' is not portfolio, an NLopt name or PAGMO_CMAES");
+                                  "' is not portfolio or an algorithm name");
     out.push_back(item);
   }
   if (out.empty()) throw std::invalid_argument("--methods: empty");
@@ -110,57 +105,6 @@ PortfolioOptions options_for(const TuningSpec& spec, long budget, int seed) {
   po.seed = static_cast<std::uint64_t>(seed);
   po.start = spec.space.to_internal(spec.warm_start ? *spec.warm_start : spec.space.start_values());
   return po;
-}
-
-// PAGMO_CMAES: pagmo's CMA-ES (2.18: no batch evaluator), default population 4 + floor(3 ln p), the
-// start and uniform points as the first population (the mean starts at its best), sigma0 a
-// quarter of each coordinate's range, bounds enforced; as many generations as the budget
-// pays for after the first population.
-struct CmaesProblem {
-  const Objective* objective = nullptr;
-  std::int64_t* simulations = nullptr;
-  double* best = nullptr;
-  pagmo::vector_double fitness(const pagmo::vector_double& x) const {
-    const Evaluation e = objective->evaluate(x, INFINITY);
-    *simulations += e.simulations;
-    *best = std::min(*best, e.cost);
-    return {e.cost};
-  }
-  std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
-    return {objective->box().lower, objective->box().upper};
-  }
-};
-
-std::pair<double, long> run_cmaes(const Objective& objective, const PortfolioOptions& po) {
-  const std::size_t p = objective.dimension();
-  const auto spe = static_cast<std::int64_t>(objective.simulations_per_evaluation());
-  const std::int64_t evaluations = po.budget / spe;
-  const auto lambda = static_cast<std::int64_t>(
-      std::max<double>(5.0, 4.0 + std::floor(3.0 * std::log(static_cast<double>(p)))));
-  std::int64_t simulations = 0;
-  double best = INFINITY;
-  pagmo::problem prob{CmaesProblem{&objective, &simulations, &best}};
-  const std::int64_t first = std::min(lambda, evaluations);
-  std::mt19937_64 rng(po.seed * 7919 + 17);
-  pagmo::population pop{prob, 0u};
-  const Box& box = objective.box();
-  for (std::int64_t i = 0; i < first; ++i) {
-    pagmo::vector_double x(p);
-    for (std::size_t j = 0; j < p; ++j)
-      x[j] = i == 0 && po.start
-                 ? (*po.start)[j]
-                 : std::uniform_real_distribution<double>(box.lower[j], box.upper[j])(rng);
-    pop.push_back(x);
-  }
-  if (first == lambda && first >= 5) {
-    const auto generations = static_cast<unsigned>((evaluations - lambda) / lambda);
-    if (generations > 0) {
-      pagmo::cmaes algorithm(generations, -1, -1, -1, -1, 0.25, 1e-12, 1e-12, false, true,
-                             static_cast<unsigned>(po.seed));
-      pop = algorithm.evolve(pop);
-    }
-  }
-  return {best, static_cast<long>(simulations)};
 }
 
 double median(std::vector<double> v) {
@@ -265,10 +209,6 @@ void execute(Run& r, const TuningSpec& spec, const ExperimentObjective& objectiv
         const NloptSearchResult rb = run_single_algorithm(objective, backend, b, second);
         r.best_cost = std::min(ra.best_cost, rb.best_cost);
         r.simulations = static_cast<long>(ra.simulations + rb.simulations);
-      } else if (kMethods[r.method] == "PAGMO_CMAES") {
-        const auto [cost, sims] = run_cmaes(objective, po);
-        r.best_cost = cost;
-        r.simulations = sims;
       } else {
         const NloptSearchResult res =
             run_single_algorithm(objective, backend, kMethods[r.method], po);

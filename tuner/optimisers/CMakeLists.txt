@@ -7,6 +7,7 @@ syntune_add_library(syntune_optimisers optimisers
     src/parted_objective.cpp
     src/local_backend.cpp
     src/nlopt_search.cpp
+    src/cmaes_search.cpp
     src/polish_options.cpp
     src/least_squares_polish.cpp
     src/gradient_polish.cpp

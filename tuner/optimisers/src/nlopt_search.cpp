@@ -1,5 +1,6 @@
 #include "syntune/optimisers/nlopt_search.hpp"
 
+#include "syntune/optimisers/cmaes_search.hpp"
 #include "syntune/optimisers/stop_reason.hpp"
 
 #include <nlopt.h>
@@ -98,10 +99,10 @@ const AlgorithmEntry* find_algorithm(std::string_view name) {
 
 std::string allowed_list(bool local_only) {
   std::string list;
-  for (const auto& entry : kAlgorithms) {
-    if (local_only && entry.global) continue;
+  for (const auto& name : nlopt_algorithm_names()) {
+    if (local_only && is_global_algorithm(name)) continue;
     if (!list.empty()) list += ", ";
-    list += entry.name;
+    list += name;
   }
   return list;
 }
@@ -398,13 +399,18 @@ std::uint64_t search_seed(std::uint64_t job_seed, std::size_t search_index) {
 const std::vector<std::string>& nlopt_algorithm_names() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> v;
-    for (const auto& entry : kAlgorithms) v.emplace_back(entry.name);
+    for (const auto& entry : kAlgorithms) {
+      if (!entry.global && (v.empty() || is_global_algorithm(v.back())))
+        v.emplace_back(kCmaesAlgorithm);  // the last global one
+      v.emplace_back(entry.name);
+    }
     return v;
   }();
   return names;
 }
 
 bool is_global_algorithm(std::string_view name) {
+  if (name == kCmaesAlgorithm) return true;
   const AlgorithmEntry* entry = find_algorithm(name);
   return entry != nullptr && entry->global;
 }
@@ -421,7 +427,7 @@ OwnStop NloptSearchOptions::fired() const {
 
 void NloptSearchOptions::validate(const Objective& objective) const {
   const std::string where = "nlopt_search.";
-  if (find_algorithm(algorithm) == nullptr)
+  if (find_algorithm(algorithm) == nullptr && algorithm != kCmaesAlgorithm)
     throw std::invalid_argument(where + "algorithm = \"" + algorithm + "\" is not one of " +
                                 allowed_list(false));
   if (algorithm == "G_MLSL_LDS") {
@@ -467,6 +473,7 @@ void NloptSearchOptions::validate(const Objective& objective) const {
 NloptSearchResult run_nlopt_search(const Objective& objective, EvaluationBackend& backend,
                                    const NloptSearchOptions& options) {
   options.validate(objective);
+  if (options.algorithm == kCmaesAlgorithm) return run_cmaes_search(objective, backend, options);
   const Box& box = objective.box();
   const auto n = static_cast<unsigned>(box.size());
   const AlgorithmEntry& algorithm = *find_algorithm(options.algorithm);

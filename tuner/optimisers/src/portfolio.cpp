@@ -1,5 +1,6 @@
 #include "syntune/optimisers/portfolio.hpp"
 
+#include "syntune/optimisers/cmaes_search.hpp"
 #include "syntune/optimisers/exact_evaluation_cache.hpp"
 #include "syntune/optimisers/stop_reason.hpp"
 
@@ -163,7 +164,8 @@ namespace {
 // A population search whose sample its seed draws (G_MLSL_LDS's Sobol points are the same
 // for every seed, so a second MLSL chain would repeat the first).
 bool seeded_population(std::string_view algorithm) {
-  return algorithm == "GN_CRS2_LM" || algorithm == "GN_ISRES" || algorithm == "GN_ESCH";
+  return algorithm == "GN_CRS2_LM" || algorithm == "GN_ISRES" || algorithm == "GN_ESCH" ||
+         algorithm == kCmaesAlgorithm;
 }
 
 bool keeps_population(std::string_view algorithm) {

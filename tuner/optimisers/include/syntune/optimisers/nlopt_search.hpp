@@ -12,6 +12,8 @@
 //           G_MLSL_LDS    multi-level single linkage on a Sobol sequence: local searches
 //                         (local_algorithm, LN_BOBYQA by default) from promising samples;
 //                         each local search may take local_budget_fraction of the budget
+//           PAGMO_CMAES   pagmo2's CMA-ES (not NLopt's: cmaes_search.hpp), run here under
+//                         the same contract
 //   local   LN_BOBYQA     bounded quadratic-model trust region (Powell)
 //           LN_SBPLX      Subplex (Nelder–Mead on subspaces)
 //           LN_NELDERMEAD Nelder–Mead simplex with bound projection
@@ -185,7 +187,8 @@ struct NloptSearchOptions {
   /// coordinate's step by 2^u, u uniform in [−j, j] drawn from the search's seed, so a local
   /// search explores differently per seed (and the same for a given one). ≥ 0.
   double initial_step_jitter = 0.0;
-  /// Population of CRS2, ISRES, ESCH and samples per MLSL iteration; 0: NLopt's default.
+  /// Population of CRS2, ISRES, ESCH, samples per MLSL iteration, CMA-ES's λ (at least 5);
+  /// 0: the algorithm's default.
   int population = 0;
   std::uint64_t job_seed = 0;
   std::size_t search_index = 0;

@@ -126,7 +126,7 @@ struct PortfolioOptions {
   /// budget for its search when that search is DIRECT or a local one. In (0, 1].
   double global_share = 0.5;
   /// Chain mode: the share of a chain's budget for its search when that search keeps a
-  /// population (GN_CRS2_LM, GN_ISRES, GN_ESCH, G_MLSL_LDS), which needs its budget to
+  /// population (GN_CRS2_LM, GN_ISRES, GN_ESCH, G_MLSL_LDS, PAGMO_CMAES), which needs its budget to
   /// leave its first random sample. In (0, 1].
   double population_share = 0.75;
   /// Chain mode: from this many evaluations per dimension in a chain on, a GN_DIRECT_L entry
