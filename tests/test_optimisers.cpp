@@ -21,6 +21,7 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
+#include "syntune/optimisers/cmaes_search.hpp"
 #include "syntune/optimisers/exact_evaluation_cache.hpp"
 #include "syntune/optimisers/gradient_polish.hpp"
 #include "syntune/optimisers/least_squares_polish.hpp"
@@ -401,11 +402,75 @@ TEST(NloptSearch, SameSeedSameRunOtherSeedOtherRun) {
   EXPECT_LE(search_seed(7, 3), 0xFFFFFFFFULL);
 }
 
+void observer_sees_every_evaluation_in_sequence(const char* algorithm);
+
 TEST(NloptSearch, ObserverSeesEveryEvaluationInSequence) {
+  for (const char* name : {"LN_NELDERMEAD", "PAGMO_CMAES"}) {
+    SCOPED_TRACE(name);
+    observer_sees_every_evaluation_in_sequence(name);
+  }
+}
+
+// Evaluations that cost no simulation (replayed from a memory, answered by a cache) leave
+// the budget for more: every search spends its budget in simulations all the same.
+TEST(NloptSearch, FreeEvaluationsLeaveTheBudgetForMore) {
+  class FirstOnesFree final : public ForwardingObjective {
+   public:
+    using ForwardingObjective::ForwardingObjective;
+    Evaluation evaluate(std::span<const double> z, double prune_above) const override {
+      Evaluation e = inner_.evaluate(z, prune_above);
+      if (calls_++ < 150) e.simulations = 0;
+      return e;
+    }
+
+   private:
+    mutable std::atomic<int> calls_{0};
+  };
+  const Analytic f = branin();
+  for (const char* name : {"GN_CRS2_LM", "PAGMO_CMAES"}) {
+    SCOPED_TRACE(name);
+    const FirstOnesFree free(f);
+    const NloptSearchResult r = search(free, name, 200);
+    EXPECT_EQ(r.simulations, 200);
+    EXPECT_EQ(r.evaluations, 350);
+    EXPECT_EQ(r.stop_reason.kind, StopReason::Kind::budget);
+  }
+}
+
+// CMA-ES: a stop during its first population ends it there; with global_tolerances it stops
+// once converged (pagmo's tests on the step and the population's spread), before its budget.
+TEST(CmaesSearch, StopsInItsFirstPopulationAndOnConvergence) {
+  const Analytic f = branin();
+  LocalBackend backend;
+  NloptSearchOptions options;
+  options.algorithm = "PAGMO_CMAES";
+  options.budget = 5000;
+  std::atomic<bool> stop{false};
+  options.stop = &stop;
+  int count = 0;
+  options.observer = [&](const EvaluationRecord&) {
+    if (++count == 3) stop = true;
+  };
+  ASSERT_GT(cmaes_population(2), 3);
+  NloptSearchResult r = run_nlopt_search(f, backend, options);
+  EXPECT_EQ(r.stop_reason.kind, StopReason::Kind::interrupted);
+  EXPECT_EQ(r.evaluations, 3);
+  EXPECT_EQ(f.exact(r.best_z), r.best_cost);
+  options.stop = nullptr;
+  options.observer = nullptr;
+  options.global_tolerances = true;
+  options.xtol_rel = 1e-6;
+  r = run_nlopt_search(f, backend, options);
+  EXPECT_EQ(r.stop_reason.kind, StopReason::Kind::converged) << r.stop_reason.text();
+  EXPECT_LT(r.evaluations, 5000);
+  EXPECT_LT(distance_to_nearest(r.best_z, kBraninMinima), 1e-4);
+}
+
+void observer_sees_every_evaluation_in_sequence(const char* algorithm) {
   const Analytic f = rosenbrock();
   LocalBackend backend;
   NloptSearchOptions options;
-  options.algorithm = "LN_NELDERMEAD";
+  options.algorithm = algorithm;
   options.budget = 300;
   options.search_index = 5;
   std::vector<EvaluationRecord> seen;

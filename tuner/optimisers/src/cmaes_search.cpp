@@ -25,18 +25,21 @@ struct SearchEnded {};
 // Everything the fitness needs; lives on the search's stack.
 struct CmaesState {
   CmaesState(const Objective& objective_, EvaluationBackend& backend_,
-             const NloptSearchOptions& options_, NloptSearchResult& result_, std::int64_t maxeval_)
+             const NloptSearchOptions& options_, NloptSearchResult& result_,
+             std::int64_t evaluation_cap_)
       : objective(objective_),
         backend(backend_),
         options(options_),
         result(result_),
-        maxeval(maxeval_) {}
+        evaluation_cap(evaluation_cap_) {}
 
   const Objective& objective;
   EvaluationBackend& backend;
   const NloptSearchOptions& options;
   NloptSearchResult& result;
-  std::int64_t maxeval;
+  /// as NLopt's (nlopt_search.cpp): a guard against a search of free evaluations (replayed
+  /// or cached ones cost no simulation and leave the budget for more)
+  std::int64_t evaluation_cap;
   OwnStop stop = OwnStop::none;
   std::string error;
   std::vector<std::vector<double>> point = std::vector<std::vector<double>>(1);
@@ -51,10 +54,14 @@ struct CmaesState {
     if (stop != OwnStop::none) end(stop);
     if (const OwnStop why = options.fired(); why != OwnStop::none) end(why);
     if (result.simulations + objective.simulations_per_evaluation() > options.budget ||
-        result.evaluations >= maxeval)
+        result.evaluations >= evaluation_cap)
       end(OwnStop::budget);
     try {
       const Box& box = objective.box();
+      if (!std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); })) {
+        error = "CMA-ES sampled a point that is not finite";
+        end(OwnStop::error);
+      }
       point[0].assign(x.begin(), x.end());
       for (std::size_t i = 0; i < point[0].size(); ++i)
         point[0][i] = std::clamp(point[0][i], box.lower[i], box.upper[i]);
@@ -118,15 +125,22 @@ NloptSearchResult run_cmaes_search(const Objective& objective, EvaluationBackend
   result.seed = search_seed(options.job_seed, options.seed_index.value_or(options.search_index));
   const std::vector<double> start = options.start ? *options.start : box_centre(box);
   result.best_z = start;
-  const std::int64_t maxeval = options.budget / objective.simulations_per_evaluation();
-  if (maxeval <= 0) {
+  if (options.budget / objective.simulations_per_evaluation() <= 0) {
     result.stop_reason = StopReason::own(OwnStop::budget);
     return result;
   }
   const int lambda =
       options.population > 0 ? std::max(options.population, 5) : cmaes_population(box.size());
 
-  CmaesState state(objective, backend, options, result, maxeval);
+  for (std::size_t i = 0; i < box.size(); ++i) {
+    if (!std::isfinite(box.lower[i]) || !std::isfinite(box.upper[i])) {
+      result.stop_reason = StopReason::own(
+          OwnStop::error, "CMA-ES needs a finite box; coordinate " + std::to_string(i) + " is not");
+      return result;
+    }
+  }
+  const std::int64_t evaluation_cap = 16 * std::max<std::int64_t>(options.budget, 1) + 1000;
+  CmaesState state(objective, backend, options, result, evaluation_cap);
   bool converged = false;
   tbb::this_task_arena::isolate([&] {
     try {
@@ -145,7 +159,7 @@ NloptSearchResult run_cmaes_search(const Objective& objective, EvaluationBackend
       }
       // generations enough for the budget: the fitness ends the search when it is spent
       const std::int64_t generations = std::min<std::int64_t>(
-          (maxeval - lambda) / lambda + 1, std::numeric_limits<unsigned>::max() / 2);
+          (evaluation_cap - lambda) / lambda + 1, std::numeric_limits<unsigned>::max() / 2);
       const double xtol = options.global_tolerances ? options.xtol_rel : 0.0;
       const double ftol = options.global_tolerances ? options.ftol_rel : 0.0;
       pagmo::cmaes algorithm(static_cast<unsigned>(generations), -1, -1, -1, -1, kInitialStep, ftol,
@@ -156,11 +170,14 @@ NloptSearchResult run_cmaes_search(const Objective& objective, EvaluationBackend
     } catch (const std::exception& ex) {
       state.error = ex.what();
       state.stop = OwnStop::error;
+    } catch (...) {
+      state.error = "unknown exception";
+      state.stop = OwnStop::error;
     }
   });
   if (state.stop != OwnStop::none) {
     result.stop_reason = StopReason::own(state.stop, state.error);
-  } else if (converged && result.evaluations < maxeval &&
+  } else if (converged && result.evaluations < evaluation_cap &&
              result.simulations + objective.simulations_per_evaluation() <= options.budget) {
     result.stop_reason = StopReason::of(StopReason::Kind::converged, "xtol or ftol reached");
   } else {

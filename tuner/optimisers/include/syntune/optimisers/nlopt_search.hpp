@@ -117,7 +117,8 @@ struct SearchTotals {
   std::int64_t simulations = 0;  ///< what the budget counts
   StatusCounts status_counts;
   /// Why it stopped (stop_reason.hpp): its text is "budget", "deadline", "interrupted",
-  /// "xtol reached", "ftol reached", "roundoff limited", "NLopt failure: …", "error: …",
+  /// "xtol reached", "ftol reached", "xtol or ftol reached" (PAGMO_CMAES), "roundoff
+  /// limited", "NLopt failure: …", "error: …",
   /// or the polish's own (see there).
   StopReason stop_reason;
 };

@@ -90,15 +90,15 @@ inline constexpr const char* kStandIn = "LN_COBYLA";
 inline constexpr const char* kSamplingStandIn = "G_MLSL_LDS";
 /// Chain mode's default PortfolioOptions::direct_stalls_at: from this many evaluations per
 /// dimension in a chain on, GN_DIRECT_L's chain runs another seed of the list's first seeded
-/// population search (GN_CRS2_LM, GN_ISRES, GN_ESCH; not MLSL, whose Sobol points are the
-/// same for every seed) instead, if that search pays for its minimum (plan_chains). DIRECT-L
-/// is deterministic and locally biased: it finds the right basin early and then stalls, so
-/// with a large budget an independent population search (another chance at the lowest
-/// basin) is worth more. Measured on the two 5-parameter files: at 40 evaluations per
-/// dimension a chain (budget 400) the DIRECT-L and CRS2 chains do better than two CRS2
-/// seeds (tune_fintsc.json median 0.054894 against 0.055409, tune_requirements.json 0.14875
-/// against 0.15023), at 160 (budget 1600) two CRS2 seeds do better (0.054771 against
-/// 0.054952; 0.14509 against 0.14611); the threshold is the geometric middle of the two.
+/// population search (GN_CRS2_LM, GN_ISRES, GN_ESCH, PAGMO_CMAES; not MLSL, whose Sobol points are
+/// the same for every seed) instead, if that search pays for its minimum (plan_chains). DIRECT-L is
+/// deterministic and locally biased: it finds the right basin early and then stalls, so with a
+/// large budget an independent population search (another chance at the lowest basin) is worth
+/// more. Measured on the two 5-parameter files: at 40 evaluations per dimension a chain (budget
+/// 400) the DIRECT-L and CRS2 chains do better than two CRS2 seeds (tune_fintsc.json median
+/// 0.054894 against 0.055409, tune_requirements.json 0.14875 against 0.15023), at 160 (budget 1600)
+/// two CRS2 seeds do better (0.054771 against 0.054952; 0.14509 against 0.14611); the threshold is
+/// the geometric middle of the two.
 inline constexpr std::int64_t kDirectStallsAt = 80;
 /// Chain mode's default PortfolioOptions::direct_max_parameters: above this many parameters,
 /// a GN_DIRECT_L chain that would run (it pays for its minimum and direct_stalls_at does not
