@@ -1,9 +1,11 @@
 #include "syntune/optimisers/cmaes_search.hpp"
 
 #include <tbb/task_arena.h>
+
 #include <pagmo/algorithms/cmaes.hpp>
 #include <pagmo/population.hpp>
 #include <pagmo/problem.hpp>
+#include "splitmix64.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -101,13 +103,6 @@ struct CmaesProblem {
   pagmo::thread_safety get_thread_safety() const { return pagmo::thread_safety::none; }
 };
 
-std::uint64_t splitmix64(std::uint64_t& state) {
-  std::uint64_t x = (state += 0x9E3779B97F4A7C15ULL);
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
-
 }  // namespace
 
 int cmaes_population(std::size_t p) {
@@ -146,12 +141,13 @@ NloptSearchResult run_cmaes_search(const Objective& objective, EvaluationBackend
     try {
       pagmo::problem problem{CmaesProblem{&state, box.lower, box.upper}};
       pagmo::population population{problem, 0u, static_cast<unsigned>(result.seed)};
-      std::uint64_t stream = result.seed;
+      std::uint64_t draw = 0;             // of the seed's SplitMix64 stream
       for (int i = 0; i < lambda; ++i) {  // the start, then uniform points of the seed
         pagmo::vector_double x = start;
         if (i > 0) {
           for (std::size_t j = 0; j < x.size(); ++j) {
-            const double u = static_cast<double>(splitmix64(stream) >> 11) * 0x1.0p-53;
+            const std::uint64_t bits = splitmix64(result.seed + kSplitMix64Increment * draw++);
+            const double u = static_cast<double>(bits >> 11) * 0x1.0p-53;
             x[j] = box.lower[j] + u * (box.upper[j] - box.lower[j]);
           }
         }

@@ -1,5 +1,6 @@
 #include "syntune/optimisers/nlopt_search.hpp"
 
+#include "splitmix64.hpp"
 #include "syntune/optimisers/cmaes_search.hpp"
 #include "syntune/optimisers/stop_reason.hpp"
 
@@ -69,13 +70,6 @@ bool SearchOutcome::offer(std::span<const double> z, const Evaluation& evaluatio
 }
 
 namespace {
-
-std::uint64_t splitmix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
 
 struct AlgorithmEntry {
   const char* name;

@@ -7,6 +7,7 @@
 #include <pagmo/bfe.hpp>
 #include <pagmo/population.hpp>
 #include <pagmo/problem.hpp>
+#include "splitmix64.hpp"
 #include "syntune/optimisers/local_backend.hpp"
 #include "syntune/optimisers/nlopt_search.hpp"
 
@@ -22,12 +23,10 @@ namespace {
 
 constexpr double kInfeasible = 1e150;
 
-// splitmix64: the 32-bit seeds pagmo takes, drawn from the job's 64-bit seed
+// the 32-bit seeds pagmo takes, drawn from the job's 64-bit seed: the high half of number
+// `stream` of its SplitMix64 stream
 std::uint32_t derived_seed(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t x = seed + 0x9e3779b97f4a7c15ULL * (stream + 1);
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return static_cast<std::uint32_t>((x ^ (x >> 31)) >> 32);
+  return static_cast<std::uint32_t>(splitmix64(seed + kSplitMix64Increment * stream) >> 32);
 }
 
 // What the search asks of the objective, recorded in the order asked.
