@@ -203,6 +203,10 @@ TEST(OutputFolder, AFileOrADanglingLinkAsTheFolderIsBadInput) {
       EXPECT_NE(r.output.find("-o " + out + ": " + needle), std::string::npos)
           << command << " -o " << name << "\n"
           << r.output;
+      // refused before anything starts: no banner, no progress, the error alone
+      EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1)
+          << command << " -o " << name << "\n"
+          << r.output;
     }
     EXPECT_FALSE(fs::exists(dir / "nowhere")) << command;
     EXPECT_EQ(syntune::testing::read_text(dir / "plain_file"), "not a folder") << command;

@@ -528,6 +528,16 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
       EXPECT_TRUE(any_line_has(lines, key)) << key << "\n" << r.output;
     }
     EXPECT_FALSE(any_line_has(lines, "nsga2")) << r.output;
+    d["optimiser"].erase("population");  // two bad objectives: each one is named
+    d["objectives"][0]["metric"] = "rmse_y";
+    write(dir / "p.json", d);
+    const Outcome two = run_cli("validate " + quoted(dir / "p.json"));
+    const auto two_lines = lines_about(two.output, dir / "p.json");
+    for (const char* key : {"objectives[0].metric: 'rmse_y' is not one of",
+                            "objectives[1].metric: 'rmse_x' is not one of", "(2 problems)"}) {
+      EXPECT_TRUE(any_line_has(two_lines, key)) << key << "\n" << two.output;
+    }
+    d["optimiser"]["population"] = 7;
     d["objectives"] = json::array();  // and with no objective it can read
     write(dir / "p.json", d);
     const Outcome empty = run_cli("validate " + quoted(dir / "p.json"));

@@ -335,6 +335,23 @@ TEST(Terminal, ALineBreakFromInputAddsNoLine) {
   fs::remove_all(dir);
 }
 
+// A command-line error (CLI11's) reads as every other error: "syntune: error: ", exit 2,
+// with what the user typed shown, not sent.
+TEST(Terminal, ACommandLineErrorIsOneSafeLine) {
+  const fs::path dir = fresh_dir("terminal_command_line");
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{SYNTUNE_BINARY, "simulate", "x.json", "--no\x1b[2J\nsyntune: ok"},
+        std::vector<std::string>{SYNTUNE_BINARY, "simulate", "x.json", "-o", ""},
+        std::vector<std::string>{SYNTUNE_BINARY}}) {
+    EXPECT_EQ(run(args, dir / "log.txt"), 2) << args.size();
+    const std::string log = read_text(dir / "log.txt");
+    EXPECT_EQ(log.rfind("syntune: error: ", 0), 0u) << log;
+    EXPECT_EQ(log.find('\x1b'), std::string::npos) << log;
+    EXPECT_EQ(log.find("\nsyntune: ok"), std::string::npos) << log;
+  }
+  fs::remove_all(dir);
+}
+
 // Bytes that are not well-formed UTF-8 (a lone 0x9b is CSI to an 8-bit terminal, 0xff, a
 // surrogate, an overlong form) and the bidirectional marks reach the terminal as \xHH, while
 // well-formed text outside the controls (é, µ) is shown as it is.

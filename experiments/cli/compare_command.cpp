@@ -6,6 +6,7 @@
 
 #include "backend_option.hpp"
 #include "cli_support.hpp"
+#include "syntune/io/folder_lock.hpp"
 #include "syntune/studies/comparison.hpp"
 #include "syntune/studies/comparison_report.hpp"
 #include "syntune/studies/pareto_comparison.hpp"
@@ -40,6 +41,7 @@ int run_compare(const CompareArgs& args, const std::atomic<bool>* stop,
   overrides.threads = args.threads;
   overrides.smoke = args.smoke;
   const ComparisonSpec spec = load_comparison_file(args.file, overrides);
+  refuse_file_as_folder(args.out_dir);  // before the banner: nothing starts
   std::cerr << "syntune compare: " << spec.name << ": " << spec.variants.size() << " variant(s) x "
             << spec.seeds << " seed(s), budget " << spec.budget << " simulations each"
             << (spec.smoke ? " (smoke mode)" : "") << "\n";

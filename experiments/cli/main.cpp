@@ -43,6 +43,11 @@ int main(int argc, char** argv) {
   using namespace syntune;
   CLI::App app{"syntune: design and tune synergetic and sliding-mode controllers by simulation"};
   app.require_subcommand(1);
+  // a command line error reads as every other error, on one line
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return "syntune: error: " + cli::terminal_safe_line(e.what()) +
+           "\nRun with --help for more information.\n";
+  });
 
   // The order of the subcommands is that of `syntune --help`.
   cli::SimulateArgs simulate;

@@ -9,6 +9,7 @@
 #include "backend_option.hpp"
 #include "cli_support.hpp"
 #include "syntune/core/errors.hpp"
+#include "syntune/io/folder_lock.hpp"
 #include "syntune/studies/reproduction.hpp"
 
 #ifndef SYNTUNE_PAPER_DIR
@@ -79,6 +80,7 @@ int run_reproduce(const ReproduceArgs& args, const std::atomic<bool>* stop,
   options.evaluator_for = evaluators;
   options.min_threads = min_threads;
   options.progress = [](const std::string& what) { std::cerr << "reproduce: " << what << "\n"; };
+  refuse_file_as_folder(args.out_dir);  // before the banner: nothing starts
   std::cerr << "syntune reproduce: " << specs.size() << " result(s) of the paper"
             << (args.smoke ? " (smoke mode)" : "") << (args.retune ? ", re-tuning the gains" : "")
             << "\n";

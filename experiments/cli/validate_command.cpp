@@ -405,6 +405,23 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
       d["parameters"] = "default";
       return true;
     }
+    // a bad objective stands in for itself, so the others are still read: its own name
+    // (unique), rmse_e, and a reference where the others give one
+    if (path.size() == 2 && is_key(path[0], "objectives") &&
+        std::holds_alternative<std::size_t>(path[1])) {
+      json* list = find_in(d, path_of("objectives"));
+      const std::size_t i = std::get<std::size_t>(path[1]);
+      if (!list || !list->is_array() || i >= list->size()) return false;
+      json stand_in = {{"name", "(objective " + std::to_string(i + 1) + " as validate reads it)"},
+                       {"metric", "rmse_e"}};
+      for (std::size_t k = 0; k < list->size(); ++k) {
+        if (k != i && (*list)[k].is_object() && (*list)[k].contains("reference"))
+          stand_in["reference"] = 1.0;
+      }
+      if ((*list)[i] == stand_in) return false;
+      (*list)[i] = std::move(stand_in);
+      return true;
+    }
     // a Pareto file stays one: its optimiser and cost are read as a Pareto job's
     static const json two_objectives = {{{"name", "objective 1"}, {"metric", "rmse_e"}},
                                         {{"name", "objective 2"}, {"metric", "effort"}}};
