@@ -532,11 +532,30 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
     d["objectives"][0]["metric"] = "rmse_y";
     write(dir / "p.json", d);
     const Outcome two = run_cli("validate " + quoted(dir / "p.json"));
+    EXPECT_EQ(two.status, 2) << two.output;
     const auto two_lines = lines_about(two.output, dir / "p.json");
     for (const char* key : {"objectives[0].metric: 'rmse_y' is not one of",
                             "objectives[1].metric: 'rmse_x' is not one of", "(2 problems)"}) {
       EXPECT_TRUE(any_line_has(two_lines, key)) << key << "\n" << two.output;
     }
+    // a bad objective beside the list's own problem (a reference on some objectives only):
+    // both are named, and only they (the stand-in has a reference where the entry has one)
+    d["objectives"] = {{{"metric", "rmse_y"}},
+                       {{"metric", "ripple_rms"}, {"reference", 1.0}},
+                       {{"metric", "effort"}}};
+    write(dir / "p.json", d);
+    const Outcome list = run_cli("validate " + quoted(dir / "p.json"));
+    const auto list_lines = lines_about(list.output, dir / "p.json");
+    for (const char* key :
+         {"objectives[0].metric: 'rmse_y' is not one of",
+          "objectives: give a \"reference\" for every objective or for none", "(2 problems)"}) {
+      EXPECT_TRUE(any_line_has(list_lines, key)) << key << "\n" << list.output;
+    }
+    d["objectives"][1].erase("reference");  // and no problem that is not in the file
+    write(dir / "p.json", d);
+    EXPECT_TRUE(any_line_has(
+        lines_about(run_cli("validate " + quoted(dir / "p.json")).output, dir / "p.json"),
+        "(1 problem)"));
     d["optimiser"]["population"] = 7;
     d["objectives"] = json::array();  // and with no objective it can read
     write(dir / "p.json", d);

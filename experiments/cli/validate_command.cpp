@@ -152,9 +152,14 @@ struct Repair {
   int step = 0;  ///< 0: a stand-in, or {} for a list entry; 1: remove it; 2: go up
   /// `level` is a list an entry was removed from: the entries below it are others.
   bool removed_entry = false;
+  /// `level` is a list entry replaced by a stand-in that keeps what the list's own rules
+  /// read (see the tuning file's objectives): an error of the list is the file's.
+  bool entry_stood_in = false;
 
   bool relates_to(const Path& error) const {
-    return is_prefix(error, level) || (!removed_entry && is_prefix(level, error));
+    const bool above = error.size() < level.size();
+    return (is_prefix(error, level) && !(entry_stood_in && above)) ||
+           (!removed_entry && is_prefix(level, error));
   }
 };
 
@@ -177,7 +182,10 @@ bool advance(json& doc, Repair& repair, Removed& removed, const Pass& pass) {
     const auto* index = std::get_if<std::size_t>(&repair.level.back());
     if (repair.step == 0) {  // a stand-in where the format has one; a list entry's defaults
       repair.step = 1;
-      if (pass.substitute && pass.substitute(doc, repair.level)) return true;
+      if (pass.substitute && pass.substitute(doc, repair.level)) {
+        repair.entry_stood_in = index != nullptr;
+        return true;
+      }
       if (index && node && node->is_object() && !node->empty()) {
         *node = json::object();
         return true;
@@ -405,20 +413,33 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
       d["parameters"] = "default";
       return true;
     }
-    // a bad objective stands in for itself, so the others are still read: its own name
-    // (unique), rmse_e, and a reference where the others give one
+    // a bad objective stands in for itself, so the others are still read: rmse_e under a
+    // name no other entry has, with a reference where the entry has one (where it is not
+    // an object, where the others have one), so that the list's own rules read the same
     if (path.size() == 2 && is_key(path[0], "objectives") &&
         std::holds_alternative<std::size_t>(path[1])) {
       json* list = find_in(d, path_of("objectives"));
       const std::size_t i = std::get<std::size_t>(path[1]);
       if (!list || !list->is_array() || i >= list->size()) return false;
-      json stand_in = {{"name", "(objective " + std::to_string(i + 1) + " as validate reads it)"},
-                       {"metric", "rmse_e"}};
-      for (std::size_t k = 0; k < list->size(); ++k) {
-        if (k != i && (*list)[k].is_object() && (*list)[k].contains("reference"))
-          stand_in["reference"] = 1.0;
+      const auto named = [&](const std::string& name) {  // by another entry
+        for (std::size_t k = 0; k < list->size(); ++k) {
+          const json& f = (*list)[k];
+          if (k != i && f.is_object() && f.contains("name") && f["name"] == name) return true;
+        }
+        return false;
+      };
+      std::string name = "objective " + std::to_string(i + 1) + " (validate's stand-in)";
+      while (named(name)) name += "'";
+      json stand_in = {{"name", name}, {"metric", "rmse_e"}};
+      const json& entry = (*list)[i];
+      bool reference = entry.is_object() && entry.contains("reference");
+      if (!entry.is_object()) {
+        reference = std::any_of(list->begin(), list->end(), [](const json& f) {
+          return f.is_object() && f.contains("reference");
+        });
       }
-      if ((*list)[i] == stand_in) return false;
+      if (reference) stand_in["reference"] = 1.0;
+      if (entry == stand_in) return false;  // already the stand-in
       (*list)[i] = std::move(stand_in);
       return true;
     }
