@@ -739,6 +739,41 @@ TEST(CompareCli, SmokeModeThroughTheCommandLine) {
   fs::remove_all(dir);
 }
 
+// What the terminal gets: the headline table one row per line, and names from the file
+// (with an escape sequence and a line break) shown, not sent, and adding no line.
+TEST(CompareCli, TheTableIsOneRowPerLineAndNamesAreShownNotSent) {
+  const fs::path dir = fresh_dir("cli_names");
+  const std::string tuning = (kSource / "experiments" / "robot2dof" / "tune_ntsmc.json").string();
+  const std::string forged = "a\x1b[2Jb\nsyntune: forged";
+  const nlohmann::json spec = {
+      {"syntune_compare", 1},
+      {"name", forged},
+      {"variants",
+       {{{"name", forged}, {"tuning", tuning}}, {{"name", "plain"}, {"tuning", tuning}}}},
+      {"holdout", {{{"name", "m2x0.8"}, {"mismatch", {{"m2", 0.8}}}}}},
+      {"budget", 20},
+      {"seeds", 2}};
+  std::ofstream(dir / "c.json") << spec.dump();
+  const Outcome r =
+      run_command(std::string("'") + SYNTUNE_BINARY + "' compare '" + (dir / "c.json").string() +
+                      "' --smoke --no-plot -o '" + (dir / "out").string() + "'",
+                  dir / "log");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find('\x1b'), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("\nsyntune: forged"), std::string::npos) << r.output;
+  std::vector<std::string> lines;
+  std::istringstream in(r.output);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  const auto starts = [&](const std::string& prefix) {
+    return std::count_if(lines.begin(), lines.end(),
+                         [&](const std::string& l) { return l.rfind(prefix, 0) == 0; });
+  };
+  EXPECT_EQ(starts("variant "), 1) << r.output;  // the table's header, then a row per variant
+  EXPECT_EQ(starts("plain "), 1) << r.output;
+  EXPECT_EQ(starts("a\\x1b[2Jb\\x0asyntune: forged "), 1) << r.output;
+  fs::remove_all(dir);
+}
+
 // The full arm comparison with its default budget: SYNTUNE_COMPARE_FULL=DIR to run it.
 TEST(CompareRun, FullArmComparison) {
   const char* out = std::getenv("SYNTUNE_COMPARE_FULL");

@@ -41,10 +41,10 @@ int run_compare(const CompareArgs& args, const std::atomic<bool>* stop,
   overrides.threads = args.threads;
   overrides.smoke = args.smoke;
   const ComparisonSpec spec = load_comparison_file(args.file, overrides);
-  refuse_file_as_folder(args.out_dir);  // before the banner: nothing starts
-  std::cerr << "syntune compare: " << spec.name << ": " << spec.variants.size() << " variant(s) x "
-            << spec.seeds << " seed(s), budget " << spec.budget << " simulations each"
-            << (spec.smoke ? " (smoke mode)" : "") << "\n";
+  refuse_file_as_folder(args.out_dir);  // before the banner
+  std::cerr << "syntune compare: " << terminal_safe_line(spec.name) << ": " << spec.variants.size()
+            << " variant(s) x " << spec.seeds << " seed(s), budget " << spec.budget
+            << " simulations each" << (spec.smoke ? " (smoke mode)" : "") << "\n";
   ComparisonOptions options;
   options.out_dir = args.out_dir;
   options.plots = !args.no_plot;
@@ -52,8 +52,8 @@ int run_compare(const CompareArgs& args, const std::atomic<bool>* stop,
   options.evaluator_for = evaluators;
   options.min_threads = min_threads;
   options.progress = [](const std::string& variant, std::uint64_t seed, int done, int total) {
-    std::cerr << "compare: " << done << "/" << total << " tuning runs (" << variant << ", seed "
-              << seed << ")\n";
+    std::cerr << "compare: " << done << "/" << total << " tuning runs ("
+              << terminal_safe_line(variant) << ", seed " << seed << ")\n";
   };
   if (spec.pareto) {
     const ParetoComparison c = run_pareto_comparison(spec, options);
@@ -69,7 +69,7 @@ int run_compare(const CompareArgs& args, const std::atomic<bool>* stop,
     return 0;
   }
   const ComparisonResult r = run_comparison(spec, options);
-  std::cout << terminal_safe_line(comparison_headline(r.report)) << "\n";
+  std::cout << terminal_safe(comparison_headline(r.report));  // its rows are one line each
   for (const std::string& line : comparison_verdict(r.report))
     std::cout << "- " << terminal_safe_line(line) << "\n";
   for (const std::string& n : r.report.notes)

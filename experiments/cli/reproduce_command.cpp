@@ -79,8 +79,10 @@ int run_reproduce(const ReproduceArgs& args, const std::atomic<bool>* stop,
   options.stop = stop;
   options.evaluator_for = evaluators;
   options.min_threads = min_threads;
-  options.progress = [](const std::string& what) { std::cerr << "reproduce: " << what << "\n"; };
-  refuse_file_as_folder(args.out_dir);  // before the banner: nothing starts
+  options.progress = [](const std::string& what) {
+    std::cerr << "reproduce: " << terminal_safe_line(what) << "\n";
+  };
+  refuse_file_as_folder(args.out_dir);  // before the banner
   std::cerr << "syntune reproduce: " << specs.size() << " result(s) of the paper"
             << (args.smoke ? " (smoke mode)" : "") << (args.retune ? ", re-tuning the gains" : "")
             << "\n";
@@ -90,10 +92,14 @@ int run_reproduce(const ReproduceArgs& args, const std::atomic<bool>* stop,
     return kExitInterrupted;
   }
   for (const ReproductionClaim& c : r.report.claims) {
-    std::cout << "- " << c.claim << ": " << to_string(c.verdict) << " with the paper's gains, "
-              << to_string(c.tuned_verdict) << " with the tuned gains (" << c.summary << ")\n";
+    std::cout << "- "
+              << terminal_safe_line(c.claim + ": " + to_string(c.verdict) +
+                                    " with the paper's gains, " + to_string(c.tuned_verdict) +
+                                    " with the tuned gains (" + c.summary + ")")
+              << "\n";
   }
-  for (const std::string& n : r.report.notes) std::cout << "note: " << n << "\n";
+  for (const std::string& n : r.report.notes)
+    std::cout << "note: " << terminal_safe_line(n) << "\n";
   std::cout << r.diverged_runs << " run(s) diverged (reported in their sections)\n";
   std::cout << "wall time " << std::fixed << std::setprecision(1) << r.report.seconds << " s\n";
   std::cout << "wrote " << (fs::path(args.out_dir) / "report.html").string()

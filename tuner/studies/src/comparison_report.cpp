@@ -472,6 +472,16 @@ std::vector<std::string> comparison_verdict(const ComparisonReport& r) {
   return lines;
 }
 
+namespace {
+/// A name from the comparison file as one cell of the headline table: a line break in it
+/// shown as \x0a (as the CLI shows it in a verdict), so that it cannot add a row.
+std::string on_one_line(const std::string& name) {
+  std::string out;
+  for (char c : name) out += c == '\n' ? "\\x0a" : c == '\r' ? "\\x0d" : std::string(1, c);
+  return out;
+}
+}  // namespace
+
 std::string comparison_headline(const ComparisonReport& r) {
   const std::vector<std::size_t> figures = headline_figures(r);
   std::vector<std::vector<std::string>> cells;
@@ -483,7 +493,7 @@ std::string comparison_headline(const ComparisonReport& r) {
   }
   cells.push_back(header);
   for (const ComparisonRow& row : r.rows) {
-    std::vector<std::string> line{row_title(row)};
+    std::vector<std::string> line{on_one_line(row_title(row))};
     for (std::size_t f : figures) {
       line.push_back(cell(row.stats[f]));
       if (interval && f == 0) line.push_back(interval_cell(row));
