@@ -357,6 +357,52 @@ TEST(AtomicWrite, AFolderWhereAResultGoesIsRefusedBeforeTheRun) {
   fs::remove_all(dir);
 }
 
+// No result replaces a file the run reads: a tuning file named gains.json, an experiment
+// named metrics.json, or a file of an earlier result set in the folder (which opening the
+// new set would remove) are refused before any work, and stay as they were; a gains file
+// beside the results it does not clash with is read as before.
+TEST(AtomicWrite, AResultNeverReplacesAnInputOfTheRun) {
+  const fs::path dir = fresh_dir("input_as_output");
+  const fs::path src = fs::path(SYNTUNE_SOURCE_DIR) / "experiments" / "robot2dof";
+  fs::copy_file(src / "fintsc.json", dir / "fintsc.json");
+  nlohmann::json tuning = read_json_file(src / "tune_fintsc.json");
+  tuning["optimiser"]["budget"] = 20;
+  std::ofstream(dir / "gains.json") << tuning.dump(2);
+  const std::string tuning_text = read_text(dir / "gains.json");
+  const Outcome t = run_cli("tune " + (dir / "gains.json").string() + " --no-plot -o " +
+                            (dir / ".").string());  // another spelling of the folder
+  EXPECT_EQ(t.status, 2) << t.output;
+  EXPECT_NE(t.output.find("gains.json: is an input of this run"), std::string::npos) << t.output;
+  EXPECT_EQ(read_text(dir / "gains.json"), tuning_text);
+  EXPECT_FALSE(fs::exists(dir / "evaluations.csv"));  // refused before the search
+  fs::copy_file(src / "fintsc.json", dir / "metrics.json");
+  const Outcome s =
+      run_cli("simulate " + (dir / "metrics.json").string() + " -q -o " + dir.string());
+  EXPECT_EQ(s.status, 2) << s.output;
+  EXPECT_NE(s.output.find("metrics.json: is an input of this run"), std::string::npos) << s.output;
+  EXPECT_EQ(read_text(dir / "metrics.json"), read_text(src / "fintsc.json"));
+  // an earlier tuning's tuned experiment, the base of the next tuning into that folder
+  fs::rename(dir / "gains.json", dir / "tune.json");
+  const fs::path out = dir / "out";
+  ASSERT_EQ(
+      run_cli("tune " + (dir / "tune.json").string() + " --no-plot -o " + out.string()).status, 0);
+  const std::string tuned_text = read_text(out / "tuned_experiment.json");
+  tuning["experiment"] = "out/tuned_experiment.json";
+  std::ofstream(dir / "again.json") << tuning.dump(2);
+  const Outcome again =
+      run_cli("tune " + (dir / "again.json").string() + " --no-plot -o " + out.string());
+  EXPECT_EQ(again.status, 2) << again.output;
+  EXPECT_NE(again.output.find("tuned_experiment.json: is an input of this run"), std::string::npos)
+      << again.output;
+  EXPECT_EQ(read_text(out / "tuned_experiment.json"), tuned_text);
+  EXPECT_TRUE(result_set_is_intact(out, "summary.json"));  // the earlier set is untouched
+  // the tuned gains read beside results of other names: as before
+  const Outcome beside = run_cli("simulate " + (dir / "fintsc.json").string() + " --gains " +
+                                 (out / "gains.json").string() + " -q -o " + out.string());
+  EXPECT_EQ(beside.status, 0) << beside.output;
+  fs::remove_all(dir);
+}
+
 // A set whose writing fails part-way is visibly incomplete: the earlier manifest went when
 // the set was opened, so the new file never sits beside the old manifest.
 TEST(ResultSets, AWriteThatFailsLeavesNoManifest) {

@@ -7,6 +7,7 @@ syntune_add_library(syntune_io io
     src/csv.cpp
     src/folder_lock.cpp
     src/gnuplot.cpp
+    src/input_files.cpp
     src/json_reader.cpp
     src/report_table.cpp
     src/result_set.cpp

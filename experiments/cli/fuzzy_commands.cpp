@@ -20,6 +20,7 @@
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/folder_lock.hpp"
 #include "syntune/io/gnuplot.hpp"
+#include "syntune/io/input_files.hpp"
 #include "syntune/io/json_reader.hpp"
 
 namespace fs = std::filesystem;
@@ -49,6 +50,7 @@ std::string where_of(const LoadedFuzzy& f, const std::string& key) {
 // unknown key, refused with the loader's message). A bare mu object defaults to "it2".
 LoadedFuzzy load(const FuzzyArgs& a) {
   const nlohmann::json doc = read_json_file(a.file);
+  record_input_file(a.file);
   const std::string source = fs::path(a.file).filename().string();
   const nlohmann::json* mu = &doc;
   std::string path;

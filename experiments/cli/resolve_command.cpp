@@ -8,6 +8,7 @@
 #include "cli_support.hpp"
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/experiment.hpp"
+#include "syntune/io/input_files.hpp"
 #include "syntune/io/json_reader.hpp"
 
 namespace syntune::cli {
@@ -26,6 +27,7 @@ int resolve_command(const ResolveArgs& args) {
     // resolve reads experiments: a tuning, gains, comparison or reproduction file is told
     // so by name, not refused over its first key
     const nlohmann::json doc = read_json_file(args.file);
+    record_input_file(args.file);
     for (const char* key : {"syntune_tuning", "syntune_gains", "syntune_compare",
                             "syntune_reproduce", "syntune_checkpoint"}) {
       if (doc.is_object() && doc.contains(key)) {

@@ -23,6 +23,7 @@
 #include "syntune/io/csv.hpp"
 #include "syntune/io/folder_lock.hpp"
 #include "syntune/io/gnuplot.hpp"
+#include "syntune/io/input_files.hpp"
 #include "syntune/io/json_reader.hpp"
 #include "syntune/io/result_set.hpp"
 #include "syntune/tuner/gains_file.hpp"
@@ -109,6 +110,7 @@ Experiment load_for_simulate(const SimulateArgs& a) {
     const std::string base_source =
         a.file.empty() ? ex.source : fs::path(a.file).filename().string();
     const nlohmann::json gains = read_json_file(a.gains);
+    record_input_file(a.gains);
     ex = load_experiment(
         tuner::apply_gains(ex.document, base_source, gains, fs::path(a.gains).filename().string()),
         base_source + " with " + fs::path(a.gains).filename().string());
@@ -179,7 +181,7 @@ int simulate_command(const SimulateArgs& a) {
   // Before any simulation: the folder can be written, and this run alone writes it.
   prepare_output_folder(out);
   const FolderLock lock(out);
-  refuse_folders_at(out, {"metrics.json", "trace.csv"});  // now, not after the simulation
+  refuse_taken_output_names(out, {"metrics.json", "trace.csv"});  // now, not after the simulation
 
   SimulationResult result = run_with_progress(ex, want_trace);
   if (result.status == RunStatus::stopped) {

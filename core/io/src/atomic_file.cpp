@@ -13,9 +13,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "syntune/io/input_files.hpp"
+
 namespace syntune {
 
 void write_file_atomically(const std::filesystem::path& path, const std::string& content) {
+  refuse_overwriting_input(path);  // a result never replaces what the run read
   // The temporary file is ours alone: O_EXCL, and a per-process counter so that threads
   // writing the same target never share one. Every failure after it exists removes it.
   static std::atomic<unsigned> counter{0};

@@ -10,6 +10,7 @@
 
 #include "syntune/core/errors.hpp"
 #include "syntune/io/atomic_file.hpp"
+#include "syntune/io/input_files.hpp"
 #include "syntune/io/json_reader.hpp"
 
 namespace syntune {
@@ -101,8 +102,11 @@ std::vector<std::string> manifest_files(const json& manifest) {
 ResultSet::ResultSet(fs::path dir, std::string manifest_name)
     : dir_(std::move(dir)), manifest_name_(std::move(manifest_name)) {
   const fs::path manifest = dir_ / manifest_name_;
-  refuse_folders_at(dir_, {manifest_name_});
+  refuse_taken_output_names(dir_, {manifest_name_});
   const json earlier = read_manifest(manifest);
+  for (const std::string& name : manifest_files(earlier)) {  // before anything goes
+    if (inside_by_real_folders(dir_, name)) refuse_overwriting_input(dir_ / name);
+  }
   std::error_code ec;
   fs::remove(manifest, ec);  // first: the folder is visibly incomplete from here on
   if (ec) throw std::runtime_error(manifest.string() + ": cannot remove: " + ec.message());
@@ -145,7 +149,7 @@ bool ResultSet::changed_since_opened(const std::string& name) const {
   return it == before_.end() || it->second != time;
 }
 
-void refuse_folders_at(const fs::path& dir, const std::vector<std::string>& names) {
+void refuse_taken_output_names(const fs::path& dir, const std::vector<std::string>& names) {
   std::error_code ec;
   for (const std::string& name : names) {
     if (fs::is_directory(fs::symlink_status(dir / name, ec))) {
@@ -153,6 +157,7 @@ void refuse_folders_at(const fs::path& dir, const std::vector<std::string>& name
                        "is a folder, and this run writes a file of that name there; move it, "
                        "or choose another output folder");
     }
+    refuse_overwriting_input(dir / name);
   }
 }
 

@@ -15,6 +15,7 @@
 #include "syntune/core/errors.hpp"
 #include "syntune/core/validation.hpp"
 #include "syntune/experiment/fuzzy_loader.hpp"
+#include "syntune/io/input_files.hpp"
 #include "syntune/io/json_reader.hpp"
 #include "syntune/plants/expression_plant.hpp"
 #include "syntune/plants/plant_registry.hpp"
@@ -760,7 +761,9 @@ Experiment load_default_experiment() {
 }
 
 Experiment load_experiment_file(const std::filesystem::path& path, const PlantRegistry& plants) {
-  return load_experiment(read_json_file(path), path.filename().string(), plants);
+  json doc = read_json_file(path);
+  record_input_file(path);
+  return load_experiment(std::move(doc), path.filename().string(), plants);
 }
 
 }  // namespace syntune

@@ -21,6 +21,7 @@
 #include "syntune/experiment/fuzzy_loader.hpp"
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/gnuplot.hpp"
+#include "syntune/io/input_files.hpp"
 #include "syntune/io/json_reader.hpp"
 #include "syntune/io/result_set.hpp"
 #include "syntune/tuner/experiment_objective.hpp"
@@ -1008,6 +1009,7 @@ json tuning_document(const json& tuning, const JsonObject& variant, const std::s
     const fs::path p = directory / tuning.get<std::string>();
     try {
       doc = read_json_file(p);
+      record_input_file(p);
     } catch (const InputError& e) {
       throw e.within(variant.where("tuning"));
     }
@@ -1221,8 +1223,9 @@ ComparisonSpec load_comparison(const json& document, const std::string& source,
 }
 
 ComparisonSpec load_comparison_file(const fs::path& path, const ComparisonOverrides& overrides) {
-  return load_comparison(read_json_file(path), path.filename().string(), path.parent_path(),
-                         overrides);
+  json doc = read_json_file(path);
+  record_input_file(path);
+  return load_comparison(std::move(doc), path.filename().string(), path.parent_path(), overrides);
 }
 
 // ---- running -----------------------------------------------------------------------------
@@ -1559,8 +1562,10 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path out = options.out_dir;
   refuse_file_as_folder(out);
-  prepare_output_folder(out);           // its errors name the folder and the reason
-  const FolderLock lock(out);           // two comparisons into one folder would mix their files
+  prepare_output_folder(out);  // its errors name the folder and the reason
+  const FolderLock lock(out);  // two comparisons into one folder would mix their files
+  refuse_taken_output_names(out, {"report.html", "report.md", "summary.csv", "runs.csv",
+                                  "pairwise.csv", "ladder.csv", "manifest.json"});
   ResultSet set(out, "manifest.json");  // the earlier set's files go; none of it stays
 
   ComparisonResult result;

@@ -21,6 +21,7 @@
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/folder_lock.hpp"
 #include "syntune/io/gnuplot.hpp"
+#include "syntune/io/input_files.hpp"
 #include "syntune/io/json_reader.hpp"
 #include "syntune/io/result_set.hpp"
 #include "syntune/tuner/gains_file.hpp"
@@ -590,6 +591,7 @@ std::map<fs::path, json> read_gains_documents(const std::map<fs::path, fs::path>
   for (const auto& [key, path] : gains_in_use) {
     const auto fresh = retuned.find(key);
     json g = fresh != retuned.end() ? fresh->second : read_json_file(path);
+    if (fresh == retuned.end()) record_input_file(path);
     validate_gains(g, path.filename().string());
     gains_docs[key] = std::move(g);
   }
@@ -1147,6 +1149,7 @@ ReproductionResult run_reproduction(const std::vector<ReproductionSpec>& specs,
   refuse_file_as_folder(out);
   prepare_output_folder(out);
   const FolderLock lock(out);
+  refuse_taken_output_names(out, {"report.html", "report.md", "claims.csv", "manifest.json"});
   ResultSet set(out, "manifest.json");  // the earlier set's files go; none of it stays
   ReproductionResult result;
   ReproductionReport& report = result.report;

@@ -6,6 +6,7 @@
 #include "syntune/core/errors.hpp"
 #include "syntune/core/validation.hpp"
 #include "syntune/experiment/experiment.hpp"
+#include "syntune/io/input_files.hpp"
 #include "syntune/io/json_reader.hpp"
 #include "syntune/studies/reproduction.hpp"
 
@@ -181,6 +182,7 @@ ReproductionRowSpec load_row(JsonObject r, std::size_t i, const fs::path& dir,
   row.experiment = dir / required_string(r, "experiment");
   try {
     row.experiment_document = read_json_file(row.experiment);
+    record_input_file(row.experiment);
   } catch (const InputError& e) {
     throw e.within(r.where("experiment"));
   }
@@ -365,6 +367,7 @@ ReproductionSpec load_reproduction(const json& doc, const std::string& source,
 
 ReproductionSpec load_reproduction_file(const fs::path& path) {
   const json doc = read_json_file(path);
+  record_input_file(path);
   return load_reproduction(doc, path.filename().string(), path.parent_path());
 }
 

@@ -561,7 +561,7 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
   prepare_output_folder(out);  // its errors name the folder and the reason
   FolderLock lock(out);        // also proves the folder is writable, before any simulation
   NewFolderCleanup made(out, made_here);  // a refused resume leaves no new folder
-  refuse_folders_at(
+  refuse_taken_output_names(
       out, {"checkpoint.json", "evaluations.csv", "convergence.csv", "gains.json",
             "tuned_experiment.json", "base_experiment.json", "trace_start.csv", "trace_tuned.csv"});
 

@@ -6,6 +6,7 @@
 #include "syntune/core/errors.hpp"
 #include "syntune/core/validation.hpp"
 #include "syntune/experiment/experiment.hpp"
+#include "syntune/io/input_files.hpp"
 #include "syntune/io/json_reader.hpp"
 #include "syntune/optimisers/nlopt_search.hpp"
 #include "syntune/optimisers/nsga2_search.hpp"
@@ -383,6 +384,7 @@ Experiment load_base_experiment(JsonObject& root, const std::filesystem::path& d
     const std::filesystem::path p = directory / ex.get<std::string>();
     try {
       spec.base = read_json_file(p);
+      record_input_file(p);
     } catch (const InputError& e) {
       throw e.within(root.where("experiment"));
     }
@@ -527,6 +529,7 @@ void load_warm_start(JsonObject& root, const std::filesystem::path& directory, T
     json expanded;
     try {
       const json gains = read_json_file(p);
+      record_input_file(p);
       const json applied = apply_gains(spec.base, spec.base_source, gains, p.filename().string(),
                                        spec.plant_registry());
       expanded = spec.load(applied, p.filename().string()).resolved;
@@ -642,7 +645,9 @@ TuningSpec load_tuning(const json& document, const std::string& source,
 
 TuningSpec load_tuning_file(const std::filesystem::path& path,
                             std::shared_ptr<const PlantRegistry> plants) {
-  return load_tuning(read_json_file(path), path.filename().string(), path.parent_path(),
+  json doc = read_json_file(path);
+  record_input_file(path);
+  return load_tuning(std::move(doc), path.filename().string(), path.parent_path(),
                      std::move(plants));
 }
 

@@ -15,7 +15,7 @@ namespace syntune {
 /// exclusively, written, fsync'ed, renamed over `path`). On every failure the temporary
 /// file is removed and `path` keeps its old content.
 /// @throws std::runtime_error if the folder is not writable or a write, the sync or the
-/// rename fails.
+/// rename fails; InputError if `path` is an input of this run (input_files.hpp).
 void write_file_atomically(const std::filesystem::path& path, const std::string& content);
 
 /// Removes from `dir` (not below it) the temporary files write_file_atomically left when

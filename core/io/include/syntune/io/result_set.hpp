@@ -5,7 +5,8 @@
 // complete set and a reader can check each file against it.
 //
 // Opening a set first removes the manifest an earlier run left in the folder, then every
-// file that manifest listed: from then until the new manifest is written the folder is
+// file that manifest listed (refusing, before it removes any, when one of them is an input
+// of this run, input_files.hpp): from then until the new manifest is written the folder is
 // visibly incomplete (no manifest), and no file of the earlier set stays beside the new
 // one. Files the folder holds that no manifest listed (the user's own) are left alone, and
 // a listed name is removed only if it is a plain relative path inside the folder (a
@@ -64,10 +65,12 @@ class ResultSet {
 /// a plain relative path; others are left out.
 std::vector<std::string> manifest_files(const nlohmann::json& manifest);
 
-/// Refuses, before a run spends any work, file names it will write in `dir` that are
-/// folders there (the run would fail at its end, after its work).
+/// Refuses, before a run spends any work, file names it will write in `dir` that are taken
+/// there: by a folder (the run would fail at its end, after its work), or by a file this run
+/// reads as its input (input_files.hpp: the result would replace it).
 /// @throws InputError naming dir/name.
-void refuse_folders_at(const std::filesystem::path& dir, const std::vector<std::string>& names);
+void refuse_taken_output_names(const std::filesystem::path& dir,
+                               const std::vector<std::string>& names);
 
 /// Whether every file the manifest in `dir` lists has the size and hash it records.
 bool result_set_is_intact(const std::filesystem::path& dir, const std::string& manifest_name);
