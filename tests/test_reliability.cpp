@@ -214,6 +214,28 @@ TEST(OutputFolder, AFileOrADanglingLinkAsTheFolderIsBadInput) {
   fs::remove_all(dir);
 }
 
+// An option given an empty value is refused, not taken as absent: `--resume ""` started a
+// fresh job into ./out, `--seed ""` kept the file's seed, `--gains ""` ran without gains.
+TEST(OutputFolder, AnEmptyOptionValueIsBadInputAndStartsNothing) {
+  const fs::path dir = fresh_dir("empty_value");
+  const std::string out = " -o " + (dir / "out").string();
+  for (const std::string& args :
+       {std::string("tune --default --no-plot --resume ''"),
+        std::string("tune --default --seed ''"), std::string("tune --default --budget ''"),
+        std::string("tune --default --threads ''"), std::string("simulate --default -q --gains ''"),
+        std::string("reproduce --smoke --dir ''")}) {
+    const Outcome r = run_cli(args + out);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
+    const std::string option =
+        args.substr(args.rfind(" --") + 1, args.rfind(" ''") - args.rfind(" --") - 1);
+    EXPECT_NE(r.output.find("syntune: error: " + option + ": an empty value"), std::string::npos)
+        << args << "\n"
+        << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out")) << args;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(OutputFolder, ShortRunsAnnounceNoCost) {
   const fs::path dir = fresh_dir("short");
   const Outcome r = run_cli("simulate --default -q --no-trace -o " + dir.string());

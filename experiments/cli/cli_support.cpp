@@ -32,6 +32,20 @@ CLI::Option* add_output_option(CLI::App& command, std::string& out_dir) {
       });
 }
 
+void refuse_empty_values(CLI::App& app) {
+  for (CLI::Option* option : app.get_options()) {
+    if (option->get_type_size() == 0) continue;  // a flag
+    option->check(CLI::Validator(
+        [](std::string& value) {
+          return value.empty() ? std::string("an empty value: give one, or leave the option out")
+                               : std::string();
+        },
+        "", "not empty"));
+  }
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+    refuse_empty_values(*sub);
+}
+
 namespace {
 
 // The length of the well-formed UTF-8 sequence at text[i] and its code point, or 0 for a byte

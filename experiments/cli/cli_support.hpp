@@ -39,6 +39,10 @@ std::string terminal_safe_line(std::string_view text);
 /// parsing (exit 2, naming -o) instead of failing later without the option's name.
 CLI::Option* add_output_option(CLI::App& command, std::string& out_dir);
 
+/// Every option of `app` and its subcommands that takes a value refuses an empty one
+/// (`--resume ""` would otherwise start a fresh job, `--seed ""` keep the file's seed).
+void refuse_empty_values(CLI::App& app);
+
 /// True when stderr is a terminal (progress lines redraw in place).
 bool stderr_is_terminal();
 

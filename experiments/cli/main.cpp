@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
   CLI::App* reproduce_cmd = cli::add_reproduce_subcommand(app, reproduce);
   CLI::App* plants_cmd = cli::add_plants_subcommand(app);
   CLI::App* default_experiment_cmd = cli::add_default_experiment_subcommand(app);
+  cli::refuse_empty_values(app);
 
   try {
     app.parse(argc, argv);
