@@ -110,6 +110,34 @@ TEST(InputLimits, ASyntaxErrorNamesTheLineTheColumnAndWhatWasExpected) {
   EXPECT_LT(long_token.size(), 400u);
 }
 
+// A key given twice in one object is refused at its path (the JSON library would keep the
+// last value without a word: "c1": -5, "c1": 11 read as 11); equal keys in different
+// objects, and in an object inside a list, are each their object's own.
+TEST(InputLimits, AKeyGivenTwiceInOneObjectIsRefusedAtItsPath) {
+  const auto message = [](const std::string& text) {
+    try {
+      (void)parse_json(text, "dup.json");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("parsed");
+  };
+  EXPECT_EQ(message(R"({"a": {"k": 1}, "b": {"k": 2}, "c": [{"k": 1}, {"k": 2}]})"), "parsed");
+  const std::string twice = message(R"({"controller": {"c1": -5, "c2": 1, "c1": 11}})");
+  EXPECT_NE(twice.find("dup.json: controller.c1: given twice"), std::string::npos) << twice;
+  const std::string in_list = message(R"({"s": [{"k": 1}, {"k": 1, "k": 1}]})");
+  EXPECT_NE(in_list.find("dup.json: s[1].k: given twice"), std::string::npos) << in_list;
+  const std::string top = message(R"({"name": "a", "name": "a"})");
+  EXPECT_NE(top.find("dup.json: name: given twice"), std::string::npos) << top;
+  // through the command line: exit 2, the file and the key
+  const fs::path dir = fresh_dir("duplicate_key");
+  std::ofstream(dir / "x.json") << R"({"plant": {"type": "robot2dof"}, "plant": {}})";
+  const Outcome r = run_cli("validate '" + (dir / "x.json").string() + "'", dir);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("x.json: plant: given twice"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}
+
 TEST(InputLimits, NumbersBeyondADoubleFoldersAndHugeIntegersExitTwoNamingTheKey) {
   const fs::path dir = fresh_dir("numbers");
   struct Case {

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 #include "syntune/core/errors.hpp"
@@ -33,6 +35,8 @@ namespace {
 // beyond a double's range) names the key it belongs to.
 class ParsePosition {
  public:
+  explicit ParsePosition(std::string source) : source_(std::move(source)) {}
+
   void on(nlohmann::json::parse_event_t event, const nlohmann::json& parsed) {
     using Event = nlohmann::json::parse_event_t;
     switch (event) {
@@ -40,9 +44,17 @@ class ParsePosition {
       case Event::array_start:
         frames_.push_back({event == Event::array_start, "", 0});
         break;
-      case Event::key:
-        frames_.back().key = parsed.get<std::string>();
+      case Event::key: {
+        Frame& f = frames_.back();
+        f.key = parsed.get<std::string>();
+        // JSON would keep the last of two equal keys: a silent choice between two values
+        if (!f.keys.insert(f.key).second) {
+          throw InputError(location(source_),
+                           "given twice in one object (a JSON reader keeps only one of "
+                           "them): give it once");
+        }
         break;
+      }
       case Event::object_end:
       case Event::array_end:
         frames_.pop_back();
@@ -69,7 +81,9 @@ class ParsePosition {
     bool is_array;
     std::string key;
     std::size_t read;  ///< an array: elements read so far, the index of the one being read
+    std::set<std::string> keys = {};  ///< an object: its keys so far
   };
+  std::string source_;
   void element_done() {
     if (!frames_.empty() && frames_.back().is_array) ++frames_.back().read;
   }
@@ -89,7 +103,7 @@ std::string without_library_tag(const std::string& what) {
 nlohmann::json parse_json(std::istream& in, const std::string& source) {
   // The nesting depth is bounded while parsing (the parser itself is iterative), so no
   // later recursive copy, walk or destruction of the document can exhaust the stack.
-  ParsePosition position;
+  ParsePosition position(source);
   const auto depth_guard = [&](int depth, nlohmann::json::parse_event_t event,
                                nlohmann::json& parsed) {
     if (depth > kMaxJsonDepth) {

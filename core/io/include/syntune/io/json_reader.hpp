@@ -100,8 +100,9 @@ int json_depth(const nlohmann::json& value);
 constexpr int kEmbeddingDepth = 2;
 
 /// Reads and parses a JSON file: a folder, an unreadable file, invalid JSON, a number
-/// beyond a double's range or nesting deeper than kMaxJsonDepth is an InputError naming
-/// the file.
+/// beyond a double's range, a key given twice in one object (JSON readers keep one of the
+/// two values, silently) or nesting deeper than kMaxJsonDepth is an InputError naming the
+/// file (and, for a number or a key, where in it).
 nlohmann::json read_json_file(const std::filesystem::path& path);
 nlohmann::json parse_json(std::istream& in, const std::string& source);
 nlohmann::json parse_json(const std::string& text, const std::string& source);
