@@ -326,6 +326,14 @@ TEST(CommandLine, FuzzyEvalAndSurface) {
                 .status,
             2);
   EXPECT_EQ(run_cli("fuzzy eval " + file + " --e -1").status, 2);
+  // a channel the arm (2 channels, one mu for both) has, and ones it has not
+  EXPECT_EQ(run_cli("fuzzy eval " + file + " --channel 2").status, 0);
+  for (const char* channel : {"0", "3", "-2147483648"}) {
+    const syntune::testing::Outcome r = run_cli("fuzzy eval " + file + " --channel " + channel);
+    EXPECT_EQ(r.status, 2) << channel << "\n" << r.output;
+    EXPECT_NE(r.output.find(std::string("--channel ") + channel + ": "), std::string::npos)
+        << r.output;
+  }
   fs::remove_all(dir);
 }
 

@@ -236,6 +236,25 @@ TEST(OutputFolder, AnEmptyOptionValueIsBadInputAndStartsNothing) {
   fs::remove_all(dir);
 }
 
+// reproduce --dir names what is wrong with the folder (it said "no such reproduction
+// (known:, or all)" for a folder that does not exist), before any output folder is made.
+TEST(OutputFolder, ReproduceNamesAMissingReproductionFolder) {
+  const fs::path dir = fresh_dir("reproduce_dir");
+  std::ofstream(dir / "plain_file") << "x";
+  const std::string out = " -o " + (dir / "out").string();
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"reproduce arm_table3 --dir " + (dir / "nosuch").string(), "nosuch: no such folder"},
+      {"reproduce arm_table3 --dir " + (dir / "plain_file").string(), "plain_file: not a folder"},
+      {"reproduce arm_table3 --dir " + dir.string(), "no such reproduction in " + dir.string()}};
+  for (const auto& [args, needle] : cases) {
+    const Outcome r = run_cli(args + out);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(needle), std::string::npos) << args << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out")) << args;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(OutputFolder, ShortRunsAnnounceNoCost) {
   const fs::path dir = fresh_dir("short");
   const Outcome r = run_cli("simulate --default -q --no-trace -o " + dir.string());

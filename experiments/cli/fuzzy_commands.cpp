@@ -16,6 +16,7 @@
 #include "syntune/core/fuzzy/fuzzy_system.hpp"
 #include "syntune/core/fuzzy/wu_mendel.hpp"
 #include "syntune/core/validation.hpp"
+#include "syntune/experiment/experiment.hpp"
 #include "syntune/experiment/fuzzy_loader.hpp"
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/folder_lock.hpp"
@@ -55,6 +56,8 @@ LoadedFuzzy load(const FuzzyArgs& a) {
   const nlohmann::json* mu = &doc;
   std::string path;
   std::string default_type = "it2";
+  if (a.channel < 1)
+    throw InputError("--channel " + std::to_string(a.channel) + ": channels count from 1");
   if (doc.is_object() && doc.contains("controller")) {
     const nlohmann::json& c = doc["controller"];
     if (!c.is_object() || !c.contains("mu"))
@@ -69,7 +72,22 @@ LoadedFuzzy load(const FuzzyArgs& a) {
       }
       mu = &(*mu)[a.channel - 1];
       path += "[" + std::to_string(a.channel - 1) + "]";
+    } else if (a.channel > 1) {  // one mu for every channel: the plant's count bounds it
+      std::size_t channels = 0;
+      try {
+        channels = load_experiment(doc, source).plant->shape().output_names.size();
+      } catch (const std::exception&) {
+        // an experiment that does not load: its mu section is still read, and judged, below
+      }
+      if (channels > 0 && a.channel > static_cast<int>(channels)) {
+        throw InputError("--channel " + std::to_string(a.channel) + ": " + source +
+                         "'s plant has " + std::to_string(channels) + " channel" +
+                         (channels == 1 ? "" : "s"));
+      }
     }
+  } else if (a.channel > 1) {
+    throw InputError("--channel " + std::to_string(a.channel) + ": " + source +
+                     " is a mu object alone, for one channel");
   }
   JsonObject obj(*mu, source, path);
   LoadedFuzzy out;

@@ -48,6 +48,10 @@ int run_reproduce(const ReproduceArgs& args, const std::atomic<bool>* stop,
     folder = "experiments/paper";
   }
   std::vector<fs::path> files;
+  if (!args.folder.empty() && !fs::is_directory(folder)) {
+    throw InputError("--dir " + folder.string() +
+                     (fs::exists(folder) ? ": not a folder" : ": no such folder"));
+  }
   if (args.name == "all") {
     files = reproduction_files(folder);
     if (files.empty()) {
@@ -60,8 +64,9 @@ int run_reproduce(const ReproduceArgs& args, const std::atomic<bool>* stop,
     if (!fs::is_regular_file(f)) {
       std::string known;
       for (const fs::path& p : reproduction_files(folder)) known += " " + p.stem().string();
-      throw InputError("reproduce: " + args.name + ": no such reproduction (known:" + known +
-                       ", or all)");
+      throw InputError("reproduce: " + args.name + ": no such reproduction in " + folder.string() +
+                       " (known:" + (known.empty() ? " none" : known) +
+                       "; or all, or a file's path)");
     }
     files = {f};
   }
