@@ -448,6 +448,23 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
       EXPECT_TRUE(any_line_has(lines, key)) << key << "\n" << r.output;
     }
   }
+  {  // an expression plant whose b does not parse: the parameters its text names are not
+    // called unused (they were: "plant.parameters.k: no expression reads it"), one that no
+    // expression names still is
+    json d = shipped("user_plants/maglev_fintsc.json");
+    d["plant"]["channels"][0]["b"] = "-k / (m*x^2";
+    d["plant"]["parameters"]["unused"] = 1.0;
+    write(dir / "expr.json", d);
+    const Outcome r = run_cli("validate " + quoted(dir / "expr.json"));
+    EXPECT_EQ(r.status, 2) << r.output;
+    const auto lines = lines_about(r.output, dir / "expr.json");
+    for (const char* key : {"plant.channels[0].b: \"-k / (m*x^2\": Missing parenthesis",
+                            "plant.parameters.unused: no expression reads it", "(2 problems)"}) {
+      EXPECT_TRUE(any_line_has(lines, key)) << key << "\n" << r.output;
+    }
+    EXPECT_FALSE(any_line_has(lines, "plant.parameters.k")) << r.output;
+    EXPECT_FALSE(any_line_has(lines, "plant.parameters.m")) << r.output;
+  }
   {  // a tuning file: bad parameter entries, a scenario patch, the optimiser, the cost
     json d = read(dir / "tune.json");
     d["parameters"][1]["min"] = 200;  // above max: only the loader can tell

@@ -11,6 +11,7 @@
 #include <map>
 #include <optional>
 #include <ostream>
+#include <set>
 #include <string_view>
 #include <utility>
 #include <variant>
@@ -305,8 +306,45 @@ Pass experiment_pass(const std::string& source) {
   pass.source = source;
   pass.load = [source](const json& doc) { (void)load_experiment(doc, source); };
   pass.substitute = [](json& doc, const Path& path) {
-    // a fuzzy consequent's interval is required: [1, 1] (x gamma) keeps the rules' names
     const std::size_t n = path.size();
+    // an expression plant's f or b that does not parse: a stand-in that reads the
+    // parameters its text names, so that none of them is then called unused
+    if (n >= 4 && is_key(path[0], "plant") &&
+        (is_key(path[n - 1], "f") || is_key(path[n - 1], "b")) && is_key(path[n - 3], "channels")) {
+      json* expression = find_in(doc, path);
+      if (!expression) return false;
+      std::set<std::string> named;  // the identifiers of its text
+      if (expression->is_string()) {
+        const std::string text = expression->get<std::string>();
+        for (std::size_t i = 0; i < text.size();) {
+          const auto letter = [&](std::size_t k) {
+            return std::isalpha(static_cast<unsigned char>(text[k])) || text[k] == '_';
+          };
+          if (!letter(i)) {
+            ++i;
+            continue;
+          }
+          std::size_t j = i;
+          while (j < text.size() &&
+                 (letter(j) || std::isdigit(static_cast<unsigned char>(text[j]))))
+            ++j;
+          named.insert(text.substr(i, j - i));
+          i = j;
+        }
+      }
+      std::string names;
+      const json* parameters = find_in(doc, Path{std::string("plant"), std::string("parameters")});
+      if (parameters && parameters->is_object()) {
+        for (const auto& [name, value] : parameters->items())
+          if (named.contains(name)) names += (names.empty() ? "" : "+") + name;
+      }
+      const std::string reads = names.empty() ? "" : "+0*(" + names + ")";
+      const std::string stand_in = (is_key(path[n - 1], "f") ? "0" : "1") + reads;
+      if (*expression == stand_in) return false;
+      *expression = stand_in;
+      return true;
+    }
+    // a fuzzy consequent's interval is required: [1, 1] (x gamma) keeps the rules' names
     if (n < 3 || !is_key(path[n - 1], "interval") || !is_key(path[n - 3], "consequents")) {
       return false;
     }
