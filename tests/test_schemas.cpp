@@ -502,6 +502,26 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
       EXPECT_TRUE(any_line_has(lines, key)) << key << "\n" << r.output;
     }
   }
+  {  // a base experiment it cannot read (missing, not a path, not given): the rest of the
+    // file is still read, over the default experiment (it stopped at the base)
+    for (const json& base : {json("no_such_base.json"), json(5), json()}) {
+      json d = read(dir / "tune.json");
+      if (base.is_null())
+        d.erase("experiment");
+      else
+        d["experiment"] = base;
+      d["optimiser"]["threads"] = -1;
+      d["surplus"] = 1;
+      write(dir / "t3.json", d);
+      const Outcome r = run_cli("validate " + quoted(dir / "t3.json"));
+      EXPECT_EQ(r.status, 2) << r.output;
+      const auto lines = lines_about(r.output, dir / "t3.json");
+      for (const char* key :
+           {"experiment", "optimiser.threads: -1", "surplus: unknown key", "(3 problems)"}) {
+        EXPECT_TRUE(any_line_has(lines, key)) << base.dump() << ": " << key << "\n" << r.output;
+      }
+    }
+  }
   {  // a gains file: its version and its controller
     json d = arm_gains();
     d["syntune_gains"] = 2;

@@ -388,6 +388,14 @@ void check_tuning_file(const std::string& file, const fs::path& dir, const std::
   report.add_nested(key, file, nested);
 }
 
+/// A tuning file's base it cannot read (missing, not a file, not JSON, not given): the
+/// default experiment in its place, inline, and no patch of the other base, so that the
+/// rest of the file is still read (its paths into the base are then not judged).
+void replace_base(json& tuning) {
+  tuning["experiment"] = json::parse(default_experiment_json());
+  tuning.erase("experiment_patch");
+}
+
 void check_tuning(const json& document, const std::string& source, const fs::path& dir,
                   Report& report) {
   json doc = document;
@@ -399,6 +407,7 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
     const bool inline_base = ex->is_object();
     json base;
     std::string base_source;
+    bool readable = true;
     if (inline_base) {
       base = *ex;
       base_source = source + ": experiment";
@@ -408,32 +417,37 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
         base = read_json_file(dir / base_source);
       } catch (const InputError& e) {
         report.add("experiment", e.what());
-        return;  // the tuning loader needs its base
+        readable = false;
       }
     }
-    const json* patch = doc.contains("experiment_patch") && doc["experiment_patch"].is_object()
-                            ? &doc["experiment_patch"]
-                            : nullptr;
-    if (patch) base.merge_patch(*patch);
-    PassResult r = run_pass(base, experiment_pass(base_source));
-    for (const Located& p : r.problems) {
-      const std::string path = to_text(p.path);
-      if (patch && !p.path.empty() && find_in(*patch, p.path)) {
-        report.add(join("experiment_patch", path), p.message);
-      } else if (inline_base) {
-        report.add(join("experiment", path), p.message);
-      } else {
-        report.add("experiment",
-                   base_source + ": " + (path.empty() ? "" : path + ": ") + p.message);
+    if (!readable) {  // the rest is read over the default experiment
+      replace_base(doc);
+      base_reshaped = true;
+    } else {
+      const json* patch = doc.contains("experiment_patch") && doc["experiment_patch"].is_object()
+                              ? &doc["experiment_patch"]
+                              : nullptr;
+      if (patch) base.merge_patch(*patch);
+      PassResult r = run_pass(base, experiment_pass(base_source));
+      for (const Located& p : r.problems) {
+        const std::string path = to_text(p.path);
+        if (patch && !p.path.empty() && find_in(*patch, p.path)) {
+          report.add(join("experiment_patch", path), p.message);
+        } else if (inline_base) {
+          report.add(join("experiment", path), p.message);
+        } else {
+          report.add("experiment",
+                     base_source + ": " + (path.empty() ? "" : path + ": ") + p.message);
+        }
       }
+      report.failed |= r.failed;
+      if (!r.passed) return;
+      for (const Path& e : r.edited) {
+        base_reshaped |= e == path_of("plant") || e == path_of("controller");
+      }
+      doc["experiment"] = base;
+      if (patch) doc.erase("experiment_patch");
     }
-    report.failed |= r.failed;
-    if (!r.passed) return;
-    for (const Path& e : r.edited) {
-      base_reshaped |= e == path_of("plant") || e == path_of("controller");
-    }
-    doc["experiment"] = base;
-    if (patch) doc.erase("experiment_patch");
   }
 
   Pass pass;
@@ -444,8 +458,15 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
       tuner::check_pareto_budget(spec, Location(source, "optimiser.budget"));
   };
   pass.embedded = {path_of("experiment")};  // the base, inline by now
-  pass.substitute = [](json& d, const Path& path) {
+  pass.substitute = [&base_reshaped](json& d, const Path& path) {
     if (!d.is_object()) return false;
+    // "experiment" is required: the default experiment stands in, as for one that cannot
+    // be read
+    if (path == path_of("experiment") && !d.value("experiment", json()).is_object()) {
+      replace_base(d);
+      base_reshaped = true;
+      return true;
+    }
     // "parameters" is required: its stand-in is the law's default space
     if (path == path_of("parameters") && d.value("parameters", json()) != "default") {
       d["parameters"] = "default";
@@ -490,7 +511,7 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
     }
     return false;
   };
-  pass.follows = [base_reshaped](const Path& error, const std::vector<Path>&) {
+  pass.follows = [&base_reshaped](const Path& error, const std::vector<Path>&) {
     // paths into a base whose plant or controller was replaced by the default
     return base_reshaped && (is_key(error.front(), "parameters") ||
                              is_key(error.front(), "warm_start") || is_key(error.front(), "cost"));
