@@ -550,6 +550,32 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
                             "variants[0].tuning: bad_tune.json: optimiser.budget: -5"}) {
       EXPECT_TRUE(any_line_has(lines, key)) << key << "\n" << r.output;
     }
+    // every name of "untuned" that is no variant's (only the first was named)
+    json u = comparison();
+    u["untuned"] = {"portfolio", "nope", "bobyqa", "nada"};
+    write(dir / "u.json", u);
+    const Outcome untuned = run_cli("validate " + quoted(dir / "u.json"));
+    const auto untuned_lines = lines_about(untuned.output, dir / "u.json");
+    for (const char* key : {"untuned[1]: \"nope\" is not the name of a variant",
+                            "untuned[3]: \"nada\" is not the name of a variant", "(2 problems)"}) {
+      EXPECT_TRUE(any_line_has(untuned_lines, key)) << key << "\n" << untuned.output;
+    }
+  }
+  {  // every bad requirement of the list (it stopped at the first)
+    json d = shipped("robot2dof/tune_requirements.json");
+    d["experiment"] = "fintsc.json";
+    d["requirements"][0]["metric"] = "bogus";
+    d["requirements"][1]["channel"] = 3;
+    d["requirements"][2]["max"] = "x";
+    d["requirements"][3]["kind"] = "zz";
+    write(dir / "req.json", d);
+    const Outcome r = run_cli("validate " + quoted(dir / "req.json"));
+    EXPECT_EQ(r.status, 2) << r.output;
+    const auto lines = lines_about(r.output, dir / "req.json");
+    for (const char* key : {"requirements[0].metric: 'bogus'", "requirements[1].channel: 3",
+                            "requirements[2].max", "requirements[3].kind: 'zz'", "(4 problems)"}) {
+      EXPECT_TRUE(any_line_has(lines, key)) << key << "\n" << r.output;
+    }
   }
   {  // a Pareto file with a bad objective stays a Pareto file: its optimiser is judged as
     // NSGA-II's (before, the repair dropped the objectives and 'nsga2' was called unknown)

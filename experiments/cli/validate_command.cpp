@@ -164,12 +164,13 @@ struct Repair {
   }
 };
 
-/// Lists whose entries stand alone: an entry can be dropped without changing what the
-/// others mean. (In the other lists, per channel or per fuzzy set, the count matters.)
+/// Lists whose entries stand alone: an entry (an object, or a name of "untuned") can be
+/// dropped without changing what the others mean. (In the other lists, per channel or per
+/// fuzzy set, the count matters.)
 bool entries_stand_alone(const Path& list) {
-  static const std::vector<std::string> keys = {"parameters", "scenarios", "holdout",
-                                                "sines",      "steps",     "terms",
-                                                "variants",   "plots",     "checks"};
+  static const std::vector<std::string> keys = {"parameters", "scenarios",    "holdout",  "sines",
+                                                "steps",      "terms",        "variants", "plots",
+                                                "checks",     "requirements", "untuned"};
   return !list.empty() && std::any_of(keys.begin(), keys.end(),
                                       [&](const std::string& k) { return is_key(list.back(), k); });
 }
@@ -195,7 +196,7 @@ bool advance(json& doc, Repair& repair, Removed& removed, const Pass& pass) {
     }
     if (repair.step == 1) {  // without it
       repair.step = 2;
-      if (index && node && node->is_object() && entries_stand_alone(parent)) {
+      if (index && node && entries_stand_alone(parent)) {
         const Path in_file = file_indices(repair.level, removed);
         std::vector<std::size_t>& entries = removed[to_text(parent)];
         entries.push_back(std::get<std::size_t>(in_file.back()));
