@@ -111,7 +111,9 @@ CLI::App* add_tune_subcommand(CLI::App& app, TuneArgs& args) {
                 "the embedded default job (experiments/robot2dof/tune_fintsc.json)");
   add_output_option(*cmd, args.out_dir);
   cmd->add_option("--budget", args.budget, "evaluation budget, in simulations");
-  cmd->add_option("--time", args.time_limit, "wall-time limit, s (0: none)");
+  cmd->add_option(
+      "--time", args.time_limit,
+      "wall-time limit of the searches, s (0: none); the report's simulations follow it");
   cmd->add_option("--threads", args.threads,
                   "worker threads (0: every core); from 2 on, gnuplot draws the plots beside them");
   cmd->add_option("--seed", args.seed, "job seed");
