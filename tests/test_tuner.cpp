@@ -658,6 +658,15 @@ TEST(TuningJob, ACheckpointThatLiesIsRefused) {
        [](json& d) { d["syntune_pareto_checkpoint"] = 1; }},
       {"another format", "'syntune_checkpoint' is 2, expected 1",
        [](json& d) { d["syntune_checkpoint"] = 2; }},
+      // an entry's point again with a worse cost: the best claim holds, but a replay would
+      // answer the point with whichever entry came first
+      {"a point twice, two results",
+       "gives the point of evaluations[" + std::to_string(best) + "] another result",
+       [&](json& d) {
+         json twice = d["evaluations"][best];
+         twice[2] = twice[2].get<double>() * 2;
+         d["evaluations"].push_back(twice);
+       }},
   };
   for (const Lie& lie : lies) {
     SCOPED_TRACE(lie.name);

@@ -41,7 +41,8 @@ nlohmann::json checkpoint_json(const nlohmann::json& job, const std::vector<Tria
 /// same `job` for `objective`. A checkpoint is data from outside: every field is checked (a
 /// point of the objective's box, a finite prune bound or null, a finite cost >= 0 and,
 /// when pruned, at least the bound, a known status, simulations within one evaluation's),
-/// and the entry it claims as best (the lowest exact cost) is evaluated again and must give
+/// two entries of one point (and prune bound) must give the same cost and status, and the
+/// entry it claims as best (the lowest exact cost) is evaluated again and must give
 /// the same cost and status bit for bit before any of it is trusted.
 /// @throws InputError naming the file (and the entry and field) when it is missing, not a
 /// checkpoint, written by another job, malformed, out of range, or its best claim does not
