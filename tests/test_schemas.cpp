@@ -521,6 +521,14 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
         EXPECT_TRUE(any_line_has(lines, key)) << base.dump() << ": " << key << "\n" << r.output;
       }
     }
+    // and nothing judged against the stand-in that is the base's to judge: the maglev file's
+    // draws of its magnet constant k, its requirements (the arm has no k, and its reference
+    // is no step)
+    json maglev = shipped("user_plants/tune_maglev.json");
+    maglev["experiment"] = "no_such_base.json";
+    write(dir / "m.json", maglev);
+    const Outcome m = run_cli("validate " + quoted(dir / "m.json"));
+    EXPECT_TRUE(any_line_has(lines_about(m.output, dir / "m.json"), "(1 problem)")) << m.output;
   }
   {  // a gains file: its version and its controller
     json d = arm_gains();

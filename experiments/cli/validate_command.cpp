@@ -98,8 +98,9 @@ struct Pass {
   /// Writes a valid stand-in at `path` (where the loader requires a value); false when the
   /// format has none there.
   std::function<bool(json&, const Path&)> substitute;
-  /// An error that follows from edits elsewhere (where they started): repaired, not reported.
-  std::function<bool(const Path&, const std::vector<Path>&)> follows;
+  /// An error (where, what) that follows from edits elsewhere (where they started):
+  /// repaired, not reported.
+  std::function<bool(const Path&, const std::string&, const std::vector<Path>&)> follows;
 };
 
 /// Where `e` is in the document of `pass`.
@@ -264,7 +265,7 @@ PassResult run_pass(json& doc, const Pass& pass) {
       if (!advance(doc, *earlier, removed, pass)) return result;
       continue;
     }
-    if (!pass.follows || !pass.follows(at->path, result.edited)) {
+    if (!pass.follows || !pass.follows(at->path, at->message, result.edited)) {
       add({file_indices(at->path, removed), at->message});
     }
     Repair repair = start_repair(doc, at->path);
@@ -356,7 +357,7 @@ Pass experiment_pass(const std::string& source) {
     (*entry)["interval"] = {1.0, 1.0};
     return true;
   };
-  pass.follows = [](const Path& error, const std::vector<Path>& edited) {
+  pass.follows = [](const Path& error, const std::string&, const std::vector<Path>& edited) {
     // the whole plant replaced by the default one: other channels, states and parameters
     const bool plant_replaced =
         std::find(edited.begin(), edited.end(), path_of("plant")) != edited.end();
@@ -403,6 +404,7 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
   // ---- the base experiment first, as an experiment; the tuning loader then gets it
   // repaired and inline
   bool base_reshaped = false;
+  bool base_replaced = false;  // by the default experiment: a base it could not read
   const json* ex = doc.is_object() && doc.contains("experiment") ? &doc["experiment"] : nullptr;
   if (ex && (ex->is_string() || ex->is_object())) {
     const bool inline_base = ex->is_object();
@@ -423,7 +425,7 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
     }
     if (!readable) {  // the rest is read over the default experiment
       replace_base(doc);
-      base_reshaped = true;
+      base_replaced = true;
     } else {
       const json* patch = doc.contains("experiment_patch") && doc["experiment_patch"].is_object()
                               ? &doc["experiment_patch"]
@@ -459,13 +461,13 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
       tuner::check_pareto_budget(spec, Location(source, "optimiser.budget"));
   };
   pass.embedded = {path_of("experiment")};  // the base, inline by now
-  pass.substitute = [&base_reshaped](json& d, const Path& path) {
+  pass.substitute = [&base_replaced](json& d, const Path& path) {
     if (!d.is_object()) return false;
     // "experiment" is required: the default experiment stands in, as for one that cannot
     // be read
     if (path == path_of("experiment") && !d.value("experiment", json()).is_object()) {
       replace_base(d);
-      base_reshaped = true;
+      base_replaced = true;
       return true;
     }
     // "parameters" is required: its stand-in is the law's default space
@@ -512,7 +514,17 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
     }
     return false;
   };
-  pass.follows = [&base_reshaped](const Path& error, const std::vector<Path>&) {
+  pass.follows = [&base_reshaped, &base_replaced](const Path& error, const std::string& message,
+                                                  const std::vector<Path>&) {
+    // over the default experiment in place of a base it could not read, only what does not
+    // depend on the base is judged: the optimiser, the file's own names, unknown keys
+    if (base_replaced) {
+      const bool own = is_key(error.front(), "optimiser") || is_key(error.front(), "name") ||
+                       is_key(error.front(), "description") ||
+                       is_key(error.front(), "syntune_tuning");
+      const bool unknown_key = error.size() == 1 && message.rfind("unknown key", 0) == 0;
+      return !(own || unknown_key);
+    }
     // paths into a base whose plant or controller was replaced by the default
     return base_reshaped && (is_key(error.front(), "parameters") ||
                              is_key(error.front(), "warm_start") || is_key(error.front(), "cost"));
@@ -628,7 +640,7 @@ void check_compare(const json& document, const std::string& source, const fs::pa
   pass.source = source;
   pass.load = [&](const json& d) { (void)studies::load_comparison(d, source, dir); };
   pass.embedded = with_problems;
-  pass.follows = [&with_problems](const Path& error, const std::vector<Path>&) {
+  pass.follows = [&with_problems](const Path& error, const std::string&, const std::vector<Path>&) {
     return std::any_of(with_problems.begin(), with_problems.end(), [&](const Path& v) {
       return is_prefix(Path(v.begin(), v.end() - 1), error);  // at or in that variant
     });
