@@ -233,6 +233,19 @@ TEST(OutputFolder, AnEmptyOptionValueIsBadInputAndStartsNothing) {
         << r.output;
     EXPECT_FALSE(fs::exists(dir / "out")) << args;
   }
+  // "--opt=" likewise (CLI11 took the next argument as the value: "--out= --no-plot" wrote
+  // into a folder named --no-plot, and drew the plots)
+  const fs::path here = fs::current_path();
+  fs::current_path(dir);
+  for (const std::string& args : {std::string("tune --default --out= --no-plot"),
+                                  std::string("simulate --default --gains= -q")}) {
+    const Outcome r = run_cli(args);
+    EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find("syntune: error: --"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(": an empty value"), std::string::npos) << r.output;
+    EXPECT_TRUE(fs::is_empty(dir)) << args;  // no folder --no-plot, no out
+  }
+  fs::current_path(here);
   fs::remove_all(dir);
 }
 

@@ -26,6 +26,7 @@
 #include <exception>
 #include <iostream>
 #include <string>
+#include <string_view>
 
 #include "cli_support.hpp"
 #include "compare_command.hpp"
@@ -68,6 +69,16 @@ int main(int argc, char** argv) {
   CLI::App* default_experiment_cmd = cli::add_default_experiment_subcommand(app);
   cli::refuse_empty_values(app);
 
+  // "--out=" is an empty value too: CLI11 would take the next argument as the value
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    if (arg.size() > 3 && arg.rfind("--", 0) == 0 && arg.find('=') == arg.size() - 1) {
+      std::cerr << "syntune: error: " << cli::terminal_safe_line(arg.substr(0, arg.size() - 1))
+                << ": an empty value: give one, or leave the option out\n"
+                << "Run with --help for more information.\n";
+      return cli::kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
