@@ -667,6 +667,15 @@ TEST(TuningJob, ACheckpointThatLiesIsRefused) {
          twice[2] = twice[2].get<double>() * 2;
          d["evaluations"].push_back(twice);
        }},
+      // the same point under a prune bound, "ok" (an exact result) at half the cost
+      {"an exact twin under a bound",
+       "gives the point of evaluations[" + std::to_string(best) + "] another result",
+       [&](json& d) {
+         json twin = d["evaluations"][best];
+         twin[1] = twin[2].get<double>() * 10;
+         twin[2] = twin[2].get<double>() / 2;
+         d["evaluations"].push_back(twin);
+       }},
   };
   for (const Lie& lie : lies) {
     SCOPED_TRACE(lie.name);

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 #include <unordered_map>
+#include <vector>
 
 #include "syntune/core/errors.hpp"
 #include "syntune/io/json_reader.hpp"
@@ -165,23 +166,29 @@ std::vector<Trial> read_checkpoint(const fs::path& dir, const json& job,
   std::vector<Trial> out;
   const json& list = doc["evaluations"];
   std::size_t best = list.size();
-  // a point (with its prune bound) is one result: two entries that disagree cannot both be
-  // the objective's, and a replay would answer with whichever came first
-  std::unordered_map<std::string, std::size_t> first_entry;
+  // a point is one result (the objective is a pure function of it): two exact entries of
+  // one point, whatever their prune bounds, or two entries of one point and bound, that
+  // disagree cannot both be the objective's, and a replay would answer with the first
+  // (-0.0 and 0.0 are one point)
+  std::unordered_map<std::string, std::size_t> exact_of, entry_of;
   for (std::size_t k = 0; k < list.size(); ++k) {
     out.push_back(read_entry(list[k], where + ": evaluations[" + std::to_string(k) + "]",
                              objective.box(), objective.simulations_per_evaluation()));
     const Evaluation& e = out.back().evaluation;
-    const auto [it, first] =
-        first_entry.emplace(evaluation_key(out.back().z, out.back().prune_above), k);
-    if (!first) {
+    std::vector<double> z = out.back().z;
+    for (double& v : z) v = v == 0.0 ? 0.0 : v;
+    const auto agree = [&](std::unordered_map<std::string, std::size_t>& seen,
+                           const std::string& key) {
+      const auto [it, first] = seen.emplace(key, k);
       const Evaluation& earlier = out[it->second].evaluation;
-      if (earlier.cost != e.cost || earlier.status != e.status) {
+      if (!first && (earlier.cost != e.cost || earlier.status != e.status)) {
         throw InputError(where + ": evaluations[" + std::to_string(k) + "] gives the point of " +
                          "evaluations[" + std::to_string(it->second) +
                          "] another result: the checkpoint was edited; resume is refused");
       }
-    }
+    };
+    agree(entry_of, evaluation_key(z, out.back().prune_above));
+    if (is_exact(e)) agree(exact_of, evaluation_key(z, INFINITY));
     if (is_exact(e) && (best == list.size() || e.cost < out[best].evaluation.cost)) best = k;
   }
   // the point the checkpoint claims as best is evaluated again before its cost is trusted
