@@ -335,6 +335,22 @@ TEST(Terminal, ALineBreakFromInputAddsNoLine) {
   fs::remove_all(dir);
 }
 
+// A NUL in a key from the file ("c1\u0000") is shown as \x00 and ends nothing: the message
+// went on no further than the NUL (what() is a C string), losing "allowed here".
+TEST(Terminal, ANulInAKeyIsShownAndTheMessageGoesOn) {
+  const fs::path dir = fresh_dir("terminal_nul");
+  const fs::path file = dir / "nul.json";
+  std::ofstream(file)
+      << R"({"plant": {"type": "robot2dof"}, "controller": {"type": "fintsc", "c1\u0000": 12}})";
+  for (const char* command : {"validate", "simulate"}) {
+    const std::string log = refused_input_log(command, file, dir);
+    EXPECT_EQ(log.find('\0'), std::string::npos) << command;
+    EXPECT_NE(log.find("controller.c1\\x00"), std::string::npos) << command << ": " << log;
+    EXPECT_NE(log.find("(allowed here: "), std::string::npos) << command << ": " << log;
+  }
+  fs::remove_all(dir);
+}
+
 // A command-line error (CLI11's) reads as every other error: "syntune: error: ", exit 2,
 // with what the user typed shown, not sent.
 TEST(Terminal, ACommandLineErrorIsOneSafeLine) {

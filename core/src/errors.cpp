@@ -28,6 +28,14 @@ std::string message(const Location& where, const std::string& detail, InputError
   return at + ": " + detail;
 }
 
+/// what() is a C string: a NUL from the input (a key "c1\u0000") would end the message there,
+/// so it is written \x00, as the command line shows other control characters.
+std::string without_nul(std::string text) {
+  for (std::size_t i = text.find('\0'); i != std::string::npos; i = text.find('\0', i + 4))
+    text.replace(i, 1, "\\x00");
+  return text;
+}
+
 }  // namespace
 
 Location Location::key(std::string_view key) const {
@@ -44,15 +52,15 @@ std::string Location::text() const {
 }
 
 InputError::InputError(const std::string& message)
-    : std::runtime_error(message), detail_(message) {}
+    : std::runtime_error(without_nul(message)), detail_(without_nul(message)) {}
 
 InputError::InputError(Location where, std::string detail, Form form)
     : InputError(where, detail, form, message(where, detail, form)) {}
 
 InputError::InputError(Location where, std::string detail, Form form, std::string text)
-    : std::runtime_error(std::move(text)),
+    : std::runtime_error(without_nul(std::move(text))),
       where_(std::move(where)),
-      detail_(std::move(detail)),
+      detail_(without_nul(std::move(detail))),
       form_(form) {}
 
 InputError InputError::worded(Location where, std::string detail, std::string text) {
