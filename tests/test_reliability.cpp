@@ -435,6 +435,16 @@ TEST(AtomicWrite, AResultNeverReplacesAnInputOfTheRun) {
   EXPECT_EQ(s.status, 2) << s.output;
   EXPECT_NE(s.output.find("metrics.json: is an input of this run"), std::string::npos) << s.output;
   EXPECT_EQ(read_text(dir / "metrics.json"), read_text(src / "fintsc.json"));
+  // a name of the run's plots: refused before the simulation, not by gnuplot at the end
+  fs::remove(dir / "metrics.json");
+  fs::copy_file(src / "fintsc.json", dir / "control.png");
+  const Outcome plot =
+      run_cli("simulate " + (dir / "control.png").string() + " -q --plot -o " + dir.string());
+  EXPECT_EQ(plot.status, 2) << plot.output;
+  EXPECT_NE(plot.output.find("control.png: is an input of this run"), std::string::npos)
+      << plot.output;
+  EXPECT_EQ(read_text(dir / "control.png"), read_text(src / "fintsc.json"));
+  EXPECT_FALSE(fs::exists(dir / "metrics.json"));
   // an earlier tuning's tuned experiment, the base of the next tuning into that folder
   fs::rename(dir / "gains.json", dir / "tune.json");
   const fs::path out = dir / "out";

@@ -23,6 +23,7 @@
 #include "syntune/io/gnuplot.hpp"
 #include "syntune/io/input_files.hpp"
 #include "syntune/io/json_reader.hpp"
+#include "syntune/io/result_set.hpp"
 
 namespace fs = std::filesystem;
 
@@ -302,6 +303,7 @@ int fuzzy_surface(const FuzzyArgs& a) {
   }
 
   prepare_output_folder(out);
+  refuse_taken_output_names(out, {"surface.csv", "*.dat", "*.png", "*.gnuplot"});
   write_file_atomically(out / "surface.csv", csv.str());
   std::cout << "wrote " << (out / "surface.csv").string() << "\n";
   if (!a.plot) return 0;

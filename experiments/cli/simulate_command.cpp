@@ -181,7 +181,8 @@ int simulate_command(const SimulateArgs& a) {
   // Before any simulation: the folder can be written, and this run alone writes it.
   prepare_output_folder(out);
   const FolderLock lock(out);
-  refuse_taken_output_names(out, {"metrics.json", "trace.csv"});  // now, not after the simulation
+  refuse_taken_output_names(
+      out, {"metrics.json", "trace.csv", "*.png", "*.gnuplot"});  // now, not after the simulation
 
   SimulationResult result = run_with_progress(ex, want_trace);
   if (result.status == RunStatus::stopped) {

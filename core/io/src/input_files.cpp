@@ -52,6 +52,14 @@ std::optional<fs::path> recorded_input_at(const fs::path& path) {
   return it->second;
 }
 
+std::vector<fs::path> recorded_inputs() {
+  Registry& r = registry();
+  const std::lock_guard<std::mutex> lock(r.mutex);
+  std::vector<fs::path> out;
+  for (const auto& [id, path] : r.inputs) out.push_back(path);
+  return out;
+}
+
 void refuse_overwriting_input(const fs::path& path) {
   if (const std::optional<fs::path> input = recorded_input_at(path)) {
     const std::string read_as =

@@ -149,9 +149,43 @@ bool ResultSet::changed_since_opened(const std::string& name) const {
   return it == before_.end() || it->second != time;
 }
 
+namespace {
+
+// Whether `relative` (a path below the output folder) is written under `pattern`.
+bool written_as(const fs::path& relative, const std::string& pattern) {
+  const std::string rel = relative.generic_string();
+  const bool top = relative.parent_path().empty();
+  if (pattern.size() > 1 && pattern.front() == '*')  // "*.png"
+    return top && rel.size() >= pattern.size() - 1 &&
+           rel.compare(rel.size() - (pattern.size() - 1), std::string::npos, pattern, 1) == 0;
+  if (pattern.size() > 1 && pattern.back() == '*')  // "gains_point_*"
+    return top && rel.compare(0, pattern.size() - 1, pattern, 0, pattern.size() - 1) == 0;
+  if (pattern.size() > 1 && pattern.back() == '/')  // "runs/"
+    return rel.compare(0, pattern.size(), pattern) == 0;
+  return rel == pattern;
+}
+
+bool is_pattern(const std::string& name) {
+  return name.size() > 1 && (name.front() == '*' || name.back() == '*' || name.back() == '/');
+}
+
+}  // namespace
+
 void refuse_taken_output_names(const fs::path& dir, const std::vector<std::string>& names) {
   std::error_code ec;
+  // the inputs below the folder that a name or pattern would write over
+  const fs::path folder = fs::weakly_canonical(dir, ec);
+  for (const fs::path& input : recorded_inputs()) {
+    const fs::path at = fs::weakly_canonical(input, ec);
+    if (ec || folder.empty()) continue;
+    const fs::path relative = at.lexically_relative(folder);
+    if (relative.empty() || *relative.begin() == "..") continue;
+    for (const std::string& name : names) {
+      if (is_pattern(name) && written_as(relative, name)) refuse_overwriting_input(dir / relative);
+    }
+  }
   for (const std::string& name : names) {
+    if (is_pattern(name)) continue;
     if (fs::is_directory(fs::symlink_status(dir / name, ec))) {
       throw InputError(Location((dir / name).string(), ""),
                        "is a folder, and this run writes a file of that name there; move it, "

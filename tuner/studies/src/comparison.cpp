@@ -1564,8 +1564,9 @@ ComparisonResult run_comparison(const ComparisonSpec& spec, const ComparisonOpti
   refuse_file_as_folder(out);
   prepare_output_folder(out);  // its errors name the folder and the reason
   const FolderLock lock(out);  // two comparisons into one folder would mix their files
-  refuse_taken_output_names(out, {"report.html", "report.md", "summary.csv", "runs.csv",
-                                  "pairwise.csv", "ladder.csv", "manifest.json"});
+  refuse_taken_output_names(
+      out, {"report.html", "report.md", "summary.csv", "runs.csv", "pairwise.csv", "ladder.csv",
+            "manifest.json", "runs/", "*.png", "*.gnuplot"});
   ResultSet set(out, "manifest.json");  // the earlier set's files go; none of it stays
 
   ComparisonResult result;

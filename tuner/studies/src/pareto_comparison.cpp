@@ -200,7 +200,8 @@ ParetoComparison run_pareto_comparison(const ComparisonSpec& spec,
   prepare_output_folder(out);  // its errors name the folder and the reason
   FolderLock lock(out);
   ResultSet set(out, "manifest.json");  // the earlier set's files go; none of it stays
-  refuse_taken_output_names(out, {"fronts.csv", "levels.csv", "summary.json", "manifest.json"});
+  refuse_taken_output_names(out, {"fronts.csv", "levels.csv", "summary.json", "manifest.json",
+                                  "runs/", "*.png", "*.gnuplot"});
 
   const int total = static_cast<int>(spec.variants.size()) * spec.seeds;
   int done = 0;

@@ -182,7 +182,8 @@ ParetoJobResult run_pareto_job(const TuningSpec& spec, const TuningJobOptions& o
   FolderLock lock(out);
   NewFolderCleanup made(out, made_here);  // a refused resume leaves no new folder
   refuse_taken_output_names(out, {"checkpoint.json", "evaluations.csv", "pareto.csv", "gains.json",
-                                  "tuned_experiment.json", "base_experiment.json"});
+                                  "tuned_experiment.json", "base_experiment.json", "summary.json",
+                                  "gains_point_*", "*.png", "*.gnuplot"});
 
   const int threads = tuning_job_threads(spec, options.min_threads);
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism,

@@ -563,7 +563,8 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
   NewFolderCleanup made(out, made_here);  // a refused resume leaves no new folder
   refuse_taken_output_names(
       out, {"checkpoint.json", "evaluations.csv", "convergence.csv", "gains.json",
-            "tuned_experiment.json", "base_experiment.json", "trace_start.csv", "trace_tuned.csv"});
+            "tuned_experiment.json", "base_experiment.json", "trace_start.csv", "trace_tuned.csv",
+            "summary.json", "*.png", "*.gnuplot"});
 
   ExperimentObjective training(spec, spec.scenarios);
   std::optional<ExperimentObjective> holdout;

@@ -14,6 +14,7 @@
 // manifest of an earlier result set) are not recorded. Thread-safe.
 #include <filesystem>
 #include <optional>
+#include <vector>
 
 namespace syntune {
 
@@ -23,6 +24,9 @@ void record_input_file(const std::filesystem::path& path);
 /// The recorded input that `path` is, as it was recorded; nothing when `path` is no
 /// recorded input (or does not exist).
 std::optional<std::filesystem::path> recorded_input_at(const std::filesystem::path& path);
+
+/// The recorded inputs, as they were recorded.
+std::vector<std::filesystem::path> recorded_inputs();
 
 /// Throws InputError at `path` when it is a recorded input: "is an input of this run[ (read
 /// as <recorded>, when spelt otherwise)], and this run writes a file of that name there;

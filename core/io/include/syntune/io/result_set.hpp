@@ -67,7 +67,10 @@ std::vector<std::string> manifest_files(const nlohmann::json& manifest);
 
 /// Refuses, before a run spends any work, file names it will write in `dir` that are taken
 /// there: by a folder (the run would fail at its end, after its work), or by a file this run
-/// reads as its input (input_files.hpp: the result would replace it).
+/// reads as its input (input_files.hpp: the result would replace it). A name may be a
+/// pattern of names: "*.png" (any name of the folder with that ending), "gains_point_*" (any
+/// starting so), "runs/" (anything below that subfolder); only inputs are matched against
+/// patterns.
 /// @throws InputError naming dir/name.
 void refuse_taken_output_names(const std::filesystem::path& dir,
                                const std::vector<std::string>& names);
