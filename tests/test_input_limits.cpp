@@ -31,6 +31,16 @@ Outcome run_cli(const std::string& args, const fs::path& dir) {
                                        dir / "cli.log");
 }
 
+/// What parse_json says of `text` (as `source`): its error, or "parsed".
+std::string parse_message(const std::string& text, const std::string& source) {
+  try {
+    (void)parse_json(text, source);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "parsed";
+}
+
 }  // namespace
 
 // json_depth counts as the parser does: a document is read exactly when its depth is at
@@ -87,14 +97,7 @@ TEST(InputLimits, DeeplyNestedDocumentsAreRefusedWhileParsing) {
 // A syntax error says where and what: the line, the column and what the parser expected,
 // without the library's tag, and bounded however long the offending token is.
 TEST(InputLimits, ASyntaxErrorNamesTheLineTheColumnAndWhatWasExpected) {
-  const auto message = [](const std::string& text) {
-    try {
-      (void)parse_json(text, "bad.json");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("parsed");
-  };
+  const auto message = [](const std::string& text) { return parse_message(text, "bad.json"); };
   const std::string comma = message("{\n  \"a\": [1, 2,, 3]\n}\n");
   EXPECT_NE(comma.find("bad.json"), std::string::npos) << comma;
   EXPECT_NE(comma.find("line 2, column 14"), std::string::npos) << comma;
@@ -114,14 +117,7 @@ TEST(InputLimits, ASyntaxErrorNamesTheLineTheColumnAndWhatWasExpected) {
 // last value without a word: "c1": -5, "c1": 11 read as 11); equal keys in different
 // objects, and in an object inside a list, are each their object's own.
 TEST(InputLimits, AKeyGivenTwiceInOneObjectIsRefusedAtItsPath) {
-  const auto message = [](const std::string& text) {
-    try {
-      (void)parse_json(text, "dup.json");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("parsed");
-  };
+  const auto message = [](const std::string& text) { return parse_message(text, "dup.json"); };
   EXPECT_EQ(message(R"({"a": {"k": 1}, "b": {"k": 2}, "c": [{"k": 1}, {"k": 2}]})"), "parsed");
   const std::string twice = message(R"({"controller": {"c1": -5, "c2": 1, "c1": 11}})");
   EXPECT_NE(twice.find("dup.json: controller.c1: given twice"), std::string::npos) << twice;

@@ -123,6 +123,19 @@ fs::path fresh_dir(const std::string& name) {
   return syntune::testing::fresh_dir("test_schemas", name);
 }
 
+/// `doc` written to `file` and validated: refused (exit 2), with each of `expected` on a line
+/// about the file. Returns those lines.
+std::vector<std::string> expect_problems(const fs::path& file, const json& doc,
+                                         const std::vector<std::string>& expected) {
+  write(file, doc);
+  const Outcome r = run_cli("validate " + quoted(file));
+  EXPECT_EQ(r.status, 2) << r.output;
+  const std::vector<std::string> lines = lines_about(r.output, file);
+  for (const std::string& key : expected)
+    EXPECT_TRUE(any_line_has(lines, key)) << key << "\n" << r.output;
+  return lines;
+}
+
 json shipped(const std::string& relative) {
   return read(kSource / "experiments" / relative);
 }
@@ -454,16 +467,12 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
     json d = shipped("user_plants/maglev_fintsc.json");
     d["plant"]["channels"][0]["b"] = "-k / (m*x^2";
     d["plant"]["parameters"]["unused"] = 1.0;
-    write(dir / "expr.json", d);
-    const Outcome r = run_cli("validate " + quoted(dir / "expr.json"));
-    EXPECT_EQ(r.status, 2) << r.output;
-    const auto lines = lines_about(r.output, dir / "expr.json");
-    for (const char* key : {"plant.channels[0].b: \"-k / (m*x^2\": Missing parenthesis",
-                            "plant.parameters.unused: no expression reads it", "(2 problems)"}) {
-      EXPECT_TRUE(any_line_has(lines, key)) << key << "\n" << r.output;
-    }
-    EXPECT_FALSE(any_line_has(lines, "plant.parameters.k")) << r.output;
-    EXPECT_FALSE(any_line_has(lines, "plant.parameters.m")) << r.output;
+    const auto lines =
+        expect_problems(dir / "expr.json", d,
+                        {"plant.channels[0].b: \"-k / (m*x^2\": Missing parenthesis",
+                         "plant.parameters.unused: no expression reads it", "(2 problems)"});
+    EXPECT_FALSE(any_line_has(lines, "plant.parameters.k"));
+    EXPECT_FALSE(any_line_has(lines, "plant.parameters.m"));
   }
   {  // a tuning file: bad parameter entries, a scenario patch, the optimiser, the cost
     json d = read(dir / "tune.json");
@@ -512,23 +521,17 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
         d["experiment"] = base;
       d["optimiser"]["threads"] = -1;
       d["surplus"] = 1;
-      write(dir / "t3.json", d);
-      const Outcome r = run_cli("validate " + quoted(dir / "t3.json"));
-      EXPECT_EQ(r.status, 2) << r.output;
-      const auto lines = lines_about(r.output, dir / "t3.json");
-      for (const char* key :
-           {"experiment", "optimiser.threads: -1", "surplus: unknown key", "(3 problems)"}) {
-        EXPECT_TRUE(any_line_has(lines, key)) << base.dump() << ": " << key << "\n" << r.output;
-      }
+      SCOPED_TRACE(base.dump());
+      expect_problems(
+          dir / "t3.json", d,
+          {"experiment", "optimiser.threads: -1", "surplus: unknown key", "(3 problems)"});
     }
     // and nothing judged against the stand-in that is the base's to judge: the maglev file's
     // draws of its magnet constant k, its requirements (the arm has no k, and its reference
     // is no step)
     json maglev = shipped("user_plants/tune_maglev.json");
     maglev["experiment"] = "no_such_base.json";
-    write(dir / "m.json", maglev);
-    const Outcome m = run_cli("validate " + quoted(dir / "m.json"));
-    EXPECT_TRUE(any_line_has(lines_about(m.output, dir / "m.json"), "(1 problem)")) << m.output;
+    expect_problems(dir / "m.json", maglev, {"(1 problem)"});
   }
   {  // a gains file: its version and its controller
     json d = arm_gains();
@@ -561,13 +564,9 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
     // every name of "untuned" that is no variant's (only the first was named)
     json u = comparison();
     u["untuned"] = {"portfolio", "nope", "bobyqa", "nada"};
-    write(dir / "u.json", u);
-    const Outcome untuned = run_cli("validate " + quoted(dir / "u.json"));
-    const auto untuned_lines = lines_about(untuned.output, dir / "u.json");
-    for (const char* key : {"untuned[1]: \"nope\" is not the name of a variant",
-                            "untuned[3]: \"nada\" is not the name of a variant", "(2 problems)"}) {
-      EXPECT_TRUE(any_line_has(untuned_lines, key)) << key << "\n" << untuned.output;
-    }
+    expect_problems(dir / "u.json", u,
+                    {"untuned[1]: \"nope\" is not the name of a variant",
+                     "untuned[3]: \"nada\" is not the name of a variant", "(2 problems)"});
   }
   {  // every bad requirement of the list (it stopped at the first)
     json d = shipped("robot2dof/tune_requirements.json");
@@ -576,14 +575,9 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
     d["requirements"][1]["channel"] = 3;
     d["requirements"][2]["max"] = "x";
     d["requirements"][3]["kind"] = "zz";
-    write(dir / "req.json", d);
-    const Outcome r = run_cli("validate " + quoted(dir / "req.json"));
-    EXPECT_EQ(r.status, 2) << r.output;
-    const auto lines = lines_about(r.output, dir / "req.json");
-    for (const char* key : {"requirements[0].metric: 'bogus'", "requirements[1].channel: 3",
-                            "requirements[2].max", "requirements[3].kind: 'zz'", "(4 problems)"}) {
-      EXPECT_TRUE(any_line_has(lines, key)) << key << "\n" << r.output;
-    }
+    expect_problems(dir / "req.json", d,
+                    {"requirements[0].metric: 'bogus'", "requirements[1].channel: 3",
+                     "requirements[2].max", "requirements[3].kind: 'zz'", "(4 problems)"});
   }
   {  // a Pareto file with a bad objective stays a Pareto file: its optimiser is judged as
     // NSGA-II's (before, the repair dropped the objectives and 'nsga2' was called unknown)
@@ -601,32 +595,20 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
     EXPECT_FALSE(any_line_has(lines, "nsga2")) << r.output;
     d["optimiser"].erase("population");  // two bad objectives: each one is named
     d["objectives"][0]["metric"] = "rmse_y";
-    write(dir / "p.json", d);
-    const Outcome two = run_cli("validate " + quoted(dir / "p.json"));
-    EXPECT_EQ(two.status, 2) << two.output;
-    const auto two_lines = lines_about(two.output, dir / "p.json");
-    for (const char* key : {"objectives[0].metric: 'rmse_y' is not one of",
-                            "objectives[1].metric: 'rmse_x' is not one of", "(2 problems)"}) {
-      EXPECT_TRUE(any_line_has(two_lines, key)) << key << "\n" << two.output;
-    }
+    expect_problems(dir / "p.json", d,
+                    {"objectives[0].metric: 'rmse_y' is not one of",
+                     "objectives[1].metric: 'rmse_x' is not one of", "(2 problems)"});
     // a bad objective beside the list's own problem (a reference on some objectives only):
     // both are named, and only they (the stand-in has a reference where the entry has one)
     d["objectives"] = {{{"metric", "rmse_y"}},
                        {{"metric", "ripple_rms"}, {"reference", 1.0}},
                        {{"metric", "effort"}}};
-    write(dir / "p.json", d);
-    const Outcome list = run_cli("validate " + quoted(dir / "p.json"));
-    const auto list_lines = lines_about(list.output, dir / "p.json");
-    for (const char* key :
-         {"objectives[0].metric: 'rmse_y' is not one of",
-          "objectives: give a \"reference\" for every objective or for none", "(2 problems)"}) {
-      EXPECT_TRUE(any_line_has(list_lines, key)) << key << "\n" << list.output;
-    }
+    expect_problems(
+        dir / "p.json", d,
+        {"objectives[0].metric: 'rmse_y' is not one of",
+         "objectives: give a \"reference\" for every objective or for none", "(2 problems)"});
     d["objectives"][1].erase("reference");  // and no problem that is not in the file
-    write(dir / "p.json", d);
-    EXPECT_TRUE(any_line_has(
-        lines_about(run_cli("validate " + quoted(dir / "p.json")).output, dir / "p.json"),
-        "(1 problem)"));
+    expect_problems(dir / "p.json", d, {"(1 problem)"});
     d["optimiser"]["population"] = 7;
     d["objectives"] = json::array();  // and with no objective it can read
     write(dir / "p.json", d);
