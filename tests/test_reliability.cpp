@@ -33,6 +33,7 @@
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/folder_lock.hpp"
 #include "syntune/io/gnuplot.hpp"
+#include "syntune/io/input_files.hpp"
 #include "syntune/io/json_reader.hpp"
 #include "syntune/io/result_set.hpp"
 #include "test_support.hpp"
@@ -464,6 +465,33 @@ TEST(AtomicWrite, AResultNeverReplacesAnInputOfTheRun) {
   const Outcome beside = run_cli("simulate " + (dir / "fintsc.json").string() + " --gains " +
                                  (out / "gains.json").string() + " -q -o " + out.string());
   EXPECT_EQ(beside.status, 0) << beside.output;
+  // a link in the folder, under a plot's name, to an input elsewhere: gnuplot would write
+  // through it
+  const fs::path linked = dir / "linked";
+  fs::create_directories(linked);
+  fs::create_symlink(dir / "fintsc.json", linked / "control.png");
+  const Outcome link =
+      run_cli("simulate " + (dir / "fintsc.json").string() + " -q --plot -o " + linked.string());
+  EXPECT_EQ(link.status, 2) << link.output;
+  EXPECT_NE(link.output.find("control.png: is an input of this run"), std::string::npos)
+      << link.output;
+  EXPECT_EQ(read_text(dir / "fintsc.json"), read_text(src / "fintsc.json"));
+  fs::remove_all(dir);
+}
+
+// An input is the file its recorded path still leads to: once that path is gone (an
+// editor's save replaces the file, a checkout deletes it), its inode may be another file's,
+// which the run may write (a long run's next checkpoint was refused).
+TEST(AtomicWrite, AnInputNoLongerThereProtectsNothing) {
+  const fs::path dir = fresh_dir("input_gone");
+  std::ofstream(dir / "input.json") << "{}";
+  record_input_file(dir / "input.json");
+  EXPECT_THROW(write_file_atomically(dir / "input.json", "x"), InputError);
+  fs::create_hard_link(dir / "input.json", dir / "result.json");  // the same inode
+  EXPECT_THROW(write_file_atomically(dir / "result.json", "x"), InputError);
+  fs::remove(dir / "input.json");  // the recorded path is gone; the inode lives on
+  EXPECT_NO_THROW(write_file_atomically(dir / "result.json", "x"));
+  EXPECT_EQ(read_text(dir / "result.json"), "x");
   fs::remove_all(dir);
 }
 

@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
   cli::refuse_empty_values(app);
 
   // "--out=" is an empty value too: CLI11 would take the next argument as the value
-  for (int i = 1; i < argc; ++i) {
+  for (int i = 1; i < argc && std::string_view(argv[i]) != "--"; ++i) {
     const std::string_view arg = argv[i];
     if (arg.size() > 3 && arg.rfind("--", 0) == 0 && arg.find('=') == arg.size() - 1) {
       std::cerr << "syntune: error: " << cli::terminal_safe_line(arg.substr(0, arg.size() - 1))

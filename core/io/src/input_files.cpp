@@ -22,9 +22,14 @@ std::optional<FileId> file_id(const fs::path& path) {
   return FileId{st.st_dev, st.st_ino};
 }
 
+struct Input {
+  fs::path shown;     ///< as recorded (messages)
+  fs::path absolute;  ///< to tell, at each lookup, that the file is still there
+};
+
 struct Registry {
   std::mutex mutex;
-  std::map<FileId, fs::path> inputs;
+  std::map<FileId, Input> inputs;
 };
 
 Registry& registry() {
@@ -37,9 +42,12 @@ Registry& registry() {
 void record_input_file(const fs::path& path) {
   const std::optional<FileId> id = file_id(path);
   if (!id) return;
+  std::error_code ec;
+  fs::path absolute = fs::absolute(path, ec);
+  if (ec) absolute = path;
   Registry& r = registry();
   const std::lock_guard<std::mutex> lock(r.mutex);
-  r.inputs.emplace(*id, path);
+  r.inputs.insert_or_assign(*id, Input{path, std::move(absolute)});
 }
 
 std::optional<fs::path> recorded_input_at(const fs::path& path) {
@@ -49,15 +57,13 @@ std::optional<fs::path> recorded_input_at(const fs::path& path) {
   const std::lock_guard<std::mutex> lock(r.mutex);
   const auto it = r.inputs.find(*id);
   if (it == r.inputs.end()) return std::nullopt;
-  return it->second;
-}
-
-std::vector<fs::path> recorded_inputs() {
-  Registry& r = registry();
-  const std::lock_guard<std::mutex> lock(r.mutex);
-  std::vector<fs::path> out;
-  for (const auto& [id, path] : r.inputs) out.push_back(path);
-  return out;
+  // an input deleted or replaced since (an editor's save, a checkout) freed its inode for
+  // another file: the entry no longer names it
+  if (file_id(it->second.absolute) != id) {
+    r.inputs.erase(it);
+    return std::nullopt;
+  }
+  return it->second.shown;
 }
 
 void refuse_overwriting_input(const fs::path& path) {

@@ -151,18 +151,15 @@ bool ResultSet::changed_since_opened(const std::string& name) const {
 
 namespace {
 
-// Whether `relative` (a path below the output folder) is written under `pattern`.
-bool written_as(const fs::path& relative, const std::string& pattern) {
-  const std::string rel = relative.generic_string();
-  const bool top = relative.parent_path().empty();
-  if (pattern.size() > 1 && pattern.front() == '*')  // "*.png"
-    return top && rel.size() >= pattern.size() - 1 &&
-           rel.compare(rel.size() - (pattern.size() - 1), std::string::npos, pattern, 1) == 0;
-  if (pattern.size() > 1 && pattern.back() == '*')  // "gains_point_*"
-    return top && rel.compare(0, pattern.size() - 1, pattern, 0, pattern.size() - 1) == 0;
-  if (pattern.size() > 1 && pattern.back() == '/')  // "runs/"
-    return rel.compare(0, pattern.size(), pattern) == 0;
-  return rel == pattern;
+// Whether a file named `name`, directly in the output folder, is written under `pattern`
+// ("*.png", "gains_point_*").
+bool written_as(const fs::path& name, const std::string& pattern) {
+  const std::string n = name.string();
+  const std::size_t stem = pattern.size() - 1;
+  if (pattern.front() == '*')
+    return n.size() >= stem && n.compare(n.size() - stem, std::string::npos, pattern, 1) == 0;
+  if (pattern.back() == '*') return n.compare(0, stem, pattern, 0, stem) == 0;
+  return n == pattern;
 }
 
 bool is_pattern(const std::string& name) {
@@ -173,15 +170,22 @@ bool is_pattern(const std::string& name) {
 
 void refuse_taken_output_names(const fs::path& dir, const std::vector<std::string>& names) {
   std::error_code ec;
-  // the inputs below the folder that a name or pattern would write over
-  const fs::path folder = fs::weakly_canonical(dir, ec);
-  for (const fs::path& input : recorded_inputs()) {
-    const fs::path at = fs::weakly_canonical(input, ec);
-    if (ec || folder.empty()) continue;
-    const fs::path relative = at.lexically_relative(folder);
-    if (relative.empty() || *relative.begin() == "..") continue;
-    for (const std::string& name : names) {
-      if (is_pattern(name) && written_as(relative, name)) refuse_overwriting_input(dir / relative);
+  // the files a pattern would write over: an input, or a link to one (gnuplot's output
+  // follows a link)
+  for (const std::string& name : names) {
+    if (!is_pattern(name)) continue;
+    if (name.back() == '/') {  // "runs/": its subtree, not through symlinked folders
+      const fs::path sub = dir / name.substr(0, name.size() - 1);
+      if (!fs::is_directory(fs::symlink_status(sub, ec))) continue;
+      for (auto it = fs::recursive_directory_iterator(sub, ec);
+           !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        if (!it->is_directory(ec)) refuse_overwriting_input(it->path());
+      }
+      continue;
+    }
+    for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator();
+         it.increment(ec)) {
+      if (written_as(it->path().filename(), name)) refuse_overwriting_input(it->path());
     }
   }
   for (const std::string& name : names) {

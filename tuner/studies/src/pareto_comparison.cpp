@@ -199,9 +199,9 @@ ParetoComparison run_pareto_comparison(const ComparisonSpec& spec,
   refuse_file_as_folder(out);
   prepare_output_folder(out);  // its errors name the folder and the reason
   FolderLock lock(out);
-  ResultSet set(out, "manifest.json");  // the earlier set's files go; none of it stays
   refuse_taken_output_names(out, {"fronts.csv", "levels.csv", "summary.json", "manifest.json",
                                   "runs/", "*.png", "*.gnuplot"});
+  ResultSet set(out, "manifest.json");  // the earlier set's files go; none of it stays
 
   const int total = static_cast<int>(spec.variants.size()) * spec.seeds;
   int done = 0;

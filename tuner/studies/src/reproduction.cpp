@@ -1150,7 +1150,7 @@ ReproductionResult run_reproduction(const std::vector<ReproductionSpec>& specs,
   prepare_output_folder(out);
   const FolderLock lock(out);
   refuse_taken_output_names(out, {"report.html", "report.md", "claims.csv", "manifest.json",
-                                  "retune/", "*.csv", "*.png", "*.gnuplot"});
+                                  "retune/", "data/", "plots/", "*.csv", "*.png", "*.gnuplot"});
   ResultSet set(out, "manifest.json");  // the earlier set's files go; none of it stays
   ReproductionResult result;
   ReproductionReport& report = result.report;

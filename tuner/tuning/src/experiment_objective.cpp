@@ -224,7 +224,8 @@ Evaluation ExperimentObjective::residuals(std::span<const double> z, std::span<d
     offset += b.residual_size;
   }
   out.cost = spec_.cost.candidate_cost(outcomes, weights_);
-  if (!std::isfinite(out.cost)) return fail();
+  // as evaluate() judges the same point: a cost at the failure cost is a failure
+  if (!std::isfinite(out.cost) || out.cost >= spec_.cost.failed_cost()) return fail();
   if (diverged) out.status = EvaluationStatus::diverged;
   return out;
 }

@@ -69,8 +69,8 @@ std::vector<std::string> manifest_files(const nlohmann::json& manifest);
 /// there: by a folder (the run would fail at its end, after its work), or by a file this run
 /// reads as its input (input_files.hpp: the result would replace it). A name may be a
 /// pattern of names: "*.png" (any name of the folder with that ending), "gains_point_*" (any
-/// starting so), "runs/" (anything below that subfolder); only inputs are matched against
-/// patterns.
+/// starting so), "runs/" (anything below that subfolder); a file a pattern matches is
+/// refused only when it is an input (or a link to one).
 /// @throws InputError naming dir/name.
 void refuse_taken_output_names(const std::filesystem::path& dir,
                                const std::vector<std::string>& names);
