@@ -439,11 +439,13 @@ TEST(AtomicWrite, AResultNeverReplacesAnInputOfTheRun) {
   // a name of the run's plots: refused before the simulation, not by gnuplot at the end
   fs::remove(dir / "metrics.json");
   fs::copy_file(src / "fintsc.json", dir / "control.png");
-  const Outcome plot =
-      run_cli("simulate " + (dir / "control.png").string() + " -q --plot -o " + dir.string());
-  EXPECT_EQ(plot.status, 2) << plot.output;
-  EXPECT_NE(plot.output.find("control.png: is an input of this run"), std::string::npos)
-      << plot.output;
+  // simulate FILE --plot -o OUT, refused because OUT/control.png is an input
+  const auto refused_plot = [](const fs::path& file, const fs::path& out) {
+    const Outcome r = run_cli("simulate " + file.string() + " -q --plot -o " + out.string());
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("control.png: is an input of this run"), std::string::npos) << r.output;
+  };
+  refused_plot(dir / "control.png", dir);
   EXPECT_EQ(read_text(dir / "control.png"), read_text(src / "fintsc.json"));
   EXPECT_FALSE(fs::exists(dir / "metrics.json"));
   // an earlier tuning's tuned experiment, the base of the next tuning into that folder
@@ -470,11 +472,7 @@ TEST(AtomicWrite, AResultNeverReplacesAnInputOfTheRun) {
   const fs::path linked = dir / "linked";
   fs::create_directories(linked);
   fs::create_symlink(dir / "fintsc.json", linked / "control.png");
-  const Outcome link =
-      run_cli("simulate " + (dir / "fintsc.json").string() + " -q --plot -o " + linked.string());
-  EXPECT_EQ(link.status, 2) << link.output;
-  EXPECT_NE(link.output.find("control.png: is an input of this run"), std::string::npos)
-      << link.output;
+  refused_plot(dir / "fintsc.json", linked);
   EXPECT_EQ(read_text(dir / "fintsc.json"), read_text(src / "fintsc.json"));
   fs::remove_all(dir);
 }
