@@ -771,6 +771,16 @@ TEST(CompareCli, TheTableIsOneRowPerLineAndNamesAreShownNotSent) {
   EXPECT_EQ(starts("variant "), 1) << r.output;  // the table's header, then a row per variant
   EXPECT_EQ(starts("plain "), 1) << r.output;
   EXPECT_EQ(starts("a\\x1b[2Jb\\x0asyntune: forged "), 1) << r.output;
+  // the columns are aligned as shown: every line of the table is as wide as its header
+  // (its last column is right-aligned), the escaped name included
+  const auto header = std::find_if(
+      lines.begin(), lines.end(), [](const std::string& l) { return l.rfind("variant ", 0) == 0; });
+  ASSERT_NE(header, lines.end());
+  const auto shown_width = [](const std::string& l) {
+    return std::count_if(l.begin(), l.end(), [](unsigned char c) { return (c & 0xC0) != 0x80; });
+  };
+  for (auto row = header + 1; row != lines.end() && row <= header + 2; ++row)
+    EXPECT_EQ(shown_width(*row), shown_width(*header)) << *header << "\n" << *row;
   fs::remove_all(dir);
 }
 

@@ -5,6 +5,8 @@
 #include <string>
 #include <string_view>
 
+#include "syntune/io/terminal_text.hpp"
+
 namespace CLI {
 class App;
 class Option;
@@ -24,16 +26,10 @@ const std::atomic<bool>& stop_flag();
 /// SIGINT, SIGTERM and SIGUSR1 set stop_flag(); a second signal ends the process at once.
 void install_stop_handlers();
 
-/// `text` as it may reach a terminal: control characters from input files and paths (ESC,
-/// BEL, CR, … and the C1 controls U+0080–U+009F), the bidirectional marks, embeddings,
-/// overrides and isolates, and every byte that is not part of well-formed UTF-8 (a lone 0x9b
-/// is CSI to an 8-bit terminal) shown as \xHH instead of sent; line breaks kept.
-std::string terminal_safe(std::string_view text);
-
-/// One line of it (an error, a problem of validate, a verdict): a line break from an input
-/// file (a key, a value, a path quoted in the message) shown as \x0a as well, so that input
-/// cannot add lines that look like the program's own.
-std::string terminal_safe_line(std::string_view text);
+// terminal_safe and terminal_safe_line (syntune/io/terminal_text.hpp), as the commands
+// call them
+using syntune::terminal_safe;
+using syntune::terminal_safe_line;
 
 /// The -o,--out option of a command that writes a folder; an empty path is refused at
 /// parsing (exit 2, naming -o) instead of failing later without the option's name.
@@ -42,6 +38,20 @@ CLI::Option* add_output_option(CLI::App& command, std::string& out_dir);
 /// Every option of `app` and its subcommands that takes a value refuses an empty one
 /// (`--resume ""` would otherwise start a fresh job, `--seed ""` keep the file's seed).
 void refuse_empty_values(CLI::App& app);
+
+/// The option written `--name=` with nothing after the `=` among argv[1..argc) (up to a
+/// `--`), or an empty string: CLI11 would take the next argument as its value, so that
+/// `--out= --no-plot` wrote into a folder named `--no-plot`.
+std::string_view first_empty_equals_option(int argc, const char* const* argv);
+
+/// A command-line error as the CLI prints it: "syntune: error: WHAT" on one safe line, and
+/// a pointer to --help.
+std::string command_line_error(std::string_view what);
+
+/// Why an empty option value is refused (the text of refuse_empty_values and of
+/// first_empty_equals_option's error).
+inline constexpr std::string_view kEmptyValueRefused =
+    "an empty value: give one, or leave the option out";
 
 /// True when stderr is a terminal (progress lines redraw in place).
 bool stderr_is_terminal();

@@ -45,10 +45,8 @@ int main(int argc, char** argv) {
   CLI::App app{"syntune: design and tune synergetic and sliding-mode controllers by simulation"};
   app.require_subcommand(1);
   // a command line error reads as every other error, on one line
-  app.failure_message([](const CLI::App*, const CLI::Error& e) {
-    return "syntune: error: " + cli::terminal_safe_line(e.what()) +
-           "\nRun with --help for more information.\n";
-  });
+  app.failure_message(
+      [](const CLI::App*, const CLI::Error& e) { return cli::command_line_error(e.what()); });
 
   // The order of the subcommands is that of `syntune --help`.
   cli::SimulateArgs simulate;
@@ -69,15 +67,11 @@ int main(int argc, char** argv) {
   CLI::App* default_experiment_cmd = cli::add_default_experiment_subcommand(app);
   cli::refuse_empty_values(app);
 
-  // "--out=" is an empty value too: CLI11 would take the next argument as the value
-  for (int i = 1; i < argc && std::string_view(argv[i]) != "--"; ++i) {
-    const std::string_view arg = argv[i];
-    if (arg.size() > 3 && arg.rfind("--", 0) == 0 && arg.find('=') == arg.size() - 1) {
-      std::cerr << "syntune: error: " << cli::terminal_safe_line(arg.substr(0, arg.size() - 1))
-                << ": an empty value: give one, or leave the option out\n"
-                << "Run with --help for more information.\n";
-      return cli::kExitBadInput;
-    }
+  // "--out=" is an empty value too
+  if (const std::string_view option = cli::first_empty_equals_option(argc, argv); !option.empty()) {
+    std::cerr << cli::command_line_error(std::string(option) + ": " +
+                                         std::string(cli::kEmptyValueRefused));
+    return cli::kExitBadInput;
   }
   try {
     app.parse(argc, argv);

@@ -1,5 +1,6 @@
 #include "syntune/io/result_set.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -172,20 +173,30 @@ void refuse_taken_output_names(const fs::path& dir, const std::vector<std::strin
   std::error_code ec;
   // the files a pattern would write over: an input, or a link to one (gnuplot's output
   // follows a link)
+  bool file_patterns = false;
   for (const std::string& name : names) {
     if (!is_pattern(name)) continue;
-    if (name.back() == '/') {  // "runs/": its subtree, not through symlinked folders
-      const fs::path sub = dir / name.substr(0, name.size() - 1);
-      if (!fs::is_directory(fs::symlink_status(sub, ec))) continue;
-      for (auto it = fs::recursive_directory_iterator(sub, ec);
-           !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-        if (!it->is_directory(ec)) refuse_overwriting_input(it->path());
-      }
+    if (name.back() != '/') {
+      file_patterns = true;
       continue;
     }
+    // "runs/": its subtree, not through symlinked folders
+    const fs::path sub = dir / name.substr(0, name.size() - 1);
+    if (!fs::is_directory(fs::symlink_status(sub, ec))) continue;
+    for (auto it = fs::recursive_directory_iterator(sub, ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+      if (!it->is_directory(ec)) refuse_overwriting_input(it->path());
+    }
+  }
+  // the folder is listed once, whatever the number of file patterns
+  if (file_patterns) {
     for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator();
          it.increment(ec)) {
-      if (written_as(it->path().filename(), name)) refuse_overwriting_input(it->path());
+      const fs::path name = it->path().filename();
+      const bool written = std::any_of(names.begin(), names.end(), [&](const std::string& n) {
+        return is_pattern(n) && n.back() != '/' && written_as(name, n);
+      });
+      if (written) refuse_overwriting_input(it->path());
     }
   }
   for (const std::string& name : names) {

@@ -13,6 +13,7 @@
 #include "syntune/core/trace.hpp"
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/report_table.hpp"
+#include "syntune/io/terminal_text.hpp"
 
 #include "report_format.hpp"
 
@@ -472,16 +473,6 @@ std::vector<std::string> comparison_verdict(const ComparisonReport& r) {
   return lines;
 }
 
-namespace {
-/// A name from the comparison file as one cell of the headline table: a line break in it
-/// shown as \x0a (as the CLI shows it in a verdict), so that it cannot add a row.
-std::string on_one_line(const std::string& name) {
-  std::string out;
-  for (char c : name) out += c == '\n' ? "\\x0a" : c == '\r' ? "\\x0d" : std::string(1, c);
-  return out;
-}
-}  // namespace
-
 std::string comparison_headline(const ComparisonReport& r) {
   const std::vector<std::size_t> figures = headline_figures(r);
   std::vector<std::vector<std::string>> cells;
@@ -493,7 +484,9 @@ std::string comparison_headline(const ComparisonReport& r) {
   }
   cells.push_back(header);
   for (const ComparisonRow& row : r.rows) {
-    std::vector<std::string> line{on_one_line(row_title(row))};
+    // a name as it is shown: a line break cannot add a row, and an escape sequence counts
+    // for the columns it takes once shown (the CLI's terminal_safe leaves it as it is)
+    std::vector<std::string> line{terminal_safe_line(row_title(row))};
     for (std::size_t f : figures) {
       line.push_back(cell(row.stats[f]));
       if (interval && f == 0) line.push_back(interval_cell(row));
