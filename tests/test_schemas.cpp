@@ -568,6 +568,15 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
                     {"untuned[1]: \"nope\" is not the name of a variant",
                      "untuned[3]: \"nada\" is not the name of a variant", "(2 problems)"});
   }
+  {  // a gains file whose controller_type alone differs from its section and base: one
+    // problem, and the channels are still read against the base (they were hidden)
+    json g = arm_gains();
+    g["controller_type"] = "ntsmc";
+    g["channels"] = 7;
+    expect_problems(
+        dir / "g.json", g,
+        {"controller.type: differs from controller_type", "channels: 7, but", "(2 problems)"});
+  }
   {  // every bad requirement of the list (it stopped at the first)
     json d = shipped("robot2dof/tune_requirements.json");
     d["experiment"] = "fintsc.json";

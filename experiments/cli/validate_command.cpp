@@ -579,7 +579,17 @@ void check_gains(json doc, const std::string& source, Report& report) {
     };
     const json* declared = find_in(d, path_of("controller_type"));
     const json* in_section = find_in(d, path_of("controller.type"));
+    const json* base_law = find_in(d, path_of("base_experiment.document.controller.type"));
     const std::string key = to_text(path);
+    // the section and controller_type differ, and the section agrees with the base: the odd
+    // one out is controller_type, which takes the base's law (so that what depends on the
+    // law, the channels among it, is read against the right one)
+    // (a problem at controller.type is repaired at its section: start_repair)
+    if (key == "controller" && valid_type(in_section) && valid_type(base_law) &&
+        *in_section == *base_law && (!declared || *declared != *base_law)) {
+      d["controller_type"] = *base_law;
+      return true;
+    }
     json value;
     if (key == "syntune_gains") {
       value = tuner::kGainsFormat;
