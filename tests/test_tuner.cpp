@@ -15,6 +15,7 @@
 #include <fstream>
 #include <functional>
 #include <numeric>
+#include <set>
 #include <sstream>
 
 #include "syntune/core/errors.hpp"
@@ -534,6 +535,59 @@ TEST(TuningJob, AnInterruptedAndResumedJobEndsWhereTheUninterruptedOneEnds) {
   EXPECT_EQ(parameters_json(resumed.summary.parameters), parameters_json(full.summary.parameters));
   EXPECT_EQ(costs_json(resumed.summary.cost), costs_json(full.summary.cost));
   EXPECT_EQ(read_text(dir / "cut/evaluations.csv"), read_text(dir / "full/evaluations.csv"));
+  fs::remove_all(dir);
+}
+
+// A resume interrupted before it has replayed its checkpoint keeps the entries it did not
+// reach (they were dropped: a resume on fewer threads, stopped again, lost the work of the
+// chains it had not run yet), and resuming from that checkpoint still ends where the
+// uninterrupted job ends.
+TEST(TuningJob, AResumeStoppedEarlyKeepsTheCheckpointEntriesItHasNotReached) {
+  const fs::path dir = fresh_dir("resume_twice");
+  const TuningSpec spec = spec_of(short_job(120));
+  TuningJobOptions options;
+  options.plots = false;
+  options.out_dir = dir / "full";
+  const TuningJobResult full = run_tuning_job(spec, options);
+
+  std::atomic<bool> stop{false};
+  long stop_at = 50;
+  options.out_dir = dir / "cut";
+  options.stop = &stop;
+  options.progress_interval = 0.0;
+  options.progress = [&](const TuningProgress& p) {
+    if (p.simulations >= stop_at) stop = true;
+  };
+  ASSERT_EQ(run_tuning_job(spec, options).outcome, TuningOutcome::interrupted);
+  const auto entries = [&](const fs::path& folder) {
+    std::set<std::string> out;
+    const nlohmann::json doc = nlohmann::json::parse(read_text(folder / "checkpoint.json"));
+    for (const nlohmann::json& e : doc["evaluations"]) out.insert(e.dump());
+    return out;
+  };
+  const std::set<std::string> first = entries(dir / "cut");
+  ASSERT_GE(first.size(), 10u);
+
+  // the resume stops at its first evaluation: the first checkpoint's entries all stay
+  stop = false;
+  stop_at = 1;
+  options.resume_dir = dir / "cut";
+  options.out_dir = dir / "cut2";
+  ASSERT_EQ(run_tuning_job(spec, options).outcome, TuningOutcome::interrupted);
+  const std::set<std::string> second = entries(dir / "cut2");
+  EXPECT_LT(read_text(dir / "cut2/evaluations.csv").size(),
+            read_text(dir / "cut/evaluations.csv").size());  // it did stop early
+  for (const std::string& e : first) EXPECT_EQ(second.count(e), 1u) << e;
+
+  stop = false;
+  options.progress = nullptr;
+  options.resume_dir = dir / "cut2";
+  options.out_dir = dir / "end";
+  const TuningJobResult resumed = run_tuning_job(spec, options);
+  EXPECT_EQ(resumed.outcome, TuningOutcome::completed);
+  EXPECT_GE(resumed.resumed_evaluations, static_cast<long>(first.size()) - 1);
+  EXPECT_EQ(parameters_json(resumed.summary.parameters), parameters_json(full.summary.parameters));
+  EXPECT_EQ(read_text(dir / "end/evaluations.csv"), read_text(dir / "full/evaluations.csv"));
   fs::remove_all(dir);
 }
 

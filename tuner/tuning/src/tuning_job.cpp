@@ -15,6 +15,7 @@
 #include <sstream>
 #include <system_error>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "syntune/core/errors.hpp"
 #include "syntune/experiment/run_report.hpp"
@@ -122,13 +123,15 @@ PortfolioOptions portfolio_options(const TuningSpec& spec, Clock::time_point t0,
 // checkpoint written from the log. Called from several threads at once.
 class JobRecorder {
  public:
+  /// `carried`: the entries of the checkpoint this job resumes from.
   JobRecorder(const TuningJobOptions& options, json identity, long budget, std::size_t global_count,
-              Clock::time_point t0)
+              Clock::time_point t0, const std::vector<Trial>& carried)
       : options_(options),
         identity_(std::move(identity)),
         budget_(budget),
         global_count_(global_count),
         t0_(t0),
+        carried_(carried),
         last_checkpoint_(Clock::now()) {}
 
   void observe(const EvaluationRecord& r) {
@@ -149,9 +152,18 @@ class JobRecorder {
     }
   }
   // while the searches run, under the mutex (from observe); after them, from the one thread
+  // The entries of the resumed checkpoint that this run has not reached yet stay in it: a
+  // resume interrupted before it replays them all (on another thread count the chains reach
+  // their points in another order) loses none of the work it resumed.
   void write_checkpoint() const {
+    std::vector<Trial> entries = trials_;
+    std::unordered_set<std::string> written;
+    for (const Trial& t : trials_) written.insert(evaluation_key(t.z, t.prune_above));
+    for (const Trial& t : carried_) {
+      if (!written.count(evaluation_key(t.z, t.prune_above))) entries.push_back(t);
+    }
     write_file_atomically(options_.out_dir / "checkpoint.json",
-                          checkpoint_json(identity_, trials_).dump() + "\n");
+                          checkpoint_json(identity_, entries).dump() + "\n");
   }
   void enter_report_stage() {
     std::lock_guard guard(mutex_);
@@ -176,6 +188,7 @@ class JobRecorder {
   const long budget_;
   const std::size_t global_count_;
   const Clock::time_point t0_;
+  const std::vector<Trial>& carried_;
   std::mutex mutex_;
   std::vector<Trial> trials_;
   long simulations_ = 0;
@@ -601,8 +614,8 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
         plan_portfolio(objective, po, po.start ? objective.simulations_per_evaluation() : 0);
     return plan.racers + (plan.continues ? 1 : 0);
   }();
-  JobRecorder recorder(options, identity, static_cast<long>(opt.portfolio.budget), global_count,
-                       t0);
+  JobRecorder recorder(options, identity, static_cast<long>(opt.portfolio.budget), global_count, t0,
+                       cached);
   po.observer = [&](const EvaluationRecord& r) { recorder.observe(r); };
 
   if (!remote) training.interrupt_with(interrupt);
