@@ -578,6 +578,37 @@ TEST(Interrupt, SigintStopsTheRunWritesNothingExitsFour) {
   fs::remove_all(dir);
 }
 
+// One Ctrl-C delivered twice within 0.3 s (`timeout -s INT` signals its child and then the
+// child's process group, microseconds apart) is one request to stop: the job goes on to its report
+// (whose runs are never cut; over this horizon they would take hours) instead of ending at
+// once with nothing written. A second Ctrl-C a second later still ends it at once.
+TEST(Interrupt, OneCtrlCDeliveredTwiceStopsOnceAndASecondOneEndsTheProcess) {
+  const fs::path dir = fresh_dir("sigint_twice");
+  const fs::path experiment = write_long_experiment(dir);
+  nlohmann::json tuning = nlohmann::json::parse(
+      read_text(fs::path(SYNTUNE_SOURCE_DIR) / "experiments/robot2dof/tune_fintsc.json"));
+  tuning["experiment"] = experiment.filename().string();
+  tuning["optimiser"] = {{"budget", 4}};
+  std::ofstream(dir / "tune.json") << tuning.dump();
+  const fs::path log = dir / "stderr.txt";
+  const pid_t pid = spawn_syntune(
+      {"tune", (dir / "tune.json").string(), "--no-plot", "-o", (dir / "out").string()}, log);
+  ASSERT_GE(pid, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // in the first simulations
+  // 20 ms apart, so that the first is handled before the second arrives (sent at once,
+  // they would usually merge into one pending signal)
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  int status = 0;
+  EXPECT_EQ(::waitpid(pid, &status, WNOHANG), 0) << "ended by the same Ctrl-C delivered twice\n"
+                                                 << read_text(log);
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  EXPECT_EQ(wait_for(pid, 20.0), 128 + SIGINT) << read_text(log);
+  fs::remove_all(dir);
+}
+
 // Ctrl-C once the simulation has ended, while simulate writes its trace and plots: exit 4
 // and no complete run in the folder (no metrics.json, no trace.csv, no temporary file).
 // The signal goes as soon as the trace's temporary file (or trace.csv) appears; the plots

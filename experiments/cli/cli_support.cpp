@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdint>
+#include <ctime>
 
 #include <CLI/CLI.hpp>
 
@@ -13,13 +15,31 @@ namespace syntune::cli {
 
 namespace {
 
-// Set by SIGINT/SIGTERM; a tuning job polls it. A second signal ends the process at once
-// (SA_RESETHAND restores the default action).
+// Set by SIGINT/SIGTERM; a tuning job polls it. A second signal ends the process at once,
+// unless it comes within kSameStopSignal of the first: then it is the same Ctrl-C delivered
+// twice (timeout(1) signals its child and then the child's process group, so that the
+// child sees SIGINT twice within microseconds; two presses of Ctrl-C are farther apart).
 std::atomic<bool> g_stop{false};
+std::atomic<std::int64_t> g_first_stop_ns{0};  // CLOCK_MONOTONIC
 static_assert(std::atomic<bool>::is_always_lock_free);
+static_assert(std::atomic<std::int64_t>::is_always_lock_free);
+constexpr std::int64_t kSameStopSignal = 300'000'000;  // ns
 
-extern "C" void on_stop_signal(int) {
-  g_stop.store(true);
+// async-signal-safe: clock_gettime, signal and raise are (POSIX.1-2017, 2.4.3), and the
+// atomics are lock-free
+extern "C" void on_stop_signal(int sig) {
+  timespec now{};
+  ::clock_gettime(CLOCK_MONOTONIC, &now);
+  const std::int64_t ns = static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
+  if (!g_stop.load()) {
+    g_first_stop_ns.store(ns);
+    g_stop.store(true);
+    return;
+  }
+  if (ns - g_first_stop_ns.load() < kSameStopSignal) return;
+  // a second Ctrl-C: the default action, which ends the process once the handler returns
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
 }
 
 }  // namespace
@@ -67,7 +87,7 @@ void install_stop_handlers() {
   struct sigaction sa {};
   sa.sa_handler = on_stop_signal;
   sigemptyset(&sa.sa_mask);
-  sa.sa_flags = SA_RESETHAND;
+  sa.sa_flags = 0;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
   // mpirun forwards SIGUSR1 to every rank without ending the job (it ends a job on SIGINT

@@ -23,7 +23,9 @@ inline constexpr int kExitTimeLimit = 5;    ///< a job stopped at its own time l
 /// Becomes true on SIGINT/SIGTERM once install_stop_handlers() ran; a run polls it.
 const std::atomic<bool>& stop_flag();
 
-/// SIGINT, SIGTERM and SIGUSR1 set stop_flag(); a second signal ends the process at once.
+/// SIGINT, SIGTERM and SIGUSR1 set stop_flag(); a second signal ends the process at once,
+/// unless it follows the first within 0.3 s (the same Ctrl-C delivered twice, as
+/// `timeout -s INT` does: to the child, then to its process group).
 void install_stop_handlers();
 
 // terminal_safe and terminal_safe_line (syntune/io/terminal_text.hpp), as the commands
