@@ -481,7 +481,8 @@ TEST(ParetoJob, ACheckpointThatLiesIsRefused) {
   EXPECT_NE(refusal(no_simulation).find("an entry that is not failed ran 1"), std::string::npos);
   json other = good;
   other["job"]["seed"] = 99;
-  EXPECT_NE(refusal(other).find("written by another job"), std::string::npos);
+  EXPECT_NE(refusal(other).find("written by another job (seed: 99 in the checkpoint"),
+            std::string::npos);
   json out_of_box = good;
   out_of_box["evaluations"][0][0][0] = 1e9;
   EXPECT_NE(refusal(out_of_box).find("evaluations[0]: z[0]"), std::string::npos);

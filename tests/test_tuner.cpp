@@ -712,6 +712,11 @@ TEST(TuningJob, ACheckpointThatLiesIsRefused) {
        [](json& d) { d["syntune_pareto_checkpoint"] = 1; }},
       {"another format", "'syntune_checkpoint' is 2, expected 1",
        [](json& d) { d["syntune_checkpoint"] = 2; }},
+      // another job's: the settings that differ are named, with both values
+      {"another budget", "written by another job (budget: 999 in the checkpoint, 120 now)",
+       [](json& d) { d["job"]["budget"] = 999; }},
+      {"another tuning file", "written by another job (tuning/name: \"renamed\" in the checkpoint",
+       [](json& d) { d["job"]["tuning"]["name"] = "renamed"; }},
       // an entry's point again with a worse cost: the best claim holds, but a replay would
       // answer the point with whichever entry came first
       {"a point twice, two results",
@@ -892,6 +897,10 @@ TEST(TuningFiles, BadFilesGiveClearErrorsNamingTheKey) {
        [](json& d) {
          d["scenarios"] = {{{"horizon", -1}}};
        }},
+      // a bad value the experiment patch sets is the tuning file's, at the patch's key (it
+      // was named at the base file, which holds a good value)
+      {"bad experiment patch", "test.json: experiment_patch.scenario.Ts = -0.001",
+       [](json& d) { d["experiment_patch"]["scenario"]["Ts"] = -0.001; }},
       {"duplicate parameter", "already parameters[0]",
        [](json& d) { d["parameters"][1]["path"] = "controller.c1"; }},
       {"budget not an integer", "budget", [](json& d) { d["optimiser"]["budget"] = 10.5; }},

@@ -1,5 +1,6 @@
 #include "syntune/tuner/checkpoint.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <iomanip>
@@ -84,6 +85,40 @@ Trial read_entry(const json& e, const std::string& at, const Box& box,
   return entry;
 }
 
+// The settings in which the checkpoint's job and this one differ, the first three named
+// with both values ("budget: 800 in the checkpoint, 900 now"); the problem's hash only
+// where nothing else differs (it follows from the others).
+std::string job_difference(const json& written, const json& now) {
+  if (!written.is_object()) return "its 'job' is not an object";
+  std::vector<std::string> parts;
+  std::vector<std::string> keys;
+  bool hash_differs = false;
+  for (const json& op : json::diff(written, now)) {
+    const std::string path = op.value("path", std::string());
+    const std::string key = path.substr(1, path.find('/', 1) - 1);
+    if (key == "problem_fnv1a64") {
+      hash_differs = true;
+      continue;
+    }
+    if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
+    keys.push_back(key);
+    if (parts.size() == 3) continue;
+    const json::json_pointer at(path);
+    const auto shown = [&](const json& d) {
+      return d.contains(at) ? excerpt(d.at(at).dump(), 40) : std::string("absent");
+    };
+    parts.push_back(path.substr(1) + ": " + shown(written) + " in the checkpoint, " + shown(now) +
+                    " now");
+  }
+  if (parts.empty())
+    return hash_differs ? "the problem it tunes differs (problem_fnv1a64)" : "its settings differ";
+  if (keys.size() > parts.size())
+    parts.push_back("and " + std::to_string(keys.size() - parts.size()) + " more");
+  std::string out;
+  for (const std::string& p : parts) out += (out.empty() ? "" : "; ") + p;
+  return out;
+}
+
 }  // namespace
 
 namespace detail {
@@ -132,9 +167,8 @@ json read_checkpoint_document(const fs::path& dir, const char* format_key, const
     throw InputError(where + ": no 'job' key: not a " + kind + " (format 1)");
   }
   if (doc["job"] != job) {
-    throw InputError(where +
-                     ": written by another job (tuning file, base experiment, budget, seed or "
-                     "optimiser differ); resume with the same settings");
+    throw InputError(where + ": written by another job (" + job_difference(doc["job"], job) +
+                     "); resume with the same settings");
   }
   return doc;
 }

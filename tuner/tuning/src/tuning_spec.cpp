@@ -374,6 +374,16 @@ std::vector<TunedParameter> load_parameter_list(JsonObject& root) {
   return out;
 }
 
+// Whether `path` (an error's, in the patched experiment) is a value `patch` sets.
+bool set_by_patch(const json& patch, const std::string& path) {
+  if (path.empty()) return false;
+  try {
+    return DocumentPath::parse(path).find(patch) != nullptr;
+  } catch (const std::invalid_argument&) {
+    return false;  // a path of another form ("outputs.plots[0].y[1]" parses; others do not)
+  }
+}
+
 // The base experiment (a path relative to `directory`, or inline) with its patch applied,
 // loaded once: its resolved form and channel count go into `spec`.
 Experiment load_base_experiment(JsonObject& root, const std::filesystem::path& directory,
@@ -396,7 +406,8 @@ Experiment load_base_experiment(JsonObject& root, const std::filesystem::path& d
     throw InputError(root.where("experiment"),
                      "expected a path (string) or an inline experiment (object)");
   }
-  if (const json* patch = root.get("experiment_patch")) {
+  const json* patch = root.get("experiment_patch");
+  if (patch) {
     if (!patch->is_object()) throw InputError(root.where("experiment_patch"), "expected an object");
     spec.base.merge_patch(*patch);
   }
@@ -404,6 +415,9 @@ Experiment load_base_experiment(JsonObject& root, const std::filesystem::path& d
     try {
       return spec.load(spec.base, spec.base_source);
     } catch (const InputError& e) {
+      // a value the patch set is the tuning file's, named where the patch sets it
+      if (patch && e.where().source == spec.base_source && set_by_patch(*patch, e.where().path))
+        throw e.relocated(Location(source, "experiment_patch." + e.where().path));
       throw e.noted(" (the base experiment of " + source + ")");
     }
   }();
