@@ -304,10 +304,28 @@ TEST(TuningJob, LowersTheCostAndTheGainsReplayBitForBit) {
                     " --no-trace -q -o " + (dir / "a").string())
                 .status,
             0);
-  ASSERT_EQ(run_cli("simulate " + (dir / "out/base_experiment.json").string() + " --gains " +
-                    (dir / "out/gains.json").string() + " --no-trace -q -o " + (dir / "b").string())
-                .status,
-            0);
+  const syntune::testing::Outcome replay =
+      run_cli("simulate " + (dir / "out/base_experiment.json").string() + " --gains " +
+              (dir / "out/gains.json").string() + " --no-trace -q -o " + (dir / "b").string());
+  ASSERT_EQ(replay.status, 0) << replay.output;
+  EXPECT_EQ(replay.output.find("warning"), std::string::npos) << replay.output;
+  // gains edited by hand replay as edited, with a warning naming the value: what the file
+  // records (cost, metrics) is not theirs
+  json edited = gains;
+  const std::string path = gains["parameters"][0]["path"];
+  ASSERT_EQ(path.rfind("controller.", 0), 0u) << path;
+  const std::string key = path.substr(std::string("controller.").size());
+  ASSERT_TRUE(edited["controller"][key].is_number()) << path;
+  edited["controller"][key] = edited["controller"][key].get<double>() * 1.01;
+  std::ofstream(dir / "edited.json") << edited.dump();
+  const syntune::testing::Outcome warned =
+      run_cli("simulate " + (dir / "out/base_experiment.json").string() + " --gains " +
+              (dir / "edited.json").string() + " --no-trace -q -o " + (dir / "c").string());
+  EXPECT_EQ(warned.status, 0) << warned.output;
+  EXPECT_NE(warned.output.find("warning: " + (dir / "edited.json").string() + ": " + path + " = "),
+            std::string::npos)
+      << warned.output;
+  EXPECT_NE(warned.output.find("(parameters[0])"), std::string::npos) << warned.output;
   for (const char* sub : {"a", "b"}) {
     const json m = parse_json(read_text(dir / sub / "metrics.json"), "metrics.json");
     EXPECT_EQ(m["channels"], gains["nominal"]["channels"]) << sub;

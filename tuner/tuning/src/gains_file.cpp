@@ -4,6 +4,7 @@
 #include "syntune/experiment/experiment.hpp"
 #include "syntune/io/atomic_file.hpp"
 #include "syntune/io/json_reader.hpp"
+#include "syntune/tuner/document_path.hpp"
 
 namespace syntune::tuner {
 
@@ -102,6 +103,32 @@ json apply_gains(const json& experiment, const std::string& experiment_source, c
   }
   json out = experiment;
   out["controller"] = gains["controller"];
+  return out;
+}
+
+std::vector<std::string> gains_edited_since_tuned(const json& gains) {
+  std::vector<std::string> out;
+  const json* list =
+      gains.is_object() && gains.contains("parameters") ? &gains["parameters"] : nullptr;
+  if (!list || !list->is_array() || !gains.contains("controller")) return out;
+  const json section = {{"controller", gains["controller"]}};
+  for (std::size_t i = 0; i < list->size(); ++i) {
+    const json& p = (*list)[i];
+    if (!p.is_object() || !p.contains("path") || !p["path"].is_string() || !p.contains("value") ||
+        !p["value"].is_number())
+      continue;
+    const std::string path = p["path"].get<std::string>();
+    const json* now = nullptr;
+    try {
+      now = DocumentPath::parse(path).find(section);
+    } catch (const std::invalid_argument&) {
+      continue;  // not a path of a tuning file: nothing recorded to compare with
+    }
+    if (now && now->is_number() && now->get<double>() == p["value"].get<double>()) continue;
+    out.push_back(path + " = " + (now ? excerpt(now->dump(), 40) : std::string("absent")) +
+                  ", tuned " + excerpt(p["value"].dump(), 40) + " (parameters[" +
+                  std::to_string(i) + "])");
+  }
   return out;
 }
 

@@ -19,6 +19,7 @@
 // section is written with round-trip precision, so the same closed loop is rebuilt bit
 // for bit.
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -46,5 +47,12 @@ void validate_gains(const nlohmann::json& gains, const std::string& source);
 nlohmann::json apply_gains(const nlohmann::json& experiment, const std::string& experiment_source,
                            const nlohmann::json& gains, const std::string& gains_source,
                            const PlantRegistry& plants = PlantRegistry::builtin());
+
+/// The tuned values of `gains` (its "parameters" list, as `syntune tune` writes it) that
+/// its controller section no longer holds: the section was edited after tuning, so the
+/// cost and metrics the file records are not those of the gains it applies. One line per
+/// value, "controller.c1 = 12, tuned 8.27 (parameters[0])"; empty when every value agrees,
+/// and for a file without such a list.
+std::vector<std::string> gains_edited_since_tuned(const nlohmann::json& gains);
 
 }  // namespace syntune::tuner
