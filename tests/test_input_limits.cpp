@@ -134,6 +134,28 @@ TEST(InputLimits, AKeyGivenTwiceInOneObjectIsRefusedAtItsPath) {
   fs::remove_all(dir);
 }
 
+// The JSON library takes a NUL byte for the end of its input: a document, a NUL, then
+// anything parsed as the document alone (validate called such a file valid).
+TEST(InputLimits, ANulByteIsRefusedWhereItIsNotTakenForTheEnd) {
+  const auto message = [](const std::string& text) { return parse_message(text, "nul.json"); };
+  const std::string after = message(std::string("{\"syntune_experiment\": 1}\0{garbage", 34));
+  EXPECT_NE(after.find("nul.json: not valid JSON: a NUL byte at line 1, column 26"),
+            std::string::npos)
+      << after;
+  const std::string inside = message(std::string("{\n  \"a\": \0 1}", 13));
+  EXPECT_NE(inside.find("a NUL byte at line 2, column 8"), std::string::npos) << inside;
+  const std::string first = message(std::string("\0{}", 3));
+  EXPECT_NE(first.find("a NUL byte at line 1, column 1"), std::string::npos) << first;
+  const fs::path dir = fresh_dir("nul_byte");
+  std::ofstream(dir / "x.json", std::ios::binary)
+      << std::string("{\"syntune_experiment\": 1}\0{garbage", 34);
+  const Outcome r = run_cli("validate '" + (dir / "x.json").string() + "'", dir);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("not valid JSON: a NUL byte at line 1, column 26"), std::string::npos)
+      << r.output;
+  fs::remove_all(dir);
+}
+
 TEST(InputLimits, NumbersBeyondADoubleFoldersAndHugeIntegersExitTwoNamingTheKey) {
   const fs::path dir = fresh_dir("numbers");
   struct Case {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -113,8 +114,20 @@ nlohmann::json parse_json(std::istream& in, const std::string& source) {
     position.on(event, parsed);
     return true;
   };
+  // nlohmann's lexer takes a NUL byte for the end of the input: what follows one would be
+  // dropped unread (`{...}\0garbage` parsed as `{...}`), so a NUL is refused where it is
+  const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (const std::size_t nul = text.find('\0'); nul != std::string::npos) {
+    const std::size_t line_start = text.rfind('\n', nul);
+    const std::size_t line = 1 + static_cast<std::size_t>(std::count(
+                                     text.begin(), text.begin() + static_cast<long>(nul), '\n'));
+    const std::size_t column = nul - (line_start == std::string::npos ? 0 : line_start + 1) + 1;
+    throw InputError(Location(source, ""), "not valid JSON: a NUL byte at line " +
+                                               std::to_string(line) + ", column " +
+                                               std::to_string(column) + " (a JSON file is text)");
+  }
   try {
-    return nlohmann::json::parse(in, depth_guard);
+    return nlohmann::json::parse(text, depth_guard);
   } catch (const nlohmann::json::out_of_range& e) {
     // a number beyond a double's range (1e309): "number overflow parsing '1e309'", at the
     // key it was read for
