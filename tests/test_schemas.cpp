@@ -577,6 +577,23 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
         dir / "g.json", g,
         {"controller.type: differs from controller_type", "channels: 7, but", "(2 problems)"});
   }
+  {  // a reproduction whose row label is another row's: the rest is still read, and the
+    // names of the label the row lost follow from it (it stopped at the label)
+    json d = shipped("paper/arm_table3.json");
+    for (json& row : d["rows"]) {
+      for (const char* key : {"experiment", "gains"})
+        if (row.contains(key))
+          row[key] = (kSource / "experiments" / "paper" / row[key].get<std::string>()).string();
+    }
+    d["rows"][1]["label"] = d["rows"][0]["label"];
+    d["metrics"][0] = "bogus";
+    d["checks"][0]["kind"] = "zz";
+    const auto lines = expect_problems(
+        dir / "r.json", d,
+        {"rows[1].label: 'AFINTSC' is empty or used twice", "metrics[0]: 'bogus' is not a metric",
+         "checks[0].kind: 'zz'", "(3 problems)"});
+    EXPECT_FALSE(any_line_has(lines, "is not a row label")) << lines.size();
+  }
   {  // every bad requirement of the list (it stopped at the first)
     json d = shipped("robot2dof/tune_requirements.json");
     d["experiment"] = "fintsc.json";

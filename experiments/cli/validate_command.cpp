@@ -665,6 +665,36 @@ void check_reproduction(json doc, const std::string& source, const fs::path& dir
   Pass pass;
   pass.source = source;
   pass.load = [&](const json& d) { (void)studies::load_reproduction(d, source, dir); };
+  // a row's label that is empty or another row's: a label of its own stands in, so that
+  // the rest is still read (removing the label, then the row, then the list hid it all);
+  // plots and checks that name the label still find the row that has it
+  pass.substitute = [](json& d, const Path& path) {
+    if (path.size() != 3 || !is_key(path[0], "rows") ||
+        !std::holds_alternative<std::size_t>(path[1]) || !is_key(path[2], "label"))
+      return false;
+    json* rows = find_in(d, path_of("rows"));
+    const std::size_t i = std::get<std::size_t>(path[1]);
+    if (!rows || !rows->is_array() || i >= rows->size() || !(*rows)[i].is_object()) return false;
+    const auto taken = [&](const std::string& label) {
+      return std::any_of(rows->begin(), rows->end(), [&](const json& r) {
+        return r.is_object() && r.contains("label") && r["label"] == label;
+      });
+    };
+    std::string label = "row " + std::to_string(i + 1) + " (validate's stand-in)";
+    while (taken(label)) label += "'";
+    (*rows)[i]["label"] = label;
+    return true;
+  };
+  // once a label stood in, a name of a row that is no row's may be the label the file
+  // meant: those follow from the repaired label, and are not reported
+  pass.follows = [](const Path&, const std::string& message, const std::vector<Path>& edited) {
+    const bool relabelled = std::any_of(edited.begin(), edited.end(), [](const Path& e) {
+      return e.size() == 3 && is_key(e[0], "rows") && is_key(e[2], "label");
+    });
+    const std::string tail = "is not a row label";
+    return relabelled && message.size() >= tail.size() &&
+           message.compare(message.size() - tail.size(), tail.size(), tail) == 0;
+  };
   const PassResult r = run_pass(doc, pass);
   for (const Located& p : r.problems) report.add(to_text(p.path), p.message);
   report.failed |= r.failed;
