@@ -524,21 +524,40 @@ TEST(TuningJob, TheTypedResultAgreesWithTheFilesItWrote) {
   fs::remove_all(dir);
 }
 
-TEST(TuningJob, AnInterruptedAndResumedJobEndsWhereTheUninterruptedOneEnds) {
-  const fs::path dir = fresh_dir("resume");
-  const TuningSpec spec = spec_of(short_job(120));
+namespace {
+
+/// A job's options without plots into `out`, stopped through `stop` once `at` simulations
+/// have run (both read at each progress report).
+TuningJobOptions stopped_after(const fs::path& out, std::atomic<bool>& stop, const long& at) {
+  TuningJobOptions options;
+  options.plots = false;
+  options.out_dir = out;
+  options.stop = &stop;
+  options.progress_interval = 0.0;
+  options.progress = [&stop, &at](const TuningProgress& p) {
+    if (p.simulations >= at) stop = true;
+  };
+  return options;
+}
+
+/// The same job run to its end without a stop, into dir/full.
+TuningJobResult run_uninterrupted(const TuningSpec& spec, const fs::path& dir) {
   TuningJobOptions options;
   options.plots = false;
   options.out_dir = dir / "full";
-  const TuningJobResult full = run_tuning_job(spec, options);
+  return run_tuning_job(spec, options);
+}
+
+}  // namespace
+
+TEST(TuningJob, AnInterruptedAndResumedJobEndsWhereTheUninterruptedOneEnds) {
+  const fs::path dir = fresh_dir("resume");
+  const TuningSpec spec = spec_of(short_job(120));
+  const TuningJobResult full = run_uninterrupted(spec, dir);
 
   std::atomic<bool> stop{false};
-  options.out_dir = dir / "cut";
-  options.stop = &stop;
-  options.progress_interval = 0.0;
-  options.progress = [&](const TuningProgress& p) {
-    if (p.simulations >= 50) stop = true;
-  };
+  const long stop_at = 50;
+  TuningJobOptions options = stopped_after(dir / "cut", stop, stop_at);
   const TuningJobResult cut = run_tuning_job(spec, options);
   EXPECT_EQ(cut.outcome, TuningOutcome::interrupted);
   EXPECT_TRUE(fs::exists(dir / "cut/checkpoint.json"));
@@ -563,19 +582,11 @@ TEST(TuningJob, AnInterruptedAndResumedJobEndsWhereTheUninterruptedOneEnds) {
 TEST(TuningJob, AResumeStoppedEarlyKeepsTheCheckpointEntriesItHasNotReached) {
   const fs::path dir = fresh_dir("resume_twice");
   const TuningSpec spec = spec_of(short_job(120));
-  TuningJobOptions options;
-  options.plots = false;
-  options.out_dir = dir / "full";
-  const TuningJobResult full = run_tuning_job(spec, options);
+  const TuningJobResult full = run_uninterrupted(spec, dir);
 
   std::atomic<bool> stop{false};
   long stop_at = 50;
-  options.out_dir = dir / "cut";
-  options.stop = &stop;
-  options.progress_interval = 0.0;
-  options.progress = [&](const TuningProgress& p) {
-    if (p.simulations >= stop_at) stop = true;
-  };
+  TuningJobOptions options = stopped_after(dir / "cut", stop, stop_at);
   ASSERT_EQ(run_tuning_job(spec, options).outcome, TuningOutcome::interrupted);
   const auto entries = [&](const fs::path& folder) {
     std::set<std::string> out;
