@@ -290,6 +290,27 @@ TEST(CompareStatistics, TheBootstrapIntervalIsTheQuantilesOfTheResampledDraws) {
   EXPECT_EQ(outcome_of(one.pairs[0]), PairOutcome::not_decided);
 }
 
+// The headline table as a terminal shows it: a control character in a variant's name or
+// in a unit or channel name from the plant file (a header cell) is shown escaped, and the
+// columns are measured as shown, so every line is as wide as the header.
+TEST(CompareReport, TheHeadlineIsAlignedAsShownWhateverTheNames) {
+  ComparisonReport r = synthetic();
+  r.figures[2].channel = "x\x1b[31mred";
+  r.figures[2].unit = "m\x07";
+  r.rows[1].name = "noisy\x1b[2J";
+  const std::string table = comparison_headline(r);
+  EXPECT_EQ(table.find('\x1b'), std::string::npos) << table;
+  EXPECT_EQ(table.find('\x07'), std::string::npos) << table;
+  std::istringstream in(table);
+  std::vector<std::size_t> widths;
+  for (std::string line; std::getline(in, line);) {
+    widths.push_back(static_cast<std::size_t>(std::count_if(
+        line.begin(), line.end(), [](unsigned char c) { return (c & 0xC0) != 0x80; })));
+  }
+  ASSERT_EQ(widths.size(), r.rows.size() + 1) << table;
+  for (std::size_t w : widths) EXPECT_EQ(w, widths.front()) << table;
+}
+
 TEST(CompareReport, SyntheticResultGivesParsableHtmlWithEmbeddedImagesAndAllRows) {
   const fs::path dir = fresh_dir("synthetic");
   // a tiny stand-in PNG (the writer embeds bytes; it does not decode them)

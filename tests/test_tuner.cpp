@@ -744,8 +744,14 @@ TEST(TuningJob, ACheckpointThatLiesIsRefused) {
       // another job's: the settings that differ are named, with both values
       {"another budget", "written by another job (budget: 999 in the checkpoint, 120 now)",
        [](json& d) { d["job"]["budget"] = 999; }},
-      {"another tuning file", "written by another job (tuning/name: \"renamed\" in the checkpoint",
+      {"another tuning file",
+       "written by another job (tuning.name: \"renamed\" in the checkpoint, \"short-arm\" now)",
        [](json& d) { d["job"]["tuning"]["name"] = "renamed"; }},
+      // a parameter more now: the entry the checkpoint's job lacks, with its value
+      {"a parameter more",
+       "written by another job (tuning.parameters[+]: absent in the checkpoint, "
+       "{\"max\":1,\"min\":0.0001",
+       [](json& d) { d["job"]["tuning"]["parameters"].erase(2); }},
       // an entry's point again with a worse cost: the best claim holds, but a replay would
       // answer the point with whichever entry came first
       {"a point twice, two results",
@@ -930,6 +936,12 @@ TEST(TuningFiles, BadFilesGiveClearErrorsNamingTheKey) {
       // was named at the base file, which holds a good value)
       {"bad experiment patch", "test.json: experiment_patch.scenario.Ts = -0.001",
        [](json& d) { d["experiment_patch"]["scenario"]["Ts"] = -0.001; }},
+      // a check of two fields that fails on the base's value because of the patch's: named
+      // at the base, with what the patch sets beside it
+      {"a patch that makes a base value wrong",
+       "must not exceed the horizon 0.0001 (the base experiment of test.json; its "
+       "experiment_patch sets scenario.horizon)",
+       [](json& d) { d["experiment_patch"]["scenario"]["horizon"] = 0.0001; }},
       {"duplicate parameter", "already parameters[0]",
        [](json& d) { d["parameters"][1]["path"] = "controller.c1"; }},
       {"budget not an integer", "budget", [](json& d) { d["optimiser"]["budget"] = 10.5; }},

@@ -111,7 +111,11 @@ Experiment load_for_simulate(const SimulateArgs& a) {
         a.file.empty() ? ex.source : fs::path(a.file).filename().string();
     const nlohmann::json gains = read_json_file(a.gains);
     record_input_file(a.gains);
-    // gains edited by hand replay as they are, but what the file records is not theirs
+    ex = load_experiment(
+        tuner::apply_gains(ex.document, base_source, gains, fs::path(a.gains).filename().string()),
+        base_source + " with " + fs::path(a.gains).filename().string());
+    // once the gains are known good: edited by hand, they replay as they are, but what the
+    // file records is not theirs
     const std::vector<std::string> edited = tuner::gains_edited_since_tuned(gains);
     for (const std::string& e : edited)
       std::cerr << "warning: " << terminal_safe_line(a.gains + ": " + e) << "\n";
@@ -119,9 +123,6 @@ Experiment load_for_simulate(const SimulateArgs& a) {
       std::cerr << "warning: " << terminal_safe_line(a.gains)
                 << ": its controller section differs from the tuned values it records, so its "
                    "cost and metrics are not those of this run\n";
-    ex = load_experiment(
-        tuner::apply_gains(ex.document, base_source, gains, fs::path(a.gains).filename().string()),
-        base_source + " with " + fs::path(a.gains).filename().string());
   }
   return ex;
 }

@@ -7,14 +7,17 @@ singles' medians are the printed tables of 2026-12-17-all-files/README.md (every
 algorithm alone on the seven other shipped tuning files, seeds 1-3; a single algorithm's
 code has not changed since); they have 5 significant digits. --singles CSV files give
 medians to full precision (a method measured again, or another one); a method's full-
-precision median replaces its printed one. A cell counts as at or below the best single
-when the pipeline's median is not above it; against a printed median, when the pipeline's
-median, rounded as the tables print, is below it. Equal at the printed digits is a tie that
-the tables cannot decide: listed and counted apart, never as a win.
+precision median replaces its printed one, and the runs of one cell and method are pooled
+over the files given. A cell counts as at or below the best single when the pipeline's
+median is at or below every single's: not above a full-precision median, and, rounded as
+the tables print, below a printed one. Equal to a printed one at its digits (and below the
+rest) is a tie the tables cannot decide: listed and counted apart, never as a win.
 Prints one line per cell, the counts, and the geometric mean of pipeline / best single.
 """
 import csv, re, statistics, sys, math
-singles = {}  # (file, budget) -> (best median, method, to full precision)
+# (file, budget) -> {method: (median, to full precision)}: every single, so that a tie at
+# the printed digits is never decided by one method's full-precision median alone
+singles = {}
 cur = None
 for line in open('experiments/bench/results/2026-12-17-all-files/README.md'):
     m = re.match(r'\S+ \((experiments/\S+)\): ', line)
@@ -22,49 +25,48 @@ for line in open('experiments/bench/results/2026-12-17-all-files/README.md'):
     m = re.match(r'^(G[NL]?_\w+|LN_\w+)\s+(\S+?)\*?\s+\[\S+\]\s+(\S+?)\*?\s+\[\S+\]\s+(\S+?)\*?\s+\[\S+\]', line)
     if m and cur:
         for b, v in zip((100, 400, 1600), m.groups()[1:]):
-            v = float(v)
-            k = (cur, b)
-            if k not in singles or v < singles[k][0]: singles[k] = (v, m.group(1), False)
+            singles.setdefault((cur, b), {})[m.group(1)] = (float(v), False)
 # --singles CSV...: further single methods measured on the tables' cells (every method in
-# those files but the portfolio), e.g. an outside optimiser
+# those files but the portfolio), e.g. an outside optimiser, or a method measured again
 args = sys.argv[1:]
 extra = []
 if '--singles' in args:
     k = args.index('--singles')
     extra = args[k + 1:]
     args = args[:k]
-for path in extra:
+def runs_of(paths, portfolio):
+    """(file, budget, method) -> best costs of every run, pooled over the files."""
     rows = {}
-    for r in csv.DictReader(open(path)):
-        if 'file' not in r: sys.exit(f'{path}: no "file" column (a CSV of syntune_compare_optimisers)')
-        if r['method'] == 'portfolio': continue
-        rows.setdefault((r['file'], int(r['budget']), r['method']), []).append(float(r['best_cost']))
-    for (f, b, method), v in rows.items():
-        if (f, b) not in singles: continue  # the cells of the tables only
-        med = statistics.median(v)
-        best, best_method, exact = singles[(f, b)]
-        if med < best or (method == best_method and not exact): singles[(f, b)] = (med, method, True)
-pipe = {}
-for path in args:
-    rows = {}
-    for r in csv.DictReader(open(path)):
-        if 'file' not in r: sys.exit(f'{path}: no "file" column (a CSV of syntune_compare_optimisers)')
-        if r['method'] != 'portfolio': continue
-        rows.setdefault((r['file'], int(r['budget'])), []).append(float(r['best_cost']))
-    for k, v in rows.items(): pipe[k] = statistics.median(v)
+    for path in paths:
+        for r in csv.DictReader(open(path)):
+            if 'file' not in r: sys.exit(f'{path}: no "file" column (a CSV of syntune_compare_optimisers)')
+            if (r['method'] == 'portfolio') != portfolio: continue
+            rows.setdefault((r['file'], int(r['budget']), r['method']), []).append(float(r['best_cost']))
+    return rows
+for (f, b, method), v in runs_of(extra, False).items():
+    if (f, b) not in singles: continue  # the cells of the tables only
+    singles[(f, b)][method] = (statistics.median(v), True)
+pipe = {(f, b): statistics.median(v) for (f, b, _), v in runs_of(args, True).items()}
+def against(p, value, exact):
+    """'win', 'tie' (equal at the printed digits) or 'loss' of the pipeline's p."""
+    if exact: return 'win' if p <= value else 'loss'
+    shown = float('%.5g' % p)
+    return 'win' if shown < value else 'tie' if shown == value else 'loss'
 logs = []; wins = 0; ties = 0; n = 0
 for k in sorted(singles):
     if k not in pipe: continue
-    best, method, exact = singles[k]; p = pipe[k]; n += 1
-    shown = float('%.5g' % p)
-    if exact:
-        verdict = '<=' if p <= best else f'{100*(p/best-1):.3f} % behind'
-    elif shown < best:
-        verdict = '<='
-    elif shown == best:
-        verdict = 'equal to 5 digits: undecided (measure the single again with --singles)'
+    methods = singles[k]; p = pipe[k]; n += 1
+    method, (best, exact) = min(methods.items(), key=lambda kv: kv[1][0])
+    outcomes = {m: against(p, v, e) for m, (v, e) in methods.items()}
+    lost = [m for m, o in outcomes.items() if o == 'loss']
+    tied = [m for m, o in outcomes.items() if o == 'tie']
+    if lost:
+        worst = min(lost, key=lambda m: methods[m][0])
+        verdict = f'{100*(p/methods[worst][0]-1):.3f} % behind {worst}'
+    elif tied:
+        verdict = 'equal to 5 digits to ' + ', '.join(tied) + ': undecided (measure again with --singles)'
     else:
-        verdict = f'{100*(p/best-1):.2f} % behind'
+        verdict = '<='
     wins += verdict == '<='
     ties += verdict.startswith('equal')
     logs.append(math.log(p / best))

@@ -479,7 +479,7 @@ std::string comparison_headline(const ComparisonReport& r) {
   const bool interval = any_interval(r);
   std::vector<std::string> header{"variant"};
   for (std::size_t f : figures) {
-    header.push_back(figure_title(r.figures[f]));
+    header.push_back(terminal_safe_line(figure_title(r.figures[f])));  // a unit from the plant
     if (interval && f == 0) header.push_back("95 % CI");
   }
   cells.push_back(header);

@@ -85,9 +85,34 @@ Trial read_entry(const json& e, const std::string& at, const Box& box,
   return entry;
 }
 
+// A JSON pointer ("/tuning/parameters/0/min") as the other errors name a path
+// ("tuning.parameters[0].min"; "-", an entry added at the end, as "[+]").
+std::string dotted(const std::string& pointer) {
+  std::string out;
+  std::size_t i = 1;
+  while (i <= pointer.size()) {
+    const std::size_t end = std::min(pointer.find('/', i), pointer.size());
+    std::string token = pointer.substr(i, end - i);
+    for (std::size_t k; (k = token.find("~1")) != std::string::npos;) token.replace(k, 2, "/");
+    for (std::size_t k; (k = token.find("~0")) != std::string::npos;) token.replace(k, 2, "~");
+    const bool index = !token.empty() && std::all_of(token.begin(), token.end(),
+                                                     [](char c) { return c >= '0' && c <= '9'; });
+    if (token == "-") {
+      out += "[+]";
+    } else if (index) {
+      out += "[" + token + "]";
+    } else {
+      out += (out.empty() ? "" : ".") + token;
+    }
+    i = end + 1;
+  }
+  return out;
+}
+
 // The settings in which the checkpoint's job and this one differ, the first three named
 // with both values ("budget: 800 in the checkpoint, 900 now"); the problem's hash only
-// where nothing else differs (it follows from the others).
+// where nothing else differs (it follows from the others). The values come from the diff
+// itself: "add" has none in the checkpoint, "remove" none now.
 std::string job_difference(const json& written, const json& now) {
   if (!written.is_object()) return "its 'job' is not an object";
   std::vector<std::string> parts;
@@ -95,6 +120,7 @@ std::string job_difference(const json& written, const json& now) {
   bool hash_differs = false;
   for (const json& op : json::diff(written, now)) {
     const std::string path = op.value("path", std::string());
+    const std::string kind = op.value("op", std::string());
     const std::string key = path.substr(1, path.find('/', 1) - 1);
     if (key == "problem_fnv1a64") {
       hash_differs = true;
@@ -103,11 +129,10 @@ std::string job_difference(const json& written, const json& now) {
     if (std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
     keys.push_back(key);
     if (parts.size() == 3) continue;
-    const json::json_pointer at(path);
-    const auto shown = [&](const json& d) {
-      return d.contains(at) ? excerpt(d.at(at).dump(), 40) : std::string("absent");
-    };
-    parts.push_back(path.substr(1) + ": " + shown(written) + " in the checkpoint, " + shown(now) +
+    const std::string before =
+        kind == "add" ? "absent" : excerpt(written.at(json::json_pointer(path)).dump(), 40);
+    const std::string after = kind == "remove" ? "absent" : excerpt(op["value"].dump(), 40);
+    parts.push_back(excerpt(dotted(path), 80) + ": " + before + " in the checkpoint, " + after +
                     " now");
   }
   if (parts.empty())

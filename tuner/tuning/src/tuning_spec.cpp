@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "syntune/core/errors.hpp"
 #include "syntune/core/validation.hpp"
@@ -374,14 +375,48 @@ std::vector<TunedParameter> load_parameter_list(JsonObject& root) {
   return out;
 }
 
-// Whether `path` (an error's, in the patched experiment) is a value `patch` sets.
+// Whether `path` (an error's, in the patched experiment) is a value `patch` sets itself: a
+// number, string or list there. An object there is merged into the base's, whose other
+// keys are the base's own.
 bool set_by_patch(const json& patch, const std::string& path) {
   if (path.empty()) return false;
   try {
-    return DocumentPath::parse(path).find(patch) != nullptr;
+    const json* value = DocumentPath::parse(path).find(patch);
+    return value && !value->is_object();
   } catch (const std::invalid_argument&) {
-    return false;  // a path of another form ("outputs.plots[0].y[1]" parses; others do not)
+    return false;  // not a path of the dotted form: nothing to look up
   }
+}
+
+// The values `patch` sets beside the one at `path` (under its section: `scenario.Ts`'s
+// section is `scenario`), as " (its experiment_patch sets scenario.horizon)": a check of
+// two fields may fail on the base's value because of the patch's. Empty when it sets none.
+std::string patch_note(const json& patch, const std::string& path) {
+  const std::size_t dot = path.find_last_of('.');
+  const std::string section = dot == std::string::npos ? std::string() : path.substr(0, dot);
+  const json* under = nullptr;
+  try {
+    under = section.empty() ? &patch : DocumentPath::parse(section).find(patch);
+  } catch (const std::invalid_argument&) {
+    return "";
+  }
+  if (!under || !under->is_object()) return "";
+  std::vector<std::string> set;
+  std::size_t count = 0;
+  const std::function<void(const json&, const std::string&)> walk = [&](const json& v,
+                                                                        const std::string& at) {
+    if (!v.is_object()) {
+      if (++count <= 3) set.push_back(at);
+      return;
+    }
+    for (const auto& [k, child] : v.items()) walk(child, at.empty() ? k : at + "." + k);
+  };
+  walk(*under, section);
+  if (set.empty()) return "";
+  std::string out = "; its experiment_patch sets ";
+  for (std::size_t i = 0; i < set.size(); ++i) out += (i ? ", " : "") + excerpt(set[i], 80);
+  if (count > set.size()) out += " and " + std::to_string(count - set.size()) + " more there";
+  return out;
 }
 
 // The base experiment (a path relative to `directory`, or inline) with its patch applied,
@@ -418,7 +453,9 @@ Experiment load_base_experiment(JsonObject& root, const std::filesystem::path& d
       // a value the patch set is the tuning file's, named where the patch sets it
       if (patch && e.where().source == spec.base_source && set_by_patch(*patch, e.where().path))
         throw e.relocated(Location(source, "experiment_patch." + e.where().path));
-      throw e.noted(" (the base experiment of " + source + ")");
+      const std::string note =
+          patch && e.where().source == spec.base_source ? patch_note(*patch, e.where().path) : "";
+      throw e.noted(" (the base experiment of " + source + note + ")");
     }
   }();
 }
