@@ -117,8 +117,12 @@ Experiment load_for_simulate(const SimulateArgs& a) {
     // once the gains are known good: edited by hand, they replay as they are, but what the
     // file records is not theirs
     const std::vector<std::string> edited = tuner::gains_edited_since_tuned(gains);
-    for (const std::string& e : edited)
-      std::cerr << "warning: " << terminal_safe_line(a.gains + ": " + e) << "\n";
+    constexpr std::size_t kShown = 5;
+    for (std::size_t i = 0; i < edited.size() && i < kShown; ++i)
+      std::cerr << "warning: " << terminal_safe_line(a.gains + ": " + edited[i]) << "\n";
+    if (edited.size() > kShown)
+      std::cerr << "warning: " << terminal_safe_line(a.gains) << ": and " << edited.size() - kShown
+                << " more values\n";
     if (!edited.empty())
       std::cerr << "warning: " << terminal_safe_line(a.gains)
                 << ": its controller section differs from the tuned values it records, so its "

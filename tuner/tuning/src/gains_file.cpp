@@ -125,9 +125,9 @@ std::vector<std::string> gains_edited_since_tuned(const json& gains) {
       continue;  // not a path of a tuning file: nothing recorded to compare with
     }
     if (now && now->is_number() && now->get<double>() == p["value"].get<double>()) continue;
-    out.push_back(path + " = " + (now ? excerpt(now->dump(), 40) : std::string("absent")) +
-                  ", tuned " + excerpt(p["value"].dump(), 40) + " (parameters[" +
-                  std::to_string(i) + "])");
+    out.push_back(excerpt(path, 80) + " = " +
+                  (now ? excerpt(now->dump(), 40) : std::string("absent")) + ", tuned " +
+                  excerpt(p["value"].dump(), 40) + " (parameters[" + std::to_string(i) + "])");
   }
   return out;
 }
