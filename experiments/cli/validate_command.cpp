@@ -56,6 +56,22 @@ bool is_key(const Segment& seg, std::string_view key) {
   return k && *k == key;
 }
 
+/// The name of validate's stand-in for entry `i` of `list`: "WHAT i+1 (validate's
+/// stand-in)", primed until no other entry has it as its `key`.
+std::string stand_in_name(const json& list, std::size_t i, const char* key,
+                          const std::string& what) {
+  const auto taken = [&](const std::string& name) {
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const json& e = list[k];
+      if (k != i && e.is_object() && e.contains(key) && e[key] == name) return true;
+    }
+    return false;
+  };
+  std::string name = what + " " + std::to_string(i + 1) + " (validate's stand-in)";
+  while (taken(name)) name += "'";
+  return name;
+}
+
 /// `a` is `b` or above it.
 bool is_prefix(const Path& a, const Path& b) {
   return a.size() <= b.size() && std::equal(a.begin(), a.end(), b.begin());
@@ -483,16 +499,8 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
       json* list = find_in(d, path_of("objectives"));
       const std::size_t i = std::get<std::size_t>(path[1]);
       if (!list || !list->is_array() || i >= list->size()) return false;
-      const auto named = [&](const std::string& name) {  // by another entry
-        for (std::size_t k = 0; k < list->size(); ++k) {
-          const json& f = (*list)[k];
-          if (k != i && f.is_object() && f.contains("name") && f["name"] == name) return true;
-        }
-        return false;
-      };
-      std::string name = "objective " + std::to_string(i + 1) + " (validate's stand-in)";
-      while (named(name)) name += "'";
-      json stand_in = {{"name", name}, {"metric", "rmse_e"}};
+      json stand_in = {{"name", stand_in_name(*list, i, "name", "objective")},
+                       {"metric", "rmse_e"}};
       const json& entry = (*list)[i];
       bool reference = entry.is_object() && entry.contains("reference");
       if (!entry.is_object()) {
@@ -675,14 +683,7 @@ void check_reproduction(json doc, const std::string& source, const fs::path& dir
     json* rows = find_in(d, path_of("rows"));
     const std::size_t i = std::get<std::size_t>(path[1]);
     if (!rows || !rows->is_array() || i >= rows->size() || !(*rows)[i].is_object()) return false;
-    const auto taken = [&](const std::string& label) {
-      return std::any_of(rows->begin(), rows->end(), [&](const json& r) {
-        return r.is_object() && r.contains("label") && r["label"] == label;
-      });
-    };
-    std::string label = "row " + std::to_string(i + 1) + " (validate's stand-in)";
-    while (taken(label)) label += "'";
-    (*rows)[i]["label"] = label;
+    (*rows)[i]["label"] = stand_in_name(*rows, i, "label", "row");
     return true;
   };
   // once a label stood in, a name of a row that is no row's may be the label the file
@@ -691,9 +692,7 @@ void check_reproduction(json doc, const std::string& source, const fs::path& dir
     const bool relabelled = std::any_of(edited.begin(), edited.end(), [](const Path& e) {
       return e.size() == 3 && is_key(e[0], "rows") && is_key(e[2], "label");
     });
-    const std::string tail = "is not a row label";
-    return relabelled && message.size() >= tail.size() &&
-           message.compare(message.size() - tail.size(), tail.size(), tail) == 0;
+    return relabelled && message.ends_with("is not a row label");
   };
   const PassResult r = run_pass(doc, pass);
   for (const Located& p : r.problems) report.add(to_text(p.path), p.message);

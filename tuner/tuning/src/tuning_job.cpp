@@ -151,7 +151,7 @@ class JobRecorder {
       write_checkpoint();
     }
   }
-  // while the searches run, under the mutex (from observe); after them, from the one thread
+  // While the searches run, under the mutex (from observe); after them, from the one thread.
   // The entries of the resumed checkpoint that this run has not reached yet stay in it: a
   // resume interrupted before it replays them all (on another thread count the chains reach
   // their points in another order) loses none of the work it resumed.

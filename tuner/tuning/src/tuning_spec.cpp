@@ -375,17 +375,22 @@ std::vector<TunedParameter> load_parameter_list(JsonObject& root) {
   return out;
 }
 
+// The value `patch` holds at `path` (dotted, as an error names it), or nullptr.
+const json* in_patch(const json& patch, const std::string& path) {
+  if (path.empty()) return &patch;
+  try {
+    return DocumentPath::parse(path).find(patch);
+  } catch (const std::invalid_argument&) {
+    return nullptr;  // not a path of the dotted form: nothing to look up
+  }
+}
+
 // Whether `path` (an error's, in the patched experiment) is a value `patch` sets itself: a
 // number, string or list there. An object there is merged into the base's, whose other
 // keys are the base's own.
 bool set_by_patch(const json& patch, const std::string& path) {
-  if (path.empty()) return false;
-  try {
-    const json* value = DocumentPath::parse(path).find(patch);
-    return value && !value->is_object();
-  } catch (const std::invalid_argument&) {
-    return false;  // not a path of the dotted form: nothing to look up
-  }
+  const json* value = path.empty() ? nullptr : in_patch(patch, path);
+  return value && !value->is_object();
 }
 
 // The values `patch` sets beside the one at `path` (under its section: `scenario.Ts`'s
@@ -394,12 +399,7 @@ bool set_by_patch(const json& patch, const std::string& path) {
 std::string patch_note(const json& patch, const std::string& path) {
   const std::size_t dot = path.find_last_of('.');
   const std::string section = dot == std::string::npos ? std::string() : path.substr(0, dot);
-  const json* under = nullptr;
-  try {
-    under = section.empty() ? &patch : DocumentPath::parse(section).find(patch);
-  } catch (const std::invalid_argument&) {
-    return "";
-  }
+  const json* under = in_patch(patch, section);
   if (!under || !under->is_object()) return "";
   std::vector<std::string> set;
   std::size_t count = 0;

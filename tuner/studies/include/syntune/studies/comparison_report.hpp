@@ -214,8 +214,9 @@ struct ComparisonReport {
 std::vector<std::string> comparison_verdict(const ComparisonReport& report);
 
 /// The headline table (held-out cost and each channel's RMSE e, median [min–max]) as
-/// fixed-width text for the terminal; a variant's name is shown as terminal_safe_line
-/// shows it, and the columns are aligned as shown.
+/// fixed-width text for the terminal; every cell (a variant's name, a unit or channel name
+/// from the plant) is shown as terminal_safe_line shows it, and the columns are aligned as
+/// shown.
 std::string comparison_headline(const ComparisonReport& report);
 
 /// Writes report.md, report.html, summary.csv, runs.csv and pairwise.csv into out_dir
