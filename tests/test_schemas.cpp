@@ -635,6 +635,18 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
          "objectives: give a \"reference\" for every objective or for none", "(2 problems)"});
     d["objectives"][1].erase("reference");  // and no problem that is not in the file
     expect_problems(dir / "p.json", d, {"(1 problem)"});
+    // a bad metric beside a name used twice: both are named, whichever entry has the metric
+    // (before, the stand-in's own name hid the second use of the name)
+    d["objectives"] = {{{"name", "a"}, {"metric", "rmse_y"}},
+                       {{"name", "a"}, {"metric", "effort"}}};
+    expect_problems(dir / "p.json", d,
+                    {"objectives[0].metric: 'rmse_y' is not one of",
+                     "objectives[1].name: 'a' names an earlier objective", "(2 problems)"});
+    d["objectives"] = {{{"name", "a"}, {"metric", "effort"}},
+                       {{"name", "a"}, {"metric", "rmse_y"}}};
+    expect_problems(dir / "p.json", d,
+                    {"objectives[1].name: 'a' names an earlier objective",
+                     "objectives[1].metric: 'rmse_y' is not one of", "(2 problems)"});
     d["optimiser"]["population"] = 7;
     d["objectives"] = json::array();  // and with no objective it can read
     write(dir / "p.json", d);

@@ -491,17 +491,22 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
       d["parameters"] = "default";
       return true;
     }
-    // a bad objective stands in for itself, so the others are still read: rmse_e under a
-    // name no other entry has, with a reference where the entry has one (where it is not
+    // a bad objective stands in for itself, so the others are still read: rmse_e under its
+    // own name or one no other entry has, with a reference where the entry has one (where it is not
     // an object, where the others have one), so that the list's own rules read the same
     if (path.size() == 2 && is_key(path[0], "objectives") &&
         std::holds_alternative<std::size_t>(path[1])) {
       json* list = find_in(d, path_of("objectives"));
       const std::size_t i = std::get<std::size_t>(path[1]);
       if (!list || !list->is_array() || i >= list->size()) return false;
-      json stand_in = {{"name", stand_in_name(*list, i, "name", "objective")},
-                       {"metric", "rmse_e"}};
       const json& entry = (*list)[i];
+      // the entry's own name where it has one: the loader judges a name before anything
+      // else of the entry, so by an error elsewhere in it the name was found good, and a
+      // later entry of the same name is still named
+      const bool named = entry.is_object() && entry.contains("name") && entry["name"].is_string();
+      json stand_in = {
+          {"name", named ? entry["name"] : json(stand_in_name(*list, i, "name", "objective"))},
+          {"metric", "rmse_e"}};
       bool reference = entry.is_object() && entry.contains("reference");
       if (!entry.is_object()) {
         reference = std::any_of(list->begin(), list->end(), [](const json& f) {

@@ -145,27 +145,41 @@ std::vector<ObjectiveSpec> load_objectives(JsonObject& root, int channels) {
     JsonObject o((*list)[i], root.source(),
                  root.child_path("objectives[" + std::to_string(i) + "]"));
     ObjectiveSpec f;
+    // a given name is judged before the metric, so that validate reads it beside a bad
+    // metric: its stand-in for the entry keeps a name judged here, and a later entry of
+    // that name is still named
+    const auto judge_name = [&](const std::string& name) {
+      if (name.empty() || name.size() > 64)
+        throw InputError(o.where("name"), "expected 1 to 64 characters");
+      if (std::any_of(name.begin(), name.end(),
+                      [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; }))
+        throw InputError(o.where("name"), "a name is one line of text: no control characters");
+      // pareto.csv and evaluations.csv name a column after each objective
+      static const std::vector<std::string> reserved = {
+          "point",    "knee", "sequence", "generation",       "polish",
+          "feasible", "rank", "status",   "on_holdout_front", "evaluation"};
+      if (std::count(reserved.begin(), reserved.end(), name) || name.rfind("holdout ", 0) == 0)
+        throw InputError(o.where("name"),
+                         "'" + excerpt(name) +
+                             "' would repeat a column of pareto.csv or evaluations.csv "
+                             "(reserved: point, knee, sequence, generation, polish, feasible, "
+                             "rank, status, on_holdout_front, evaluation, and names starting "
+                             "'holdout ')");
+      for (const ObjectiveSpec& e : out) {
+        if (e.name == name)
+          throw InputError(o.where("name"), "'" + excerpt(name) + "' names an earlier objective");
+      }
+    };
+    const bool named = o.has("name");
+    if (named) {
+      f.name = o.string("name", "");
+      judge_name(f.name);
+    }
     f.metric = read_metric(o);
     const std::string metric = to_string(f.metric);
-    f.name = o.string("name", metric);
-    if (f.name.empty() || f.name.size() > 64)
-      throw InputError(o.where("name"), "expected 1 to 64 characters");
-    if (std::any_of(f.name.begin(), f.name.end(),
-                    [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; }))
-      throw InputError(o.where("name"), "a name is one line of text: no control characters");
-    // pareto.csv and evaluations.csv name a column after each objective
-    static const std::vector<std::string> reserved = {
-        "point",    "knee", "sequence", "generation",       "polish",
-        "feasible", "rank", "status",   "on_holdout_front", "evaluation"};
-    if (std::count(reserved.begin(), reserved.end(), f.name) || f.name.rfind("holdout ", 0) == 0)
-      throw InputError(o.where("name"),
-                       "'" + excerpt(f.name) +
-                           "' would repeat a column of pareto.csv or evaluations.csv "
-                           "(reserved: point, knee, sequence, generation, polish, feasible, rank, "
-                           "status, on_holdout_front, evaluation, and names starting 'holdout ')");
-    for (const ObjectiveSpec& e : out) {
-      if (e.name == f.name)
-        throw InputError(o.where("name"), "'" + excerpt(f.name) + "' names an earlier objective");
+    if (!named) {
+      f.name = o.string("name", metric);  // recorded as the default it is
+      judge_name(f.name);
     }
     if (const json* ch = o.get("channels")) {
       const std::vector<json> items =
