@@ -14,7 +14,13 @@
 //                            their ratio (the "2 threads >= 1.8x"); a pair whose tuned
 //                            gains differ is an error. Alternating pairs share the
 //                            machine's noise, which a run of all 1-thread jobs and then
-//                            all 2-thread jobs does not.
+//                            all 2-thread jobs does not. Also the median of the pairs'
+//                            ratios, and the median of cores_busy: the CPU time of the
+//                            process and its children (gnuplot) over the wall time of a
+//                            2-thread job, which vCPUs of changing speeds do not move
+//                            (a job that keeps both cores busy to the end scores 2; the
+//                            speed-up is then cores_busy × CPU(1 thread) / CPU(2 threads),
+//                            the second factor the host's)
 //
 //   build/bench/syntune_bench_tuner --benchmark_repetitions=5
 //   --benchmark_report_aggregates_only=true
@@ -28,6 +34,8 @@
 #include <memory>
 #include <random>
 #include <vector>
+
+#include <sys/resource.h>
 
 #include <tbb/global_control.h>
 
@@ -148,6 +156,19 @@ double median(std::vector<double> v) {
   return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+/// CPU time (user + system) of this process and of its children that have been waited
+/// for, in seconds.
+double cpu_seconds() {
+  double total = 0;
+  for (const int who : {RUSAGE_SELF, RUSAGE_CHILDREN}) {
+    rusage u{};
+    getrusage(who, &u);
+    for (const timeval& t : {u.ru_utime, u.ru_stime})
+      total += static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  }
+  return total;
+}
+
 void BM_TuneDefaultSpeedup(benchmark::State& state) {
   const int repeats = static_cast<int>(state.range(0));
   const bool plots = state.range(1) != 0;
@@ -155,6 +176,7 @@ void BM_TuneDefaultSpeedup(benchmark::State& state) {
   const std::filesystem::path out =
       std::filesystem::temp_directory_path() / "syntune_bench_tune_default";
   std::vector<double> seconds[2];
+  std::vector<double> cores_busy;  // of each 2-thread job
   for (auto _ : state) {
     for (int k = 0; k < repeats; ++k) {
       std::vector<double> gains[2];
@@ -164,10 +186,13 @@ void BM_TuneDefaultSpeedup(benchmark::State& state) {
         TuningJobOptions options;
         options.out_dir = out / std::to_string(t);
         options.plots = plots;
+        const double cpu0 = cpu_seconds();
         const auto t0 = std::chrono::steady_clock::now();
         const TuningJobResult r = run_tuning_job(s, options);
-        seconds[t - 1].push_back(
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        seconds[t - 1].push_back(wall);
+        if (t == 2) cores_busy.push_back((cpu_seconds() - cpu0) / wall);
         gains[t - 1] = r.summary.tuned_values();
       }
       if (gains[0] != gains[1]) {
@@ -181,6 +206,11 @@ void BM_TuneDefaultSpeedup(benchmark::State& state) {
   state.counters["median_1_thread_s"] = one;
   state.counters["median_2_threads_s"] = two;
   state.counters["speedup"] = one / two;
+  std::vector<double> ratios;
+  for (std::size_t k = 0; k < seconds[0].size(); ++k)
+    ratios.push_back(seconds[0][k] / seconds[1][k]);
+  state.counters["speedup_pair_median"] = median(ratios);
+  state.counters["cores_busy_2_threads"] = median(cores_busy);
   state.counters["pairs"] = static_cast<double>(seconds[0].size());
 }
 BENCHMARK(BM_TuneDefaultSpeedup)
