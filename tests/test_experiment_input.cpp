@@ -384,3 +384,43 @@ TEST(CommandLine, OversizedTraceIsRefusedUpFront) {
   EXPECT_NO_THROW((void)syntune::load_experiment(doc, "huge.json"));
   fs::remove_all(dir);
 }
+
+// A plot is drawn from the trace in memory, so a plot's trace is judged as a trace file's,
+// at load, naming the file; --no-trace records none, so it lifts the refusal, and a plot
+// beside it (the file's or --plot) is refused before the run.
+TEST(CommandLine, NoTraceLiftsTheTraceSizeRefusalAndAPlotStillNeedsATrace) {
+  const fs::path dir = fresh_dir("huge_plot");
+  nlohmann::json doc = default_document();
+  doc["scenario"]["horizon"] = 1e6;  // 1e9 samples
+  doc["outputs"]["trace"] = false;
+  doc["outputs"]["plot"] = true;
+  EXPECT_THROW((void)syntune::load_experiment(doc, "huge.json"), syntune::InputError);
+  std::ofstream(dir / "huge.json") << doc.dump();
+  syntune::testing::Outcome r =
+      run_cli("simulate " + (dir / "huge.json").string() + " -o " + (dir / "out").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("huge.json: outputs.trace_every = 1: the trace would hold"),
+            std::string::npos)
+      << r.output;
+  r = run_cli("simulate " + (dir / "huge.json").string() + " --no-trace -o " +
+              (dir / "out").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("huge.json: outputs.plot = true: a plot is drawn from the trace"),
+            std::string::npos)
+      << r.output;
+  r = run_cli("simulate --default --no-trace --plot -o " + (dir / "out").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--no-trace and --plot"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  // a file that asks for its trace, run with --no-trace: the run starts (and is stopped by
+  // Ctrl-C after a second: exit 4), where before the file was refused for its trace's size
+  doc["outputs"] = {{"trace", true}};
+  std::ofstream(dir / "huge.json") << doc.dump();
+  r = syntune::testing::run_command(
+      "timeout --preserve-status -s INT 1 '" + std::string(SYNTUNE_BINARY) + "' simulate " +
+          (dir / "huge.json").string() + " --no-trace -q -o " + (dir / "out").string(),
+      dir / "cli.log");
+  EXPECT_EQ(r.status, 4) << r.output;
+  EXPECT_EQ(r.output.find("the trace would hold"), std::string::npos) << r.output;
+  fs::remove_all(dir);
+}

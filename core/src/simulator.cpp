@@ -501,7 +501,8 @@ void require_trace_fits(const Plant& plant, const Scenario& scenario, int trace_
     throw InputError(Location("outputs.trace_every"),
                      std::to_string(trace_every) + ": the trace would hold " +
                          std::to_string(static_cast<long>(rows)) +
-                         " rows; raise trace_every or set outputs.trace to false",
+                         " rows; raise trace_every, or record no trace (outputs.trace and "
+                         "outputs.plot false, or simulate --no-trace)",
                      InputError::Form::equals);
   }
 }

@@ -57,7 +57,11 @@ RunCost estimate_cost(const Experiment& ex, bool trace) {
   probe.record_trace = trace;
   probe.stop_check_every = 1;
   probe.stop_when = [](std::span<const PartialSums>) { return true; };
-  c.trace_columns = simulate(ex.closed_loop(), sc, probe).trace.column_count();
+  try {
+    c.trace_columns = simulate(ex.closed_loop(), sc, probe).trace.column_count();
+  } catch (const InputError& e) {  // a trace for --plot too large to hold: the file's
+    throw e.within(Location(ex.source, ""));
+  }
   if (trace) {
     const long every = std::max(1, ex.run_options.trace_every);
     c.trace_rows = (c.samples - 1) / every + 1;
@@ -103,9 +107,40 @@ void warn_if_costly(const Experiment& ex, const RunCost& c) {
   }
 }
 
+// --no-trace stands for "outputs": {"trace": false}, so that a trace that is not recorded
+// is not judged (its size, at load). A plot the file asks for is drawn from the trace, so
+// it is refused with --no-trace before the run. A section or key of the wrong type is left
+// as it is: the file's error is still named.
+nlohmann::json without_trace(nlohmann::json doc, const std::string& source) {
+  if (!doc.is_object()) return doc;
+  if (!doc.contains("outputs")) doc["outputs"] = nlohmann::json::object();
+  nlohmann::json& outputs = doc["outputs"];
+  if (!outputs.is_object()) return doc;
+  if (outputs.value("plot", nlohmann::json()) == true) {
+    throw InputError(Location(source, "outputs.plot"),
+                     "true: a plot is drawn from the trace, which --no-trace leaves out; drop "
+                     "one of them",
+                     InputError::Form::equals);
+  }
+  if (!outputs.contains("trace") || outputs["trace"].is_boolean()) outputs["trace"] = false;
+  return doc;
+}
+
 // The experiment to run: the file or the embedded default, with --gains applied.
 Experiment load_for_simulate(const SimulateArgs& a) {
-  Experiment ex = a.file.empty() ? load_default_experiment() : load_experiment_file(a.file);
+  if (a.no_trace && a.plot)
+    throw InputError("--no-trace and --plot: a plot is drawn from the trace; give one of them");
+  Experiment ex;
+  if (a.file.empty()) {
+    ex = load_default_experiment();
+  } else if (a.no_trace) {
+    nlohmann::json doc = read_json_file(a.file);
+    record_input_file(a.file);
+    const std::string source = fs::path(a.file).filename().string();
+    ex = load_experiment(without_trace(std::move(doc), source), source);
+  } else {
+    ex = load_experiment_file(a.file);
+  }
   if (!a.gains.empty()) {
     const std::string base_source =
         a.file.empty() ? ex.source : fs::path(a.file).filename().string();
@@ -218,9 +253,7 @@ int simulate_command(const SimulateArgs& a) {
   }
   std::vector<fs::path> pngs;
   std::string plot_error;
-  if (want_plot && !want_trace) {
-    plot_error = "--no-trace: no trace was recorded, so there is nothing to plot";
-  } else if (want_plot && !stop_flag().load()) {
+  if (want_plot && !stop_flag().load()) {  // with a trace: --no-trace and a plot are refused
     try {
       pngs = plot_run(ex, result.trace, out);
     } catch (const std::exception& e) {

@@ -745,7 +745,7 @@ Experiment load_experiment(const json& document, const std::string& source,
   root.finish();
 
   ex.scenario.validate(*ex.plant, source + ": scenario");
-  if (ex.outputs.trace) {
+  if (ex.outputs.trace || ex.outputs.plot) {  // a plot is drawn from the trace in memory
     try {
       require_trace_fits(*ex.plant, ex.scenario, ex.run_options.trace_every);
     } catch (const InputError& e) {
