@@ -647,6 +647,26 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
     expect_problems(dir / "p.json", d,
                     {"objectives[1].name: 'a' names an earlier objective",
                      "objectives[1].metric: 'rmse_y' is not one of", "(2 problems)"});
+    // a tuned parameter's column as the name beside a bad metric: both named (the name is
+    // judged with the entry's other names, before the metric)
+    d["objectives"] = {{{"name", "controller.c1"}, {"metric", "rmse_y"}},
+                       {{"name", "b"}, {"metric", "ripple_rms"}}};
+    expect_problems(dir / "p.json", d,
+                    {"objectives[0].name: 'controller.c1' is a tuned parameter's column",
+                     "objectives[0].metric: 'rmse_y' is not one of", "(2 problems)"});
+    // a bad reference is the one problem: the list's rule reads a reference there (before,
+    // the repair erased it and the list was said to lack one), and the entries after it are
+    // still read
+    d["objectives"] = {{{"name", "a"}, {"metric", "ripple_rms"}, {"reference", 1e13}},
+                       {{"name", "b"}, {"metric", "rmse_e"}, {"reference", 1.0}}};
+    const auto one = expect_problems(dir / "p.json", d, {"objectives[0].reference", "(1 problem)"});
+    EXPECT_FALSE(any_line_has(one, "for every objective or for none"));
+    d["objectives"] = {{{"name", "a"}, {"metric", "rmse_e"}, {"reference", 1e13}},
+                       {{"name", "controller.c2"}, {"metric", "ripple_rms"}, {"reference", 1.0}}};
+    expect_problems(
+        dir / "p.json", d,
+        {"objectives[0].reference",
+         "objectives[1].name: 'controller.c2' is a tuned parameter's column", "(2 problems)"});
     d["optimiser"]["population"] = 7;
     d["objectives"] = json::array();  // and with no objective it can read
     write(dir / "p.json", d);

@@ -491,6 +491,15 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
       d["parameters"] = "default";
       return true;
     }
+    // a bad reference of an objective: a good one in its place, so that the list's rule
+    // (a reference on every objective or on none) reads what the file has
+    if (path.size() == 3 && is_key(path[0], "objectives") &&
+        std::holds_alternative<std::size_t>(path[1]) && is_key(path[2], "reference")) {
+      json* reference = find_in(d, path);
+      if (!reference || *reference == 1.0) return false;
+      *reference = 1.0;
+      return true;
+    }
     // a bad objective stands in for itself, so the others are still read: rmse_e under its
     // own name or one no other entry has, with a reference where the entry has one (where it is not
     // an object, where the others have one), so that the list's own rules read the same

@@ -134,8 +134,10 @@ std::vector<Requirement> load_requirements(JsonObject& root, int channels) {
 }
 
 // "objectives": [{"name", "metric", "channels" (1-based, default all), "aggregate",
-// "reference"}] (objective_spec.hpp)
-std::vector<ObjectiveSpec> load_objectives(JsonObject& root, int channels) {
+// "reference"}] (objective_spec.hpp); a name is none of `tuned_columns` (the tuned
+// parameters' paths, columns of pareto.csv too)
+std::vector<ObjectiveSpec> load_objectives(JsonObject& root, int channels,
+                                           const std::vector<std::string>& tuned_columns) {
   std::vector<ObjectiveSpec> out;
   const json* list = root.get("objectives");
   if (!list) return out;
@@ -169,6 +171,9 @@ std::vector<ObjectiveSpec> load_objectives(JsonObject& root, int channels) {
         if (e.name == name)
           throw InputError(o.where("name"), "'" + excerpt(name) + "' names an earlier objective");
       }
+      if (std::count(tuned_columns.begin(), tuned_columns.end(), name))
+        throw InputError(o.where("name"),
+                         "'" + excerpt(name) + "' is a tuned parameter's column already");
     };
     const bool named = o.has("name");
     if (named) {
@@ -677,14 +682,9 @@ TuningSpec load_tuning(const json& document, const std::string& source,
   std::vector<Requirement> requirements = load_requirements(root, spec.channels);
   check_scenarios(spec, requirements);
   load_space(root, base, spec);
-  spec.objectives = load_objectives(root, spec.channels);
-  for (std::size_t k = 0; k < spec.objectives.size(); ++k) {
-    for (const TunedParameter& p : spec.space.parameters()) {
-      if (p.path == spec.objectives[k].name)
-        throw InputError(Location(source, "objectives").index(k).key("name"),
-                         "'" + excerpt(p.path) + "' is a tuned parameter's column already");
-    }
-  }
+  std::vector<std::string> tuned_columns;
+  for (const TunedParameter& p : spec.space.parameters()) tuned_columns.push_back(p.path);
+  spec.objectives = load_objectives(root, spec.channels, tuned_columns);
   spec.cost = load_cost(root.section("cost"), spec.channels, std::move(requirements),
                         !spec.objectives.empty());
   spec.optimiser = load_optimiser(root.section("optimiser"), !spec.objectives.empty());
