@@ -15,12 +15,16 @@
 //                            gains differ is an error. Alternating pairs share the
 //                            machine's noise, which a run of all 1-thread jobs and then
 //                            all 2-thread jobs does not. Also the median of the pairs'
-//                            ratios, and the median of cores_busy: the CPU time of the
-//                            process and its children (gnuplot) over the wall time of a
-//                            2-thread job, which vCPUs of changing speeds do not move
-//                            (a job that keeps both cores busy to the end scores 2; the
-//                            speed-up is then cores_busy × CPU(1 thread) / CPU(2 threads),
-//                            the second factor the host's)
+//                            ratios, and the medians of cores_busy on 1 and on 2 threads:
+//                            the CPU time of the process and its children (gnuplot) over
+//                            the job's wall time. A rough indicator of idle cores: it
+//                            counts TBB workers' spinning as busy, and a slower vCPU
+//                            lowers it (the faster one waits at each join); the speed-up
+//                            is busy(2) / busy(1) × CPU(1 thread) / CPU(2 threads), the
+//                            second factor the extra work of two threads and the host's
+//                            (two cores at work run slower than one alone). And the
+//                            medians of the report stage's wall time (after the searches:
+//                            the report's runs, the files, the plots) on 1 and 2 threads
 //
 //   build/bench/syntune_bench_tuner --benchmark_repetitions=5
 //   --benchmark_report_aggregates_only=true
@@ -176,7 +180,8 @@ void BM_TuneDefaultSpeedup(benchmark::State& state) {
   const std::filesystem::path out =
       std::filesystem::temp_directory_path() / "syntune_bench_tune_default";
   std::vector<double> seconds[2];
-  std::vector<double> cores_busy;  // of each 2-thread job
+  std::vector<double> cores_busy[2];    // of each job, by thread count
+  std::vector<double> after_search[2];  // the report stage's wall time (plots, files)
   for (auto _ : state) {
     for (int k = 0; k < repeats; ++k) {
       std::vector<double> gains[2];
@@ -192,7 +197,8 @@ void BM_TuneDefaultSpeedup(benchmark::State& state) {
         const double wall =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         seconds[t - 1].push_back(wall);
-        if (t == 2) cores_busy.push_back((cpu_seconds() - cpu0) / wall);
+        cores_busy[t - 1].push_back((cpu_seconds() - cpu0) / wall);
+        after_search[t - 1].push_back(r.summary.seconds - r.summary.search_seconds);
         gains[t - 1] = r.summary.tuned_values();
       }
       if (gains[0] != gains[1]) {
@@ -210,7 +216,10 @@ void BM_TuneDefaultSpeedup(benchmark::State& state) {
   for (std::size_t k = 0; k < seconds[0].size(); ++k)
     ratios.push_back(seconds[0][k] / seconds[1][k]);
   state.counters["speedup_pair_median"] = median(ratios);
-  state.counters["cores_busy_2_threads"] = median(cores_busy);
+  state.counters["report_stage_1_thread_s"] = median(after_search[0]);
+  state.counters["report_stage_2_threads_s"] = median(after_search[1]);
+  state.counters["cores_busy_1_thread"] = median(cores_busy[0]);
+  state.counters["cores_busy_2_threads"] = median(cores_busy[1]);
   state.counters["pairs"] = static_cast<double>(seconds[0].size());
 }
 BENCHMARK(BM_TuneDefaultSpeedup)
