@@ -583,6 +583,27 @@ TEST(CompareRun, TheLadderTunesEveryVariantAtEveryRung) {
   fs::remove_all(dir);
 }
 
+// A --budget at or below a rung of the ladder leaves that rung out, and the report's notes
+// say which (before, it was left out without a word); a rung below it stays.
+TEST(CompareSpec, ABudgetBelowTheLadderNamesTheRungsItLeavesOut) {
+  json c = small_comparison();
+  c["ladder"] = {5, 8, 12};
+  ComparisonOverrides o;
+  o.budget = 8;
+  const ComparisonSpec spec =
+      load_comparison(c, "ladder.json", kSource / "experiments" / "compare", o);
+  EXPECT_EQ(spec.ladder, (std::vector<long>{5}));
+  const auto note = std::find_if(spec.notes.begin(), spec.notes.end(), [](const std::string& n) {
+    return n.find("rungs 8, 12 are left out") != std::string::npos;
+  });
+  EXPECT_NE(note, spec.notes.end());
+  o.budget.reset();  // the file's budget (20) is above every rung: no such note
+  const ComparisonSpec whole =
+      load_comparison(c, "ladder.json", kSource / "experiments" / "compare", o);
+  EXPECT_EQ(whole.ladder, (std::vector<long>{5, 8, 12}));
+  for (const std::string& n : whole.notes) EXPECT_EQ(n.find("left out"), std::string::npos) << n;
+}
+
 // A fuzzy µ whose consequents are all one value is a constant µ: the report says it is a
 // manual µ in disguise; the same system with the paper's consequents moves and gets no note.
 TEST(CompareRun, AConstantFuzzyMuIsNamedAManualMuInDisguise) {

@@ -22,7 +22,8 @@ CLI::App* add_compare_subcommand(CLI::App& app, CompareArgs& args) {
   cmd->add_option("--seeds", args.seeds, "tuning runs per variant (seeds 1..K)");
   cmd->add_option("--threads", args.threads, "worker threads per tuning job (0: every core)");
   cmd->add_flag("--smoke", args.smoke,
-                "smoke mode: the file's \"smoke\" settings (horizon 1 s, budget 20, 2 seeds)");
+                "smoke mode: the file's \"smoke\" settings (by default horizon 1 s, budget 20, "
+                "2 seeds)");
   cmd->add_flag("--no-plot", args.no_plot, "do not render PNGs");
   add_backend_option(*cmd, args.backend);
   return cmd;

@@ -1208,7 +1208,21 @@ ComparisonSpec load_comparison(const json& document, const std::string& source,
       throw InputError(root.where("ladder"), "a comparison of fronts runs at one budget");
   }
   if (spec.smoke) spec.ladder.clear();  // smoke mode runs no ladder
-  std::erase_if(spec.ladder, [&](long b) { return b >= spec.budget; });  // --budget
+  // --budget at or below a rung: that rung is left out, and the report says so
+  std::string dropped;
+  int dropped_count = 0;
+  for (const long b : spec.ladder) {
+    if (b < spec.budget) continue;
+    dropped += (dropped.empty() ? "" : ", ") + std::to_string(b);
+    ++dropped_count;
+  }
+  if (dropped_count > 0) {
+    spec.notes.push_back((dropped_count == 1 ? "the ladder's rung " + dropped + " is"
+                                             : "the ladder's rungs " + dropped + " are") +
+                         " left out: not below the budget of " + std::to_string(spec.budget) +
+                         " simulations");
+  }
+  std::erase_if(spec.ladder, [&](long b) { return b >= spec.budget; });
   for (const JsonObject& v : entries) {
     spec.variants.push_back(load_variant(v, directory, holdout, objectives, spec, spec.notes));
   }

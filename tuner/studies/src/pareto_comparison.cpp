@@ -417,8 +417,9 @@ std::string pareto_comparison_text(const ParetoComparison& c) {
     rep << "  " << (l.has_best ? one_line(c.variants[l.best]) + ": " : std::string()) << l.verdict
         << "\n";
   }
-  rep << "(\"none\": no seed's front is that smooth; the noise is the seed, a tie is within "
-         "0.1 %, \"clear\" means the best variant's worst seed beats every other seed)\n";
+  rep << "(\"none\": a seed whose front is not that smooth, and as the median, half the seeds "
+         "or more; the noise is the seed, a tie is within 0.1 %, \"clear\" means the best "
+         "variant's worst seed beats every other seed)\n";
   for (const std::string& n : c.notes) rep << "note: " << one_line(n) << "\n";
   return rep.str();
 }
