@@ -270,6 +270,28 @@ TEST(TuningSummary, WarnsOfASmallBudgetAndOfValuesOnABound) {
   s.parameters[0].tuned = 25.0;
   s.budget = 50;
   EXPECT_TRUE(result_warnings(s, 1).empty());
+  // near a bound: within 1 % of the range, in the searches' coordinates (0.03 decades is
+  // 0.75 % of a four-decade log range); 2 % in is interior
+  s.budget = 400;
+  s.parameters = {
+      {"controller.alpha1", 1.1, 1.01035, 1.01, 1.99, ParameterScale::linear},
+      {"controller.nu_over_rho", 1.2, 1.99 - 0.0098 * 2, 1.01, 1.99, ParameterScale::linear},
+      {"controller.mu.value", 0.002, 0.000108522, 1e-4, 1.0, ParameterScale::log},
+      {"controller.mu.gamma", 0.002, std::pow(10.0, -0.03), 1e-4, 1.0, ParameterScale::log}};
+  w = result_warnings(s, 1);
+  ASSERT_EQ(w.size(), 3u);
+  EXPECT_NE(w[0].find("controller.alpha1 = 1.01035 lies 0.036 % of its range from its lower "
+                      "bound 1.01"),
+            std::string::npos)
+      << w[0];
+  EXPECT_NE(w[1].find("controller.mu.value = 0.000108522 lies 0.89 % of its log range from its "
+                      "lower bound 0.0001"),
+            std::string::npos)
+      << w[1];
+  EXPECT_NE(w[2].find("controller.mu.gamma = 0.933254 lies 0.75 % of its log range from its "
+                      "upper bound 1"),
+            std::string::npos)
+      << w[2];
 }
 
 TEST(ParameterSpace, DefaultSpacesExistForEveryLaw) {

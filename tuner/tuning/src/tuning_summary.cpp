@@ -17,6 +17,11 @@ using nlohmann::json;
 
 namespace {
 
+// A tuned value within this share of its range (in the searches' coordinates) of a bound
+// is said to lie at it: a search that presses against a bound ends within rounding of it
+// or, for a local search that converges towards it, a little inside.
+constexpr double kNearBoundShare = 0.01;
+
 using report_text::one_line;
 using report_text::short_number;
 
@@ -305,12 +310,27 @@ std::vector<std::string> result_warnings(const TuningSummary& s,
   chattering_warnings(s, out);
   drift_warnings(s, out);
   for (const TunedValue& v : s.parameters) {
-    const double tolerance = 1e-9 * (v.max - v.min);
-    const bool low = v.tuned - v.min <= tolerance, high = v.max - v.tuned <= tolerance;
-    if (!low && !high) continue;
+    // the distance to the nearer bound as a share of the range, in the searches'
+    // coordinates (log10 for a log-scaled value)
+    const bool log = v.scale == ParameterScale::log && v.min > 0 && v.tuned > 0;
+    const auto coordinate = [log](double x) { return log ? std::log10(x) : x; };
+    const double range = coordinate(v.max) - coordinate(v.min);
+    if (!(range > 0)) continue;
+    const double from_low = (coordinate(v.tuned) - coordinate(v.min)) / range,
+                 from_high = (coordinate(v.max) - coordinate(v.tuned)) / range;
+    const bool low = from_low <= from_high;
+    const double share = low ? from_low : from_high;
+    if (share > kNearBoundShare) continue;
     std::ostringstream w;
-    w << v.path << " = " << short_number(v.tuned) << " sits on its " << (low ? "lower" : "upper")
-      << " bound: the best value may lie beyond the range [" << short_number(v.min) << ", "
+    w << v.path << " = " << short_number(v.tuned);
+    if (share <= 1e-9) {
+      w << " sits on its " << (low ? "lower" : "upper") << " bound";
+    } else {
+      w << " lies " << std::setprecision(2) << 100.0 * share << " % of its " << (log ? "log " : "")
+        << "range from its " << (low ? "lower" : "upper") << " bound "
+        << short_number(low ? v.min : v.max);
+    }
+    w << ": the best value may lie beyond the range [" << short_number(v.min) << ", "
       << short_number(v.max) << "]";
     out.push_back(w.str());
   }

@@ -126,7 +126,8 @@ struct TuningSummary {
   /// skipped: …") were not.
   std::vector<std::string> plots;
   /// Why the result may not be trusted as it stands: a budget small for the dimension
-  /// (fewer than 50 evaluations per parameter), tuned values on a bound of their range,
+  /// (fewer than 50 evaluations per parameter), tuned values on a bound of their range or
+  /// within 1 % of it (of the log range for a log-scaled value),
   /// no feasible point, a start that diverges, a tuned input that chatters more than the
   /// start's (TV(u) and ripple RMS both more than doubled), a 5 % drift that breaks a hard
   /// requirement.
