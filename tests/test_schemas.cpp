@@ -667,6 +667,39 @@ TEST(ValidateCommand, ReportsEveryIndependentProblem) {
         dir / "p.json", d,
         {"objectives[0].reference",
          "objectives[1].name: 'controller.c2' is a tuned parameter's column", "(2 problems)"});
+    // a bad reference beside an objective without one: both (before, the list's rule was
+    // taken for a follow-on of the repair and not reported)
+    d["objectives"] = {{{"name", "a"}, {"metric", "rmse_e"}, {"reference", "x"}},
+                       {{"name", "b"}, {"metric", "ripple_rms"}}};
+    expect_problems(
+        dir / "p.json", d,
+        {"objectives[0].reference: expected a number",
+         "objectives: give a \"reference\" for every objective or for none", "(2 problems)"});
+    // a bad name is the one problem: its stand-in is a name no entry has (before, the
+    // default name, its metric's, was said to repeat the next entry's)
+    d["objectives"] = {{{"name", "controller.c1"}, {"metric", "rmse_e"}},
+                       {{"name", "rmse_e"}, {"metric", "ripple_rms"}}};
+    const auto named = expect_problems(
+        dir / "p.json", d,
+        {"objectives[0].name: 'controller.c1' is a tuned parameter's column", "(1 problem)"});
+    EXPECT_FALSE(any_line_has(named, "names an earlier objective"));
+    // a bad metric hides none of the entry's other keys (before, the whole entry stood in)
+    d["objectives"] = {
+        {{"name", "a"}, {"metric", "nope"}, {"channels", {7}}, {"aggregate", "median"}, {"zz", 1}},
+        {{"name", "b"}, {"metric", "rmse_e"}}};
+    expect_problems(
+        dir / "p.json", d,
+        {"objectives[0].metric: 'nope'", "objectives[0].channels",
+         "objectives[0].aggregate: 'median'", "objectives[0].zz: unknown key", "(4 problems)"});
+    // a name is judged against the file's tuned parameters, not the default space that
+    // stands in for a bad "parameters"
+    json unparametered = d;
+    unparametered["parameters"] = 5;
+    unparametered["objectives"] = {{{"name", "controller.c1"}, {"metric", "rmse_e"}},
+                                   {{"name", "b"}, {"metric", "ripple_rms"}}};
+    const auto refused =
+        expect_problems(dir / "p.json", unparametered, {"parameters", "(1 problem)"});
+    EXPECT_FALSE(any_line_has(refused, "tuned parameter's column"));
     d["optimiser"]["population"] = 7;
     d["objectives"] = json::array();  // and with no objective it can read
     write(dir / "p.json", d);

@@ -72,6 +72,13 @@ std::string stand_in_name(const json& list, std::size_t i, const char* key,
   return name;
 }
 
+/// `path` is the name, metric or reference of a tuning file's objective (objectives[i].KEY).
+bool objective_value(const Path& path) {
+  return path.size() == 3 && is_key(path[0], "objectives") &&
+         std::holds_alternative<std::size_t>(path[1]) &&
+         (is_key(path[2], "name") || is_key(path[2], "metric") || is_key(path[2], "reference"));
+}
+
 /// `a` is `b` or above it.
 bool is_prefix(const Path& a, const Path& b) {
   return a.size() <= b.size() && std::equal(a.begin(), a.end(), b.begin());
@@ -117,6 +124,10 @@ struct Pass {
   /// An error (where, what) that follows from edits elsewhere (where they started):
   /// repaired, not reported.
   std::function<bool(const Path&, const std::string&, const std::vector<Path>&)> follows;
+  /// A stand-in `substitute` writes at this path, a value inside a list entry, keeps what
+  /// the list's own rules read, as a whole entry's stand-in does: an error of the list that
+  /// follows it is the file's. Unset: only whole entries' stand-ins do.
+  std::function<bool(const Path&)> keeps_list_rules;
 };
 
 /// Where `e` is in the document of `pass`.
@@ -170,8 +181,9 @@ struct Repair {
   int step = 0;  ///< 0: a stand-in, or {} for a list entry; 1: remove it; 2: go up
   /// `level` is a list an entry was removed from: the entries below it are others.
   bool removed_entry = false;
-  /// `level` is a list entry replaced by a stand-in that keeps what the list's own rules
-  /// read (see the tuning file's objectives): an error of the list is the file's.
+  /// `level` is a list entry, or a value in one, replaced by a stand-in that keeps what the
+  /// list's own rules read (see the tuning file's objectives): an error of the list is the
+  /// file's.
   bool entry_stood_in = false;
 
   bool relates_to(const Path& error) const {
@@ -202,7 +214,8 @@ bool advance(json& doc, Repair& repair, Removed& removed, const Pass& pass) {
     if (repair.step == 0) {  // a stand-in where the format has one; a list entry's defaults
       repair.step = 1;
       if (pass.substitute && pass.substitute(doc, repair.level)) {
-        repair.entry_stood_in = index != nullptr;
+        repair.entry_stood_in =
+            index != nullptr || (pass.keeps_list_rules && pass.keeps_list_rules(repair.level));
         return true;
       }
       if (index && node && node->is_object() && !node->empty()) {
@@ -491,13 +504,28 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
       d["parameters"] = "default";
       return true;
     }
-    // a bad reference of an objective: a good one in its place, so that the list's rule
-    // (a reference on every objective or on none) reads what the file has
-    if (path.size() == 3 && is_key(path[0], "objectives") &&
-        std::holds_alternative<std::size_t>(path[1]) && is_key(path[2], "reference")) {
-      json* reference = find_in(d, path);
-      if (!reference || *reference == 1.0) return false;
-      *reference = 1.0;
+    // a bad name, metric or reference of an objective: a good one in its place, so that
+    // the entry's other keys and the list's rules (names used once, a reference on every
+    // objective or on none) read what the file has. A stand-in metric comes with a stand-in
+    // name where the entry has none: its default name is its metric's.
+    if (objective_value(path)) {
+      json& entry = *find_in(d, Path(path.begin(), path.end() - 1));
+      json* value = find_in(d, path);
+      if (!value || !entry.is_object()) return false;
+      const std::size_t i = std::get<std::size_t>(path[1]);
+      const json* list = find_in(d, path_of("objectives"));
+      if (is_key(path[2], "reference")) {
+        if (*value == 1.0) return false;
+        *value = 1.0;
+      } else if (is_key(path[2], "name")) {
+        const std::string name = stand_in_name(*list, i, "name", "objective");
+        if (*value == name) return false;
+        *value = name;
+      } else {  // metric
+        if (*value == "rmse_e") return false;
+        if (!entry.contains("name")) entry["name"] = stand_in_name(*list, i, "name", "objective");
+        entry["metric"] = "rmse_e";
+      }
       return true;
     }
     // a bad objective stands in for itself, so the others are still read: rmse_e under its
@@ -536,8 +564,15 @@ void check_tuning(const json& document, const std::string& source, const fs::pat
     }
     return false;
   };
+  pass.keeps_list_rules = objective_value;
   pass.follows = [&base_reshaped, &base_replaced](const Path& error, const std::string& message,
-                                                  const std::vector<Path>&) {
+                                                  const std::vector<Path>& edited) {
+    // a name that is a tuned parameter's column, where the parameters were repaired: judged
+    // against what stands in for them, not the file's
+    if (message.find("is a tuned parameter's column already") != std::string::npos &&
+        std::any_of(edited.begin(), edited.end(),
+                    [](const Path& e) { return !e.empty() && is_key(e.front(), "parameters"); }))
+      return true;
     // over the default experiment in place of a base it could not read, only what does not
     // depend on the base is judged: the optimiser, the file's own names, unknown keys
     if (base_replaced) {
