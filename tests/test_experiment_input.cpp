@@ -412,6 +412,26 @@ TEST(CommandLine, NoTraceLiftsTheTraceSizeRefusalAndAPlotStillNeedsATrace) {
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("--no-trace and --plot"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "out"));
+  // a trace only --plot asks for: the refusal names --plot, not keys that are false already
+  doc["outputs"] = {{"trace", false}};
+  std::ofstream(dir / "huge.json") << doc.dump();
+  r = run_cli("simulate " + (dir / "huge.json").string() + " --plot -o " + (dir / "out").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("huge.json: outputs.trace_every = 1: the trace --plot draws from"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("drop --plot"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  // under --no-trace metrics.json echoes the file as it is, not as loaded without its trace
+  nlohmann::json small = default_document();
+  small.erase("outputs");
+  std::ofstream(dir / "small.json") << small.dump();
+  r = run_cli("simulate " + (dir / "small.json").string() + " --no-trace -q -o " +
+              (dir / "small").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream metrics(dir / "small" / "metrics.json");
+  EXPECT_EQ(nlohmann::json::parse(metrics).at("input"), small);
+  EXPECT_FALSE(fs::exists(dir / "small" / "trace.csv"));
   // a file that asks for its trace, run with --no-trace: the run starts (and is stopped by
   // Ctrl-C after a second: exit 4), where before the file was refused for its trace's size
   doc["outputs"] = {{"trace", true}};

@@ -501,8 +501,7 @@ void require_trace_fits(const Plant& plant, const Scenario& scenario, int trace_
     throw InputError(Location("outputs.trace_every"),
                      std::to_string(trace_every) + ": the trace would hold " +
                          std::to_string(static_cast<long>(rows)) +
-                         " rows; raise trace_every, or record no trace (outputs.trace and "
-                         "outputs.plot false, or simulate --no-trace)",
+                         " rows; raise trace_every, or set outputs.trace and outputs.plot to false",
                      InputError::Form::equals);
   }
 }

@@ -57,11 +57,20 @@ RunCost estimate_cost(const Experiment& ex, bool trace) {
   probe.record_trace = trace;
   probe.stop_check_every = 1;
   probe.stop_when = [](std::span<const PartialSums>) { return true; };
-  try {
-    c.trace_columns = simulate(ex.closed_loop(), sc, probe).trace.column_count();
-  } catch (const InputError& e) {  // a trace for --plot too large to hold: the file's
-    throw e.within(Location(ex.source, ""));
+  // the loader judged the trace the file asks for (outputs.trace, outputs.plot); one that
+  // only --plot asks for is judged here
+  if (trace && !ex.outputs.trace && !ex.outputs.plot) {
+    try {
+      require_trace_fits(*ex.plant, sc, ex.run_options.trace_every);
+    } catch (const InputError&) {
+      throw InputError(Location(ex.source, "outputs.trace_every"),
+                       std::to_string(ex.run_options.trace_every) +
+                           ": the trace --plot draws from would be too large to hold in "
+                           "memory; raise trace_every or drop --plot",
+                       InputError::Form::equals);
+    }
   }
+  c.trace_columns = simulate(ex.closed_loop(), sc, probe).trace.column_count();
   if (trace) {
     const long every = std::max(1, ex.run_options.trace_every);
     c.trace_rows = (c.samples - 1) / every + 1;
@@ -126,29 +135,35 @@ nlohmann::json without_trace(nlohmann::json doc, const std::string& source) {
   return doc;
 }
 
+// `document` loaded as `source`; under --no-trace without its trace (without_trace), but
+// echoed into metrics.json as given.
+Experiment load_document(const nlohmann::json& document, const std::string& source, bool no_trace) {
+  if (!no_trace) return load_experiment(document, source);
+  Experiment ex = load_experiment(without_trace(document, source), source);
+  ex.document = document;
+  return ex;
+}
+
 // The experiment to run: the file or the embedded default, with --gains applied.
 Experiment load_for_simulate(const SimulateArgs& a) {
   if (a.no_trace && a.plot)
     throw InputError("--no-trace and --plot: a plot is drawn from the trace; give one of them");
   Experiment ex;
   if (a.file.empty()) {
-    ex = load_default_experiment();
-  } else if (a.no_trace) {
-    nlohmann::json doc = read_json_file(a.file);
-    record_input_file(a.file);
-    const std::string source = fs::path(a.file).filename().string();
-    ex = load_experiment(without_trace(std::move(doc), source), source);
+    ex = load_default_experiment();  // its trace is small: --no-trace lifts nothing there
   } else {
-    ex = load_experiment_file(a.file);
+    const nlohmann::json doc = read_json_file(a.file);
+    record_input_file(a.file);
+    ex = load_document(doc, fs::path(a.file).filename().string(), a.no_trace);
   }
   if (!a.gains.empty()) {
     const std::string base_source =
         a.file.empty() ? ex.source : fs::path(a.file).filename().string();
     const nlohmann::json gains = read_json_file(a.gains);
     record_input_file(a.gains);
-    ex = load_experiment(
+    ex = load_document(
         tuner::apply_gains(ex.document, base_source, gains, fs::path(a.gains).filename().string()),
-        base_source + " with " + fs::path(a.gains).filename().string());
+        base_source + " with " + fs::path(a.gains).filename().string(), a.no_trace);
     // once the gains are known good: edited by hand, they replay as they are, but what the
     // file records is not theirs
     const std::vector<std::string> edited = tuner::gains_edited_since_tuned(gains);
