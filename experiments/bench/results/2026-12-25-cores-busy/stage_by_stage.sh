@@ -6,12 +6,8 @@
 # usage: stage_by_stage.sh SYNTUNE > cli_stages_raw.txt
 S=${1:?the syntune binary}
 W=$(mktemp -d)
-percore() { for c in 0 1; do echo -n "cpu$c $(taskset -c $c python3 -c 'import time
-t=time.time()
-s=0
-for i in range(5_000_000): s+=i
-print(round(time.time()-t,3))') s; "; done; }
-echo "# $(date -u '+%F %H:%M') UTC, commit $(git -C /work/main rev-parse --short HEAD), load $(cut -d' ' -f1-3 /proc/loadavg)"
+. "$(dirname "$0")/percore.sh"
+header
 echo "# per-core check before: $(percore)"
 echo "# threads plots wall_s chains_s chains_busy_percent after_s cpu_s"
 for i in 1 2 3 4 5; do

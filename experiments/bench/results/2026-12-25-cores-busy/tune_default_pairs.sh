@@ -1,9 +1,11 @@
 #!/bin/bash
-# alternating pairs of syntune tune --default on 1 and 2 threads
-S=/tmp/pairs/syntune
-percore() { for c in 0 1; do echo "# cpu$c $(taskset -c $c python3 /tmp/loop.py) s"; done; }
-echo "# $(date -u '+%F %H:%M') UTC, commit $(git -C /work/main rev-parse --short HEAD), load $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "# per-core check before:"; percore
+# 7 alternating pairs of syntune tune --default on 1 and 2 threads, without and with plots,
+# in the current folder (o1, o2), their gains.json compared.
+# usage: tune_default_pairs.sh SYNTUNE > tune_default_pairs.txt
+S=${1:?the syntune binary}
+. "$(dirname "$0")/percore.sh"
+header
+echo "# per-core check before: $(percore)"
 for plot in "--no-plot" ""; do
   echo "# syntune tune --default $plot --threads T, 7 alternating pairs: seconds(1) seconds(2) ratio"
   for i in 1 2 3 4 5 6 7; do
@@ -14,4 +16,4 @@ for plot in "--no-plot" ""; do
     echo "$a $b $(python3 -c "print(f'{$a/$b:.3f}x')") gains $same"
   done
 done
-echo "# per-core check after:"; percore
+echo "# per-core check after: $(percore)"
