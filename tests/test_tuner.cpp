@@ -294,6 +294,24 @@ TEST(TuningSummary, WarnsOfASmallBudgetAndOfValuesOnABound) {
       << w[2];
 }
 
+// The phrase both jobs' warnings use (the single-objective job's tuned values, the Pareto
+// job's knee): the share of the range in the searches' coordinates, on either side.
+TEST(TuningSummary, BoundProximityIsTheShareOfTheRangeInTheSearchesCoordinates) {
+  const auto near = [](double tuned, double min, double max, ParameterScale scale) {
+    return bound_proximity({"p", min, tuned, min, max, scale});
+  };
+  EXPECT_EQ(near(0.0, 0.0, 50.0, ParameterScale::linear), "sits on its lower bound");
+  EXPECT_EQ(near(50.0, 0.0, 50.0, ParameterScale::linear), "sits on its upper bound");
+  EXPECT_EQ(near(49.75, 0.0, 50.0, ParameterScale::linear),
+            "lies 0.5 % of its range from its upper bound 50");
+  EXPECT_EQ(near(1.0, 0.0, 50.0, ParameterScale::linear), "");  // 2 %
+  // on a four-decade log range, 0.05 decades above the lower bound is 1.25 % of it
+  // (interior) and 0.03 decades 0.75 % (near), though linearly both lie within 0.002 %
+  EXPECT_EQ(near(std::pow(10.0, -3.95), 1e-4, 1.0, ParameterScale::log), "");
+  EXPECT_NE(near(std::pow(10.0, -3.97), 1e-4, 1.0, ParameterScale::log).find("0.75 % of its log"),
+            std::string::npos);
+}
+
 TEST(ParameterSpace, DefaultSpacesExistForEveryLaw) {
   // the hydraulic files are third order: alpha1's default range is clipped to what the
   // alpha chain allows (found by the fuzz work: it used to be refused at its max)

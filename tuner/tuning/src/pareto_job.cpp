@@ -125,12 +125,11 @@ std::vector<std::string> pareto_warnings(const ParetoSummary& s, std::size_t dim
                 " parameters (below 50 per parameter): the front is likely far from converged");
   }
   for (const TunedValue& v : s.parameters) {
-    const double span = v.max - v.min;
-    if (span > 0 && (v.tuned - v.min <= 1e-6 * span || v.max - v.tuned <= 1e-6 * span)) {
-      w.push_back("the knee's " + v.path + " = " + report_text::short_number(v.tuned) +
-                  " sits on its bound [" + report_text::short_number(v.min) + ", " +
-                  report_text::short_number(v.max) + "]");
-    }
+    const std::string near = bound_proximity(v);
+    if (near.empty()) continue;
+    w.push_back("the knee's " + v.path + " = " + report_text::short_number(v.tuned) + " " + near +
+                " (range [" + report_text::short_number(v.min) + ", " +
+                report_text::short_number(v.max) + "])");
   }
   if (s.holdout_scenarios > 0 && s.holdout_front_size < s.front.size()) {
     w.push_back(std::to_string(s.front.size() - s.holdout_front_size) + " of " +

@@ -282,6 +282,27 @@ void sensitivity_table(std::ostream& rep, const TuningSummary& s) {
 
 }  // namespace
 
+std::string bound_proximity(const TunedValue& v) {
+  const bool log = v.scale == ParameterScale::log && v.min > 0 && v.tuned > 0;
+  const auto coordinate = [log](double x) { return log ? std::log10(x) : x; };
+  const double range = coordinate(v.max) - coordinate(v.min);
+  if (!(range > 0)) return "";
+  const double from_low = (coordinate(v.tuned) - coordinate(v.min)) / range,
+               from_high = (coordinate(v.max) - coordinate(v.tuned)) / range;
+  const bool low = from_low <= from_high;
+  const double share = low ? from_low : from_high;
+  if (share > kNearBoundShare) return "";
+  std::ostringstream w;
+  if (share <= 1e-9) {
+    w << "sits on its " << (low ? "lower" : "upper") << " bound";
+  } else {
+    w << "lies " << std::setprecision(2) << 100.0 * share << " % of its " << (log ? "log " : "")
+      << "range from its " << (low ? "lower" : "upper") << " bound "
+      << short_number(low ? v.min : v.max);
+  }
+  return w.str();
+}
+
 std::vector<std::string> result_warnings(const TuningSummary& s,
                                          std::int64_t simulations_per_evaluation) {
   std::vector<std::string> out;
@@ -310,29 +331,11 @@ std::vector<std::string> result_warnings(const TuningSummary& s,
   chattering_warnings(s, out);
   drift_warnings(s, out);
   for (const TunedValue& v : s.parameters) {
-    // the distance to the nearer bound as a share of the range, in the searches'
-    // coordinates (log10 for a log-scaled value)
-    const bool log = v.scale == ParameterScale::log && v.min > 0 && v.tuned > 0;
-    const auto coordinate = [log](double x) { return log ? std::log10(x) : x; };
-    const double range = coordinate(v.max) - coordinate(v.min);
-    if (!(range > 0)) continue;
-    const double from_low = (coordinate(v.tuned) - coordinate(v.min)) / range,
-                 from_high = (coordinate(v.max) - coordinate(v.tuned)) / range;
-    const bool low = from_low <= from_high;
-    const double share = low ? from_low : from_high;
-    if (share > kNearBoundShare) continue;
-    std::ostringstream w;
-    w << v.path << " = " << short_number(v.tuned);
-    if (share <= 1e-9) {
-      w << " sits on its " << (low ? "lower" : "upper") << " bound";
-    } else {
-      w << " lies " << std::setprecision(2) << 100.0 * share << " % of its " << (log ? "log " : "")
-        << "range from its " << (low ? "lower" : "upper") << " bound "
-        << short_number(low ? v.min : v.max);
-    }
-    w << ": the best value may lie beyond the range [" << short_number(v.min) << ", "
-      << short_number(v.max) << "]";
-    out.push_back(w.str());
+    const std::string near = bound_proximity(v);
+    if (near.empty()) continue;
+    out.push_back(v.path + " = " + short_number(v.tuned) + " " + near +
+                  ": the best value may lie beyond the range [" + short_number(v.min) + ", " +
+                  short_number(v.max) + "]");
   }
   return out;
 }

@@ -143,6 +143,11 @@ struct TuningSummary {
   std::string full_report() const;
 };
 
+/// How near `v.tuned` lies to a bound of its range, in the searches' coordinates (log10 for
+/// a log-scaled value): "sits on its lower bound", "lies 0.036 % of its range from its
+/// lower bound 1.01" (within 1 % of the range), or "" (farther from both bounds).
+std::string bound_proximity(const TunedValue& v);
+
 /// The summary's warnings (see TuningSummary::warnings), for an objective that runs
 /// `simulations_per_evaluation` simulations per evaluation.
 std::vector<std::string> result_warnings(const TuningSummary& summary,
