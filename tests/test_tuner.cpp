@@ -217,6 +217,33 @@ TEST(ParameterSpace, PerChannelIndexExpandsASharedGain) {
   EXPECT_EQ(tuned["controller"]["c2"][1], 20.0);
 }
 
+// The summary's "threads busy" line covers every stage of the job, the report's last: on
+// one thread no stage's CPU time exceeds its wall time (beyond the clocks' granularity),
+// and the report's stage is timed to its last file but summary.json.
+TEST(TuningJob, ReportsHowBusyEachStageKeptTheThreads) {
+  json doc = short_job(20);
+  doc["optimiser"]["threads"] = 1;
+  const TuningSpec spec = spec_of(doc);
+  const fs::path dir = fresh_dir("stage_timings");
+  TuningJobOptions options;
+  options.plots = false;
+  options.out_dir = dir;
+  const TuningJobResult r = run_tuning_job(spec, options);
+  const std::vector<StageTiming>& t = r.summary.timings;
+  ASSERT_GE(t.size(), 2u);
+  EXPECT_EQ(t.front().stage, "warm start");
+  EXPECT_EQ(t.back().stage, "report");
+  double walls = 0.0;
+  for (const StageTiming& stage : t) {
+    EXPECT_GT(stage.wall_seconds, 0.0) << stage.stage;
+    EXPECT_LE(stage.cpu_seconds, stage.wall_seconds + 0.02) << stage.stage;
+    walls += stage.wall_seconds;
+  }
+  EXPECT_LE(walls, r.summary.seconds);  // the stages follow one another within the job
+  EXPECT_NE(r.report.find(", report "), std::string::npos) << r.report;
+  fs::remove_all(dir);
+}
+
 // A log-scaled start does not round-trip in doubles (10^log10(0.003) != 0.003); the space
 // maps the start's coordinate back to the start itself, so the searches evaluate the same
 // point the report prices.

@@ -1,5 +1,7 @@
 #include "syntune/optimisers/portfolio.hpp"
 
+#include <sys/resource.h>
+
 #include "syntune/optimisers/cmaes_search.hpp"
 #include "syntune/optimisers/exact_evaluation_cache.hpp"
 #include "syntune/optimisers/stop_reason.hpp"
@@ -124,7 +126,12 @@ std::string format_cost(double cost) {
 double process_cpu_seconds() {
   timespec t{};
   ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  rusage children{};
+  ::getrusage(RUSAGE_CHILDREN, &children);
+  double seconds = static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  for (const timeval& c : {children.ru_utime, children.ru_stime})
+    seconds += static_cast<double>(c.tv_sec) + 1e-6 * static_cast<double>(c.tv_usec);
+  return seconds;
 }
 
 PortfolioPlan plan_portfolio(const Objective& objective, const PortfolioOptions& options,

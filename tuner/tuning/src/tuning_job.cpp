@@ -642,6 +642,7 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
   for (const StageSummary& s : summary.stages) per_search[s.search_index] += s.simulations;
   summary.search_simulations.assign(per_search.begin(), per_search.end());
   recorder.enter_report_stage();
+  const StageClock report_clock;  // to the last file but summary.json
   recorder.write_checkpoint();
 
   list_parameters(spec, searches.best_z, summary);
@@ -686,6 +687,7 @@ TuningJobResult run_tuning_job(const TuningSpec& input, const TuningJobOptions& 
   write_evaluations(set, spec, recorder.trials(), searches);
   write_convergence(set, summary.convergence);
   Results results = write_results(spec, options, nominal, plots, summary, set);
+  summary.timings.push_back(report_clock.stop("report"));
   summary.seconds = Seconds(Clock::now() - t0).count();
   set.finish(summary_json(summary, results.nominal));  // last: the set is complete
   if (summary.outcome == TuningOutcome::completed) {

@@ -406,7 +406,8 @@ std::string TuningSummary::brief_report() const {
                                                  : "")
       << "\n";
   if (!timings.empty()) {
-    rep << "threads busy (this process's CPU time / wall time x " << threads << " threads):";
+    rep << "threads busy (CPU time, this process's and gnuplot's, / wall time x " << threads
+        << (threads == 1 ? " thread" : " threads") << "):";
     for (std::size_t i = 0; i < timings.size(); ++i) {
       rep << (i ? "," : "") << " " << timings[i].stage << " "
           << static_cast<int>(std::lround(100.0 * timings[i].utilisation(threads))) << " % of "

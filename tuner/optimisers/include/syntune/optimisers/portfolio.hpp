@@ -203,10 +203,11 @@ struct PolishRun {
 
 /// How busy one stage kept the machine: its wall time and the CPU time the process spent
 /// meanwhile (every thread's: the searches, the objective's own parallel work, and TBB's
-/// short spin-waits, which make it an upper bound). utilisation = cpu / (wall × threads).
+/// short spin-waits, which make it an upper bound; and the children it waited for, the
+/// report's gnuplot). utilisation = cpu / (wall × threads).
 struct StageTiming {
   std::string stage;  ///< "warm start", then "chains"; or "global" (or "race" and "continuation")
-                      ///< and "polish"
+                      ///< and "polish"; the tuning job's "report" last
   double wall_seconds = 0.0;
   double cpu_seconds = 0.0;
   double utilisation(int threads) const {
@@ -214,7 +215,8 @@ struct StageTiming {
   }
 };
 
-/// The CPU time this process has spent so far, every thread's (CLOCK_PROCESS_CPUTIME_ID), s.
+/// The CPU time this process has spent so far, every thread's (CLOCK_PROCESS_CPUTIME_ID),
+/// and that of the children it has waited for (getrusage RUSAGE_CHILDREN), s.
 double process_cpu_seconds();
 
 /// A stage's wall and process CPU time, from construction to stop().
