@@ -39,8 +39,6 @@
 #include <random>
 #include <vector>
 
-#include <sys/resource.h>
-
 #include <tbb/global_control.h>
 
 #include "syntune/core/simulator.hpp"
@@ -160,19 +158,6 @@ double median(std::vector<double> v) {
   return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-/// CPU time (user + system) of this process and of its children that have been waited
-/// for, in seconds.
-double cpu_seconds() {
-  double total = 0;
-  for (const int who : {RUSAGE_SELF, RUSAGE_CHILDREN}) {
-    rusage u{};
-    getrusage(who, &u);
-    for (const timeval& t : {u.ru_utime, u.ru_stime})
-      total += static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
-  }
-  return total;
-}
-
 void BM_TuneDefaultSpeedup(benchmark::State& state) {
   const int repeats = static_cast<int>(state.range(0));
   const bool plots = state.range(1) != 0;
@@ -191,13 +176,13 @@ void BM_TuneDefaultSpeedup(benchmark::State& state) {
         TuningJobOptions options;
         options.out_dir = out / std::to_string(t);
         options.plots = plots;
-        const double cpu0 = cpu_seconds();
+        const double cpu0 = process_cpu_seconds();
         const auto t0 = std::chrono::steady_clock::now();
         const TuningJobResult r = run_tuning_job(s, options);
         const double wall =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         seconds[t - 1].push_back(wall);
-        cores_busy[t - 1].push_back((cpu_seconds() - cpu0) / wall);
+        cores_busy[t - 1].push_back((process_cpu_seconds() - cpu0) / wall);
         after_search[t - 1].push_back(r.summary.seconds - r.summary.search_seconds);
         gains[t - 1] = r.summary.tuned_values();
       }
