@@ -332,6 +332,9 @@ TEST(TuningSummary, BoundProximityIsTheShareOfTheRangeInTheSearchesCoordinates) 
   EXPECT_EQ(near(49.75, 0.0, 50.0, ParameterScale::linear),
             "lies 0.5 % of its range from its upper bound 50");
   EXPECT_EQ(near(1.0, 0.0, 50.0, ParameterScale::linear), "");  // 2 %
+  EXPECT_EQ(near(1e-6, 0.0, 50.0, ParameterScale::linear), "sits on its lower bound");
+  EXPECT_EQ(near(-1.0, 0.0, 50.0, ParameterScale::linear), "lies outside its range");
+  EXPECT_EQ(near(std::nan(""), 0.0, 50.0, ParameterScale::linear), "");
   // on a four-decade log range, 0.05 decades above the lower bound is 1.25 % of it
   // (interior) and 0.03 decades 0.75 % (near), though linearly both lie within 0.002 %
   EXPECT_EQ(near(std::pow(10.0, -3.95), 1e-4, 1.0, ParameterScale::log), "");

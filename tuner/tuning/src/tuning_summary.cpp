@@ -291,13 +291,14 @@ std::string bound_proximity(const TunedValue& v) {
                from_high = (coordinate(v.max) - coordinate(v.tuned)) / range;
   const bool low = from_low <= from_high;
   const double share = low ? from_low : from_high;
-  if (share > kNearBoundShare) return "";
+  if (share < 0) return "lies outside its range";
+  if (!(share <= kNearBoundShare)) return "";  // NaN too
   std::ostringstream w;
-  if (share <= 1e-9) {
+  if (share < 5e-5) {  // 0.005 % of the range, the least the phrase below prints
     w << "sits on its " << (low ? "lower" : "upper") << " bound";
   } else {
-    w << "lies " << std::setprecision(2) << 100.0 * share << " % of its " << (log ? "log " : "")
-      << "range from its " << (low ? "lower" : "upper") << " bound "
+    w << "lies " << std::setprecision(2) << std::defaultfloat << 100.0 * share << " % of its "
+      << (log ? "log " : "") << "range from its " << (low ? "lower" : "upper") << " bound "
       << short_number(low ? v.min : v.max);
   }
   return w.str();
@@ -406,7 +407,7 @@ std::string TuningSummary::brief_report() const {
                                                  : "")
       << "\n";
   if (!timings.empty()) {
-    rep << "threads busy (CPU time, this process's and gnuplot's, / wall time x " << threads
+    rep << "threads busy (CPU time, this process's and its children's, / wall time x " << threads
         << (threads == 1 ? " thread" : " threads") << "):";
     for (std::size_t i = 0; i < timings.size(); ++i) {
       rep << (i ? "," : "") << " " << timings[i].stage << " "

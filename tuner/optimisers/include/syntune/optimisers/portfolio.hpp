@@ -216,7 +216,8 @@ struct StageTiming {
 };
 
 /// The CPU time this process has spent so far, every thread's (CLOCK_PROCESS_CPUTIME_ID),
-/// and that of the children it has waited for (getrusage RUSAGE_CHILDREN), s.
+/// and that of the children it has waited for (getrusage RUSAGE_CHILDREN: any thread's,
+/// so another part of a program that waits for its own children adds theirs), s.
 double process_cpu_seconds();
 
 /// A stage's wall and process CPU time, from construction to stop().

@@ -115,7 +115,9 @@ struct TuningSummary {
   std::int64_t pruned = 0, diverged = 0, failed = 0;
   long replayed_from_checkpoint = 0;
   double search_seconds = 0.0, seconds = 0.0;  ///< wall time of the searches, of the job
-  /// Per stage of the searches, its wall and CPU time (utilisation over `threads`).
+  /// Per stage of the job (the searches', then "report"), its wall and CPU time
+  /// (utilisation over `threads`; the report's counts gnuplot's too, and can pass 100 %
+  /// where the host has more cores than `threads`).
   std::vector<optimisers::StageTiming> timings;
 
   std::vector<ConvergencePoint> convergence;  ///< in the order of convergence.csv
@@ -145,7 +147,8 @@ struct TuningSummary {
 
 /// How near `v.tuned` lies to a bound of its range, in the searches' coordinates (log10 for
 /// a log-scaled value): "sits on its lower bound", "lies 0.036 % of its range from its
-/// lower bound 1.01" (within 1 % of the range), or "" (farther from both bounds).
+/// lower bound 1.01" (within 1 % of the range), "lies outside its range", or "" (farther
+/// from both bounds, or not a number).
 std::string bound_proximity(const TunedValue& v);
 
 /// The summary's warnings (see TuningSummary::warnings), for an objective that runs
